@@ -1,0 +1,84 @@
+"""Fit the parameters the paper does not give to the efficiencies it publishes.
+
+The paper gives FTE 0.6314 for its initial design and 0.7906 for its optimised
+design at theta1 = theta2 = pi/4 (Sec. IV), but neither P1's position in
+frame A nor the bushing's journal radius r_j. Each preset names which
+parameters are free and which published numbers they are fitted to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .evaluation import evaluate
+from .gripper import Gripper, paper_gripper
+
+__all__ = ["calibrate", "Calibration", "PUBLISHED_FTE", "CALIBRATION_SETUP"]
+
+PUBLISHED_FTE = {"initial_design": 0.6314, "paper_optimum": 0.7906}
+"""Sec. IV: FTE at theta1 = theta2 = pi/4."""
+
+CALIBRATION_SETUP = {
+    # preset: (free parameters, their starting values, the published numbers fitted)
+    "paper": (("p1_y", "journal_radius"), (-5.0, 3.0), ("initial_design", "paper_optimum")),
+    "p1-on-axis": (("journal_radius",), (3.0,), ("initial_design",)),
+}
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Result of :func:`calibrate`."""
+
+    preset: str
+    parameters: dict[str, float]
+    targets: dict[str, float]
+    model: dict[str, float]
+    residuals: dict[str, float]
+    gripper: Gripper
+
+    @property
+    def max_abs_residual(self) -> float:
+        return max(abs(r) for r in self.residuals.values())
+
+
+def calibrate(preset: str = "paper") -> Calibration:
+    """Least-squares fit of a preset's free parameters to the published FTEs.
+
+    Parameters
+    ----------
+    preset : {"paper", "p1-on-axis"}
+        ``"paper"`` fits P1's y (mm, frame A) and r_j (mm) to both published
+        efficiencies; ``"p1-on-axis"`` holds P1 at y = 0 and fits r_j to the
+        initial design's efficiency only.
+
+    Returns
+    -------
+    Calibration
+        Fitted parameters, model values, residuals (model - paper) and the fitted gripper.
+    """
+    if preset not in CALIBRATION_SETUP:
+        raise ValueError(f"`preset` must be one of {sorted(CALIBRATION_SETUP)}; got {preset!r}")
+    base = paper_gripper(preset)
+    names, start, fitted = CALIBRATION_SETUP[preset]
+    designs = np.stack([getattr(base, name) for name in fitted])
+    targets = np.array([PUBLISHED_FTE[name] for name in fitted])
+
+    def residual(x):
+        gripper = base.with_parameters(**dict(zip(names, x)))
+        return evaluate(gripper, designs, gripper.design_theta1, gripper.design_theta2).fte - targets
+
+    fit = least_squares(residual, np.array(start), xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    parameters = {n: float(v) for n, v in zip(names, fit.x)}
+    gripper = base.with_parameters(**parameters)
+    res = residual(fit.x)
+    return Calibration(
+        preset=preset,
+        parameters=parameters,
+        targets={n: float(t) for n, t in zip(fitted, targets)},
+        model={n: float(t + r) for n, t, r in zip(fitted, targets, res)},
+        residuals={n: float(r) for n, r in zip(fitted, res)},
+        gripper=gripper,
+    )

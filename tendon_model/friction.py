@@ -1,0 +1,38 @@
+"""Friction of routing pins (capstan, Eq. 9) and bushing-supported pulleys (Eqs. 10-11)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["pin_efficiency", "pulley_efficiency", "bushing_alpha"]
+
+
+def pin_efficiency(wrap_angle, mu):
+    """Capstan efficiency of a tendon slipping over a fixed pin, ``exp(-mu * wrap)`` (Eq. 9).
+
+    ``wrap_angle`` in rad, any shape; ``mu`` the pin-tendon friction coefficient.
+    """
+    return np.exp(-mu * np.asarray(wrap_angle, dtype=float))
+
+
+def bushing_alpha(pulley_radius, journal_radius, mu_bushing):
+    """``alpha = r_p / (r_j * mu_bushing)`` (the line under Eq. 10)."""
+    return pulley_radius / (journal_radius * mu_bushing)
+
+
+def pulley_efficiency(wrap_angle, alpha):
+    """Efficiency of a bushing-supported pulley (Eqs. 10-11).
+
+    With ``theta_t = pi - wrap`` the angle between the two tendon strands,
+
+        eta = (alpha^2 + cos theta_t - sqrt((1 + cos theta_t)(2 alpha^2 + cos theta_t - 1)))
+              / (alpha^2 - 1).
+
+    It equals 1 at zero wrap and ``(alpha - 1) / (alpha + 1)`` at a wrap of pi.
+    ``wrap_angle`` in rad, any shape; ``alpha`` > 1.
+    """
+    cos_t = np.cos(np.pi - np.asarray(wrap_angle, dtype=float))
+    a2 = alpha * alpha
+    # 1 + cos_t can round to a tiny negative number at zero wrap.
+    radicand = np.maximum((1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0), 0.0)
+    return (a2 + cos_t - np.sqrt(radicand)) / (a2 - 1.0)
