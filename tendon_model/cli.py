@@ -1,0 +1,69 @@
+"""The ``tendon`` command line.
+
+Each subcommand lives next to what it drives: model commands here, study
+commands in :mod:`tendon_model.studies.commands`, figures and the report in
+:mod:`tendon_model.plotting.commands`. A subcommand raises :class:`CommandError`
+(or ValueError / FileNotFoundError) for bad input; :func:`main` turns that into
+one line on stderr and exit status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+__all__ = ["main", "CommandError", "build_parser"]
+
+# Modules that add subcommands: each has register(subparsers).
+COMMAND_MODULES = (
+    "tendon_model.model_commands",
+    "tendon_model.studies.commands",
+    "tendon_model.plotting.commands",
+)
+
+
+class CommandError(Exception):
+    """Bad input on the command line: printed as one line, exit status 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tendon",
+        description=(
+            "Static friction model of a tendon-driven finger (two pulleys, four routing pins) "
+            "and optimisation of its routing-point positions for force transmission efficiency (FTE). "
+            "Lengths in mm, angles in rad. Run 'tendon COMMAND --help' for each command."
+        ),
+    )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"tendon {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name != name:
+                raise
+            continue
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (CommandError, ValueError, FileNotFoundError, KeyError) as exc:
+        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+        print(f"tendon {args.command}: error: {message}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"tendon {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
