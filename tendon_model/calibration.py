@@ -67,18 +67,18 @@ def calibrate(preset: str = "paper") -> Calibration:
     targets = np.array([PUBLISHED_FTE[name] for name in fitted])
 
     def residual(x):
-        gripper = base.with_parameters(**dict(zip(names, x)))
+        gripper = base.with_parameters(**dict(zip(names, x, strict=True)))
         return evaluate(gripper, designs, gripper.design_theta1, gripper.design_theta2).fte - targets
 
     fit = least_squares(residual, np.array(start), xtol=1e-15, ftol=1e-15, gtol=1e-15)
-    parameters = {n: float(v) for n, v in zip(names, fit.x)}
+    parameters = {n: float(v) for n, v in zip(names, fit.x, strict=True)}
     gripper = base.with_parameters(**parameters)
     res = residual(fit.x)
     return Calibration(
         preset=preset,
         parameters=parameters,
-        targets={n: float(t) for n, t in zip(fitted, targets)},
-        model={n: float(t + r) for n, t, r in zip(fitted, targets, res)},
-        residuals={n: float(r) for n, r in zip(fitted, res)},
+        targets={n: float(t) for n, t in zip(fitted, targets, strict=True)},
+        model={n: float(t + r) for n, t, r in zip(fitted, targets, res, strict=True)},
+        residuals={n: float(r) for n, r in zip(fitted, res, strict=True)},
         gripper=gripper,
     )

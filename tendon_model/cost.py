@@ -104,16 +104,20 @@ def design_objectives(gripper: Gripper, designs, theta1=None, theta2=None) -> De
     result = _evaluate(gripper, designs[..., None, :], theta1s, theta2s)
     p1, p2 = gripper.route.pulley_indices[:2]
     contact = result.contact  # (..., 5, 2)
-    stroke_contact = np.stack([contact[..., 1, 0], contact[..., 2, 0], contact[..., 3, 1], contact[..., 4, 1]],
-                              axis=-1)
+    stroke_contact = np.stack([contact[..., 1, 0], contact[..., 2, 0], contact[..., 3, 1], contact[..., 4, 1]], axis=-1)
     valid = np.all(result.valid, axis=-1)
     fte = np.where(valid, result.fte[..., 0], np.nan)
     with np.errstate(invalid="ignore"):
         soft = soft_constraint(stroke_contact, gripper.cost_alpha, gripper.cost_gamma).sum(axis=-1)
         cost = np.where(valid, 1.0 / fte + soft, INVALID_COST)
     margin = np.where(valid, np.min(np.where(valid[..., None], stroke_contact, 0.0), axis=-1), -np.inf)
-    return DesignObjectives(fte=fte, stroke_contact=np.where(valid[..., None], stroke_contact, np.nan),
-                            contact_margin=margin, cost=cost, valid=valid)
+    return DesignObjectives(
+        fte=fte,
+        stroke_contact=np.where(valid[..., None], stroke_contact, np.nan),
+        contact_margin=margin,
+        cost=cost,
+        valid=valid,
+    )
 
 
 def paper_cost(gripper: Gripper, designs, theta1=np.pi / 4, theta2=np.pi / 4) -> np.ndarray:

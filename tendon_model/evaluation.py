@@ -8,15 +8,14 @@ every per-configuration result has shape ``S`` and per-element results
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from .friction import pin_efficiency, pulley_efficiency
-from .frames import rotate
+from .friction import pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
 from .route import Route
-from .tangents import tangent_points
+from .tangents import tangent_normal, tangent_points
 from .validation import as_angle, as_designs
 
 __all__ = ["Evaluation", "evaluate", "element_centres", "wrap_angle", "contact_distance", "route_path"]
@@ -40,54 +39,93 @@ class Evaluation:
         tendon touches the pulley.
     valid : ndarray of bool, S
         False where some tangent does not exist (a pin inside or overlapping
-        the next circle): ``fte``, ``wrap``, ``contact`` are NaN there.
-    centres, arrival, departure : ndarray, S + (6, 2)
-        Element centres and the tendon's tangent points in frame A (mm). The
-        first arrival is the entry point; the last departure is NaN.
+        the next circle): ``fte``, ``wrap``, ``contact`` and the points are NaN there.
     names : tuple of str
         Element names in route order.
+    centres, arrival, departure : ndarray, S + (6, 2)
+        Element centres and the tendon's tangent points in frame A (mm), built
+        on first access. The first arrival is the entry point; the last departure is NaN.
     """
 
     fte: np.ndarray
     wrap: np.ndarray
     contact: np.ndarray
     valid: np.ndarray
-    centres: np.ndarray
-    arrival: np.ndarray
-    departure: np.ndarray
     names: tuple[str, ...]
+    _inputs: tuple = field(repr=False)  # (gripper, designs, theta1, theta2), for the points
 
     @property
     def in_contact(self) -> np.ndarray:
         """True where the tendon touches every pulley (all contact distances >= 0)."""
         return np.all(self.contact >= 0, axis=-1) & self.valid
 
+    def _points(self):
+        gripper, designs, theta1, theta2 = self._inputs
+        centres, normals, k = _route_geometry(gripper, designs, theta1, theta2)
+        shape, n = self.fte.shape, len(centres)
 
-def element_centres(gripper: Gripper, designs: np.ndarray, theta1, theta2) -> np.ndarray:
-    """Centres of the route's elements in frame A, shape ``S + (n, 2)`` (mm). No validation.
+        def stack(points):
+            out = np.stack(
+                [np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], axis=-1) for x, y in points], axis=-2
+            )
+            out[~self.valid] = np.nan
+            return out
+
+        # normals[i] is the left normal of the tangent into element i (normals[0]: the entry)
+        arrival = [(cx - k[i] * normals[i][0], cy - k[i] * normals[i][1]) for i, (cx, cy) in enumerate(centres)]
+        departure = [
+            (cx - k[i] * normals[i + 1][0], cy - k[i] * normals[i + 1][1])
+            for i, (cx, cy) in enumerate(centres[: n - 1])
+        ] + [(np.nan, np.nan)]
+        return stack(centres), stack(arrival), stack(departure)
+
+    @property
+    def centres(self) -> np.ndarray:
+        return self._points()[0]
+
+    @property
+    def arrival(self) -> np.ndarray:
+        return self._points()[1]
+
+    @property
+    def departure(self) -> np.ndarray:
+        return self._points()[2]
+
+
+def _centre_components(gripper: Gripper, designs: np.ndarray, theta1, theta2):
+    """Per element, the centre's (x, y) in frame A as arrays broadcasting to ``S`` (mm).
 
     Frame B sits at P1's centre ``(p1_x, p1_y)`` rotated by theta1; frame C at
-    ``(0, L1)`` in B rotated by -theta2 (Eqs. 1-3).
+    ``(0, L1)`` in B rotated by -theta2 (Eqs. 1-3). Cosines are taken on the
+    angle arrays before broadcasting against the designs.
     """
-    theta1 = np.asarray(theta1, dtype=float)
-    theta2 = np.asarray(theta2, dtype=float)
-    shape = np.broadcast_shapes(designs.shape[:-1], theta1.shape, theta2.shape)
-    t1 = np.broadcast_to(theta1, shape)
-    tc = np.broadcast_to(theta1 - theta2, shape)
-    origin_b = np.array([gripper.p1_x, gripper.p1_y])
-    origin_c = origin_b + rotate(t1, np.array([0.0, gripper.phalanx1_length]))
+    c1, s1 = np.cos(theta1), np.sin(theta1)
+    cc, sc = np.cos(theta1 - theta2), np.sin(theta1 - theta2)
+    bx, by = gripper.p1_x, gripper.p1_y
+    ox, oy = bx - s1 * gripper.phalanx1_length, by + c1 * gripper.phalanx1_length
     out = []
     for element in gripper.route.elements:
-        local = (designs[..., 2 * element.design_slot: 2 * element.design_slot + 2]
-                 if element.design_slot is not None else np.asarray(element.centre, dtype=float))
-        if element.frame == "A":
-            point = np.broadcast_to(local, shape + (2,))
-        elif element.frame == "B":
-            point = origin_b + rotate(t1, local)
+        if element.design_slot is not None:
+            lx, ly = designs[..., 2 * element.design_slot], designs[..., 2 * element.design_slot + 1]
         else:
-            point = origin_c + rotate(tc, local)
-        out.append(np.broadcast_to(point, shape + (2,)))
-    return np.stack(out, axis=-2)
+            lx, ly = element.centre
+        if element.frame == "A":
+            out.append((lx, ly))
+        elif element.frame == "B":
+            out.append((bx + c1 * lx - s1 * ly, by + s1 * lx + c1 * ly))
+        else:
+            out.append((ox + cc * lx - sc * ly, oy + sc * lx + cc * ly))
+    return out
+
+
+def element_centres(gripper: Gripper, designs: np.ndarray, theta1, theta2) -> np.ndarray:
+    """Centres of the route's elements in frame A, shape ``S + (n, 2)`` (mm). No validation."""
+    theta1, theta2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    shape = np.broadcast_shapes(designs.shape[:-1], theta1.shape, theta2.shape)
+    parts = _centre_components(gripper, designs, theta1, theta2)
+    return np.stack(
+        [np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], axis=-1) for x, y in parts], axis=-2
+    )
 
 
 def wrap_angle(centre, arrival, departure, sense):
@@ -178,25 +216,107 @@ def evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
     return _evaluate(gripper, designs, theta1, theta2)
 
 
-def _evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
+def _angle(y, x):
+    """``arctan2(y, x)`` as ``arctan(y / x)`` plus the quadrant: twice as fast in numpy 2.
+
+    Where ``x = 0`` the quotient is +-inf and arctan gives +-pi/2, as arctan2 does; where
+    ``y = +-0`` and ``x < 0`` the result is +-pi, which is the same wrap.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.arctan(y / x) + np.copysign(np.pi, y) * (x < 0)
+
+
+CHUNK = 16_384
+"""Configurations per block in :func:`_evaluate`: blocks this size keep every temporary
+array in cache, which is ~20 % faster than one call on 250,000 configurations."""
+
+
+def _route_geometry(gripper: Gripper, designs, theta1, theta2):
+    """Centres (per element (x, y)), tangent normals (entry first) and signed radii."""
     route = gripper.route
-    centres = element_centres(gripper, designs, theta1, theta2)
-    arrival, departure, valid = route_path(route, centres)
-    n = len(route.elements)
-    wrap = np.empty(centres.shape[:-1])
-    wrap[..., :-1] = wrap_angle(centres[..., :-1, :], arrival[..., :-1, :], departure[..., :-1, :],
-                                route.senses[:-1])
-    wrap[..., -1] = 0.0
-    wrap[~valid] = np.nan
-    pulleys = np.array(route.pulley_indices)
-    contact = contact_distance(centres[..., pulleys + 1, :], arrival[..., pulleys, :], departure[..., pulleys, :])
-    contact[~valid] = np.nan
-    is_pulley = np.zeros(n, dtype=bool)
-    is_pulley[pulleys] = True
-    pins = np.flatnonzero(~is_pulley)
-    # Product of pin factors = exp(-mu * sum of pin wraps): one exp per configuration.
-    fte = pin_efficiency(wrap[..., pins].sum(axis=-1), gripper.mu_pin)
-    for i in pulleys:
-        fte = fte * pulley_efficiency(wrap[..., i], gripper.alpha)
-    return Evaluation(fte=fte, wrap=wrap, contact=contact, valid=valid, centres=centres,
-                      arrival=arrival, departure=departure, names=route.names)
+    centres = _centre_components(gripper, designs, theta1, theta2)
+    senses = route.senses
+    k = senses * route.radii
+    normals = [(-senses[0] * np.cos(route.entry_angle), -senses[0] * np.sin(route.entry_angle))]
+    for i in range(len(centres) - 1):
+        (x1, y1), (x2, y2) = centres[i], centres[i + 1]
+        normals.append(tangent_normal(x2 - x1, y2 - y1, k[i + 1] - k[i]))
+    return centres, normals, k
+
+
+def _evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
+    """Validated inputs -> Evaluation, in blocks of about ``CHUNK`` configurations along axis 0."""
+    shape = np.broadcast_shapes(designs.shape[:-1], np.shape(theta1), np.shape(theta2))
+    per_row = int(np.prod(shape[1:], dtype=np.int64)) if shape else 1
+    rows = max(1, CHUNK // max(per_row, 1))
+    if not shape or shape[0] <= rows:
+        fte, wrap, contact = _evaluate_block(gripper, designs, theta1, theta2, shape)
+    else:
+        ndim = len(shape)
+
+        def block(a, lo, hi, trailing=0):
+            # slice arrays that run along the broadcast's first axis; others broadcast as they are
+            a = np.asarray(a)
+            aligned = a.ndim - trailing
+            return a[lo:hi] if aligned == ndim and a.shape[0] > 1 else a
+
+        parts = [
+            _evaluate_block(
+                gripper,
+                block(designs, lo, lo + rows, 1),
+                block(theta1, lo, lo + rows),
+                block(theta2, lo, lo + rows),
+                (min(rows, shape[0] - lo), *shape[1:]),
+            )
+            for lo in range(0, shape[0], rows)
+        ]
+        fte, wrap, contact = (np.concatenate(p, axis=0) for p in zip(*parts, strict=True))
+    valid = np.isfinite(fte)
+    if not valid.all():
+        wrap[~valid] = np.nan
+        contact[~valid] = np.nan
+    return Evaluation(
+        fte=fte,
+        wrap=wrap,
+        contact=contact,
+        valid=valid,
+        names=gripper.route.names,
+        _inputs=(gripper, designs, theta1, theta2),
+    )
+
+
+def _evaluate_block(gripper: Gripper, designs, theta1, theta2, shape):
+    """The hot path. Works on (x, y) components and tangent normals, never on stacked points.
+
+    With ``n_in`` and ``n_out`` the left normals of the tangents into and out of an element,
+    the tangent points are ``c - s r n``, so the wrap (Eq. 8) is the angle from ``n_in`` to
+    ``n_out`` in the element's sense, and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out``.
+    Returns ``fte``, ``wrap``, ``contact`` of shapes ``shape``, ``shape + (n,)``, ``shape + (pulleys,)``.
+    """
+    route = gripper.route
+    senses = route.senses
+    centres, normals, k = _route_geometry(gripper, designs, theta1, theta2)
+    n = len(centres)
+    wraps, cos_t = [], []
+    for i in range(n - 1):
+        (ax, ay), (bx, by) = normals[i], normals[i + 1]
+        cross, dot = ax * by - ay * bx, ax * bx + ay * by
+        signed = senses[i] * _angle(cross, dot)  # in [-pi, pi]
+        wraps.append(signed + TWO_PI * (signed < 0))  # into [0, 2 pi], cheaper than np.mod
+        cos_t.append(-dot)
+    pulleys = route.pulley_indices
+    fte = pin_efficiency(sum(wraps[i] for i in range(n - 1) if i not in pulleys), gripper.mu_pin)
+    contact = np.empty(shape + (len(pulleys),))
+    for j, i in enumerate(pulleys):
+        fte = fte * pulley_efficiency_from_cos(cos_t[i], gripper.alpha)
+        (cx, cy), (nx, ny) = centres[i], centres[i + 1]
+        ax, ay = cx - k[i] * normals[i][0], cy - k[i] * normals[i][1]
+        dx, dy = cx - k[i] * normals[i + 1][0], cy - k[i] * normals[i + 1][1]
+        ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
+        contact[..., j] = np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+    fte = np.broadcast_to(fte, shape).copy()
+    # the last element is the attachment: no wrap
+    wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
+    # -1e-17 + 2 pi rounds to exactly 2 pi: that is a zero wrap.
+    wrap[wrap >= TWO_PI] = 0.0
+    return fte, wrap, contact

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["pin_efficiency", "pulley_efficiency", "bushing_alpha"]
+__all__ = ["pin_efficiency", "pulley_efficiency", "pulley_efficiency_from_cos", "bushing_alpha"]
 
 
 def pin_efficiency(wrap_angle, mu):
@@ -31,7 +31,11 @@ def pulley_efficiency(wrap_angle, alpha):
     It equals 1 at zero wrap and ``(alpha - 1) / (alpha + 1)`` at a wrap of pi.
     ``wrap_angle`` in rad, any shape; ``alpha`` > 1.
     """
-    cos_t = np.cos(np.pi - np.asarray(wrap_angle, dtype=float))
+    return pulley_efficiency_from_cos(np.cos(np.pi - np.asarray(wrap_angle, dtype=float)), alpha)
+
+
+def pulley_efficiency_from_cos(cos_t, alpha):
+    """Eq. 11 given ``cos(theta_t)`` directly (the evaluator has it without a cosine call)."""
     a2 = alpha * alpha
     # 1 + cos_t can round to a tiny negative number at zero wrap.
     radicand = np.maximum((1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0), 0.0)

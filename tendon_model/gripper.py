@@ -180,9 +180,9 @@ def paper_gripper(preset: str = "paper") -> Gripper:
     Gripper
     """
     if preset == "paper":
-        return Gripper("paper", p1_y=CALIBRATED_P1_Y, journal_radius=CALIBRATED_JOURNAL_RADIUS,
-                       description=PRESETS["paper"])
+        return Gripper(
+            "paper", p1_y=CALIBRATED_P1_Y, journal_radius=CALIBRATED_JOURNAL_RADIUS, description=PRESETS["paper"]
+        )
     if preset == "p1-on-axis":
-        return Gripper("p1-on-axis", p1_y=0.0, journal_radius=ON_AXIS_JOURNAL_RADIUS,
-                       description=PRESETS["p1-on-axis"])
+        return Gripper("p1-on-axis", p1_y=0.0, journal_radius=ON_AXIS_JOURNAL_RADIUS, description=PRESETS["p1-on-axis"])
     raise ValueError(f"`preset` must be one of {sorted(PRESETS)}; got {preset!r}")

@@ -19,7 +19,25 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tangent_points"]
+__all__ = ["tangent_points", "tangent_normal"]
+
+
+def tangent_normal(dx, dy, offset):
+    """Unit left normal ``n`` of the directed tangent, from the centre offset ``(dx, dy) = c2 - c1``.
+
+    ``offset = s2 r2 - s1 r1`` (mm). Solves ``(dx, dy) . n = offset`` with the travel direction
+    pointing from circle 1 towards circle 2. Returns ``(nx, ny)``, NaN where no tangent exists
+    (``|offset| > |c2 - c1|``) or the centres coincide. Works on components so that the hot path
+    avoids stacking arrays.
+    """
+    with np.errstate(invalid="ignore", divide="ignore"):
+        # sqrt of the sum of squares: ~10x faster than np.hypot, and no overflow at mm scales
+        inv = 1.0 / np.sqrt(dx * dx + dy * dy)
+        cos_part = offset * inv
+        sin_part = np.sqrt(1.0 - cos_part * cos_part)
+        ex, ey = dx * inv, dy * inv
+    # n = cos_part * e + sin_part * rot90(e), rot90(e) = (-ey, ex)
+    return cos_part * ex - sin_part * ey, cos_part * ey + sin_part * ex
 
 
 def tangent_points(centre1, radius1, sense1, centre2, radius2, sense2):
@@ -46,24 +64,11 @@ def tangent_points(centre1, radius1, sense1, centre2, radius2, sense2):
     """
     c1 = np.asarray(centre1, dtype=float)
     c2 = np.asarray(centre2, dtype=float)
-    delta = c2 - c1
-    distance = np.hypot(delta[..., 0], delta[..., 1])
-    offset = np.asarray(sense2) * np.asarray(radius2) - np.asarray(sense1) * np.asarray(radius1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cos_part = offset / distance
-        sin_part = np.sqrt(1.0 - cos_part * cos_part)
-        exists = np.isfinite(sin_part) & (distance > 0)
-        ex = delta[..., 0] / distance
-        ey = delta[..., 1] / distance
-    # n = cos_part * e + sin_part * rot90(e); rot90(e) = (-ey, ex)
-    nx = cos_part * ex - sin_part * ey
-    ny = cos_part * ey + sin_part * ex
+    k1 = np.asarray(sense1) * np.asarray(radius1, dtype=float)
+    k2 = np.asarray(sense2) * np.asarray(radius2, dtype=float)
+    nx, ny = tangent_normal(c2[..., 0] - c1[..., 0], c2[..., 1] - c1[..., 1], k2 - k1)
     normal = np.stack([nx, ny], axis=-1)
-    k1 = (np.asarray(sense1) * np.asarray(radius1))[..., None]
-    k2 = (np.asarray(sense2) * np.asarray(radius2))[..., None]
-    departure = c1 - k1 * normal
-    arrival = c2 - k2 * normal
-    nan = ~exists[..., None]
-    departure = np.where(nan, np.nan, departure)
-    arrival = np.where(nan, np.nan, arrival)
+    exists = np.isfinite(nx) & np.isfinite(ny)
+    departure = c1 - k1[..., None] * normal
+    arrival = c2 - k2[..., None] * normal
     return departure, arrival, exists

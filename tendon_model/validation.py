@@ -34,7 +34,5 @@ def as_angle(value, name: str) -> np.ndarray:
         raise ValueError(f"`{name}` must be finite (rad); got a NaN or infinite value")
     if arr.size and np.max(np.abs(arr)) > ANGLE_LIMIT:
         worst = arr.flat[np.argmax(np.abs(arr))]
-        raise ValueError(
-            f"`{name}` must be in radians within [-2 pi, 2 pi]; got {worst:g} (degrees given by mistake?)"
-        )
+        raise ValueError(f"`{name}` must be in radians within [-2 pi, 2 pi]; got {worst:g} (degrees given by mistake?)")
     return arr

@@ -1,0 +1,292 @@
+"""Every number the paper publishes, next to what the model gives.
+
+Pure computation: :func:`reproduction_table` returns a DataFrame; the CLI
+writes it. Claims whose paper value was used to calibrate a preset are marked
+``fitted``: they agree by construction and are not evidence for the model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE
+from .evaluation import evaluate
+from .gripper import STROKE, Gripper, paper_gripper
+
+__all__ = [
+    "reproduction_table",
+    "reproduction_markdown",
+    "stroke_grid",
+    "configuration_name",
+    "GRID_POINTS",
+    "FIGURE_TOLERANCE",
+]
+
+GRID_POINTS = 21
+"""Joint-angle samples per joint over the stroke (21 x 21 configurations)."""
+
+FIGURE_TOLERANCE = 0.01
+"""Values read off the paper's colour-scaled surface plots (Figs. 7-8) and its two-decimal
+captions: agreement within 0.01."""
+
+
+def stroke_grid(n: int = GRID_POINTS):
+    """Joint angles (theta1 (n, 1), theta2 (1, n)), rad, covering the stroke."""
+    t = np.linspace(*STROKE, n)
+    return t[:, None], t[None, :]
+
+
+def configuration_name(theta1: float, theta2: float) -> str:
+    """'stretched', 'folded' or the angles, for a configuration on the stroke grid."""
+    lo, hi = STROKE
+    if np.isclose(theta1, hi) and np.isclose(theta2, lo):
+        return "stretched (theta1=pi/2, theta2=0)"
+    if np.isclose(theta1, lo) and np.isclose(theta2, hi):
+        return "folded (theta1=0, theta2=pi/2)"
+    return f"theta1={theta1:.4f}, theta2={theta2:.4f} rad"
+
+
+def _row(preset, claim, source, paper, model, tolerance=None, unit="", verdict=None, note=""):
+    numeric = isinstance(paper, (int, float)) and isinstance(model, (int, float)) and not isinstance(paper, bool)
+    difference = float(model) - float(paper) if numeric else np.nan
+    if verdict is None:
+        if numeric:
+            verdict = "agrees" if abs(difference) <= tolerance else "disagrees"
+        else:
+            verdict = "agrees" if paper == model else "disagrees"
+    return {
+        "preset": preset,
+        "claim": claim,
+        "source": source,
+        "paper": _fmt(paper),
+        "model": _fmt(model),
+        "paper_value": float(paper) if numeric else np.nan,
+        "model_value": float(model) if numeric else np.nan,
+        "difference": difference,
+        "tolerance": np.nan if tolerance is None else float(tolerance),
+        "unit": unit,
+        "verdict": verdict,
+        "note": note,
+    }
+
+
+def _fmt(value) -> str:
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.4f}"
+    return str(value)
+
+
+def _claims_for(gripper: Gripper) -> list[dict]:
+    preset = gripper.preset
+    fitted = set(CALIBRATION_SETUP.get(preset, ((), (), ()))[2])
+    designs = {"initial_design": gripper.initial_design, "paper_optimum": gripper.paper_optimum}
+    label = {"initial_design": "initial design", "paper_optimum": "optimised design"}
+    t1d, t2d = gripper.design_theta1, gripper.design_theta2
+    at_design = {k: float(evaluate(gripper, d, t1d, t2d).fte) for k, d in designs.items()}
+    rows = []
+    for key in designs:
+        is_fitted = key in fitted
+        rows.append(
+            _row(
+                preset,
+                f"FTE of the {label[key]} at theta1 = theta2 = pi/4",
+                "Sec. IV",
+                PUBLISHED_FTE[key],
+                at_design[key],
+                5e-5,
+                verdict="fitted" if is_fitted else None,
+                note="calibration target: agrees by construction" if is_fitted else "independent of the calibration",
+            )
+        )
+    paper_gain = 100 * (PUBLISHED_FTE["paper_optimum"] / PUBLISHED_FTE["initial_design"] - 1)
+    model_gain = 100 * (at_design["paper_optimum"] / at_design["initial_design"] - 1)
+    rows.append(
+        _row(
+            preset,
+            "improvement of the optimised over the initial design at pi/4",
+            "Sec. IV, V-1",
+            25.0,
+            model_gain,
+            0.5,
+            unit="%",
+            note=f"the paper's own two FTEs give {paper_gain:.2f} %",
+        )
+    )
+
+    theta1, theta2 = stroke_grid()
+    t1 = np.broadcast_to(theta1, (GRID_POINTS, GRID_POINTS))
+    t2 = np.broadcast_to(theta2, (GRID_POINTS, GRID_POINTS))
+    extremes = {
+        # design: (figure, lowest (caption), highest (caption), highest (text), text's lowest location)
+        "initial_design": ("Fig. 7", 0.61, 0.66, 0.65),
+        "paper_optimum": ("Fig. 8", 0.76, 0.83, 0.79),
+    }
+    for key, (fig, low, high_caption, high_text) in extremes.items():
+        result = evaluate(gripper, designs[key], theta1, theta2)
+        fte = result.fte
+        i_low, i_high = np.unravel_index(np.nanargmin(fte), fte.shape), np.unravel_index(np.nanargmax(fte), fte.shape)
+        where_low = configuration_name(t1[i_low], t2[i_low])
+        where_high = configuration_name(t1[i_high], t2[i_high])
+        name = label[key]
+        rows += [
+            _row(
+                preset,
+                f"lowest FTE of the {name} over the stroke",
+                f"{fig} caption, Sec. IV",
+                low,
+                float(fte[i_low]),
+                FIGURE_TOLERANCE,
+            ),
+            _row(
+                preset,
+                f"where the {name}'s FTE is lowest",
+                f"{fig} caption",
+                "stretched (theta1=pi/2, theta2=0)",
+                where_low,
+                note="Sec. IV's text says the initial design's lowest is at the most folded position"
+                if key == "initial_design"
+                else "",
+            ),
+            _row(
+                preset,
+                f"highest FTE of the {name} over the stroke",
+                f"{fig} caption",
+                high_caption,
+                float(fte[i_high]),
+                FIGURE_TOLERANCE,
+            ),
+            _row(
+                preset,
+                f"highest FTE of the {name} over the stroke (text)",
+                "Sec. IV text",
+                high_text,
+                float(fte[i_high]),
+                FIGURE_TOLERANCE,
+                note=f"the text contradicts the {fig} caption ({high_caption})",
+            ),
+            _row(
+                preset,
+                f"where the {name}'s FTE is highest",
+                f"{fig} caption",
+                "folded (theta1=0, theta2=pi/2)",
+                where_high,
+            ),
+        ]
+        contact = result.contact  # (21, 21, 2)
+        i_c = np.unravel_index(np.nanargmin(contact), contact.shape)
+        pulley = ("P1", "P2")[i_c[2]]
+        keeps = bool(np.nanmin(contact) >= 0)
+        where_c = f"{pulley}, smallest at {configuration_name(t1[i_c[:2]], t2[i_c[:2]])} (first of ties)"
+        paper_claim = True if key == "paper_optimum" else "not stated"
+        rows.append(
+            _row(
+                preset,
+                f"the {name} keeps contact with both pulleys over the whole stroke",
+                "Sec. VI",
+                paper_claim,
+                keeps,
+                verdict=None if key == "paper_optimum" else ("n/a"),
+                note=f"smallest contact distance over the 21 x 21 grid: {np.nanmin(contact):.3f} mm, {where_c}",
+            )
+        )
+        rows.append(
+            _row(
+                preset,
+                f"smallest contact distance of the {name} over the stroke",
+                "model only",
+                "n/a",
+                f"{np.nanmin(contact):.3f} mm ({where_c})",
+                verdict="n/a",
+                note="positive: the tendon touches the pulley",
+            )
+        )
+
+    wrap = evaluate(gripper, gripper.paper_optimum, t1d, t2d).wrap[..., gripper.route.names.index("RP2")]
+    rows.append(
+        _row(
+            preset,
+            "RP2's wrap in the optimised design (RP2 redundant)",
+            "Sec. V-2",
+            0.0,
+            float(wrap),
+            FIGURE_TOLERANCE,
+            unit="rad",
+            note="the paper calls RP2 possibly redundant; a wrap near 0 means it carries no load",
+        )
+    )
+    for row in rows:
+        if not row["unit"] and row["claim"].startswith(("FTE", "lowest", "highest")):
+            row["unit"] = "-"
+    return rows
+
+
+def reproduction_table(presets=("paper", "p1-on-axis")) -> pd.DataFrame:
+    """One row per published claim and preset.
+
+    Columns: preset, claim, source, paper, model (as text), paper_value, model_value,
+    difference (model - paper), tolerance, unit, verdict (agrees / disagrees / fitted / n/a), note.
+    """
+    rows = []
+    for preset in presets:
+        rows += _claims_for(paper_gripper(preset))
+    return pd.DataFrame(rows)
+
+
+def _markdown_table(frame: pd.DataFrame, columns: list[str]) -> str:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for _, row in frame.iterrows():
+        cells = []
+        for c in columns:
+            v = row[c]
+            if isinstance(v, float):
+                v = "" if np.isnan(v) else f"{v:+.4f}" if c == "difference" else f"{v:g}"
+            cells.append(str(v).replace("|", "\\|"))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def reproduction_markdown(table: pd.DataFrame, calibrations=()) -> str:
+    """The reproduction report as markdown: one table per preset, the discrepancy spelt out."""
+    out = [
+        "# Reproduction of the paper's published numbers",
+        "",
+        "Every number the paper publishes about its gripper, next to what this model gives. "
+        "Verdicts: `agrees` within the tolerance (half a unit of the last printed digit for the text's "
+        f"numbers, {FIGURE_TOLERANCE} for values read off the figures and their two-decimal captions), "
+        "`fitted` where the preset was calibrated to that very number (agreement by construction, not "
+        "evidence), `disagrees` otherwise, `n/a` where the paper states nothing to compare.",
+        "",
+    ]
+    for cal in calibrations:
+        params = ", ".join(f"{k} = {v:.6f} mm" for k, v in cal.parameters.items())
+        res = ", ".join(f"{k}: {v:.1e}" for k, v in cal.residuals.items())
+        out.append(f"- Preset `{cal.preset}`: {params} (least squares; residuals {res}).")
+    out.append("")
+    for preset, part in table.groupby("preset", sort=False):
+        n_dis = int((part["verdict"] == "disagrees").sum())
+        out += [f"## Preset `{preset}`", "", f"{len(part)} claims, {n_dis} disagree.", ""]
+        out.append(
+            _markdown_table(part, ["claim", "source", "paper", "model", "difference", "tolerance", "verdict", "note"])
+        )
+        out.append("")
+    cal = table[(table["preset"] == "paper") & table["claim"].str.contains("optimised design keeps contact")]
+    alt = table[(table["preset"] == "p1-on-axis") & table["claim"].str.startswith("FTE of the optimised")]
+    if len(cal) and len(alt):
+        out += [
+            "## The discrepancy",
+            "",
+            "No reading of the paper's undisclosed parameters satisfies all of its claims at once:",
+            "",
+            f"- Calibrated to both published efficiencies (`paper`), the paper's optimised design "
+            f"**loses contact with P1** near the folded end of the stroke ({cal['note'].iloc[0]}), "
+            "although the paper says contact is kept over the full stroke.",
+            f"- With P1 on the base's axis (`p1-on-axis`), that contact is kept, but the optimised design's "
+            f"FTE at pi/4 is {alt['model'].iloc[0]}, not the published {alt['paper'].iloc[0]}.",
+            "",
+            "The `paper` preset is the default; studies report contact over the stroke for every optimum.",
+            "",
+        ]
+    return "\n".join(out)
