@@ -1,0 +1,7 @@
+"""``python -m tendon_model``: the ``tendon`` command line."""
+
+import sys
+
+from tendon_model.cli import main
+
+sys.exit(main())
