@@ -1,0 +1,266 @@
+"""The optimisers and one task's run: pymoo GA, CMA-ES, DE, NSGA-II and scipy SLSQP.
+
+Every algorithm object is built fresh for each run (pymoo shares default operator objects
+between instances), gets an explicit seed, and stops on the evaluation budget counted by
+:class:`~tendon_model.studies.problems.EvaluationCounter`, not by pymoo's own count.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..cost import design_objectives
+from ..evaluation import evaluate
+from ..gripper import STROKE, VARIABLES, Gripper, paper_gripper
+from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
+from .problems import BudgetExhausted, EvaluationCounter, make_problem
+
+__all__ = ["TaskResult", "run_task", "build_algorithm", "stroke_summary", "initial_point", "STROKE_GRID"]
+
+STROKE_GRID = 21
+"""Points per joint of the stroke grid for ``fte_min_stroke`` / ``contact_min_stroke``."""
+
+
+@dataclass
+class TaskResult:
+    """What one task produces: its ``runs`` row, its generation rows and (NSGA-II) its front."""
+
+    run: dict
+    generations: list[dict] = field(default_factory=list)
+    pareto: list[dict] = field(default_factory=list)
+    model_time: float = 0.0
+
+
+def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
+    """The paper's initial design clipped into the bounds, and a note on what was clipped."""
+    x0 = np.asarray(gripper.initial_design, dtype=float)
+    clipped = np.clip(x0, gripper.lower, gripper.upper)
+    changed = [
+        f"{VARIABLES[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]
+    ]
+    note = ("initial design clipped into the bounds: " + ", ".join(changed)) if changed else ""
+    return clipped, note
+
+
+def stroke_summary(gripper: Gripper, x, n: int = STROKE_GRID) -> tuple[float, float]:
+    """Lowest FTE and smallest contact distance (mm, both pulleys) over an ``n`` x ``n`` stroke grid.
+
+    Invalid configurations (no tendon path) give NaN FTE and ``-inf`` contact.
+    """
+    t = np.linspace(STROKE[0], STROKE[1], n)
+    t1, t2 = np.meshgrid(t, t, indexing="ij")
+    ev = evaluate(gripper, np.asarray(x, dtype=float), t1, t2)
+    if not np.all(ev.valid):
+        return float("nan"), float("-inf")
+    return float(np.min(ev.fte)), float(np.min(ev.contact))
+
+
+def _budget_termination(counter: EvaluationCounter):
+    from pymoo.core.termination import Termination
+
+    class BudgetTermination(Termination):
+        def _update(self, algorithm):
+            return counter.n_evals / counter.budget
+
+    return BudgetTermination()
+
+
+def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
+    """A fresh pymoo algorithm object for ``name`` with ``options`` (defaults filled in).
+
+    Parameters
+    ----------
+    name : {"ga", "de", "cmaes", "nsga2"}
+    options : dict
+        As validated by :mod:`tendon_model.studies.config`.
+    gripper : Gripper
+        For the bounds and the initial design (``cmaes.x0 = "initial"``).
+    seed : int
+        Seeds a random starting point for CMA-ES.
+    """
+    opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[name].items()}
+    opts.update(options)
+    if name == "ga":
+        from pymoo.algorithms.soo.nonconvex.ga import GA
+        from pymoo.operators.crossover.sbx import SBX
+        from pymoo.operators.mutation.pm import PM
+        from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+        return GA(pop_size=opts["pop_size"], sampling=FloatRandomSampling(), crossover=SBX(), mutation=PM(),
+                  eliminate_duplicates=opts["eliminate_duplicates"])
+    if name == "de":
+        from pymoo.algorithms.soo.nonconvex.de import DE
+        from pymoo.operators.sampling.lhs import LHS
+
+        return DE(pop_size=opts["pop_size"], sampling=LHS(), variant=opts["variant"], CR=opts["CR"], F=opts["F"])
+    if name == "cmaes":
+        from pymoo.algorithms.soo.nonconvex.cmaes import CMAES
+
+        lo, hi = np.asarray(gripper.lower), np.asarray(gripper.upper)
+        if opts["x0"] == "initial":
+            x0 = initial_point(gripper)[0]
+        else:
+            x0 = lo + np.random.default_rng(seed).random(len(lo)) * (hi - lo)
+        kwargs = {"pop_size": opts["pop_size"]} if opts["pop_size"] else {}
+        return CMAES(x0=x0, sigma=opts["sigma"], restarts=opts["restarts"], tolfun=1e-12, tolx=1e-12, **kwargs)
+    if name == "nsga2":
+        from pymoo.algorithms.moo.nsga2 import NSGA2
+        from pymoo.operators.crossover.sbx import SBX
+        from pymoo.operators.mutation.pm import PM
+        from pymoo.operators.sampling.rnd import FloatRandomSampling
+
+        return NSGA2(pop_size=opts["pop_size"], sampling=FloatRandomSampling(), crossover=SBX(), mutation=PM(),
+                     eliminate_duplicates=True)
+    raise ValueError(f"`algorithm` {name!r} is not a pymoo algorithm; expected one of ga, de, cmaes, nsga2")
+
+
+def _generation_row(task: Task, generation: int, counter: EvaluationCounter) -> dict:
+    return {
+        "generation": generation,
+        "n_evals": counter.n_evals,
+        "best_cost": counter.best_cost,
+        "best_fte": counter.best_fte,
+    }
+
+
+def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+    from pymoo.core.callback import Callback
+    from pymoo.optimize import minimize
+
+    problem = make_problem(task.problem, counter)
+    algorithm = build_algorithm(task.algorithm, task.options, counter.gripper, seed)
+    rows = result.generations
+
+    class Recorder(Callback):
+        def notify(self, algorithm):
+            if not rows or rows[-1]["n_evals"] != counter.n_evals:
+                rows.append(_generation_row(task, len(rows) + 1, counter))
+
+    res = minimize(problem, algorithm, termination=_budget_termination(counter), seed=seed, callback=Recorder(),
+                   verbose=False, copy_algorithm=False, copy_termination=False)
+    if not rows or rows[-1]["n_evals"] != counter.n_evals:
+        rows.append(_generation_row(task, len(rows) + 1, counter))
+    message = f"{len(rows)} generations"
+    if task.algorithm == "nsga2":
+        X = np.atleast_2d(res.X)
+        F = np.atleast_2d(res.F)
+        keep = design_objectives(counter.gripper, X, task.theta1, task.theta2).valid
+        X, F = X[keep], F[keep]
+        obj = design_objectives(counter.gripper, X, task.theta1, task.theta2)
+        order = np.lexsort((F[:, 1], F[:, 0]))
+        for i in order:
+            result.pareto.append({**dict(zip(VARIABLES, map(float, X[i]), strict=True)),
+                                  "fte_design": float(obj.fte[i]), "contact_margin": float(obj.contact_margin[i])})
+        best = order[int(np.argmin(obj.cost[order]))]
+        message += f"; front of {len(order)} designs; best design = front member with the lowest paper cost"
+        return X[best], message
+    return counter.best_x, message
+
+
+def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+    from scipy.optimize import minimize
+    from scipy.stats import qmc
+
+    g = counter.gripper
+    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+    bounds = list(zip(lo, hi, strict=True))
+    rows = result.generations
+    notes = []
+    log = task.options["objective"] == "log-cost"
+    if log:
+        notes.append("SLSQP on log F(p)")
+    if task.algorithm == "slsqp":
+        x0, note = initial_point(g)
+        starts = [x0]
+        if note:
+            notes.append(note)
+    else:
+        n = task.options["n_starts"]
+        starts = list(qmc.scale(qmc.LatinHypercube(d=len(lo), seed=seed).random(n), lo, hi))
+        notes.append(f"{n} starts by Latin hypercube (seed {seed})")
+
+    def record(_xk=None):
+        if not rows or rows[-1]["n_evals"] != counter.n_evals:
+            rows.append(_generation_row(task, len(rows) + 1, counter))
+
+    statuses = []
+    for k, x0 in enumerate(starts):
+        cap = counter.n_evals + counter.remaining // (len(starts) - k)
+        if counter.remaining <= 0:
+            statuses.append("budget exhausted before start")
+            continue
+
+        def fun(x, cap=cap):
+            if counter.n_evals >= cap:
+                raise BudgetExhausted
+            value = counter.evaluate_one(x)
+            return float(np.log(value)) if log else value
+
+        try:
+            res = minimize(fun, x0, method="SLSQP", bounds=bounds, callback=record,
+                           options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]})
+            statuses.append(str(res.message))
+        except BudgetExhausted:
+            statuses.append("stopped: evaluation budget reached")
+        record()
+    counts = {s: statuses.count(s) for s in dict.fromkeys(statuses)}
+    notes.append("; ".join(f"{s}" + (f" (x{c})" if c > 1 else "") for s, c in counts.items()))
+    return counter.best_x, "; ".join(notes)
+
+
+def run_task(task: Task) -> TaskResult:
+    """Run one (algorithm, seed) task serially and return its rows.
+
+    A failure inside the optimiser gives ``status = "failed"`` with the error in ``message``.
+    """
+    start = time.perf_counter()
+    gripper = paper_gripper(task.preset)
+    counter = EvaluationCounter(gripper, task.theta1, task.theta2, task.budget)
+    seed = algorithm_seed(task.algorithm, task.seed)
+    result = TaskResult(run={})
+    status = "ok"
+    try:
+        if task.algorithm in ("slsqp", "slsqp-multistart"):
+            best_x, message = _run_slsqp(task, counter, seed, result)
+        else:
+            best_x, message = _run_pymoo(task, counter, seed, result)
+    except Exception as exc:  # noqa: BLE001 - recorded in the run's row
+        status, message, best_x = "failed", f"{type(exc).__name__}: {exc}", counter.best_x
+    if best_x is None:
+        best_x = np.full(len(VARIABLES), np.nan)
+        status = "failed"
+    best_x = np.asarray(best_x, dtype=float)
+    if np.all(np.isfinite(best_x)):
+        obj = design_objectives(gripper, best_x, task.theta1, task.theta2)
+        best_cost, fte = float(obj.cost), float(obj.fte)
+        fte_min, contact_min = stroke_summary(gripper, best_x)
+    else:
+        best_cost = fte = fte_min = contact_min = float("nan")
+    result.run = {
+        "study": task.study,
+        "task_id": task.task_id,
+        "algorithm": task.algorithm,
+        "seed": int(task.seed),
+        "problem": task.problem,
+        "preset": task.preset,
+        "theta1": float(task.theta1),
+        "theta2": float(task.theta2),
+        "options": json.dumps(task.options, sort_keys=True),
+        "budget": int(task.budget),
+        "n_evals": int(counter.n_evals),
+        **dict(zip(VARIABLES, map(float, best_x), strict=True)),
+        "best_cost": best_cost,
+        "fte_design": fte,
+        "fte_min_stroke": fte_min,
+        "contact_min_stroke": contact_min,
+        "in_contact_stroke": bool(contact_min >= 0),
+        "wall_time_s": time.perf_counter() - start,
+        "status": status,
+        "message": message,
+    }
+    result.model_time = counter.model_time
+    return result

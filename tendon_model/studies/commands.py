@@ -1,0 +1,150 @@
+"""``tendon study run|list|show`` and ``tendon compare``: registered by :mod:`tendon_model.cli`."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+__all__ = ["register", "cmd_study_run", "cmd_study_list", "cmd_study_show", "cmd_compare"]
+
+_STUDY_HELP = """\
+Run an optimisation study described by a TOML file (see studies/*.toml).
+
+One task per (algorithm, seed); tasks run in parallel, each serially and vectorised.
+Each finished task writes results/<study>/parts/<task_id>.parquet atomically; a re-run
+skips finished tasks, so an interrupted study (even kill -9) completes on restart with
+exactly the rows of an uninterrupted one. At the end runs.parquet, generations.parquet
+and (NSGA-II) pareto.parquet are assembled. The numbers do not depend on --jobs or
+--backend. A part file of another study or of an edited study file is an error (exit 2):
+delete results/<study>/ to start over.
+"""
+
+_COMPARE_HELP = """\
+Compare optimisers from stored study results only; writes results/compare.md and
+results/compare.parquet: one row per (study, algorithm) with best / median / worst FTE at
+the design configuration across seeds, share of runs that keep contact over the stroke,
+evaluations to reach FTE targets, median wall time; plus the paper's optimum and the
+initial design re-evaluated in the model. By default compares the study `all` if
+results/all/runs.parquet exists, else every study folder found.
+"""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text!r}")
+    return value
+
+
+def _float_list(text: str) -> list[float]:
+    try:
+        values = [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be comma-separated numbers; got {text!r}") from None
+    if not values or not all(0 < v <= 1 for v in values):
+        raise argparse.ArgumentTypeError(f"must be FTE values in (0, 1]; got {text!r}")
+    return values
+
+
+def cmd_study_run(args) -> int:
+    """Run a study file; print a one-line summary. Exit 0, or 1 if some task failed."""
+    from ..paths import results_dir
+    from .config import load_study
+    from .runner import run_study
+
+    study = load_study(args.study)
+    summary = run_study(study, results_dir(args.results), jobs=args.jobs, backend=args.backend,
+                        scheduler=args.scheduler, progress=None if not args.quiet else False)
+    best = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
+    print(f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
+          f"{summary.n_failed} failed), best FTE {best}, {summary.wall_time_s:.1f} s -> {summary.out_dir}")
+    return 1 if summary.n_failed else 0
+
+
+def cmd_study_list(args) -> int:
+    """List the study files of a folder with their algorithms, seeds and budget."""
+    from .config import load_study
+
+    folder = Path(args.dir)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: no such folder")
+    files = sorted(folder.glob("*.toml"))
+    if not files:
+        print(f"{folder}: no study files")
+    for path in files:
+        s = load_study(path)
+        algos = ", ".join(r.algorithm for r in s.runs)
+        print(f"{path}: {s.name}: {algos}; {len(s.seeds)} seeds; budget {max(r.budget for r in s.runs)}"
+              f"; {len(s.tasks())} tasks")
+    return 0
+
+
+def cmd_study_show(args) -> int:
+    """Print a study file's settings after validation, defaults filled in."""
+    from .config import load_study
+
+    s = load_study(args.study)
+    info = {
+        "name": s.name, "file": str(s.path), "sha256": s.sha256, "preset": s.preset, "theta1": s.theta1,
+        "theta2": s.theta2, "seeds": list(s.seeds),
+        "runs": [{"algorithm": r.algorithm, "problem": r.problem, "budget": r.budget, "options": r.options}
+                 for r in s.runs],
+        "tasks": [t.task_id for t in s.tasks()],
+    }
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+def cmd_compare(args) -> int:
+    """Write results/compare.md and compare.parquet; print the markdown's path."""
+    from ..paths import results_dir
+    from .compare import DEFAULT_TARGETS, compare
+
+    md, pq = compare(results_dir(args.results), args.study or None, args.targets or DEFAULT_TARGETS)
+    print(f"wrote {md} and {pq}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``study`` (run, list, show) and ``compare`` to the ``tendon`` command line."""
+    study = subparsers.add_parser("study", help="run and inspect optimisation studies (studies/*.toml)",
+                                  description="Optimisation studies: declarative TOML files in studies/.")
+    sub = study.add_subparsers(dest="study_command", metavar="SUBCOMMAND", required=True)
+
+    run = sub.add_parser("run", help="run a study (resumable) into RESULTS/<study>/", description=_STUDY_HELP,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    run.add_argument("study", metavar="STUDY.toml", help="study file, e.g. studies/ga.toml")
+    run.add_argument("--results", metavar="DIR", default=None,
+                     help="results folder (default: $TENDON_RESULTS or ./results)")
+    run.add_argument("--jobs", type=_positive_int, default=2, metavar="N",
+                     help="tasks run in parallel (default 2; 1 runs in this process)")
+    run.add_argument("--backend", choices=("loky", "dask"), default="loky",
+                     help="joblib backend: loky = local processes (default); dask = an existing Dask cluster")
+    run.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                     help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (with --backend dask)")
+    run.add_argument("--quiet", action="store_true", help="no progress display (it is off anyway without a TTY)")
+    run.set_defaults(func=cmd_study_run)
+
+    lst = sub.add_parser("list", help="list study files with their algorithms, seeds and budgets",
+                         description="List the study files in a folder (default: studies/).")
+    lst.add_argument("dir", nargs="?", default="studies", metavar="DIR", help="folder of study files")
+    lst.set_defaults(func=cmd_study_list)
+
+    show = sub.add_parser("show", help="print a study's validated settings as JSON",
+                          description="Validate a study file and print its settings, defaults filled in.")
+    show.add_argument("study", metavar="STUDY.toml")
+    show.set_defaults(func=cmd_study_show)
+
+    cmp_ = subparsers.add_parser("compare", help="compare optimisers from stored results: results/compare.{md,parquet}",
+                                 description=_COMPARE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    cmp_.add_argument("--results", metavar="DIR", default=None,
+                      help="results folder (default: $TENDON_RESULTS or ./results)")
+    cmp_.add_argument("--study", action="append", metavar="NAME",
+                      help="study folder to include (repeatable); default: `all` if present, else every study")
+    cmp_.add_argument("--targets", type=_float_list, default=None, metavar="F1,F2,...",
+                      help="FTE targets for evaluations-to-target (default 0.70,0.72,0.74,0.75)")
+    cmp_.set_defaults(func=cmd_compare)

@@ -1,0 +1,276 @@
+"""Compare algorithms from stored study results only: ``results/compare.{md,parquet}``.
+
+One row per (study, algorithm): best / median / worst FTE at the design configuration across
+seeds, the share of runs whose best design keeps contact over the whole stroke, runtime to
+FTE targets (COCO style: per target, the median evaluations to first reach it among the runs
+that reach it, and the share of runs that do), median evaluations and wall time. Two
+reference rows re-evaluate the paper's reported optimum and its initial design (as published
+and clipped into the bounds) in our model.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .. import __version__
+from ..cost import design_objectives
+from ..gripper import VARIABLES, paper_gripper
+from ..io import write_parquet_atomic, write_text_atomic
+from .algorithms import initial_point, stroke_summary
+from .storage import git_commit, read_metadata
+
+__all__ = ["DEFAULT_TARGETS", "GLOBAL_ALGORITHMS", "LOCAL_ALGORITHM", "compare", "default_studies",
+           "comparison_table"]
+
+DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.75)
+"""FTE targets for runtime-to-target. The clipped initial design has FTE ~0.58, the
+single-start SLSQP optimum ~0.71 and the best global runs ~0.75-0.76 (paper preset), so
+these separate "as good as the local optimum" from "near the best seen"."""
+
+GLOBAL_ALGORITHMS = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart")
+LOCAL_ALGORITHM = "slsqp"
+_ALGO_ORDER = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart", "slsqp")
+
+
+def default_studies(results: Path) -> list[str]:
+    """``["all"]`` if ``results/all/runs.parquet`` exists, else every study folder with a runs.parquet."""
+    results = Path(results)
+    if (results / "all" / "runs.parquet").is_file():
+        return ["all"]
+    return sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+
+
+def _target_key(t: float) -> str:
+    return f"{t:.3f}".rstrip("0").rstrip(".").replace(".", "_")
+
+
+def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+    folder = results / name
+    runs_path, gens_path = folder / "runs.parquet", folder / "generations.parquet"
+    for p in (runs_path, gens_path):
+        if not p.is_file():
+            raise FileNotFoundError(f"{p}: not found; run `tendon study run studies/{name}.toml` first")
+    try:
+        return pd.read_parquet(runs_path), pd.read_parquet(gens_path), read_metadata(runs_path)
+    except Exception as exc:  # noqa: BLE001 - report unreadable files by name
+        raise ValueError(f"{runs_path.parent}: unreadable results ({type(exc).__name__}: {exc})") from None
+
+
+def _first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
+    """Per task: the cumulative evaluations at which ``best_fte`` first reaches ``target``."""
+    hit = gens[gens["best_fte"] >= target]
+    return hit.groupby("task_id")["n_evals"].min()
+
+
+def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataFrame:
+    """The comparison as a frame (see the module docstring); reads stored results only."""
+    results = Path(results)
+    names = list(studies) if studies else default_studies(results)
+    if not names:
+        raise FileNotFoundError(f"{results}: no study results found (no */runs.parquet); run `tendon study run` first")
+    rows, presets, thetas, hashes = [], set(), set(), []
+    for name in names:
+        runs, gens, meta = _load(results, name)
+        hashes.append(meta.get("tendon.study_sha256", "unknown"))
+        presets.update(runs["preset"].unique())
+        thetas.update(zip(runs["theta1"], runs["theta2"], strict=True))
+        algos = sorted(runs["algorithm"].unique(), key=lambda a: _ALGO_ORDER.index(a) if a in _ALGO_ORDER else 99)
+        for algo in algos:
+            r = runs[runs["algorithm"] == algo]
+            g = gens[gens["algorithm"] == algo]
+            ok = r[r["status"] == "ok"]
+            fte = ok["fte_design"]
+            inc = ok[ok["in_contact_stroke"]]
+            row = {
+                "kind": "algorithm",
+                "study": name,
+                "algorithm": algo,
+                "n_runs": len(r),
+                "n_failed": int((r["status"] != "ok").sum()),
+                "budget": int(r["budget"].max()),
+                "fte_best": float(fte.max()) if len(fte) else math.nan,
+                "fte_median": float(fte.median()) if len(fte) else math.nan,
+                "fte_worst": float(fte.min()) if len(fte) else math.nan,
+                "fte_best_in_contact": float(inc["fte_design"].max()) if len(inc) else math.nan,
+                "share_in_contact": float(ok["in_contact_stroke"].mean()) if len(ok) else math.nan,
+                "contact_min_stroke_median": float(ok["contact_min_stroke"].median()) if len(ok) else math.nan,
+                "best_cost_best": float(ok["best_cost"].min()) if len(ok) else math.nan,
+                "n_evals_median": float(r["n_evals"].median()),
+            }
+            for t in targets:
+                hits = _first_hits(g, t).reindex(r["task_id"])
+                k = _target_key(t)
+                row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
+                row[f"reached_{k}_share"] = float(hits.notna().mean())
+            row["wall_time_median_s"] = float(r["wall_time_s"].median())
+            design = r.loc[ok["fte_design"].idxmax()] if len(ok) else None
+            row["best_design"] = (
+                json.dumps({v: round(float(design[v]), 4) for v in VARIABLES}) if design is not None else ""
+            )
+            rows.append(row)
+    preset = sorted(presets)[0] if len(presets) == 1 else "paper"
+    theta1, theta2 = sorted(thetas)[0] if len(thetas) == 1 else (math.pi / 4, math.pi / 4)
+    gripper = paper_gripper(preset)
+    clipped, _ = initial_point(gripper)
+    refs = [
+        ("paper-optimum", np.asarray(gripper.paper_optimum, dtype=float)),
+        ("initial-design", np.asarray(gripper.initial_design, dtype=float)),
+        ("initial-design-clipped", clipped),
+    ]
+    for label, x in refs:
+        obj = design_objectives(gripper, x, theta1, theta2)
+        fte_min, contact_min = stroke_summary(gripper, x)
+        rows.append({
+            "kind": "reference",
+            "study": "",
+            "algorithm": label,
+            "n_runs": 0,
+            "fte_best": float(obj.fte),
+            "fte_median": float(obj.fte),
+            "fte_worst": float(obj.fte),
+            "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
+            "share_in_contact": float(contact_min >= 0),
+            "contact_min_stroke_median": contact_min,
+            "best_cost_best": float(obj.cost),
+            "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(VARIABLES)}),
+        })
+    frame = pd.DataFrame(rows)
+    frame.attrs.update(preset=preset, theta1=theta1, theta2=theta2, studies=names, hashes=hashes)
+    return frame
+
+
+def _fmt(x, digits=4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    if isinstance(x, float) and (abs(x) >= 1e6):
+        return f"{x:.3g}"
+    return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+
+
+def _markdown(frame: pd.DataFrame, targets) -> str:
+    a = frame[frame["kind"] == "algorithm"]
+    refs = frame[frame["kind"] == "reference"].set_index("algorithm")
+    preset, t1, t2 = frame.attrs["preset"], frame.attrs["theta1"], frame.attrs["theta2"]
+    lines = [
+        "# Comparison of optimisers",
+        "",
+        f"Studies: {', '.join(frame.attrs['studies'])}. Preset `{preset}`, design configuration "
+        f"theta1 = {t1:.4f}, theta2 = {t2:.4f} rad. Read from stored results only (`tendon compare`).",
+        "",
+        "FTE is at the design configuration, for each run's best design (lowest paper cost; NSGA-II: the front "
+        "member with the lowest paper cost). *In contact* = the design keeps contact with both pulleys over a "
+        "21 x 21 grid of the stroke.",
+        "",
+        "## Algorithms",
+        "",
+        "| study | algorithm | runs | budget | FTE best | FTE median | FTE worst | best FTE in contact "
+        "| in contact | median evals | median wall time (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.budget)} | {_fmt(r.fte_best)} | {_fmt(r.fte_median)} "
+            f"| {_fmt(r.fte_worst)} | {_fmt(r.fte_best_in_contact)} | {r.share_in_contact:.0%} "
+            f"| {r.n_evals_median:.0f} | {r.wall_time_median_s:.2f} |"
+        )
+    lines += [
+        "",
+        "## Evaluations to reach an FTE target",
+        "",
+        "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
+        "best-so-far design first reaches it (among the runs that reach it), and the share of runs that reach it "
+        "within the budget. Targets: " + ", ".join(f"{t:.2f}" for t in targets) + " (the clipped initial design "
+        "has FTE " + _fmt(refs.loc["initial-design-clipped", "fte_best"]) + ").",
+        "",
+        "| study | algorithm | " + " | ".join(f"FTE >= {t:.2f}" for t in targets) + " |",
+        "|---|---|" + "---|" * len(targets),
+    ]
+    for _, r in a.iterrows():
+        cells = []
+        for t in targets:
+            k = _target_key(t)
+            med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
+            cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+        lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "## Reference designs, re-evaluated in our model",
+        "",
+        "| design | FTE | paper cost F(p) | smallest contact over the stroke (mm) | keeps contact |",
+        "|---|---|---|---|---|",
+    ]
+    for label, r in refs.iterrows():
+        keeps = "yes" if r.share_in_contact >= 1 else "no"
+        lines.append(f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} "
+                     f"| {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |")
+    # plain answers
+    lines += ["", "## Answers", ""]
+    glob = a[a["algorithm"].isin(GLOBAL_ALGORITHMS)]
+    local = a[a["algorithm"] == LOCAL_ALGORITHM]
+    g_best = glob["fte_best_in_contact"].max() if len(glob) else math.nan
+    l_best = local["fte_best_in_contact"].max() if len(local) else math.nan
+    if math.isfinite(g_best) and math.isfinite(l_best):
+        who = glob.loc[glob["fte_best_in_contact"].idxmax()]
+        diff = g_best - l_best
+        verdict = "better" if diff > 5e-5 else ("no better" if diff > -5e-5 else "worse")
+        lines.append(
+            f"- **Global vs local optimum.** The best global optimum that keeps contact over the stroke "
+            f"({who.algorithm}, study {who.study}) has FTE {g_best:.4f}; the local optimum (single-start SLSQP from "
+            f"the clipped initial design) has FTE {l_best:.4f}. The global optimum is {verdict}: "
+            f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
+        )
+    else:
+        lines.append("- **Global vs local optimum.** Not answerable from these studies: they need both a global "
+                     "algorithm and single-start `slsqp` runs that keep contact (run `make studies`).")
+    po = refs.loc["paper-optimum"]
+    if po.share_in_contact >= 1:
+        lines.append(f"- **Paper's optimum.** Feasible: it keeps contact over the whole stroke (smallest contact "
+                     f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}.")
+    else:
+        lines.append(
+            f"- **Paper's optimum.** Not feasible under preset `{preset}`: it loses contact during the stroke "
+            f"(smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
+            f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+        )
+    if math.isfinite(g_best):
+        lines.append(f"- Best global FTE in contact vs the paper's reported optimum: "
+                     f"{100 * (g_best - po.fte_best):+.2f} FTE points.")
+    return "\n".join(lines) + "\n"
+
+
+def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]:
+    """Write ``results/compare.md`` and ``results/compare.parquet`` from stored study results.
+
+    Parameters
+    ----------
+    results : path
+        The results folder.
+    studies : list of str, optional
+        Study folder names; default :func:`default_studies`.
+    targets : sequence of float
+        FTE targets for runtime-to-target.
+
+    Returns
+    -------
+    (Path, Path)
+        The markdown and parquet files written.
+    """
+    results = Path(results)
+    frame = comparison_table(results, studies, targets)
+    md = _markdown(frame, targets)
+    meta = {
+        "tendon.version": __version__,
+        "tendon.git_commit": git_commit(),
+        "tendon.preset": json.dumps(paper_gripper(frame.attrs["preset"]).parameters(), sort_keys=True),
+        "tendon.study": ",".join(frame.attrs["studies"]),
+        "tendon.study_sha256": ",".join(frame.attrs["hashes"]),
+        "tendon.compare.targets": json.dumps(list(targets)),
+    }
+    pq_path = write_parquet_atomic(results / "compare.parquet", frame.reset_index(drop=True), meta)
+    md_path = write_text_atomic(results / "compare.md", md)
+    return md_path, pq_path

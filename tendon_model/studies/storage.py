@@ -1,0 +1,197 @@
+"""Results on disk: part files per task, and the assembled study tables.
+
+Layout and schemas are those of ``results/README.md``. A part file
+(``results/<study>/parts/<task_id>.parquet``) holds the task's ``runs`` row as its table,
+and its generation and Pareto rows as exact JSON in the schema metadata, beside the
+metadata keys every results file carries. Part files are written atomically; one whose
+study name or study-file hash differs from the study being run, or that cannot be read,
+is an error naming the file, never silently reused.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from functools import lru_cache
+from pathlib import Path
+
+import pandas as pd
+
+from .. import __version__
+from ..gripper import VARIABLES, paper_gripper
+from ..io import write_parquet_atomic
+from ..paths import PROJECT_ROOT
+from .algorithms import TaskResult
+from .config import Study, StudyError
+
+__all__ = [
+    "RUN_COLUMNS",
+    "GENERATION_COLUMNS",
+    "PARETO_COLUMNS",
+    "study_metadata",
+    "git_commit",
+    "part_path",
+    "write_part",
+    "read_part",
+    "existing_parts",
+    "assemble",
+    "read_metadata",
+]
+
+_KEY = ["study", "task_id", "algorithm", "seed"]
+RUN_COLUMNS = (
+    _KEY
+    + ["problem", "preset", "theta1", "theta2", "options", "budget", "n_evals"]
+    + list(VARIABLES)
+    + ["best_cost", "fte_design", "fte_min_stroke", "contact_min_stroke", "in_contact_stroke", "wall_time_s"]
+    + ["status", "message"]
+)
+GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte"]
+PARETO_COLUMNS = _KEY + list(VARIABLES) + ["fte_design", "contact_margin"]
+
+_INT_COLUMNS = {"seed", "budget", "n_evals", "generation"}
+_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "preset", "options", "status", "message"}
+_PART_GENERATIONS = "tendon.part.generations"
+_PART_PARETO = "tendon.part.pareto"
+
+
+@lru_cache(maxsize=1)
+def git_commit() -> str:
+    """``git rev-parse HEAD`` of the project, or ``"unknown"``."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True,
+                             timeout=10, check=True)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def study_metadata(study: Study) -> dict[str, str]:
+    """The key-value metadata of every results file of ``study`` (results/README.md)."""
+    return {
+        "tendon.version": __version__,
+        "tendon.git_commit": git_commit(),
+        "tendon.preset": json.dumps(paper_gripper(study.preset).parameters(), sort_keys=True),
+        "tendon.study": study.name,
+        "tendon.study_sha256": study.sha256,
+    }
+
+
+def read_metadata(path) -> dict[str, str]:
+    """The ``tendon.*`` key-value metadata of a parquet file."""
+    import pyarrow.parquet as pq
+
+    meta = pq.read_schema(path).metadata or {}
+    return {k.decode(): v.decode() for k, v in meta.items() if k.startswith(b"tendon.")}
+
+
+def part_path(out_dir: Path, task_id: str) -> Path:
+    return Path(out_dir) / "parts" / f"{task_id}.parquet"
+
+
+def _typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
+    frame = frame.reindex(columns=columns)
+    for c in columns:
+        if c in _INT_COLUMNS:
+            frame[c] = frame[c].astype("int64")
+        elif c in _STR_COLUMNS:
+            frame[c] = frame[c].astype(str)
+        elif c == "in_contact_stroke":
+            frame[c] = frame[c].astype(bool)
+        else:
+            frame[c] = frame[c].astype("float64")
+    return frame
+
+
+def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
+    return [[{**key, **r}[c] for c in columns] for r in rows]
+
+
+def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
+    """Write one finished task's part file atomically; return its path."""
+    run = result.run
+    key = {k: run[k] for k in _KEY}
+    meta = study_metadata(study)
+    meta[_PART_GENERATIONS] = json.dumps(_rows(result.generations, key, GENERATION_COLUMNS))
+    meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, PARETO_COLUMNS))
+    frame = _typed(pd.DataFrame([run]), RUN_COLUMNS)
+    return write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
+
+
+def read_part(path: Path, study: Study) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Read and check a part file: ``(run, generations, pareto)`` frames.
+
+    Raises
+    ------
+    StudyError
+        Unreadable, of another study or another version of the study file, or inconsistent.
+    """
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    hint = f"delete it (or the folder {path.parent}) to recompute"
+    try:
+        table = pq.read_table(path)
+        meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+        run = table.to_pandas()
+    except Exception as exc:  # noqa: BLE001 - any unreadable file is reported by name
+        raise StudyError(f"{path}: unreadable part file ({type(exc).__name__}: {exc}); {hint}") from None
+    if meta.get("tendon.study") != study.name or meta.get("tendon.study_sha256") != study.sha256:
+        raise StudyError(
+            f"{path}: part file of another study or another version of {study.path} "
+            f"(study {meta.get('tendon.study')!r}, sha256 {str(meta.get('tendon.study_sha256'))[:12]}, "
+            f"expected {study.name!r}, {study.sha256[:12]}); {hint}"
+        )
+    try:
+        if list(run.columns) != RUN_COLUMNS or len(run) != 1 or run["task_id"].iloc[0] != path.stem:
+            raise ValueError("not one runs row of this task")
+        gens = pd.DataFrame(json.loads(meta[_PART_GENERATIONS]), columns=GENERATION_COLUMNS)
+        pareto = pd.DataFrame(json.loads(meta[_PART_PARETO]), columns=PARETO_COLUMNS)
+    except (KeyError, ValueError, TypeError) as exc:
+        raise StudyError(f"{path}: malformed part file ({exc}); {hint}") from None
+    return run, _typed(gens, GENERATION_COLUMNS), _typed(pareto, PARETO_COLUMNS)
+
+
+def existing_parts(out_dir: Path, study: Study) -> dict[str, tuple]:
+    """Every part file in ``out_dir/parts``, checked; keyed by task id.
+
+    Temporary files (``.<name>.tmp`` left by a killed run) are ignored. A part file of a task
+    the study does not have is an error.
+    """
+    parts_dir = Path(out_dir) / "parts"
+    if not parts_dir.is_dir():
+        return {}
+    wanted = {t.task_id for t in study.tasks()}
+    found = {}
+    for path in sorted(parts_dir.glob("*.parquet")):
+        if path.name.startswith("."):
+            continue
+        if path.stem not in wanted:
+            raise StudyError(f"{path}: part file of a task that {study.path} does not have; delete it to go on")
+        found[path.stem] = read_part(path, study)
+    return found
+
+
+def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]:
+    """Write ``runs.parquet``, ``generations.parquet`` and (NSGA-II) ``pareto.parquet`` atomically.
+
+    Rows follow the study's task order, so the files do not depend on the order tasks finished.
+    """
+    order = [t.task_id for t in study.tasks()]
+    missing = [t for t in order if t not in parts]
+    if missing:
+        raise StudyError(f"{out_dir}: cannot assemble, {len(missing)} tasks have no part file: {missing[:3]}")
+    meta = study_metadata(study)
+    out_dir = Path(out_dir)
+    written = []
+    for i, (name, columns) in enumerate(
+        [("runs", RUN_COLUMNS), ("generations", GENERATION_COLUMNS), ("pareto", PARETO_COLUMNS)]
+    ):
+        if name == "pareto" and not any(r.algorithm == "nsga2" for r in study.runs):
+            continue
+        frames = [parts[t][i] for t in order if len(parts[t][i])]
+        frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
+        frame = _typed(frame, columns)
+        written.append(write_parquet_atomic(out_dir / f"{name}.parquet", frame, meta))
+    return written
+
