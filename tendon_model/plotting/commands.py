@@ -1,0 +1,211 @@
+"""The ``tendon plot`` and ``tendon report`` subcommands.
+
+``tendon plot`` checks every input it needs before it draws anything, so a
+missing study or column stops it (exit status 2) with nothing written to the
+figures folder; figures whose data is simply absent (no ``pareto.parquet``,
+no ``generations.parquet``) are skipped with a note.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..evaluation import evaluate
+from ..gripper import PRESETS, paper_gripper
+from ..paths import results_dir
+from .convergence import convergence_figure
+from .data import load_results
+from .pareto import pareto_figure
+from .report import MANIFEST, write_report
+from .routing import routing_figure
+from .runtime import runtime_figure
+from .style import write_text
+from .surfaces import fte_surface_figure
+
+__all__ = ["FIGURES", "register", "plot_command", "report_command", "make_figures"]
+
+FIGURES = ("routing", "surfaces", "convergence", "pareto", "runtime")
+"""Figure names, in report order; each is written as ``figures/<name>.png`` and ``.svg``."""
+
+
+def register(subparsers) -> None:
+    """Add ``plot`` and ``report`` to the ``tendon`` command line."""
+    p = subparsers.add_parser(
+        "plot",
+        help="Draw every figure from stored results into RESULTS/figures/ (PNG and SVG)",
+        description=(
+            "Draw the figures from stored study results (no study is re-run): routing drawings, "
+            "convergence, FTE over the stroke, Pareto front, runtime to target. Written to "
+            "RESULTS/figures/<name>.png and .svg, each atomically."
+        ),
+    )
+    p.add_argument("--results", default=None, help="results folder (default: ./results or $TENDON_RESULTS)")
+    p.add_argument(
+        "--study",
+        default=None,
+        help="study name(s), comma-separated, rows combined (default: 'all' if RESULTS/all/runs.parquet "
+        "exists, else every study found)",
+    )
+    p.add_argument("--only", default=None, help=f"comma-separated subset of: {','.join(FIGURES)}")
+    p.add_argument(
+        "--preset",
+        default=None,
+        choices=sorted(PRESETS),
+        help="gripper preset for geometry and surfaces (default: the runs' preset column)",
+    )
+    p.add_argument("--targets", default=None, help="FTE targets for the runtime figure, e.g. 0.7,0.75,0.79")
+    p.set_defaults(func=plot_command)
+
+    r = subparsers.add_parser(
+        "report",
+        help="Write RESULTS/report.md: reproduction, comparison and figures with captions",
+        description="Write RESULTS/report.md from RESULTS/reproduction.md, RESULTS/compare.md and RESULTS/figures/.",
+    )
+    r.add_argument("--results", default=None, help="results folder (default: ./results or $TENDON_RESULTS)")
+    r.set_defaults(func=report_command)
+
+
+def _parse_list(text: str | None, allowed=None, what: str = "") -> list[str] | None:
+    if text is None:
+        return None
+    items = [s.strip() for s in text.split(",") if s.strip()]
+    if not items:
+        raise ValueError(f"{what} is empty")
+    if allowed is not None:
+        unknown = [s for s in items if s not in allowed]
+        if unknown:
+            raise ValueError(f"unknown {what} {', '.join(unknown)}; choose from {', '.join(allowed)}")
+    return items
+
+
+def _parse_targets(text: str | None) -> list[float] | None:
+    items = _parse_list(text, what="--targets")
+    if items is None:
+        return None
+    try:
+        targets = [float(s) for s in items]
+    except ValueError:
+        raise ValueError(f"--targets must be comma-separated numbers; got {text!r}") from None
+    if not all(0 < t <= 1 for t in targets):
+        raise ValueError(f"--targets must lie in (0, 1] (they are FTE values); got {text!r}")
+    return targets
+
+
+def make_figures(results, studies=None, only=None, preset=None, targets=None, log=print) -> dict:
+    """Draw the figures of ``studies`` into ``results/figures``; return the manifest entries.
+
+    Parameters
+    ----------
+    results : path
+        Results folder.
+    studies : list of str, optional
+        Default: :func:`tendon_model.plotting.data.default_studies`.
+    only : list of str, optional
+        Subset of ``FIGURES``.
+    preset : str, optional
+        Gripper preset; default the runs' ``preset`` column.
+    targets : list of float, optional
+        FTE targets of the runtime figure.
+    log : callable
+        Where notes go (one line each).
+
+    Returns
+    -------
+    dict
+        Figure name -> {"files", "studies", details}; skipped figures are absent.
+
+    Raises
+    ------
+    ResultsError
+        Missing study or column (checked before anything is written).
+    """
+    results = Path(results)
+    data = load_results(results, studies)  # every check happens here, before any file is written
+    wanted = list(only) if only else list(FIGURES)
+    gripper = paper_gripper(preset or data.preset)
+    best = data.best_run()
+    designs = {
+        "initial design (paper)": np.asarray(gripper.initial_design),
+        "paper's optimum": np.asarray(gripper.paper_optimum),
+        f"our best: {best['task_id']}": data.best_design(),
+    }
+    skip = {}
+    if data.generations is None:
+        skip["convergence"] = skip["runtime"] = "no generations.parquet"
+    if data.pareto is None or data.pareto.empty:
+        skip["pareto"] = "no pareto.parquet (NSGA-II not in the study)"
+    figures_dir = results / "figures"
+    figures_dir.mkdir(parents=True, exist_ok=True)
+    common = {
+        "studies": list(data.studies),
+        "preset": gripper.preset,
+        "best_task": str(best["task_id"]),
+        "best_fte_design": float(best["fte_design"]),
+        "best_in_contact": bool(best["in_contact_stroke"]),
+    }
+    entries = {}
+    for name in wanted:
+        if name in skip:
+            log(f"skipped {name}: {skip[name]}")
+            continue
+        stem = figures_dir / name
+        details = {}
+        if name == "routing":
+            files, _ = routing_figure(gripper, designs, stem)
+        elif name == "surfaces":
+            files, extremes = fte_surface_figure(gripper, designs, stem)
+            details["extremes"] = {k: [round(v[0], 4), round(v[1], 4)] for k, v in extremes.items()}
+        elif name == "convergence":
+            files = convergence_figure(data.generations, stem, title_suffix=f" (study {', '.join(data.studies)})")
+            details["algorithms"] = sorted(data.generations["algorithm"].unique())
+        elif name == "pareto":
+            files, front = pareto_figure(gripper, data.pareto, data.runs, stem)
+            details["front_size"] = len(front)
+        else:
+            initial = float(evaluate(gripper, gripper.initial_design, gripper.design_theta1, gripper.design_theta2).fte)
+            files, used = runtime_figure(data.generations, stem, targets=targets, reference_fte=initial)
+            details["targets"] = used
+        entries[name] = {"files": [f.name for f in files], **common, **details}
+        log(f"wrote {', '.join(str(f) for f in files)}")
+    for note in data.notes:
+        log(f"note: {note}")
+    _update_manifest(figures_dir, entries, data.notes)
+    return entries
+
+
+def _update_manifest(figures_dir: Path, entries: dict, notes: list[str]) -> None:
+    """Merge ``entries`` into ``figures/figures.json``, which the report reads for its captions."""
+    path = figures_dir / MANIFEST
+    manifest = {}
+    if path.is_file():
+        try:
+            manifest = json.loads(path.read_text(encoding="utf-8"))
+        except json.JSONDecodeError:
+            manifest = {}
+    manifest.setdefault("figures", {}).update(entries)
+    manifest["notes"] = notes
+    write_text(path, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+
+
+def plot_command(args) -> int:
+    """Handler of ``tendon plot``."""
+    results = results_dir(args.results)
+    # ResultsError is a ValueError: the dispatcher prints it as one line and exits 2.
+    make_figures(
+        results,
+        studies=_parse_list(args.study, what="--study"),
+        only=_parse_list(args.only, FIGURES, "figure(s)"),
+        preset=args.preset,
+        targets=_parse_targets(args.targets),
+    )
+    return 0
+
+
+def report_command(args) -> int:
+    """Handler of ``tendon report``."""
+    path = write_report(results_dir(args.results))
+    print(f"wrote {path}")
+    return 0

@@ -1,0 +1,195 @@
+"""Loading stored study results and checking them against the schema of ``results/README.md``.
+
+Every check happens before anything is drawn: a study without results, or a
+file missing a column a figure needs, stops the command with a message naming
+the study, the file and the column, and no figure is written.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..gripper import VARIABLES
+
+__all__ = [
+    "REQUIRED_COLUMNS",
+    "ResultsError",
+    "StudyResults",
+    "default_studies",
+    "load_results",
+    "read_table",
+]
+
+REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
+    "runs": (
+        "study",
+        "task_id",
+        "algorithm",
+        "seed",
+        "problem",
+        "n_evals",
+        *VARIABLES,
+        "best_cost",
+        "fte_design",
+        "contact_min_stroke",
+        "in_contact_stroke",
+        "status",
+    ),
+    "generations": ("task_id", "algorithm", "seed", "generation", "n_evals", "best_cost", "best_fte"),
+    "pareto": ("task_id", "algorithm", "seed", *VARIABLES, "fte_design", "contact_margin"),
+}
+"""Columns the figures read from each file (a subset of the full schema)."""
+
+
+class ResultsError(ValueError):
+    """Stored results are missing or do not follow the schema (the CLI turns it into exit status 2)."""
+
+
+def read_table(path: Path, kind: str, study: str) -> pd.DataFrame:
+    """Read one parquet file and check it has the columns of ``REQUIRED_COLUMNS[kind]``.
+
+    Raises
+    ------
+    ResultsError
+        The file is missing a column; the message names the study, the file and the columns.
+    """
+    frame = pd.read_parquet(path)
+    missing = [c for c in REQUIRED_COLUMNS[kind] if c not in frame.columns]
+    if missing:
+        raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
+    return frame
+
+
+def default_studies(results: Path) -> list[str]:
+    """The studies to plot when none is named: ``all`` if it has results, else every study found.
+
+    Raises
+    ------
+    ResultsError
+        No folder under ``results`` holds a ``runs.parquet``.
+    """
+    results = Path(results)
+    if (results / "all" / "runs.parquet").is_file():
+        return ["all"]
+    found = sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    if not found:
+        raise ResultsError(f"no study results in {results} (no <study>/runs.parquet); run `tendon study run` first")
+    return found
+
+
+@dataclass
+class StudyResults:
+    """The stored results of one or more studies, concatenated.
+
+    Attributes
+    ----------
+    studies : tuple of str
+        Study names (folder names under the results folder).
+    runs : DataFrame
+        ``runs.parquet`` rows of every study.
+    generations, pareto : DataFrame or None
+        None where no study has the file (the figures that need it are skipped).
+    preset : str
+        Gripper preset the runs used (``preset`` column), ``"paper"`` if absent.
+    notes : list of str
+        What was skipped or assumed while loading, for the command's output.
+    """
+
+    studies: tuple[str, ...]
+    runs: pd.DataFrame
+    generations: pd.DataFrame | None = None
+    pareto: pd.DataFrame | None = None
+    preset: str = "paper"
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def ok_runs(self) -> pd.DataFrame:
+        """Runs whose status is ``ok``."""
+        return self.runs[self.runs["status"] == "ok"]
+
+    def best_run(self) -> pd.Series:
+        """Our best optimum: the highest ``fte_design`` among runs that keep contact over the stroke.
+
+        Falls back to the highest ``fte_design`` of all ``ok`` runs (with a note) when
+        no run keeps contact, so the figures still show what was found.
+
+        Raises
+        ------
+        ResultsError
+            No run has status ``ok``.
+        """
+        ok = self.ok_runs.dropna(subset=["fte_design"])
+        if ok.empty:
+            raise ResultsError(f"study {', '.join(self.studies)}: no run with status 'ok' in runs.parquet")
+        contact = ok[ok["in_contact_stroke"].astype(bool)]
+        if contact.empty:
+            self.notes.append("no run keeps contact over the stroke: 'our best' is the best FTE regardless")
+            contact = ok
+        return contact.loc[contact["fte_design"].idxmax()]
+
+    def best_design(self) -> np.ndarray:
+        """Design vector (8,) of :meth:`best_run`, mm."""
+        return self.best_run()[list(VARIABLES)].to_numpy(dtype=float)
+
+    def best_label(self) -> str:
+        """``"our best (<task_id>)"`` for legends and titles."""
+        return f"our best ({self.best_run()['task_id']})"
+
+
+def _concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    return pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
+
+
+def load_results(results: Path, studies: list[str] | None = None) -> StudyResults:
+    """Load and check the stored results of ``studies`` (default: :func:`default_studies`).
+
+    Parameters
+    ----------
+    results : Path
+        The results folder (``results/``).
+    studies : list of str, optional
+        Study names; their rows are concatenated.
+
+    Returns
+    -------
+    StudyResults
+
+    Raises
+    ------
+    ResultsError
+        A study has no ``runs.parquet`` or no rows, or a file misses a column.
+    """
+    results = Path(results)
+    studies = list(studies) if studies else default_studies(results)
+    runs, generations, pareto, notes = [], [], [], []
+    for study in studies:
+        folder = results / study
+        runs_path = folder / "runs.parquet"
+        if not runs_path.is_file():
+            raise ResultsError(f"study {study!r} has no results: {runs_path} not found")
+        frame = read_table(runs_path, "runs", study)
+        if frame.empty:
+            raise ResultsError(f"study {study!r} has no results: {runs_path} has no rows")
+        runs.append(frame)
+        for kind, bucket in (("generations", generations), ("pareto", pareto)):
+            path = folder / f"{kind}.parquet"
+            if path.is_file():
+                bucket.append(read_table(path, kind, study))
+            else:
+                notes.append(f"study {study!r}: no {kind}.parquet")
+    runs_frame = _concat(runs)
+    presets = sorted(set(runs_frame["preset"].dropna().astype(str))) if "preset" in runs_frame else []
+    if len(presets) > 1:
+        notes.append(f"runs use several presets {presets}: geometry drawn with {presets[0]!r}")
+    return StudyResults(
+        studies=tuple(studies),
+        runs=runs_frame,
+        generations=_concat(generations) if generations else None,
+        pareto=_concat(pareto) if pareto else None,
+        preset=presets[0] if presets else "paper",
+        notes=notes,
+    )

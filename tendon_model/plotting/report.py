@@ -1,0 +1,172 @@
+"""``results/report.md``: the reproduction, the comparison and every figure, with captions.
+
+The report only reads what earlier steps stored: ``reproduction.md``,
+``compare.md`` (embedded as they are) and ``figures/`` with its manifest
+``figures/figures.json`` (written by ``tendon plot``; it carries the study
+names and numbers the captions quote). A missing input is named in the
+report, and only figures that exist are linked.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+from .style import write_text
+
+__all__ = ["MANIFEST", "FIGURE_TEXT", "write_report", "render_report"]
+
+MANIFEST = "figures.json"
+
+FIGURE_TEXT = {
+    "routing": (
+        "Tendon routing at three joint configurations",
+        "The finger drawn to scale in frame A (mm): base and phalanges as rectangles of width 2W, the two "
+        "pulleys (P1, P2) and four routing pins (RP0-RP3) as circles, frames A, B and C as small axes. "
+        "The tendon comes from the actuator (dashed lead), runs along tangents between the elements and "
+        "wraps each one in its wrap sense; the number next to each element is its wrap angle (rad). Columns: "
+        "the paper's initial design, the paper's optimum and our best optimum; rows: stretched "
+        "(theta1 = 90 deg, theta2 = 0), both joints at 45 deg, folded (theta1 = 0, theta2 = 90 deg). Red "
+        "marks a pulley the tendon no longer touches (negative contact distance D).",
+    ),
+    "surfaces": (
+        "FTE over the stroke",
+        "Force transmission efficiency as a heat map over both joint angles, for the same three designs, on "
+        "one colour scale. The triangles mark the lowest and highest FTE of each design; hatching marks "
+        "configurations where the tendon loses contact with a pulley (the model's FTE is then optimistic).",
+    ),
+    "convergence": (
+        "Convergence",
+        "Best cost F(p) found so far (left) and the FTE of that design (right) against the number of model "
+        "evaluations, for every algorithm: each seed faint, the median bold, the band between the quartiles. "
+        "The gradient-based baseline (SLSQP, single start and multistart) is dashed. Costs of infeasible "
+        "designs (up to ~1e250) are clipped at the top of the axis.",
+    ),
+    "pareto": (
+        "FTE against stroke-contact margin",
+        "NSGA-II treats the stroke contact as a second objective: each point is a design of a seed's final "
+        "front (faint), the bold line the non-dominated set of all seeds. A margin below 0 mm means the "
+        "tendon leaves a pulley somewhere in the stroke. Stars: the best design of each single-objective "
+        "algorithm; diamonds: the paper's optimum and initial design.",
+    ),
+    "runtime": (
+        "Runtime to target",
+        "For each FTE target, the share of each algorithm's runs whose best design had reached it, against "
+        "the model evaluations spent (an empirical cumulative distribution, as in the COCO benchmarks). "
+        "Higher and further left is better; a curve that stays below 1 means some runs never got there.",
+    ),
+}
+"""Figure name -> (heading, what the figure shows)."""
+
+INTRO = """\
+# Tendon routing optimisation: results
+
+This report reproduces and extends *Tendon routing optimisation of a tendon-driven gripper to reduce
+frictional effects*. The object is one finger of a two-fingered robotic gripper: a base and two
+phalanges joined by two joints, each joint carrying a pulley (P1, P2). A single tendon pulled by a motor
+in the base runs over four small routing pins (RP0 on the base, RP1 and RP2 on the first phalanx, RP3 on
+the second) and the two pulleys, and bends the finger when pulled. Every pin and pulley it wraps around
+costs force through friction (capstan friction on the pins, bushing friction in the pulleys).
+
+The **force transmission efficiency (FTE)** is the share of the motor's tendon force that reaches the end
+of the tendon: 1 would be friction-free. It depends on how far the tendon wraps around each element, so
+on where the routing pins sit. What was optimised: the eight coordinates (mm) of the four pins, to
+maximise FTE with both joints bent 45 degrees, while the tendon must keep touching both pulleys over the
+whole range of motion (a soft penalty in the cost F(p) = 1/FTE + penalty, Eq. 12 of the paper). The paper
+used one genetic algorithm; here several optimisers (genetic algorithm, CMA-ES, differential evolution,
+NSGA-II with contact as a second objective, and a gradient-based SLSQP baseline) are run over several
+seeds and compared. Lengths are in mm, angles in rad unless said otherwise.
+"""
+
+
+def _embed(path: Path, make_target: str) -> str:
+    """The markdown at ``path`` with headings demoted two levels, or a line saying it is missing."""
+    if not path.is_file():
+        return f"*Not available: `{path.name}` is missing; run `{make_target}` to create it.*\n"
+    text = path.read_text(encoding="utf-8").strip()
+    lines = text.splitlines()
+    # The file's own title duplicates our section heading.
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    lines = [("##" + line) if re.match(r"#+ ", line) else line for line in lines]
+    return "\n".join(lines).strip() + "\n"
+
+
+def _details(name: str, entry: dict) -> str:
+    """A sentence of numbers from the manifest for the figure's caption."""
+    parts = []
+    if entry.get("studies"):
+        parts.append(f"Study: {', '.join(entry['studies'])}; preset `{entry.get('preset', '?')}`.")
+    if name in ("routing", "surfaces") and entry.get("best_task"):
+        contact = "keeps" if entry.get("best_in_contact") else "does not keep"
+        parts.append(
+            f"Our best optimum is run `{entry['best_task']}` (FTE {entry['best_fte_design']:.4f} at 45/45 deg; "
+            f"it {contact} contact over the stroke)."
+        )
+    if name == "surfaces" and entry.get("extremes"):
+        parts.append(
+            "Lowest .. highest FTE: "
+            + "; ".join(f"{k}: {lo:.3f} .. {hi:.3f}" for k, (lo, hi) in entry["extremes"].items())
+            + "."
+        )
+    if name == "runtime" and entry.get("targets"):
+        parts.append(f"Targets: {', '.join(f'{t:.4f}' for t in entry['targets'])}.")
+    if name == "pareto" and "front_size" in entry:
+        parts.append(f"The combined front holds {entry['front_size']} designs.")
+    return " ".join(parts)
+
+
+def render_report(results: Path) -> str:
+    """The text of ``report.md`` for the results folder ``results``."""
+    results = Path(results)
+    figures = results / "figures"
+    manifest = {}
+    if (figures / MANIFEST).is_file():
+        try:
+            manifest = json.loads((figures / MANIFEST).read_text(encoding="utf-8"))
+        except json.JSONDecodeError:
+            manifest = {}
+    entries = manifest.get("figures", {})
+    out = [INTRO]
+    out.append("## Reproduction of the paper's numbers\n")
+    out.append("Each number the paper publishes, recomputed with this project's model.\n")
+    out.append(_embed(results / "reproduction.md", "make reproduce"))
+    out.append("## Comparison of the optimisers\n")
+    out.append("One row per algorithm (over its seeds), plus the paper's optimum and the initial design.\n")
+    out.append(_embed(results / "compare.md", "make compare"))
+    out.append("## Figures\n")
+    missing = []
+    for name, (heading, text) in FIGURE_TEXT.items():
+        png = figures / f"{name}.png"
+        if not png.is_file():
+            missing.append(name)
+            continue
+        out.append(f"### {heading}\n")
+        out.append(f"![{heading}](figures/{name}.png)\n")
+        caption = text
+        details = _details(name, entries.get(name, {}))
+        if details:
+            caption += "\n\n" + details
+        if (figures / f"{name}.svg").is_file():
+            caption += f" Vector version: [figures/{name}.svg](figures/{name}.svg)."
+        out.append(caption + "\n")
+    if missing:
+        out.append(
+            "*Not drawn: "
+            + ", ".join(f"`{m}`" for m in missing)
+            + " (run `make plots`; a figure whose data is absent, e.g. no NSGA-II study for the Pareto front, "
+            "is skipped).*\n"
+        )
+    notes = manifest.get("notes") or []
+    if notes:
+        out.append("## Notes from plotting\n")
+        out.extend(f"- {n}" for n in notes)
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def write_report(results) -> Path:
+    """Write ``results/report.md`` atomically and return its path."""
+    results = Path(results)
+    return write_text(results / "report.md", render_report(results))

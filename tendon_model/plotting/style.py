@@ -1,0 +1,150 @@
+"""Shared look of the figures and atomic saving.
+
+Figures are saved at a fixed size and resolution (no ``bbox_inches="tight"``),
+so a figure of ``figsize`` inches is exactly ``figsize * DPI`` pixels: the tests
+rely on that, and the report can count on every figure of one kind having the
+same shape.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from pathlib import Path
+
+import matplotlib
+
+# Headless: the CLI runs on machines without a display.
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+from ..io import atomic_path  # noqa: E402
+
+__all__ = [
+    "DPI",
+    "FORMATS",
+    "ALGORITHM_COLOURS",
+    "LOCAL_ALGORITHMS",
+    "WARNING_COLOUR",
+    "DESIGN_COLOURS",
+    "algorithm_colour",
+    "new_figure",
+    "save_figure",
+    "styled",
+    "write_text",
+]
+
+DPI = 150
+"""Resolution of the PNGs (dots per inch); SVGs are vector."""
+
+FORMATS = ("png", "svg")
+
+ALGORITHM_COLOURS = {
+    "ga": "#1f77b4",
+    "cmaes": "#ff7f0e",
+    "de": "#2ca02c",
+    "nsga2": "#9467bd",
+    "slsqp": "#7f7f7f",
+    "slsqp-multistart": "#8c564b",
+}
+"""One colour per algorithm across every figure, so a reader can follow one algorithm."""
+
+LOCAL_ALGORITHMS = ("slsqp", "slsqp-multistart")
+"""The gradient-based baseline: drawn dashed to set it apart from the global methods."""
+
+WARNING_COLOUR = "#d62728"
+"""Lost contact and other warnings."""
+
+DESIGN_COLOURS = {"initial": "#7f7f7f", "paper": "#1f77b4", "best": "#2ca02c"}
+
+_FALLBACK = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+RC = {
+    # DejaVu Sans ships with matplotlib: the figures look the same everywhere.
+    "font.family": "DejaVu Sans",
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.labelsize": 9,
+    "legend.fontsize": 8,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "axes.grid": True,
+    "grid.alpha": 0.3,
+    # Text stays text in the SVG (smaller files, searchable).
+    "svg.fonttype": "none",
+}
+
+
+def algorithm_colour(name: str) -> str:
+    """Colour of algorithm ``name``; unknown names get a stable colour from the default cycle."""
+    if name in ALGORITHM_COLOURS:
+        return ALGORITHM_COLOURS[name]
+    return _FALLBACK[sum(map(ord, name)) % len(_FALLBACK)]
+
+
+def styled(func):
+    """Run a figure function inside the project's rcParams (fonts are fixed when text is created)."""
+
+    @functools.wraps(func)
+    def wrapper(*args, **kwargs):
+        with plt.rc_context(RC):
+            return func(*args, **kwargs)
+
+    return wrapper
+
+
+def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kwargs):
+    """A figure of ``width`` x ``height`` inches with a grid of axes, in the project's style.
+
+    Returns
+    -------
+    fig, axes
+        As :func:`matplotlib.pyplot.subplots` (``squeeze=False``: axes is always 2-D).
+    """
+    with plt.rc_context(RC):
+        fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kwargs)
+    return fig, axes
+
+
+def _make_readable(path) -> None:
+    """Give a temporary file the usual permissions (mkstemp creates it 0600, readable by its owner only)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
+def write_text(path, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically, readable like any other file (report, manifest)."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
+        _make_readable(tmp)
+    return Path(path)
+
+
+def save_figure(fig, path_stem: str | os.PathLike) -> list[Path]:
+    """Save ``fig`` as ``<stem>.png`` and ``<stem>.svg``, each atomically, and close it.
+
+    Each file is written to a temporary name in the same folder and renamed
+    into place, so a crash never leaves a half-written figure behind.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    stem = Path(path_stem)
+    written = []
+    try:
+        with plt.rc_context(RC):
+            for fmt in FORMATS:
+                target = stem.with_suffix(f".{fmt}")
+                with atomic_path(target) as tmp:
+                    fig.savefig(tmp, format=fmt, dpi=DPI)
+                    _make_readable(tmp)
+                written.append(target)
+    finally:
+        plt.close(fig)
+    return written
