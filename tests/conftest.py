@@ -1,0 +1,255 @@
+"""Shared fixtures and an independent, plain-Python reference of the paper's model.
+
+The reference (``paper_reference`` fixture) re-implements the paper's friction
+model with the ``math`` module and loops, from the paper's own closed forms and
+the conventions recorded in /work/shared/model-notes.md, without calling any of
+``tendon_model``'s geometry code:
+
+* tangent points by the paper's Eqs. 4-7 (inner tangent through the crossing
+  point P, Eq. 4; outer tangent through the external centre P, Eq. 7; tangent
+  points from P, Eqs. 5-6 with the typo corrected: the squared radius in front
+  of (x_p - x_i) is that of the circle the points lie on; equal radii: the points
+  where the perpendicular to the centre line crosses the circle; a radius of 0:
+  the point itself), then the one of the paper's candidate pairs whose senses
+  match the route (CCW: circle on the tendon's left);
+* frames by Eqs. 1-3 (P1 at (p1_x, p1_y) in A, P2 at (0, L1) in B, theta2 clockwise);
+* wrap angles by the Eq. 8 procedure (entry angle, departure in the entry frame);
+* pins by Eq. 9, pulleys by Eqs. 10-11, eta_tendon = eta_RP0 eta_P1 eta_RP1 eta_RP2
+  eta_P2 (model-notes: the text's reading of Eq. 12);
+* contact distances by Sec. III-A1 (model-notes: next pin's centre).
+
+Only the gripper's scalar parameters are read from ``tendon_model`` (they are
+checked against Appendix A in test_gripper.py).
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import pytest
+
+from tendon_model import paper_gripper
+
+TWO_PI = 2.0 * math.pi
+CCW, CW = +1, -1
+
+# model-notes.md, "Tendon route (topology)": name, kind, frame, design slot, wrap sense.
+PAPER_ROUTE = (
+    ("RP0", "pin", "A", 0, CCW),
+    ("P1", "pulley", "B", None, CCW),
+    ("RP1", "pin", "B", 1, CW),
+    ("RP2", "pin", "B", 2, CW),
+    ("P2", "pulley", "C", None, CCW),
+    ("RP3", "pin", "C", 3, CW),
+)
+
+
+# ---------------------------------------------------------------------------
+# Paper Eqs. 4-7: tangent points as closed forms
+# ---------------------------------------------------------------------------
+
+
+def inner_point(c1, r1, c2, r2):
+    """Eq. 4: where the two inner tangents cross."""
+    s = r1 + r2
+    return ((c2[0] * r1 + c1[0] * r2) / s, (c2[1] * r1 + c1[1] * r2) / s)
+
+
+def outer_point(c1, r1, c2, r2):
+    """Eq. 7: where the two outer tangents meet (r1 != r2)."""
+    s = r1 - r2
+    return ((c2[0] * r1 - c1[0] * r2) / s, (c2[1] * r1 - c1[1] * r2) / s)
+
+
+def points_from(p, c, r):
+    """Eqs. 5-6 (typo corrected): the two tangent points on circle (c, r) of the lines through p.
+
+    Returns [] when p is inside the circle (no real tangent).
+    """
+    if r == 0.0:
+        return [tuple(c)]
+    dx, dy = p[0] - c[0], p[1] - c[1]
+    q = dx * dx + dy * dy
+    if q - r * r < 0.0:
+        return []
+    root = math.sqrt(q - r * r)
+    return [
+        ((r * r * dx + sign * r * dy * root) / q + c[0], (r * r * dy - sign * r * dx * root) / q + c[1])
+        for sign in (+1.0, -1.0)
+    ]
+
+
+def perpendicular_points(c1, c2, c, r):
+    """Equal radii, outer tangents: where the perpendicular to c1->c2 through c crosses circle (c, r)."""
+    dx, dy = c2[0] - c1[0], c2[1] - c1[1]
+    d = math.hypot(dx, dy)
+    px, py = -dy / d, dx / d
+    return [(c[0] + r * px, c[1] + r * py), (c[0] - r * px, c[1] - r * py)]
+
+
+def paper_candidates(c1, r1, c2, r2, inner):
+    """All tangent points the paper's construction gives on circle 1 and on circle 2."""
+    if r1 == 0.0 and r2 == 0.0:
+        return [tuple(c1)], [tuple(c2)]
+    if r1 == 0.0:  # tangent from the point c1 to circle 2
+        return [tuple(c1)], points_from(c1, c2, r2)
+    if r2 == 0.0:  # tangent from the point c2 to circle 1
+        return points_from(c2, c1, r1), [tuple(c2)]
+    if inner:
+        p = inner_point(c1, r1, c2, r2)
+    elif r1 == r2:
+        return perpendicular_points(c1, c2, c1, r1), perpendicular_points(c1, c2, c2, r2)
+    else:
+        p = outer_point(c1, r1, c2, r2)
+    return points_from(p, c1, r1), points_from(p, c2, r2)
+
+
+def _cross(u, v):
+    return u[0] * v[1] - u[1] * v[0]
+
+
+def paper_tangent(c1, r1, s1, c2, r2, s2):
+    """The paper's tangent from circle 1 to circle 2 for wrap senses s1, s2 (+1 CCW, -1 CW).
+
+    Equal senses -> outer tangent (Eq. 7 or equal radii), opposite -> inner (Eq. 4).
+    Of the paper's candidate pairs, keep the one that is a common tangent (the
+    segment is perpendicular to both radii) and has circle i on the tendon's left
+    for s_i = +1, on its right for s_i = -1. Returns (t1, t2) or None.
+    """
+    ones, twos = paper_candidates(c1, r1, c2, r2, inner=(s1 != s2))
+    scale = max(1.0, math.hypot(c2[0] - c1[0], c2[1] - c1[1]))
+    best = None
+    for t1 in ones:
+        for t2 in twos:
+            u = (t2[0] - t1[0], t2[1] - t1[1])
+            length = math.hypot(*u)
+            if length < 1e-12 * scale:
+                continue
+            perp1 = (u[0] * (t1[0] - c1[0]) + u[1] * (t1[1] - c1[1])) / length
+            perp2 = (u[0] * (t2[0] - c2[0]) + u[1] * (t2[1] - c2[1])) / length
+            if abs(perp1) > 1e-7 * scale or abs(perp2) > 1e-7 * scale:
+                continue  # a cross pairing of the paper's points, not a common tangent
+            side1 = s1 * _cross(u, (c1[0] - t1[0], c1[1] - t1[1])) / length
+            side2 = s2 * _cross(u, (c2[0] - t2[0], c2[1] - t2[1])) / length
+            # on the correct side: side_i = +r_i (0 for a point)
+            if side1 < -1e-9 * scale or side2 < -1e-9 * scale:
+                continue
+            score = side1 + side2
+            if best is None or score > best[0]:
+                best = (score, t1, t2)
+    return None if best is None else (best[1], best[2])
+
+
+# ---------------------------------------------------------------------------
+# Scalar model: frames (Eqs. 1-3), wraps (Eq. 8), friction (Eqs. 9-11), contact
+# ---------------------------------------------------------------------------
+
+
+def _rot(angle, v):
+    c, s = math.cos(angle), math.sin(angle)
+    return (c * v[0] - s * v[1], s * v[0] + c * v[1])
+
+
+def frame_point(gripper, frame, local, theta1, theta2):
+    """A point given in frame A, B or C, in frame A (model-notes: 'Geometry and conventions')."""
+    if frame == "A":
+        return (float(local[0]), float(local[1]))
+    if frame == "B":
+        v = _rot(theta1, local)
+    else:
+        w = _rot(-theta2, local)
+        v = _rot(theta1, (w[0], gripper.phalanx1_length + w[1]))
+    return (gripper.p1_x + v[0], gripper.p1_y + v[1])
+
+
+def wrap_eq8(centre, entry, departure, sense):
+    """Eq. 8: entry angle theta_E in [0, 2 pi); departure in the entry frame; theta or 2 pi - theta."""
+    theta_e = math.atan2(entry[1] - centre[1], entry[0] - centre[0]) % TWO_PI
+    d = _rot(-theta_e, (departure[0] - centre[0], departure[1] - centre[1]))
+    theta = math.atan2(d[1], d[0]) % TWO_PI
+    wrap = theta if sense == CCW else (TWO_PI - theta) % TWO_PI
+    return 0.0 if wrap >= TWO_PI else wrap
+
+
+def pin_eta(wrap, mu):
+    """Eq. 9."""
+    return math.exp(-mu * wrap)
+
+
+def pulley_eta(wrap, alpha):
+    """Eqs. 10-11."""
+    ct = math.cos(math.pi - wrap)
+    a2 = alpha * alpha
+    radicand = max((1.0 + ct) * (2.0 * a2 + ct - 1.0), 0.0)
+    return (a2 + ct - math.sqrt(radicand)) / (a2 - 1.0)
+
+
+def scalar_evaluate(gripper, design, theta1, theta2):
+    """One design at one configuration. Returns a SimpleNamespace (valid False: no tangent)."""
+    design = [float(v) for v in design]
+    radius = {"pin": gripper.pin_radius, "pulley": gripper.pulley_radius}
+    centres, radii, senses, kinds = [], [], [], []
+    for _name, kind, frame, slot, sense in PAPER_ROUTE:
+        local = (0.0, 0.0) if slot is None else (design[2 * slot], design[2 * slot + 1])
+        centres.append(frame_point(gripper, frame, local, theta1, theta2))
+        radii.append(radius[kind])
+        senses.append(sense)
+        kinds.append(kind)
+    n = len(PAPER_ROUTE)
+    # The tendon enters RP0 at its right-most point (paper Sec. II-A1, angle 0 in frame A).
+    arrival = [(centres[0][0] + radii[0], centres[0][1])] + [None] * (n - 1)
+    departure = [None] * n
+    for i in range(n - 1):
+        pair = paper_tangent(centres[i], radii[i], senses[i], centres[i + 1], radii[i + 1], senses[i + 1])
+        if pair is None:
+            nan = float("nan")
+            return SimpleNamespace(valid=False, fte=nan, wrap=[nan] * n, contact=[nan, nan], centres=centres)
+        departure[i], arrival[i + 1] = pair
+    wrap = [wrap_eq8(centres[i], arrival[i], departure[i], senses[i]) for i in range(n - 1)] + [0.0]
+    alpha = gripper.pulley_radius / (gripper.journal_radius * gripper.mu_bushing)
+    fte = 1.0
+    for i in range(n - 1):  # RP3 (the attachment) excluded: model-notes, text's reading of Eq. 12
+        fte *= pin_eta(wrap[i], gripper.mu_pin) if kinds[i] == "pin" else pulley_eta(wrap[i], alpha)
+    contact = []
+    for i in range(n):
+        if kinds[i] == "pulley":
+            nxt = centres[i + 1]
+            contact.append(
+                math.hypot(nxt[0] - arrival[i][0], nxt[1] - arrival[i][1])
+                - math.hypot(nxt[0] - departure[i][0], nxt[1] - departure[i][1])
+            )
+    return SimpleNamespace(
+        valid=True, fte=fte, wrap=wrap, contact=contact, centres=centres, arrival=arrival, departure=departure
+    )
+
+
+@pytest.fixture(scope="session")
+def paper_reference():
+    """Independent plain-Python implementation of the paper's model (see module docstring)."""
+    return SimpleNamespace(
+        inner_point=inner_point,
+        outer_point=outer_point,
+        points_from=points_from,
+        perpendicular_points=perpendicular_points,
+        candidates=paper_candidates,
+        tangent=paper_tangent,
+        frame_point=frame_point,
+        wrap=wrap_eq8,
+        pin_eta=pin_eta,
+        pulley_eta=pulley_eta,
+        evaluate=scalar_evaluate,
+        route=PAPER_ROUTE,
+    )
+
+
+@pytest.fixture(scope="session")
+def paper():
+    """The calibrated default preset."""
+    return paper_gripper("paper")
+
+
+@pytest.fixture(scope="session")
+def on_axis():
+    """The alternative reading: P1 on the base's axis."""
+    return paper_gripper("p1-on-axis")
