@@ -104,6 +104,8 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kw
     fig, axes
         As :func:`matplotlib.pyplot.subplots` (``squeeze=False``: axes is always 2-D).
     """
+    # Whole pixels: matplotlib truncates width * dpi, so a fractional size would lose a pixel.
+    width, height = round(width * DPI) / DPI, round(height * DPI) / DPI
     with plt.rc_context(RC):
         fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kwargs)
     return fig, axes

@@ -1,0 +1,109 @@
+"""``tendon plot`` and ``tendon report`` end to end on small stored results, and their failures."""
+
+from __future__ import annotations
+
+import re
+import shutil
+
+import pandas as pd
+import pytest
+
+from tendon_model.cli import main
+from tendon_model.plotting.commands import FIGURES
+from tendon_model.plotting.sample import write_sample_results
+
+
+@pytest.fixture(scope="module")
+def sample(tmp_path_factory):
+    results = tmp_path_factory.mktemp("sample")
+    write_sample_results(results, "all", algorithms=("ga", "nsga2"), seeds=(1, 2, 3), generations=5)
+    return results
+
+
+@pytest.fixture
+def results(sample, tmp_path):
+    """A fresh copy per test, so one test's figures cannot satisfy another's checks."""
+    target = tmp_path / "results"
+    shutil.copytree(sample, target)
+    return target
+
+
+def figure_files(results):
+    folder = results / "figures"
+    return sorted(p.name for p in folder.iterdir()) if folder.exists() else []
+
+
+def test_plot_then_report(results, capsys):
+    assert main(["plot", "--results", str(results)]) == 0
+    names = figure_files(results)
+    for name in FIGURES:
+        assert f"{name}.png" in names and f"{name}.svg" in names
+    assert not [n for n in names if n.endswith(".tmp")]
+    (results / "compare.md").write_text("# Comparison\n\n| algorithm | fte_best |\n|---|---|\n| ga | 0.75 |\n")
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    links = re.findall(r"\]\(([^)]+)\)", report)
+    assert links, "the report links its figures"
+    for link in links:
+        assert (results / link).is_file(), link
+    for name in FIGURES:
+        assert f"figures/{name}.png" in report
+    # compare.md is embedded, reproduction.md is named as missing.
+    assert "| ga | 0.75 |" in report
+    assert "reproduction.md" in report and "missing" in report
+    assert "force transmission efficiency" in report.lower()
+
+
+def test_report_links_only_existing_figures(results):
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    for link in re.findall(r"\]\(([^)]+)\)", report):
+        assert (results / link).is_file(), link
+    assert "figures/convergence.png" not in report
+    assert "Not drawn" in report
+
+
+def test_missing_pareto_is_skipped(results, capsys):
+    (results / "all" / "pareto.parquet").unlink()
+    assert main(["plot", "--results", str(results), "--only", "pareto,runtime"]) == 0
+    out = capsys.readouterr().out
+    assert "skipped pareto" in out
+    names = figure_files(results)
+    assert "runtime.png" in names and "pareto.png" not in names
+
+
+def test_missing_study_exits_2(results, capsys):
+    assert main(["plot", "--results", str(results), "--study", "nosuch"]) == 2
+    err = capsys.readouterr().err
+    assert "nosuch" in err and "no results" in err
+    assert figure_files(results) == []
+
+
+@pytest.mark.parametrize("kind, column", [("runs", "fte_design"), ("generations", "best_fte"), ("pareto", "seed")])
+def test_missing_column_exits_2(results, capsys, kind, column):
+    path = results / "all" / f"{kind}.parquet"
+    pd.read_parquet(path).drop(columns=[column]).to_parquet(path)
+    assert main(["plot", "--results", str(results)]) == 2
+    err = capsys.readouterr().err
+    assert "'all'" in err and column in err and f"{kind}.parquet" in err
+    assert figure_files(results) == []
+
+
+def test_no_results_at_all_exits_2(tmp_path, capsys):
+    assert main(["plot", "--results", str(tmp_path)]) == 2
+    assert "no study results" in capsys.readouterr().err
+    assert not (tmp_path / "figures").exists()
+
+
+def test_bad_only_and_targets_exit_2(results, capsys):
+    assert main(["plot", "--results", str(results), "--only", "routing,nope"]) == 2
+    assert "nope" in capsys.readouterr().err
+    assert main(["plot", "--results", str(results), "--targets", "abc"]) == 2
+    assert figure_files(results) == []
+
+
+def test_default_study_is_every_study_without_all(results, capsys):
+    (results / "all").rename(results / "ga")
+    assert main(["plot", "--results", str(results), "--only", "convergence"]) == 0
+    assert "convergence.png" in figure_files(results)

@@ -1,0 +1,103 @@
+"""The routing drawing draws the model's own tendon path: tangent points, arcs in the wrap sense."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tendon_model import evaluate, paper_gripper
+from tendon_model.plotting.routing import draw_routing, link_outlines
+from tendon_model.plotting.style import new_figure
+
+CONFIGS = [(np.pi / 2, 0.0), (np.pi / 4, np.pi / 4), (0.0, np.pi / 2), (0.3, 1.1)]
+
+
+@pytest.fixture(scope="module")
+def gripper():
+    return paper_gripper()
+
+
+@pytest.fixture
+def ax():
+    import matplotlib.pyplot as plt
+
+    fig, axes = new_figure(5, 5)
+    yield axes[0, 0]
+    plt.close(fig)
+
+
+@pytest.mark.parametrize("theta1, theta2", CONFIGS)
+@pytest.mark.parametrize("which", ["initial_design", "paper_optimum"])
+def test_segments_join_the_model_tangent_points(ax, gripper, which, theta1, theta2):
+    design = getattr(gripper, which)
+    drawing = draw_routing(ax, gripper, design, theta1, theta2)
+    ev = evaluate(gripper, design, theta1, theta2)
+    n = len(ev.names)
+    assert len(drawing.segments) == n - 1
+    for i, seg in enumerate(drawing.segments):
+        np.testing.assert_allclose(seg[0], ev.departure[i], atol=1e-9)
+        np.testing.assert_allclose(seg[1], ev.arrival[i + 1], atol=1e-9)
+    # The drawn lines carry the same coordinates as the returned segments.
+    lines = drawing.artists["tendon"] + drawing.artists["lost"]
+    ends = [np.column_stack(line.get_data()) for line in lines]
+    for seg in drawing.segments:
+        assert any(len(e) == 2 and np.allclose(e, seg) for e in ends)
+
+
+@pytest.mark.parametrize("theta1, theta2", CONFIGS)
+def test_arcs_on_circles_in_wrap_sense(ax, gripper, theta1, theta2):
+    design = gripper.initial_design
+    drawing = draw_routing(ax, gripper, design, theta1, theta2)
+    ev = evaluate(gripper, design, theta1, theta2)
+    for i, element in enumerate(gripper.route.elements[:-1]):
+        arc = drawing.arcs.get(element.name)
+        if arc is None:
+            assert ev.wrap[i] < 1e-9
+            continue
+        centre = ev.centres[i]
+        np.testing.assert_allclose(np.hypot(*(arc - centre).T), element.radius, atol=1e-9)
+        np.testing.assert_allclose(arc[0], ev.arrival[i], atol=1e-9)
+        np.testing.assert_allclose(arc[-1], ev.departure[i], atol=1e-9)
+        # Swept in the element's sense: successive points turn CCW (+) or CW (-) about the centre.
+        a, b = arc[:-1] - centre, arc[1:] - centre
+        turn = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+        assert np.all(np.sign(turn) == element.sense)
+        # Total swept angle is the model's wrap.
+        swept = np.sum(np.arctan2(turn, np.sum(a * b, axis=1)))
+        assert abs(swept) == pytest.approx(ev.wrap[i], abs=1e-6)
+
+
+def test_segments_are_tangent(ax, gripper):
+    drawing = draw_routing(ax, gripper, gripper.initial_design, np.pi / 4, np.pi / 4)
+    ev = drawing.evaluation
+    elements = gripper.route.elements
+    for i, seg in enumerate(drawing.segments):
+        direction = seg[1] - seg[0]
+        for k, point in ((i, seg[0]), (i + 1, seg[1])):
+            if elements[k].radius > 0:
+                radial = point - ev.centres[k]
+                assert abs(np.dot(radial, direction)) < 1e-6 * np.linalg.norm(direction) * elements[k].radius
+
+
+def test_lost_contact_is_marked(ax, gripper):
+    # Under the calibrated preset the paper's optimum loses P1 at the folded end (model-notes.md).
+    drawing = draw_routing(ax, gripper, gripper.paper_optimum, 0.0, np.pi / 2)
+    assert drawing.lost_contact == ("P1",)
+    assert drawing.artists["lost"], "lost contact must be drawn in the warning colour"
+    texts = [t.get_text() for t in drawing.artists["labels"] if hasattr(t, "get_text")]
+    assert any("contact lost" in t for t in texts)
+    kept = draw_routing(ax, gripper, gripper.initial_design, 0.0, np.pi / 2)
+    assert kept.lost_contact == () and not kept.artists["lost"]
+
+
+def test_outlines_follow_the_frames(gripper):
+    outlines = link_outlines(gripper, np.pi / 2, 0.0)
+    # Stretched: phalanx 1 runs from P1 along -x of frame A for L1, phalanx 2 continues it.
+    p1 = outlines["phalanx 1"]
+    np.testing.assert_allclose(p1[:, 0].min(), gripper.p1_x - gripper.phalanx1_length, atol=1e-9)
+    p2 = outlines["phalanx 2"]
+    np.testing.assert_allclose(
+        p2[:, 0].min(), gripper.p1_x - gripper.phalanx1_length - gripper.phalanx2_length, atol=1e-9
+    )
+    base = outlines["base"]
+    assert base[:, 0].min() == -gripper.base_length / 2 and base[:, 1].max() == gripper.width
