@@ -19,7 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["tangent_points", "tangent_normal"]
+__all__ = ["tangent_points", "tangent_normal", "TOUCH_TOLERANCE"]
+
+TOUCH_TOLERANCE = 1e-12
+"""How far ``1 - (offset / distance)^2`` may fall below 0 from rounding and still count as touching."""
 
 
 def tangent_normal(dx, dy, offset):
@@ -34,7 +37,11 @@ def tangent_normal(dx, dy, offset):
         # sqrt of the sum of squares: ~10x faster than np.hypot, and no overflow at mm scales
         inv = 1.0 / np.sqrt(dx * dx + dy * dy)
         cos_part = offset * inv
-        sin_part = np.sqrt(1.0 - cos_part * cos_part)
+        # Touching circles (|offset| = distance) round either way: within TOUCH_TOLERANCE they
+        # have the one tangent through the contact point; beyond it, sqrt(-1) gives NaN.
+        # (maximum keeps NaN; subtracting the bool is cheaper than np.where on the hot path)
+        q = 1.0 - cos_part * cos_part
+        sin_part = np.sqrt(np.maximum(q, 0.0) - (q < -TOUCH_TOLERANCE))
         ex, ey = dx * inv, dy * inv
     # n = cos_part * e + sin_part * rot90(e), rot90(e) = (-ey, ex)
     return cos_part * ex - sin_part * ey, cos_part * ey + sin_part * ex

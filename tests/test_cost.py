@@ -21,7 +21,7 @@ Q = math.pi / 4
 G = paper_gripper("paper")
 FAST = settings(max_examples=150, deadline=None)
 design_st = st.tuples(*(st.floats(lo, hi) for lo, hi in zip(G.lower, G.upper, strict=True))).map(np.array)
-# strictly inside the bounds: at a bound a pin can touch a pulley (see the xfail below)
+# strictly inside the bounds: at a bound a pin can touch a pulley (test_touching_pin_on_bound_is_valid)
 inner_design_st = st.tuples(*(st.floats(lo + 1e-3, hi - 1e-3) for lo, hi in zip(G.lower, G.upper, strict=True))).map(
     np.array
 )
@@ -130,15 +130,10 @@ def test_paper_cost_of_valid_designs_below_invalid_cost(design):
     assert 1.0 <= o.cost < INVALID_COST
 
 
-@pytest.mark.xfail(
-    reason="BUG: a pin touching a pulley (RP3 at (0, r_P2 + r_RP3) = (0, 9) in C, on the Sec. III-B "
-    "y_RP3 lower bound) is declared 'no tangent' wherever rounding puts the centre distance 1 ulp below "
-    "r_P2 + r_RP3, so an in-bounds design costs INVALID_COST at the design configuration",
-    strict=True,
-)
 def test_touching_pin_on_bound_is_valid(paper):
-    design = paper.initial_design.copy()
-    design[6:8] = [0.0, paper.pulley_radius + paper.pin_radius]  # y_RP3 lower bound, x_RP3 = 0
+    # the initial design clipped into the bounds (its x_RP0 lies outside them), RP3 on y_RP3's lower bound
+    design = np.clip(paper.initial_design, paper.lower, paper.upper)
+    design[6:8] = [0.0, paper.pulley_radius + paper.pin_radius]
     assert np.all(design >= paper.lower) and np.all(design <= paper.upper)
     # touching circles have an inner tangent (through the contact point): the path exists
     assert paper_cost(paper, design) < INVALID_COST

@@ -197,12 +197,6 @@ def test_touching_circles_exact_distance_have_inner_tangent():
     np.testing.assert_allclose(a, (4.5, 6.0), atol=1e-12)
 
 
-@pytest.mark.xfail(
-    reason="BUG: tangent_points/tangent_normal declare 'no tangent' for externally touching circles "
-    "whenever the computed centre distance rounds 1 ulp below r1 + r2 (|offset|/distance > 1 -> sqrt "
-    "of a negative -> NaN); ~21% of random touching pairs. Docstring: False only for 'inside or overlapping'",
-    strict=True,
-)
 def test_touching_circles_rounded_distance_have_inner_tangent():
     # c2 = c1 + 9 (cos a, sin a) for a random a (numpy default_rng(0)); the computed distance is
     # 9 - 3.6e-15: the circles touch to within rounding, so the tangent at the contact point exists
