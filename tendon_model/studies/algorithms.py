@@ -7,8 +7,11 @@ between instances), gets an explicit seed, and stops on the evaluation budget co
 
 from __future__ import annotations
 
+import ctypes
 import json
+import os
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -212,11 +215,61 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     return counter.best_x, "; ".join(notes)
 
 
+_BLAS_SUFFIXES = ("", "64_")
+
+
+def _openblas_libraries() -> list:
+    """``(get, set)`` thread-count functions of every OpenBLAS loaded in this process (Linux)."""
+    found = []
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = sorted({line.split()[-1] for line in maps if "openblas" in line.lower() and "/" in line})
+    except OSError:
+        return found
+    for path in paths:
+        if not os.path.basename(path).startswith("lib"):
+            continue
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for prefix in ("scipy_openblas", "openblas"):
+            for suffix in _BLAS_SUFFIXES:
+                get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
+                put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
+                if get is not None and put is not None:
+                    found.append((get, put))
+    return found
+
+
+@contextmanager
+def single_threaded_blas():
+    """Run the block with every loaded OpenBLAS on one thread, then restore the thread counts.
+
+    SLSQP's numbers depend (in the last bits) on OpenBLAS's thread count, and joblib's workers
+    run with one thread: so every task runs single-threaded, wherever it runs.
+    """
+    libs = _openblas_libraries()
+    before = [get() for get, _ in libs]
+    for _, put in libs:
+        put(1)
+    try:
+        yield
+    finally:
+        for (_, put), n in zip(libs, before, strict=True):
+            put(n)
+
+
 def run_task(task: Task) -> TaskResult:
     """Run one (algorithm, seed) task serially and return its rows.
 
     A failure inside the optimiser gives ``status = "failed"`` with the error in ``message``.
     """
+    with single_threaded_blas():
+        return _run_task(task)
+
+
+def _run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     gripper = paper_gripper(task.preset)
     counter = EvaluationCounter(gripper, task.theta1, task.theta2, task.budget)

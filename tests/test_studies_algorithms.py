@@ -1,0 +1,91 @@
+"""Each optimiser runs within its budget, improves on the clipped initial design, and is reproducible."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tendon_model import design_objectives, paper_gripper
+from tendon_model.studies.algorithms import initial_point, run_task, stroke_summary
+from tendon_model.studies.config import ALGORITHM_OPTIONS, Task
+from tendon_model.studies.problems import BiObjectiveProblem, EvaluationCounter, SingleObjectiveProblem
+
+SMALL = {"ga": {"pop_size": 20}, "de": {"pop_size": 20}, "cmaes": {}, "nsga2": {"pop_size": 20},
+         "slsqp": {}, "slsqp-multistart": {"n_starts": 2}}
+
+
+def make_task(algorithm, seed=7, budget=1200, **options):
+    opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
+    opts.update(SMALL[algorithm], **options)
+    return Task("t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", "paper",
+                np.pi / 4, np.pi / 4, budget)
+
+
+@pytest.fixture(scope="module")
+def initial_cost():
+    g = paper_gripper()
+    return float(design_objectives(g, initial_point(g)[0]).cost)
+
+
+def test_initial_point_is_clipped():
+    x, note = initial_point(paper_gripper())
+    assert x[0] == -11.0 and "x_RP0 -13.9 -> -11" in note
+
+
+@pytest.mark.parametrize("algorithm", list(ALGORITHM_OPTIONS))
+def test_algorithm_improves_within_budget(algorithm, initial_cost):
+    result = run_task(make_task(algorithm))
+    run = result.run
+    assert run["status"] == "ok", run["message"]
+    assert 0 < run["n_evals"] <= run["budget"]
+    assert run["best_cost"] < initial_cost
+    gens = result.generations
+    assert gens and [g["generation"] for g in gens] == list(range(1, len(gens) + 1))
+    assert np.all(np.diff([g["n_evals"] for g in gens]) > 0)
+    assert np.all(np.diff([g["best_cost"] for g in gens]) <= 0)
+    assert gens[-1]["n_evals"] == run["n_evals"]
+    if algorithm == "nsga2":
+        assert result.pareto and all("contact_margin" in p for p in result.pareto)
+    if algorithm == "slsqp":
+        assert "clipped" in run["message"]
+
+
+@pytest.mark.parametrize("algorithm", list(ALGORITHM_OPTIONS))
+def test_same_seed_same_run(algorithm):
+    a, b = run_task(make_task(algorithm, budget=400)), run_task(make_task(algorithm, budget=400))
+    a.run.pop("wall_time_s"), b.run.pop("wall_time_s")
+    assert a.run == b.run and a.generations == b.generations and a.pareto == b.pareto
+
+
+def test_different_seeds_differ():
+    a, b = run_task(make_task("ga", seed=1, budget=400)), run_task(make_task("ga", seed=2, budget=400))
+    assert a.run["best_cost"] != b.run["best_cost"]
+
+
+def test_budget_stops_slsqp_and_counts_finite_differences():
+    run = run_task(make_task("slsqp", budget=50)).run
+    assert run["n_evals"] == 50 and "budget" in run["message"]
+    # with 8 variables a single gradient costs 8 evaluations on top of f(x)
+    assert run_task(make_task("slsqp", budget=9)).run["n_evals"] == 9
+
+
+def test_problems_one_call_per_population():
+    g = paper_gripper()
+    counter = EvaluationCounter(g, np.pi / 4, np.pi / 4, budget=15)
+    X = np.random.default_rng(0).uniform(g.lower, g.upper, (10, 8))
+    out = {}
+    SingleObjectiveProblem(counter)._evaluate(X, out)
+    assert out["F"].shape == (10, 1) and counter.n_evals == 10
+    np.testing.assert_allclose(out["F"][:, 0], design_objectives(g, X).cost)
+    out = {}
+    BiObjectiveProblem(counter)._evaluate(X, out)  # only 5 left in the budget
+    assert counter.n_evals == 15 and out["F"].shape == (10, 2)
+    obj = design_objectives(g, X[:5])
+    np.testing.assert_allclose(out["F"][:5, 0], np.where(obj.valid, -obj.fte, 1.0))
+    assert np.all(out["F"][5:, 1] == 1e6)
+
+
+def test_stroke_summary_of_paper_optimum_loses_contact():
+    g = paper_gripper()
+    fte_min, contact_min = stroke_summary(g, g.paper_optimum)
+    assert contact_min < -2.0 and 0.7 < fte_min < 0.8

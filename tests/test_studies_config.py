@@ -1,0 +1,119 @@
+"""Study files: parsing, seeds, and every bad-input case (message names the file and key; CLI exit 2)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tendon_model.cli import main
+from tendon_model.studies.config import ALGORITHMS, StudyError, algorithm_seed, load_study, parse_study
+
+TENDON = [sys.executable, "-c", "import sys; from tendon_model.cli import main; sys.exit(main())"]
+STUDIES = Path(__file__).resolve().parent.parent / "studies"
+
+GOOD = """
+name = "t"
+budget = 100
+[seeds]
+root = 1
+count = 3
+[[run]]
+algorithm = "ga"
+options = { pop_size = 10 }
+"""
+
+
+def test_shipped_studies_are_valid():
+    names = {p.stem for p in STUDIES.glob("*.toml")}
+    assert {"ga", "cmaes", "de", "nsga2", "local", "all"} <= names
+    for path in STUDIES.glob("*.toml"):
+        study = load_study(path)
+        assert len(study.seeds) >= 10
+        assert study.name == path.stem
+    assert {r.algorithm for r in load_study(STUDIES / "all.toml").runs} == set(ALGORITHMS)
+
+
+def test_parse_fills_defaults_and_derives_seeds():
+    s = parse_study(GOOD, "x/t.toml")
+    assert s.preset == "paper" and s.runs[0].problem == "single"
+    assert s.runs[0].options["pop_size"] == 10 and s.runs[0].options["eliminate_duplicates"] is True
+    assert len(s.seeds) == 3 and len(set(s.seeds)) == 3
+    assert s.seeds == parse_study(GOOD, "y/t.toml").seeds  # a function of the root alone
+    assert [t.task_id for t in s.tasks()] == [f"ga-{k}" for k in s.seeds]
+    explicit = parse_study(GOOD.replace("root = 1\ncount = 3", "list = [4, 5]"), "t.toml")
+    assert explicit.seeds == (4, 5)
+    assert algorithm_seed("ga", 4) != algorithm_seed("de", 4)
+    assert algorithm_seed("ga", 4) == algorithm_seed("ga", 4)
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        (("budget = 100", "budget = 100\nbudgte = 3"), "unknown key `budgte`"),
+        (('algorithm = "ga"', 'algorithm = "pso"'), "key `run[0].algorithm` must be one of"),
+        (("pop_size = 10", 'pop_size = "ten"'), "key `run[0].options.pop_size` must be an integer; got 'ten'"),
+        (("pop_size = 10", "popsize = 10"), "unknown key `run[0].options.popsize`"),
+        (("budget = 100", 'budget = "many"'), "key `budget` must be an integer"),
+        (("budget = 100", "budget = 0"), "key `budget` must be an integer >= 1"),
+        (("count = 3", "count = 2.5"), "key `seeds.count` must be an integer"),
+        (("root = 1", "rot = 1"), "unknown key `seeds.rot`"),
+        (("budget = 100", 'budget = 100\npreset = "nope"'), "key `preset` must be one of"),
+        (("budget = 100", "budget = 100\ntheta1 = 3.0"), "key `theta1` must be a number in [0, pi/2]"),
+        (("budget = 100", 'budget = 100\nproblem = "bi"'), "key `run[0].problem` must be 'single'"),
+        (("pop_size = 10", "pop_size = true"), "must be an integer; got True"),
+        (("[[run]]", "[[runs]]"), "unknown key `runs`"),
+        (("budget = 100", "budget = [1"), "not valid TOML"),
+    ],
+)
+def test_bad_study_names_file_and_key(tmp_path, change, expected):
+    path = tmp_path / "bad.toml"
+    path.write_text(GOOD.replace(*change))
+    with pytest.raises(StudyError) as info:
+        load_study(path)
+    assert str(path) in str(info.value)
+    assert expected in str(info.value)
+
+
+def test_duplicate_algorithm_rejected():
+    text = GOOD + '\n[[run]]\nalgorithm = "ga"\n'
+    with pytest.raises(StudyError, match="appears twice"):
+        parse_study(text, "t.toml")
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(FileNotFoundError, match="missing.toml"):
+        load_study(tmp_path / "missing.toml")
+
+
+def test_cli_bad_input_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(GOOD.replace("pop_size = 10", 'pop_size = "ten"'))
+    assert main(["study", "run", str(bad), "--results", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "bad.toml" in err and "run[0].options.pop_size" in err and "Traceback" not in err
+    assert main(["study", "run", str(tmp_path / "nope.toml"), "--results", str(tmp_path / "r")]) == 2
+    assert "nope.toml" in capsys.readouterr().err
+    assert main(["study", "show", str(bad)]) == 2
+    assert main(["compare", "--results", str(tmp_path / "empty")]) == 2
+    assert "no study results" in capsys.readouterr().err
+
+
+def test_cli_list_and_show(capsys):
+    assert main(["study", "list", str(STUDIES)]) == 0
+    assert "ga.toml" in capsys.readouterr().out
+    assert main(["study", "show", str(STUDIES / "ga.toml")]) == 0
+    assert '"algorithm": "ga"' in capsys.readouterr().out
+
+
+def test_cli_subprocess_no_traceback(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(GOOD.replace('algorithm = "ga"', 'algorithm = "pso"'))
+    proc = subprocess.run([*TENDON, "study", "run", str(bad), "--results",
+                           str(tmp_path / "r")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "bad.toml" in proc.stderr and "run[0].algorithm" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
