@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from matplotlib.ticker import FormatStrFormatter
 
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
@@ -49,15 +50,15 @@ def cost_limits(costs) -> tuple[float, float, bool]:
     """y-range and whether to use a log scale for best-cost curves.
 
     Infeasible designs cost up to ~1e218 (the soft constraint) or 1e250 (no path):
-    the range is clipped at 1000 times the best cost so the feasible part,
-    where the algorithms differ, stays readable.
+    the range is clipped at 30 times the best cost (a 1/FTE of ~1.3 plus penalties) so
+    the feasible part, where the algorithms differ, stays readable.
     """
     costs = np.asarray(costs, dtype=float)
     costs = costs[np.isfinite(costs) & (costs > 0)]
     if costs.size == 0:
         return 1.0, 2.0, False
     lo = float(costs.min())
-    hi = float(min(costs.max(), lo * 1e3))
+    hi = float(min(costs.max(), lo * 30.0))
     log = hi / lo > 10
     if hi <= lo:
         hi = lo * 1.05
@@ -81,7 +82,7 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
     -------
     list of Path
     """
-    fig, axes = new_figure(11.0, 4.2, 1, 2)
+    fig, axes = new_figure(11.0, 4.8, 1, 2)
     ax_cost, ax_fte = axes[0]
     lo, hi, log = cost_limits(generations["best_cost"])
     algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))
@@ -116,14 +117,19 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
     ax_cost.set_ylim(lo, hi)
     if log:
         ax_cost.set_yscale("log")
+        # Plain numbers (1.5, 2, 10) read better than 2 x 10^0 over one or two decades.
+        ax_cost.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+        ax_cost.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
     for ax in (ax_cost, ax_fte):
         ax.set_xlabel("model evaluations")
         if generations["n_evals"].max() / max(generations["n_evals"].min(), 1) >= 100:
             ax.set_xscale("log")
     ax_cost.set_ylabel("best cost F(p) so far (Eq. 12, dimensionless)")
     ax_fte.set_ylabel("FTE of the best-cost design so far")
-    ax_cost.set_title("Best cost (lines: seeds, bold: median, band: quartiles)")
+    ax_cost.set_title(f"Best cost (faint: seeds, bold: median, band: quartiles; clipped at {hi:.3g})")
     ax_fte.set_title("FTE at the design configuration (pi/4, pi/4)")
-    ax_fte.legend(loc="lower right")
+    # Below the panels: inside, it would cover the curves the reader came for.
+    handles, labels = ax_fte.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), frameon=False)
     fig.suptitle(f"Convergence of every algorithm{title_suffix}")
     return save_figure(fig, Path(path_stem))

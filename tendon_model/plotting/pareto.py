@@ -70,7 +70,7 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
     front : DataFrame
         The combined non-dominated set, sorted by contact margin.
     """
-    fig, axes = new_figure(7.5, 5.0)
+    fig, axes = new_figure(10.0, 5.0)
     ax = axes[0, 0]
     for seed, rows in pareto.groupby("seed", sort=True):
         ax.scatter(
@@ -97,11 +97,11 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
     ax.axvline(0.0, color=WARNING_COLOUR, lw=1.0, ls=":")
     ax.text(
         0.0,
-        1.0,
+        0.01,
         " contact kept over the stroke \u2192",
         transform=ax.get_xaxis_transform(),
         ha="left",
-        va="top",
+        va="bottom",
         fontsize=7.5,
         color=WARNING_COLOUR,
     )
@@ -141,5 +141,6 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
     ax.set_xlabel("stroke-contact margin (mm): smallest of the four contact distances")
     ax.set_ylabel("FTE at the design configuration (pi/4, pi/4)")
     ax.set_title("FTE against stroke-contact margin (both maximised)")
-    ax.legend(loc="best", fontsize=7.5)
+    # Outside the axes: the fronts fill the plot area, and a legend there would hide points.
+    fig.legend(loc="outside right upper", fontsize=7.5)
     return save_figure(fig, Path(path_stem)), front

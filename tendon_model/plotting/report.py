@@ -81,7 +81,7 @@ seeds and compared. Lengths are in mm, angles in rad unless said otherwise.
 
 
 def _embed(path: Path, make_target: str) -> str:
-    """The markdown at ``path`` with headings demoted two levels, or a line saying it is missing."""
+    """The markdown at ``path`` without its title, headings one level down, or a line saying it is missing."""
     if not path.is_file():
         return f"*Not available: `{path.name}` is missing; run `{make_target}` to create it.*\n"
     text = path.read_text(encoding="utf-8").strip()
@@ -89,7 +89,7 @@ def _embed(path: Path, make_target: str) -> str:
     # The file's own title duplicates our section heading.
     if lines and lines[0].startswith("# "):
         lines = lines[1:]
-    lines = [("##" + line) if re.match(r"#+ ", line) else line for line in lines]
+    lines = [("#" + line) if re.match(r"#+ ", line) else line for line in lines]
     return "\n".join(lines).strip() + "\n"
 
 

@@ -262,7 +262,7 @@ def draw_routing(
             text += " (end)"
         elif label_wraps and not is_lost:
             text += f" {shown:.2f}" + (" rad" if element.kind == "pulley" else "")
-        if text:
+        if text and not is_lost:  # a lost pulley's name goes with its warning below
             drawing.artists["labels"].append(
                 ax.annotate(
                     text,
@@ -281,7 +281,7 @@ def draw_routing(
             k = pulleys.index(i)
             drawing.artists["labels"].append(
                 ax.annotate(
-                    f"contact lost\n(D = {ev.contact[k]:.2f} mm,\nwrap {shown:.2f} rad)",
+                    f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\nwrap {shown:.2f} rad)",
                     xy=centre - np.array([radius, 0.0]),
                     xytext=(-14, -6),
                     textcoords="offset points",
