@@ -87,7 +87,8 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
     ax.step(
         front["contact_margin"],
         front["fte_design"],
-        where="post",
+        # "pre": between two members the attainable FTE is the next (higher-margin) member's.
+        where="pre",
         color="#4b2a7b",
         lw=2.0,
         marker="o",

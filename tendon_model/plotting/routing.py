@@ -282,16 +282,17 @@ def draw_routing(
             drawing.artists["labels"].append(
                 ax.annotate(
                     f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\nwrap {shown:.2f} rad)",
-                    xy=centre - np.array([radius, 0.0]),
-                    xytext=(-14, -6),
-                    textcoords="offset points",
+                    xy=centre + np.array([radius, 0.0]),
+                    # In the lower-right corner, over the base: inside the axes whatever the pose.
+                    xytext=(0.97, 0.03),
+                    textcoords="axes fraction",
                     ha="right",
-                    va="top",
+                    va="bottom",
                     fontsize=7.5,
                     color=WARNING_COLOUR,
                     fontweight="bold",
                     zorder=8,
-                    annotation_clip=True,
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": WARNING_COLOUR, "lw": 0.6},
                     arrowprops={"arrowstyle": "-", "color": WARNING_COLOUR, "lw": 0.8},
                 )
             )
