@@ -126,7 +126,10 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
             ax.set_xscale("log")
     ax_cost.set_ylabel("best cost F(p) so far (Eq. 12, dimensionless)")
     ax_fte.set_ylabel("FTE of the best-cost design so far")
-    ax_cost.set_title(f"Best cost (faint: seeds, bold: median, band: quartiles; clipped at {hi:.3g})")
+    clipped = float(np.nanmax(generations["best_cost"])) > hi
+    ax_cost.set_title(
+        "Best cost (faint: seeds, bold: median, band: quartiles" + (f"; clipped at {hi:.3g})" if clipped else ")")
+    )
     ax_fte.set_title("FTE at the design configuration (pi/4, pi/4)")
     # Below the panels: inside, it would cover the curves the reader came for.
     handles, labels = ax_fte.get_legend_handles_labels()
