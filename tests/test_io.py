@@ -22,3 +22,14 @@ def test_parquet_metadata_round_trips(tmp_path):
     meta = pq.read_schema(path).metadata
     assert meta[b"tendon.study"] == b"ga"
     assert pd.read_parquet(path)["x"].tolist() == [1, 2]
+
+
+def test_written_files_have_ordinary_permissions(tmp_path):
+    import os
+
+    mask = os.umask(0o022)
+    try:
+        path = write_text_atomic(tmp_path / "r.md", "x")
+    finally:
+        os.umask(mask)
+    assert path.stat().st_mode & 0o777 == 0o644  # as open() with umask 022 would give

@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ..io import atomic_path  # noqa: E402
+from ..io import atomic_path, write_text_atomic  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -111,19 +111,9 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kw
     return fig, axes
 
 
-def _make_readable(path) -> None:
-    """Give a temporary file the usual permissions (mkstemp creates it 0600, readable by its owner only)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
 def write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically, readable like any other file (report, manifest)."""
-    with atomic_path(path) as tmp:
-        Path(tmp).write_text(text, encoding="utf-8")
-        _make_readable(tmp)
-    return Path(path)
+    """Write ``text`` to ``path`` atomically (report, manifest)."""
+    return write_text_atomic(path, text)
 
 
 def save_figure(fig, path_stem: str | os.PathLike) -> list[Path]:
@@ -145,7 +135,6 @@ def save_figure(fig, path_stem: str | os.PathLike) -> list[Path]:
                 target = stem.with_suffix(f".{fmt}")
                 with atomic_path(target) as tmp:
                     fig.savefig(tmp, format=fmt, dpi=DPI)
-                    _make_readable(tmp)
                 written.append(target)
     finally:
         plt.close(fig)
