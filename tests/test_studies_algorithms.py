@@ -10,15 +10,22 @@ from tendon_model.studies.algorithms import initial_point, run_task, stroke_summ
 from tendon_model.studies.config import ALGORITHM_OPTIONS, Task
 from tendon_model.studies.problems import BiObjectiveProblem, EvaluationCounter, SingleObjectiveProblem
 
-SMALL = {"ga": {"pop_size": 20}, "de": {"pop_size": 20}, "cmaes": {}, "nsga2": {"pop_size": 20},
-         "slsqp": {}, "slsqp-multistart": {"n_starts": 2}}
+SMALL = {
+    "ga": {"pop_size": 20},
+    "de": {"pop_size": 20},
+    "cmaes": {},
+    "nsga2": {"pop_size": 20},
+    "slsqp": {},
+    "slsqp-multistart": {"n_starts": 2},
+}
 
 
 def make_task(algorithm, seed=7, budget=1200, **options):
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
     opts.update(SMALL[algorithm], **options)
-    return Task("t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", "paper",
-                np.pi / 4, np.pi / 4, budget)
+    return Task(
+        "t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", "paper", np.pi / 4, np.pi / 4, budget
+    )
 
 
 @pytest.fixture(scope="module")

@@ -111,8 +111,12 @@ def test_cli_list_and_show(capsys):
 def test_cli_subprocess_no_traceback(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(GOOD.replace('algorithm = "ga"', 'algorithm = "pso"'))
-    proc = subprocess.run([*TENDON, "study", "run", str(bad), "--results",
-                           str(tmp_path / "r")], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [*TENDON, "study", "run", str(bad), "--results", str(tmp_path / "r")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2
     assert "bad.toml" in proc.stderr and "run[0].algorithm" in proc.stderr
     assert "Traceback" not in proc.stderr

@@ -85,8 +85,13 @@ def test_schemas_and_metadata(reference):
     assert runs["in_contact_stroke"].dtype == bool and runs["seed"].dtype == "int64"
     for t in TABLES:
         meta = read_metadata(out / f"{t}.parquet")
-        assert set(meta) >= {"tendon.version", "tendon.git_commit", "tendon.preset", "tendon.study",
-                             "tendon.study_sha256"}
+        assert set(meta) >= {
+            "tendon.version",
+            "tendon.git_commit",
+            "tendon.preset",
+            "tendon.study",
+            "tendon.study_sha256",
+        }
         assert meta["tendon.study"] == "mini" and meta["tendon.study_sha256"] == study.sha256
     assert len(list((out / "parts").glob("*.parquet"))) == 12
 
@@ -142,8 +147,7 @@ def test_killed_run_resumes_to_identical_rows(reference, tmp_path):
     path = write_study(tmp_path)
     results = tmp_path / "results"
     parts = results / "mini" / "parts"
-    cmd = [*TENDON, "study", "run", str(path), "--results", str(results),
-           "--jobs", "1"]
+    cmd = [*TENDON, "study", "run", str(path), "--results", str(results), "--jobs", "1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and len(list(parts.glob("*.parquet"))) < 3:
@@ -167,8 +171,9 @@ def test_part_files_are_parquet_with_study_metadata(reference):
 def test_dask_backend_gives_identical_results(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
     study, _, ref = reference
-    with distributed.LocalCluster(host="127.0.0.1", n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(
+        host="127.0.0.1", n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
         run_study(study, tmp_path, jobs=2, backend="dask", scheduler=cluster.scheduler_address, progress=False)
     assert_same(tables(tmp_path / "mini"), ref)
 

@@ -42,9 +42,7 @@ def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
     """The paper's initial design clipped into the bounds, and a note on what was clipped."""
     x0 = np.asarray(gripper.initial_design, dtype=float)
     clipped = np.clip(x0, gripper.lower, gripper.upper)
-    changed = [
-        f"{VARIABLES[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]
-    ]
+    changed = [f"{VARIABLES[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]]
     note = ("initial design clipped into the bounds: " + ", ".join(changed)) if changed else ""
     return clipped, note
 
@@ -93,8 +91,13 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
         from pymoo.operators.mutation.pm import PM
         from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-        return GA(pop_size=opts["pop_size"], sampling=FloatRandomSampling(), crossover=SBX(), mutation=PM(),
-                  eliminate_duplicates=opts["eliminate_duplicates"])
+        return GA(
+            pop_size=opts["pop_size"],
+            sampling=FloatRandomSampling(),
+            crossover=SBX(),
+            mutation=PM(),
+            eliminate_duplicates=opts["eliminate_duplicates"],
+        )
     if name == "de":
         from pymoo.algorithms.soo.nonconvex.de import DE
         from pymoo.operators.sampling.lhs import LHS
@@ -116,8 +119,13 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
         from pymoo.operators.mutation.pm import PM
         from pymoo.operators.sampling.rnd import FloatRandomSampling
 
-        return NSGA2(pop_size=opts["pop_size"], sampling=FloatRandomSampling(), crossover=SBX(), mutation=PM(),
-                     eliminate_duplicates=True)
+        return NSGA2(
+            pop_size=opts["pop_size"],
+            sampling=FloatRandomSampling(),
+            crossover=SBX(),
+            mutation=PM(),
+            eliminate_duplicates=True,
+        )
     raise ValueError(f"`algorithm` {name!r} is not a pymoo algorithm; expected one of ga, de, cmaes, nsga2")
 
 
@@ -143,8 +151,16 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
             if not rows or rows[-1]["n_evals"] != counter.n_evals:
                 rows.append(_generation_row(task, len(rows) + 1, counter))
 
-    res = minimize(problem, algorithm, termination=_budget_termination(counter), seed=seed, callback=Recorder(),
-                   verbose=False, copy_algorithm=False, copy_termination=False)
+    res = minimize(
+        problem,
+        algorithm,
+        termination=_budget_termination(counter),
+        seed=seed,
+        callback=Recorder(),
+        verbose=False,
+        copy_algorithm=False,
+        copy_termination=False,
+    )
     if not rows or rows[-1]["n_evals"] != counter.n_evals:
         rows.append(_generation_row(task, len(rows) + 1, counter))
     message = f"{len(rows)} generations"
@@ -156,8 +172,13 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
         obj = design_objectives(counter.gripper, X, task.theta1, task.theta2)
         order = np.lexsort((F[:, 1], F[:, 0]))
         for i in order:
-            result.pareto.append({**dict(zip(VARIABLES, map(float, X[i]), strict=True)),
-                                  "fte_design": float(obj.fte[i]), "contact_margin": float(obj.contact_margin[i])})
+            result.pareto.append(
+                {
+                    **dict(zip(VARIABLES, map(float, X[i]), strict=True)),
+                    "fte_design": float(obj.fte[i]),
+                    "contact_margin": float(obj.contact_margin[i]),
+                }
+            )
         best = order[int(np.argmin(obj.cost[order]))]
         message += f"; front of {len(order)} designs; best design = front member with the lowest paper cost"
         return X[best], message
@@ -204,8 +225,14 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
             return float(np.log(value)) if log else value
 
         try:
-            res = minimize(fun, x0, method="SLSQP", bounds=bounds, callback=record,
-                           options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]})
+            res = minimize(
+                fun,
+                x0,
+                method="SLSQP",
+                bounds=bounds,
+                callback=record,
+                options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]},
+            )
             statuses.append(str(res.message))
         except BudgetExhausted:
             statuses.append("stopped: evaluation budget reached")

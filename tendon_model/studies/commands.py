@@ -57,11 +57,19 @@ def cmd_study_run(args) -> int:
     from .runner import run_study
 
     study = load_study(args.study)
-    summary = run_study(study, results_dir(args.results), jobs=args.jobs, backend=args.backend,
-                        scheduler=args.scheduler, progress=None if not args.quiet else False)
+    summary = run_study(
+        study,
+        results_dir(args.results),
+        jobs=args.jobs,
+        backend=args.backend,
+        scheduler=args.scheduler,
+        progress=None if not args.quiet else False,
+    )
     best = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
-    print(f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
-          f"{summary.n_failed} failed), best FTE {best}, {summary.wall_time_s:.1f} s -> {summary.out_dir}")
+    print(
+        f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
+        f"{summary.n_failed} failed), best FTE {best}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
+    )
     return 1 if summary.n_failed else 0
 
 
@@ -78,8 +86,10 @@ def cmd_study_list(args) -> int:
     for path in files:
         s = load_study(path)
         algos = ", ".join(r.algorithm for r in s.runs)
-        print(f"{path}: {s.name}: {algos}; {len(s.seeds)} seeds; budget {max(r.budget for r in s.runs)}"
-              f"; {len(s.tasks())} tasks")
+        print(
+            f"{path}: {s.name}: {algos}; {len(s.seeds)} seeds; budget {max(r.budget for r in s.runs)}"
+            f"; {len(s.tasks())} tasks"
+        )
     return 0
 
 
@@ -89,10 +99,16 @@ def cmd_study_show(args) -> int:
 
     s = load_study(args.study)
     info = {
-        "name": s.name, "file": str(s.path), "sha256": s.sha256, "preset": s.preset, "theta1": s.theta1,
-        "theta2": s.theta2, "seeds": list(s.seeds),
-        "runs": [{"algorithm": r.algorithm, "problem": r.problem, "budget": r.budget, "options": r.options}
-                 for r in s.runs],
+        "name": s.name,
+        "file": str(s.path),
+        "sha256": s.sha256,
+        "preset": s.preset,
+        "theta1": s.theta1,
+        "theta2": s.theta2,
+        "seeds": list(s.seeds),
+        "runs": [
+            {"algorithm": r.algorithm, "problem": r.problem, "budget": r.budget, "options": r.options} for r in s.runs
+        ],
         "tasks": [t.task_id for t in s.tasks()],
     }
     print(json.dumps(info, indent=2))
@@ -111,40 +127,81 @@ def cmd_compare(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``study`` (run, list, show) and ``compare`` to the ``tendon`` command line."""
-    study = subparsers.add_parser("study", help="run and inspect optimisation studies (studies/*.toml)",
-                                  description="Optimisation studies: declarative TOML files in studies/.")
+    study = subparsers.add_parser(
+        "study",
+        help="run and inspect optimisation studies (studies/*.toml)",
+        description="Optimisation studies: declarative TOML files in studies/.",
+    )
     sub = study.add_subparsers(dest="study_command", metavar="SUBCOMMAND", required=True)
 
-    run = sub.add_parser("run", help="run a study (resumable) into RESULTS/<study>/", description=_STUDY_HELP,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    run = sub.add_parser(
+        "run",
+        help="run a study (resumable) into RESULTS/<study>/",
+        description=_STUDY_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     run.add_argument("study", metavar="STUDY.toml", help="study file, e.g. studies/ga.toml")
-    run.add_argument("--results", metavar="DIR", default=None,
-                     help="results folder (default: $TENDON_RESULTS or ./results)")
-    run.add_argument("--jobs", type=_positive_int, default=2, metavar="N",
-                     help="tasks run in parallel (default 2; 1 runs in this process)")
-    run.add_argument("--backend", choices=("loky", "dask"), default="loky",
-                     help="joblib backend: loky = local processes (default); dask = an existing Dask cluster")
-    run.add_argument("--scheduler", metavar="ADDRESS", default=None,
-                     help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (with --backend dask)")
+    run.add_argument(
+        "--results", metavar="DIR", default=None, help="results folder (default: $TENDON_RESULTS or ./results)"
+    )
+    run.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=2,
+        metavar="N",
+        help="tasks run in parallel (default 2; 1 runs in this process)",
+    )
+    run.add_argument(
+        "--backend",
+        choices=("loky", "dask"),
+        default="loky",
+        help="joblib backend: loky = local processes (default); dask = an existing Dask cluster",
+    )
+    run.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        default=None,
+        help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (with --backend dask)",
+    )
     run.add_argument("--quiet", action="store_true", help="no progress display (it is off anyway without a TTY)")
     run.set_defaults(func=cmd_study_run)
 
-    lst = sub.add_parser("list", help="list study files with their algorithms, seeds and budgets",
-                         description="List the study files in a folder (default: studies/).")
+    lst = sub.add_parser(
+        "list",
+        help="list study files with their algorithms, seeds and budgets",
+        description="List the study files in a folder (default: studies/).",
+    )
     lst.add_argument("dir", nargs="?", default="studies", metavar="DIR", help="folder of study files")
     lst.set_defaults(func=cmd_study_list)
 
-    show = sub.add_parser("show", help="print a study's validated settings as JSON",
-                          description="Validate a study file and print its settings, defaults filled in.")
+    show = sub.add_parser(
+        "show",
+        help="print a study's validated settings as JSON",
+        description="Validate a study file and print its settings, defaults filled in.",
+    )
     show.add_argument("study", metavar="STUDY.toml")
     show.set_defaults(func=cmd_study_show)
 
-    cmp_ = subparsers.add_parser("compare", help="compare optimisers from stored results: results/compare.{md,parquet}",
-                                 description=_COMPARE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
-    cmp_.add_argument("--results", metavar="DIR", default=None,
-                      help="results folder (default: $TENDON_RESULTS or ./results)")
-    cmp_.add_argument("--study", action="append", metavar="NAME",
-                      help="study folder to include (repeatable); default: `all` if present, else every study")
-    cmp_.add_argument("--targets", type=_float_list, default=None, metavar="F1,F2,...",
-                      help="FTE targets for evaluations-to-target (default 0.70,0.72,0.74,0.75)")
+    cmp_ = subparsers.add_parser(
+        "compare",
+        help="compare optimisers from stored results: results/compare.{md,parquet}",
+        description=_COMPARE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    cmp_.add_argument(
+        "--results", metavar="DIR", default=None, help="results folder (default: $TENDON_RESULTS or ./results)"
+    )
+    cmp_.add_argument(
+        "--study",
+        action="append",
+        metavar="NAME",
+        help="study folder to include (repeatable); default: `all` if present, else every study",
+    )
+    cmp_.add_argument(
+        "--targets",
+        type=_float_list,
+        default=None,
+        metavar="F1,F2,...",
+        help="FTE targets for evaluations-to-target (default 0.70,0.72,0.74,0.748)",
+    )
     cmp_.set_defaults(func=cmd_compare)

@@ -24,13 +24,13 @@ from ..io import write_parquet_atomic, write_text_atomic
 from .algorithms import initial_point, stroke_summary
 from .storage import git_commit, read_metadata
 
-__all__ = ["DEFAULT_TARGETS", "GLOBAL_ALGORITHMS", "LOCAL_ALGORITHM", "compare", "default_studies",
-           "comparison_table"]
+__all__ = ["DEFAULT_TARGETS", "GLOBAL_ALGORITHMS", "LOCAL_ALGORITHM", "compare", "default_studies", "comparison_table"]
 
-DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.75)
-"""FTE targets for runtime-to-target. The clipped initial design has FTE ~0.58, the
-single-start SLSQP optimum ~0.71 and the best global runs ~0.75-0.76 (paper preset), so
-these separate "as good as the local optimum" from "near the best seen"."""
+DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.748)
+"""FTE targets for runtime-to-target, chosen from the spread observed in ``studies/all.toml``
+(paper preset): the clipped initial design has FTE 0.576, single-start SLSQP stops at 0.706,
+the runs' best designs spread from 0.69 to 0.749 (the best seen: 0.7490). 0.70 ~ the local
+optimum, 0.72 and 0.74 separate the global methods, 0.748 = within 0.001 of the best seen."""
 
 GLOBAL_ALGORITHMS = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart")
 LOCAL_ALGORITHM = "slsqp"
@@ -125,20 +125,22 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     for label, x in refs:
         obj = design_objectives(gripper, x, theta1, theta2)
         fte_min, contact_min = stroke_summary(gripper, x)
-        rows.append({
-            "kind": "reference",
-            "study": "",
-            "algorithm": label,
-            "n_runs": 0,
-            "fte_best": float(obj.fte),
-            "fte_median": float(obj.fte),
-            "fte_worst": float(obj.fte),
-            "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
-            "share_in_contact": float(contact_min >= 0),
-            "contact_min_stroke_median": contact_min,
-            "best_cost_best": float(obj.cost),
-            "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(VARIABLES)}),
-        })
+        rows.append(
+            {
+                "kind": "reference",
+                "study": "",
+                "algorithm": label,
+                "n_runs": 0,
+                "fte_best": float(obj.fte),
+                "fte_median": float(obj.fte),
+                "fte_worst": float(obj.fte),
+                "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
+                "share_in_contact": float(contact_min >= 0),
+                "contact_min_stroke_median": contact_min,
+                "best_cost_best": float(obj.cost),
+                "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(VARIABLES)}),
+            }
+        )
     frame = pd.DataFrame(rows)
     frame.attrs.update(preset=preset, theta1=theta1, theta2=theta2, studies=names, hashes=hashes)
     return frame
@@ -184,10 +186,10 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         "",
         "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
         "best-so-far design first reaches it (among the runs that reach it), and the share of runs that reach it "
-        "within the budget. Targets: " + ", ".join(f"{t:.2f}" for t in targets) + " (the clipped initial design "
+        "within the budget. Targets: " + ", ".join(f"{t:g}" for t in targets) + " (the clipped initial design "
         "has FTE " + _fmt(refs.loc["initial-design-clipped", "fte_best"]) + ").",
         "",
-        "| study | algorithm | " + " | ".join(f"FTE >= {t:.2f}" for t in targets) + " |",
+        "| study | algorithm | " + " | ".join(f"FTE >= {t:g}" for t in targets) + " |",
         "|---|---|" + "---|" * len(targets),
     ]
     for _, r in a.iterrows():
@@ -206,8 +208,10 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     ]
     for label, r in refs.iterrows():
         keeps = "yes" if r.share_in_contact >= 1 else "no"
-        lines.append(f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} "
-                     f"| {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |")
+        lines.append(
+            f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} "
+            f"| {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |"
+        )
     # plain answers
     lines += ["", "## Answers", ""]
     glob = a[a["algorithm"].isin(GLOBAL_ALGORITHMS)]
@@ -225,12 +229,16 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
         )
     else:
-        lines.append("- **Global vs local optimum.** Not answerable from these studies: they need both a global "
-                     "algorithm and single-start `slsqp` runs that keep contact (run `make studies`).")
+        lines.append(
+            "- **Global vs local optimum.** Not answerable from these studies: they need both a global "
+            "algorithm and single-start `slsqp` runs that keep contact (run `make studies`)."
+        )
     po = refs.loc["paper-optimum"]
     if po.share_in_contact >= 1:
-        lines.append(f"- **Paper's optimum.** Feasible: it keeps contact over the whole stroke (smallest contact "
-                     f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}.")
+        lines.append(
+            f"- **Paper's optimum.** Feasible: it keeps contact over the whole stroke (smallest contact "
+            f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
+        )
     else:
         lines.append(
             f"- **Paper's optimum.** Not feasible under preset `{preset}`: it loses contact during the stroke "
@@ -238,8 +246,10 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
         )
     if math.isfinite(g_best):
-        lines.append(f"- Best global FTE in contact vs the paper's reported optimum: "
-                     f"{100 * (g_best - po.fte_best):+.2f} FTE points.")
+        lines.append(
+            f"- Best global FTE in contact vs the paper's reported optimum: "
+            f"{100 * (g_best - po.fte_best):+.2f} FTE points."
+        )
     return "\n".join(lines) + "\n"
 
 

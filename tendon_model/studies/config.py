@@ -196,9 +196,7 @@ def _positive(where, key, value, minimum=1):
 def _unknown(where, prefix, keys, allowed):
     extra = sorted(set(keys) - set(allowed))
     if extra:
-        raise StudyError(
-            f"{where}: unknown key `{prefix}{extra[0]}`; expected one of {', '.join(sorted(allowed))}"
-        )
+        raise StudyError(f"{where}: unknown key `{prefix}{extra[0]}`; expected one of {', '.join(sorted(allowed))}")
 
 
 def _seeds(where: str, table) -> tuple[int, ...]:
@@ -234,8 +232,7 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
     extra = sorted(set(options) - set(schema))
     if extra:
         raise StudyError(
-            f"{where}: unknown key `{key}.{extra[0]}` for algorithm `{algorithm}`; "
-            f"expected one of {', '.join(schema)}"
+            f"{where}: unknown key `{key}.{extra[0]}` for algorithm `{algorithm}`; expected one of {', '.join(schema)}"
         )
     out = {}
     for name, (expected, default) in schema.items():

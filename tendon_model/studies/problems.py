@@ -97,8 +97,7 @@ class _CountedProblem(Problem):
 
     def __init__(self, counter: EvaluationCounter, n_obj: int):
         g = counter.gripper
-        super().__init__(n_var=len(g.lower), n_obj=n_obj, xl=np.array(g.lower), xu=np.array(g.upper),
-                         elementwise=False)
+        super().__init__(n_var=len(g.lower), n_obj=n_obj, xl=np.array(g.lower), xu=np.array(g.upper), elementwise=False)
         self.counter = counter
 
 

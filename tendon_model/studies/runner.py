@@ -48,8 +48,9 @@ class Progress:
     Quiet when ``stream`` is not a TTY (or ``enabled=False``).
     """
 
-    def __init__(self, name: str, total: int, done: int = 0, best_fte: float = np.nan, stream=None,
-                 enabled: bool | None = None):
+    def __init__(
+        self, name: str, total: int, done: int = 0, best_fte: float = np.nan, stream=None, enabled: bool | None = None
+    ):
         self.stream = sys.stderr if stream is None else stream
         isatty = getattr(self.stream, "isatty", lambda: False)
         self.enabled = bool(isatty()) if enabled is None else enabled
@@ -105,15 +106,20 @@ def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None):
         raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: {exc}") from None
     try:
         with joblib.parallel_config(backend="dask"):
-            parallel = joblib.Parallel(n_jobs=jobs if jobs > 0 else -1, return_as="generator_unordered",
-                                       batch_size=1)
+            parallel = joblib.Parallel(n_jobs=jobs if jobs > 0 else -1, return_as="generator_unordered", batch_size=1)
             yield from parallel(joblib.delayed(run_task)(t) for t in tasks)
     finally:
         client.close()
 
 
-def run_study(study: Study, results, jobs: int = 2, backend: str = "loky", scheduler: str | None = None,
-              progress: bool | None = None) -> StudySummary:
+def run_study(
+    study: Study,
+    results,
+    jobs: int = 2,
+    backend: str = "loky",
+    scheduler: str | None = None,
+    progress: bool | None = None,
+) -> StudySummary:
     """Run every task of ``study`` that has no part file yet, then assemble its tables.
 
     Parameters

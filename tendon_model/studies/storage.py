@@ -59,8 +59,9 @@ _PART_PARETO = "tendon.part.pareto"
 def git_commit() -> str:
     """``git rev-parse HEAD`` of the project, or ``"unknown"``."""
     try:
-        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True,
-                             timeout=10, check=True)
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=10, check=True
+        )
         return out.stdout.strip() or "unknown"
     except (OSError, subprocess.SubprocessError):
         return "unknown"
@@ -194,4 +195,3 @@ def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]
         frame = _typed(frame, columns)
         written.append(write_parquet_atomic(out_dir / f"{name}.parquet", frame, meta))
     return written
-

@@ -1,0 +1,84 @@
+"""`tendon compare`: reads stored results only and answers the questions plainly."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from tendon_model.cli import main
+from tendon_model.studies.compare import DEFAULT_TARGETS, comparison_table, default_studies
+from tendon_model.studies.config import load_study
+from tendon_model.studies.runner import Progress, run_study
+
+STUDY = """
+budget = 400
+[seeds]
+list = [1, 2, 3]
+[[run]]
+algorithm = "de"
+options = { pop_size = 20 }
+[[run]]
+algorithm = "slsqp"
+"""
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("cmp")
+    (folder / "small.toml").write_text(STUDY)
+    run_study(load_study(folder / "small.toml"), folder / "results", jobs=1, progress=False)
+    return folder / "results"
+
+
+def test_default_studies(results, tmp_path):
+    assert default_studies(results) == ["small"]
+    (tmp_path / "all").mkdir()
+    (tmp_path / "all" / "runs.parquet").write_bytes(b"")
+    (tmp_path / "ga").mkdir()
+    (tmp_path / "ga" / "runs.parquet").write_bytes(b"")
+    assert default_studies(tmp_path) == ["all"]
+
+
+def test_comparison_rows(results):
+    frame = comparison_table(results)
+    algos = frame.set_index("algorithm")
+    assert list(frame["algorithm"]) == ["de", "slsqp", "paper-optimum", "initial-design", "initial-design-clipped"]
+    de = algos.loc["de"]
+    assert de.n_runs == 3 and de.fte_worst <= de.fte_median <= de.fte_best
+    assert 0 <= de.share_in_contact <= 1
+    for t in DEFAULT_TARGETS:
+        key = f"{t:.3f}".rstrip("0").rstrip(".").replace(".", "_")
+        assert 0 <= de[f"reached_{key}_share"] <= 1
+    po = algos.loc["paper-optimum"]
+    assert math.isclose(po.fte_best, 0.7906, abs_tol=1e-3) and po.share_in_contact == 0
+    assert po.contact_min_stroke_median < -2
+
+
+def test_cli_compare_writes_files(results, capsys):
+    assert main(["compare", "--results", str(results), "--study", "small", "--targets", "0.6,0.7"]) == 0
+    md = (results / "compare.md").read_text()
+    assert "Global vs local optimum" in md and "FTE points" in md
+    assert "Paper's optimum.** Not feasible" in md
+    assert "FTE >= 0.6" in md
+    frame = pd.read_parquet(results / "compare.parquet")
+    assert "evals_to_0_6_median" in frame.columns
+    assert main(["compare", "--results", str(results), "--study", "missing"]) == 2
+    assert "missing" in capsys.readouterr().err
+
+
+def test_progress_is_quiet_without_tty(capsys):
+    import io
+
+    stream = io.StringIO()
+    bar = Progress("x", 2, stream=stream)
+    bar.update(0.7)
+    bar.close()
+    assert stream.getvalue() == ""
+    stream = io.StringIO()
+    bar = Progress("x", 2, stream=stream, enabled=True)
+    bar.update(0.7)
+    bar.close()
+    assert "1/2 tasks, best FTE 0.7000" in stream.getvalue()
