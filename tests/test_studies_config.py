@@ -15,7 +15,6 @@ TENDON = [sys.executable, "-c", "import sys; from tendon_model.cli import main; 
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 
 GOOD = """
-name = "t"
 budget = 100
 [seeds]
 root = 1
@@ -65,6 +64,7 @@ def test_parse_fills_defaults_and_derives_seeds():
         (("budget = 100", 'budget = 100\nproblem = "bi"'), "key `run[0].problem` must be 'single'"),
         (("pop_size = 10", "pop_size = true"), "must be an integer; got True"),
         (("[[run]]", "[[runs]]"), "unknown key `runs`"),
+        (("budget = 100", 'budget = 100\nname = "other"'), "key `name` must be the file's stem 'bad'"),
         (("budget = 100", "budget = [1"), "not valid TOML"),
     ],
 )

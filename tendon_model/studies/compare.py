@@ -101,6 +101,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "contact_min_stroke_median": float(ok["contact_min_stroke"].median()) if len(ok) else math.nan,
                 "best_cost_best": float(ok["best_cost"].min()) if len(ok) else math.nan,
                 "n_evals_median": float(r["n_evals"].median()),
+                "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
             }
             for t in targets:
                 hits = _first_hits(g, t).reindex(r["task_id"])
@@ -244,6 +245,16 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"- **Paper's optimum.** Not feasible under preset `{preset}`: it loses contact during the stroke "
             f"(smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
             f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+        )
+    sneaky = a[a["n_mid_stroke_loss"] > 0]
+    if len(sneaky):
+        total = int(sneaky["n_mid_stroke_loss"].sum())
+        which = ", ".join(f"{r.algorithm} {int(r.n_mid_stroke_loss)}/{r.n_runs}" for _, r in sneaky.iterrows())
+        lines.append(
+            f"- **Contact between the stroke's ends.** {total} runs ({which}) ended on designs that satisfy the "
+            "paper's four soft constraints (F(p) < 10: contact at theta = 0 and pi/2 of each joint) yet lose "
+            "contact inside the stroke (21 x 21 grid): the end-point constraints of Eq. 12 do not guarantee "
+            "contact over the whole stroke. Such runs do not count as 'in contact' above."
         )
     if math.isfinite(g_best):
         lines.append(

@@ -3,7 +3,7 @@
 A study file names the problem, the preset, the design configuration, the
 seeds, the evaluation budget, and one ``[[run]]`` table per algorithm::
 
-    name = "ga"                 # optional; defaults to the file's stem
+    name = "ga"                 # optional; must be the file's stem (results go to results/<stem>/)
     description = "..."         # optional
     preset = "paper"            # tendon_model.PRESETS; default "paper"
     problem = "single"          # "single" (F(p)) or "bi" (FTE vs contact margin); optional
@@ -272,8 +272,13 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
         raise StudyError(f"{where}: not valid TOML: {exc}") from None
     _unknown(where, "", data, _TOP_KEYS)
     name = _check(where, "name", data.get("name", path.stem), str)
-    if not name or any(c in name for c in "/\\") or name.startswith("."):
-        raise StudyError(f"{where}: key `name` must be a plain folder name; got {name!r}")
+    if name != path.stem:
+        raise StudyError(
+            f"{where}: key `name` must be the file's stem {path.stem!r} (results/<stem>/ holds its results); "
+            f"got {name!r}"
+        )
+    if not name or name.startswith("."):
+        raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
     description = _check(where, "description", data.get("description", ""), str)
     preset = _check(where, "preset", data.get("preset", "paper"), tuple(PRESETS))
     top_problem = _check(where, "problem", data["problem"], PROBLEMS) if "problem" in data else None
