@@ -10,6 +10,7 @@ from __future__ import annotations
 import ctypes
 import json
 import os
+import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -269,22 +270,34 @@ def _openblas_libraries() -> list:
     return found
 
 
+_BLAS_LOCK = threading.Lock()
+_BLAS_STATE = {"depth": 0, "saved": []}
+
+
 @contextmanager
 def single_threaded_blas():
     """Run the block with every loaded OpenBLAS on one thread, then restore the thread counts.
 
-    SLSQP's numbers depend (in the last bits) on OpenBLAS's thread count, and joblib's workers
-    run with one thread: so every task runs single-threaded, wherever it runs.
+    SLSQP's numbers depend (in the last bits) on OpenBLAS's thread count, and joblib's loky
+    workers run with one thread: so every task runs single-threaded, wherever it runs. Counted,
+    so that tasks running in several threads of one process (a Dask worker with
+    ``--nthreads 2``) restore the counts only when the last one finishes.
     """
-    libs = _openblas_libraries()
-    before = [get() for get, _ in libs]
-    for _, put in libs:
-        put(1)
+    with _BLAS_LOCK:
+        if _BLAS_STATE["depth"] == 0:
+            libs = _openblas_libraries()
+            _BLAS_STATE["saved"] = [(put, get()) for get, put in libs]
+            for _, put in libs:
+                put(1)
+        _BLAS_STATE["depth"] += 1
     try:
         yield
     finally:
-        for (_, put), n in zip(libs, before, strict=True):
-            put(n)
+        with _BLAS_LOCK:
+            _BLAS_STATE["depth"] -= 1
+            if _BLAS_STATE["depth"] == 0:
+                for put, n in _BLAS_STATE["saved"]:
+                    put(n)
 
 
 def run_task(task: Task) -> TaskResult:
