@@ -7,15 +7,14 @@ between instances), gets an explicit seed, and stops on the evaluation budget co
 
 from __future__ import annotations
 
-import ctypes
 import json
-import os
 import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..cost import design_objectives
 from ..evaluation import evaluate
@@ -243,40 +242,13 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     return counter.best_x, "; ".join(notes)
 
 
-_BLAS_SUFFIXES = ("", "64_")
-
-
-def _openblas_libraries() -> list:
-    """``(get, set)`` thread-count functions of every OpenBLAS loaded in this process (Linux)."""
-    found = []
-    try:
-        with open("/proc/self/maps") as maps:
-            paths = sorted({line.split()[-1] for line in maps if "openblas" in line.lower() and "/" in line})
-    except OSError:
-        return found
-    for path in paths:
-        if not os.path.basename(path).startswith("lib"):
-            continue
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        for prefix in ("scipy_openblas", "openblas"):
-            for suffix in _BLAS_SUFFIXES:
-                get = getattr(lib, f"{prefix}_get_num_threads{suffix}", None)
-                put = getattr(lib, f"{prefix}_set_num_threads{suffix}", None)
-                if get is not None and put is not None:
-                    found.append((get, put))
-    return found
-
-
 _BLAS_LOCK = threading.Lock()
-_BLAS_STATE = {"depth": 0, "saved": []}
+_BLAS_STATE = {"depth": 0, "limiter": None}
 
 
 @contextmanager
 def single_threaded_blas():
-    """Run the block with every loaded OpenBLAS on one thread, then restore the thread counts.
+    """Run the block with every loaded BLAS on one thread (threadpoolctl), then restore the counts.
 
     SLSQP's numbers depend (in the last bits) on OpenBLAS's thread count, and joblib's loky
     workers run with one thread: so every task runs single-threaded, wherever it runs. Counted,
@@ -285,10 +257,7 @@ def single_threaded_blas():
     """
     with _BLAS_LOCK:
         if _BLAS_STATE["depth"] == 0:
-            libs = _openblas_libraries()
-            _BLAS_STATE["saved"] = [(put, get()) for get, put in libs]
-            for _, put in libs:
-                put(1)
+            _BLAS_STATE["limiter"] = threadpool_limits(limits=1, user_api="blas")
         _BLAS_STATE["depth"] += 1
     try:
         yield
@@ -296,8 +265,7 @@ def single_threaded_blas():
         with _BLAS_LOCK:
             _BLAS_STATE["depth"] -= 1
             if _BLAS_STATE["depth"] == 0:
-                for put, n in _BLAS_STATE["saved"]:
-                    put(n)
+                _BLAS_STATE["limiter"].restore_original_limits()
 
 
 def run_task(task: Task) -> TaskResult:
