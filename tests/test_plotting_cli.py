@@ -107,3 +107,12 @@ def test_default_study_is_every_study_without_all(results, capsys):
     (results / "all").rename(results / "ga")
     assert main(["plot", "--results", str(results), "--only", "convergence"]) == 0
     assert "convergence.png" in figure_files(results)
+
+
+def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
+    import json
+
+    assert main(["compare", "--results", str(results), "--targets", "0.6,0.65"]) == 0
+    assert main(["plot", "--results", str(results), "--only", "runtime"]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    assert manifest["figures"]["runtime"]["targets"] == [0.6, 0.65]

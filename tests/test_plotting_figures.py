@@ -102,6 +102,3 @@ def test_runtime_figure(stored, sizes, tmp_path):
     files, targets = runtime.runtime_figure(stored["generations"], tmp_path / "runtime", targets=[0.6, 0.65, 0.7])
     check_files(files, sizes[-1])
     assert targets == [0.6, 0.65, 0.7]
-    files, targets = runtime.runtime_figure(stored["generations"], tmp_path / "runtime2", reference_fte=0.6314)
-    check_files(files, sizes[-1])
-    assert len(targets) in (1, 3)

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evaluation import evaluate
 from ..gripper import PRESETS, paper_gripper
 from ..paths import results_dir
+from ..studies.compare import stored_targets
 from .convergence import convergence_figure
 from .data import load_results
 from .pareto import pareto_figure
@@ -56,7 +56,13 @@ def register(subparsers) -> None:
         choices=sorted(PRESETS),
         help="gripper preset for geometry and surfaces (default: the runs' preset column)",
     )
-    p.add_argument("--targets", default=None, help="FTE targets for the runtime figure, e.g. 0.7,0.75,0.79")
+    p.add_argument(
+        "--targets",
+        default=None,
+        help="FTE targets for the runtime figure, e.g. 0.7,0.75,0.79 "
+        "(default: those of RESULTS/compare.parquet, "
+        "else the comparison defaults)",
+    )
     p.set_defaults(func=plot_command)
 
     r = subparsers.add_parser(
@@ -165,8 +171,7 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
             files, front = pareto_figure(gripper, data.pareto, data.runs, stem)
             details["front_size"] = len(front)
         else:
-            initial = float(evaluate(gripper, gripper.initial_design, gripper.design_theta1, gripper.design_theta2).fte)
-            files, used = runtime_figure(data.generations, stem, targets=targets, reference_fte=initial)
+            files, used = runtime_figure(data.generations, stem, targets=targets or stored_targets(results))
             details["targets"] = used
         entries[name] = {"files": [f.name for f in files], **common, **details}
         log(f"wrote {', '.join(str(f) for f in files)}")

@@ -14,43 +14,25 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..studies.compare import first_hits
 from .convergence import evaluation_grid
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
-__all__ = ["default_targets", "runtimes", "runtime_figure"]
-
-
-def default_targets(generations: pd.DataFrame, reference_fte: float | None = None) -> list[float]:
-    """Three FTE targets from the data: 50 %, 90 % and 99 % of the way to the best FTE found.
-
-    The way starts at ``reference_fte`` (the initial design's FTE) if given and
-    below the best, else at the lowest final FTE of any run.
-    """
-    final = generations.sort_values("n_evals").groupby("task_id")["best_fte"].last().dropna()
-    best = float(final.max())
-    start = reference_fte if reference_fte is not None and reference_fte < best else float(final.min())
-    if not best > start:
-        return [best]
-    return [round(start + q * (best - start), 4) for q in (0.5, 0.9, 0.99)]
+__all__ = ["runtimes", "runtime_figure"]
 
 
 def runtimes(generations: pd.DataFrame, target: float) -> pd.DataFrame:
-    """Evaluations each run needed to reach ``target`` (NaN if never), with its algorithm."""
-    out = []
-    for task, rows in generations.sort_values("n_evals").groupby("task_id", sort=True):
-        hit = rows[rows["best_fte"] >= target]
-        out.append(
-            {
-                "task_id": task,
-                "algorithm": rows["algorithm"].iloc[0],
-                "n_evals": float(hit["n_evals"].iloc[0]) if len(hit) else np.nan,
-            }
-        )
-    return pd.DataFrame(out)
+    """Evaluations each run needed to reach ``target`` (NaN if never), with its algorithm.
+
+    The first hits come from :func:`tendon_model.studies.compare.first_hits`, as in the table.
+    """
+    algorithms = generations.groupby("task_id", sort=True)["algorithm"].first()
+    hits = first_hits(generations, target).reindex(algorithms.index).astype(float)
+    return pd.DataFrame({"task_id": algorithms.index, "algorithm": algorithms.to_numpy(), "n_evals": hits.to_numpy()})
 
 
 @styled
-def runtime_figure(generations: pd.DataFrame, path_stem, *, targets=None, reference_fte: float | None = None):
+def runtime_figure(generations: pd.DataFrame, path_stem, *, targets):
     """One panel per FTE target: share of each algorithm's runs that reached it, against evaluations.
 
     Parameters
@@ -58,17 +40,15 @@ def runtime_figure(generations: pd.DataFrame, path_stem, *, targets=None, refere
     generations : DataFrame
         ``generations.parquet`` rows.
     path_stem : path
-    targets : sequence of float, optional
-        FTE targets; :func:`default_targets` if None.
-    reference_fte : float, optional
-        The initial design's FTE, the start of the default targets.
+    targets : sequence of float
+        FTE targets (the CLI uses those of the stored comparison table).
 
     Returns
     -------
     files : list of Path
     targets : list of float
     """
-    targets = list(targets) if targets else default_targets(generations, reference_fte)
+    targets = list(targets)
     fig, axes = new_figure(4.0 * len(targets) + 0.5, 3.8, 1, len(targets), sharey=True)
     grid = evaluation_grid(generations["n_evals"], 300)
     algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))

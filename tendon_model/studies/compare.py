@@ -24,7 +24,16 @@ from ..io import write_parquet_atomic, write_text_atomic
 from .algorithms import initial_point, stroke_summary
 from .storage import git_commit, read_metadata
 
-__all__ = ["DEFAULT_TARGETS", "GLOBAL_ALGORITHMS", "LOCAL_ALGORITHM", "compare", "default_studies", "comparison_table"]
+__all__ = [
+    "DEFAULT_TARGETS",
+    "first_hits",
+    "stored_targets",
+    "GLOBAL_ALGORITHMS",
+    "LOCAL_ALGORITHM",
+    "compare",
+    "default_studies",
+    "comparison_table",
+]
 
 DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.748)
 """FTE targets for runtime-to-target, chosen from the spread observed in ``studies/all.toml``
@@ -61,10 +70,20 @@ def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
         raise ValueError(f"{runs_path.parent}: unreadable results ({type(exc).__name__}: {exc})") from None
 
 
-def _first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
+def first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
     """Per task: the cumulative evaluations at which ``best_fte`` first reaches ``target``."""
     hit = gens[gens["best_fte"] >= target]
     return hit.groupby("task_id")["n_evals"].min()
+
+
+def stored_targets(results) -> tuple[float, ...]:
+    """The targets the stored ``compare.parquet`` used, else ``DEFAULT_TARGETS``: figures match the table."""
+    path = Path(results) / "compare.parquet"
+    if path.is_file():
+        stored = read_metadata(path).get("tendon.compare.targets")
+        if stored:
+            return tuple(json.loads(stored))
+    return DEFAULT_TARGETS
 
 
 def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataFrame:
@@ -104,7 +123,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
             }
             for t in targets:
-                hits = _first_hits(g, t).reindex(r["task_id"])
+                hits = first_hits(g, t).reindex(r["task_id"])
                 k = _target_key(t)
                 row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
                 row[f"reached_{k}_share"] = float(hits.notna().mean())
