@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from .evaluation import evaluate
 from .gripper import Gripper, paper_gripper
@@ -59,6 +58,8 @@ def calibrate(preset: str = "paper") -> Calibration:
     Calibration
         Fitted parameters, model values, residuals (model - paper) and the fitted gripper.
     """
+    from scipy.optimize import least_squares  # here: `import tendon_model` should not pay for scipy
+
     if preset not in CALIBRATION_SETUP:
         raise ValueError(f"`preset` must be one of {sorted(CALIBRATION_SETUP)}; got {preset!r}")
     base = paper_gripper(preset)

@@ -17,13 +17,31 @@ report : ``results/report.md``.
 commands : the ``tendon plot`` and ``tendon report`` subcommands.
 """
 
-from .convergence import convergence_figure
-from .data import REQUIRED_COLUMNS, ResultsError, StudyResults, default_studies, load_results
-from .pareto import pareto_figure
-from .report import write_report
-from .routing import RoutingDrawing, draw_routing, routing_figure
-from .runtime import runtime_figure
-from .surfaces import fte_surface_figure
+import importlib
+
+# Loaded on first use (PEP 562), so that the command line starts without matplotlib.
+_WHERE = {
+    "convergence_figure": "convergence",
+    "REQUIRED_COLUMNS": "data",
+    "ResultsError": "data",
+    "StudyResults": "data",
+    "default_studies": "data",
+    "load_results": "data",
+    "pareto_figure": "pareto",
+    "write_report": "report",
+    "RoutingDrawing": "routing",
+    "draw_routing": "routing",
+    "routing_figure": "routing",
+    "runtime_figure": "runtime",
+    "fte_surface_figure": "surfaces",
+}
+
+
+def __getattr__(name):
+    if name in _WHERE:
+        return getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 __all__ = [
     "REQUIRED_COLUMNS",

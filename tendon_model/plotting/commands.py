@@ -11,19 +11,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numpy as np
-
-from ..gripper import PRESETS, paper_gripper
+from ..gripper import PRESETS
 from ..paths import results_dir
-from ..studies.compare import stored_targets
-from .convergence import convergence_figure
-from .data import load_results
-from .pareto import pareto_figure
-from .report import MANIFEST, write_report
-from .routing import routing_figure
-from .runtime import runtime_figure
-from .style import write_text
-from .surfaces import fte_surface_figure
+
+# matplotlib and the figure modules are imported by the handlers, not here: `tendon --help`
+# and the model's commands should not pay for them.
 
 __all__ = ["FIGURES", "register", "plot_command", "report_command", "make_figures"]
 
@@ -128,6 +120,17 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
     ResultsError
         Missing study or column (checked before anything is written).
     """
+    import numpy as np
+
+    from ..gripper import paper_gripper
+    from ..studies.compare import stored_targets
+    from .convergence import convergence_figure
+    from .data import load_results
+    from .pareto import pareto_figure
+    from .routing import routing_figure
+    from .runtime import runtime_figure
+    from .surfaces import fte_surface_figure
+
     results = Path(results)
     data = load_results(results, studies)  # every check happens here, before any file is written
     wanted = list(only) if only else list(FIGURES)
@@ -183,6 +186,9 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
 
 def _update_manifest(figures_dir: Path, entries: dict, notes: list[str]) -> None:
     """Merge ``entries`` into ``figures/figures.json``, which the report reads for its captions."""
+    from ..io import write_text_atomic
+    from .report import MANIFEST
+
     path = figures_dir / MANIFEST
     manifest = {}
     if path.is_file():
@@ -192,7 +198,7 @@ def _update_manifest(figures_dir: Path, entries: dict, notes: list[str]) -> None
             manifest = {}
     manifest.setdefault("figures", {}).update(entries)
     manifest["notes"] = notes
-    write_text(path, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    write_text_atomic(path, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
 
 
 def plot_command(args) -> int:
@@ -211,6 +217,8 @@ def plot_command(args) -> int:
 
 def report_command(args) -> int:
     """Handler of ``tendon report``."""
+    from .report import write_report
+
     path = write_report(results_dir(args.results))
     print(f"wrote {path}")
     return 0
