@@ -74,9 +74,11 @@ of the tendon: 1 would be friction-free. It depends on how far the tendon wraps 
 on where the routing pins sit. What was optimised: the eight coordinates (mm) of the four pins, to
 maximise FTE with both joints bent 45 degrees, while the tendon must keep touching both pulleys over the
 whole range of motion (a soft penalty in the cost F(p) = 1/FTE + penalty, Eq. 12 of the paper). The paper
-used one genetic algorithm; here several optimisers (genetic algorithm, CMA-ES, differential evolution,
-NSGA-II with contact as a second objective, and a gradient-based SLSQP baseline) are run over several
-seeds and compared. Lengths are in mm, angles in rad unless said otherwise.
+used one local gradient-based optimiser from one starting design and asked whether a global method would
+do better; here global optimisers (genetic algorithm, CMA-ES, differential evolution, NSGA-II with contact
+as a second objective) are run over several seeds and compared with that local baseline (scipy's SLSQP,
+from the paper's starting design and from many random starts). Lengths are in mm, angles in rad unless
+said otherwise.
 """
 
 
