@@ -71,7 +71,8 @@ def test_different_seeds_differ():
 
 def test_budget_stops_slsqp_and_counts_finite_differences():
     run = run_task(make_task("slsqp", budget=50)).run
-    assert run["n_evals"] == 50 and "budget" in run["message"]
+    # a gradient (8 shifted designs, one model call) is evaluated whole or not at all
+    assert 50 - 8 < run["n_evals"] <= 50 and "budget" in run["message"]
     # with 8 variables a single gradient costs 8 evaluations on top of f(x)
     assert run_task(make_task("slsqp", budget=9)).run["n_evals"] == 9
 
@@ -96,3 +97,28 @@ def test_stroke_summary_of_paper_optimum_loses_contact():
     g = paper_gripper()
     fte_min, contact_min = stroke_summary(g, g.paper_optimum)
     assert contact_min < -2.0 and 0.7 < fte_min < 0.8
+
+
+def test_vectorised_finite_differences_change_no_slsqp_number():
+    """SLSQP given our batched forward differences follows scipy's own path exactly."""
+    from scipy.optimize import minimize
+
+    from tendon_model import paper_cost, paper_gripper
+    from tendon_model.studies.algorithms import forward_difference_steps
+
+    g = paper_gripper()
+    lo, hi = np.asarray(g.lower), np.asarray(g.upper)
+    x0 = np.clip(g.initial_design, lo, hi)
+
+    def f(x):
+        return float(paper_cost(g, x))
+
+    def jac(x):
+        h = forward_difference_steps(x, lo, hi)
+        return (paper_cost(g, x + np.diag(h)) - f(x)) / h
+
+    options = {"maxiter": 15, "ftol": 1e-12}
+    own = minimize(f, x0, method="SLSQP", bounds=list(zip(lo, hi, strict=True)), options=options)
+    ours = minimize(f, x0, method="SLSQP", jac=jac, bounds=list(zip(lo, hi, strict=True)), options=options)
+    np.testing.assert_array_equal(ours.x, own.x)
+    assert ours.nit == own.nit

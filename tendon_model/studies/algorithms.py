@@ -185,6 +185,19 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     return counter.best_x, message
 
 
+def forward_difference_steps(x: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """The steps of SLSQP's default finite differences (scipy ``minimize(method="SLSQP")``, no jac).
+
+    An absolute step ``sqrt(eps)`` (``_slsqp_py._epsilon``), reversed where ``x + h`` would leave
+    the bounds, and made exactly representable as ``(x + h) - x``, as ``approx_derivative`` does.
+    Giving SLSQP these differences as its ``jac`` changes no number, only the number of model
+    calls: one for all eight shifted designs instead of eight.
+    """
+    h = np.full_like(x, np.sqrt(np.finfo(float).eps))
+    h = np.where((x + h > upper) | (x + h < lower), -h, h)
+    return (x + h) - x
+
+
 def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
     from scipy.optimize import minimize
     from scipy.stats import qmc
@@ -218,17 +231,31 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
             statuses.append("budget exhausted before start")
             continue
 
-        def fun(x, cap=cap):
+        last = {}
+
+        def fun(x, cap=cap, last=last):
             if counter.n_evals >= cap:
                 raise BudgetExhausted
             value = counter.evaluate_one(x)
-            return float(np.log(value)) if log else value
+            last["x"], last["f"] = np.array(x, dtype=float), float(np.log(value)) if log else value
+            return last["f"]
+
+        def jac(x, cap=cap, last=last):
+            # scipy's own forward differences, but the 8 shifted designs in one model call
+            f0 = last["f"] if "x" in last and np.array_equal(last["x"], x) else fun(x)
+            h = forward_difference_steps(np.asarray(x, dtype=float), lo, hi)
+            if counter.n_evals + len(h) > cap:
+                raise BudgetExhausted
+            obj, _ = counter.evaluate(np.asarray(x, dtype=float) + np.diag(h))
+            f = np.log(obj.cost) if log else obj.cost
+            return (f - f0) / h
 
         try:
             res = minimize(
                 fun,
                 x0,
                 method="SLSQP",
+                jac=jac,
                 bounds=bounds,
                 callback=record,
                 options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]},
