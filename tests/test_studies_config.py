@@ -11,7 +11,7 @@ import pytest
 from tendon_model.cli import main
 from tendon_model.studies.config import ALGORITHMS, StudyError, algorithm_seed, load_study, parse_study
 
-TENDON = [sys.executable, "-c", "import sys; from tendon_model.cli import main; sys.exit(main())"]
+TENDON = [sys.executable, "-m", "tendon_model"]
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
 
 GOOD = """

@@ -18,7 +18,7 @@ from tendon_model.studies.config import StudyError, load_study
 from tendon_model.studies.runner import run_study
 from tendon_model.studies.storage import GENERATION_COLUMNS, PARETO_COLUMNS, RUN_COLUMNS, read_metadata
 
-TENDON = [sys.executable, "-c", "import sys; from tendon_model.cli import main; sys.exit(main())"]
+TENDON = [sys.executable, "-m", "tendon_model"]
 STUDY = """
 name = "mini"
 budget = 300
