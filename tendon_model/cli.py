@@ -3,14 +3,15 @@
 Each subcommand lives next to what it drives: model commands here, study
 commands in :mod:`tendon_model.studies.commands`, figures and the report in
 :mod:`tendon_model.plotting.commands`. A subcommand raises :class:`CommandError`
-(or ValueError / FileNotFoundError) for bad input; :func:`main` turns that into
-one line on stderr and exit status 2, without a traceback.
+(or ValueError, or an OSError such as FileNotFoundError) for bad input; :func:`main`
+turns that into one line on stderr and exit status 2, without a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 __all__ = ["main", "CommandError", "build_parser"]
@@ -56,9 +57,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (CommandError, ValueError, FileNotFoundError, KeyError) as exc:
-        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"tendon {args.command}: error: {message}", file=sys.stderr)
+    except BrokenPipeError:
+        # the reader went away (`tendon ... | head`): not an error of ours, and no traceback
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except (CommandError, ValueError, OSError) as exc:
+        # OSError: a results path that is a file, a folder we may not write, a full disk...
+        print(f"tendon {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"tendon {args.command}: interrupted", file=sys.stderr)

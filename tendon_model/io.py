@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import os
+import subprocess
 import tempfile
 from contextlib import contextmanager
+from functools import lru_cache
 from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["atomic_path", "write_text_atomic", "write_parquet_atomic"]
+__all__ = ["atomic_path", "git_commit", "write_text_atomic", "write_parquet_atomic"]
 
 
 @contextmanager
@@ -30,6 +32,20 @@ def atomic_path(path: str | os.PathLike):
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+@lru_cache(maxsize=1)
+def git_commit() -> str:
+    """``git rev-parse HEAD`` of the project, or ``"unknown"`` (recorded in every results file)."""
+    from .paths import PROJECT_ROOT
+
+    try:
+        out = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=10, check=True
+        )
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 def _umask() -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import re
 import sys
@@ -11,10 +12,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from . import __version__
 from .calibration import calibrate
 from .evaluation import evaluate
 from .gripper import PRESETS, STROKE, VARIABLES, paper_gripper
-from .io import write_parquet_atomic, write_text_atomic
+from .io import git_commit, write_parquet_atomic, write_text_atomic
 from .paths import results_dir
 
 __all__ = ["register", "read_designs", "evaluation_table"]
@@ -194,7 +196,12 @@ def _cmd_reproduce(args) -> int:
     out = results_dir(args.results)
     table = reproduction_table()
     calibrations = [calibrate(p) for p in ("paper", "p1-on-axis")]
-    write_parquet_atomic(out / "reproduction.parquet", table)
+    meta = {
+        "tendon.version": __version__,
+        "tendon.git_commit": git_commit(),
+        "tendon.preset": json.dumps({c.preset: c.gripper.parameters() for c in calibrations}, sort_keys=True),
+    }
+    write_parquet_atomic(out / "reproduction.parquet", table, meta)
     write_text_atomic(out / "reproduction.md", reproduction_markdown(table, calibrations))
     counts = table["verdict"].value_counts().to_dict()
     print(
@@ -217,7 +224,7 @@ def register(sub) -> None:
             "(RP0 in frame A, RP1 and RP2 in frame B, RP3 in frame C).\n\n"
             "examples:\n"
             "  tendon evaluate --design initial --design paper-optimum\n"
-            "  tendon evaluate --design -11 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --theta1 pi/2 --theta2 0\n"
+            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --theta1 pi/2 --theta2 0\n"
             "  tendon evaluate --design designs.csv --grid 21 --output table.parquet"
         ),
     )
@@ -249,7 +256,12 @@ def register(sub) -> None:
             "Prints the fit, its residuals and the values the preset holds."
         ),
     )
-    p.add_argument("--preset", default="paper", choices=[*sorted(PRESETS), "all"])
+    p.add_argument(
+        "--preset",
+        default="paper",
+        choices=[*sorted(PRESETS), "all"],
+        help="which preset's free parameters to fit (default: paper; all: every preset)",
+    )
     p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser(

@@ -116,3 +116,18 @@ def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
     assert main(["plot", "--results", str(results), "--only", "runtime"]) == 0
     manifest = json.loads((results / "figures" / "figures.json").read_text())
     assert manifest["figures"]["runtime"]["targets"] == [0.6, 0.65]
+
+
+def test_empty_generations_exits_2_before_any_figure(results, capsys):
+    path = results / "all" / "generations.parquet"
+    pd.read_parquet(path).iloc[:0].to_parquet(path)
+    assert main(["plot", "--results", str(results)]) == 2
+    err = capsys.readouterr().err
+    assert "'all'" in err and "generations.parquet has no rows" in err
+    assert figure_files(results) == []
+
+
+def test_study_is_repeatable_or_comma_separated(results, capsys):
+    assert main(["plot", "--results", str(results), "--study", "all", "--only", "routing"]) == 0
+    assert main(["plot", "--results", str(results), "--study", "all,nope", "--only", "routing"]) == 2
+    assert "'nope'" in capsys.readouterr().err

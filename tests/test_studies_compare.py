@@ -82,3 +82,30 @@ def test_progress_is_quiet_without_tty(capsys):
     bar.update(0.7)
     bar.close()
     assert "1/2 tasks, best FTE 0.7000" in stream.getvalue()
+
+
+@pytest.mark.parametrize("column", ["fte_design", "in_contact_stroke"])
+def test_missing_column_is_named_with_its_study(results, tmp_path, capsys, column):
+    import shutil
+
+    copy = tmp_path / "results"
+    shutil.copytree(results, copy)
+    for old in copy.glob("compare.*"):  # written by earlier tests
+        old.unlink()
+    path = copy / "small" / "runs.parquet"
+    pd.read_parquet(path).drop(columns=[column]).to_parquet(path)
+    assert main(["compare", "--results", str(copy)]) == 2
+    err = capsys.readouterr().err
+    assert "'small'" in err and column in err and "runs.parquet" in err
+    assert not (copy / "compare.md").exists()
+
+
+def test_empty_runs_are_named(results, tmp_path, capsys):
+    import shutil
+
+    copy = tmp_path / "results"
+    shutil.copytree(results, copy)
+    path = copy / "small" / "runs.parquet"
+    pd.read_parquet(path).iloc[:0].to_parquet(path)
+    assert main(["compare", "--results", str(copy)]) == 2
+    assert "runs.parquet has no rows" in capsys.readouterr().err

@@ -182,3 +182,34 @@ def test_dask_backend_needs_scheduler(reference, tmp_path):
     study, _, _ = reference
     with pytest.raises(ValueError, match="--scheduler"):
         run_study(study, tmp_path, jobs=2, backend="dask", progress=False)
+
+
+def test_stale_temporary_part_is_removed_and_not_used(reference, tmp_path):
+    study, out, ref = reference
+    parts = tmp_path / "mini" / "parts"
+    parts.mkdir(parents=True)
+    stale = parts / ".ga-1.parquet.abc123.tmp"  # what a kill -9 during a write leaves
+    stale.write_bytes(b"half a file")
+    run_study(study, tmp_path, jobs=1, progress=False)
+    assert not stale.exists()
+    assert_same(tables(tmp_path / "mini"), ref)
+
+
+def test_results_path_that_is_a_file_exits_2_before_running(reference, tmp_path):
+    study, _, _ = reference
+    a_file = tmp_path / "afile"
+    a_file.write_text("")
+    proc = subprocess.run(
+        [*TENDON, "study", "run", str(study.path), "--results", str(a_file)], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and str(a_file) in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_study_list_names_bad_files_and_lists_the_rest(tmp_path, capsys):
+    write_study(tmp_path)
+    (tmp_path / "broken.toml").write_text('budget = "lots"\n')
+    assert main(["study", "list", str(tmp_path)]) == 2
+    out, err = capsys.readouterr()
+    assert "mini.toml" in out and "broken.toml" in err and "budget" in err

@@ -37,9 +37,10 @@ def register(subparsers) -> None:
     p.add_argument("--results", default=None, help="results folder (default: ./results or $TENDON_RESULTS)")
     p.add_argument(
         "--study",
-        default=None,
-        help="study name(s), comma-separated, rows combined (default: 'all' if RESULTS/all/runs.parquet "
-        "exists, else every study found)",
+        action="append",
+        metavar="NAME",
+        help="study name(s): repeatable or comma-separated, rows combined (default: 'all' if "
+        "RESULTS/all/runs.parquet exists, else every study found)",
     )
     p.add_argument("--only", default=None, help=f"comma-separated subset of: {','.join(FIGURES)}")
     p.add_argument(
@@ -207,7 +208,7 @@ def plot_command(args) -> int:
     # ResultsError is a ValueError: the dispatcher prints it as one line and exits 2.
     make_figures(
         results,
-        studies=_parse_list(args.study, what="--study"),
+        studies=_parse_list(",".join(args.study) if args.study else None, what="--study"),
         only=_parse_list(args.only, FIGURES, "figure(s)"),
         preset=args.preset,
         targets=_parse_targets(args.targets),

@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from ..gripper import VARIABLES
+from ..studies.storage import RESULT_COLUMNS, ResultsError, default_studies, read_results_table
 
 __all__ = [
     "REQUIRED_COLUMNS",
@@ -21,64 +22,10 @@ __all__ = [
     "StudyResults",
     "default_studies",
     "load_results",
-    "read_table",
 ]
 
-REQUIRED_COLUMNS: dict[str, tuple[str, ...]] = {
-    "runs": (
-        "study",
-        "task_id",
-        "algorithm",
-        "seed",
-        "problem",
-        "n_evals",
-        *VARIABLES,
-        "best_cost",
-        "fte_design",
-        "contact_min_stroke",
-        "in_contact_stroke",
-        "status",
-    ),
-    "generations": ("task_id", "algorithm", "seed", "generation", "n_evals", "best_cost", "best_fte"),
-    "pareto": ("task_id", "algorithm", "seed", *VARIABLES, "fte_design", "contact_margin"),
-}
-"""Columns the figures read from each file (a subset of the full schema)."""
-
-
-class ResultsError(ValueError):
-    """Stored results are missing or do not follow the schema (the CLI turns it into exit status 2)."""
-
-
-def read_table(path: Path, kind: str, study: str) -> pd.DataFrame:
-    """Read one parquet file and check it has the columns of ``REQUIRED_COLUMNS[kind]``.
-
-    Raises
-    ------
-    ResultsError
-        The file is missing a column; the message names the study, the file and the columns.
-    """
-    frame = pd.read_parquet(path)
-    missing = [c for c in REQUIRED_COLUMNS[kind] if c not in frame.columns]
-    if missing:
-        raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
-    return frame
-
-
-def default_studies(results: Path) -> list[str]:
-    """The studies to plot when none is named: ``all`` if it has results, else every study found.
-
-    Raises
-    ------
-    ResultsError
-        No folder under ``results`` holds a ``runs.parquet``.
-    """
-    results = Path(results)
-    if (results / "all" / "runs.parquet").is_file():
-        return ["all"]
-    found = sorted(p.parent.name for p in results.glob("*/runs.parquet"))
-    if not found:
-        raise ResultsError(f"no study results in {results} (no <study>/runs.parquet); run `tendon study run` first")
-    return found
+REQUIRED_COLUMNS = RESULT_COLUMNS
+"""Columns each results file must have: the study layer's schema, checked by its reader."""
 
 
 @dataclass
@@ -168,17 +115,12 @@ def load_results(results: Path, studies: list[str] | None = None) -> StudyResult
     runs, generations, pareto, notes = [], [], [], []
     for study in studies:
         folder = results / study
-        runs_path = folder / "runs.parquet"
-        if not runs_path.is_file():
-            raise ResultsError(f"study {study!r} has no results: {runs_path} not found")
-        frame = read_table(runs_path, "runs", study)
-        if frame.empty:
-            raise ResultsError(f"study {study!r} has no results: {runs_path} has no rows")
-        runs.append(frame)
+        runs.append(read_results_table(folder / "runs.parquet", "runs", study))
         for kind, bucket in (("generations", generations), ("pareto", pareto)):
             path = folder / f"{kind}.parquet"
             if path.is_file():
-                bucket.append(read_table(path, kind, study))
+                # an empty front is possible (no valid design); an empty history is not
+                bucket.append(read_results_table(path, kind, study, allow_empty=kind == "pareto"))
             else:
                 notes.append(f"study {study!r}: no {kind}.parquet")
     runs_frame = _concat(runs)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 __all__ = ["register", "cmd_study_run", "cmd_study_list", "cmd_study_show", "cmd_compare"]
@@ -50,6 +51,22 @@ def _float_list(text: str) -> list[float]:
     return values
 
 
+def _study_file_help() -> str:
+    """The study file's keys and every algorithm's options with defaults, from the config's tables."""
+    from .config import ALGORITHM_OPTIONS, PROBLEMS
+
+    lines = [
+        "study file keys:",
+        "  name, description, preset, problem (" + " | ".join(PROBLEMS) + "), theta1, theta2 (rad), budget",
+        "  [seeds] root + count, or list;  [[run]] algorithm, options = {...}, problem, budget",
+        "algorithms and their options (default):",
+    ]
+    for algorithm, options in ALGORITHM_OPTIONS.items():
+        text = ", ".join(f"{k}={v[1]!r}" for k, v in options.items())
+        lines.append(f"  {algorithm:<17} {text}")
+    return "\n".join(lines)
+
+
 def cmd_study_run(args) -> int:
     """Run a study file; print a one-line summary. Exit 0, or 1 if some task failed."""
     from ..paths import results_dir
@@ -83,14 +100,20 @@ def cmd_study_list(args) -> int:
     files = sorted(folder.glob("*.toml"))
     if not files:
         print(f"{folder}: no study files")
+    bad = 0
     for path in files:
-        s = load_study(path)
+        try:
+            s = load_study(path)
+        except ValueError as exc:  # list the rest; the bad file is named and the exit status says so
+            print(f"tendon study list: error: {exc}", file=sys.stderr)
+            bad += 1
+            continue
         algos = ", ".join(r.algorithm for r in s.runs)
         print(
             f"{path}: {s.name}: {algos}; {len(s.seeds)} seeds; budget {max(r.budget for r in s.runs)}"
             f"; {len(s.tasks())} tasks"
         )
-    return 0
+    return 2 if bad else 0
 
 
 def cmd_study_show(args) -> int:
@@ -120,7 +143,8 @@ def cmd_compare(args) -> int:
     from ..paths import results_dir
     from .compare import DEFAULT_TARGETS, compare
 
-    md, pq = compare(results_dir(args.results), args.study or None, args.targets or DEFAULT_TARGETS)
+    studies = [name for arg in args.study or [] for name in arg.split(",") if name.strip()] or None
+    md, pq = compare(results_dir(args.results), studies, args.targets or DEFAULT_TARGETS)
     print(f"wrote {md} and {pq}")
     return 0
 
@@ -138,6 +162,7 @@ def register(subparsers) -> None:
         "run",
         help="run a study (resumable) into RESULTS/<study>/",
         description=_STUDY_HELP,
+        epilog=_study_file_help(),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     run.add_argument("study", metavar="STUDY.toml", help="study file, e.g. studies/ga.toml")
@@ -195,7 +220,7 @@ def register(subparsers) -> None:
         "--study",
         action="append",
         metavar="NAME",
-        help="study folder to include (repeatable); default: `all` if present, else every study",
+        help="study folder(s) to include: repeatable or comma-separated; default: `all` if present, else every study",
     )
     cmp_.add_argument(
         "--targets",

@@ -20,9 +20,9 @@ import pandas as pd
 from .. import __version__
 from ..cost import design_objectives
 from ..gripper import VARIABLES, paper_gripper
-from ..io import write_parquet_atomic, write_text_atomic
+from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from .algorithms import initial_point, stroke_summary
-from .storage import git_commit, read_metadata
+from .storage import default_studies, read_metadata, read_results_table
 
 __all__ = [
     "DEFAULT_TARGETS",
@@ -46,28 +46,15 @@ LOCAL_ALGORITHM = "slsqp"
 _ALGO_ORDER = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart", "slsqp")
 
 
-def default_studies(results: Path) -> list[str]:
-    """``["all"]`` if ``results/all/runs.parquet`` exists, else every study folder with a runs.parquet."""
-    results = Path(results)
-    if (results / "all" / "runs.parquet").is_file():
-        return ["all"]
-    return sorted(p.parent.name for p in results.glob("*/runs.parquet"))
-
-
 def _target_key(t: float) -> str:
     return f"{t:.3f}".rstrip("0").rstrip(".").replace(".", "_")
 
 
 def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     folder = results / name
-    runs_path, gens_path = folder / "runs.parquet", folder / "generations.parquet"
-    for p in (runs_path, gens_path):
-        if not p.is_file():
-            raise FileNotFoundError(f"{p}: not found; run `tendon study run studies/{name}.toml` first")
-    try:
-        return pd.read_parquet(runs_path), pd.read_parquet(gens_path), read_metadata(runs_path)
-    except Exception as exc:  # noqa: BLE001 - report unreadable files by name
-        raise ValueError(f"{runs_path.parent}: unreadable results ({type(exc).__name__}: {exc})") from None
+    runs = read_results_table(folder / "runs.parquet", "runs", name)
+    gens = read_results_table(folder / "generations.parquet", "generations", name)
+    return runs, gens, read_metadata(folder / "runs.parquet")
 
 
 def first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
@@ -90,8 +77,6 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     """The comparison as a frame (see the module docstring); reads stored results only."""
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
-    if not names:
-        raise FileNotFoundError(f"{results}: no study results found (no */runs.parquet); run `tendon study run` first")
     rows, presets, thetas, hashes = [], set(), set(), []
     for name in names:
         runs, gens, meta = _load(results, name)

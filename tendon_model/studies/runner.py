@@ -150,6 +150,8 @@ def run_study(
         raise ValueError(f"`--jobs` must be an integer >= 1; got {jobs}")
     start = time.perf_counter()
     out_dir = Path(results) / study.name
+    # before any work: a results path that is a file, or a folder we may not write, fails here
+    (out_dir / "parts").mkdir(parents=True, exist_ok=True)
     parts = existing_parts(out_dir, study)
     tasks = [t for t in study.tasks() if t.task_id not in parts]
     done_fte = [float(p[0]["fte_design"].iloc[0]) for p in parts.values()]

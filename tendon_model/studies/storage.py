@@ -11,25 +11,25 @@ is an error naming the file, never silently reused.
 from __future__ import annotations
 
 import json
-import subprocess
-from functools import lru_cache
 from pathlib import Path
 
 import pandas as pd
 
 from .. import __version__
 from ..gripper import VARIABLES, paper_gripper
-from ..io import write_parquet_atomic
-from ..paths import PROJECT_ROOT
+from ..io import git_commit, write_parquet_atomic
 from .algorithms import TaskResult
 from .config import Study, StudyError
 
 __all__ = [
+    "RESULT_COLUMNS",
+    "ResultsError",
+    "default_studies",
+    "read_results_table",
     "RUN_COLUMNS",
     "GENERATION_COLUMNS",
     "PARETO_COLUMNS",
     "study_metadata",
-    "git_commit",
     "part_path",
     "write_part",
     "read_part",
@@ -55,18 +55,6 @@ _PART_GENERATIONS = "tendon.part.generations"
 _PART_PARETO = "tendon.part.pareto"
 
 
-@lru_cache(maxsize=1)
-def git_commit() -> str:
-    """``git rev-parse HEAD`` of the project, or ``"unknown"``."""
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=10, check=True
-        )
-        return out.stdout.strip() or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
-
 def study_metadata(study: Study) -> dict[str, str]:
     """The key-value metadata of every results file of ``study`` (results/README.md)."""
     return {
@@ -84,6 +72,55 @@ def read_metadata(path) -> dict[str, str]:
 
     meta = pq.read_schema(path).metadata or {}
     return {k.decode(): v.decode() for k, v in meta.items() if k.startswith(b"tendon.")}
+
+
+RESULT_COLUMNS = {"runs": RUN_COLUMNS, "generations": GENERATION_COLUMNS, "pareto": PARETO_COLUMNS}
+"""The columns of each assembled results file (``results/README.md``)."""
+
+
+class ResultsError(ValueError):
+    """Stored results are missing or do not follow the schema (the CLI turns it into exit status 2)."""
+
+
+def default_studies(results) -> list[str]:
+    """``["all"]`` if ``results/all/runs.parquet`` exists, else every study folder with a runs.parquet.
+
+    Raises
+    ------
+    ResultsError
+        No folder under ``results`` holds a ``runs.parquet``.
+    """
+    results = Path(results)
+    if (results / "all" / "runs.parquet").is_file():
+        return ["all"]
+    found = sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    if not found:
+        raise ResultsError(f"no study results in {results} (no <study>/runs.parquet); run `tendon study run` first")
+    return found
+
+
+def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -> pd.DataFrame:
+    """Read an assembled results file and check it against ``RESULT_COLUMNS[kind]``.
+
+    Raises
+    ------
+    ResultsError
+        The file is missing, unreadable, misses columns, or has no rows (unless ``allow_empty``);
+        the message names the study, the file and what is wrong.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ResultsError(f"study {study!r} has no results: {path} not found; run `tendon study run` first")
+    try:
+        frame = pd.read_parquet(path)
+    except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
+        raise ResultsError(f"study {study!r}: {path} is unreadable ({type(exc).__name__}: {exc})") from None
+    missing = [c for c in RESULT_COLUMNS[kind] if c not in frame.columns]
+    if missing:
+        raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
+    if frame.empty and not allow_empty:
+        raise ResultsError(f"study {study!r}: {path} has no rows")
+    return frame
 
 
 def part_path(out_dir: Path, task_id: str) -> Path:
@@ -156,12 +193,14 @@ def read_part(path: Path, study: Study) -> tuple[pd.DataFrame, pd.DataFrame, pd.
 def existing_parts(out_dir: Path, study: Study) -> dict[str, tuple]:
     """Every part file in ``out_dir/parts``, checked; keyed by task id.
 
-    Temporary files (``.<name>.tmp`` left by a killed run) are ignored. A part file of a task
-    the study does not have is an error.
+    Temporary files (``.<name>.tmp`` left by a run killed while writing) are removed: only a
+    finished rename makes a part. A part file of a task the study does not have is an error.
     """
     parts_dir = Path(out_dir) / "parts"
     if not parts_dir.is_dir():
         return {}
+    for stale in parts_dir.glob(".*.tmp"):
+        stale.unlink(missing_ok=True)
     wanted = {t.task_id for t in study.tasks()}
     found = {}
     for path in sorted(parts_dir.glob("*.parquet")):
