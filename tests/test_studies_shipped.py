@@ -1,0 +1,35 @@
+"""The shipped study files at their default settings (slow: `make test-all`).
+
+The default suite covers every module with small budgets; this runs `studies/all.toml` as a
+user's `make studies` does and checks the answers the README reports.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tendon_model.studies.compare import comparison_table
+from tendon_model.studies.config import load_study
+from tendon_model.studies.runner import run_study
+
+STUDIES = Path(__file__).resolve().parent.parent / "studies"
+
+
+@pytest.mark.parametrize("name", ["ga", "cmaes", "de", "nsga2", "local", "all"])
+def test_shipped_study_files_are_valid(name):
+    study = load_study(STUDIES / f"{name}.toml")
+    assert len(study.seeds) >= 10  # issue 3: statistics worth reading
+
+
+@pytest.mark.slow
+def test_all_study_answers_the_global_versus_local_question(tmp_path):
+    run_study(load_study(STUDIES / "all.toml"), tmp_path, jobs=2, progress=False)
+    table = comparison_table(tmp_path, ["all"]).set_index("algorithm")
+    local = table.loc["slsqp", "fte_best_in_contact"]
+    best_global = table.loc[["ga", "cmaes", "de", "nsga2"], "fte_best_in_contact"].max()
+    # README, "What the studies found": the global optimum beats the paper's local method
+    assert best_global > local + 0.02
+    assert table.loc["paper-optimum", "share_in_contact"] == 0.0  # model-notes.md: it loses contact with P1
+    assert table.loc["de", "share_in_contact"] == 1.0
