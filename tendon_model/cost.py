@@ -102,7 +102,7 @@ def design_objectives(gripper: Gripper, designs, theta1=None, theta2=None) -> De
     theta2 = as_angle(gripper.design_theta2 if theta2 is None else theta2, "theta2")
     theta1s, theta2s = _stroke_configurations(theta1, theta2)
     result = _evaluate(gripper, designs[..., None, :], theta1s, theta2s)
-    p1, p2 = gripper.route.pulley_indices[:2]
+    # configurations: design, theta1 = 0, pi/2, theta2 = 0, pi/2; pulleys: P1 (joint 1), P2 (joint 2)
     contact = result.contact  # (..., 5, 2)
     stroke_contact = np.stack([contact[..., 1, 0], contact[..., 2, 0], contact[..., 3, 1], contact[..., 4, 1]], axis=-1)
     valid = np.all(result.valid, axis=-1)
