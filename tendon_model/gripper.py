@@ -16,13 +16,32 @@ import numpy as np
 from .friction import bushing_alpha
 from .route import CCW, CW, Element, Route
 
-__all__ = ["Gripper", "paper_gripper", "paper_route", "PRESETS", "VARIABLES", "STROKE"]
+__all__ = [
+    "Gripper",
+    "paper_gripper",
+    "paper_route",
+    "PRESETS",
+    "VARIABLES",
+    "STROKE",
+    "STROKE_GRID_POINTS",
+    "stroke_grid",
+]
 
 VARIABLES = ("x_RP0", "y_RP0", "x_RP1", "y_RP1", "x_RP2", "y_RP2", "x_RP3", "y_RP3")
 """Design variables in order (mm): RP0 in frame A, RP1 and RP2 in B, RP3 in C."""
 
 STROKE = (0.0, np.pi / 2)
 """Range of both joint angles (rad); theta1 = pi/2, theta2 = 0 is the stretched finger."""
+
+STROKE_GRID_POINTS = 21
+"""Samples per joint when a result is summarised over the stroke (a 21 x 21 grid)."""
+
+
+def stroke_grid(n: int = STROKE_GRID_POINTS):
+    """Joint angles covering the stroke: ``theta1`` of shape (n, 1) and ``theta2`` (1, n), rad."""
+    t = np.linspace(*STROKE, n)
+    return t[:, None], t[None, :]
+
 
 # Calibrated by `tendon calibrate` (least squares on the paper's two published
 # efficiencies, 0.6314 and 0.7906); tests check that calibration reproduces them.

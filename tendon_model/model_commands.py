@@ -15,7 +15,7 @@ import pandas as pd
 from . import __version__
 from .calibration import calibrate
 from .evaluation import evaluate
-from .gripper import PRESETS, STROKE, VARIABLES, paper_gripper
+from .gripper import PRESETS, VARIABLES, paper_gripper, stroke_grid
 from .io import git_commit, write_parquet_atomic, write_text_atomic
 from .paths import results_dir
 
@@ -156,8 +156,8 @@ def _cmd_evaluate(args) -> int:
     if args.grid is not None:
         if args.grid < 2:
             raise _error(f"--grid must be an integer >= 2; got {args.grid}")
-        t = np.linspace(*STROKE, args.grid)
-        theta1, theta2 = np.repeat(t, args.grid), np.tile(t, args.grid)
+        grid1, grid2 = np.broadcast_arrays(*stroke_grid(args.grid))
+        theta1, theta2 = grid1.ravel(), grid2.ravel()
     else:
         theta1 = np.array([_parse_angle(args.theta1, "theta1")])
         theta2 = np.array([_parse_angle(args.theta2, "theta2")])

@@ -12,29 +12,18 @@ import pandas as pd
 
 from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE
 from .evaluation import evaluate
-from .gripper import STROKE, Gripper, paper_gripper
+from .gripper import STROKE, STROKE_GRID_POINTS, Gripper, paper_gripper, stroke_grid
 
 __all__ = [
     "reproduction_table",
     "reproduction_markdown",
-    "stroke_grid",
     "configuration_name",
-    "GRID_POINTS",
     "FIGURE_TOLERANCE",
 ]
-
-GRID_POINTS = 21
-"""Joint-angle samples per joint over the stroke (21 x 21 configurations)."""
 
 FIGURE_TOLERANCE = 0.01
 """Values read off the paper's colour-scaled surface plots (Figs. 7-8) and its two-decimal
 captions: agreement within 0.01."""
-
-
-def stroke_grid(n: int = GRID_POINTS):
-    """Joint angles (theta1 (n, 1), theta2 (1, n)), rad, covering the stroke."""
-    t = np.linspace(*STROKE, n)
-    return t[:, None], t[None, :]
 
 
 def configuration_name(theta1: float, theta2: float) -> str:
@@ -117,8 +106,8 @@ def _claims_for(gripper: Gripper) -> list[dict]:
     )
 
     theta1, theta2 = stroke_grid()
-    t1 = np.broadcast_to(theta1, (GRID_POINTS, GRID_POINTS))
-    t2 = np.broadcast_to(theta2, (GRID_POINTS, GRID_POINTS))
+    t1 = np.broadcast_to(theta1, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
+    t2 = np.broadcast_to(theta2, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
     extremes = {
         # design: (figure, lowest (caption), highest (caption), highest (text), text's lowest location)
         "initial_design": ("Fig. 7", 0.61, 0.66, 0.65),

@@ -18,14 +18,11 @@ from threadpoolctl import threadpool_limits
 
 from ..cost import design_objectives
 from ..evaluation import evaluate
-from ..gripper import STROKE, VARIABLES, Gripper, paper_gripper
+from ..gripper import STROKE_GRID_POINTS, VARIABLES, Gripper, paper_gripper, stroke_grid
 from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
 
-__all__ = ["TaskResult", "run_task", "build_algorithm", "stroke_summary", "initial_point", "STROKE_GRID"]
-
-STROKE_GRID = 21
-"""Points per joint of the stroke grid for ``fte_min_stroke`` / ``contact_min_stroke``."""
+__all__ = ["TaskResult", "run_task", "build_algorithm", "stroke_summary", "initial_point"]
 
 
 @dataclass
@@ -47,14 +44,12 @@ def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
     return clipped, note
 
 
-def stroke_summary(gripper: Gripper, x, n: int = STROKE_GRID) -> tuple[float, float]:
+def stroke_summary(gripper: Gripper, x, n: int = STROKE_GRID_POINTS) -> tuple[float, float]:
     """Lowest FTE and smallest contact distance (mm, both pulleys) over an ``n`` x ``n`` stroke grid.
 
     Invalid configurations (no tendon path) give NaN FTE and ``-inf`` contact.
     """
-    t = np.linspace(STROKE[0], STROKE[1], n)
-    t1, t2 = np.meshgrid(t, t, indexing="ij")
-    ev = evaluate(gripper, np.asarray(x, dtype=float), t1, t2)
+    ev = evaluate(gripper, np.asarray(x, dtype=float), *stroke_grid(n))
     if not np.all(ev.valid):
         return float("nan"), float("-inf")
     return float(np.min(ev.fte)), float(np.min(ev.contact))
