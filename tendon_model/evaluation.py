@@ -12,13 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .frames import rotate
 from .friction import pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
 from .route import Route
 from .tangents import tangent_normal, tangent_points
 from .validation import as_angle, as_designs
 
-__all__ = ["Evaluation", "evaluate", "element_centres", "wrap_angle", "contact_distance", "route_path"]
+__all__ = ["Evaluation", "evaluate", "element_centres", "frame_poses", "wrap_angle", "contact_distance", "route_path"]
 
 TWO_PI = 2 * np.pi
 
@@ -92,17 +93,29 @@ class Evaluation:
         return self._points()[2]
 
 
+def frame_poses(gripper: Gripper, theta1, theta2) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Origin (frame A, mm, shape ``theta.shape + (2,)``) and rotation (rad) of frames A, B and C.
+
+    Frame B sits at P1's centre ``(p1_x, p1_y)`` rotated by theta1; frame C at ``(0, L1)`` in B,
+    rotated by -theta2 from B (Eqs. 1-3). No validation.
+    """
+    theta1, theta2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
+    origin_b = np.array([gripper.p1_x, gripper.p1_y])
+    origin_c = origin_b + rotate(theta1, np.array([0.0, gripper.phalanx1_length]))
+    return {"A": (np.zeros(2), np.zeros(())), "B": (origin_b, theta1), "C": (origin_c, theta1 - theta2)}
+
+
 def _centre_components(gripper: Gripper, designs: np.ndarray, theta1, theta2):
     """Per element, the centre's (x, y) in frame A as arrays broadcasting to ``S`` (mm).
 
-    Frame B sits at P1's centre ``(p1_x, p1_y)`` rotated by theta1; frame C at
-    ``(0, L1)`` in B rotated by -theta2 (Eqs. 1-3). Cosines are taken on the
-    angle arrays before broadcasting against the designs.
+    Poses from :func:`frame_poses`; cosines are taken on the angle arrays before
+    broadcasting against the designs.
     """
-    c1, s1 = np.cos(theta1), np.sin(theta1)
-    cc, sc = np.cos(theta1 - theta2), np.sin(theta1 - theta2)
-    bx, by = gripper.p1_x, gripper.p1_y
-    ox, oy = bx - s1 * gripper.phalanx1_length, by + c1 * gripper.phalanx1_length
+    poses = {
+        name: (origin[..., 0], origin[..., 1], np.cos(angle), np.sin(angle))
+        for name, (origin, angle) in frame_poses(gripper, theta1, theta2).items()
+        if name != "A"
+    }
     out = []
     for element in gripper.route.elements:
         if element.design_slot is not None:
@@ -111,10 +124,9 @@ def _centre_components(gripper: Gripper, designs: np.ndarray, theta1, theta2):
             lx, ly = element.centre
         if element.frame == "A":
             out.append((lx, ly))
-        elif element.frame == "B":
-            out.append((bx + c1 * lx - s1 * ly, by + s1 * lx + c1 * ly))
         else:
-            out.append((ox + cc * lx - sc * ly, oy + sc * lx + cc * ly))
+            ox, oy, c, s = poses[element.frame]
+            out.append((ox + c * lx - s * ly, oy + s * lx + c * ly))
     return out
 
 

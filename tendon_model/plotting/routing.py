@@ -25,7 +25,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..evaluation import Evaluation, evaluate
+from ..evaluation import Evaluation, evaluate, frame_poses
 from ..frames import rotate
 from ..gripper import Gripper
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
@@ -74,17 +74,10 @@ def _unit(v) -> np.ndarray:
     return np.asarray(v) / norm if norm > 1e-12 else np.array([1.0, 0.0])
 
 
-def _frames(gripper: Gripper, theta1: float, theta2: float):
-    """Origins (frame A, mm) and orientations (rad) of frames A, B and C."""
-    origin_b = np.array([gripper.p1_x, gripper.p1_y])
-    origin_c = origin_b + rotate(theta1, np.array([0.0, gripper.phalanx1_length]))
-    return {"A": (np.zeros(2), 0.0), "B": (origin_b, theta1), "C": (origin_c, theta1 - theta2)}
-
-
 def link_outlines(gripper: Gripper, theta1: float, theta2: float) -> dict[str, np.ndarray]:
     """Corner points (4, 2) in frame A (mm) of the base and the two phalanges (see module notes)."""
     w = gripper.width
-    frames = _frames(gripper, theta1, theta2)
+    frames = frame_poses(gripper, theta1, theta2)
     half = gripper.base_length / 2
     base = np.array([[-half, -w], [half, -w], [half, w], [-half, w]])
 
@@ -298,7 +291,7 @@ def draw_routing(
             )
 
     if show_frames:
-        for name, (origin, angle) in _frames(gripper, theta1, theta2).items():
+        for name, (origin, angle) in frame_poses(gripper, theta1, theta2).items():
             drawing.artists["labels"].extend(_draw_frame(ax, origin, angle, name, 0.8 * gripper.width))
 
     _finish(ax, title)
