@@ -15,18 +15,11 @@ import numpy as np
 import pandas as pd
 
 from ..cost import design_objectives
-from ..evaluation import evaluate
-from ..gripper import STROKE, VARIABLES, paper_gripper
+from ..gripper import VARIABLES, paper_gripper
 from ..io import write_parquet_atomic
+from ..studies.algorithms import stroke_summary
 
 __all__ = ["write_sample_results"]
-
-
-def _stroke_summary(gripper, design, n=21):
-    t = np.linspace(STROKE[0], STROKE[1], n)
-    t1, t2 = np.meshgrid(t, t)
-    ev = evaluate(gripper, np.asarray(design)[None, None, :], t1, t2)
-    return float(np.nanmin(ev.fte)), float(np.nanmin(ev.contact))
 
 
 def write_sample_results(
@@ -89,7 +82,7 @@ def write_sample_results(
                         "best_fte": best_fte,
                     }
                 )
-            fte_min, contact_min = _stroke_summary(gripper, best)
+            fte_min, contact_min = stroke_summary(gripper, best)
             row = {
                 "study": study,
                 "task_id": task,
