@@ -9,6 +9,7 @@ every per-configuration result has shape ``S`` and per-element results
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -60,7 +61,9 @@ class Evaluation:
         """True where the tendon touches every pulley (all contact distances >= 0)."""
         return np.all(self.contact >= 0, axis=-1) & self.valid
 
+    @cached_property
     def _points(self):
+        # built once, on first access to centres / arrival / departure (not on the hot path)
         gripper, designs, theta1, theta2 = self._inputs
         centres, normals, k = _route_geometry(gripper, designs, theta1, theta2)
         shape, n = self.fte.shape, len(centres)
@@ -70,6 +73,7 @@ class Evaluation:
                 [np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], axis=-1) for x, y in points], axis=-2
             )
             out[~self.valid] = np.nan
+            out.setflags(write=False)  # cached and shared between accesses
             return out
 
         # normals[i] is the left normal of the tangent into element i (normals[0]: the entry)
@@ -82,15 +86,15 @@ class Evaluation:
 
     @property
     def centres(self) -> np.ndarray:
-        return self._points()[0]
+        return self._points[0]
 
     @property
     def arrival(self) -> np.ndarray:
-        return self._points()[1]
+        return self._points[1]
 
     @property
     def departure(self) -> np.ndarray:
-        return self._points()[2]
+        return self._points[2]
 
 
 def frame_poses(gripper: Gripper, theta1, theta2) -> dict[str, tuple[np.ndarray, np.ndarray]]:
