@@ -147,6 +147,10 @@ def element_centres(gripper: Gripper, designs: np.ndarray, theta1, theta2) -> np
 def wrap_angle(centre, arrival, departure, sense):
     """Angle the tendon wraps an element, from arrival to departure in its sense (Eq. 8).
 
+    The point-based form of Eq. 8, for callers that hold tangent points; :func:`evaluate`
+    gets the same angle from the tangent normals without building points, and the tests
+    check the two against each other.
+
     Parameters
     ----------
     centre, arrival, departure : array_like, shape (..., 2)
