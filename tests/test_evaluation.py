@@ -357,3 +357,17 @@ def test_no_tangent_rows_are_nan_and_rest_unchanged(paper):
     np.testing.assert_array_equal(e.fte[e.valid], good.fte)
     np.testing.assert_array_equal(e.wrap[e.valid], good.wrap)
     np.testing.assert_array_equal(e.contact[e.valid], good.contact)
+
+
+@FAST
+@given(design_st, angle_st, angle_st)
+def test_evaluator_normals_agree_with_point_based_eq8(design, t1, t2):
+    """evaluate() takes wraps from tangent normals; Eq. 8 on the tangent points must agree."""
+    result = evaluate(G, design, t1, t2)
+    centres = element_centres(G, design, t1, t2)
+    arrival, departure, ok = route_path(G.route, centres)
+    assume(bool(ok))
+    wraps = wrap_angle(centres[:-1], arrival[:-1], departure[:-1], G.route.senses[:-1])
+    assert np.max(angular_gap(result.wrap[:-1], wraps)) < 1e-9  # rounding on mm-scale coordinates
+    np.testing.assert_allclose(result.arrival, arrival, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(result.departure[:-1], departure[:-1], rtol=0, atol=1e-12)
