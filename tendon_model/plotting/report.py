@@ -13,7 +13,7 @@ import json
 import re
 from pathlib import Path
 
-from .style import write_text
+from ..io import write_text_atomic
 
 __all__ = ["MANIFEST", "FIGURE_TEXT", "write_report", "render_report"]
 
@@ -171,4 +171,4 @@ def render_report(results: Path) -> str:
 def write_report(results) -> Path:
     """Write ``results/report.md`` atomically and return its path."""
     results = Path(results)
-    return write_text(results / "report.md", render_report(results))
+    return write_text_atomic(results / "report.md", render_report(results))

@@ -19,7 +19,7 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 
-from ..io import atomic_path, write_text_atomic  # noqa: E402
+from ..io import atomic_path  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -32,7 +32,6 @@ __all__ = [
     "new_figure",
     "save_figure",
     "styled",
-    "write_text",
 ]
 
 DPI = 150
@@ -109,11 +108,6 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kw
     with plt.rc_context(RC):
         fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), squeeze=False, layout="constrained", **kwargs)
     return fig, axes
-
-
-def write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (report, manifest)."""
-    return write_text_atomic(path, text)
 
 
 def save_figure(fig, path_stem: str | os.PathLike) -> list[Path]:
