@@ -12,6 +12,7 @@ import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -268,9 +269,28 @@ _BLAS_LOCK = threading.Lock()
 _BLAS_STATE = {"depth": 0, "limiter": None}
 
 
+def _load_blas_libraries() -> None:
+    """Load every BLAS a task can call, so that a limit set now covers them all.
+
+    threadpoolctl limits only the libraries loaded when the limit is set. scipy ships its own
+    OpenBLAS, loaded on the first ``import scipy.linalg`` (SLSQP, Latin hypercubes, pymoo's
+    CMA-ES): loaded inside the first task of a fresh process, it ran on every core, and that
+    task's SLSQP rows differed from every later task's (issue 7).
+    """
+    import scipy.linalg  # noqa: F401
+    import scipy.optimize  # noqa: F401
+
+
+def multi_threaded_blas() -> list[str]:
+    """The loaded BLAS libraries that run more than one thread (file names)."""
+    from threadpoolctl import threadpool_info
+
+    return [Path(i["filepath"]).name for i in threadpool_info() if i["user_api"] == "blas" and i["num_threads"] != 1]
+
+
 @contextmanager
 def single_threaded_blas():
-    """Run the block with every loaded BLAS on one thread (threadpoolctl), then restore the counts.
+    """Run the block with every BLAS a task uses on one thread (threadpoolctl), then restore.
 
     SLSQP's numbers depend (in the last bits) on OpenBLAS's thread count, and joblib's loky
     workers run with one thread: so every task runs single-threaded, wherever it runs. Counted,
@@ -279,6 +299,7 @@ def single_threaded_blas():
     """
     with _BLAS_LOCK:
         if _BLAS_STATE["depth"] == 0:
+            _load_blas_libraries()
             _BLAS_STATE["limiter"] = threadpool_limits(limits=1, user_api="blas")
         _BLAS_STATE["depth"] += 1
     try:
@@ -294,9 +315,19 @@ def run_task(task: Task) -> TaskResult:
     """Run one (algorithm, seed) task serially and return its rows.
 
     A failure inside the optimiser gives ``status = "failed"`` with the error in ``message``.
+
+    Raises
+    ------
+    RuntimeError
+        A BLAS library loaded during the task escaped the one-thread limit: its numbers could
+        depend on the process's history, so they are not returned.
     """
     with single_threaded_blas():
-        return _run_task(task)
+        result = _run_task(task)
+        escaped = multi_threaded_blas()
+    if escaped:
+        raise RuntimeError(f"task {task.task_id}: BLAS {', '.join(escaped)} ran multi-threaded; results not kept")
+    return result
 
 
 def _run_task(task: Task) -> TaskResult:
