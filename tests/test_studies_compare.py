@@ -109,3 +109,35 @@ def test_empty_runs_are_named(results, tmp_path, capsys):
     pd.read_parquet(path).iloc[:0].to_parquet(path)
     assert main(["compare", "--results", str(copy)]) == 2
     assert "runs.parquet has no rows" in capsys.readouterr().err
+
+
+# issue 7, item 3: studies of different presets or design configurations are not compared in one table
+@pytest.mark.parametrize("change", ['budget = 400\npreset = "p1-on-axis"', "budget = 400\ntheta1 = 0.5"])
+def test_compare_and_plot_refuse_to_mix_settings(results, tmp_path, capsys, change):
+    import shutil
+
+    shutil.copytree(results / "small", tmp_path / "small")
+    (tmp_path / "other.toml").write_text(STUDY.replace("budget = 400", change).replace("[1, 2, 3]", "[1]"))
+    run_study(load_study(tmp_path / "other.toml"), tmp_path, jobs=1, progress=False)
+    for command in (["compare"], ["plot", "--only", "convergence"]):
+        assert main([*command, "--results", str(tmp_path)]) == 2
+        err = capsys.readouterr().err
+        assert "cannot be compared" in err and "other" in err and "small" in err and "--study" in err
+    assert not (tmp_path / "compare.md").exists()
+    assert main(["compare", "--results", str(tmp_path), "--study", "other"]) == 0
+
+
+# issue 7, item 4: what compare and plot read belongs to one version of the study file
+def test_tables_of_two_versions_are_refused(results, tmp_path, capsys):
+    import shutil
+
+    shutil.copytree(results / "small", tmp_path / "small")
+    (tmp_path / "small.toml").write_text(STUDY.replace("budget = 400", "budget = 300"))
+    other = tmp_path / "v2"
+    run_study(load_study(tmp_path / "small.toml"), other, jobs=1, progress=False)
+    # as an assemble killed between two tables of a rerun would leave them
+    shutil.copy(other / "small" / "generations.parquet", tmp_path / "small" / "generations.parquet")
+    for command in (["compare"], ["plot", "--only", "convergence"]):
+        assert main([*command, "--results", str(tmp_path)]) == 2
+        err = capsys.readouterr().err
+        assert "mixes results of 2 versions" in err and "generations.parquet" in err

@@ -9,7 +9,14 @@ from pathlib import Path
 import pytest
 
 from tendon_model.cli import main
-from tendon_model.studies.config import ALGORITHMS, StudyError, algorithm_seed, load_study, parse_study
+from tendon_model.studies.config import (
+    ALGORITHMS,
+    DE_VARIANTS,
+    StudyError,
+    algorithm_seed,
+    load_study,
+    parse_study,
+)
 
 TENDON = [sys.executable, "-m", "tendon_model"]
 STUDIES = Path(__file__).resolve().parent.parent / "studies"
@@ -56,7 +63,7 @@ def test_parse_fills_defaults_and_derives_seeds():
         (("pop_size = 10", 'pop_size = "ten"'), "key `run[0].options.pop_size` must be an integer; got 'ten'"),
         (("pop_size = 10", "popsize = 10"), "unknown key `run[0].options.popsize`"),
         (("budget = 100", 'budget = "many"'), "key `budget` must be an integer"),
-        (("budget = 100", "budget = 0"), "key `budget` must be an integer >= 1"),
+        (("budget = 100", "budget = 0"), "key `budget` must be an integer in [1, 1000000000]"),
         (("count = 3", "count = 2.5"), "key `seeds.count` must be an integer"),
         (("root = 1", "rot = 1"), "unknown key `seeds.rot`"),
         (("budget = 100", 'budget = 100\npreset = "nope"'), "key `preset` must be one of"),
@@ -75,6 +82,67 @@ def test_bad_study_names_file_and_key(tmp_path, change, expected):
         load_study(path)
     assert str(path) in str(info.value)
     assert expected in str(info.value)
+
+
+# issue 7, item 8: sizes are checked against documented limits before anything is allocated
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        (("count = 3", "count = 1000000000"), "key `seeds.count` must be an integer in [1, 10000]"),
+        (("budget = 100", "budget = 9223372036854775807"), "key `budget` must be an integer in [1, 1000000000]"),
+        (
+            ("root = 1\ncount = 3", "list = [1, 4294967296]"),
+            "key `seeds.list[1]` must be an integer in [0, 4294967295]",
+        ),
+        (("root = 1\ncount = 3", "list = [" + ", ".join(map(str, range(10001))) + "]"), "at most 10000 seeds"),
+        (("pop_size = 10", "pop_size = 1000000"), "key `run[0].options.pop_size` must be an integer in [2, 100000]"),
+    ],
+)
+def test_sizes_beyond_the_documented_limits_are_refused(tmp_path, change, expected):
+    path = tmp_path / "big.toml"
+    path.write_text(GOOD.replace(*change))
+    with pytest.raises(StudyError) as info:
+        load_study(path)
+    assert str(path) in str(info.value) and expected in str(info.value)
+
+
+def test_too_many_tasks_are_refused(monkeypatch):
+    import tendon_model.studies.config as config
+
+    monkeypatch.setattr(config, "MAX_TASKS", 5)  # 6 tasks below; the real limit needs 100,001 seeds x runs
+    text = GOOD + '\n[[run]]\nalgorithm = "de"\n'
+    with pytest.raises(StudyError, match=r"2 runs x 3 seeds = 6 tasks; the limit is 5"):
+        parse_study(text, "t.toml")
+
+
+# issue 7, item 11: every option's value is checked when the file is read, not when the task runs
+@pytest.mark.parametrize(
+    ("algorithm", "option", "expected"),
+    [
+        ("de", 'variant = "bogus"', "key `run[0].options.variant` must be one of 'DE/rand/1/bin'"),
+        ("de", "CR = 1.5", "key `run[0].options.CR` must be a number in [0, 1]; got 1.5"),
+        ("de", "F = 0.0", "key `run[0].options.F` must be a number in (0, 2]; got 0.0"),
+        ("cmaes", "sigma = 2.0", "key `run[0].options.sigma` must be a number in (0, 1]"),
+        ("cmaes", "restarts = -1", "key `run[0].options.restarts` must be an integer in [0, 100]"),
+        ("cmaes", "pop_size = 1", "or 0 (cma's default); got 1"),
+        ("slsqp", "ftol = 0.0", "key `run[0].options.ftol` must be a number in (0, 1)"),
+        ("slsqp-multistart", "n_starts = 0", "key `run[0].options.n_starts` must be an integer in [1, 10000]"),
+        ("nsga2", "pop_size = 1", "key `run[0].options.pop_size` must be an integer in [2, 100000]"),
+    ],
+)
+def test_every_option_value_is_validated(algorithm, option, expected):
+    problem = '\nproblem = "bi"' if algorithm == "nsga2" else ""
+    text = f'budget = 100\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "{algorithm}"{problem}\noptions = {{ {option} }}\n'
+    with pytest.raises(StudyError) as info:
+        parse_study(text, "t.toml")
+    assert "t.toml" in str(info.value) and expected in str(info.value)
+
+
+def test_every_de_variant_accepted_is_one_pymoo_builds():
+    from pymoo.algorithms.soo.nonconvex.de import DE
+
+    for variant in DE_VARIANTS:
+        DE(variant=variant)
 
 
 def test_duplicate_algorithm_rejected():

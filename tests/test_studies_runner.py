@@ -213,3 +213,167 @@ def test_study_list_names_bad_files_and_lists_the_rest(tmp_path, capsys):
     assert main(["study", "list", str(tmp_path)]) == 2
     out, err = capsys.readouterr()
     assert "mini.toml" in out and "broken.toml" in err and "budget" in err
+
+
+def children(pid: int) -> set[int]:
+    """Every descendant of ``pid`` (Linux /proc)."""
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        parents[int(stat.parent.name)] = int(fields[1])
+    found, frontier = set(), {pid}
+    while frontier:
+        frontier = {p for p, pp in parents.items() if pp in frontier} - found
+        found |= frontier
+    return found
+
+
+def alive(pids: set[int]) -> set[int]:
+    out = set()
+    for p in pids:
+        try:
+            state = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if state != "Z":
+            out.add(p)
+    return out
+
+
+LONG = STUDY.replace("budget = 300", "budget = 200000").replace("count = 2", "count = 4")
+
+
+# issue 7, item 12: no worker outlives an interrupted study
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_workers_do_not_outlive_a_killed_run(tmp_path, sig):
+    path = write_study(tmp_path, LONG)
+    cmd = [*TENDON, "study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    deadline = time.monotonic() + 60
+    workers: set[int] = set()
+    while time.monotonic() < deadline and len(workers) < 2:
+        time.sleep(0.2)
+        workers = children(proc.pid)
+    assert len(workers) >= 2, "no workers started"
+    time.sleep(1.0)
+    workers = children(proc.pid)
+    proc.send_signal(sig)
+    proc.wait(timeout=30)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and alive(workers):
+        time.sleep(0.1)
+    left = alive(workers)
+    for p in left:
+        os.kill(p, signal.SIGKILL)
+    assert not left, f"{len(left)} worker(s) still running 10 s after {sig.name}"
+    if sig == signal.SIGTERM:
+        err = proc.stderr.read().decode()
+        assert proc.returncode == 143 and "terminated" in err and "Traceback" not in err
+
+
+def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
+    from tendon_model.studies.runner import effective_jobs
+
+    assert effective_jobs(64, 2, "loky") == min(2, os.cpu_count())
+    assert effective_jobs(64, 500, "loky") == os.cpu_count()
+    assert effective_jobs(64, 3, "dask") == 3
+    assert effective_jobs(4, 0, "loky") == 1
+    path = write_study(tmp_path, STUDY.replace("count = 2", "count = 1").split('[[run]]\nalgorithm = "nsga2"')[0])
+    proc = subprocess.run(
+        [*TENDON, "study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "64"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "--jobs 64 capped at 1" in proc.stderr
+
+
+# issue 7, item 11: a failed task says why, and the next run retries it
+def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monkeypatch):
+    import tendon_model.studies.algorithms as algorithms
+
+    study, _, ref = reference
+    path = write_study(tmp_path)
+    real = algorithms._run_pymoo
+
+    def broken(task, *args):
+        if task.algorithm == "de":
+            raise RuntimeError("injected failure")
+        return real(task, *args)
+
+    monkeypatch.setattr(algorithms, "_run_pymoo", broken)
+    assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 1
+    err = capsys.readouterr().err
+    for seed in study.seeds:
+        assert f"task de-{seed} failed: RuntimeError: injected failure" in err
+    monkeypatch.setattr(algorithms, "_run_pymoo", real)
+    assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 0
+    assert "2 run, 10 already done, 0 failed" in capsys.readouterr().out
+    assert_same(tables(tmp_path / "r" / "mini"), ref)
+
+
+# issue 7, item 7: one run per study folder; a second one says so, or waits, and nothing is lost
+def test_a_second_run_of_a_running_study_stops_or_waits(reference, tmp_path):
+    from filelock import FileLock
+
+    study, _, ref = reference
+    path = write_study(tmp_path)
+    out = tmp_path / "r" / "mini"
+    (out / "parts").mkdir(parents=True)
+    in_flight = out / "parts" / ".ga-1.parquet.abc.tmp"  # the holder's part being written
+    cmd = [*TENDON, "study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]
+    with FileLock(str(out / ".lock")):
+        in_flight.write_bytes(b"being written")
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2
+        assert "already running" in proc.stderr and "--wait" in proc.stderr
+        assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+        assert in_flight.exists(), "the second run deleted the first one's temporary part"
+        waiting = subprocess.Popen([*cmd, "--wait"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(2.0)
+        assert waiting.poll() is None, "--wait did not wait"
+        in_flight.unlink()
+    _, err = waiting.communicate(timeout=120)
+    assert waiting.returncode == 0, err
+    assert_same(tables(out), ref)
+
+
+def test_two_concurrent_runs_finish_with_the_rows_of_one(reference, tmp_path):
+    study, _, ref = reference
+    path = write_study(tmp_path)
+    cmd = [*TENDON, "study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1", "--wait"]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    outs = [p.communicate(timeout=180) for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], [o[1] for o in outs]
+    assert sorted("12 already done" in o[0] for o in outs) == [False, True]
+    assert_same(tables(tmp_path / "r" / "mini"), ref)
+
+
+# issue 7, item 4: an interrupted rerun of an edited study leaves no tables of the old version
+def test_interrupted_rerun_of_an_edited_study_reports_no_stale_results(reference, tmp_path, capsys):
+    import shutil
+
+    path = write_study(tmp_path)
+    results = tmp_path / "r"
+    run_study(load_study(path), results, jobs=1, progress=False)
+    path.write_text(LONG)
+    shutil.rmtree(results / "mini" / "parts")  # the error's own advice
+    proc = subprocess.Popen(
+        [*TENDON, "study", "run", str(path), "--results", str(results), "--jobs", "1"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not list((results / "mini" / "parts").glob("*.parquet")):
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    for command in (["compare"], ["plot", "--only", "convergence"]):
+        assert main([*command, "--results", str(results), "--study", "mini"]) == 2
+        err = capsys.readouterr().err
+        assert "incomplete" in err and "tendon study run" in err

@@ -14,7 +14,14 @@ import numpy as np
 import pandas as pd
 
 from ..gripper import VARIABLES
-from ..studies.storage import RESULT_COLUMNS, ResultsError, default_studies, read_results_table
+from ..studies.storage import (
+    RESULT_COLUMNS,
+    ResultsError,
+    check_one_version,
+    common_setting,
+    default_studies,
+    read_results_table,
+)
 
 __all__ = [
     "REQUIRED_COLUMNS",
@@ -115,6 +122,7 @@ def load_results(results: Path, studies: list[str] | None = None) -> StudyResult
     runs, generations, pareto, notes = [], [], [], []
     for study in studies:
         folder = results / study
+        check_one_version(folder, study)
         runs.append(read_results_table(folder / "runs.parquet", "runs", study))
         for kind, bucket in (("generations", generations), ("pareto", pareto)):
             path = folder / f"{kind}.parquet"
@@ -123,15 +131,13 @@ def load_results(results: Path, studies: list[str] | None = None) -> StudyResult
                 bucket.append(read_results_table(path, kind, study, allow_empty=kind == "pareto"))
             else:
                 notes.append(f"study {study!r}: no {kind}.parquet")
+    preset, _, _ = common_setting(dict(zip(studies, runs, strict=True)))
     runs_frame = _concat(runs)
-    presets = sorted(set(runs_frame["preset"].dropna().astype(str))) if "preset" in runs_frame else []
-    if len(presets) > 1:
-        notes.append(f"runs use several presets {presets}: geometry drawn with {presets[0]!r}")
     return StudyResults(
         studies=tuple(studies),
         runs=runs_frame,
         generations=_concat(generations) if generations else None,
         pareto=_concat(pareto) if pareto else None,
-        preset=presets[0] if presets else "paper",
+        preset=preset,
         notes=notes,
     )

@@ -17,8 +17,10 @@ Each finished task writes results/<study>/parts/<task_id>.parquet atomically; a 
 skips finished tasks, so an interrupted study (even kill -9) completes on restart with
 exactly the rows of an uninterrupted one. At the end runs.parquet, generations.parquet
 and (NSGA-II) pareto.parquet are assembled. The numbers do not depend on --jobs or
---backend. A part file of another study or of an edited study file is an error (exit 2):
-delete results/<study>/ to start over.
+--backend or a resume. Failed tasks are reported on stderr (exit 1) and run again by the
+next run. One run at a time per study folder: a second run of the same study into the same
+folder stops at once (exit 2), or waits with --wait. A part file of another study or of an
+edited study file is an error (exit 2): delete results/<study>/ to start over.
 """
 
 _COMPARE_HELP = """\
@@ -81,12 +83,19 @@ def cmd_study_run(args) -> int:
         backend=args.backend,
         scheduler=args.scheduler,
         progress=None if not args.quiet else False,
+        wait=args.wait,
     )
+    if summary.jobs < args.jobs:
+        print(f"tendon study run: note: --jobs {args.jobs} capped at {summary.jobs}", file=sys.stderr)
+    for task_id, reason in summary.failures:
+        print(f"tendon study run: task {task_id} failed: {reason}", file=sys.stderr)
     best = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
     print(
         f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
         f"{summary.n_failed} failed), best FTE {best}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
     )
+    if summary.n_failed:
+        print(f"tendon study run: {summary.n_failed} task(s) failed; run again to retry them", file=sys.stderr)
     return 1 if summary.n_failed else 0
 
 
@@ -174,7 +183,8 @@ def register(subparsers) -> None:
         type=_positive_int,
         default=2,
         metavar="N",
-        help="tasks run in parallel (default 2; 1 runs in this process)",
+        help="tasks run in parallel (default 2; 1 runs in this process); capped at the number of tasks "
+        "to run and, with loky, at the number of cores",
     )
     run.add_argument(
         "--backend",
@@ -187,6 +197,12 @@ def register(subparsers) -> None:
         metavar="ADDRESS",
         default=None,
         help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (with --backend dask)",
+    )
+    run.add_argument(
+        "--wait",
+        action="store_true",
+        help="if another run of the same study into the same folder is in progress, wait for it "
+        "(default: stop at once with exit 2)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress display (it is off anyway without a TTY)")
     run.set_defaults(func=cmd_study_run)

@@ -22,7 +22,7 @@ from ..cost import design_objectives
 from ..gripper import VARIABLES, paper_gripper
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from .algorithms import initial_point, stroke_summary
-from .storage import default_studies, read_metadata, read_results_table
+from .storage import check_one_version, common_setting, default_studies, read_metadata, read_results_table
 
 __all__ = [
     "DEFAULT_TARGETS",
@@ -52,6 +52,7 @@ def _target_key(t: float) -> str:
 
 def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
     folder = results / name
+    check_one_version(folder, name)
     runs = read_results_table(folder / "runs.parquet", "runs", name)
     gens = read_results_table(folder / "generations.parquet", "generations", name)
     return runs, gens, read_metadata(folder / "runs.parquet")
@@ -77,12 +78,11 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     """The comparison as a frame (see the module docstring); reads stored results only."""
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
-    rows, presets, thetas, hashes = [], set(), set(), []
-    for name in names:
-        runs, gens, meta = _load(results, name)
+    loaded = {name: _load(results, name) for name in names}
+    preset, theta1, theta2 = common_setting({name: runs for name, (runs, _, _) in loaded.items()})
+    rows, hashes = [], []
+    for name, (runs, gens, meta) in loaded.items():
         hashes.append(meta.get("tendon.study_sha256", "unknown"))
-        presets.update(runs["preset"].unique())
-        thetas.update(zip(runs["theta1"], runs["theta2"], strict=True))
         algos = sorted(runs["algorithm"].unique(), key=lambda a: _ALGO_ORDER.index(a) if a in _ALGO_ORDER else 99)
         for algo in algos:
             r = runs[runs["algorithm"] == algo]
@@ -118,8 +118,6 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 json.dumps({v: round(float(design[v]), 4) for v in VARIABLES}) if design is not None else ""
             )
             rows.append(row)
-    preset = sorted(presets)[0] if len(presets) == 1 else "paper"
-    theta1, theta2 = sorted(thetas)[0] if len(thetas) == 1 else (math.pi / 4, math.pi / 4)
     gripper = paper_gripper(preset)
     clipped, _ = initial_point(gripper)
     refs = [

@@ -52,15 +52,40 @@ __all__ = [
     "load_study",
     "parse_study",
     "algorithm_seed",
+    "DE_VARIANTS",
+    "OPTION_RANGES",
+    "MAX_BUDGET",
+    "MAX_SEEDS",
+    "MAX_SEED",
+    "MAX_TASKS",
+    "MAX_POP_SIZE",
 ]
 
 PROBLEMS = ("single", "bi")
 """``single``: the paper's cost F(p). ``bi``: minimise (-FTE, -contact margin)."""
 
+MAX_BUDGET = 1_000_000_000
+"""Largest ``budget`` (model evaluations per task): about 10 core-hours of model time."""
+MAX_SEEDS = 10_000
+"""Most seeds in a study (``seeds.count`` or ``seeds.list``)."""
+MAX_TASKS = 100_000
+"""Most tasks (algorithms x seeds) in a study."""
+MAX_SEED = 2**32 - 1
+"""Largest seed value (seeds are 32-bit)."""
+MAX_POP_SIZE = 100_000
+
+DE_VARIANTS = tuple(
+    f"DE/{selection}/{n_diffs}/{crossover}"
+    for selection in ("rand", "best", "target-to-best")
+    for n_diffs in (1, 2)
+    for crossover in ("bin", "exp")
+)
+"""pymoo's DE variants: ``DE/selection/number of differences/crossover``."""
+
 # name -> {option: (type, default)}; type is int, float, bool, str, or a tuple of allowed strings.
 ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     "ga": {"pop_size": (int, 50), "eliminate_duplicates": (bool, True)},
-    "de": {"pop_size": (int, 40), "variant": (str, "DE/rand/1/bin"), "CR": (float, 0.7), "F": (float, 0.6)},
+    "de": {"pop_size": (int, 40), "variant": (DE_VARIANTS, "DE/rand/1/bin"), "CR": (float, 0.7), "F": (float, 0.6)},
     "cmaes": {
         "sigma": (float, 0.25),
         "pop_size": (int, 0),
@@ -83,6 +108,20 @@ same minimisers; from random starts F(p) is ~1e218 and SLSQP stops at once with 
 constraints incompatible"). The multistart budget is shared out evenly among the starts."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
+
+# option -> (lowest, highest, what is allowed): the range every value of that option must lie in.
+OPTION_RANGES: dict[str, tuple[float, float, str]] = {
+    "pop_size": (2, MAX_POP_SIZE, f"an integer in [2, {MAX_POP_SIZE}]"),
+    "n_starts": (1, 10_000, "an integer in [1, 10000]"),
+    "maxiter": (1, 1_000_000, "an integer in [1, 1000000]"),
+    "restarts": (0, 100, "an integer in [0, 100]"),
+    "sigma": (0.0, 1.0, "a number in (0, 1] (a share of the bounds' width)"),
+    "ftol": (0.0, 1.0, "a number in (0, 1)"),
+    "CR": (0.0, 1.0, "a number in [0, 1]"),
+    "F": (0.0, 2.0, "a number in (0, 2]"),
+}
+_OPEN_LOW = {"sigma", "ftol", "F"}  # 0 itself not allowed
+_OPEN_HIGH = {"ftol"}
 
 _DEFAULT_PROBLEM = {"nsga2": "bi"}
 _TOP_KEYS = {"name", "description", "preset", "problem", "theta1", "theta2", "budget", "seeds", "run"}
@@ -186,10 +225,11 @@ def _check(where: str, key: str, value, expected):
     return value
 
 
-def _positive(where, key, value, minimum=1):
+def _positive(where, key, value, minimum=1, maximum=None):
     value = _check(where, key, value, int)
-    if value < minimum:
-        raise StudyError(f"{where}: key `{key}` must be an integer >= {minimum}; got {value!r}")
+    if value < minimum or (maximum is not None and value > maximum):
+        bound = f"in [{minimum}, {maximum}]" if maximum is not None else f">= {minimum}"
+        raise StudyError(f"{where}: key `{key}` must be an integer {bound}; got {value!r}")
     return value
 
 
@@ -209,9 +249,9 @@ def _seeds(where: str, table) -> tuple[int, ...]:
         values = table["list"]
         if not isinstance(values, list) or not values:
             raise StudyError(f"{where}: key `seeds.list` must be a non-empty list of integers; got {values!r}")
-        seeds = tuple(_check(where, f"seeds.list[{i}]", v, int) for i, v in enumerate(values))
-        if any(s < 0 for s in seeds):
-            raise StudyError(f"{where}: key `seeds.list` must hold integers >= 0; got {list(seeds)!r}")
+        if len(values) > MAX_SEEDS:
+            raise StudyError(f"{where}: key `seeds.list` may hold at most {MAX_SEEDS} seeds; got {len(values)}")
+        seeds = tuple(_positive(where, f"seeds.list[{i}]", v, 0, MAX_SEED) for i, v in enumerate(values))
         if len(set(seeds)) != len(seeds):
             raise StudyError(f"{where}: key `seeds.list` has repeated seeds: {list(seeds)!r}")
         return seeds
@@ -219,7 +259,7 @@ def _seeds(where: str, table) -> tuple[int, ...]:
         if key not in table:
             raise StudyError(f"{where}: key `seeds.{key}` is missing (or give `seeds.list`)")
     root = _positive(where, "seeds.root", table["root"], 0)
-    count = _positive(where, "seeds.count", table["count"], 1)
+    count = _positive(where, "seeds.count", table["count"], 1, MAX_SEEDS)
     children = np.random.SeedSequence(root).spawn(count)
     return tuple(int(c.generate_state(1, dtype=np.uint32)[0] >> 1) for c in children)
 
@@ -236,11 +276,18 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
         )
     out = {}
     for name, (expected, default) in schema.items():
-        value = _check(where, f"{key}.{name}", options[name], expected) if name in options else default
-        if name in ("pop_size", "n_starts", "maxiter") and name in options:
-            value = _positive(where, f"{key}.{name}", value, 2 if name == "pop_size" else 1)
-        if name in ("sigma", "ftol", "CR", "F") and name in options and value <= 0:
-            raise StudyError(f"{where}: key `{key}.{name}` must be a number > 0; got {value!r}")
+        if name not in options:
+            out[name] = default
+            continue
+        value = _check(where, f"{key}.{name}", options[name], expected)
+        if name in OPTION_RANGES and not (algorithm == "cmaes" and name == "pop_size" and value == 0):
+            low, high, allowed = OPTION_RANGES[name]
+            if algorithm == "cmaes" and name == "pop_size":
+                allowed += " or 0 (cma's default)"
+            too_low = value <= low if name in _OPEN_LOW else value < low
+            too_high = value >= high if name in _OPEN_HIGH else value > high
+            if too_low or too_high:
+                raise StudyError(f"{where}: key `{key}.{name}` must be {allowed}; got {value!r}")
         out[name] = value
     return out
 
@@ -290,7 +337,7 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
         theta[key] = value
     if "budget" not in data:
         raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
-    budget = _positive(where, "budget", data["budget"], 1)
+    budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
     if "seeds" not in data:
         raise StudyError(f"{where}: key `seeds` is missing (a table with root + count, or list)")
     seeds = _seeds(where, data["seeds"])
@@ -320,8 +367,12 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
             raise StudyError(
                 f"{where}: key `run[{i}].problem` must be '{wanted}' for algorithm `{algorithm}`; got {problem!r}"
             )
-        run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1) if "budget" in run else budget
+        run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
         runs.append(RunSpec(algorithm, options, problem, run_budget))
+    if len(runs) * len(seeds) > MAX_TASKS:
+        raise StudyError(
+            f"{where}: {len(runs)} runs x {len(seeds)} seeds = {len(runs) * len(seeds)} tasks; the limit is {MAX_TASKS}"
+        )
     return Study(
         path=path,
         name=name,

@@ -36,6 +36,9 @@ __all__ = [
     "existing_parts",
     "assemble",
     "read_metadata",
+    "ASSEMBLED_TABLES",
+    "check_one_version",
+    "common_setting",
 ]
 
 _KEY = ["study", "task_id", "algorithm", "seed"]
@@ -74,6 +77,9 @@ def read_metadata(path) -> dict[str, str]:
     return {k.decode(): v.decode() for k, v in meta.items() if k.startswith(b"tendon.")}
 
 
+ASSEMBLED_TABLES = ("runs", "generations", "pareto")
+"""The tables :func:`assemble` writes into a study folder (``<name>.parquet``)."""
+
 RESULT_COLUMNS = {"runs": RUN_COLUMNS, "generations": GENERATION_COLUMNS, "pareto": PARETO_COLUMNS}
 """The columns of each assembled results file (``results/README.md``)."""
 
@@ -110,6 +116,13 @@ def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -
     """
     path = Path(path)
     if not path.is_file():
+        parts = list((path.parent / "parts").glob("*.parquet"))
+        if parts:
+            raise ResultsError(
+                f"study {study!r} is incomplete: {path} not found but {len(parts)} part file(s) in "
+                f"{path.parent / 'parts'} (a run is in progress or was interrupted); "
+                "run `tendon study run` to finish it"
+            )
         raise ResultsError(f"study {study!r} has no results: {path} not found; run `tendon study run` first")
     try:
         frame = pd.read_parquet(path)
@@ -121,6 +134,66 @@ def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -
     if frame.empty and not allow_empty:
         raise ResultsError(f"study {study!r}: {path} has no rows")
     return frame
+
+
+def check_one_version(folder, study: str) -> str:
+    """Check that every stored table and part file of a study folder belongs to one version of
+    its study file; return that version's sha256.
+
+    Raises
+    ------
+    ResultsError
+        Tables, or tables and part files, of different versions (an interrupted rerun of an
+        edited study file): the message names the files.
+    """
+    folder = Path(folder)
+    versions: dict[str, list[str]] = {}
+    paths = [folder / f"{t}.parquet" for t in ASSEMBLED_TABLES] + sorted((folder / "parts").glob("*.parquet"))
+    for path in paths:
+        if path.is_file():
+            try:
+                sha = read_metadata(path).get("tendon.study_sha256")
+            except Exception:  # noqa: BLE001 - unreadable parts are the runner's to report
+                continue
+            if sha is None:  # not written by a study run: the schema checks judge it
+                continue
+            versions.setdefault(sha, []).append(path.name if path.parent == folder else f"parts/{path.name}")
+    if len(versions) > 1:
+        listed = "; ".join(f"{sha[:12]}: {', '.join(names[:3])}" for sha, names in versions.items())
+        raise ResultsError(
+            f"study {study!r}: {folder} mixes results of {len(versions)} versions of the study file ({listed}); "
+            "run `tendon study run` with the current file to finish it, or delete the folder"
+        )
+    return next(iter(versions), "unknown")
+
+
+def common_setting(runs_by_study: dict[str, pd.DataFrame]) -> tuple[str, float, float]:
+    """The one (preset, theta1, theta2) that the runs of all these studies share.
+
+    FTEs of different grippers or design configurations are different quantities: a table or
+    a figure that puts them side by side would compare what cannot be compared.
+
+    Raises
+    ------
+    ResultsError
+        The studies differ in preset or design configuration; the message lists each study's.
+    """
+    settings: dict[tuple, list[str]] = {}
+    for name, runs in runs_by_study.items():
+        for key in dict.fromkeys(zip(runs["preset"], runs["theta1"], runs["theta2"], strict=True)):
+            settings.setdefault((str(key[0]), float(key[1]), float(key[2])), []).append(name)
+    if len(settings) > 1:
+        listed = "; ".join(
+            f"{', '.join(names)}: preset {p!r}, theta1 = {t1:.4f}, theta2 = {t2:.4f}"
+            for (p, t1, t2), names in settings.items()
+        )
+        raise ResultsError(
+            f"studies with different presets or design configurations cannot be compared in one table ({listed}); "
+            "pick studies of one setting with --study"
+        )
+    if not settings:
+        raise ResultsError(f"studies {', '.join(runs_by_study)} have no runs")
+    return next(iter(settings))
 
 
 def part_path(out_dir: Path, task_id: str) -> Path:
