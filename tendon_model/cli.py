@@ -12,9 +12,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 
-__all__ = ["main", "CommandError", "build_parser"]
+__all__ = ["main", "CommandError", "build_parser", "TendonParser", "NEGATIVE_VALUE"]
 
 # Modules that add subcommands: each has register(subparsers).
 COMMAND_MODULES = (
@@ -28,8 +29,36 @@ class CommandError(Exception):
     """Bad input on the command line: printed as one line, exit status 2."""
 
 
+_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?"
+NEGATIVE_VALUE = re.compile(rf"-(?:{_NUMBER}|inf(?:inity)?|nan|(?:{_NUMBER}\*?)?pi(?:/{_NUMBER})?)", re.IGNORECASE)
+"""What a negative number or angle looks like: ``-2``, ``-1.5e-3``, ``-.5``, ``-inf``, ``-nan``,
+``-pi``, ``-pi/2``, ``-3pi/8``, ``-0.5*pi`` (full match; the value's own parser checks it)."""
+
+
+class TendonParser(argparse.ArgumentParser):
+    """argparse's parser with two changes, for ``tendon`` and every subparser (``add_subparsers``
+    makes subparsers of its parser's class).
+
+    * An argument that looks like a negative number or angle (:data:`NEGATIVE_VALUE`) is a
+      value, never an option. argparse only spares ``-2`` and ``-1.5``; it took ``-pi/2`` (the
+      help's own style), ``-1e-3``, ``-inf`` for unknown options, so ``--theta1 -pi/2`` and
+      ``--design -1e-3 ...`` failed with "expected one argument". No option of ours looks like
+      a number, so nothing is lost. ``_parse_optional`` (classify one argument; None means a
+      value) is argparse's private API: tests/test_cli.py checks it on every parser of the tree.
+    * A usage error is one line on stderr and exit status 2, like every other bad input.
+    """
+
+    def _parse_optional(self, arg_string):
+        if NEGATIVE_VALUE.fullmatch(arg_string):
+            return None
+        return super()._parse_optional(arg_string)
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = TendonParser(
         prog="tendon",
         description=(
             "Static friction model of a tendon-driven finger (two pulleys, four routing pins) "
@@ -54,7 +83,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        # --help, --version, or a usage error (already printed): a status, not an exception
+        if exc.code is None:
+            return 0
+        return exc.code if isinstance(exc.code, int) else 2
     try:
         return int(args.func(args) or 0)
     except BrokenPipeError:

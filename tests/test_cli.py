@@ -1,0 +1,75 @@
+"""argv handling of the ``tendon`` parser: negative values are values, usage errors are one line.
+
+The negative-value handling overrides argparse's private ``_parse_optional``; these tests pin
+its behaviour on every parser of the tree, so an argparse change that breaks it shows here.
+"""
+
+import argparse
+
+import pytest
+
+from tendon_model.cli import build_parser, main
+
+NEGATIVE_VALUES = ["-1", "-1.5", "-1e-3", "-2.5E+1", "-.5", "-inf", "-Infinity", "-nan", "-pi", "-pi/2", "-3pi/8"]
+NEGATIVE_VALUES += ["-0.5*pi", "-PI/4", "-pi/0", "-1.5e0pi/2.5"]
+OPTIONS = ["-h", "--help", "--design", "--theta1", "--version", "-x", "--nope", "-pie", "-1x"]
+
+
+def all_parsers(parser):
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from all_parsers(sub)
+
+
+def test_every_parser_takes_negative_numbers_and_angles_for_values():
+    parsers = list(all_parsers(build_parser()))
+    assert len(parsers) > 5  # tendon, its commands and `study`'s subcommands
+    for parser in parsers:
+        for value in NEGATIVE_VALUES:
+            assert parser._parse_optional(value) is None, (parser.prog, value)
+        for option in OPTIONS:
+            assert parser._parse_optional(option) is not None, (parser.prog, option)
+
+
+@pytest.mark.parametrize("value", ["-pi/2", "-3pi/8", "-0.5*pi", "-1e-3", "-.5", "-pi", "-inf"])
+def test_negative_angle_after_an_option_is_its_value(value):
+    args = build_parser().parse_args(["evaluate", "--theta1", value, "--theta2", value])
+    assert (args.theta1, args.theta2) == (value, value)
+
+
+def test_negative_design_values_are_values():
+    values = ["-inf", "-1e-3", "-.5", "-pi/4", "-nan", "-10", "4.75", "-5.61"]
+    args = build_parser().parse_args(["evaluate", "--design", *values, "--design", "initial"])
+    assert args.design == [values, ["initial"]]
+
+
+def test_options_are_still_options():
+    args = build_parser().parse_args(["evaluate", "--design", "initial", "--theta1", "-pi/2", "--grid", "3"])
+    assert args.design == [["initial"]] and args.theta1 == "-pi/2" and args.grid == 3
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["evaluate", "--nope"], "--nope"),
+        (["evaluate", "--theta1"], "--theta1"),
+        (["evaluate", "--grid", "2.5"], "--grid"),
+        (["evaluate", "--preset", "other"], "--preset"),
+        ([], "COMMAND"),
+        (["nocommand"], "nocommand"),
+    ],
+)
+def test_usage_errors_are_one_line_and_exit_2(capsys, argv, needle):
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert needle in err and "Traceback" not in err and out == ""
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_help_and_version_return_0(capsys):
+    assert main(["--version"]) == 0
+    assert "tendon" in capsys.readouterr().out
+    assert main(["evaluate", "--help"]) == 0
+    assert "--theta1" in capsys.readouterr().out
