@@ -122,3 +122,267 @@ def test_console_script_bad_input_has_no_traceback():
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "error" in proc.stderr
+
+
+# --- design files are read strictly -------------------------------------------------------------
+
+HEADER = ",".join(VARIABLES)
+ROW = "-10.99,-10,4.75,16.5,5.97,25.27,-5.61,9.01"
+
+
+def write_lines(path, lines):
+    path.write_text("".join(line + "\n" for line in lines))
+    return path
+
+
+def one_line_error(capsys, *args):
+    code, out, err = run(capsys, *args)
+    assert code == 2, (out, err)
+    assert "Traceback" not in err and "Warning" not in err
+    assert len(err.strip().splitlines()) == 1, err
+    return err
+
+
+@pytest.mark.parametrize(
+    "lines, needles",
+    [
+        # one field too many: pandas took the first value for an index and shifted the row
+        ([HEADER, ROW + ",7"], ["line 2: expected 8 fields (x_RP0, ..., y_RP3), got 9"]),
+        ([HEADER, ROW, ROW, ROW + ",7"], ["line 4: expected 8 fields", "got 9"]),
+        ([HEADER, ROW, ROW.rsplit(",", 1)[0]], ["line 3: expected 8 fields", "got 7"]),
+        ([HEADER + ",label", ROW], ["line 2: expected 9 fields (x_RP0, ..., label), got 8"]),
+        ([HEADER, ROW, ROW, ROW.replace("16.5", "abc")], ["line 4, column y_RP1: expected a number (mm); got 'abc'"]),
+        ([HEADER, ROW.replace("-10,", ",", 1)], ["line 2, column y_RP0: expected a number (mm); got ''"]),
+        ([HEADER, ROW.replace("4.75", " ")], ["line 2, column x_RP1", "got ' '"]),
+        ([HEADER, ROW.replace("4.75", "inf")], ["line 2, column x_RP1", "finite", "'inf'"]),
+        ([HEADER, ROW.replace("4.75", "NaN")], ["line 2, column x_RP1", "finite", "'NaN'"]),
+        ([HEADER, ROW.replace("4.75", "1e200")], ["line 2, column x_RP1", "10,000 mm", "'1e200'"]),
+        ([HEADER + ",x_RP0", ROW + ",1"], ["line 1", "x_RP0", "more than once"]),
+        (["," + HEADER, "0," + ROW], ["line 1", "unknown columns ['']", "index"]),
+        ([HEADER], ["no design rows"]),
+        ([], ["no header"]),
+    ],
+)
+def test_design_csv_is_read_strictly(capsys, tmp_path, lines, needles):
+    path = write_lines(tmp_path / "designs.csv", lines)
+    err = one_line_error(capsys, "evaluate", "--design", str(path))
+    assert str(path) in err
+    for needle in needles:
+        assert needle in err
+
+
+def test_design_csv_forms_that_are_fine(capsys, tmp_path):
+    g = paper_gripper()
+    values = [float(v) for v in ROW.split(",")]
+    expected = float(evaluate(g, np.array(values), np.pi / 4, np.pi / 4).fte)
+    quoted = ",".join(f'"{v}"' for v in ROW.split(","))
+    text = "\ufeff" + f"label,{HEADER}\r\n" + f'"a, b",{ROW}\r\n' + f"c,{quoted}\r\n" + "\r\n"
+    path = tmp_path / "designs.csv"
+    path.write_text(text, encoding="utf-8")
+    out_file = tmp_path / "t.parquet"
+    code, _, err = run(capsys, "evaluate", "--design", str(path), "--output", str(out_file))
+    assert code == 0, err
+    table = pd.read_parquet(out_file)
+    assert table["label"].tolist() == ["a, b", "c"]
+    assert table["fte"].tolist() == pytest.approx([expected, expected], rel=1e-12)
+
+
+def test_design_csv_label_column_anywhere_and_default_labels(capsys, tmp_path):
+    names = list(VARIABLES)
+    lines = [",".join([*names[:3], "label", *names[3:]]), ",".join([*ROW.split(",")[:3], "x", *ROW.split(",")[3:]])]
+    path = write_lines(tmp_path / "designs.csv", lines)
+    out_file = tmp_path / "t.csv"
+    assert run(capsys, "evaluate", "--design", str(path), "--output", str(out_file))[0] == 0
+    assert pd.read_csv(out_file)["label"].tolist() == ["x"]
+    path = write_lines(tmp_path / "plain.csv", [HEADER, ROW, ROW])
+    assert run(capsys, "evaluate", "--design", str(path), "--output", str(out_file))[0] == 0
+    assert pd.read_csv(out_file)["label"].tolist() == ["plain[0]", "plain[1]"]
+
+
+def parquet_designs(path, **columns):
+    g = paper_gripper()
+    frame = pd.DataFrame([g.initial_design, g.paper_optimum], columns=list(VARIABLES))
+    for name, values in columns.items():
+        frame[name] = values
+    frame.to_parquet(path, index=False)
+    return path
+
+
+@pytest.mark.parametrize(
+    "columns, needles",
+    [
+        ({"x_RP0": ["-13.9", "-10.99"]}, ["column x_RP0", "numbers"]),
+        ({"y_RP1": [True, False]}, ["column y_RP1", "numbers"]),
+        ({"y_RP1": [1.0, np.inf]}, ["row 2, column y_RP1", "finite"]),
+        ({"y_RP1": [1.0, np.nan]}, ["row 2, column y_RP1"]),
+        ({"x_RP3": [1e200, 1.0]}, ["row 1, column x_RP3: must be within +-10,000 mm", "got 1e+200"]),
+        ({"foo": [1, 2]}, ["unknown columns ['foo']"]),
+    ],
+)
+def test_design_parquet_is_checked_like_csv(capsys, tmp_path, columns, needles):
+    path = parquet_designs(tmp_path / "designs.parquet", **columns)
+    err = one_line_error(capsys, "evaluate", "--design", str(path))
+    assert str(path) in err
+    for needle in needles:
+        assert needle in err
+
+
+def test_design_parquet_integer_columns_are_fine(capsys, tmp_path):
+    path = parquet_designs(tmp_path / "designs.parquet", x_RP0=[-13, -11], label=["a", "b"])
+    code, out, err = run(capsys, "evaluate", "--design", str(path))
+    assert code == 0, err
+    assert "a" in out and "b" in out
+
+
+# --- the output never replaces an input -------------------------------------------------------
+
+
+@pytest.mark.parametrize("how", ["same", "spelled differently", "symlink", "hard link"])
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_output_onto_a_design_file_is_refused(capsys, tmp_path, how, suffix):
+    source = tmp_path / f"good{suffix}"
+    if suffix == ".csv":
+        write_lines(source, [HEADER, ROW])
+    else:
+        parquet_designs(source)
+    before = source.read_bytes()
+    (tmp_path / "sub").mkdir()
+    output = {
+        "same": source,
+        "spelled differently": tmp_path / "sub" / ".." / source.name,
+        "symlink": tmp_path / f"link{suffix}",
+        "hard link": tmp_path / f"hard{suffix}",
+    }[how]
+    if how == "symlink":
+        output.symlink_to(source)
+    elif how == "hard link":
+        output.hardlink_to(source)
+    err = one_line_error(capsys, "evaluate", "--design", "initial", "--design", str(source), "--output", str(output))
+    assert str(output) in err and str(source) in err and "--output" in err
+    assert source.read_bytes() == before
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+# --- sizes are checked before anything is allocated ----------------------------------------------
+
+
+def test_grid_beyond_the_row_limit_is_refused_before_allocating(capsys):
+    err = one_line_error(capsys, "evaluate", "--grid", "100000")
+    assert "--grid 100000 with 1 design gives 10,000,000,000 rows" in err
+    assert "the limit is 10,000,000" in err
+
+
+def test_row_limit_counts_designs_times_configurations(capsys, tmp_path, monkeypatch):
+    import tendon_model.model_commands as mc
+
+    monkeypatch.setattr(mc, "MAX_EVALUATION_ROWS", 18)
+    out_file = tmp_path / "t.csv"
+    args = ["evaluate", "--design", "initial", "--design", "paper-optimum", "--grid", "3", "--output", str(out_file)]
+    assert run(capsys, *args)[0] == 0
+    monkeypatch.setattr(mc, "MAX_EVALUATION_ROWS", 17)
+    err = one_line_error(capsys, *args)
+    assert "--grid 3 with 2 designs gives 18 rows" in err and "limit is 17" in err
+    monkeypatch.setattr(mc, "MAX_EVALUATION_ROWS", 1)
+    err = one_line_error(capsys, "evaluate", "--design", "initial", "--design", "paper-optimum")
+    assert "2 designs" in err and "limit is 1" in err
+    path = write_lines(tmp_path / "many.csv", [HEADER, ROW, ROW, ROW])
+    err = one_line_error(capsys, "evaluate", "--design", str(path))
+    assert str(path) in err and "more than 1 design row" in err
+
+
+@pytest.mark.parametrize("grid", ["1", "0", "-3", "2.5", "ten", "1e3"])
+def test_grid_must_be_an_integer_of_at_least_2(capsys, grid):
+    err = one_line_error(capsys, "evaluate", "--grid", grid)
+    assert "--grid" in err and "integer >= 2" in err
+
+
+def test_help_documents_the_limits_and_negative_angles(capsys):
+    assert main(["evaluate", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--theta1 -pi/2" in out
+    assert "10,000,000" in out and "MAX_EVALUATION_ROWS" in out
+    assert "10,000 mm" in out and "DESIGN_LIMIT_MM" in out
+
+
+# --- angles and values beginning with '-' ----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text, value",
+    [
+        ("-pi/2", -np.pi / 2),
+        ("-3pi/8", -3 * np.pi / 8),
+        ("-0.5*pi", -0.5 * np.pi),
+        ("-pi", -np.pi),
+        ("-1e-3", -1e-3),
+        ("-.5", -0.5),
+        ("-2.5E-1", -0.25),
+        ("2e-1pi", 0.2 * np.pi),
+        ("pi/2e0", np.pi / 2),
+    ],
+)
+def test_negative_angles_are_values(capsys, tmp_path, text, value):
+    g = paper_gripper()
+    out_file = tmp_path / "t.parquet"
+    code, _, err = run(capsys, "evaluate", "--theta1", text, "--theta2", text, "--output", str(out_file))
+    assert code == 0, err
+    row = pd.read_parquet(out_file).iloc[0]
+    assert row["theta1"] == pytest.approx(value, rel=1e-15) and row["theta2"] == pytest.approx(value, rel=1e-15)
+    assert row["fte"] == pytest.approx(float(evaluate(g, g.initial_design, value, value).fte), rel=1e-12)
+
+
+def test_designs_with_negative_forms_are_values(capsys, tmp_path):
+    g = paper_gripper()
+    texts = ["-1.099e1", "-10", "4.75", "16.5", "5.97", "25.27", "-5.61", "9.01"]
+    out_file = tmp_path / "t.parquet"
+    code, _, err = run(capsys, "evaluate", "--design", *texts, "--output", str(out_file))
+    assert code == 0, err
+    expected = evaluate(g, np.array([float(t) for t in texts]), np.pi / 4, np.pi / 4)
+    assert pd.read_parquet(out_file)["fte"].item() == pytest.approx(float(expected.fte), rel=1e-12)
+    code, out, err = run(capsys, "evaluate", "--design", "-.5", *texts[1:])
+    assert code == 0, err
+
+
+@pytest.mark.parametrize("first", ["-inf", "-nan", "inf", "nan", "-Infinity", "1e200", "-1e400"])
+def test_non_finite_or_absurd_design_numbers_are_rejected(capsys, first):
+    err = one_line_error(capsys, "evaluate", "--design", first, *ROW.split(",")[1:])
+    assert "--design" in err and "x_RP0" in err and repr(first) in err
+    assert "finite" in err or "10,000 mm" in err
+
+
+@pytest.mark.parametrize("text", ["pi/0", "-pi/0", "3pi/0.0", "pi/", "-pi/x", "inf", "-inf", "nan", "1e400", "0x1p0"])
+def test_malformed_angles_name_the_option(capsys, text):
+    err = one_line_error(capsys, "evaluate", "--theta2", "0", f"--theta1={text}")
+    assert "--theta1" in err and repr(text) in err
+
+
+def test_absurd_magnitudes_give_one_clear_line_and_no_numpy_warning():
+    # a subprocess: numpy's RuntimeWarnings would show on its real stderr with source paths
+    values = ["1e200", "-10", "4.75", "16.5", "5.97", "25.27", "-5.61", "9.01"]
+    proc = subprocess.run(
+        [sys.executable, "-m", "tendon_model", "evaluate", "--design", *values], capture_output=True, text=True
+    )
+    assert proc.returncode == 2
+    assert "Warning" not in proc.stderr and "no tendon path" not in proc.stderr
+    assert "x_RP0" in proc.stderr and "10,000 mm" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_in_range_extremes_evaluate_without_numpy_warnings(tmp_path):
+    g = paper_gripper()
+    rows = [
+        [1e4, -1e4, 1e4, 1e4, -1e4, 1e4, -1e4, -1e4],
+        [0.0] * 8,
+        [1e-300] * 8,
+        [g.p1_x, g.p1_y, *g.initial_design[2:]],  # RP0 on P1's centre
+        [*g.initial_design[:4], *g.initial_design[2:4], *g.initial_design[6:]],  # RP2 on RP1
+    ]
+    path = tmp_path / "extremes.csv"
+    pd.DataFrame(rows, columns=list(VARIABLES)).to_csv(path, index=False)
+    proc = subprocess.run(
+        [sys.executable, "-W", "error", "-m", "tendon_model", "evaluate", "--design", str(path), "--grid", "5"],
+        capture_output=True,
+        text=True,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "Warning" not in proc.stderr and "Traceback" not in proc.stderr
