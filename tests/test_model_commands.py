@@ -356,6 +356,12 @@ def test_malformed_angles_name_the_option(capsys, text):
     assert "--theta1" in err and repr(text) in err
 
 
+def test_an_empty_angle_names_the_option(capsys):
+    # Python 3.11's argparse hands `--theta1=--` over as an empty list
+    err = one_line_error(capsys, "evaluate", "--theta1=--")
+    assert "--theta1" in err
+
+
 def test_absurd_magnitudes_give_one_clear_line_and_no_numpy_warning():
     # a subprocess: numpy's RuntimeWarnings would show on its real stderr with source paths
     values = ["1e200", "-10", "4.75", "16.5", "5.97", "25.27", "-5.61", "9.01"]
