@@ -19,6 +19,16 @@ import pytest
 
 from tendon_model.studies.cluster import connect
 
+TENDON = [sys.executable, "-m", "tendon_model"]
+STUDY = """
+name = "tiny"
+budget = 20
+[seeds]
+root = 1
+count = 1
+[[run]]
+algorithm = "slsqp"
+"""
 # connect() in a fresh interpreter: prints "SECONDS MESSAGE" for the ValueError
 CONNECT = """
 import sys, time
@@ -184,3 +194,23 @@ def test_real_scheduler_connects(tmp_path):
             client.close()
         client = connect(address.removeprefix("tcp://"))  # bare HOST:PORT is tcp
         client.close()
+
+
+def test_cli_silent_scheduler_exits_2_with_one_line(tmp_path, silent_port):
+    study = tmp_path / "tiny.toml"
+    study.write_text(STUDY)
+    address = f"tcp://127.0.0.1:{silent_port}"
+    cmd = [*TENDON, "study", "run", str(study), "--results", str(tmp_path / "results")]
+    start = time.monotonic()
+    try:
+        proc = subprocess.run(
+            [*cmd, "--backend", "dask", "--scheduler", address], capture_output=True, text=True, timeout=20
+        )
+    except subprocess.TimeoutExpired:
+        pytest.fail("`tendon study run --backend dask` still running after 20 s")
+    wall = time.monotonic() - start
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("tendon study: error: ") and repr(address) in lines[0]
+    assert wall < 10, f"took {wall:.1f} s"

@@ -97,13 +97,10 @@ def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None):
     if not scheduler:
         raise ValueError("`--backend dask` needs `--scheduler ADDRESS` (e.g. tcp://127.0.0.1:8786)")
     try:
-        from distributed import Client
+        from .cluster import connect
     except ImportError as exc:  # pragma: no cover - dask is a dependency
         raise ValueError(f"the dask backend needs dask.distributed: {exc}") from None
-    try:
-        client = Client(scheduler, timeout=15)
-    except (OSError, TimeoutError) as exc:
-        raise ValueError(f"cannot connect to the Dask scheduler at {scheduler!r}: {exc}") from None
+    client = connect(scheduler)
     try:
         with joblib.parallel_config(backend="dask"):
             parallel = joblib.Parallel(n_jobs=jobs if jobs > 0 else -1, return_as="generator_unordered", batch_size=1)
