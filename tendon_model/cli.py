@@ -21,6 +21,7 @@ COMMAND_MODULES = (
     "tendon_model.model_commands",
     "tendon_model.studies.commands",
     "tendon_model.plotting.commands",
+    "tendon_model.clean",
 )
 
 

@@ -17,7 +17,7 @@ from .calibration import calibrate
 from .evaluation import evaluate
 from .gripper import PRESETS, VARIABLES, paper_gripper, stroke_grid
 from .io import git_commit, write_parquet_atomic, write_text_atomic
-from .paths import results_dir
+from .paths import ensure_results_dir, results_dir
 
 __all__ = ["register", "read_designs", "evaluation_table"]
 
@@ -193,7 +193,7 @@ def _cmd_calibrate(args) -> int:
 def _cmd_reproduce(args) -> int:
     from .reproduction import reproduction_markdown, reproduction_table
 
-    out = results_dir(args.results)
+    out = ensure_results_dir(results_dir(args.results))
     table = reproduction_table()
     calibrations = [calibrate(p) for p in ("paper", "p1-on-axis")]
     meta = {

@@ -12,7 +12,7 @@ import json
 from pathlib import Path
 
 from ..gripper import PRESETS
-from ..paths import results_dir
+from ..paths import ensure_results_dir, results_dir
 
 # matplotlib and the figure modules are imported by the handlers, not here: `tendon --help`
 # and the model's commands should not pay for them.
@@ -220,6 +220,6 @@ def report_command(args) -> int:
     """Handler of ``tendon report``."""
     from .report import write_report
 
-    path = write_report(results_dir(args.results))
+    path = write_report(ensure_results_dir(results_dir(args.results)))
     print(f"wrote {path}")
     return 0

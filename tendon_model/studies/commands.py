@@ -69,14 +69,14 @@ def _study_file_help() -> str:
 
 def cmd_study_run(args) -> int:
     """Run a study file; print a one-line summary. Exit 0, or 1 if some task failed."""
-    from ..paths import results_dir
+    from ..paths import ensure_results_dir, results_dir
     from .config import load_study
     from .runner import run_study
 
     study = load_study(args.study)
     summary = run_study(
         study,
-        results_dir(args.results),
+        ensure_results_dir(results_dir(args.results)),
         jobs=args.jobs,
         backend=args.backend,
         scheduler=args.scheduler,
