@@ -1,5 +1,23 @@
 # Tendon routing: model, optimisation studies, figures. `make help` lists the targets.
 # The first target that needs Python creates .venv and installs the package into it.
+#
+# Results are a pipeline of files, each rebuilt only when it is missing or older than what it
+# is made from, so `make report` on a fresh clone makes everything it needs and a second
+# `make report` does nothing:
+#
+#   RESULTS/<study>/runs.parquet   <- studies/<study>.toml, tendon_model/**/*.py  tendon study run
+#   RESULTS/reproduction.md        <- tendon_model/**/*.py                        tendon reproduce
+#   RESULTS/compare.md             <- RESULTS/all/runs.parquet                    tendon compare
+#   RESULTS/figures/figures.json   <- RESULTS/all/runs.parquet, compare.md        tendon plot
+#   RESULTS/report.md              <- reproduction.md, compare.md, figures/       tendon report
+#
+# (compare, figures and report also depend on the package sources; figures on compare.md
+# because `tendon plot` takes its runtime targets from compare.parquet.) The phony names
+# (study-ga, studies, reproduce, compare, plots, report) are aliases of these files. A study
+# whose file or code changed is re-run with `tendon study run`, which resumes (skips finished
+# tasks). The venv is an order-only prerequisite: rebuilding it reruns nothing.
+# No .DELETE_ON_ERROR: the tool writes every file atomically, and a study with a failed task
+# exits 1 but its runs.parquet (which records why) must stay.
 
 PYTHON ?= python3
 VENV := .venv
@@ -8,68 +26,102 @@ STAMP := $(VENV)/.installed
 JOBS ?= 2
 RESULTS ?= results
 
+ifeq ($(strip $(RESULTS)),)
+$(error RESULTS is empty: name a results folder, e.g. RESULTS=results; nothing was done)
+endif
+ifneq ($(findstring :,$(RESULTS))$(findstring %,$(RESULTS)),)
+$(error RESULTS='$(RESULTS)': make cannot name files whose path holds ':' or '%'; nothing was done)
+endif
+
+# Paths are quoted: in recipes $(call q,PATH) is one shell word whatever it holds (spaces,
+# quotes); in targets and prerequisites $(call esc,PATH) escapes spaces for make.
+empty :=
+space := $(empty) $(empty)
+q = '$(subst ','\'',$(1))'
+esc = $(subst $(space),\$(space),$(1))
+
+R := $(call esc,$(RESULTS))
+RES := $(call q,$(RESULTS))
+VENV_STAMP := $(call esc,$(STAMP))
+PY := $(call q,$(BIN)/python)
+TENDON := $(call q,$(BIN)/tendon)
+SOURCES := $(shell find tendon_model -name '*.py')
+
 .DEFAULT_GOAL := help
 .PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
         study-local studies compare plots report clean
 
 help: ## Show this help
 	@awk 'BEGIN {FS = ":.*## "} /^[a-zA-Z0-9_-]+:.*## / {printf "  \033[36m%-13s\033[0m %s\n", $$1, $$2}' $(MAKEFILE_LIST)
+	@echo "  Results are files: a target rebuilds only what is missing or out of date."
+	@echo "  Variables: RESULTS=DIR (default results), JOBS=N (default 2), PYTHON (default python3)."
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
-	@touch $@
+$(VENV_STAMP): pyproject.toml
+	$(call q,$(PYTHON)) -m venv $(call q,$(VENV))
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	@touch $(call q,$(STAMP))
 
-install: $(STAMP) ## Create .venv and install the package with its dev tools
+install: $(VENV_STAMP) ## Create .venv and install the package with its dev tools
 
-test: $(STAMP) ## Run the test suite (slow tests excluded)
-	$(BIN)/python -m pytest -q
+test: $(VENV_STAMP) ## Run the test suite (slow tests excluded)
+	$(PY) -m pytest -q
 
-test-all: $(STAMP) ## Run every test, slow ones included
-	$(BIN)/python -m pytest -q -m ''
+test-all: $(VENV_STAMP) ## Run every test, slow ones included
+	$(PY) -m pytest -q -m ''
 
-lint: $(STAMP) ## Check style with ruff
-	$(BIN)/ruff check tendon_model tests benchmarks
-	$(BIN)/ruff format --check tendon_model tests benchmarks
+lint: $(VENV_STAMP) ## Check style with ruff
+	$(call q,$(BIN)/ruff) check tendon_model tests benchmarks
+	$(call q,$(BIN)/ruff) format --check tendon_model tests benchmarks
 
-reproduce: $(STAMP) ## Re-derive every number the paper publishes: results/reproduction.{md,parquet}
-	$(BIN)/tendon reproduce --results $(RESULTS)
+calibrate: $(VENV_STAMP) ## Fit the two undisclosed parameters to the paper's efficiencies
+	$(TENDON) calibrate
 
-calibrate: $(STAMP) ## Fit the two undisclosed parameters to the paper's efficiencies
-	$(BIN)/tendon calibrate
+bench: $(VENV_STAMP) ## Throughput of the model and of the study runner
+	$(PY) benchmarks/bench_model.py
+	$(PY) benchmarks/bench_studies.py
 
-bench: $(STAMP) ## Throughput of the model and of the study runner
-	$(BIN)/python benchmarks/bench_model.py
-	$(BIN)/python benchmarks/bench_studies.py
+# --- the results pipeline: file targets ---------------------------------------------------
 
-study-ga: $(STAMP) ## Run the GA study (studies/ga.toml) into results/ga/
-	$(BIN)/tendon study run studies/ga.toml --results $(RESULTS) --jobs $(JOBS)
+$(R)/%/runs.parquet: studies/%.toml $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) study run studies/$*.toml --results $(RES) --jobs $(JOBS)
 
-study-cmaes: $(STAMP) ## Run the CMA-ES study into results/cmaes/
-	$(BIN)/tendon study run studies/cmaes.toml --results $(RESULTS) --jobs $(JOBS)
+$(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) reproduce --results $(RES)
 
-study-de: $(STAMP) ## Run the DE study into results/de/
-	$(BIN)/tendon study run studies/de.toml --results $(RESULTS) --jobs $(JOBS)
+$(R)/compare.md: $(R)/all/runs.parquet $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) compare --results $(RES) --study all
 
-study-nsga2: $(STAMP) ## Run the NSGA-II study (FTE vs stroke-contact margin) into results/nsga2/
-	$(BIN)/tendon study run studies/nsga2.toml --results $(RESULTS) --jobs $(JOBS)
+$(R)/figures/figures.json: $(R)/all/runs.parquet $(R)/compare.md $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) plot --results $(RES) --study all
 
-study-local: $(STAMP) ## Run the SLSQP baseline (single start and multistart) into results/local/
-	$(BIN)/tendon study run studies/local.toml --results $(RESULTS) --jobs $(JOBS)
+$(R)/report.md: $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) report --results $(RES)
 
-studies: $(STAMP) ## Run every algorithm (studies/all.toml) into results/all/
-	$(BIN)/tendon study run studies/all.toml --results $(RESULTS) --jobs $(JOBS)
+# --- their names ---------------------------------------------------------------------------
 
-compare: $(STAMP) ## Compare global and local optima from stored results: results/compare.{md,parquet}
-	$(BIN)/tendon compare --results $(RESULTS)
+reproduce: $(R)/reproduction.md ## Re-derive every number the paper publishes: results/reproduction.{md,parquet}
 
-plots: $(STAMP) ## Draw every figure from stored results into results/figures/
-	$(BIN)/tendon plot --results $(RESULTS)
+study-ga: $(R)/ga/runs.parquet ## Run the GA study (studies/ga.toml) into results/ga/
 
-report: $(STAMP) ## Write results/report.md from stored results and figures
-	$(BIN)/tendon report --results $(RESULTS)
+study-cmaes: $(R)/cmaes/runs.parquet ## Run the CMA-ES study into results/cmaes/
 
-clean: ## Remove generated results (keeps results/README.md) and caches
-	find $(RESULTS) -mindepth 1 ! -name README.md -exec rm -rf {} +
+study-de: $(R)/de/runs.parquet ## Run the DE study into results/de/
+
+study-nsga2: $(R)/nsga2/runs.parquet ## Run the NSGA-II study (FTE vs stroke-contact margin) into results/nsga2/
+
+study-local: $(R)/local/runs.parquet ## Run the SLSQP baseline (single start and multistart) into results/local/
+
+studies: $(R)/all/runs.parquet ## Run every algorithm (studies/all.toml) into results/all/
+
+compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed): results/compare.{md,parquet}
+
+plots: $(R)/figures/figures.json ## Draw every figure (after studies, compare) into results/figures/
+
+report: $(R)/report.md ## Write results/report.md, making reproduction, studies, comparison and figures first
+
+# Standard library only, so it needs no venv (-I: isolated, -B: leaves no __pycache__ behind); it refuses an empty path, /, the checkout or a
+# folder holding it, and any folder the tool did not create (see tendon_model/clean.py).
+clean: ## Remove generated results from RESULTS (only a folder tendon made; keeps README.md) and caches
+	$(call q,$(PYTHON)) -I -B tendon_model/clean.py -- $(RES)
 	rm -rf .pytest_cache .ruff_cache .hypothesis
