@@ -17,7 +17,7 @@ import signal
 import sys
 import threading
 
-__all__ = ["main", "CommandError", "build_parser", "TendonParser", "NEGATIVE_VALUE"]
+__all__ = ["main", "CommandError", "build_parser", "int_at_least", "TendonParser", "NEGATIVE_VALUE"]
 
 # Modules that add subcommands: each has register(subparsers).
 COMMAND_MODULES = (
@@ -30,6 +30,22 @@ COMMAND_MODULES = (
 
 class CommandError(Exception):
     """Bad input on the command line: printed as one line, exit status 2."""
+
+
+def int_at_least(minimum: int):
+    """An argparse ``type``: an integer >= ``minimum``, else a one-line usage error."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {minimum}; got {text!r}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
 
 
 _NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?"

@@ -17,6 +17,7 @@ import pandas as pd
 
 from . import __version__
 from .calibration import calibrate
+from .cli import CommandError, int_at_least
 from .evaluation import evaluate
 from .gripper import PRESETS, VARIABLES, paper_gripper, stroke_grid
 from .io import git_commit, write_parquet_atomic, write_text_atomic
@@ -34,9 +35,7 @@ is allocated. A row takes about 0.43 kB while the table is built: one design on 
 grid (1e7 rows) written to parquet peaked at 4.3 GB and took 22 s on the 2-core machine."""
 
 
-def _error(message: str):
-    from .cli import CommandError
-
+def _error(message: str) -> CommandError:
     return CommandError(message)
 
 
@@ -69,17 +68,6 @@ def _parse_angle(text: str, name: str) -> float:
         raise _error(f"--{name} must be a finite angle in rad ({_ANGLE_HINT}); got {text!r}")
     if abs(value) > ANGLE_LIMIT:
         raise _error(f"--{name} must be in rad within [-2 pi, 2 pi]; got {text!r} (degrees given by mistake?)")
-    return value
-
-
-def _grid_size(text: str) -> int:
-    """``--grid``: an integer >= 2 (argparse type; the row limit is checked against the designs)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 2; got {text!r}") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 2; got {text!r}")
     return value
 
 
@@ -446,7 +434,7 @@ def register(sub) -> None:
     p.add_argument("--theta2", default="pi/4", help="joint 2 angle, rad (default pi/4)")
     p.add_argument(
         "--grid",
-        type=_grid_size,
+        type=int_at_least(2),
         metavar="N",
         help="instead of one configuration, an N x N grid over the stroke [0, pi/2]^2; N >= 2, and "
         f"designs x N^2 at most {MAX_EVALUATION_ROWS:,}",

@@ -14,8 +14,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pandas as pd
 import pytest
+from test_studies_runner import assert_same, tables
 
 TENDON = [sys.executable, "-m", "tendon_model"]
 
@@ -41,7 +41,6 @@ algorithm = "cmaes"
 algorithm = "nsga2"
 options = { pop_size = 20 }
 """
-TABLES = ("runs", "generations", "pareto")
 
 
 def fresh_env() -> dict:
@@ -53,17 +52,6 @@ def fresh_env() -> dict:
 def run_cli(*args: str) -> None:
     proc = subprocess.run([*TENDON, *args], capture_output=True, text=True, timeout=300, env=fresh_env())
     assert proc.returncode == 0, proc.stderr
-
-
-def tables(out: Path) -> dict[str, pd.DataFrame]:
-    frames = {t: pd.read_parquet(out / f"{t}.parquet") for t in TABLES}
-    frames["runs"] = frames["runs"].drop(columns="wall_time_s")
-    return frames
-
-
-def assert_same(a: dict, b: dict) -> None:
-    for t in TABLES:
-        pd.testing.assert_frame_equal(a[t], b[t], check_exact=True)
 
 
 @pytest.fixture(scope="module")

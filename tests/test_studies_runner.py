@@ -59,8 +59,9 @@ def tables(out: Path) -> dict[str, pd.DataFrame]:
 
 
 def assert_same(a: dict, b: dict) -> None:
+    """Bit-identical tables (wall times aside)."""
     for t in TABLES:
-        pd.testing.assert_frame_equal(a[t], b[t])
+        pd.testing.assert_frame_equal(a[t], b[t], check_exact=True)
 
 
 @pytest.fixture(scope="module")

@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from ..cli import int_at_least
+
 __all__ = ["register", "cmd_study_run", "cmd_study_list", "cmd_study_show", "cmd_compare"]
 
 _STUDY_HELP = """\
@@ -31,16 +33,6 @@ evaluations to reach FTE targets, median wall time; plus the paper's optimum and
 initial design re-evaluated in the model. By default compares the study `all` if
 results/all/runs.parquet exists, else every study folder found.
 """
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1; got {text!r}")
-    return value
 
 
 def _float_list(text: str) -> list[float]:
@@ -180,7 +172,7 @@ def register(subparsers) -> None:
     )
     run.add_argument(
         "--jobs",
-        type=_positive_int,
+        type=int_at_least(1),
         default=2,
         metavar="N",
         help="tasks run in parallel (default 2; 1 runs in this process); capped at the number of tasks "
