@@ -65,7 +65,14 @@ class TendonParser(argparse.ArgumentParser):
       a number, so nothing is lost. ``_parse_optional`` (classify one argument; None means a
       value) is argparse's private API: tests/test_cli.py checks it on every parser of the tree.
     * A usage error is one line on stderr and exit status 2, like every other bad input.
+    * ``--option=--`` for a one-value option is a usage error: Python 3.11's argparse drops the
+      ``--`` and hands the command an empty list (a TypeError traceback on a path option).
     """
+
+    def _get_values(self, action, arg_strings):
+        if action.nargs is None and action.option_strings and arg_strings == ["--"]:
+            self.error(f"argument {'/'.join(action.option_strings)}: expected one value; got '--'")
+        return super()._get_values(action, arg_strings)
 
     def _parse_optional(self, arg_string):
         if NEGATIVE_VALUE.fullmatch(arg_string):

@@ -73,3 +73,28 @@ def test_help_and_version_return_0(capsys):
     assert "tendon" in capsys.readouterr().out
     assert main(["evaluate", "--help"]) == 0
     assert "--theta1" in capsys.readouterr().out
+
+
+def one_value_options():
+    """(command path, option) for every one-value option of every subcommand."""
+    out = []
+
+    def walk(parser, path):
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, [*path, name])
+            elif isinstance(action, argparse._StoreAction) and action.option_strings and action.nargs is None:
+                out.append((tuple(path), action.option_strings[-1]))
+
+    walk(build_parser(), [])
+    return out
+
+
+@pytest.mark.parametrize(("path", "option"), one_value_options())
+def test_option_equals_double_dash_is_a_usage_error(capsys, path, option):
+    """Python 3.11's argparse turned `--results=--` into [] and a TypeError traceback."""
+    positional = {("study", "run"): ["studies/ga.toml"], ("study", "show"): ["studies/ga.toml"]}
+    assert main([*path, *positional.get(path, []), f"{option}=--"]) == 2
+    err = capsys.readouterr().err
+    assert option in err and len(err.strip().splitlines()) == 1
