@@ -1,43 +1,50 @@
 """Static friction model of a tendon-driven finger and tendon-routing optimisation.
 
-The model layer (frames, tangents, route, friction, evaluation, cost, calibration)
-is pure numpy; the study layer (:mod:`tendon_model.studies`) wraps it for pymoo
-and scipy; :mod:`tendon_model.plotting` draws stored results.
+The model layer (frames, tangents, route, friction, gripper, evaluation, cost, calibration)
+is pure numpy and knows no files; :mod:`tendon_model.gripper_files` reads and writes gripper
+files (TOML); the study layer (:mod:`tendon_model.studies`) wraps the model for pymoo and
+scipy; :mod:`tendon_model.plotting` draws stored results.
 """
 
 from .calibration import Calibration, calibrate
 from .cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
 from .evaluation import Evaluation, contact_distance, evaluate, wrap_angle
 from .friction import pin_efficiency, pulley_efficiency
-from .gripper import PRESETS, STROKE, VARIABLES, Gripper, paper_gripper
+from .gripper import Gripper, GripperError, Joint, Variable, stroke_grid
+from .gripper_files import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper
 from .route import CCW, CW, Element, Route
 from .tangents import tangent_points
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "CCW",
     "CW",
     "INVALID_COST",
     "PRESETS",
-    "STROKE",
-    "VARIABLES",
     "Calibration",
     "DesignObjectives",
     "Element",
     "Evaluation",
     "Gripper",
+    "GripperError",
+    "Joint",
     "Route",
+    "Variable",
     "calibrate",
     "contact_distance",
     "design_objectives",
     "evaluate",
+    "load_gripper",
     "paper_cost",
     "paper_gripper",
     "pin_efficiency",
     "pulley_efficiency",
+    "read_gripper",
     "soft_constraint",
+    "stroke_grid",
     "tangent_points",
     "wrap_angle",
+    "write_gripper",
     "__version__",
 ]

@@ -13,18 +13,44 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import evaluate
-from .gripper import Gripper, paper_gripper
+from .gripper import Gripper
+from .gripper_files import paper_gripper
 
-__all__ = ["calibrate", "Calibration", "PUBLISHED_FTE", "CALIBRATION_SETUP"]
+__all__ = [
+    "calibrate",
+    "Calibration",
+    "PUBLISHED_FTE",
+    "CALIBRATION_SETUP",
+    "CALIBRATED_PARAMETERS",
+    "calibrated_values",
+    "with_calibrated",
+]
 
-PUBLISHED_FTE = {"initial_design": 0.6314, "paper_optimum": 0.7906}
-"""Sec. IV: FTE at theta1 = theta2 = pi/4."""
+PUBLISHED_FTE = {"initial": 0.6314, "paper-optimum": 0.7906}
+"""Sec. IV: FTE of the named designs at theta1 = theta2 = pi/4."""
+
+CALIBRATED_PARAMETERS = {
+    # what the paper does not give, as parameter paths of the paper's gripper files: P1's y in
+    # frame A (the first joint's origin) and the journal radius, one for both pulleys
+    "p1_y": ("theta1.y",),
+    "journal_radius": ("P1.journal_radius", "P2.journal_radius"),
+}
 
 CALIBRATION_SETUP = {
     # preset: (free parameters, their starting values, the published numbers fitted)
-    "paper": (("p1_y", "journal_radius"), (-5.0, 3.0), ("initial_design", "paper_optimum")),
-    "p1-on-axis": (("journal_radius",), (3.0,), ("initial_design",)),
+    "paper": (("p1_y", "journal_radius"), (-5.0, 3.0), ("initial", "paper-optimum")),
+    "p1-on-axis": (("journal_radius",), (3.0,), ("initial",)),
 }
+
+
+def with_calibrated(gripper: Gripper, values: dict[str, float]) -> Gripper:
+    """The paper's gripper with calibrated parameters (``CALIBRATED_PARAMETERS`` names) replaced."""
+    return gripper.with_values({path: v for name, v in values.items() for path in CALIBRATED_PARAMETERS[name]})
+
+
+def calibrated_values(gripper: Gripper) -> dict[str, float]:
+    """The values a paper gripper holds for ``CALIBRATED_PARAMETERS``."""
+    return {name: gripper.value(paths[0]) for name, paths in CALIBRATED_PARAMETERS.items()}
 
 
 @dataclass(frozen=True)
@@ -64,16 +90,16 @@ def calibrate(preset: str = "paper") -> Calibration:
         raise ValueError(f"`preset` must be one of {sorted(CALIBRATION_SETUP)}; got {preset!r}")
     base = paper_gripper(preset)
     names, start, fitted = CALIBRATION_SETUP[preset]
-    designs = np.stack([getattr(base, name) for name in fitted])
+    designs = np.stack([base.design(name) for name in fitted])
     targets = np.array([PUBLISHED_FTE[name] for name in fitted])
 
     def residual(x):
-        gripper = base.with_parameters(**dict(zip(names, x, strict=True)))
-        return evaluate(gripper, designs, gripper.design_theta1, gripper.design_theta2).fte - targets
+        gripper = with_calibrated(base, dict(zip(names, x, strict=True)))
+        return evaluate(gripper, designs, gripper.design_q).fte - targets
 
     fit = least_squares(residual, np.array(start), xtol=1e-15, ftol=1e-15, gtol=1e-15)
     parameters = {n: float(v) for n, v in zip(names, fit.x, strict=True)}
-    gripper = base.with_parameters(**parameters)
+    gripper = with_calibrated(base, parameters)
     res = residual(fit.x)
     return Calibration(
         preset=preset,

@@ -1,7 +1,13 @@
-"""The paper's cost F(p) (Eq. 12) and the stroke-contact soft constraints (Sec. III-A).
+"""The paper's cost F(p) (Eq. 12) and the stroke-contact soft constraints (Sec. III-A), for any gripper.
 
-Shape contract as in :mod:`tendon_model.evaluation`: designs ``(..., 8)``,
-design angles broadcasting against ``designs.shape[:-1]``, results of shape ``S``.
+Shape contract as in :mod:`tendon_model.evaluation`: designs ``(..., n_variables)``, the
+design configuration ``q`` ``(..., n_joints)`` (default: the gripper's ``design_q``),
+results of shape ``S``.
+
+The soft constraints generalise the paper's four: each pulley that sits on a joint (at the
+origin of that joint's frame or anywhere in it) must keep the tendon at both ends of that
+joint's range, the other joints at the design configuration. For the paper's finger these are
+P1 at theta1 = 0 and pi/2 and P2 at theta2 = 0 and pi/2.
 """
 
 from __future__ import annotations
@@ -11,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import _evaluate
-from .gripper import STROKE, Gripper
-from .validation import as_angle, as_designs
+from .gripper import Gripper
+from .validation import as_designs, as_q
 
 __all__ = [
     "soft_constraint",
@@ -20,7 +26,8 @@ __all__ = [
     "DesignObjectives",
     "paper_cost",
     "INVALID_COST",
-    "STROKE_CONTACTS",
+    "stroke_contacts",
+    "stroke_contact_names",
     "SOFT_LIMIT",
 ]
 
@@ -32,8 +39,24 @@ INVALID_COST = 1e250
 """Cost of a design with no tendon path (a pin inside or overlapping a pulley). Above any
 finite cost of a valid design: the soft term stays below ~1e223 for |D| < 1 m."""
 
-STROKE_CONTACTS = ("P1 at theta1=0", "P1 at theta1=pi/2", "P2 at theta2=0", "P2 at theta2=pi/2")
-"""The four soft constraints, in the order of ``DesignObjectives.stroke_contact``."""
+def stroke_contacts(gripper: Gripper) -> tuple[tuple[int, int, int], ...]:
+    """The soft constraints of Eq. 12: ``(pulley index among the pulleys, joint index, 0 or 1)``
+    for each pulley in a joint's frame, at that joint's lower (0) and upper (1) end."""
+    out = []
+    for p, i in enumerate(gripper.route.pulley_indices):
+        joint = gripper.joint_of_frame(gripper.route.elements[i].frame)
+        if joint is not None:
+            out += [(p, joint, 0), (p, joint, 1)]
+    return tuple(out)
+
+
+def stroke_contact_names(gripper: Gripper) -> tuple[str, ...]:
+    """Labels of :func:`stroke_contacts`, e.g. ``"P1 at theta1=lower"``."""
+    names = gripper.route.pulley_names
+    return tuple(
+        f"{names[p]} at {gripper.joints[j].name}={'lower' if end == 0 else 'upper'}"
+        for p, j, end in stroke_contacts(gripper)
+    )
 
 
 def soft_constraint(contact, alpha: float, gamma: float):
@@ -51,14 +74,14 @@ def soft_constraint(contact, alpha: float, gamma: float):
 class DesignObjectives:
     """Everything the optimisers need about a design, from one evaluation.
 
-    Attributes (shape ``S``, or ``S + (4,)``)
+    Attributes (shape ``S``, or ``S + (m,)`` for m soft constraints)
     -----------------------------------------
     fte : FTE at the design configuration, NaN for invalid designs.
-    stroke_contact : the four contact distances of the soft constraints (mm), in the order of
-        ``STROKE_CONTACTS``; NaN for invalid designs.
-    contact_margin : the smallest of the four (mm); ``-inf`` for invalid designs.
+    stroke_contact : the contact distances of the soft constraints (mm), in the order of
+        :func:`stroke_contacts`; NaN for invalid designs.
+    contact_margin : the smallest of them (mm); ``-inf`` for invalid designs.
     cost : F(p) of Eq. 12; ``INVALID_COST`` for invalid designs.
-    valid : False where no tendon path exists at one of the five configurations.
+    valid : False where no tendon path exists at one of the configurations.
     """
 
     fte: np.ndarray
@@ -68,49 +91,48 @@ class DesignObjectives:
     valid: np.ndarray
 
 
-def _stroke_configurations(theta1, theta2):
-    """Theta arrays with a trailing axis of 5: the design configuration and the four extremes."""
-    lo, hi = STROKE
-    t1 = np.asarray(theta1, dtype=float)[..., None]
-    t2 = np.asarray(theta2, dtype=float)[..., None]
-    shape = np.broadcast_shapes(t1.shape, t2.shape)
-    t1, t2 = np.broadcast_to(t1, shape), np.broadcast_to(t2, shape)
-    theta1s = np.concatenate([t1, np.full_like(t1, lo), np.full_like(t1, hi), t1, t1], axis=-1)
-    theta2s = np.concatenate([t2, t2, t2, np.full_like(t2, lo), np.full_like(t2, hi)], axis=-1)
-    return theta1s, theta2s
+def _stroke_configurations(gripper: Gripper, q: np.ndarray) -> np.ndarray:
+    """``q`` with a new axis before the joints: the design configuration, then each soft
+    constraint's (its joint at one end of its range), shape ``q.shape[:-1] + (1 + m, n_joints)``."""
+    rows = [q]
+    for _, joint, end in stroke_contacts(gripper):
+        row = q.copy()
+        row[..., joint] = gripper.joints[joint].lower if end == 0 else gripper.joints[joint].upper
+        rows.append(row)
+    return np.stack(rows, axis=-2)
 
 
-def design_objectives(gripper: Gripper, designs, theta1=None, theta2=None) -> DesignObjectives:
-    """FTE at the design configuration, the four stroke contacts, and F(p) (Eq. 12).
+def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
+    """FTE at the design configuration, the stroke contacts of the soft constraints, and F(p) (Eq. 12).
 
     Parameters
     ----------
     gripper : Gripper
-    designs : array_like, shape (..., 8)
-        mm, in the order of ``tendon_model.VARIABLES``.
-    theta1, theta2 : array_like, optional
-        Design configuration (rad); the gripper's (pi/4, pi/4) by default.
+    designs : array_like, shape (..., n_variables)
+    q : array_like, shape (..., n_joints), optional
+        Design configuration (rad); the gripper's ``design_q`` by default.
 
     Notes
     -----
-    The soft constraints hold P1's contact at theta1 = 0 and pi/2 (theta2 at its design value)
-    and P2's at theta2 = 0 and pi/2 (theta1 at its design value). With the paper's route the
-    other joint does not change these distances.
+    The soft constraints are those of :func:`stroke_contacts`. With the paper's route the
+    other joints do not change these distances (model-notes.md).
     """
-    designs = as_designs(designs, gripper.route.n_design)
-    theta1 = as_angle(gripper.design_theta1 if theta1 is None else theta1, "theta1")
-    theta2 = as_angle(gripper.design_theta2 if theta2 is None else theta2, "theta2")
-    theta1s, theta2s = _stroke_configurations(theta1, theta2)
-    result = _evaluate(gripper, designs[..., None, :], theta1s, theta2s)
-    # configurations: design, theta1 = 0, pi/2, theta2 = 0, pi/2; pulleys: P1 (joint 1), P2 (joint 2)
-    contact = result.contact  # (..., 5, 2)
-    stroke_contact = np.stack([contact[..., 1, 0], contact[..., 2, 0], contact[..., 3, 1], contact[..., 4, 1]], axis=-1)
+    designs = as_designs(designs, gripper.n_variables)
+    q = as_q(gripper.design_q if q is None else q, gripper.n_joints)
+    configurations = _stroke_configurations(gripper, np.array(q, dtype=float))
+    result = _evaluate(gripper, designs[..., None, :], configurations)
+    constraints = stroke_contacts(gripper)
+    contact = result.contact  # (..., 1 + m, pulleys)
+    stroke_contact = np.stack([contact[..., 1 + c, p] for c, (p, _, _) in enumerate(constraints)], axis=-1)
     valid = np.all(result.valid, axis=-1)
     fte = np.where(valid, result.fte[..., 0], np.nan)
     with np.errstate(invalid="ignore"):
         soft = soft_constraint(stroke_contact, gripper.cost_alpha, gripper.cost_gamma).sum(axis=-1)
         cost = np.where(valid, 1.0 / fte + soft, INVALID_COST)
-    margin = np.where(valid, np.min(np.where(valid[..., None], stroke_contact, 0.0), axis=-1), -np.inf)
+    if constraints:
+        margin = np.where(valid, np.min(np.where(valid[..., None], stroke_contact, 0.0), axis=-1), -np.inf)
+    else:
+        margin = np.where(valid, np.inf, -np.inf)
     return DesignObjectives(
         fte=fte,
         stroke_contact=np.where(valid[..., None], stroke_contact, np.nan),
@@ -120,16 +142,16 @@ def design_objectives(gripper: Gripper, designs, theta1=None, theta2=None) -> De
     )
 
 
-def paper_cost(gripper: Gripper, designs, theta1=np.pi / 4, theta2=np.pi / 4) -> np.ndarray:
-    """The paper's cost ``F(p) = 1/eta_tendon(theta*) + alpha sum exp(-gamma D_contact)`` (Eq. 12).
+def paper_cost(gripper: Gripper, designs, q=None) -> np.ndarray:
+    """The paper's cost ``F(p) = 1/eta_tendon(q*) + alpha sum exp(-gamma D_contact)`` (Eq. 12).
 
     Parameters
     ----------
     gripper : Gripper
-    designs : array_like, shape (..., 8)
-        mm.
-    theta1, theta2 : array_like
-        Design configuration (rad), default pi/4 each.
+    designs : array_like, shape (..., n_variables)
+    q : array_like, shape (..., n_joints), optional
+        Design configuration (rad); the gripper's ``design_q`` by default (one default, the
+        gripper's, so that this and :func:`design_objectives` always agree).
 
     Returns
     -------
@@ -137,4 +159,4 @@ def paper_cost(gripper: Gripper, designs, theta1=np.pi / 4, theta2=np.pi / 4) ->
         Finite everywhere: the soft term is continued linearly where the exponential would
         overflow, and designs with no tendon path cost ``INVALID_COST``.
     """
-    return design_objectives(gripper, designs, theta1, theta2).cost
+    return design_objectives(gripper, designs, q).cost

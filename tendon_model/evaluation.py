@@ -1,9 +1,9 @@
-"""Tendon path, wrap angles (Eq. 8), contact distances (Sec. III-A1) and FTE.
+"""Tendon path, wrap angles (Eq. 8), contact distances (Sec. III-A1) and FTE, for any gripper.
 
-Shape contract: ``designs`` is ``(..., 8)``; ``theta1`` and ``theta2`` (rad)
-broadcast against ``designs.shape[:-1]``. With ``S`` the broadcast shape,
-every per-configuration result has shape ``S`` and per-element results
-``S + (n_elements,)`` (6 for the paper's route).
+Shape contract: ``designs`` is ``(..., n_variables)``; joint angles ``q`` (rad) are
+``(..., n_joints)``, their leading shape broadcasting against ``designs.shape[:-1]``. With
+``S`` the broadcast shape, every per-configuration result has shape ``S``, per-element
+results ``S + (n_elements,)`` and per-pulley results ``S + (n_pulleys,)``.
 """
 
 from __future__ import annotations
@@ -14,13 +14,22 @@ from functools import cached_property
 import numpy as np
 
 from .frames import rotate
-from .friction import pin_efficiency, pulley_efficiency_from_cos
+from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
 from .route import Route
 from .tangents import tangent_normal, tangent_points
-from .validation import as_angle, as_designs
+from .validation import as_designs, as_q
 
-__all__ = ["Evaluation", "evaluate", "element_centres", "frame_poses", "wrap_angle", "contact_distance", "route_path"]
+__all__ = [
+    "Evaluation",
+    "evaluate",
+    "element_centres",
+    "frame_poses",
+    "design_parameters",
+    "wrap_angle",
+    "contact_distance",
+    "route_path",
+]
 
 TWO_PI = 2 * np.pi
 
@@ -33,18 +42,20 @@ class Evaluation:
     ----------
     fte : ndarray, S
         Force transmission efficiency of the tendon, NaN where ``valid`` is False.
-    wrap : ndarray, S + (6,)
-        Wrap angle of each element (rad, in [0, 2 pi)), in route order
-        (RP0, P1, RP1, RP2, P2, RP3). The last element is the attachment: 0.
-    contact : ndarray, S + (2,)
-        Contact distance of each pulley (mm), P1 then P2; positive while the
-        tendon touches the pulley.
+    wrap : ndarray, S + (n_elements,)
+        Wrap angle of each element (rad, in [0, 2 pi)), in route order. The last element
+        is the attachment: 0.
+    contact : ndarray, S + (n_pulleys,)
+        Contact distance of each pulley (mm), in route order; positive while the tendon
+        touches the pulley.
     valid : ndarray of bool, S
         False where some tangent does not exist (a pin inside or overlapping
         the next circle): ``fte``, ``wrap``, ``contact`` and the points are NaN there.
     names : tuple of str
         Element names in route order.
-    centres, arrival, departure : ndarray, S + (6, 2)
+    pulley_names : tuple of str
+        Pulley names, in the order of ``contact``.
+    centres, arrival, departure : ndarray, S + (n_elements, 2)
         Element centres and the tendon's tangent points in frame A (mm), built
         on first access. The first arrival is the entry point; the last departure is NaN.
     """
@@ -54,7 +65,8 @@ class Evaluation:
     contact: np.ndarray
     valid: np.ndarray
     names: tuple[str, ...]
-    _inputs: tuple = field(repr=False)  # (gripper, designs, theta1, theta2), for the points
+    pulley_names: tuple[str, ...]
+    _inputs: tuple = field(repr=False)  # (gripper, designs, q), for the points
 
     @property
     def in_contact(self) -> np.ndarray:
@@ -64,8 +76,8 @@ class Evaluation:
     @cached_property
     def _points(self):
         # built once, on first access to centres / arrival / departure (not on the hot path)
-        gripper, designs, theta1, theta2 = self._inputs
-        centres, normals, k = _route_geometry(gripper, designs, theta1, theta2)
+        gripper, designs, q = self._inputs
+        centres, normals, k = _route_geometry(gripper, designs, q)
         shape, n = self.fte.shape, len(centres)
 
         def stack(points):
@@ -97,48 +109,62 @@ class Evaluation:
         return self._points[2]
 
 
-def frame_poses(gripper: Gripper, theta1, theta2) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Origin (frame A, mm, shape ``theta.shape + (2,)``) and rotation (rad) of frames A, B and C.
+def design_parameters(gripper: Gripper, designs) -> dict[str, np.ndarray]:
+    """Parameter path -> its values in ``designs`` (shape ``designs.shape[:-1]``), for every
+    target of every design variable. Parameters not in the design space keep the gripper's value."""
+    designs = np.asarray(designs, dtype=float)
+    return {t: designs[..., i] for i, v in enumerate(gripper.variables) for t in v.targets}
 
-    Frame B sits at P1's centre ``(p1_x, p1_y)`` rotated by theta1; frame C at ``(0, L1)`` in B,
-    rotated by -theta2 from B (Eqs. 1-3). No validation.
+
+def frame_poses(gripper: Gripper, designs, q) -> dict[str, tuple]:
+    """Origin ``(x, y)`` in the base frame (mm) and rotation (rad) of every frame, as components
+    broadcasting against the designs' and ``q``'s leading shapes (Eqs. 1-3, for a serial chain).
+
+    A joint's frame sits at its origin ``(x, y)`` in its parent and turns by ``sense * q_j``
+    relative to it. No validation.
     """
-    theta1, theta2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
-    origin_b = np.array([gripper.p1_x, gripper.p1_y])
-    origin_c = origin_b + rotate(theta1, np.array([0.0, gripper.phalanx1_length]))
-    return {"A": (np.zeros(2), np.zeros(())), "B": (origin_b, theta1), "C": (origin_c, theta1 - theta2)}
+    params = design_parameters(gripper, designs)
+    q = np.asarray(q, dtype=float)
+    poses = {gripper.base_frame: (0.0, 0.0, 0.0)}
+    for index, joint in enumerate(gripper.joints):
+        px, py, pa = poses[joint.parent]
+        jx = params.get(f"{joint.name}.x", joint.x)
+        jy = params.get(f"{joint.name}.y", joint.y)
+        if joint.parent == gripper.base_frame:
+            ox, oy = jx, jy  # the base does not turn: no rotation, and exact
+        else:
+            c, s = np.cos(pa), np.sin(pa)
+            ox, oy = px + c * jx - s * jy, py + s * jx + c * jy
+        poses[joint.frame] = (ox, oy, pa + joint.sense * q[..., index])
+    return poses
 
 
-def _centre_components(gripper: Gripper, designs: np.ndarray, theta1, theta2):
-    """Per element, the centre's (x, y) in frame A as arrays broadcasting to ``S`` (mm).
+def _centre_components(gripper: Gripper, designs: np.ndarray, q):
+    """Per element, the centre's (x, y) in the base frame as arrays broadcasting to ``S`` (mm).
 
-    Poses from :func:`frame_poses`; cosines are taken on the angle arrays before
-    broadcasting against the designs.
+    Cosines are taken on the frames' angles (shape of ``q``) before broadcasting against the designs.
     """
-    poses = {
-        name: (origin[..., 0], origin[..., 1], np.cos(angle), np.sin(angle))
-        for name, (origin, angle) in frame_poses(gripper, theta1, theta2).items()
-        if name != "A"
-    }
+    params = design_parameters(gripper, designs)
+    poses = {}
+    for name, (ox, oy, angle) in frame_poses(gripper, designs, q).items():
+        poses[name] = (ox, oy, None, None) if name == gripper.base_frame else (ox, oy, np.cos(angle), np.sin(angle))
     out = []
     for element in gripper.route.elements:
-        if element.design_slot is not None:
-            lx, ly = designs[..., 2 * element.design_slot], designs[..., 2 * element.design_slot + 1]
-        else:
-            lx, ly = element.centre
-        if element.frame == "A":
+        lx = params.get(f"{element.name}.x", element.x)
+        ly = params.get(f"{element.name}.y", element.y)
+        ox, oy, c, s = poses[element.frame]
+        if c is None:
             out.append((lx, ly))
         else:
-            ox, oy, c, s = poses[element.frame]
             out.append((ox + c * lx - s * ly, oy + s * lx + c * ly))
     return out
 
 
-def element_centres(gripper: Gripper, designs: np.ndarray, theta1, theta2) -> np.ndarray:
-    """Centres of the route's elements in frame A, shape ``S + (n, 2)`` (mm). No validation."""
-    theta1, theta2 = np.asarray(theta1, dtype=float), np.asarray(theta2, dtype=float)
-    shape = np.broadcast_shapes(designs.shape[:-1], theta1.shape, theta2.shape)
-    parts = _centre_components(gripper, designs, theta1, theta2)
+def element_centres(gripper: Gripper, designs: np.ndarray, q) -> np.ndarray:
+    """Centres of the route's elements in the base frame, shape ``S + (n, 2)`` (mm). No validation."""
+    q = np.asarray(q, dtype=float)
+    shape = np.broadcast_shapes(np.shape(designs)[:-1], q.shape[:-1])
+    parts = _centre_components(gripper, designs, q)
     return np.stack(
         [np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], axis=-1) for x, y in parts], axis=-2
     )
@@ -198,42 +224,52 @@ def route_path(route: Route, centres: np.ndarray):
     return arrival, departure, np.all(exists, axis=-1)
 
 
-def evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
+def evaluate(gripper: Gripper, designs, q) -> Evaluation:
     """Evaluate designs at joint angles: FTE, wrap angles, contact distances.
 
     Parameters
     ----------
     gripper : Gripper
-        From :func:`tendon_model.paper_gripper`.
-    designs : array_like, shape (..., 8)
-        Pin positions (mm), in the order of ``tendon_model.VARIABLES``.
-    theta1, theta2 : array_like
-        Joint angles (rad), broadcasting against ``designs.shape[:-1]``.
+        Any gripper (:func:`tendon_model.paper_gripper`, :func:`tendon_model.load_gripper`).
+    designs : array_like, shape (..., n_variables)
+        Values of the gripper's design variables, in the order of ``gripper.variable_names``.
+    q : array_like, shape (..., n_joints)
+        Joint angles (rad), in chain order; the leading shape broadcasts against
+        ``designs.shape[:-1]``.
 
     Returns
     -------
     Evaluation
-        ``fte`` (shape S), ``wrap`` (S + (6,)), ``contact`` (S + (2,)), ``valid`` (S).
-        The efficiency is ``eta_RP0 eta_P1 eta_RP1 eta_RP2 eta_P2`` (the text's
-        reading of Eq. 12; RP3 is the attachment, its wrap is 0).
+        ``fte`` (shape S), ``wrap`` (S + (n_elements,)), ``contact`` (S + (n_pulleys,)),
+        ``valid`` (S). The efficiency is the product of every pin's (Eq. 9) and pulley's
+        (Eqs. 10-11) efficiency but the last element's, the attachment (the text's reading
+        of Eq. 12).
 
     Raises
     ------
     ValueError
-        Wrong shape, non-finite numbers, or angles outside [-2 pi, 2 pi].
+        Wrong shapes, non-finite numbers, or angles outside [-2 pi, 2 pi].
+
+    Examples
+    --------
+    >>> import numpy as np, tendon_model as tm
+    >>> g = tm.paper_gripper()
+    >>> r = tm.evaluate(g, g.initial_design, g.design_q)
+    >>> round(float(r.fte), 4)
+    0.6314
+    >>> tm.evaluate(g, np.stack([g.initial_design] * 3), tm.stroke_grid(g, 5)[:, :1]).fte.shape
+    (3, 5, 1)
     """
-    route = gripper.route
-    designs = as_designs(designs, route.n_design)
-    theta1 = as_angle(theta1, "theta1")
-    theta2 = as_angle(theta2, "theta2")
+    designs = as_designs(designs, gripper.n_variables)
+    q = as_q(q, gripper.n_joints)
     try:
-        np.broadcast_shapes(designs.shape[:-1], theta1.shape, theta2.shape)
+        np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
     except ValueError:
         raise ValueError(
-            f"`designs` (leading shape {designs.shape[:-1]}), `theta1` {theta1.shape} and "
-            f"`theta2` {theta2.shape} must broadcast together"
+            f"`designs` (leading shape {designs.shape[:-1]}) and `q` (leading shape {q.shape[:-1]}) "
+            "must broadcast together"
         ) from None
-    return _evaluate(gripper, designs, theta1, theta2)
+    return _evaluate(gripper, designs, q)
 
 
 def _angle(y, x):
@@ -251,12 +287,13 @@ CHUNK = 16_384
 array in cache, which is ~20 % faster than one call on 250,000 configurations."""
 
 
-def _route_geometry(gripper: Gripper, designs, theta1, theta2):
-    """Centres (per element (x, y)), tangent normals (entry first) and signed radii."""
+def _route_geometry(gripper: Gripper, designs, q):
+    """Centres (per element (x, y)), tangent normals (entry first) and signed radii (per element)."""
     route = gripper.route
-    centres = _centre_components(gripper, designs, theta1, theta2)
+    params = design_parameters(gripper, designs)
+    centres = _centre_components(gripper, designs, q)
     senses = route.senses
-    k = senses * route.radii
+    k = [e.sense * params.get(f"{e.name}.radius", e.radius) for e in route.elements]
     normals = [(-senses[0] * np.cos(route.entry_angle), -senses[0] * np.sin(route.entry_angle))]
     for i in range(len(centres) - 1):
         (x1, y1), (x2, y2) = centres[i], centres[i + 1]
@@ -264,29 +301,25 @@ def _route_geometry(gripper: Gripper, designs, theta1, theta2):
     return centres, normals, k
 
 
-def _evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
+def _evaluate(gripper: Gripper, designs, q) -> Evaluation:
     """Validated inputs -> Evaluation, in blocks of about ``CHUNK`` configurations along axis 0."""
-    shape = np.broadcast_shapes(designs.shape[:-1], np.shape(theta1), np.shape(theta2))
+    shape = np.broadcast_shapes(designs.shape[:-1], np.shape(q)[:-1])
     per_row = int(np.prod(shape[1:], dtype=np.int64)) if shape else 1
     rows = max(1, CHUNK // max(per_row, 1))
     if not shape or shape[0] <= rows:
-        fte, wrap, contact = _evaluate_block(gripper, designs, theta1, theta2, shape)
+        fte, wrap, contact = _evaluate_block(gripper, designs, q, shape)
     else:
         ndim = len(shape)
 
-        def block(a, lo, hi, trailing=0):
+        def block(a, lo, hi):
             # slice arrays that run along the broadcast's first axis; others broadcast as they are
             a = np.asarray(a)
-            aligned = a.ndim - trailing
+            aligned = a.ndim - 1
             return a[lo:hi] if aligned == ndim and a.shape[0] > 1 else a
 
         parts = [
             _evaluate_block(
-                gripper,
-                block(designs, lo, lo + rows, 1),
-                block(theta1, lo, lo + rows),
-                block(theta2, lo, lo + rows),
-                (min(rows, shape[0] - lo), *shape[1:]),
+                gripper, block(designs, lo, lo + rows), block(q, lo, lo + rows), (min(rows, shape[0] - lo), *shape[1:])
             )
             for lo in range(0, shape[0], rows)
         ]
@@ -301,11 +334,12 @@ def _evaluate(gripper: Gripper, designs, theta1, theta2) -> Evaluation:
         contact=contact,
         valid=valid,
         names=gripper.route.names,
-        _inputs=(gripper, designs, theta1, theta2),
+        pulley_names=gripper.route.pulley_names,
+        _inputs=(gripper, designs, q),
     )
 
 
-def _evaluate_block(gripper: Gripper, designs, theta1, theta2, shape):
+def _evaluate_block(gripper: Gripper, designs, q, shape):
     """The hot path. Works on (x, y) components and tangent normals, never on stacked points.
 
     With ``n_in`` and ``n_out`` the left normals of the tangents into and out of an element,
@@ -315,7 +349,8 @@ def _evaluate_block(gripper: Gripper, designs, theta1, theta2, shape):
     """
     route = gripper.route
     senses = route.senses
-    centres, normals, k = _route_geometry(gripper, designs, theta1, theta2)
+    params = design_parameters(gripper, designs)
+    centres, normals, k = _route_geometry(gripper, designs, q)
     n = len(centres)
     wraps, cos_t = [], []
     for i in range(n - 1):
@@ -325,10 +360,22 @@ def _evaluate_block(gripper: Gripper, designs, theta1, theta2, shape):
         wraps.append(signed + TWO_PI * (signed < 0))  # into [0, 2 pi], cheaper than np.mod
         cos_t.append(-dot)
     pulleys = route.pulley_indices
-    fte = pin_efficiency(sum(wraps[i] for i in range(n - 1) if i not in pulleys), gripper.mu_pin)
+    pins = [i for i in range(n - 1) if i not in pulleys]
+    mus = [params.get(f"{route.elements[i].name}.mu", route.elements[i].mu) for i in pins]
+    if all(isinstance(m, float) and m == mus[0] for m in mus):
+        # one friction coefficient for every pin: exp(-mu sum(wraps)), one product fewer per pin
+        fte = pin_efficiency(sum(wraps[i] for i in pins), mus[0] if mus else 0.0)
+    else:
+        fte = np.exp(-sum(m * wraps[i] for m, i in zip(mus, pins, strict=True)))
     contact = np.empty(shape + (len(pulleys),))
     for j, i in enumerate(pulleys):
-        fte = fte * pulley_efficiency_from_cos(cos_t[i], gripper.alpha)
+        e = route.elements[i]
+        alpha = bushing_alpha(
+            params.get(f"{e.name}.radius", e.radius),
+            params.get(f"{e.name}.journal_radius", e.journal_radius),
+            params.get(f"{e.name}.mu_bushing", e.mu_bushing),
+        )
+        fte = fte * pulley_efficiency_from_cos(cos_t[i], alpha)
         (cx, cy), (nx, ny) = centres[i], centres[i + 1]
         ax, ay = cx - k[i] * normals[i][0], cy - k[i] * normals[i][1]
         dx, dy = cx - k[i] * normals[i + 1][0], cy - k[i] * normals[i + 1][1]

@@ -17,6 +17,7 @@ __all__ = [
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 STUDIES_DIR = PROJECT_ROOT / "studies"
+GRIPPERS_DIR = PROJECT_ROOT / "grippers"
 RESULTS_DIR = Path(os.environ.get("TENDON_RESULTS", PROJECT_ROOT / "results"))
 FIGURES_DIR = RESULTS_DIR / "figures"
 RESULTS_MARKER = ".tendon-results"

@@ -2,8 +2,8 @@
 
 A route is a tuple of :class:`Element` in the order the tendon meets them,
 from the actuator side to the attachment. A different route is a different
-list, not different code: :func:`tendon_model.evaluate.evaluate` walks any
-route, joining consecutive elements by the tangent their wrap senses imply.
+list, not different code: :func:`tendon_model.evaluate` walks any route,
+joining consecutive elements by the tangent their wrap senses imply.
 """
 
 from __future__ import annotations
@@ -12,14 +12,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Element", "Route", "CCW", "CW", "FRAMES"]
+__all__ = ["Element", "Route", "CCW", "CW", "KINDS", "ELEMENT_PARAMETERS"]
 
 CCW = +1
 """Wrap sense: the element lies on the tendon's left (counter-clockwise)."""
 CW = -1
 """Wrap sense: the element lies on the tendon's right (clockwise)."""
-FRAMES = ("A", "B", "C")
-"""Base frame A, first phalanx B (centre of P1), second phalanx C (centre of P2)."""
+KINDS = ("pin", "pulley")
+
+ELEMENT_PARAMETERS = {
+    "pin": ("x", "y", "radius", "mu"),
+    "pulley": ("x", "y", "radius", "journal_radius", "mu_bushing"),
+}
+"""The numeric parameters of each kind of element (``<element>.<parameter>`` in a design space)."""
 
 
 @dataclass(frozen=True)
@@ -31,37 +36,85 @@ class Element:
     name : str
         Label used in tables and drawings, e.g. ``"RP0"``.
     kind : {"pin", "pulley"}
-        Pins cost capstan friction (Eq. 9), pulleys bushing friction (Eq. 11).
-    frame : {"A", "B", "C"}
-        The frame the centre is given in.
+        Pins cost capstan friction (Eq. 9), pulleys bushing friction (Eqs. 10-11).
+    frame : str
+        The frame the centre is given in: the gripper's base frame or a joint's frame.
+    x, y : float
+        Centre in that frame (mm).
     radius : float
-        Radius in mm.
+        Radius (mm), >= 0.
     sense : {+1, -1}
-        Wrap sense seen in frame A, travelling towards the tip (``CCW`` or ``CW``).
-    design_slot : int or None
-        Index ``k`` such that the centre is ``design[2k:2k+2]``; None for a
-        fixed centre (the pulleys, at their frames' origins).
-    centre : tuple of float
-        Fixed centre in its frame (mm), used when ``design_slot`` is None.
+        Wrap sense seen in the base frame, travelling towards the tip (``CCW`` or ``CW``).
+    mu : float
+        Pins: tendon-pin friction coefficient (Eq. 9). Unused for pulleys.
+    journal_radius, mu_bushing : float
+        Pulleys: the bushing's journal radius r_j (mm) and friction coefficient, so that
+        ``alpha = radius / (journal_radius * mu_bushing)`` (under Eq. 10). Unused for pins.
     """
 
     name: str
     kind: str
     frame: str
+    x: float
+    y: float
     radius: float
     sense: int
-    design_slot: int | None = None
-    centre: tuple[float, float] = (0.0, 0.0)
+    mu: float = 0.0
+    journal_radius: float = 0.0
+    mu_bushing: float = 0.0
 
     def __post_init__(self):
-        if self.kind not in ("pin", "pulley"):
-            raise ValueError(f"Element {self.name!r}: `kind` must be 'pin' or 'pulley'; got {self.kind!r}")
-        if self.frame not in FRAMES:
-            raise ValueError(f"Element {self.name!r}: `frame` must be one of {FRAMES}; got {self.frame!r}")
-        if self.sense not in (CCW, CW):
-            raise ValueError(f"Element {self.name!r}: `sense` must be +1 or -1; got {self.sense!r}")
-        if not self.radius >= 0:
-            raise ValueError(f"Element {self.name!r}: `radius` must be >= 0 mm; got {self.radius!r}")
+        problems = element_problems(self.kind, self.sense, {p: getattr(self, p) for p in self.parameters})
+        if problems:
+            raise ValueError(f"Element {self.name!r}: `{problems[0][0]}` {problems[0][1]}")
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """Names of this element's numeric parameters."""
+        return ELEMENT_PARAMETERS.get(self.kind, ())
+
+    @property
+    def alpha(self) -> float:
+        """Bushing parameter ``alpha = r_P / (r_j mu_bushing)`` (pulleys; under Eq. 10)."""
+        return self.radius / (self.journal_radius * self.mu_bushing)
+
+    def to_dict(self) -> dict:
+        out = {"name": self.name, "kind": self.kind, "frame": self.frame, "sense": "ccw" if self.sense > 0 else "cw"}
+        out.update({p: float(getattr(self, p)) for p in self.parameters})
+        return out
+
+
+def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
+    """What is wrong with an element's fields, as ``(field, message)`` pairs, or ``[]``."""
+    if kind not in KINDS:
+        return [("kind", f"must be 'pin' or 'pulley'; got {kind!r}")]
+    out = []
+    if sense not in (CCW, CW):
+        out.append(("sense", f"must be +1 (ccw) or -1 (cw); got {sense!r}"))
+    for name in ELEMENT_PARAMETERS[kind]:
+        value = values.get(name)
+        if not isinstance(value, int | float) or isinstance(value, bool) or not np.isfinite(value):
+            out.append((name, f"must be a finite number; got {value!r}"))
+    if out:
+        return out
+    radius = values["radius"]
+    if kind == "pin":
+        if not radius >= 0:
+            out.append(("radius", f"must be >= 0 mm; got {radius!r}"))
+        if not values["mu"] >= 0:
+            out.append(("mu", f"must be >= 0; got {values['mu']!r}"))
+        return out
+    if not radius > 0:
+        out.append(("radius", f"must be > 0 mm for a pulley; got {radius!r}"))
+    if not values["journal_radius"] > 0:
+        out.append(("journal_radius", f"must be > 0 mm; got {values['journal_radius']!r}"))
+    if not values["mu_bushing"] > 0:
+        out.append(("mu_bushing", f"must be > 0; got {values['mu_bushing']!r}"))
+    if not out:
+        alpha = radius / (values["journal_radius"] * values["mu_bushing"])
+        if not alpha > 1:
+            out.append(("radius", f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"))
+    return out
 
 
 @dataclass(frozen=True)
@@ -69,7 +122,7 @@ class Route:
     """An ordered tendon route.
 
     The tendon enters the first element at ``entry_angle`` (rad, polar angle
-    in frame A about that element's centre) and ends at the last element,
+    in the base frame about that element's centre) and ends at the last element,
     where it is attached: the last element's wrap is 0 by definition, as the
     tendon does not slide there (Sec. II-B: pins beyond the last pulley do not
     affect the efficiency, they only set where the tendon leaves the pulley).
@@ -79,6 +132,7 @@ class Route:
     entry_angle: float = 0.0
 
     def __post_init__(self):
+        object.__setattr__(self, "elements", tuple(self.elements))
         if len(self.elements) < 2:
             raise ValueError("a Route needs at least two elements")
         names = [e.name for e in self.elements]
@@ -102,7 +156,11 @@ class Route:
         return tuple(i for i, e in enumerate(self.elements) if e.kind == "pulley")
 
     @property
-    def n_design(self) -> int:
-        """Length of the design vector: two numbers per movable element."""
-        slots = [e.design_slot for e in self.elements if e.design_slot is not None]
-        return 2 * (max(slots) + 1) if slots else 0
+    def pulley_names(self) -> tuple[str, ...]:
+        return tuple(self.elements[i].name for i in self.pulley_indices)
+
+    def element(self, name: str) -> Element:
+        for e in self.elements:
+            if e.name == name:
+                return e
+        raise KeyError(name)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-__all__ = ["as_designs", "as_angle", "coordinate_problem", "ANGLE_LIMIT", "DESIGN_LIMIT_MM"]
+__all__ = ["as_designs", "as_angle", "as_q", "coordinate_problem", "ANGLE_LIMIT", "DESIGN_LIMIT_MM"]
 
 ANGLE_LIMIT = 2 * np.pi
 """Joint angles beyond +-2 pi rad are taken for degrees given by mistake."""
@@ -58,4 +58,12 @@ def as_angle(value, name: str) -> np.ndarray:
     if arr.size and np.max(np.abs(arr)) > ANGLE_LIMIT:
         worst = arr.flat[np.argmax(np.abs(arr))]
         raise ValueError(f"`{name}` must be in radians within [-2 pi, 2 pi]; got {worst:g} (degrees given by mistake?)")
+    return arr
+
+
+def as_q(value, n_joints: int, name: str = "q") -> np.ndarray:
+    """Joint angles of shape ``(..., n_joints)`` (rad), finite and within [-2 pi, 2 pi], or raise ValueError."""
+    arr = as_angle(value, name)
+    if arr.ndim == 0 or arr.shape[-1] != n_joints:
+        raise ValueError(f"`{name}` must have shape (..., {n_joints}) (one angle per joint, rad); got {arr.shape}")
     return arr

@@ -1,0 +1,95 @@
+"""Gripper files (TOML): reading, writing, and the shipped presets in ``grippers/``.
+
+A gripper file is :meth:`tendon_model.Gripper.to_dict` written as TOML; ``grippers/paper.toml``
+is the paper's finger and documents every key. The model itself knows no files: this module
+turns files into :class:`~tendon_model.Gripper` values and back.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+from .gripper import Gripper, GripperError
+from .paths import GRIPPERS_DIR
+
+__all__ = ["load_gripper", "read_gripper", "write_gripper", "paper_gripper", "preset_names", "PRESETS", "gripper_toml"]
+
+
+def preset_names() -> tuple[str, ...]:
+    """The shipped grippers: the stems of ``grippers/*.toml``."""
+    return tuple(sorted(p.stem for p in GRIPPERS_DIR.glob("*.toml")))
+
+
+def read_gripper(path) -> Gripper:
+    """Read and validate a gripper file.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    GripperError
+        Not TOML, or not a valid gripper: every problem, one per line, with the file and key path.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: gripper file not found")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise GripperError(f"{path}: not a valid TOML file: {exc}") from None
+    return Gripper.from_dict(data, source=str(path))
+
+
+@lru_cache(maxsize=16)
+def _shipped(name: str) -> Gripper:
+    return read_gripper(GRIPPERS_DIR / f"{name}.toml")
+
+
+def paper_gripper(name: str = "paper") -> Gripper:
+    """A shipped gripper by name (``grippers/<name>.toml``): ``"paper"`` (default) or ``"p1-on-axis"``.
+
+    Raises
+    ------
+    ValueError
+        No shipped gripper of that name.
+    """
+    if name not in preset_names():
+        raise ValueError(f"`preset` must be one of {list(preset_names())}; got {name!r}")
+    return _shipped(name)
+
+
+def load_gripper(spec) -> Gripper:
+    """A gripper from what a user wrote: a :class:`Gripper`, a dict, a shipped name or a ``.toml`` path."""
+    if isinstance(spec, Gripper):
+        return spec
+    if isinstance(spec, dict):
+        return Gripper.from_dict(spec, source="inline gripper")
+    spec = str(spec)
+    if spec in preset_names() and not spec.endswith(".toml"):
+        return paper_gripper(spec)
+    path = Path(spec)
+    if path.suffix.lower() != ".toml" and not path.exists():
+        raise ValueError(
+            f"gripper {spec!r}: expected a shipped gripper ({', '.join(preset_names())}) or a .toml file"
+        )
+    return read_gripper(path)
+
+
+def gripper_toml(gripper: Gripper) -> str:
+    """The gripper as TOML text (tomli-w)."""
+    import tomli_w
+
+    return tomli_w.dumps(gripper.to_dict())
+
+
+def write_gripper(gripper: Gripper, path) -> Path:
+    """Write ``gripper`` as a TOML file, atomically; :func:`read_gripper` reads back the same gripper."""
+    from .io import write_text_atomic
+
+    return write_text_atomic(path, gripper_toml(gripper))
+
+
+PRESETS: dict[str, str] = {name: _shipped(name).description for name in preset_names()}
+"""Shipped grippers and their descriptions (the assumptions each one makes)."""
