@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import _evaluate
-from .gripper import Gripper
+from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .validation import as_designs, as_q
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "INVALID_COST",
     "stroke_contacts",
     "stroke_contact_names",
+    "stroke_extremes",
     "SOFT_LIMIT",
 ]
 
@@ -38,6 +39,7 @@ cost stays finite and strictly increasing in -D, with a continuous slope."""
 INVALID_COST = 1e250
 """Cost of a design with no tendon path (a pin inside or overlapping a pulley). Above any
 finite cost of a valid design: the soft term stays below ~1e223 for |D| < 1 m."""
+
 
 def stroke_contacts(gripper: Gripper) -> tuple[tuple[int, int, int], ...]:
     """The soft constraints of Eq. 12: ``(pulley index among the pulleys, joint index, 0 or 1)``
@@ -160,3 +162,29 @@ def paper_cost(gripper: Gripper, designs, q=None) -> np.ndarray:
         overflow, and designs with no tendon path cost ``INVALID_COST``.
     """
     return design_objectives(gripper, designs, q).cost
+
+
+def stroke_extremes(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest FTE and smallest contact distance (mm, every pulley) over the stroke grid.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    designs : array_like, shape (..., n_variables)
+    n : int
+        Points per joint (:func:`tendon_model.stroke_grid`): ``n ** n_joints`` configurations.
+
+    Returns
+    -------
+    fte_min, contact_min : ndarray, shape ``designs.shape[:-1]``
+        Designs with no tendon path somewhere on the grid give NaN and ``-inf``.
+    """
+    designs = as_designs(designs, gripper.n_variables)
+    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)  # (configurations, joints)
+    ev = _evaluate(gripper, designs[..., None, :], q)
+    valid = np.all(ev.valid, axis=-1)
+    with np.errstate(invalid="ignore"):
+        fte_min = np.where(valid, np.min(np.where(ev.valid, ev.fte, np.inf), axis=-1), np.nan)
+        contact = ev.contact.min(axis=-1) if ev.contact.shape[-1] else np.full(ev.fte.shape, np.inf)
+        contact_min = np.where(valid, np.min(np.where(ev.valid, contact, np.inf), axis=-1), -np.inf)
+    return fte_min, contact_min

@@ -312,6 +312,10 @@ class Gripper:
         """
         return _from_dict(data, source)
 
+    def __reduce__(self):
+        # pickled (to worker processes) as its dict: the one serial form
+        return (_from_dict, (self.to_dict(), self.name))
+
     def __eq__(self, other):
         return isinstance(other, Gripper) and self.to_dict() == other.to_dict()
 
