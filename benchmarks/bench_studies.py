@@ -61,9 +61,7 @@ def model_shares(study_path: Path) -> list[tuple[str, int, float, float]]:
             study.seeds[0],
             opts,
             "bi" if algorithm == "nsga2" else "single",
-            study.preset,
-            study.theta1,
-            study.theta2,
+            study.gripper,
             budget,
         )
         result = run_task(task)

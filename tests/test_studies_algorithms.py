@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
-from tendon_model.studies.algorithms import initial_point, run_task, stroke_summary
+from tendon_model.cost import stroke_extremes
+from tendon_model.studies.algorithms import initial_point, run_task
 from tendon_model.studies.config import ALGORITHM_OPTIONS, Task
 from tendon_model.studies.problems import BiObjectiveProblem, EvaluationCounter, SingleObjectiveProblem
 
@@ -23,9 +24,7 @@ SMALL = {
 def make_task(algorithm, seed=7, budget=1200, **options):
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
     opts.update(SMALL[algorithm], **options)
-    return Task(
-        "t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", "paper", np.pi / 4, np.pi / 4, budget
-    )
+    return Task("t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", paper_gripper(), budget)
 
 
 @pytest.fixture(scope="module")
@@ -79,7 +78,7 @@ def test_budget_stops_slsqp_and_counts_finite_differences():
 
 def test_problems_one_call_per_population():
     g = paper_gripper()
-    counter = EvaluationCounter(g, np.pi / 4, np.pi / 4, budget=15)
+    counter = EvaluationCounter(g, budget=15)
     X = np.random.default_rng(0).uniform(g.lower, g.upper, (10, 8))
     out = {}
     SingleObjectiveProblem(counter)._evaluate(X, out)
@@ -93,10 +92,11 @@ def test_problems_one_call_per_population():
     assert np.all(out["F"][5:, 1] == 1e6)
 
 
-def test_stroke_summary_of_paper_optimum_loses_contact():
+def test_stroke_extremes_of_paper_optimum_loses_contact():
     g = paper_gripper()
-    fte_min, contact_min = stroke_summary(g, g.paper_optimum)
-    assert contact_min < -2.0 and 0.7 < fte_min < 0.8
+    fte_min, contact_min = stroke_extremes(g, g.design("paper-optimum"))
+    # model-notes.md: contact distance -2.05 mm at theta1 = 0; lowest FTE 0.760 (Fig. 8: 0.76)
+    assert contact_min == pytest.approx(-2.05, abs=0.005) and fte_min == pytest.approx(0.760, abs=0.0005)
 
 
 def test_vectorised_finite_differences_change_no_slsqp_number():

@@ -111,8 +111,10 @@ def test_empty_runs_are_named(results, tmp_path, capsys):
     assert "runs.parquet has no rows" in capsys.readouterr().err
 
 
-# issue 7, item 3: studies of different presets or design configurations are not compared in one table
-@pytest.mark.parametrize("change", ['budget = 400\npreset = "p1-on-axis"', "budget = 400\ntheta1 = 0.5"])
+# issue 7, item 3: studies of different grippers or design configurations are not compared in one table
+@pytest.mark.parametrize(
+    "change", ['budget = 400\ngripper = "p1-on-axis"', "budget = 400\nq = [0.5, 0.7853981633974483]"]
+)
 def test_compare_and_plot_refuse_to_mix_settings(results, tmp_path, capsys, change):
     import shutil
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from tendon_model import paper_gripper
 from tendon_model.cli import main
 from tendon_model.studies.config import (
     ALGORITHMS,
@@ -44,7 +45,7 @@ def test_shipped_studies_are_valid():
 
 def test_parse_fills_defaults_and_derives_seeds():
     s = parse_study(GOOD, "x/t.toml")
-    assert s.preset == "paper" and s.runs[0].problem == "single"
+    assert s.gripper == paper_gripper("paper") and s.runs[0].problem == "single"
     assert s.runs[0].options["pop_size"] == 10 and s.runs[0].options["eliminate_duplicates"] is True
     assert len(s.seeds) == 3 and len(set(s.seeds)) == 3
     assert s.seeds == parse_study(GOOD, "y/t.toml").seeds  # a function of the root alone
@@ -66,8 +67,11 @@ def test_parse_fills_defaults_and_derives_seeds():
         (("budget = 100", "budget = 0"), "key `budget` must be an integer in [1, 1000000000]"),
         (("count = 3", "count = 2.5"), "key `seeds.count` must be an integer"),
         (("root = 1", "rot = 1"), "unknown key `seeds.rot`"),
-        (("budget = 100", 'budget = 100\npreset = "nope"'), "key `preset` must be one of"),
-        (("budget = 100", "budget = 100\ntheta1 = 3.0"), "key `theta1` must be a number in [0, pi/2]"),
+        (("budget = 100", 'budget = 100\ngripper = "nope"'), "key `gripper` must be a shipped gripper"),
+        (("budget = 100", 'budget = 100\ngripper = "nope.toml"'), "gripper file"),
+        (("budget = 100", "budget = 100\nq = [3.0, 0.5]"), "key `q[0]` must be in joint 'theta1''s range [0, 1.5708]"),
+        (("budget = 100", "budget = 100\nq = [0.5]"), "key `q` must be a list of 2 joint angles"),
+        (("budget = 100", "budget = 100\ntheta1 = 0.5"), "unknown key `theta1`"),
         (("budget = 100", 'budget = 100\nproblem = "bi"'), "key `run[0].problem` must be 'single'"),
         (("pop_size = 10", "pop_size = true"), "must be an integer; got True"),
         (("[[run]]", "[[runs]]"), "unknown key `runs`"),
@@ -189,3 +193,26 @@ def test_cli_subprocess_no_traceback(tmp_path):
     assert "bad.toml" in proc.stderr and "run[0].algorithm" in proc.stderr
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+# issue 8: the study carries the complete gripper, from a shipped name, a file or an inline table
+def test_gripper_from_a_file_an_inline_table_and_a_design_configuration(tmp_path):
+    import tomli_w
+
+    paper = paper_gripper()
+    (tmp_path / "grippers").mkdir()
+    (tmp_path / "grippers" / "mine.toml").write_text(tomli_w.dumps({**paper.to_dict(), "name": "mine"}))
+    by_file = parse_study(
+        GOOD.replace("budget = 100", 'budget = 100\ngripper = "grippers/mine.toml"'), tmp_path / "t.toml"
+    )
+    assert by_file.gripper.name == "mine" and by_file.gripper.to_dict()["joints"] == paper.to_dict()["joints"]
+    inline = GOOD + "\n" + tomli_w.dumps({"gripper": {**paper.to_dict(), "name": "inline"}})
+    by_table = parse_study(inline, tmp_path / "t.toml")
+    assert by_table.gripper.name == "inline" and by_table.tasks()[0].gripper == by_table.gripper
+    moved = parse_study(GOOD.replace("budget = 100", "budget = 100\nq = [0.3, 0.2]"), tmp_path / "t.toml")
+    assert moved.gripper.design_q == (0.3, 0.2)
+    # the version covers the gripper: the same file text with another gripper is another version
+    assert moved.sha256 != parse_study(GOOD, tmp_path / "t.toml").sha256
+    bad = inline.replace("radius = 7.5", "radius = -7.5", 1)
+    with pytest.raises(StudyError, match=r"\[gripper\]: route.elements\[1\].radius must be > 0 mm"):
+        parse_study(bad, tmp_path / "t.toml")

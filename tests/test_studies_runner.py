@@ -16,7 +16,13 @@ import pytest
 from tendon_model.cli import main
 from tendon_model.studies.config import StudyError, load_study
 from tendon_model.studies.runner import run_study
-from tendon_model.studies.storage import GENERATION_COLUMNS, PARETO_COLUMNS, RUN_COLUMNS, read_metadata
+from tendon_model.studies.storage import (
+    GENERATION_COLUMNS,
+    pareto_columns,
+    read_metadata,
+    run_columns,
+    stored_gripper,
+)
 
 TENDON = [sys.executable, "-m", "tendon_model"]
 STUDY = """
@@ -76,9 +82,9 @@ def reference(tmp_path_factory):
 
 def test_schemas_and_metadata(reference):
     study, out, frames = reference
-    assert list(pd.read_parquet(out / "runs.parquet").columns) == RUN_COLUMNS
+    assert list(pd.read_parquet(out / "runs.parquet").columns) == run_columns(study.gripper)
     assert list(frames["generations"].columns) == GENERATION_COLUMNS
-    assert list(frames["pareto"].columns) == PARETO_COLUMNS
+    assert list(frames["pareto"].columns) == pareto_columns(study.gripper)
     assert set(frames["pareto"]["algorithm"]) == {"nsga2"}
     runs = frames["runs"]
     assert runs["task_id"].tolist() == [t.task_id for t in study.tasks()]
@@ -89,11 +95,14 @@ def test_schemas_and_metadata(reference):
         assert set(meta) >= {
             "tendon.version",
             "tendon.git_commit",
-            "tendon.preset",
+            "tendon.gripper",
+            "tendon.gripper_sha256",
             "tendon.study",
             "tendon.study_sha256",
         }
         assert meta["tendon.study"] == "mini" and meta["tendon.study_sha256"] == study.sha256
+        # the complete gripper travels with the results (issue 8)
+        assert stored_gripper(out / f"{t}.parquet") == study.gripper
     assert len(list((out / "parts").glob("*.parquet"))) == 12
 
 

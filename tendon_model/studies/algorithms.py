@@ -17,13 +17,12 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..cost import design_objectives
-from ..evaluation import evaluate
-from ..gripper import STROKE_GRID_POINTS, VARIABLES, Gripper, paper_gripper, stroke_grid
+from ..cost import design_objectives, stroke_extremes
+from ..gripper import Gripper
 from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
 
-__all__ = ["TaskResult", "run_task", "build_algorithm", "stroke_summary", "initial_point"]
+__all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point"]
 
 
 @dataclass
@@ -40,20 +39,10 @@ def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
     """The paper's initial design clipped into the bounds, and a note on what was clipped."""
     x0 = np.asarray(gripper.initial_design, dtype=float)
     clipped = np.clip(x0, gripper.lower, gripper.upper)
-    changed = [f"{VARIABLES[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]]
+    names = gripper.variable_names
+    changed = [f"{names[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]]
     note = ("initial design clipped into the bounds: " + ", ".join(changed)) if changed else ""
     return clipped, note
-
-
-def stroke_summary(gripper: Gripper, x, n: int = STROKE_GRID_POINTS) -> tuple[float, float]:
-    """Lowest FTE and smallest contact distance (mm, both pulleys) over an ``n`` x ``n`` stroke grid.
-
-    Invalid configurations (no tendon path) give NaN FTE and ``-inf`` contact.
-    """
-    ev = evaluate(gripper, np.asarray(x, dtype=float), *stroke_grid(n))
-    if not np.all(ev.valid):
-        return float("nan"), float("-inf")
-    return float(np.min(ev.fte)), float(np.min(ev.contact))
 
 
 def _budget_termination(counter: EvaluationCounter):
@@ -163,14 +152,14 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     if task.algorithm == "nsga2":
         X = np.atleast_2d(res.X)
         F = np.atleast_2d(res.F)
-        keep = design_objectives(counter.gripper, X, task.theta1, task.theta2).valid
+        keep = design_objectives(counter.gripper, X).valid
         X, F = X[keep], F[keep]
-        obj = design_objectives(counter.gripper, X, task.theta1, task.theta2)
+        obj = design_objectives(counter.gripper, X)
         order = np.lexsort((F[:, 1], F[:, 0]))
         for i in order:
             result.pareto.append(
                 {
-                    **dict(zip(VARIABLES, map(float, X[i]), strict=True)),
+                    **dict(zip(counter.gripper.variable_names, map(float, X[i]), strict=True)),
                     "fte_design": float(obj.fte[i]),
                     "contact_margin": float(obj.contact_margin[i]),
                 }
@@ -332,8 +321,8 @@ def run_task(task: Task) -> TaskResult:
 
 def _run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
-    gripper = paper_gripper(task.preset)
-    counter = EvaluationCounter(gripper, task.theta1, task.theta2, task.budget)
+    gripper = task.gripper
+    counter = EvaluationCounter(gripper, task.budget)
     seed = algorithm_seed(task.algorithm, task.seed)
     result = TaskResult(run={})
     status = "ok"
@@ -345,13 +334,13 @@ def _run_task(task: Task) -> TaskResult:
     except Exception as exc:  # noqa: BLE001 - recorded in the run's row
         status, message, best_x = "failed", f"{type(exc).__name__}: {exc}", counter.best_x
     if best_x is None:
-        best_x = np.full(len(VARIABLES), np.nan)
+        best_x = np.full(gripper.n_variables, np.nan)
         status = "failed"
     best_x = np.asarray(best_x, dtype=float)
     if np.all(np.isfinite(best_x)):
-        obj = design_objectives(gripper, best_x, task.theta1, task.theta2)
+        obj = design_objectives(gripper, best_x)
         best_cost, fte = float(obj.cost), float(obj.fte)
-        fte_min, contact_min = stroke_summary(gripper, best_x)
+        fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, best_x))
     else:
         best_cost = fte = fte_min = contact_min = float("nan")
     result.run = {
@@ -360,13 +349,11 @@ def _run_task(task: Task) -> TaskResult:
         "algorithm": task.algorithm,
         "seed": int(task.seed),
         "problem": task.problem,
-        "preset": task.preset,
-        "theta1": float(task.theta1),
-        "theta2": float(task.theta2),
+        "gripper": gripper.name,
         "options": json.dumps(task.options, sort_keys=True),
         "budget": int(task.budget),
         "n_evals": int(counter.n_evals),
-        **dict(zip(VARIABLES, map(float, best_x), strict=True)),
+        **dict(zip(gripper.variable_names, map(float, best_x), strict=True)),
         "best_cost": best_cost,
         "fte_design": fte,
         "fte_min_stroke": fte_min,

@@ -51,7 +51,8 @@ def _study_file_help() -> str:
 
     lines = [
         "study file keys:",
-        "  name, description, preset, problem (" + " | ".join(PROBLEMS) + "), theta1, theta2 (rad), budget",
+        "  name, description, gripper (a shipped name, a .toml path relative to the study file, or a [gripper]",
+        "  table), q (design configuration, rad, one per joint), problem (" + " | ".join(PROBLEMS) + "), budget",
         "  [seeds] root + count, or list;  [[run]] algorithm, options = {...}, problem, budget",
         "algorithms and their options (default):",
     ]
@@ -126,9 +127,11 @@ def cmd_study_show(args) -> int:
         "name": s.name,
         "file": str(s.path),
         "sha256": s.sha256,
-        "preset": s.preset,
-        "theta1": s.theta1,
-        "theta2": s.theta2,
+        "gripper": s.gripper.name,
+        "gripper_sha256": s.gripper.sha256,
+        "joints": list(s.gripper.joint_names),
+        "design_q": list(s.gripper.design_q),
+        "variables": list(s.gripper.variable_names),
         "seeds": list(s.seeds),
         "runs": [
             {"algorithm": r.algorithm, "problem": r.problem, "budget": r.budget, "options": r.options} for r in s.runs

@@ -18,18 +18,24 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..cost import design_objectives
-from ..gripper import VARIABLES, paper_gripper
+from ..cost import design_objectives, stroke_extremes
+from ..gripper import STROKE_GRID_POINTS
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from .algorithms import initial_point, stroke_summary
-from .storage import check_one_version, common_setting, default_studies, read_metadata, read_results_table
+from .algorithms import initial_point
+from .config import LOCAL_ALGORITHMS
+from .storage import (
+    check_one_version,
+    common_gripper,
+    default_studies,
+    read_metadata,
+    read_results_table,
+    stored_gripper,
+)
 
 __all__ = [
     "DEFAULT_TARGETS",
     "first_hits",
     "stored_targets",
-    "GLOBAL_ALGORITHMS",
-    "LOCAL_ALGORITHM",
     "compare",
     "default_studies",
     "comparison_table",
@@ -37,12 +43,10 @@ __all__ = [
 
 DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.748)
 """FTE targets for runtime-to-target, chosen from the spread observed in ``studies/all.toml``
-(paper preset): the clipped initial design has FTE 0.576, single-start SLSQP stops at 0.706,
+(paper's gripper): the clipped initial design has FTE 0.576, single-start SLSQP stops at 0.704,
 the runs' best designs spread from 0.69 to 0.749 (the best seen: 0.7490). 0.70 ~ the local
 optimum, 0.72 and 0.74 separate the global methods, 0.748 = within 0.001 of the best seen."""
 
-GLOBAL_ALGORITHMS = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart")
-LOCAL_ALGORITHM = "slsqp"
 _ALGO_ORDER = ("ga", "cmaes", "de", "nsga2", "slsqp-multistart", "slsqp")
 
 
@@ -50,12 +54,12 @@ def _target_key(t: float) -> str:
     return f"{t:.3f}".rstrip("0").rstrip(".").replace(".", "_")
 
 
-def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict]:
+def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, object]:
     folder = results / name
     check_one_version(folder, name)
     runs = read_results_table(folder / "runs.parquet", "runs", name)
     gens = read_results_table(folder / "generations.parquet", "generations", name)
-    return runs, gens, read_metadata(folder / "runs.parquet")
+    return runs, gens, read_metadata(folder / "runs.parquet"), stored_gripper(folder / "runs.parquet")
 
 
 def first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
@@ -79,9 +83,10 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
     loaded = {name: _load(results, name) for name in names}
-    preset, theta1, theta2 = common_setting({name: runs for name, (runs, _, _) in loaded.items()})
+    gripper = common_gripper({name: g for name, (_, _, _, g) in loaded.items()})
+    variables = gripper.variable_names
     rows, hashes = [], []
-    for name, (runs, gens, meta) in loaded.items():
+    for name, (runs, gens, meta, _) in loaded.items():
         hashes.append(meta.get("tendon.study_sha256", "unknown"))
         algos = sorted(runs["algorithm"].unique(), key=lambda a: _ALGO_ORDER.index(a) if a in _ALGO_ORDER else 99)
         for algo in algos:
@@ -115,19 +120,15 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
             row["wall_time_median_s"] = float(r["wall_time_s"].median())
             design = r.loc[ok["fte_design"].idxmax()] if len(ok) else None
             row["best_design"] = (
-                json.dumps({v: round(float(design[v]), 4) for v in VARIABLES}) if design is not None else ""
+                json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
             )
             rows.append(row)
-    gripper = paper_gripper(preset)
     clipped, _ = initial_point(gripper)
-    refs = [
-        ("paper-optimum", np.asarray(gripper.paper_optimum, dtype=float)),
-        ("initial-design", np.asarray(gripper.initial_design, dtype=float)),
-        ("initial-design-clipped", clipped),
-    ]
+    refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
+    refs += [("initial-design", np.asarray(gripper.initial_design, dtype=float)), ("initial-design-clipped", clipped)]
     for label, x in refs:
-        obj = design_objectives(gripper, x, theta1, theta2)
-        fte_min, contact_min = stroke_summary(gripper, x)
+        obj = design_objectives(gripper, x)
+        fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, x))
         rows.append(
             {
                 "kind": "reference",
@@ -141,11 +142,11 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "share_in_contact": float(contact_min >= 0),
                 "contact_min_stroke_median": contact_min,
                 "best_cost_best": float(obj.cost),
-                "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(VARIABLES)}),
+                "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(variables)}),
             }
         )
     frame = pd.DataFrame(rows)
-    frame.attrs.update(preset=preset, theta1=theta1, theta2=theta2, studies=names, hashes=hashes)
+    frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
     return frame
 
 
@@ -160,16 +161,17 @@ def _fmt(x, digits=4) -> str:
 def _markdown(frame: pd.DataFrame, targets) -> str:
     a = frame[frame["kind"] == "algorithm"]
     refs = frame[frame["kind"] == "reference"].set_index("algorithm")
-    preset, t1, t2 = frame.attrs["preset"], frame.attrs["theta1"], frame.attrs["theta2"]
+    gripper = frame.attrs["gripper"]
+    configuration = ", ".join(f"{n} = {v:.4f}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True))
     lines = [
         "# Comparison of optimisers",
         "",
-        f"Studies: {', '.join(frame.attrs['studies'])}. Preset `{preset}`, design configuration "
-        f"theta1 = {t1:.4f}, theta2 = {t2:.4f} rad. Read from stored results only (`tendon compare`).",
+        f"Studies: {', '.join(frame.attrs['studies'])}. Gripper `{gripper.name}` (sha256 {gripper.sha256[:12]}), "
+        f"design configuration {configuration} rad. Read from stored results only (`tendon compare`).",
         "",
         "FTE is at the design configuration, for each run's best design (lowest paper cost; NSGA-II: the front "
-        "member with the lowest paper cost). *In contact* = the design keeps contact with both pulleys over a "
-        "21 x 21 grid of the stroke.",
+        "member with the lowest paper cost). *In contact* = the design keeps contact with every pulley over a "
+        f"grid of the stroke ({STROKE_GRID_POINTS} points per joint).",
         "",
         "## Algorithms",
         "",
@@ -217,8 +219,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         )
     # plain answers
     lines += ["", "## Answers", ""]
-    glob = a[a["algorithm"].isin(GLOBAL_ALGORITHMS)]
-    local = a[a["algorithm"] == LOCAL_ALGORITHM]
+    glob = a[~a["algorithm"].isin(LOCAL_ALGORITHMS)]
+    local = a[a["algorithm"].isin(LOCAL_ALGORITHMS)]
     g_best = glob["fte_best_in_contact"].max() if len(glob) else math.nan
     l_best = local["fte_best_in_contact"].max() if len(local) else math.nan
     if math.isfinite(g_best) and math.isfinite(l_best):
@@ -236,33 +238,35 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             "- **Global vs local optimum.** Not answerable from these studies: they need both a global "
             "algorithm and single-start `slsqp` runs that keep contact (run `make studies`)."
         )
-    po = refs.loc["paper-optimum"]
-    if po.share_in_contact >= 1:
-        lines.append(
-            f"- **Paper's optimum.** Feasible: it keeps contact over the whole stroke (smallest contact "
-            f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
-        )
-    else:
-        lines.append(
-            f"- **Paper's optimum.** Not feasible under preset `{preset}`: it loses contact during the stroke "
-            f"(smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
-            f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
-        )
+    for name in gripper.designs:
+        po = refs.loc[name]
+        if po.share_in_contact >= 1:
+            lines.append(
+                f"- **Design `{name}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
+                f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
+            )
+        else:
+            lines.append(
+                f"- **Design `{name}`.** Not feasible with gripper `{gripper.name}`: it loses contact during the "
+                f"stroke (smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
+                f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+            )
     sneaky = a[a["n_mid_stroke_loss"] > 0]
     if len(sneaky):
         total = int(sneaky["n_mid_stroke_loss"].sum())
         which = ", ".join(f"{r.algorithm} {int(r.n_mid_stroke_loss)}/{r.n_runs}" for _, r in sneaky.iterrows())
         lines.append(
             f"- **Contact between the stroke's ends.** {total} runs ({which}) ended on designs that satisfy the "
-            "paper's four soft constraints (F(p) < 10: contact at theta = 0 and pi/2 of each joint) yet lose "
-            "contact inside the stroke (21 x 21 grid): the end-point constraints of Eq. 12 do not guarantee "
-            "contact over the whole stroke. Such runs do not count as 'in contact' above."
+            "paper's soft constraints (F(p) < 10: each pulley in contact at both ends of its joint's range) yet "
+            "lose contact inside the stroke: the end-point constraints of Eq. 12 do not guarantee contact over "
+            "the whole stroke. Such runs do not count as 'in contact' above."
         )
-    if math.isfinite(g_best):
-        lines.append(
-            f"- Best global FTE in contact vs the paper's reported optimum: "
-            f"{100 * (g_best - po.fte_best):+.2f} FTE points."
-        )
+    for name in gripper.designs:
+        if math.isfinite(g_best):
+            lines.append(
+                f"- Best global FTE in contact vs design `{name}`: {100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
+                "FTE points."
+            )
     return "\n".join(lines) + "\n"
 
 
@@ -289,11 +293,14 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
     meta = {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.preset": json.dumps(paper_gripper(frame.attrs["preset"]).parameters(), sort_keys=True),
+        "tendon.gripper": json.dumps(frame.attrs["gripper"].to_dict(), sort_keys=True),
+        "tendon.gripper_sha256": frame.attrs["gripper"].sha256,
         "tendon.study": ",".join(frame.attrs["studies"]),
         "tendon.study_sha256": ",".join(frame.attrs["hashes"]),
         "tendon.compare.targets": json.dumps(list(targets)),
     }
-    pq_path = write_parquet_atomic(results / "compare.parquet", frame.reset_index(drop=True), meta)
+    table = frame.reset_index(drop=True)
+    table.attrs = {}  # the gripper travels in the metadata, not in pandas' attrs
+    pq_path = write_parquet_atomic(results / "compare.parquet", table, meta)
     md_path = write_text_atomic(results / "compare.md", md)
     return md_path, pq_path

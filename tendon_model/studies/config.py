@@ -1,14 +1,15 @@
 """Declarative study files (TOML): parsing, validation and the task list.
 
-A study file names the problem, the preset, the design configuration, the
-seeds, the evaluation budget, and one ``[[run]]`` table per algorithm::
+A study file names the gripper, the problem, the seeds, the evaluation budget, and one
+``[[run]]`` table per algorithm::
 
     name = "ga"                 # optional; must be the file's stem (results go to results/<stem>/)
     description = "..."         # optional
-    preset = "paper"            # tendon_model.PRESETS; default "paper"
+    gripper = "paper"           # a shipped gripper (grippers/<name>.toml), a .toml path (relative
+                                # to this file's folder), or an inline [gripper] table; default "paper"
+    q = [0.785, 0.785]          # optional: the design configuration (rad), one angle per joint;
+                                # default the gripper's design_q
     problem = "single"          # "single" (F(p)) or "bi" (FTE vs contact margin); optional
-    theta1 = 0.7853981633974483 # design configuration (rad); default pi/4 each
-    theta2 = 0.7853981633974483
     budget = 6000               # model evaluations per task
 
     [seeds]                     # either root + count ...
@@ -25,6 +26,11 @@ seeds, the evaluation budget, and one ``[[run]]`` table per algorithm::
 Seeds from ``root`` + ``count`` are ``numpy.random.SeedSequence(root).spawn(count)``,
 each turned into a 31-bit integer, so they never depend on the number of jobs or the
 backend. Every error names the file, the key and what was expected.
+
+The study carries the complete :class:`~tendon_model.Gripper` (with the design configuration
+written into it), never a name: tasks get the object, and the stored results its dict and
+hash. The study's version (``Study.sha256``, checked on resume) covers the file's bytes and
+the gripper, so editing a gripper file a study names is an edit of the study.
 """
 
 from __future__ import annotations
@@ -39,7 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..gripper import PRESETS
+from ..gripper import Gripper, GripperError
+from ..gripper_files import load_gripper, preset_names
 
 __all__ = [
     "ALGORITHMS",
@@ -59,6 +66,7 @@ __all__ = [
     "MAX_SEED",
     "MAX_TASKS",
     "MAX_POP_SIZE",
+    "LOCAL_ALGORITHMS",
 ]
 
 PROBLEMS = ("single", "bi")
@@ -109,6 +117,11 @@ constraints incompatible"). The multistart budget is shared out evenly among the
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
+LOCAL_ALGORITHMS = ("slsqp",)
+"""Local methods: one gradient run from the paper's initial design. Everything else, multistart
+SLSQP included (a global strategy built from a local method), counts as global in the
+comparison and in the figures."""
+
 # option -> (lowest, highest, what is allowed): the range every value of that option must lie in.
 OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "pop_size": (2, MAX_POP_SIZE, f"an integer in [2, {MAX_POP_SIZE}]"),
@@ -124,7 +137,7 @@ _OPEN_LOW = {"sigma", "ftol", "F"}  # 0 itself not allowed
 _OPEN_HIGH = {"ftol"}
 
 _DEFAULT_PROBLEM = {"nsga2": "bi"}
-_TOP_KEYS = {"name", "description", "preset", "problem", "theta1", "theta2", "budget", "seeds", "run"}
+_TOP_KEYS = {"name", "description", "gripper", "q", "problem", "budget", "seeds", "run"}
 _RUN_KEYS = {"algorithm", "options", "problem", "budget"}
 _SEED_KEYS = {"root", "count", "list"}
 
@@ -156,9 +169,7 @@ class Task:
     seed: int
     options: dict
     problem: str
-    preset: str
-    theta1: float
-    theta2: float
+    gripper: Gripper
     budget: int
 
     @property
@@ -173,18 +184,17 @@ class Study:
     path: Path
     name: str
     description: str
-    preset: str
-    theta1: float
-    theta2: float
+    gripper: Gripper
     seeds: tuple[int, ...]
     runs: tuple[RunSpec, ...]
     sha256: str
+    """The study's version: the file's bytes and the gripper's hash (checked on resume)."""
     source: str = field(repr=False, default="")
 
     def tasks(self) -> list[Task]:
         """Every (algorithm, seed) task, in file order: runs, then seeds."""
         return [
-            Task(self.name, r.algorithm, s, r.options, r.problem, self.preset, self.theta1, self.theta2, r.budget)
+            Task(self.name, r.algorithm, s, r.options, r.problem, self.gripper, r.budget)
             for r in self.runs
             for s in self.seeds
         ]
@@ -264,6 +274,51 @@ def _seeds(where: str, table) -> tuple[int, ...]:
     return tuple(int(c.generate_state(1, dtype=np.uint32)[0] >> 1) for c in children)
 
 
+def _gripper(where: str, path: Path, spec) -> Gripper:
+    """The study's ``gripper`` key: a shipped name, a .toml path (relative to the study file's
+    folder) or an inline table."""
+    if isinstance(spec, dict):
+        try:
+            return Gripper.from_dict(spec, source=f"{where}: [gripper]")
+        except GripperError as exc:
+            raise StudyError(str(exc)) from None
+    if not isinstance(spec, str) or not spec:
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}), a .toml path "
+            f"or a [gripper] table; got {spec!r}"
+        )
+    if spec.endswith(".toml"):
+        file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
+        if not file.is_file():
+            raise StudyError(f"{where}: key `gripper`: gripper file {str(file)!r} not found")
+        spec = str(file)
+    elif spec not in preset_names():
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml path; "
+            f"got {spec!r}"
+        )
+    try:
+        return load_gripper(spec)
+    except (GripperError, OSError) as exc:
+        raise StudyError(f"{where}: key `gripper`: {exc}") from None
+
+
+def _design_q(where: str, gripper: Gripper, values) -> Gripper:
+    if not isinstance(values, list) or len(values) != gripper.n_joints:
+        raise StudyError(
+            f"{where}: key `q` must be a list of {gripper.n_joints} joint angles (rad, "
+            f"{', '.join(gripper.joint_names)}); got {values!r}"
+        )
+    q = [_check(where, f"q[{i}]", v, float) for i, v in enumerate(values)]
+    for i, (joint, value) in enumerate(zip(gripper.joints, q, strict=True)):
+        if not joint.lower <= value <= joint.upper:
+            raise StudyError(
+                f"{where}: key `q[{i}]` must be in joint {joint.name!r}'s range [{joint.lower:g}, {joint.upper:g}] "
+                f"(rad); got {value!r}"
+            )
+    return gripper.replace(design_q=tuple(q))
+
+
 def _options(where: str, index: int, algorithm: str, options) -> dict:
     key = f"run[{index}].options"
     if not isinstance(options, dict):
@@ -327,14 +382,10 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
     if not name or name.startswith("."):
         raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
     description = _check(where, "description", data.get("description", ""), str)
-    preset = _check(where, "preset", data.get("preset", "paper"), tuple(PRESETS))
+    gripper = _gripper(where, path, data.get("gripper", "paper"))
+    if "q" in data:
+        gripper = _design_q(where, gripper, data["q"])
     top_problem = _check(where, "problem", data["problem"], PROBLEMS) if "problem" in data else None
-    theta = {}
-    for key in ("theta1", "theta2"):
-        value = _check(where, key, data.get(key, math.pi / 4), float)
-        if not 0.0 <= value <= math.pi / 2:
-            raise StudyError(f"{where}: key `{key}` must be a number in [0, pi/2] (rad); got {value!r}")
-        theta[key] = value
     if "budget" not in data:
         raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
     budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
@@ -377,12 +428,10 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
         path=path,
         name=name,
         description=description,
-        preset=preset,
-        theta1=theta["theta1"],
-        theta2=theta["theta2"],
+        gripper=gripper,
         seeds=seeds,
         runs=tuple(runs),
-        sha256=hashlib.sha256(text.encode("utf-8")).hexdigest(),
+        sha256=study_version(text.encode("utf-8"), gripper),
         source=text,
     )
 
@@ -407,5 +456,10 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(f"{path}: not a UTF-8 text file") from None
     study = parse_study(text, path)
     # hash the exact bytes
-    object.__setattr__(study, "sha256", hashlib.sha256(raw).hexdigest())
+    object.__setattr__(study, "sha256", study_version(raw, study.gripper))
     return study
+
+
+def study_version(raw: bytes, gripper: Gripper) -> str:
+    """sha256 of the study file's bytes and its gripper's hash."""
+    return hashlib.sha256(raw + b"\0" + gripper.sha256.encode()).hexdigest()

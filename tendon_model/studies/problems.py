@@ -33,8 +33,7 @@ class EvaluationCounter:
     Parameters
     ----------
     gripper : Gripper
-    theta1, theta2 : float
-        Design configuration (rad).
+        With its design configuration (``design_q``) and design space.
     budget : int
         Model evaluations allowed; designs beyond it are not evaluated.
 
@@ -50,10 +49,8 @@ class EvaluationCounter:
         Seconds spent inside the model (for the benchmark).
     """
 
-    def __init__(self, gripper: Gripper, theta1: float, theta2: float, budget: int):
+    def __init__(self, gripper: Gripper, budget: int):
         self.gripper = gripper
-        self.theta1 = float(theta1)
-        self.theta2 = float(theta2)
         self.budget = int(budget)
         self.n_evals = 0
         self.best_cost = np.inf
@@ -66,14 +63,14 @@ class EvaluationCounter:
         return max(self.budget - self.n_evals, 0)
 
     def evaluate(self, X):
-        """Evaluate a batch (n, 8) within the budget; return ``(objectives, n_done)``.
+        """Evaluate a batch (n, n_variables) within the budget; return ``(objectives, n_done)``.
 
         Only the first ``min(n, remaining)`` rows are evaluated; the objectives cover those rows.
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         n = min(len(X), self.remaining)
         start = time.perf_counter()
-        obj = design_objectives(self.gripper, X[:n], self.theta1, self.theta2)
+        obj = design_objectives(self.gripper, X[:n])
         self.model_time += time.perf_counter() - start
         self.n_evals += n
         if n:
@@ -97,7 +94,9 @@ class _CountedProblem(Problem):
 
     def __init__(self, counter: EvaluationCounter, n_obj: int):
         g = counter.gripper
-        super().__init__(n_var=len(g.lower), n_obj=n_obj, xl=np.array(g.lower), xu=np.array(g.upper), elementwise=False)
+        super().__init__(
+            n_var=g.n_variables, n_obj=n_obj, xl=np.array(g.lower), xu=np.array(g.upper), elementwise=False
+        )
         self.counter = counter
 
 

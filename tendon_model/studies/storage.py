@@ -16,19 +16,20 @@ from pathlib import Path
 import pandas as pd
 
 from .. import __version__
-from ..gripper import VARIABLES, paper_gripper
+from ..gripper import Gripper, GripperError
 from ..io import git_commit, write_parquet_atomic
 from .algorithms import TaskResult
 from .config import Study, StudyError
 
 __all__ = [
-    "RESULT_COLUMNS",
+    "result_columns",
+    "run_columns",
+    "stored_gripper",
     "ResultsError",
     "default_studies",
     "read_results_table",
-    "RUN_COLUMNS",
     "GENERATION_COLUMNS",
-    "PARETO_COLUMNS",
+    "pareto_columns",
     "study_metadata",
     "part_path",
     "write_part",
@@ -38,22 +39,32 @@ __all__ = [
     "read_metadata",
     "ASSEMBLED_TABLES",
     "check_one_version",
-    "common_setting",
+    "common_gripper",
 ]
 
 _KEY = ["study", "task_id", "algorithm", "seed"]
-RUN_COLUMNS = (
-    _KEY
-    + ["problem", "preset", "theta1", "theta2", "options", "budget", "n_evals"]
-    + list(VARIABLES)
-    + ["best_cost", "fte_design", "fte_min_stroke", "contact_min_stroke", "in_contact_stroke", "wall_time_s"]
-    + ["status", "message"]
-)
+_RUN_HEAD = _KEY + ["problem", "gripper", "options", "budget", "n_evals"]
+_RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "contact_min_stroke", "in_contact_stroke", "wall_time_s"]
+_RUN_TAIL += ["status", "message"]
 GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte"]
-PARETO_COLUMNS = _KEY + list(VARIABLES) + ["fte_design", "contact_margin"]
+
+
+def run_columns(gripper: Gripper) -> list[str]:
+    """The columns of ``runs.parquet`` for a study of ``gripper``: one per design variable."""
+    return _RUN_HEAD + list(gripper.variable_names) + _RUN_TAIL
+
+
+def pareto_columns(gripper: Gripper) -> list[str]:
+    return _KEY + list(gripper.variable_names) + ["fte_design", "contact_margin"]
+
+
+def result_columns(kind: str, gripper: Gripper) -> list[str]:
+    """The columns of an assembled results file (``results/README.md``)."""
+    return {"runs": run_columns, "pareto": pareto_columns}.get(kind, lambda g: GENERATION_COLUMNS)(gripper)
+
 
 _INT_COLUMNS = {"seed", "budget", "n_evals", "generation"}
-_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "preset", "options", "status", "message"}
+_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "gripper", "options", "status", "message"}
 _PART_GENERATIONS = "tendon.part.generations"
 _PART_PARETO = "tendon.part.pareto"
 
@@ -63,7 +74,8 @@ def study_metadata(study: Study) -> dict[str, str]:
     return {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.preset": json.dumps(paper_gripper(study.preset).parameters(), sort_keys=True),
+        "tendon.gripper": json.dumps(study.gripper.to_dict(), sort_keys=True),
+        "tendon.gripper_sha256": study.gripper.sha256,
         "tendon.study": study.name,
         "tendon.study_sha256": study.sha256,
     }
@@ -80,8 +92,25 @@ def read_metadata(path) -> dict[str, str]:
 ASSEMBLED_TABLES = ("runs", "generations", "pareto")
 """The tables :func:`assemble` writes into a study folder (``<name>.parquet``)."""
 
-RESULT_COLUMNS = {"runs": RUN_COLUMNS, "generations": GENERATION_COLUMNS, "pareto": PARETO_COLUMNS}
-"""The columns of each assembled results file (``results/README.md``)."""
+
+def stored_gripper(path) -> Gripper:
+    """The complete gripper a results file was made with, from its metadata (``tendon.gripper``).
+
+    Raises
+    ------
+    ResultsError
+        The file has no gripper in its metadata (made by another version of the tool) or an
+        invalid one; the message names the file.
+    """
+    meta = read_metadata(path)
+    if "tendon.gripper" not in meta:
+        raise ResultsError(
+            f"{path}: no gripper in its metadata (written by an older version of tendon?); run the study again"
+        )
+    try:
+        return Gripper.from_dict(json.loads(meta["tendon.gripper"]), source=f"{path} (metadata)")
+    except (GripperError, ValueError) as exc:
+        raise ResultsError(str(exc)) from None
 
 
 class ResultsError(ValueError):
@@ -106,7 +135,7 @@ def default_studies(results) -> list[str]:
 
 
 def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -> pd.DataFrame:
-    """Read an assembled results file and check it against ``RESULT_COLUMNS[kind]``.
+    """Read an assembled results file and check it against :func:`result_columns`.
 
     Raises
     ------
@@ -128,7 +157,8 @@ def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -
         frame = pd.read_parquet(path)
     except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
         raise ResultsError(f"study {study!r}: {path} is unreadable ({type(exc).__name__}: {exc})") from None
-    missing = [c for c in RESULT_COLUMNS[kind] if c not in frame.columns]
+    gripper = stored_gripper(path) if kind != "generations" else None
+    missing = [c for c in result_columns(kind, gripper) if c not in frame.columns]
     if missing:
         raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
     if frame.empty and not allow_empty:
@@ -167,8 +197,8 @@ def check_one_version(folder, study: str) -> str:
     return next(iter(versions), "unknown")
 
 
-def common_setting(runs_by_study: dict[str, pd.DataFrame]) -> tuple[str, float, float]:
-    """The one (preset, theta1, theta2) that the runs of all these studies share.
+def common_gripper(grippers_by_study: dict[str, Gripper]) -> Gripper:
+    """The one gripper (design configuration included) that all these studies share.
 
     FTEs of different grippers or design configurations are different quantities: a table or
     a figure that puts them side by side would compare what cannot be compared.
@@ -176,24 +206,24 @@ def common_setting(runs_by_study: dict[str, pd.DataFrame]) -> tuple[str, float, 
     Raises
     ------
     ResultsError
-        The studies differ in preset or design configuration; the message lists each study's.
+        The studies differ in gripper or design configuration; the message lists each study's.
     """
-    settings: dict[tuple, list[str]] = {}
-    for name, runs in runs_by_study.items():
-        for key in dict.fromkeys(zip(runs["preset"], runs["theta1"], runs["theta2"], strict=True)):
-            settings.setdefault((str(key[0]), float(key[1]), float(key[2])), []).append(name)
+    settings: dict[str, tuple[Gripper, list[str]]] = {}
+    for name, gripper in grippers_by_study.items():
+        settings.setdefault(gripper.sha256, (gripper, []))[1].append(name)
     if len(settings) > 1:
         listed = "; ".join(
-            f"{', '.join(names)}: preset {p!r}, theta1 = {t1:.4f}, theta2 = {t2:.4f}"
-            for (p, t1, t2), names in settings.items()
+            f"{', '.join(names)}: gripper {g.name!r} ({g.sha256[:12]}), design configuration "
+            + ", ".join(f"{n} = {v:.4f}" for n, v in zip(g.joint_names, g.design_q, strict=True))
+            for g, names in settings.values()
         )
         raise ResultsError(
-            f"studies with different presets or design configurations cannot be compared in one table ({listed}); "
-            "pick studies of one setting with --study"
+            f"studies of different grippers or design configurations cannot be compared in one table ({listed}); "
+            "pick studies of one gripper with --study"
         )
     if not settings:
-        raise ResultsError(f"studies {', '.join(runs_by_study)} have no runs")
-    return next(iter(settings))
+        raise ResultsError("no studies given")
+    return next(iter(settings.values()))[0]
 
 
 def part_path(out_dir: Path, task_id: str) -> Path:
@@ -224,8 +254,8 @@ def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
     key = {k: run[k] for k in _KEY}
     meta = study_metadata(study)
     meta[_PART_GENERATIONS] = json.dumps(_rows(result.generations, key, GENERATION_COLUMNS))
-    meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, PARETO_COLUMNS))
-    frame = _typed(pd.DataFrame([run]), RUN_COLUMNS)
+    meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, pareto_columns(study.gripper)))
+    frame = _typed(pd.DataFrame([run]), run_columns(study.gripper))
     return write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
 
 
@@ -254,13 +284,13 @@ def read_part(path: Path, study: Study) -> tuple[pd.DataFrame, pd.DataFrame, pd.
             f"expected {study.name!r}, {study.sha256[:12]}); {hint}"
         )
     try:
-        if list(run.columns) != RUN_COLUMNS or len(run) != 1 or run["task_id"].iloc[0] != path.stem:
+        if list(run.columns) != run_columns(study.gripper) or len(run) != 1 or run["task_id"].iloc[0] != path.stem:
             raise ValueError("not one runs row of this task")
         gens = pd.DataFrame(json.loads(meta[_PART_GENERATIONS]), columns=GENERATION_COLUMNS)
-        pareto = pd.DataFrame(json.loads(meta[_PART_PARETO]), columns=PARETO_COLUMNS)
+        pareto = pd.DataFrame(json.loads(meta[_PART_PARETO]), columns=pareto_columns(study.gripper))
     except (KeyError, ValueError, TypeError) as exc:
         raise StudyError(f"{path}: malformed part file ({exc}); {hint}") from None
-    return run, _typed(gens, GENERATION_COLUMNS), _typed(pareto, PARETO_COLUMNS)
+    return run, _typed(gens, GENERATION_COLUMNS), _typed(pareto, pareto_columns(study.gripper))
 
 
 def existing_parts(out_dir: Path, study: Study) -> dict[str, tuple]:
@@ -298,7 +328,11 @@ def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]
     out_dir = Path(out_dir)
     written = []
     for i, (name, columns) in enumerate(
-        [("runs", RUN_COLUMNS), ("generations", GENERATION_COLUMNS), ("pareto", PARETO_COLUMNS)]
+        [
+            ("runs", run_columns(study.gripper)),
+            ("generations", GENERATION_COLUMNS),
+            ("pareto", pareto_columns(study.gripper)),
+        ]
     ):
         if name == "pareto" and not any(r.algorithm == "nsga2" for r in study.runs):
             continue
