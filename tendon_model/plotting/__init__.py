@@ -2,15 +2,17 @@
 
 Every figure function reads the parquet files a study wrote (see
 ``results/README.md``) and, where it needs geometry or a surface, re-evaluates
-the model on the stored designs; no optimisation is re-run here.
+the model on the stored designs with the gripper stored in those files; no
+optimisation is re-run here.
 
 Modules
 -------
+stored : the study layer's readers of stored results (the one seam with it).
 style : colours, sizes, atomic saving of PNG + SVG.
-data : loading and checking stored results.
-routing : the finger and its tendon drawn to scale (paper Figs. 1 and 5).
+data : loading and checking stored results, and the gripper they carry.
+routing : the finger and its tendon drawn to scale, any number of phalanges (paper Figs. 1 and 5).
 convergence : best cost / FTE against model evaluations (Fig. 6).
-surfaces : FTE over the stroke as heat maps (Figs. 7 and 8).
+surfaces : FTE over two joints at a time as heat maps (Figs. 7 and 8).
 pareto : FTE against stroke-contact margin (NSGA-II).
 runtime : share of runs reaching FTE targets against evaluations (ECDF).
 report : ``results/report.md``.
@@ -22,7 +24,7 @@ import importlib
 # Loaded on first use (PEP 562), so that the command line starts without matplotlib.
 _WHERE = {
     "convergence_figure": "convergence",
-    "REQUIRED_COLUMNS": "data",
+    "result_columns": "data",
     "ResultsError": "data",
     "StudyResults": "data",
     "default_studies": "data",
@@ -44,7 +46,6 @@ def __getattr__(name):
 
 
 __all__ = [
-    "REQUIRED_COLUMNS",
     "ResultsError",
     "RoutingDrawing",
     "StudyResults",
@@ -54,6 +55,7 @@ __all__ = [
     "fte_surface_figure",
     "load_results",
     "pareto_figure",
+    "result_columns",
     "routing_figure",
     "runtime_figure",
     "write_report",

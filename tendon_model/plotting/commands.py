@@ -3,7 +3,8 @@
 ``tendon plot`` checks every input it needs before it draws anything, so a
 missing study or column stops it (exit status 2) with nothing written to the
 figures folder; figures whose data is simply absent (no ``pareto.parquet``,
-no ``generations.parquet``) are skipped with a note.
+no ``generations.parquet``) are skipped with a note. The gripper (geometry, reference
+designs, design configuration) is the one stored in the results files, never a preset name.
 """
 
 from __future__ import annotations
@@ -11,13 +12,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..gripper import PRESETS
 from ..paths import ensure_results_dir, results_dir
 
 # matplotlib and the figure modules are imported by the handlers, not here: `tendon --help`
 # and the model's commands should not pay for them.
 
-__all__ = ["FIGURES", "register", "plot_command", "report_command", "make_figures"]
+__all__ = ["FIGURES", "register", "plot_command", "report_command", "make_figures", "gripper_summary"]
 
 FIGURES = ("routing", "surfaces", "convergence", "pareto", "runtime")
 """Figure names, in report order; each is written as ``figures/<name>.png`` and ``.svg``."""
@@ -44,10 +44,11 @@ def register(subparsers) -> None:
     )
     p.add_argument("--only", default=None, help=f"comma-separated subset of: {','.join(FIGURES)}")
     p.add_argument(
-        "--preset",
-        default=None,
-        choices=sorted(PRESETS),
-        help="gripper preset for geometry and surfaces (default: the runs' preset column)",
+        "--surface-joints",
+        action="append",
+        metavar="JOINT,JOINT",
+        help="a joint pair (names of the stored gripper's joints) of the FTE-surface figure, one row "
+        "each, the other joints at the design configuration; repeatable (default: every pair)",
     )
     p.add_argument(
         "--targets",
@@ -93,7 +94,37 @@ def _parse_targets(text: str | None) -> list[float] | None:
     return targets
 
 
-def make_figures(results, studies=None, only=None, preset=None, targets=None, log=print) -> dict:
+def _parse_pairs(items: list[str] | None) -> list[tuple[str, str]] | None:
+    if not items:
+        return None
+    pairs = []
+    for item in items:
+        names = [s.strip() for s in item.split(",")]
+        if len(names) != 2 or not all(names):
+            raise ValueError(f"--surface-joints takes two joint names separated by a comma; got {item!r}")
+        pairs.append((names[0], names[1]))
+    return pairs
+
+
+def gripper_summary(gripper) -> dict:
+    """What the report says about the gripper: names, kinds, design space, design configuration."""
+    from .data import configuration_text
+
+    return {
+        "name": gripper.name,
+        "description": gripper.description,
+        "sha256": gripper.sha256,
+        "base_frame": gripper.base_frame,
+        "joints": list(gripper.joint_names),
+        "elements": [[e.name, e.kind, e.frame] for e in gripper.route.elements],
+        "variables": list(gripper.variable_names),
+        "designs": list(gripper.design_names),
+        "design_q": list(gripper.design_q),
+        "design_configuration": configuration_text(gripper),
+    }
+
+
+def make_figures(results, studies=None, only=None, targets=None, surface_joints=None, log=print) -> dict:
     """Draw the figures of ``studies`` into ``results/figures``; return the manifest entries.
 
     Parameters
@@ -104,10 +135,10 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
         Default: :func:`tendon_model.plotting.data.default_studies`.
     only : list of str, optional
         Subset of ``FIGURES``.
-    preset : str, optional
-        Gripper preset; default the runs' ``preset`` column.
     targets : list of float, optional
         FTE targets of the runtime figure.
+    surface_joints : list of (str, str), optional
+        Joint pairs (names) of the surface figure's rows; default every pair.
     log : callable
         Where notes go (one line each).
 
@@ -119,30 +150,31 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
     Raises
     ------
     ResultsError
-        Missing study or column (checked before anything is written).
+        Missing study or column, no stored gripper, or studies of different grippers (checked
+        before anything is written).
+    ValueError
+        A surface joint pair the stored gripper does not have.
     """
-    import numpy as np
-
-    from ..gripper import paper_gripper
-    from ..studies.compare import stored_targets
     from .convergence import convergence_figure
-    from .data import load_results
+    from .data import configuration_text, load_results
     from .pareto import pareto_figure
-    from .routing import routing_figure
+    from .routing import routing_configurations, routing_figure
     from .runtime import runtime_figure
-    from .surfaces import fte_surface_figure
+    from .stored import stored_targets
+    from .surfaces import fte_surface_figure, joint_pairs, surface_extremes
 
     results = Path(results)
     data = load_results(results, studies)  # every check happens here, before any file is written
     wanted = list(only) if only else list(FIGURES)
-    gripper = paper_gripper(preset or data.preset)
+    gripper = data.gripper  # rebuilt from the results files
     best = data.best_run()
-    designs = {
-        "initial design (paper)": np.asarray(gripper.initial_design),
-        "paper's optimum": np.asarray(gripper.paper_optimum),
-        f"our best: {best['task_id']}": data.best_design(),
-    }
+    designs = data.reference_designs()
     skip = {}
+    pairs = None
+    if gripper.n_joints < 2:
+        skip["surfaces"] = f"gripper {gripper.name!r} has one joint (a surface needs two)"
+    elif "surfaces" in wanted:
+        pairs = joint_pairs(gripper, surface_joints)  # a bad joint name stops here, before any file
     if data.generations is None:
         skip["convergence"] = skip["runtime"] = "no generations.parquet"
     if data.pareto is None or data.pareto.empty:
@@ -151,7 +183,9 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
     figures_dir.mkdir(parents=True, exist_ok=True)
     common = {
         "studies": list(data.studies),
-        "preset": gripper.preset,
+        "gripper": gripper.name,
+        "gripper_sha256": gripper.sha256,
+        "design_configuration": configuration_text(gripper),
         "best_task": str(best["task_id"]),
         "best_fte_design": float(best["fte_design"]),
         "best_in_contact": bool(best["in_contact_stroke"]),
@@ -164,12 +198,21 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
         stem = figures_dir / name
         details = {}
         if name == "routing":
-            files, _ = routing_figure(gripper, designs, stem)
+            configurations = routing_configurations(gripper)
+            files, _ = routing_figure(gripper, designs, stem, configurations=configurations)
+            details["configurations"] = [[label, configuration_text(gripper, q)] for label, q in configurations]
         elif name == "surfaces":
-            files, extremes = fte_surface_figure(gripper, designs, stem)
+            files, panels = fte_surface_figure(gripper, designs, stem, pairs=pairs)
+            extremes = surface_extremes(p for row in panels for p in row)
             details["extremes"] = {k: [round(v[0], 4), round(v[1], 4)] for k, v in extremes.items()}
+            details["pairs"] = [[gripper.joint_names[i], gripper.joint_names[j]] for i, j in pairs]
         elif name == "convergence":
-            files = convergence_figure(data.generations, stem, title_suffix=f" (study {', '.join(data.studies)})")
+            files = convergence_figure(
+                data.generations,
+                stem,
+                title_suffix=f" (study {', '.join(data.studies)})",
+                configuration=configuration_text(gripper),
+            )
             details["algorithms"] = sorted(data.generations["algorithm"].unique())
         elif name == "pareto":
             files, front = pareto_figure(gripper, data.pareto, data.runs, stem)
@@ -181,11 +224,11 @@ def make_figures(results, studies=None, only=None, preset=None, targets=None, lo
         log(f"wrote {', '.join(str(f) for f in files)}")
     for note in data.notes:
         log(f"note: {note}")
-    _update_manifest(figures_dir, entries, data.notes)
+    _update_manifest(figures_dir, entries, data.notes, gripper_summary(gripper))
     return entries
 
 
-def _update_manifest(figures_dir: Path, entries: dict, notes: list[str]) -> None:
+def _update_manifest(figures_dir: Path, entries: dict, notes: list[str], gripper: dict) -> None:
     """Merge ``entries`` into ``figures/figures.json``, which the report reads for its captions."""
     from ..io import write_text_atomic
     from .report import MANIFEST
@@ -197,7 +240,11 @@ def _update_manifest(figures_dir: Path, entries: dict, notes: list[str]) -> None
             manifest = json.loads(path.read_text(encoding="utf-8"))
         except json.JSONDecodeError:
             manifest = {}
+    if manifest.get("gripper", {}).get("sha256") != gripper["sha256"]:
+        # figures of another gripper are stale: the manifest describes one gripper's figures
+        manifest["figures"] = {}
     manifest.setdefault("figures", {}).update(entries)
+    manifest["gripper"] = gripper
     manifest["notes"] = notes
     write_text_atomic(path, json.dumps(manifest, indent=2, sort_keys=True) + "\n")
 
@@ -210,8 +257,8 @@ def plot_command(args) -> int:
         results,
         studies=_parse_list(",".join(args.study) if args.study else None, what="--study"),
         only=_parse_list(args.only, FIGURES, "figure(s)"),
-        preset=args.preset,
         targets=_parse_targets(args.targets),
+        surface_joints=_parse_pairs(args.surface_joints),
     )
     return 0
 

@@ -66,7 +66,7 @@ def cost_limits(costs) -> tuple[float, float, bool]:
 
 
 @styled
-def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: str = ""):
+def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: str = "", configuration: str = ""):
     """Best cost (left) and best FTE (right) against model evaluations, for every algorithm.
 
     Parameters
@@ -77,6 +77,9 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
         Written as ``<stem>.png`` and ``<stem>.svg``.
     title_suffix : str
         Appended to the title (e.g. the study name).
+    configuration : str
+        The design configuration the FTE is taken at, as text
+        (:func:`tendon_model.plotting.data.configuration_text`), for the FTE panel's title.
 
     Returns
     -------
@@ -130,7 +133,7 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
     ax_cost.set_title(
         "Best cost (faint: seeds, bold: median, band: quartiles" + (f"; clipped at {hi:.3g})" if clipped else ")")
     )
-    ax_fte.set_title("FTE at the design configuration (pi/4, pi/4)")
+    ax_fte.set_title("FTE at the design configuration" + (f" {configuration}" if configuration else ""))
     # Below the panels: inside, it would cover the curves the reader came for.
     handles, labels = ax_fte.get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 4), frameon=False)

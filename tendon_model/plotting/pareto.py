@@ -1,8 +1,9 @@
 """FTE against the stroke-contact margin: NSGA-II's fronts and the single-objective optima.
 
-Both objectives are maximised: FTE at the design configuration and the
-contact margin (mm, the smallest of the four soft-constraint contact
-distances; negative means the tendon leaves a pulley somewhere in the stroke).
+Both objectives are maximised: FTE at the design configuration and the contact margin (mm,
+the smallest of the soft-constraint contact distances, each pulley at both ends of its
+joint's range; negative means the tendon leaves a pulley somewhere in the stroke). Designs
+are read from the variable-name columns of the stored gripper's design space.
 """
 
 from __future__ import annotations
@@ -13,8 +14,9 @@ import numpy as np
 import pandas as pd
 
 from ..cost import design_objectives
-from ..gripper import VARIABLES, Gripper
-from .style import DESIGN_COLOURS, WARNING_COLOUR, algorithm_colour, new_figure, save_figure, styled
+from ..gripper import Gripper
+from .data import configuration_text, design_title
+from .style import WARNING_COLOUR, algorithm_colour, design_colour, new_figure, save_figure, styled
 
 __all__ = ["non_dominated", "single_objective_optima", "pareto_figure"]
 
@@ -45,7 +47,7 @@ def single_objective_optima(gripper: Gripper, runs: pd.DataFrame) -> pd.DataFram
     if ok.empty:
         return pd.DataFrame(columns=["algorithm", "task_id", "fte_design", "contact_margin"])
     best = ok.loc[ok.groupby("algorithm")["best_cost"].idxmin()].copy()
-    objectives = design_objectives(gripper, best[list(VARIABLES)].to_numpy(dtype=float))
+    objectives = design_objectives(gripper, best[list(gripper.variable_names)].to_numpy(dtype=float))
     best["contact_margin"] = objectives.contact_margin
     best["fte_design"] = objectives.fte
     return best[["algorithm", "task_id", "fte_design", "contact_margin"]].reset_index(drop=True)
@@ -58,6 +60,7 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
     Parameters
     ----------
     gripper : Gripper
+        The stored gripper: design columns, reference designs (diamonds) and design configuration.
     pareto : DataFrame
         ``pareto.parquet`` rows.
     runs : DataFrame
@@ -120,13 +123,14 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
             mew=0.5,
             label=f"best {row['algorithm']} run ({row['task_id']})",
         )
-    references = {"paper's optimum": gripper.paper_optimum, "initial design": gripper.initial_design}
+    # The gripper's reference designs: its initial design and every named design.
+    references = {name: np.asarray(gripper.design(name)) for name in gripper.design_names}
     obj = design_objectives(gripper, np.stack(list(references.values())))
     labels = []
     for k, name in enumerate(references):
-        colour = DESIGN_COLOURS["paper" if "paper" in name else "initial"]
+        colour = design_colour(name, k - 1)
         ax.plot(obj.contact_margin[k], obj.fte[k], marker="D", ms=8, ls="", color=colour, mec="black", mew=0.5)
-        labels.append((name, obj.contact_margin[k], obj.fte[k]))
+        labels.append((design_title(name), obj.contact_margin[k], obj.fte[k]))
     # Labels after autoscaling: a point in the right half gets its label on its left, inside the axes.
     mid = np.mean(ax.get_xlim())
     for name, x, y in labels:
@@ -139,8 +143,8 @@ def pareto_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, pa
             fontsize=8,
             ha="right" if right else "left",
         )
-    ax.set_xlabel("stroke-contact margin (mm): smallest of the four contact distances")
-    ax.set_ylabel("FTE at the design configuration (pi/4, pi/4)")
+    ax.set_xlabel("stroke-contact margin (mm): smallest contact distance of the soft constraints")
+    ax.set_ylabel(f"FTE at the design configuration {configuration_text(gripper)}")
     ax.set_title("FTE against stroke-contact margin (both maximised)")
     # Outside the axes: the fronts fill the plot area, and a legend there would hide points.
     fig.legend(loc="outside right upper", fontsize=7.5)

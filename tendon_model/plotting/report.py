@@ -15,40 +15,42 @@ from pathlib import Path
 
 from ..io import write_text_atomic
 
-__all__ = ["MANIFEST", "FIGURE_TEXT", "write_report", "render_report"]
+__all__ = ["MANIFEST", "FIGURE_TEXT", "gripper_text", "write_report", "render_report"]
 
 MANIFEST = "figures.json"
 
 FIGURE_TEXT = {
     "routing": (
-        "Tendon routing at three joint configurations",
-        "The finger drawn to scale in frame A (mm): base and phalanges as rectangles of width 2W, the two "
-        "pulleys (P1, P2) and four routing pins (RP0-RP3) as circles, frames A, B and C as small axes. "
-        "The tendon comes from the actuator (dashed lead), runs along tangents between the elements and "
-        "wraps each one in its wrap sense; the number next to each element is its wrap angle (rad). Columns: "
-        "the paper's initial design, the paper's optimum and our best optimum; rows: stretched "
-        "(theta1 = 90 deg, theta2 = 0), both joints at 45 deg, folded (theta1 = 0, theta2 = 90 deg). Red "
-        "marks a pulley the tendon no longer touches (negative contact distance D).",
+        "Tendon routing at the ends of the stroke and at the design configuration",
+        "The finger drawn to scale in its base frame (mm): the base and each phalanx as the outlines the "
+        "gripper file gives, the pulleys (large, blue) and routing pins (small, brown) as circles, every frame "
+        "as small axes. The tendon comes from the actuator (dashed lead), runs along tangents between the "
+        "elements and wraps each one in its wrap sense; the number next to each element is its wrap angle "
+        "(rad). Columns: the gripper's initial design, its named reference designs and our best optimum; rows: "
+        "every joint at the lower end of its range, the design configuration, every joint at the upper end "
+        "(each panel's title gives the joint angles). Red marks a pulley the tendon no longer touches "
+        "(negative contact distance D).",
     ),
     "surfaces": (
         "FTE over the stroke",
-        "Force transmission efficiency as a heat map over both joint angles, for the same three designs, on "
-        "one colour scale. The triangles mark the lowest and highest FTE of each design; hatching marks "
-        "configurations where the tendon loses contact with a pulley (the model's FTE is then optimistic).",
+        "Force transmission efficiency as a heat map over two joint angles at a time (one row per joint pair, "
+        "any other joint at the design configuration), for the same designs, on one colour scale. The "
+        "triangles mark the lowest and highest FTE of each panel; hatching marks configurations where the "
+        "tendon loses contact with a pulley (the model's FTE is then optimistic).",
     ),
     "convergence": (
         "Convergence",
         "Best cost F(p) found so far (left) and the FTE of that design (right) against the number of model "
         "evaluations, for every algorithm: each seed faint, the median bold, the band between the quartiles. "
-        "The gradient-based baseline (SLSQP, single start and multistart) is dashed. Costs of infeasible "
-        "designs (up to ~1e250) are clipped at the top of the axis.",
+        "The local baseline (single-start SLSQP) is dashed; multistart SLSQP counts as a global method. Costs "
+        "of infeasible designs (up to ~1e250) are clipped at the top of the axis.",
     ),
     "pareto": (
         "FTE against stroke-contact margin",
         "NSGA-II treats the stroke contact as a second objective: each point is a design of a seed's final "
         "front (faint), the bold line the non-dominated set of all seeds. A margin below 0 mm means the "
         "tendon leaves a pulley somewhere in the stroke. Stars: the best design of each single-objective "
-        "algorithm; diamonds: the paper's optimum and initial design.",
+        "algorithm; diamonds: the gripper's initial design and its named reference designs.",
     ),
     "runtime": (
         "Runtime to target",
@@ -63,23 +65,46 @@ INTRO = """\
 # Tendon routing optimisation: results
 
 This report reproduces and extends *Tendon routing optimisation of a tendon-driven gripper to reduce
-frictional effects*. The object is one finger of a two-fingered robotic gripper: a base and two
-phalanges joined by two joints, each joint carrying a pulley (P1, P2). A single tendon pulled by a motor
-in the base runs over four small routing pins (RP0 on the base, RP1 and RP2 on the first phalanx, RP3 on
-the second) and the two pulleys, and bends the finger when pulled. Every pin and pulley it wraps around
-costs force through friction (capstan friction on the pins, bushing friction in the pulleys).
+frictional effects*. The object is one finger of a tendon-driven robotic gripper: a base and a chain of
+phalanges joined by revolute joints, each joint carrying a pulley. A single tendon pulled by a motor in
+the base runs over small routing pins and the pulleys, and bends the finger when pulled. Every pin and
+pulley it wraps around costs force through friction (capstan friction on the pins, bushing friction in
+the pulleys).
 
 The **force transmission efficiency (FTE)** is the share of the motor's tendon force that reaches the end
 of the tendon: 1 would be friction-free. It depends on how far the tendon wraps around each element, so
-on where the routing pins sit. What was optimised: the eight coordinates (mm) of the four pins, to
-maximise FTE with both joints bent 45 degrees, while the tendon must keep touching both pulleys over the
-whole range of motion (a soft penalty in the cost F(p) = 1/FTE + penalty, Eq. 12 of the paper). The paper
-used one local gradient-based optimiser from one starting design and asked whether a global method would
-do better; here global optimisers (genetic algorithm, CMA-ES, differential evolution, NSGA-II with contact
-as a second objective) are run over several seeds and compared with that local baseline (scipy's SLSQP,
-from the paper's starting design and from many random starts). Lengths are in mm, angles in rad unless
-said otherwise.
+on where the routing pins sit. What was optimised: the gripper's design variables (the pins' coordinates
+in mm, for the paper's finger), to maximise FTE at the design configuration, while the tendon must keep
+touching every pulley over the whole range of motion (a soft penalty in the cost F(p) = 1/FTE + penalty,
+Eq. 12 of the paper). The paper used one local gradient-based optimiser from one starting design and asked
+whether a global method would do better; here global optimisers (genetic algorithm, CMA-ES, differential
+evolution, NSGA-II with contact as a second objective, SLSQP from many random starts) are run over several
+seeds and compared with that local baseline (scipy's SLSQP from the initial design). Lengths are in mm,
+angles in rad unless said otherwise.
 """
+
+
+def gripper_text(gripper: dict) -> str:
+    """A paragraph on the gripper the figures were drawn for, from the manifest's ``gripper`` entry."""
+    if not gripper:
+        return ""
+    kinds = {"pin": [], "pulley": []}
+    for name, kind, _frame in gripper.get("elements", []):
+        kinds.setdefault(kind, []).append(name)
+    joints = gripper.get("joints", [])
+    route = " -> ".join(name for name, _, _ in gripper.get("elements", []))
+    text = (
+        f"The figures are drawn for gripper `{gripper['name']}` (as stored with the results, sha256 "
+        f"`{gripper.get('sha256', '?')[:12]}`): {len(joints)} joints ({', '.join(joints)}), "
+        f"{len(kinds['pulley'])} pulleys ({', '.join(kinds['pulley'])}) and {len(kinds['pin'])} routing pins "
+        f"({', '.join(kinds['pin'])}); the tendon runs {route} (attached at the last). Design variables: "
+        f"{', '.join(f'`{v}`' for v in gripper.get('variables', []))}. The design configuration, where the FTE "
+        f"is optimised, is q = {gripper.get('design_configuration', '?')}."
+    )
+    description = " ".join(str(gripper.get("description", "")).split())
+    if description:
+        text += f" The gripper file says: {description}"
+    return text + "\n"
 
 
 def _embed(path: Path, make_target: str) -> str:
@@ -99,13 +124,17 @@ def _details(name: str, entry: dict) -> str:
     """A sentence of numbers from the manifest for the figure's caption."""
     parts = []
     if entry.get("studies"):
-        parts.append(f"Study: {', '.join(entry['studies'])}; preset `{entry.get('preset', '?')}`.")
+        parts.append(f"Study: {', '.join(entry['studies'])}; gripper `{entry.get('gripper', '?')}`.")
     if name in ("routing", "surfaces") and entry.get("best_task"):
         contact = "keeps" if entry.get("best_in_contact") else "does not keep"
         parts.append(
-            f"Our best optimum is run `{entry['best_task']}` (FTE {entry['best_fte_design']:.4f} at 45/45 deg; "
-            f"it {contact} contact over the stroke)."
+            f"Our best optimum is run `{entry['best_task']}` (FTE {entry['best_fte_design']:.4f} at the design "
+            f"configuration {entry.get('design_configuration', '')}; it {contact} contact over the stroke)."
         )
+    if name == "routing" and entry.get("configurations"):
+        parts.append("Rows: " + "; ".join(f"{label}, {q}" for label, q in entry["configurations"]) + ".")
+    if name == "surfaces" and entry.get("pairs"):
+        parts.append("Joint pairs (rows): " + "; ".join(f"{a} and {b}" for a, b in entry["pairs"]) + ".")
     if name == "surfaces" and entry.get("extremes"):
         parts.append(
             "Lowest .. highest FTE: "
@@ -131,11 +160,14 @@ def render_report(results: Path) -> str:
             manifest = {}
     entries = manifest.get("figures", {})
     out = [INTRO]
+    about = gripper_text(manifest.get("gripper", {}))
+    if about:
+        out.append(about)
     out.append("## Reproduction of the paper's numbers\n")
     out.append("Each number the paper publishes, recomputed with this project's model.\n")
     out.append(_embed(results / "reproduction.md", "make reproduce"))
     out.append("## Comparison of the optimisers\n")
-    out.append("One row per algorithm (over its seeds), plus the paper's optimum and the initial design.\n")
+    out.append("One row per algorithm (over its seeds), plus the gripper's reference designs.\n")
     out.append(_embed(results / "compare.md", "make compare"))
     out.append("## Figures\n")
     missing = []

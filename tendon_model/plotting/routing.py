@@ -1,19 +1,22 @@
-"""The finger and its tendon drawn to scale (paper Figs. 1 and 5).
+"""The finger and its tendon drawn to scale (paper Figs. 1 and 5), for any number of phalanges.
 
-Outlines (a choice, the paper gives no drawing dimensions): every link is a
-rectangle of width 2W centred on its axis. The base spans x = -L0/2 .. L0/2,
-y = -W .. W in frame A (frame A is the middle of the base); phalanx 1 spans
-x = -W .. W, y = 0 .. L1 in frame B (from P1's centre along +y of B);
-phalanx 2 the same with L2 in frame C (from P2's centre). These are the
-rectangles the paper's bounds on the routing points (Sec. III-B) refer to.
+The links are the gripper's own outlines: ``base_outline`` (a polygon in the base frame) and
+each joint's ``outline`` (a polygon in the frame that joint moves), placed by the chain
+(:func:`tendon_model.evaluation.frame_poses`); a link without an outline is not drawn. Every
+route element is drawn by its kind: pulleys as large blue circles, pins as small brown ones
+(a pin of radius 0 as a dot), with the design's values of any design variable (positions,
+radii, joint origins) written into the gripper first.
 
-The tendon is the model's own path (:func:`tendon_model.evaluate`): a straight
-tangent from each element's departure point to the next one's arrival point,
-and an arc on each element from its arrival to its departure point, swept in
-the element's wrap sense (counter-clockwise for CCW, clockwise for CW). A
-pulley whose contact distance is negative has lost the tendon: its arc is
-drawn the short way back (the model's wrap minus 2 pi, a negative wrap) and
-both of its tangents in the warning colour, labelled "contact lost".
+The tendon is the model's own path (:func:`tendon_model.evaluate`): a straight tangent from
+each element's departure point to the next one's arrival point, and an arc on each element
+from its arrival to its departure point, swept in the element's wrap sense
+(counter-clockwise for CCW, clockwise for CW). A pulley whose contact distance is negative
+has lost the tendon: its arc is drawn the short way back (the model's wrap minus 2 pi, a
+negative wrap) and both of its tangents in the warning colour, labelled "contact lost".
+
+The figure's rows are three configurations that exist for any finger: every joint at the
+lower end of its range, the design configuration (``gripper.design_q``), every joint at the
+upper end of its range; each panel's title gives the joint angles by name.
 """
 
 from __future__ import annotations
@@ -25,22 +28,44 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..evaluation import Evaluation, evaluate, frame_poses
+from ..evaluation import Evaluation, element_centres, evaluate, frame_poses
 from ..frames import rotate
 from ..gripper import Gripper
+from .data import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
-__all__ = ["RoutingDrawing", "CONFIGURATIONS", "draw_routing", "routing_figure", "link_outlines"]
-
-CONFIGURATIONS = (
-    ("stretched", np.pi / 2, 0.0),
-    ("both joints pi/4", np.pi / 4, np.pi / 4),
-    ("folded", 0.0, np.pi / 2),
-)
-"""(label, theta1, theta2) of the three rows of the routing figure (rad)."""
+__all__ = [
+    "RoutingDrawing",
+    "routing_configurations",
+    "draw_routing",
+    "routing_figure",
+    "link_outlines",
+    "drawing_scale",
+]
 
 TENDON_COLOUR = "#111111"
+LINK_COLOURS = {"face": "#e8e8e8", "edge": "#555555"}
+PULLEY_COLOURS = {"face": "#cfe0f3", "edge": "#2f4f6f"}
+PIN_COLOURS = {"face": "#f3e3c3", "edge": "#7a5a1a"}
 TWO_PI = 2 * np.pi
+
+
+def routing_configurations(gripper: Gripper) -> tuple[tuple[str, np.ndarray], ...]:
+    """``(label, q)`` of the routing figure's rows (q in rad, one angle per joint).
+
+    Every joint at the lower end of its range, the design configuration, every joint at the
+    upper end; a configuration equal to an earlier one is left out.
+    """
+    rows = (
+        ("every joint at its lower end", np.asarray(gripper.q_lower, dtype=float)),
+        ("design configuration", np.asarray(gripper.design_q, dtype=float)),
+        ("every joint at its upper end", np.asarray(gripper.q_upper, dtype=float)),
+    )
+    out = []
+    for label, q in rows:
+        if not any(np.array_equal(q, kept) for _, kept in out):
+            out.append((label, q))
+    return tuple(out)
 
 
 @dataclass
@@ -51,8 +76,13 @@ class RoutingDrawing:
     ----------
     evaluation : Evaluation
         The model's evaluation at this configuration (scalar shape).
+    q : ndarray (n_joints,)
+        The joint angles drawn (rad).
+    outlines : dict of str to ndarray (k, 2)
+        The link polygons drawn, keyed by frame (the base frame, then each joint's), in the
+        base frame (mm).
     segments : list of ndarray (2, 2)
-        Straight tangents in route order, ``[departure[i], arrival[i + 1]]`` (frame A, mm).
+        Straight tangents in route order, ``[departure[i], arrival[i + 1]]`` (base frame, mm).
     arcs : dict of str to ndarray (n, 2)
         The arc drawn on each wrapped element, from its arrival to its departure point.
     lost_contact : tuple of str
@@ -62,6 +92,8 @@ class RoutingDrawing:
     """
 
     evaluation: Evaluation
+    q: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    outlines: dict[str, np.ndarray] = field(default_factory=dict)
     segments: list[np.ndarray] = field(default_factory=list)
     arcs: dict[str, np.ndarray] = field(default_factory=dict)
     lost_contact: tuple[str, ...] = ()
@@ -74,23 +106,31 @@ def _unit(v) -> np.ndarray:
     return np.asarray(v) / norm if norm > 1e-12 else np.array([1.0, 0.0])
 
 
-def link_outlines(gripper: Gripper, theta1: float, theta2: float) -> dict[str, np.ndarray]:
-    """Corner points (4, 2) in frame A (mm) of the base and the two phalanges (see module notes)."""
-    w = gripper.width
-    frames = frame_poses(gripper, theta1, theta2)
-    half = gripper.base_length / 2
-    base = np.array([[-half, -w], [half, -w], [half, w], [-half, w]])
+def drawing_scale(gripper: Gripper) -> float:
+    """A length typical of the finger (mm): its longest joint offset (a link's length), for the
+    sizes of drawn furniture (frame axes, the actuator lead, margins)."""
+    offsets = [float(np.hypot(j.x, j.y)) for j in gripper.joints]
+    radii = [e.radius for e in gripper.route.elements]
+    return max(offsets + [4.0 * max(radii + [1.0])])
 
-    def rect(length, frame):
-        origin, angle = frames[frame]
-        local = np.array([[-w, 0.0], [w, 0.0], [w, length], [-w, length]])
-        return origin + rotate(angle, local)
 
-    return {
-        "base": base,
-        "phalanx 1": rect(gripper.phalanx1_length, "B"),
-        "phalanx 2": rect(gripper.phalanx2_length, "C"),
-    }
+def link_outlines(gripper: Gripper, design, q) -> dict[str, np.ndarray]:
+    """The link polygons in the base frame (mm), keyed by frame: the base's ``base_outline``,
+    then each joint's ``outline`` placed by the chain at joint angles ``q`` (rad).
+
+    ``design`` (``(n_variables,)``) matters where a design variable moves a joint's origin.
+    Links without an outline are left out.
+    """
+    design = np.asarray(design, dtype=float)
+    poses = frame_poses(gripper, design, np.asarray(q, dtype=float))
+    out = {}
+    if gripper.base_outline:
+        out[gripper.base_frame] = np.array(gripper.base_outline, dtype=float)
+    for joint in gripper.joints:
+        if joint.outline:
+            ox, oy, angle = (float(v) for v in poses[joint.frame])
+            out[joint.frame] = np.array([ox, oy]) + rotate(angle, np.array(joint.outline, dtype=float))
+    return out
 
 
 def _arc(centre, radius, start_point, sweep, n=None) -> np.ndarray:
@@ -127,8 +167,7 @@ def draw_routing(
     ax,
     gripper: Gripper,
     design,
-    theta1: float,
-    theta2: float,
+    q,
     *,
     title: str | None = None,
     label_wraps: bool = True,
@@ -139,46 +178,53 @@ def draw_routing(
     Parameters
     ----------
     ax : matplotlib Axes
-        Drawn with equal aspect, in mm of frame A.
+        Drawn with equal aspect, in mm of the base frame.
     gripper : Gripper
-    design : array_like, shape (8,)
-        Routing-point positions (mm), in the order of ``tendon_model.VARIABLES``.
-    theta1, theta2 : float
-        Joint angles (rad).
+    design : array_like, shape (n_variables,)
+        Values of the design variables, in the order of ``gripper.variable_names``.
+    q : array_like, shape (n_joints,)
+        Joint angles (rad), in chain order.
     title : str, optional
     label_wraps : bool
-        Write each element's wrap angle next to it.
+        Write each element's wrap angle (rad) next to it.
     show_frames : bool
-        Draw frames A, B and C as small axes.
+        Draw every frame (the base's and each joint's) as small axes.
 
     Returns
     -------
     RoutingDrawing
-        The evaluation, the straight segments and arcs drawn (mm, frame A) and the artists.
+        The evaluation, the links, straight segments and arcs drawn (mm, base frame) and the artists.
     """
     design = np.asarray(design, dtype=float)
-    ev = evaluate(gripper, design, float(theta1), float(theta2))
-    elements = gripper.route.elements
-    drawing = RoutingDrawing(evaluation=ev, artists={k: [] for k in ("tendon", "lost", "links", "circles", "labels")})
+    q = np.asarray(q, dtype=float)
+    ev = evaluate(gripper, design, q)
+    # The design's values written into the gripper: the radii (and positions) the model used.
+    drawn = gripper.with_design(design)
+    elements = drawn.route.elements
+    scale = drawing_scale(drawn)
+    drawing = RoutingDrawing(
+        evaluation=ev, q=q, artists={k: [] for k in ("tendon", "lost", "links", "circles", "labels")}
+    )
 
-    for corners in link_outlines(gripper, theta1, theta2).values():
-        patch = Polygon(corners, closed=True, facecolor="#e8e8e8", edgecolor="#555555", lw=0.8, zorder=1)
+    drawing.outlines = link_outlines(gripper, design, q)
+    for corners in drawing.outlines.values():
+        patch = Polygon(
+            corners, closed=True, facecolor=LINK_COLOURS["face"], edgecolor=LINK_COLOURS["edge"], lw=0.8, zorder=1
+        )
         ax.add_patch(patch)
         drawing.artists["links"].append(patch)
 
-    centres = ev.centres
+    centres = element_centres(gripper, design, q)
     for element, centre in zip(elements, centres, strict=True):
-        is_pulley = element.kind == "pulley"
-        circle = Circle(
-            centre,
-            element.radius,
-            facecolor="#cfe0f3" if is_pulley else "#f3e3c3",
-            edgecolor="#2f4f6f" if is_pulley else "#7a5a1a",
-            lw=0.8,
-            zorder=2,
-        )
-        ax.add_patch(circle)
-        drawing.artists["circles"].append(circle)
+        colours = PULLEY_COLOURS if element.kind == "pulley" else PIN_COLOURS
+        if element.radius > 0:
+            artist = Circle(
+                centre, element.radius, facecolor=colours["face"], edgecolor=colours["edge"], lw=0.8, zorder=2
+            )
+            ax.add_patch(artist)
+        else:
+            (artist,) = ax.plot(*centre, marker="o", ms=3, color=colours["edge"], ls="", zorder=2)
+        drawing.artists["circles"].append(artist)
 
     if not bool(ev.valid):
         # No tangent path exists (a pin overlaps its neighbour): say so instead of drawing nonsense.
@@ -186,7 +232,7 @@ def draw_routing(
             ax.text(
                 0.5,
                 0.5,
-                "no tendon path\n(pins overlap)",
+                "no tendon path\n(an element overlaps the next)",
                 transform=ax.transAxes,
                 ha="center",
                 color=WARNING_COLOUR,
@@ -194,20 +240,24 @@ def draw_routing(
                 zorder=8,
             )
         )
-        _finish(ax, title)
+        _finish(ax, title, gripper.base_frame)
         return drawing
 
-    pulleys = gripper.route.pulley_indices
+    pulleys = list(drawn.route.pulley_indices)
     lost = {pulleys[k] for k in range(len(pulleys)) if ev.contact[k] < 0}
     drawing.lost_contact = tuple(elements[i].name for i in sorted(lost))
 
-    # Lead from the actuator: the tendon enters RP0 travelling in +y of frame A (route's entry angle 0).
+    # Lead from the actuator: the tendon arrives at the first element's entry point travelling
+    # along that element's tangent in its wrap sense (the route's entry angle, base frame).
     entry = ev.arrival[0]
-    lead = np.array([entry - np.array([0.0, 2.5 * gripper.width]), entry])
+    a = drawn.route.entry_angle
+    travel = elements[0].sense * np.array([-np.sin(a), np.cos(a)])
+    lead = np.array([entry - 0.5 * scale * travel, entry])
     (line,) = ax.plot(lead[:, 0], lead[:, 1], color=TENDON_COLOUR, lw=1.4, ls=(0, (4, 2)), zorder=4)
     drawing.artists["tendon"].append(line)
 
     n = len(elements)
+    n_lost_labels = 0
     for i, element in enumerate(elements):
         centre, radius = centres[i], element.radius
         wrap = float(ev.wrap[i])
@@ -245,9 +295,8 @@ def draw_routing(
             away = _unit(centre - ev.arrival[i])
         else:
             away = np.array([1.0, 0.0])
-        if element.kind == "pin":
-            others = [centres[j] for j in pulleys]
-            nearest = min(others, key=lambda p: np.hypot(*(p - centre)))
+        if element.kind == "pin" and pulleys:
+            nearest = min((centres[j] for j in pulleys), key=lambda p: np.hypot(*(p - centre)))
             away = _unit(away + _unit(centre - nearest))
         shown = wrap - TWO_PI if is_lost else wrap
         text = element.name
@@ -255,7 +304,7 @@ def draw_routing(
             text += " (end)"
         elif label_wraps and not is_lost:
             text += f" {shown:.2f}" + (" rad" if element.kind == "pulley" else "")
-        if text and not is_lost:  # a lost pulley's name goes with its warning below
+        if not is_lost:  # a lost pulley's name goes with its warning below
             drawing.artists["labels"].append(
                 ax.annotate(
                     text,
@@ -267,7 +316,6 @@ def draw_routing(
                     fontsize=7,
                     zorder=7,
                     annotation_clip=True,
-                    color=WARNING_COLOUR if is_lost else "black",
                 )
             )
         if is_lost:
@@ -276,8 +324,8 @@ def draw_routing(
                 ax.annotate(
                     f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\nwrap {shown:.2f} rad)",
                     xy=centre + np.array([radius, 0.0]),
-                    # In the lower-right corner, over the base: inside the axes whatever the pose.
-                    xytext=(0.97, 0.03),
+                    # In the lower-right corner, stacked if several pulleys lost the tendon.
+                    xytext=(0.97, 0.03 + 0.2 * n_lost_labels),
                     textcoords="axes fraction",
                     ha="right",
                     va="bottom",
@@ -289,35 +337,52 @@ def draw_routing(
                     arrowprops={"arrowstyle": "-", "color": WARNING_COLOUR, "lw": 0.8},
                 )
             )
+            n_lost_labels += 1
 
     if show_frames:
-        for name, (origin, angle) in frame_poses(gripper, theta1, theta2).items():
-            drawing.artists["labels"].extend(_draw_frame(ax, origin, angle, name, 0.8 * gripper.width))
+        for name, (ox, oy, angle) in frame_poses(gripper, design, q).items():
+            origin = np.array([float(ox), float(oy)])
+            drawing.artists["labels"].extend(_draw_frame(ax, origin, float(angle), name, scale / 6))
 
-    _finish(ax, title)
+    _finish(ax, title, gripper.base_frame)
     return drawing
 
 
-def _finish(ax, title):
+def _finish(ax, title, base_frame):
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x in frame A (mm)")
-    ax.set_ylabel("y in frame A (mm)")
+    ax.set_xlabel(f"x in base frame {base_frame} (mm)")
+    ax.set_ylabel(f"y in base frame {base_frame} (mm)")
     if title:
         ax.set_title(title)
 
 
+def _extent(gripper: Gripper, designs, q, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """Lower-left and upper-right corners (mm) of a box holding every link and element of every
+    design at ``q``, with ``margin`` around it."""
+    points = []
+    for design in designs:
+        outlines = link_outlines(gripper, design, q)
+        points.extend(outlines.values())
+        centres = element_centres(gripper, np.asarray(design, dtype=float), q)
+        radii = np.array([e.radius for e in gripper.with_design(design).route.elements])
+        points.extend([centres - radii[:, None], centres + radii[:, None]])
+    corners = np.concatenate(points)
+    return corners.min(axis=0) - margin, corners.max(axis=0) + margin
+
+
 @styled
-def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, configurations=CONFIGURATIONS):
-    """Designs side by side (columns) at the stretched, pi/4 and folded configurations (rows).
+def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, configurations=None):
+    """Designs side by side (columns) at the configurations of :func:`routing_configurations` (rows).
 
     Parameters
     ----------
     gripper : Gripper
-    designs : dict of str to ndarray (8,)
-        Column title -> design (mm), e.g. initial, paper's optimum, our best.
+    designs : dict of str to ndarray (n_variables,)
+        Column title -> design, e.g. the initial design, the gripper's named designs, our best.
     path_stem : path
         Written as ``<stem>.png`` and ``<stem>.svg``.
-    configurations : sequence of (label, theta1, theta2)
+    configurations : sequence of (label, q), optional
+        Rows: a label and joint angles (rad, one per joint); default :func:`routing_configurations`.
 
     Returns
     -------
@@ -325,14 +390,15 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
     drawings : list of list of RoutingDrawing
         ``drawings[row][column]``.
     """
+    configurations = routing_configurations(gripper) if configurations is None else tuple(configurations)
     nrows, ncols = len(configurations), len(designs)
+    margin = drawing_scale(gripper) / 6
     # Each row (one configuration) gets its own box, shared by its designs so they compare at one
     # scale; row heights follow the boxes' aspect so no panel is mostly empty.
     boxes = []
-    for _, t1, t2 in configurations:
-        corners = np.concatenate(list(link_outlines(gripper, t1, t2).values()))
-        lo, hi = corners.min(axis=0) - 8.0, corners.max(axis=0) + 8.0
-        # A stretched finger is long and flat: give its row room for the labels above and below.
+    for _, q in configurations:
+        lo, hi = _extent(gripper, list(designs.values()), np.asarray(q, dtype=float), margin)
+        # A long flat finger: give its row room for the labels above and below.
         pad = max(0.0, 0.5 * (hi[0] - lo[0]) - (hi[1] - lo[1])) / 2
         boxes.append((lo - np.array([0.0, pad]), hi + np.array([0.0, pad])))
     ratios = [(hi[1] - lo[1]) / (hi[0] - lo[0]) for lo, hi in boxes]
@@ -340,37 +406,38 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
     # Height: the axes' own width (the panel less its tick labels) times the box aspect, plus titles.
     fig, axes = new_figure(
         panel_width * ncols,
-        sum((panel_width - 0.7) * r + 1.0 for r in ratios) + 0.5,
+        sum((panel_width - 0.7) * r + 1.15 for r in ratios) + 0.5,
         nrows,
         ncols,
         gridspec_kw={"height_ratios": ratios},
     )
     drawings = []
-    for r, (label, t1, t2) in enumerate(configurations):
+    for r, (label, q) in enumerate(configurations):
         row = []
         lo, hi = boxes[r]
         for c, (name, design) in enumerate(designs.items()):
             ax = axes[r, c]
-            d = draw_routing(ax, gripper, design, t1, t2, label_wraps=True)
+            d = draw_routing(ax, gripper, design, q, label_wraps=True)
             fte = float(d.evaluation.fte)
-            ax.set_title(
-                f"{name}\n{label} (theta1 = {np.degrees(t1):.0f}, theta2 = {np.degrees(t2):.0f} deg): FTE = {fte:.3f}",
-                fontsize=8.5,
-            )
+            ax.set_title(f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}", fontsize=8.5)
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
             ax.set_aspect("equal", adjustable="box")
             row.append(d)
         drawings.append(row)
+    pulley, pin = PULLEY_COLOURS, PIN_COLOURS
     handles = [
         Line2D([], [], color=TENDON_COLOUR, lw=1.6, label="tendon (tangents and wraps)"),
         Line2D([], [], color=WARNING_COLOUR, lw=2.0, ls=(0, (2, 1)), label="contact lost (D < 0)"),
-        Line2D([], [], marker="o", ls="", mfc="#cfe0f3", mec="#2f4f6f", ms=9, label="pulley (wrap in rad)"),
-        Line2D([], [], marker="o", ls="", mfc="#f3e3c3", mec="#7a5a1a", ms=5, label="routing pin (wrap in rad)"),
+        Line2D([], [], marker="o", ls="", mfc=pulley["face"], mec=pulley["edge"], ms=9, label="pulley (wrap in rad)"),
+        Line2D([], [], marker="o", ls="", mfc=pin["face"], mec=pin["edge"], ms=5, label="routing pin (wrap in rad)"),
         Line2D([], [], color="#c44e52", lw=1, label="frame x axis"),
         Line2D([], [], color="#55a868", lw=1, label="frame y axis"),
     ]
     fig.legend(handles=handles, loc="outside lower center", ncols=6, frameon=False)
-    fig.suptitle("Tendon routing drawn to scale (frame A, mm; one scale per row) at three joint configurations")
+    fig.suptitle(
+        f"Tendon routing of gripper '{gripper.name}' drawn to scale (base frame {gripper.base_frame}, mm; "
+        f"one scale per row) at {nrows} joint configurations"
+    )
     files = save_figure(fig, Path(path_stem))
     return files, drawings

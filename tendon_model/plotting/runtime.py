@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..studies.compare import first_hits
 from .convergence import evaluation_grid
+from .stored import first_hits
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
 __all__ = ["runtimes", "runtime_figure"]
@@ -24,7 +24,7 @@ __all__ = ["runtimes", "runtime_figure"]
 def runtimes(generations: pd.DataFrame, target: float) -> pd.DataFrame:
     """Evaluations each run needed to reach ``target`` (NaN if never), with its algorithm.
 
-    The first hits come from :func:`tendon_model.studies.compare.first_hits`, as in the table.
+    The first hits come from the comparison's own ``first_hits`` (via :mod:`.stored`), as in the table.
     """
     algorithms = generations.groupby("task_id", sort=True)["algorithm"].first()
     hits = first_hits(generations, target).reindex(algorithms.index).astype(float)

@@ -1,9 +1,9 @@
-"""Small synthetic stored results, following ``results/README.md`` exactly.
+"""Small synthetic stored results, following the results files' schema exactly.
 
-For the tests and for trying the figures without running a study: each
-"run" is a random search around the paper's designs, evaluated with the real
-model, so every number in the files is consistent with the model (costs,
-FTE, contact margins), only the optimiser is fake.
+For the tests and for trying the figures without running a study: each "run" is a random
+search around the gripper's initial design, evaluated with the real model, so every number
+in the files is consistent with the model (costs, FTE, stroke extremes, contact margins);
+only the optimiser is fake. The files carry the gripper in their metadata, as a study's do.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..cost import design_objectives
-from ..gripper import VARIABLES, paper_gripper
+from ..cost import design_objectives, stroke_extremes
+from ..gripper_files import load_gripper
 from ..io import write_parquet_atomic
-from ..studies.algorithms import stroke_summary
+from .stored import gripper_metadata, result_columns
 
 __all__ = ["write_sample_results"]
 
@@ -29,7 +29,7 @@ def write_sample_results(
     seeds=(1, 2, 3),
     generations: int = 12,
     population: int = 16,
-    preset: str = "paper",
+    gripper="paper",
 ) -> Path:
     """Write ``<results>/<study>/{runs,generations,pareto}.parquet`` from a fake random search.
 
@@ -43,62 +43,48 @@ def write_sample_results(
     seeds : sequence of int
     generations, population : int
         Size of each fake run.
-    preset : str
+    gripper : Gripper, dict, shipped name or .toml path
+        The gripper the results are computed with (and stored with); default ``"paper"``.
 
     Returns
     -------
     Path
         The study folder.
     """
-    gripper = paper_gripper(preset)
+    gripper = load_gripper(gripper)
+    names = list(gripper.variable_names)
     lower, upper = np.asarray(gripper.lower), np.asarray(gripper.upper)
     folder = Path(results) / study
     runs, gens, pareto = [], [], []
     for algorithm in algorithms:
         for seed in seeds:
-            rng = np.random.default_rng(abs(hash((algorithm, seed))) % 2**32)
+            # deterministic across processes (hash() of a str is not)
+            rng = np.random.default_rng([int(seed), *algorithm.encode()])
             task = f"{algorithm}-{seed}"
-            centre = np.clip(np.asarray(gripper.initial_design), lower, upper)
-            best_cost, best, best_fte = np.inf, centre, np.nan
+            key = {"study": study, "task_id": task, "algorithm": algorithm, "seed": int(seed)}
+            best = np.clip(np.asarray(gripper.initial_design), lower, upper)
+            best_cost, best_fte = np.inf, np.nan
             pool, evals = [], 0
             for g in range(1, generations + 1):
                 spread = (upper - lower) * 0.25 * (1 - g / (generations + 1))
-                designs = np.clip(best + rng.normal(size=(population, 8)) * spread, lower, upper)
+                designs = np.clip(best + rng.normal(size=(population, len(names))) * spread, lower, upper)
                 obj = design_objectives(gripper, designs)
-                evals += population * 5
+                evals += population
                 k = int(np.argmin(obj.cost))
                 if obj.cost[k] < best_cost:
                     best_cost, best, best_fte = float(obj.cost[k]), designs[k], float(obj.fte[k])
                 pool.append((designs, obj))
-                gens.append(
-                    {
-                        "study": study,
-                        "task_id": task,
-                        "algorithm": algorithm,
-                        "seed": seed,
-                        "generation": g,
-                        "n_evals": evals,
-                        "best_cost": best_cost,
-                        "best_fte": best_fte,
-                    }
-                )
-            fte_min, contact_min = stroke_summary(gripper, best)
-            row = {
-                "study": study,
-                "task_id": task,
-                "algorithm": algorithm,
-                "seed": np.int64(seed),
-                "problem": "bi" if algorithm == "nsga2" else "single",
-                "preset": preset,
-                "theta1": gripper.design_theta1,
-                "theta2": gripper.design_theta2,
-                "options": json.dumps({"population": population}),
-                "budget": np.int64(evals),
-                "n_evals": np.int64(evals),
-            }
-            row.update(dict(zip(VARIABLES, best, strict=True)))
-            row.update(
+                gens.append({**key, "generation": g, "n_evals": evals, "best_cost": best_cost, "best_fte": best_fte})
+            fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, best))
+            runs.append(
                 {
+                    **key,
+                    "problem": "bi" if algorithm == "nsga2" else "single",
+                    "gripper": gripper.name,
+                    "options": json.dumps({"pop_size": population}),
+                    "budget": evals,
+                    "n_evals": evals,
+                    **dict(zip(names, map(float, best), strict=True)),
                     "best_cost": best_cost,
                     "fte_design": best_fte,
                     "fte_min_stroke": fte_min,
@@ -109,36 +95,33 @@ def write_sample_results(
                     "message": "",
                 }
             )
-            runs.append(row)
             if algorithm == "nsga2":
+                from .pareto import non_dominated
+
                 designs = np.concatenate([d for d, _ in pool])
                 fte = np.concatenate([o.fte for _, o in pool])
                 margin = np.concatenate([o.contact_margin for _, o in pool])
-                from .pareto import non_dominated
-
                 keep = non_dominated(fte, margin)
                 for d, f, m in zip(designs[keep], fte[keep], margin[keep], strict=True):
                     pareto.append(
-                        {
-                            "study": study,
-                            "task_id": task,
-                            "algorithm": algorithm,
-                            "seed": seed,
-                            **dict(zip(VARIABLES, d, strict=True)),
-                            "fte_design": f,
-                            "contact_margin": m,
-                        }
+                        {**key, **dict(zip(names, map(float, d), strict=True)), "fte_design": f, "contact_margin": m}
                     )
     meta = {
         "tendon.version": "sample",
         "tendon.git_commit": "sample",
-        "tendon.preset": json.dumps(gripper.parameters()),
+        **gripper_metadata(gripper),
         "tendon.study": study,
         "tendon.study_sha256": "0" * 64,
     }
-    write_parquet_atomic(folder / "runs.parquet", pd.DataFrame(runs), meta)
-    gens_frame = pd.DataFrame(gens).astype({"seed": "int64", "generation": "int64", "n_evals": "int64"})
-    write_parquet_atomic(folder / "generations.parquet", gens_frame, meta)
+    ints = {"seed": "int64", "budget": "int64", "n_evals": "int64", "generation": "int64"}
+
+    def frame(rows, kind):
+        columns = result_columns(kind, gripper)
+        out = pd.DataFrame(rows, columns=columns)
+        return out.astype({c: t for c, t in ints.items() if c in columns})
+
+    write_parquet_atomic(folder / "runs.parquet", frame(runs, "runs"), meta)
+    write_parquet_atomic(folder / "generations.parquet", frame(gens, "generations"), meta)
     if pareto:
-        write_parquet_atomic(folder / "pareto.parquet", pd.DataFrame(pareto).astype({"seed": "int64"}), meta)
+        write_parquet_atomic(folder / "pareto.parquet", frame(pareto, "pareto"), meta)
     return folder

@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..io import atomic_path  # noqa: E402
+from .stored import LOCAL_ALGORITHMS  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -29,6 +30,7 @@ __all__ = [
     "WARNING_COLOUR",
     "DESIGN_COLOURS",
     "algorithm_colour",
+    "design_colour",
     "new_figure",
     "save_figure",
     "styled",
@@ -49,13 +51,16 @@ ALGORITHM_COLOURS = {
 }
 """One colour per algorithm across every figure, so a reader can follow one algorithm."""
 
-LOCAL_ALGORITHMS = ("slsqp", "slsqp-multistart")
-"""The gradient-based baseline: drawn dashed to set it apart from the global methods."""
+# LOCAL_ALGORITHMS (the study layer's one definition, tendon_model.studies.config): the local
+# baseline is drawn dashed to set it apart from the global methods (multistart SLSQP among them).
 
 WARNING_COLOUR = "#d62728"
 """Lost contact and other warnings."""
 
-DESIGN_COLOURS = {"initial": "#7f7f7f", "paper": "#1f77b4", "best": "#2ca02c"}
+DESIGN_COLOURS = {"initial": "#7f7f7f", "best": "#2ca02c"}
+"""The initial design and our best optimum; the gripper's named designs get :func:`design_colour`."""
+
+NAMED_DESIGN_COLOURS = ("#1f77b4", "#17becf", "#bcbd22", "#e377c2", "#8c564b")
 
 _FALLBACK = plt.rcParams["axes.prop_cycle"].by_key()["color"]
 
@@ -82,6 +87,13 @@ def algorithm_colour(name: str) -> str:
     if name in ALGORITHM_COLOURS:
         return ALGORITHM_COLOURS[name]
     return _FALLBACK[sum(map(ord, name)) % len(_FALLBACK)]
+
+
+def design_colour(name: str, index: int = 0) -> str:
+    """Colour of a reference design: ``"initial"``, ``"best"``, or the ``index``-th named design."""
+    if name in DESIGN_COLOURS:
+        return DESIGN_COLOURS[name]
+    return NAMED_DESIGN_COLOURS[index % len(NAMED_DESIGN_COLOURS)]
 
 
 def styled(func):
