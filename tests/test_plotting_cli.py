@@ -1,16 +1,50 @@
-"""``tendon plot`` and ``tendon report`` end to end on small stored results, and their failures."""
+"""``tendon plot`` and ``tendon report`` end to end on small stored results, and their failures.
+
+The stored results are written by :func:`tendon_model.plotting.sample.write_sample_results`
+(the real model, a fake optimiser), so these tests do not depend on the optimisers.
+"""
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 
 import pandas as pd
 import pytest
 
-from tendon_model.cli import main
+from tendon_model import cli
+from tendon_model.io import write_parquet_atomic
 from tendon_model.plotting.commands import FIGURES
 from tendon_model.plotting.sample import write_sample_results
+from tendon_model.plotting.stored import read_metadata
+
+
+def study_layer_imports() -> bool:
+    try:
+        import tendon_model.studies.commands  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.fixture(autouse=True)
+def plotting_commands_only_mid_migration(monkeypatch):
+    """While issue 8 migrates the other layers, the full command line may not build: then
+    ``tendon`` runs with plotting's commands alone (the same dispatcher and error handling)."""
+    try:
+        cli.build_parser()
+    except ImportError:
+        monkeypatch.setattr(cli, "COMMAND_MODULES", ("tendon_model.plotting.commands",))
+
+
+def main(argv):
+    return cli.main(argv)
+
+
+def rewrite(path, frame):
+    """Replace a results file's table, keeping its metadata (the stored gripper among it)."""
+    write_parquet_atomic(path, frame, read_metadata(path))
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +117,7 @@ def test_missing_study_exits_2(results, capsys):
 @pytest.mark.parametrize("kind, column", [("runs", "fte_design"), ("generations", "best_fte"), ("pareto", "seed")])
 def test_missing_column_exits_2(results, capsys, kind, column):
     path = results / "all" / f"{kind}.parquet"
-    pd.read_parquet(path).drop(columns=[column]).to_parquet(path)
+    rewrite(path, pd.read_parquet(path).drop(columns=[column]))
     assert main(["plot", "--results", str(results)]) == 2
     err = capsys.readouterr().err
     assert "'all'" in err and column in err and f"{kind}.parquet" in err
@@ -109,9 +143,17 @@ def test_default_study_is_every_study_without_all(results, capsys):
     assert "convergence.png" in figure_files(results)
 
 
-def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
-    import json
+def test_runtime_figure_uses_the_stored_targets(results, capsys):
+    # compare.parquet as `tendon compare` writes it: its targets in the metadata
+    meta = {**read_metadata(results / "all" / "runs.parquet"), "tendon.compare.targets": json.dumps([0.61, 0.64])}
+    write_parquet_atomic(results / "compare.parquet", pd.DataFrame({"algorithm": ["ga"]}), meta)
+    assert main(["plot", "--results", str(results), "--only", "runtime"]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    assert manifest["figures"]["runtime"]["targets"] == [0.61, 0.64]
 
+
+@pytest.mark.skipif(not study_layer_imports(), reason="the study layer is being migrated (issue 8)")
+def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
     assert main(["compare", "--results", str(results), "--targets", "0.6,0.65"]) == 0
     assert main(["plot", "--results", str(results), "--only", "runtime"]) == 0
     manifest = json.loads((results / "figures" / "figures.json").read_text())
@@ -120,10 +162,66 @@ def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
 
 def test_empty_generations_exits_2_before_any_figure(results, capsys):
     path = results / "all" / "generations.parquet"
-    pd.read_parquet(path).iloc[:0].to_parquet(path)
+    rewrite(path, pd.read_parquet(path).iloc[:0])
     assert main(["plot", "--results", str(results)]) == 2
     err = capsys.readouterr().err
     assert "'all'" in err and "generations.parquet has no rows" in err
+    assert figure_files(results) == []
+
+
+def test_preset_is_gone(results, capsys):
+    # the gripper comes from the stored results: there is nothing to choose
+    assert main(["plot", "--results", str(results), "--preset", "paper"]) == 2
+    assert "--preset" in capsys.readouterr().err
+    assert figure_files(results) == []
+
+
+def test_manifest_and_report_describe_the_stored_gripper(results):
+    assert main(["plot", "--results", str(results), "--only", "routing,surfaces"]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    gripper = manifest["gripper"]
+    assert gripper["name"] == "paper" and gripper["joints"] == ["theta1", "theta2"]
+    assert gripper["sha256"] == read_metadata(results / "all" / "runs.parquet")["tendon.gripper_sha256"]
+    routing = manifest["figures"]["routing"]
+    assert [label for label, _ in routing["configurations"]] == [
+        "every joint at its lower end",
+        "design configuration",
+        "every joint at its upper end",
+    ]
+    assert routing["configurations"][0][1] == "(theta1, theta2) = (0, 0) deg"
+    assert manifest["figures"]["surfaces"]["pairs"] == [["theta1", "theta2"]]
+    assert set(manifest["figures"]["surfaces"]["extremes"]) >= {"initial design", "paper-optimum"}
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "gripper `paper`" in report
+    assert "design configuration, where the FTE is optimised, is q = (theta1, theta2) = (45, 45) deg" in report
+
+
+def test_surface_joints_option(results, capsys):
+    assert main(["plot", "--results", str(results), "--only", "surfaces", "--surface-joints", "theta2,theta1"]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    assert manifest["figures"]["surfaces"]["pairs"] == [["theta2", "theta1"]]
+    shutil.rmtree(results / "figures")
+    for bad in ("theta1,nope", "theta1", "theta1,theta1"):
+        assert main(["plot", "--results", str(results), "--surface-joints", bad]) == 2
+        assert capsys.readouterr().err.strip()
+        assert figure_files(results) == []
+
+
+def test_results_of_two_grippers_exit_2(results, capsys):
+    write_sample_results(results, "other", algorithms=("ga",), seeds=(1,), generations=2, gripper="p1-on-axis")
+    assert main(["plot", "--results", str(results), "--study", "all,other"]) == 2
+    err = capsys.readouterr().err
+    assert "'paper'" in err and "'p1-on-axis'" in err and "--study" in err
+    assert figure_files(results) == []
+    assert main(["plot", "--results", str(results), "--study", "other", "--only", "routing"]) == 0
+
+
+def test_results_without_a_gripper_exit_2(results, capsys):
+    path = results / "all" / "runs.parquet"
+    write_parquet_atomic(path, pd.read_parquet(path), {"tendon.study": "all"})
+    assert main(["plot", "--results", str(results)]) == 2
+    assert "carries no gripper" in capsys.readouterr().err
     assert figure_files(results) == []
 
 

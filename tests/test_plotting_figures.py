@@ -57,10 +57,15 @@ def check_files(files, size_inches):
 
 def test_routing_figure(stored, sizes, tmp_path):
     gripper = paper_gripper()
-    designs = {"initial": gripper.initial_design, "paper": gripper.paper_optimum}
+    designs = {"initial": gripper.initial_design, "paper": gripper.design("paper-optimum")}
     files, drawings = routing.routing_figure(gripper, designs, tmp_path / "routing")
     check_files(files, sizes[-1])
     assert len(drawings) == 3 and len(drawings[0]) == 2
+    for row, (_, q) in zip(drawings, routing.routing_configurations(gripper), strict=True):
+        for drawing in row:
+            np.testing.assert_array_equal(drawing.q, q)
+    # The paper's optimum loses P1 with the first joint at its lower end (0), never at its upper end.
+    assert drawings[0][1].lost_contact == ("P1",) and drawings[2][1].lost_contact == ()
 
 
 def test_convergence_figure(stored, sizes, tmp_path):
@@ -80,12 +85,34 @@ def test_convergence_clips_infeasible_costs(stored, sizes, tmp_path):
 
 def test_surface_figure(stored, sizes, tmp_path):
     gripper = paper_gripper()
-    designs = {"initial": gripper.initial_design, "paper": gripper.paper_optimum}
-    files, extremes = surfaces.fte_surface_figure(gripper, designs, tmp_path / "surfaces", n=21)
+    designs = {"initial": gripper.initial_design, "paper": gripper.design("paper-optimum")}
+    files, panels = surfaces.fte_surface_figure(gripper, designs, tmp_path / "surfaces", n=21)
     check_files(files, sizes[-1])
+    # Two joints: one row (the only pair), one panel per design.
+    assert [[p.design for p in row] for row in panels] == [["initial", "paper"]]
+    extremes = surfaces.surface_extremes(p for row in panels for p in row)
     # The paper's Figs. 7 and 8: lowest FTE of the initial design ~0.61, of the optimum ~0.76.
     assert extremes["initial"][0] == pytest.approx(0.614, abs=0.01)
     assert extremes["paper"][0] == pytest.approx(0.760, abs=0.01)
+    # Lost contact (the optimum's P1 near the first joint's lower end) is hatched; the initial design keeps it.
+    initial, paper = panels[0]
+    assert initial.in_contact.all() and initial.hatching is None
+    assert not paper.in_contact.all() and paper.hatching is not None
+
+
+def test_convergence_names_the_design_configuration(stored, sizes, tmp_path, monkeypatch):
+    titles = []
+    original = convergence.save_figure
+
+    def keep_titles(fig, stem):
+        titles.extend(ax.get_title() for ax in fig.axes)
+        return original(fig, stem)
+
+    monkeypatch.setattr(convergence, "save_figure", keep_titles)
+    convergence.convergence_figure(
+        stored["generations"], tmp_path / "convergence", configuration="(theta1, theta2) = (45, 45) deg"
+    )
+    assert "FTE at the design configuration (theta1, theta2) = (45, 45) deg" in titles
 
 
 def test_pareto_figure(stored, sizes, tmp_path):

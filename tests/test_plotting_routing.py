@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tendon_model import evaluate, paper_gripper
-from tendon_model.plotting.routing import draw_routing, link_outlines
+from tendon_model.plotting.routing import draw_routing, link_outlines, routing_configurations
 from tendon_model.plotting.style import new_figure
 
 CONFIGS = [(np.pi / 2, 0.0), (np.pi / 4, np.pi / 4), (0.0, np.pi / 2), (0.3, 1.1)]
@@ -26,12 +26,12 @@ def ax():
     plt.close(fig)
 
 
-@pytest.mark.parametrize("theta1, theta2", CONFIGS)
-@pytest.mark.parametrize("which", ["initial_design", "paper_optimum"])
-def test_segments_join_the_model_tangent_points(ax, gripper, which, theta1, theta2):
-    design = getattr(gripper, which)
-    drawing = draw_routing(ax, gripper, design, theta1, theta2)
-    ev = evaluate(gripper, design, theta1, theta2)
+@pytest.mark.parametrize("q", CONFIGS)
+@pytest.mark.parametrize("which", ["initial", "paper-optimum"])
+def test_segments_join_the_model_tangent_points(ax, gripper, which, q):
+    design = gripper.design(which)
+    drawing = draw_routing(ax, gripper, design, q)
+    ev = evaluate(gripper, design, q)
     n = len(ev.names)
     assert len(drawing.segments) == n - 1
     for i, seg in enumerate(drawing.segments):
@@ -44,11 +44,11 @@ def test_segments_join_the_model_tangent_points(ax, gripper, which, theta1, thet
         assert any(len(e) == 2 and np.allclose(e, seg) for e in ends)
 
 
-@pytest.mark.parametrize("theta1, theta2", CONFIGS)
-def test_arcs_on_circles_in_wrap_sense(ax, gripper, theta1, theta2):
+@pytest.mark.parametrize("q", CONFIGS)
+def test_arcs_on_circles_in_wrap_sense(ax, gripper, q):
     design = gripper.initial_design
-    drawing = draw_routing(ax, gripper, design, theta1, theta2)
-    ev = evaluate(gripper, design, theta1, theta2)
+    drawing = draw_routing(ax, gripper, design, q)
+    ev = evaluate(gripper, design, q)
     for i, element in enumerate(gripper.route.elements[:-1]):
         arc = drawing.arcs.get(element.name)
         if arc is None:
@@ -68,7 +68,7 @@ def test_arcs_on_circles_in_wrap_sense(ax, gripper, theta1, theta2):
 
 
 def test_segments_are_tangent(ax, gripper):
-    drawing = draw_routing(ax, gripper, gripper.initial_design, np.pi / 4, np.pi / 4)
+    drawing = draw_routing(ax, gripper, gripper.initial_design, gripper.design_q)
     ev = drawing.evaluation
     elements = gripper.route.elements
     for i, seg in enumerate(drawing.segments):
@@ -81,23 +81,43 @@ def test_segments_are_tangent(ax, gripper):
 
 def test_lost_contact_is_marked(ax, gripper):
     # Under the calibrated preset the paper's optimum loses P1 at the folded end (model-notes.md).
-    drawing = draw_routing(ax, gripper, gripper.paper_optimum, 0.0, np.pi / 2)
+    drawing = draw_routing(ax, gripper, gripper.design("paper-optimum"), (0.0, np.pi / 2))
     assert drawing.lost_contact == ("P1",)
     assert drawing.artists["lost"], "lost contact must be drawn in the warning colour"
     texts = [t.get_text() for t in drawing.artists["labels"] if hasattr(t, "get_text")]
     assert any("contact lost" in t for t in texts)
-    kept = draw_routing(ax, gripper, gripper.initial_design, 0.0, np.pi / 2)
+    kept = draw_routing(ax, gripper, gripper.initial_design, (0.0, np.pi / 2))
     assert kept.lost_contact == () and not kept.artists["lost"]
 
 
 def test_outlines_follow_the_frames(gripper):
-    outlines = link_outlines(gripper, np.pi / 2, 0.0)
-    # Stretched: phalanx 1 runs from P1 along -x of frame A for L1, phalanx 2 continues it.
-    p1 = outlines["phalanx 1"]
-    np.testing.assert_allclose(p1[:, 0].min(), gripper.p1_x - gripper.phalanx1_length, atol=1e-9)
-    p2 = outlines["phalanx 2"]
-    np.testing.assert_allclose(
-        p2[:, 0].min(), gripper.p1_x - gripper.phalanx1_length - gripper.phalanx2_length, atol=1e-9
-    )
-    base = outlines["base"]
-    assert base[:, 0].min() == -gripper.base_length / 2 and base[:, 1].max() == gripper.width
+    outlines = link_outlines(gripper, gripper.initial_design, (np.pi / 2, 0.0))
+    first, second = gripper.joints
+    length = max(y for _, y in first.outline)
+    # Stretched: phalanx 1 runs from its joint along -x of the base frame, phalanx 2 continues it.
+    assert set(outlines) == {"A", "B", "C"}
+    np.testing.assert_allclose(outlines["B"][:, 0].min(), first.x - length, atol=1e-9)
+    np.testing.assert_allclose(outlines["C"][:, 0].min(), first.x - second.y - length, atol=1e-9)
+    np.testing.assert_array_equal(outlines["A"], np.array(gripper.base_outline))
+
+
+def test_every_link_is_drawn(ax, gripper):
+    drawing = draw_routing(ax, gripper, gripper.initial_design, gripper.design_q)
+    assert len(drawing.artists["links"]) == len(drawing.outlines) == 1 + gripper.n_joints
+    for patch, corners in zip(drawing.artists["links"], drawing.outlines.values(), strict=True):
+        np.testing.assert_allclose(patch.get_xy()[: len(corners)], corners)
+
+
+def test_rows_are_the_stroke_ends_and_the_design_configuration(gripper):
+    rows = routing_configurations(gripper)
+    assert [label for label, _ in rows] == [
+        "every joint at its lower end",
+        "design configuration",
+        "every joint at its upper end",
+    ]
+    np.testing.assert_array_equal(rows[0][1], gripper.q_lower)
+    np.testing.assert_array_equal(rows[1][1], gripper.design_q)
+    np.testing.assert_array_equal(rows[2][1], gripper.q_upper)
+    # A design configuration at one end of the stroke is not drawn twice.
+    at_end = gripper.replace(design_q=tuple(gripper.q_lower))
+    assert len(routing_configurations(at_end)) == 2

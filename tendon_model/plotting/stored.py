@@ -148,7 +148,10 @@ else:
             frame = pd.read_parquet(path)
         except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
             raise ResultsError(f"study {study!r}: {path} is unreadable ({type(exc).__name__}: {exc})") from None
-        gripper = stored_gripper(path)
+        try:
+            gripper = stored_gripper(path)
+        except ResultsError as exc:
+            raise ResultsError(f"study {study!r}: {exc}") from None
         missing = [c for c in result_columns(kind, gripper) if c not in frame.columns]
         if missing:
             raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
