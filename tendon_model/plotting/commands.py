@@ -30,7 +30,8 @@ def register(subparsers) -> None:
         help="Draw every figure from stored results into RESULTS/figures/ (PNG and SVG)",
         description=(
             "Draw the figures from stored study results (no study is re-run): routing drawings, "
-            "convergence, FTE over the stroke, Pareto front, runtime to target. Written to "
+            "convergence, FTE over the stroke, Pareto front, runtime to target. The gripper (geometry, "
+            "reference designs, design configuration) is the one stored in the results files. Written to "
             "RESULTS/figures/<name>.png and .svg, each atomically."
         ),
     )
