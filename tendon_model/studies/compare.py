@@ -27,6 +27,7 @@ from .storage import (
     check_one_version,
     common_gripper,
     default_studies,
+    gripper_metadata,
     read_metadata,
     read_results_table,
     stored_gripper,
@@ -293,8 +294,7 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
     meta = {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.gripper": json.dumps(frame.attrs["gripper"].to_dict(), sort_keys=True),
-        "tendon.gripper_sha256": frame.attrs["gripper"].sha256,
+        **gripper_metadata(frame.attrs["gripper"]),
         "tendon.study": ",".join(frame.attrs["studies"]),
         "tendon.study_sha256": ",".join(frame.attrs["hashes"]),
         "tendon.compare.targets": json.dumps(list(targets)),

@@ -25,6 +25,7 @@ __all__ = [
     "result_columns",
     "run_columns",
     "stored_gripper",
+    "gripper_metadata",
     "ResultsError",
     "default_studies",
     "read_results_table",
@@ -74,11 +75,15 @@ def study_metadata(study: Study) -> dict[str, str]:
     return {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.gripper": json.dumps(study.gripper.to_dict(), sort_keys=True),
-        "tendon.gripper_sha256": study.gripper.sha256,
+        **gripper_metadata(study.gripper),
         "tendon.study": study.name,
         "tendon.study_sha256": study.sha256,
     }
+
+
+def gripper_metadata(gripper: Gripper) -> dict[str, str]:
+    """The two metadata keys that carry the complete gripper in every results file."""
+    return {"tendon.gripper": json.dumps(gripper.to_dict(), sort_keys=True), "tendon.gripper_sha256": gripper.sha256}
 
 
 def read_metadata(path) -> dict[str, str]:
@@ -105,7 +110,8 @@ def stored_gripper(path) -> Gripper:
     meta = read_metadata(path)
     if "tendon.gripper" not in meta:
         raise ResultsError(
-            f"{path}: no gripper in its metadata (written by an older version of tendon?); run the study again"
+            f"{path} carries no gripper (metadata key tendon.gripper; written by an older version of tendon?); "
+            "run its study again"
         )
     try:
         return Gripper.from_dict(json.loads(meta["tendon.gripper"]), source=f"{path} (metadata)")
