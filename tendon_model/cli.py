@@ -60,7 +60,7 @@ class TendonParser(argparse.ArgumentParser):
 
     * An argument that looks like a negative number or angle (:data:`NEGATIVE_VALUE`) is a
       value, never an option. argparse only spares ``-2`` and ``-1.5``; it took ``-pi/2`` (the
-      help's own style), ``-1e-3``, ``-inf`` for unknown options, so ``--theta1 -pi/2`` and
+      help's own style), ``-1e-3``, ``-inf`` for unknown options, so ``--q -pi/2 0`` and
       ``--design -1e-3 ...`` failed with "expected one argument". No option of ours looks like
       a number, so nothing is lost. ``_parse_optional`` (classify one argument; None means a
       value) is argparse's private API: tests/test_cli.py checks it on every parser of the tree.
