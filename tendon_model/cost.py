@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import _evaluate
+from .evaluation import _evaluate, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .validation import as_designs, as_q
 
@@ -118,8 +118,19 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     -----
     The soft constraints are those of :func:`stroke_contacts`. With the paper's route the
     other joints do not change these distances (model-notes.md).
+
+    Examples
+    --------
+    >>> import numpy as np, tendon_model as tm
+    >>> g = tm.paper_gripper()
+    >>> o = tm.design_objectives(g, np.stack([g.initial_design, g.design("paper-optimum")]))
+    >>> o.fte.round(4), o.valid
+    (array([0.6314, 0.7906]), array([ True,  True]))
+    >>> stroke_contact_names(g)[0], round(float(o.stroke_contact[1, 0]), 2)   # the optimum loses P1
+    ('P1 at theta1=lower', -2.05)
     """
     designs = as_designs(designs, gripper.n_variables)
+    check_design_values(gripper, designs)
     q = as_q(gripper.design_q if q is None else q, gripper.n_joints)
     configurations = _stroke_configurations(gripper, np.array(q, dtype=float))
     result = _evaluate(gripper, designs[..., None, :], configurations)
@@ -180,6 +191,7 @@ def stroke_extremes(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> t
         Designs with no tendon path somewhere on the grid give NaN and ``-inf``.
     """
     designs = as_designs(designs, gripper.n_variables)
+    check_design_values(gripper, designs)
     q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)  # (configurations, joints)
     ev = _evaluate(gripper, designs[..., None, :], q)
     valid = np.all(ev.valid, axis=-1)

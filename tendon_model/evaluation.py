@@ -13,10 +13,9 @@ from functools import cached_property
 
 import numpy as np
 
-from .frames import rotate
 from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
-from .route import Route
+from .route import PARAMETER_LIMITS, Route, parameter_problem
 from .tangents import tangent_normal, tangent_points
 from .validation import as_designs, as_q
 
@@ -29,6 +28,8 @@ __all__ = [
     "wrap_angle",
     "contact_distance",
     "route_path",
+    "tendon_path_problems",
+    "design_value_problem",
 ]
 
 TWO_PI = 2 * np.pi
@@ -257,10 +258,13 @@ def evaluate(gripper: Gripper, designs, q) -> Evaluation:
     >>> r = tm.evaluate(g, g.initial_design, g.design_q)
     >>> round(float(r.fte), 4)
     0.6314
-    >>> tm.evaluate(g, np.stack([g.initial_design] * 3), tm.stroke_grid(g, 5)[:, :1]).fte.shape
-    (3, 5, 1)
+    >>> designs = np.stack([g.initial_design, g.design("paper-optimum")])       # (2, 8)
+    >>> r = tm.evaluate(g, designs[:, None, None, :], tm.stroke_grid(g, 5))    # q: (5, 5, 2)
+    >>> r.fte.shape, r.wrap.shape, r.contact.shape
+    ((2, 5, 5), (2, 5, 5, 6), (2, 5, 5, 2))
     """
     designs = as_designs(designs, gripper.n_variables)
+    check_design_values(gripper, designs)
     q = as_q(q, gripper.n_joints)
     try:
         np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
@@ -270,6 +274,103 @@ def evaluate(gripper: Gripper, designs, q) -> Evaluation:
             "must broadcast together"
         ) from None
     return _evaluate(gripper, designs, q)
+
+
+def _limited_targets(gripper: Gripper):
+    """(variable index, variable, kind, parameter) for every target that has a lower limit."""
+    kinds = {e.name: e.kind for e in gripper.route.elements}
+    out = []
+    for i, v in enumerate(gripper.variables):
+        for t in v.targets:
+            owner, _, parameter = t.partition(".")
+            if (kinds.get(owner), parameter) in PARAMETER_LIMITS:
+                out.append((i, v, kinds[owner], parameter))
+    return out
+
+
+def design_value_problem(gripper: Gripper, designs) -> str | None:
+    """Why some design sets a radius, journal radius or friction coefficient out of its range
+    (or a pulley's alpha to <= 1), or None. Only variables that set such parameters are checked,
+    so the paper's design space (positions only) costs nothing."""
+    limited = _limited_targets(gripper)
+    if not limited:
+        return None
+    designs = np.asarray(designs, dtype=float)
+    for i, v, kind, parameter in limited:
+        low, inclusive, unit = PARAMETER_LIMITS[(kind, parameter)]
+        values = designs[..., i]
+        ok = values >= low if inclusive else values > low
+        if not np.all(ok):
+            bad = tuple(int(k) for k in np.argwhere(~np.asarray(ok))[0]) if values.ndim else ()
+            problem = parameter_problem(kind, parameter, float(values[bad]))
+            return f"`designs` variable {v.name!r} sets {', '.join(v.targets)}, which {problem} at index {bad}"
+    params = design_parameters(gripper, designs)
+    for e in gripper.route.elements:
+        paths = [f"{e.name}.{p}" for p in ("radius", "journal_radius", "mu_bushing")]
+        if e.kind == "pulley" and any(p in params for p in paths):
+            r, rj, mu = (params.get(p, getattr(e, p.partition(".")[2])) for p in paths)
+            ok = np.asarray(r / (rj * mu) > 1)
+            if not np.all(ok):
+                bad = tuple(int(k) for k in np.argwhere(~ok)[0]) if ok.ndim else ()
+                alpha = float(np.broadcast_to(r / (rj * mu), ok.shape)[bad])
+                return (
+                    f"`designs` give pulley {e.name!r} alpha = radius / (journal_radius * mu_bushing) = {alpha:g} "
+                    f"at index {bad}; must be > 1"
+                )
+    return None
+
+
+def check_design_values(gripper: Gripper, designs) -> None:
+    """Raise ValueError with :func:`design_value_problem`'s message, if any."""
+    problem = design_value_problem(gripper, designs)
+    if problem:
+        raise ValueError(problem)
+
+
+def tendon_path_problems(gripper: Gripper, design=None, q=None) -> list[str]:
+    """Which consecutive elements have no tangent for one design at one configuration.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    design : array_like, shape (n_variables,), optional
+        Default: the gripper's initial design.
+    q : array_like, shape (n_joints,), optional
+        Joint angles (rad); default: the gripper's ``design_q``.
+
+    Returns
+    -------
+    list of str
+        One message per missing tangent, naming both elements and why (their centres coincide,
+        the circles overlap, or one lies inside the other); empty when the tendon path exists.
+    """
+    design = gripper.initial_design if design is None else as_designs(design, gripper.n_variables)
+    q = np.asarray(gripper.design_q if q is None else as_q(q, gripper.n_joints), dtype=float)
+    centres, normals, k = _route_geometry(gripper, design, q)
+    elements = gripper.route.elements
+    out = []
+    for i in range(len(elements) - 1):
+        nx, _ = normals[i + 1]
+        if np.isfinite(nx):
+            continue
+        a, b = elements[i], elements[i + 1]
+        (x1, y1), (x2, y2) = centres[i], centres[i + 1]
+        distance = float(np.hypot(x2 - x1, y2 - y1))
+        ra, rb = abs(float(k[i])), abs(float(k[i + 1]))
+        if distance == 0:
+            why = "their centres coincide"
+        elif a.sense != b.sense:
+            why = (
+                f"opposite wrap senses need an inner tangent, so the circles must be at least "
+                f"r1 + r2 = {ra + rb:g} mm apart; their centres are {distance:g} mm apart (they overlap)"
+            )
+        else:
+            why = (
+                f"equal wrap senses need an outer tangent, so neither circle may lie inside the other "
+                f"(centres at least |r1 - r2| = {abs(ra - rb):g} mm apart); their centres are {distance:g} mm apart"
+            )
+        out.append(f"no tangent from route.elements[{i}] {a.name!r} to route.elements[{i + 1}] {b.name!r}: {why}")
+    return out
 
 
 def _angle(y, x):

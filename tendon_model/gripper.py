@@ -18,11 +18,11 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType
+from types import MappingProxyType, SimpleNamespace
 
 import numpy as np
 
-from .route import CCW, CW, ELEMENT_PARAMETERS, Element, Route, element_problems
+from .route import CCW, CW, ELEMENT_PARAMETERS, Element, Route, alpha_problem, parameter_problem
 
 __all__ = [
     "Gripper",
@@ -154,6 +154,20 @@ class Gripper:
         Named reference designs (``"initial"`` is always the design space's initial values).
     base_outline : tuple of (x, y)
         The base as a polygon in the base frame (mm): drawings only.
+
+    Examples
+    --------
+    A gripper is data: read it from a file, change a parameter by its path, round-trip it.
+
+    >>> import tendon_model as tm
+    >>> g = tm.paper_gripper()
+    >>> g.n_joints, g.n_variables, g.value("P1.radius")
+    (2, 8, 7.5)
+    >>> bigger = g.with_values({"P1.radius": 8.0})
+    >>> bigger.route.element("P1").alpha > g.route.element("P1").alpha    # Eq. 10: alpha grows with r_P
+    True
+    >>> tm.Gripper.from_dict(g.to_dict()) == g
+    True
     """
 
     name: str
@@ -176,7 +190,7 @@ class Gripper:
         object.__setattr__(self, "designs", MappingProxyType(named))
         problems = gripper_problems(self)
         if problems:
-            raise GripperError("gripper " + repr(self.name) + ": " + "; ".join(problems))
+            raise GripperError("\n".join(f"gripper {self.name!r}: {p}" for p in problems))
 
     # -- the chain -------------------------------------------------------------------------
     @property
@@ -323,71 +337,183 @@ class Gripper:
         return hash(self.sha256)
 
     def __repr__(self):
-        return f"Gripper({self.name!r}: {self.n_joints} joints, {len(self.route.elements)} elements, {self.n_variables} variables)"
+        n_elements = len(self.route.elements)
+        return f"Gripper({self.name!r}: {self.n_joints} joints, {n_elements} elements, {self.n_variables} variables)"
 
 
 def gripper_problems(g: Gripper) -> list[str]:
-    """Consistency of a whole gripper: frames, names, targets, bounds. Messages name the part."""
+    """Consistency of a whole gripper: frames, names, targets, bounds. Messages name the key path."""
+    return [
+        f"{key} {message}"
+        for key, message in consistency_problems(
+            g.base_frame,
+            g.joints,
+            g.route.elements,
+            g.variables,
+            g.design_q,
+            g.designs,
+            g.cost_alpha,
+            g.cost_gamma,
+        )
+    ]
+
+
+def _finite(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def _unknown_path(path: str, paths: dict, kinds: dict) -> str:
+    owner, _, parameter = path.partition(".")
+    if owner not in kinds:
+        return (
+            f"{path!r}: {owner!r} names no element or joint; expected '<element or joint>.<parameter>' "
+            f"with one of {list(kinds)}"
+        )
+    kind = kinds[owner]
+    allowed = JOINT_PARAMETERS if kind == "joint" else ELEMENT_PARAMETERS[kind]
+    return f"{path!r}: {parameter!r} is not a parameter of {kind} {owner!r}; expected one of {list(allowed)}"
+
+
+def consistency_problems(base_frame, joints, elements, variables, design_q, designs, cost_alpha, cost_gamma):
+    """Everything that can be wrong between the parts of a gripper, as ``(key path, message)``.
+
+    The parts are :class:`Joint`, :class:`~tendon_model.route.Element` and :class:`Variable`
+    values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
+    that could not be read is None; checks that need such a field are skipped, so that one
+    reading of a file reports every problem once.
+    """
     out = []
-    frames = [g.base_frame]
-    names = []
-    for i, j in enumerate(g.joints):
+    frames = [base_frame] if base_frame else []
+    # a frame whose name could not be read: references to frames are not checked, so that one
+    # bad name is reported once
+    frames_known = bool(base_frame) and all(j.frame is not None for j in joints)
+    owners = {}  # name -> key path of its first use
+    if not joints:
+        out.append(("joints", "must list at least one joint (the serial chain, base first)"))
+    for i, j in enumerate(joints):
         where = f"joints[{i}]"
-        if j.parent not in frames:
-            out.append(f"{where}.parent {j.parent!r} is not the base frame or an earlier joint's frame {frames}")
-        if j.frame in frames:
-            out.append(f"{where}.frame {j.frame!r} is used twice")
-        frames.append(j.frame)
-        names.append(j.name)
-        if j.sense not in (CCW, CW):
-            out.append(f"{where}.sense must be 'ccw' or 'cw'")
-        if not (math.isfinite(j.lower) and math.isfinite(j.upper) and j.lower < j.upper):
-            out.append(f"{where}.range must be [low, high] (rad) with low < high; got [{j.lower}, {j.upper}]")
-        for p in JOINT_PARAMETERS:
-            if not math.isfinite(getattr(j, p)):
-                out.append(f"{where}.{p} must be a finite number (mm)")
-    for i, e in enumerate(g.route.elements):
-        if e.frame not in frames:
-            out.append(f"route.elements[{i}].frame {e.frame!r} names no frame; expected one of {frames}")
-        names.append(e.name)
-    duplicates = sorted({n for n in names if names.count(n) > 1})
-    if duplicates:
-        out.append(f"names must be unique across joints and route elements; {duplicates} appear twice")
-    if len(g.design_q) != len(g.joints):
-        out.append(f"design_q must have one angle per joint ({len(g.joints)}); got {len(g.design_q)}")
-    else:
-        for j, q in zip(g.joints, g.design_q, strict=True):
-            if not j.lower <= q <= j.upper:
-                out.append(f"design_q for joint {j.name!r} must lie in its range [{j.lower}, {j.upper}]; got {q}")
-    valid_paths = {f"{e.name}.{p}" for e in g.route.elements for p in e.parameters}
-    valid_paths |= {f"{j.name}.{p}" for j in g.joints for p in JOINT_PARAMETERS}
-    seen_vars, seen_targets = set(), set()
-    for i, v in enumerate(g.variables):
-        where = f"variables[{i}]"
-        if v.name in seen_vars:
-            out.append(f"{where}.name {v.name!r} is used twice")
-        seen_vars.add(v.name)
-        if not v.targets:
-            out.append(f"{where}.targets must name at least one parameter")
-        for t in v.targets:
-            if t not in valid_paths:
-                out.append(
-                    f"{where}.targets: {t!r} is not a parameter of the gripper (expected '<element or joint>.<parameter>')"
+        if j.parent is not None and frames_known and j.parent not in frames:
+            out.append(
+                (
+                    f"{where}.parent",
+                    f"{j.parent!r} is not the base frame or an earlier joint's frame; expected one of {frames}",
                 )
+            )
+        if j.frame is not None:
+            if j.frame in frames:
+                out.append(
+                    (f"{where}.frame", f"{j.frame!r} is used twice (frame names are unique, the base's included)")
+                )
+            frames.append(j.frame)
+        if j.sense is not None and j.sense not in (CCW, CW):
+            out.append((f"{where}.sense", "must be 'ccw' or 'cw'"))
+        if _finite(j.lower) and _finite(j.upper) and not j.lower < j.upper:
+            out.append((f"{where}.range", f"must be [low, high] (rad) with low < high; got [{j.lower}, {j.upper}]"))
+        for p in JOINT_PARAMETERS:
+            if getattr(j, p) is not None and not _finite(getattr(j, p)):
+                out.append((f"{where}.{p}", "must be a finite number (mm)"))
+        if j.name is not None:
+            if j.name in owners:
+                out.append((f"{where}.name", f"{j.name!r} is used twice (first at {owners[j.name]}); names are unique"))
+            owners.setdefault(j.name, f"{where}.name")
+    if len(elements) < 2:
+        out.append(("route.elements", "must list at least two elements (pins and pulleys in tendon order)"))
+    for i, e in enumerate(elements):
+        where = f"route.elements[{i}]"
+        if e.frame is not None and frames_known and e.frame not in frames:
+            out.append((f"{where}.frame", f"{e.frame!r} names no frame; expected one of {frames}"))
+        if e.name is not None:
+            if e.name in owners:
+                out.append((f"{where}.name", f"{e.name!r} is used twice (first at {owners[e.name]}); names are unique"))
+            owners.setdefault(e.name, f"{where}.name")
+    if len(elements) >= 2 and elements[-1].kind == "pulley":
+        out.append(
+            (
+                f"route.elements[{len(elements) - 1}].kind",
+                "the last element is the tendon's attachment and must be a pin (radius 0 for a point)",
+            )
+        )
+    if len(design_q) != len(joints):
+        out.append(("design_q", f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
+    else:
+        for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
+            if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
+                out.append((f"design_q[{i}]", f"must lie in joint {j.name!r}'s range [{j.lower}, {j.upper}]; got {q}"))
+    # parameter path -> (kind, parameter) of what it sets ("" for a joint's origin)
+    paths = {}
+    kinds = {j.name: "joint" for j in joints if j.name is not None}
+    kinds |= {e.name: e.kind for e in elements if e.name is not None and e.kind in ELEMENT_PARAMETERS}
+    # a part whose name (or kind) could not be read: its parameter paths are unknown, so that
+    # targets naming it are not reported as well
+    names_known = all(j.name is not None for j in joints) and all(
+        e.name is not None and e.kind in ELEMENT_PARAMETERS for e in elements
+    )
+    for e in elements:
+        if e.name is not None and e.kind in ELEMENT_PARAMETERS:
+            paths.update({f"{e.name}.{p}": (e.kind, p) for p in ELEMENT_PARAMETERS[e.kind]})
+    for j in joints:
+        if j.name is not None:
+            paths.update({f"{j.name}.{p}": ("", p) for p in JOINT_PARAMETERS})
+    seen_vars, seen_targets = {}, {}
+    ranges = {}  # parameter path -> (lowest, highest) value the design space gives it
+    for i, v in enumerate(variables):
+        where = f"variables[{i}]"
+        if v.name is not None:
+            if v.name in seen_vars:
+                out.append((f"{where}.name", f"{v.name!r} is used twice (first at {seen_vars[v.name]})"))
+            if v.name == "label":
+                out.append((f"{where}.name", "'label' is reserved for the label column of design files"))
+            seen_vars.setdefault(v.name, f"{where}.name")
+        if v.targets is not None and not v.targets:
+            out.append((f"{where}.targets", "must name at least one parameter"))
+        bounded = _finite(v.lower) and _finite(v.upper)
+        if bounded and not v.lower < v.upper:
+            out.append((where, f"bounds must satisfy lower < upper; got lower = {v.lower}, upper = {v.upper}"))
+        for t in v.targets or ():
+            if t not in paths:
+                if names_known:
+                    out.append((f"{where}.targets", _unknown_path(t, paths, kinds)))
+                continue
             if t in seen_targets:
-                out.append(f"{where}.targets: {t!r} is set by two variables")
-            seen_targets.add(t)
-        if not (math.isfinite(v.lower) and math.isfinite(v.upper) and v.lower < v.upper):
-            out.append(f"{where} bounds must satisfy lower < upper; got [{v.lower}, {v.upper}]")
-        if not math.isfinite(v.initial):
-            out.append(f"{where}.initial must be a finite number")
-    for name, values in g.designs.items():
+                out.append((f"{where}.targets", f"{t!r} is already set by {seen_targets[t]}"))
+            seen_targets.setdefault(t, where)
+            kind, parameter = paths[t]
+            for bound in ("lower", "upper", "initial"):
+                value = getattr(v, bound)
+                problem = parameter_problem(kind, parameter, value) if kind and _finite(value) else None
+                if problem:
+                    out.append((f"{where}.{bound}", f"sets {t}, which {problem}"))
+            if bounded and kind:
+                ranges[t] = (v.lower, v.upper)
+    for i, e in enumerate(elements):
+        # alpha > 1 over the whole design space: it falls with the radius, rises with the others
+        if e.kind != "pulley" or e.name is None:
+            continue
+        names = ("radius", "journal_radius", "mu_bushing")
+        if not any(f"{e.name}.{p}" in ranges for p in names):
+            continue
+        fixed = [getattr(e, p, None) for p in names]
+        low = [
+            ranges.get(f"{e.name}.{p}", (f, f))[0 if k == 0 else 1]
+            for k, (p, f) in enumerate(zip(names, fixed, strict=True))
+        ]
+        if all(_finite(x) and x > 0 for x in low):
+            problem = alpha_problem(*low)
+            if problem:
+                out.append(
+                    (
+                        "variables",
+                        f"let route.elements[{i}] ({e.name!r}) reach radius {low[0]:g}, journal_radius {low[1]:g}, "
+                        f"mu_bushing {low[2]:g}, which {problem}",
+                    )
+                )
+    for name, values in designs.items():
         if name == "initial":
-            out.append("designs: 'initial' is reserved for the design space's initial values")
-        if len(values) != len(g.variables):
-            out.append(f"designs.{name} must have {len(g.variables)} values (one per variable); got {len(values)}")
-    if not (g.cost_alpha >= 0 and g.cost_gamma > 0):
-        out.append(f"cost.alpha must be >= 0 and cost.gamma > 0 (1/mm); got {g.cost_alpha}, {g.cost_gamma}")
+            out.append(("designs.initial", "is reserved for the design space's initial values"))
+        if values is not None and len(values) != len(variables):
+            out.append((f"designs.{name}", f"must have {len(variables)} values (one per variable); got {len(values)}"))
+    if _finite(cost_alpha) and _finite(cost_gamma) and not (cost_alpha >= 0 and cost_gamma > 0):
+        out.append(("cost", f"must have alpha >= 0 and gamma > 0 (1/mm); got {cost_alpha}, {cost_gamma}"))
     return out
 
 
@@ -438,7 +564,7 @@ def _string(errors, key, value, required=True, default=None):
 
 def _table(errors, key, value, allowed) -> dict:
     if not isinstance(value, dict):
-        errors.add(key, f"must be a table; got {value!r}")
+        errors.add(key or "the whole", f"must be a table; got {value!r}")
         return {}
     for k in value:
         if k not in allowed:
@@ -454,7 +580,7 @@ def _list(errors, key, value) -> list:
 
 
 def _sense(errors, key, value):
-    if value not in _SENSES:
+    if not isinstance(value, str) or value not in _SENSES:
         errors.add(key, f"must be 'ccw' or 'cw'; got {value!r}")
         return None
     return _SENSES[value]
@@ -499,6 +625,8 @@ def _from_dict(data, source: str) -> Gripper:
     if not isinstance(description, str):
         errors.add("description", f"must be a string; got {description!r}")
     base_frame = _string(errors, "base_frame", data.get("base_frame"), required=False, default="A")
+    # records hold what could be read (None where a field could not): the consistency checks
+    # below run on them too, so one reading reports every problem
     joints = []
     for i, raw in enumerate(_list(errors, "joints", data.get("joints", []))):
         key = f"joints[{i}]"
@@ -509,21 +637,19 @@ def _from_dict(data, source: str) -> Gripper:
             errors.add(f"{key}.range", f"must be [low, high] (rad); got {rng!r}")
         else:
             lower, upper = (_number(errors, f"{key}.range", v, "rad") for v in rng)
-            if lower is not None and upper is not None and not lower < upper:
-                errors.add(f"{key}.range", f"must have low < high; got {rng!r}")
-        parts = (
-            _string(errors, f"{key}.name", raw.get("name")),
-            _string(errors, f"{key}.frame", raw.get("frame")),
-            _string(errors, f"{key}.parent", raw.get("parent")),
-            _number(errors, f"{key}.x", raw.get("x"), "mm"),
-            _number(errors, f"{key}.y", raw.get("y"), "mm"),
-            _sense(errors, f"{key}.sense", raw.get("sense")),
-            lower,
-            upper,
+        joints.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                frame=_string(errors, f"{key}.frame", raw.get("frame")),
+                parent=_string(errors, f"{key}.parent", raw.get("parent")),
+                x=_number(errors, f"{key}.x", raw.get("x"), "mm"),
+                y=_number(errors, f"{key}.y", raw.get("y"), "mm"),
+                sense=_sense(errors, f"{key}.sense", raw.get("sense")),
+                lower=lower,
+                upper=upper,
+                outline=_points(errors, f"{key}.outline", raw.get("outline")),
+            )
         )
-        outline = _points(errors, f"{key}.outline", raw.get("outline"))
-        if all(p is not None for p in parts):
-            joints.append(Joint(*parts, outline=outline))
     route_raw = _table(errors, "route", data.get("route", {}), {"entry_angle", "elements"})
     entry = _number(errors, "route.entry_angle", route_raw.get("entry_angle"), "rad", default=0.0)
     elements = []
@@ -531,32 +657,41 @@ def _from_dict(data, source: str) -> Gripper:
         key = f"route.elements[{i}]"
         raw = _table(errors, key, raw, _ELEMENT)
         kind = raw.get("kind")
-        if kind not in ELEMENT_PARAMETERS:
+        if not isinstance(kind, str) or kind not in ELEMENT_PARAMETERS:
             errors.add(f"{key}.kind", f"must be 'pin' or 'pulley'; got {kind!r}")
-            continue
+            kind = None
         for k in raw:
-            if k in _ELEMENT and k not in ("name", "kind", "frame", "sense") and k not in ELEMENT_PARAMETERS[kind]:
+            if (
+                kind
+                and k in _ELEMENT
+                and k not in ("name", "kind", "frame", "sense")
+                and k not in ELEMENT_PARAMETERS[kind]
+            ):
                 errors.add(
                     f"{key}.{k}", f"is not a parameter of a {kind}; expected {', '.join(ELEMENT_PARAMETERS[kind])}"
                 )
-        values = {
-            p: _number(errors, f"{key}.{p}", raw.get(p), "mm" if p in ("x", "y", "radius", "journal_radius") else "")
-            for p in ELEMENT_PARAMETERS[kind]
-        }
-        ename = _string(errors, f"{key}.name", raw.get("name"))
-        frame = _string(errors, f"{key}.frame", raw.get("frame"))
-        sense = _sense(errors, f"{key}.sense", raw.get("sense"))
-        if None in values.values() or None in (ename, frame, sense):
-            continue
-        problems = element_problems(kind, sense, values)
-        for field_name, message in problems:
-            errors.add(f"{key}.{field_name}", message)
-        if problems:
-            continue
-        element = Element(ename, kind, frame, sense=sense, **values)
-        elements.append(element)
-    if len(elements) < 2 and not errors.lines:
-        errors.add("route.elements", "must list at least two elements (pins and pulleys in tendon order)")
+        values = {}
+        for parameter in ELEMENT_PARAMETERS.get(kind, ()):
+            unit = "mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
+            value = _number(errors, f"{key}.{parameter}", raw.get(parameter), unit)
+            problem = None if value is None else parameter_problem(kind, parameter, value)
+            if problem:
+                errors.add(f"{key}.{parameter}", problem)
+                value = None
+            values[parameter] = value
+        if kind == "pulley" and None not in values.values():
+            problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
+            if problem:
+                errors.add(f"{key}.radius", problem)
+        elements.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                kind=kind,
+                frame=_string(errors, f"{key}.frame", raw.get("frame")),
+                sense=_sense(errors, f"{key}.sense", raw.get("sense")),
+                **values,
+            )
+        )
     variables = []
     for i, raw in enumerate(_list(errors, "variables", data.get("variables", []))):
         key = f"variables[{i}]"
@@ -564,20 +699,20 @@ def _from_dict(data, source: str) -> Gripper:
         targets = raw.get("targets")
         if isinstance(targets, str):
             targets = [targets]
-        if not (isinstance(targets, list) and targets and all(isinstance(t, str) for t in targets)):
+        if targets is None:
+            errors.add(f"{key}.targets", "is missing")
+        elif not (isinstance(targets, list) and targets and all(isinstance(t, str) for t in targets)):
             errors.add(f"{key}.targets", f"must be a parameter path or a list of them ('RP1.x'); got {targets!r}")
             targets = None
-        parts = (
-            _string(errors, f"{key}.name", raw.get("name")),
-            tuple(targets) if targets else None,
-            _number(errors, f"{key}.lower", raw.get("lower")),
-            _number(errors, f"{key}.upper", raw.get("upper")),
-            _number(errors, f"{key}.initial", raw.get("initial")),
+        variables.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                targets=tuple(targets) if targets else None,
+                lower=_number(errors, f"{key}.lower", raw.get("lower")),
+                upper=_number(errors, f"{key}.upper", raw.get("upper")),
+                initial=_number(errors, f"{key}.initial", raw.get("initial")),
+            )
         )
-        if all(p is not None for p in parts):
-            if not parts[2] < parts[3]:
-                errors.add(key, f"must have lower < upper; got lower = {parts[2]}, upper = {parts[3]}")
-            variables.append(Variable(*parts))
     design_q = data.get("design_q")
     if not (isinstance(design_q, list) and design_q):
         errors.add("design_q", f"must be a list of joint angles (rad), one per joint; got {design_q!r}")
@@ -587,31 +722,28 @@ def _from_dict(data, source: str) -> Gripper:
     alpha = _number(errors, "cost.alpha", cost.get("alpha"), default=0.01)
     gamma = _number(errors, "cost.gamma", cost.get("gamma"), "1/mm", default=1000.0)
     designs = {}
-    for dname, vals in _table(errors, "designs", data.get("designs", {}), set(data.get("designs", {}) or {})).items():
+    raw_designs = data.get("designs", {})
+    for dname, vals in _table(
+        errors, "designs", raw_designs, set(raw_designs) if isinstance(raw_designs, dict) else set()
+    ).items():
         vals = [
             _number(errors, f"designs.{dname}[{i}]", v) for i, v in enumerate(_list(errors, f"designs.{dname}", vals))
         ]
-        if None not in vals:
-            designs[dname] = tuple(vals)
+        designs[dname] = None if None in vals else tuple(vals)
     base_outline = _points(errors, "base_outline", data.get("base_outline"))
+    for key, message in consistency_problems(base_frame, joints, elements, variables, design_q, designs, alpha, gamma):
+        errors.add(key, message)
     errors.raise_if_any()
-    try:
-        route = Route(tuple(elements), entry_angle=entry)
-        return Gripper(
-            name=name,
-            joints=tuple(joints),
-            route=route,
-            variables=tuple(variables),
-            design_q=tuple(design_q),
-            base_frame=base_frame,
-            cost_alpha=alpha,
-            cost_gamma=gamma,
-            description=description,
-            designs=MappingProxyType(designs),
-            base_outline=base_outline,
-        )
-    except ValueError as exc:
-        message = str(exc)
-        prefix = f"gripper {name!r}: "
-        message = message[len(prefix) :] if message.startswith(prefix) else message
-        raise GripperError("\n".join(f"{source}: {m}" for m in message.split("; "))) from None
+    return Gripper(
+        name=name,
+        joints=tuple(Joint(**vars(j)) for j in joints),
+        route=Route(tuple(Element(**vars(e)) for e in elements), entry_angle=entry),
+        variables=tuple(Variable(**vars(v)) for v in variables),
+        design_q=tuple(design_q),
+        base_frame=base_frame,
+        cost_alpha=alpha,
+        cost_gamma=gamma,
+        description=description,
+        designs=MappingProxyType(designs),
+        base_outline=base_outline,
+    )

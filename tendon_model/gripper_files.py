@@ -14,7 +14,16 @@ from pathlib import Path
 from .gripper import Gripper, GripperError
 from .paths import GRIPPERS_DIR
 
-__all__ = ["load_gripper", "read_gripper", "write_gripper", "paper_gripper", "preset_names", "PRESETS", "gripper_toml"]
+__all__ = [
+    "load_gripper",
+    "read_gripper",
+    "write_gripper",
+    "paper_gripper",
+    "preset_names",
+    "PRESETS",
+    "gripper_toml",
+    "check_initial_design",
+]
 
 
 def preset_names() -> tuple[str, ...]:
@@ -30,7 +39,8 @@ def read_gripper(path) -> Gripper:
     FileNotFoundError
         No such file.
     GripperError
-        Not TOML, or not a valid gripper: every problem, one per line, with the file and key path.
+        Not TOML, or not a valid gripper: every problem, one per line, with the file and key path;
+        or an initial design with no tendon path at ``design_q`` (:func:`check_initial_design`).
     """
     path = Path(path)
     if not path.is_file():
@@ -39,7 +49,29 @@ def read_gripper(path) -> Gripper:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise GripperError(f"{path}: not a valid TOML file: {exc}") from None
-    return Gripper.from_dict(data, source=str(path))
+    return check_initial_design(Gripper.from_dict(data, source=str(path)), source=str(path))
+
+
+def check_initial_design(gripper: Gripper, source: str | None = None) -> Gripper:
+    """``gripper`` itself if its initial design has a tendon path at its ``design_q``; else a
+    GripperError naming ``source`` and each pair of consecutive elements with no tangent.
+
+    A file whose own initial design cannot be evaluated is a mistake in the file (a pin inside a
+    pulley, a wrong sense), so it is refused when read rather than at the first evaluation.
+    """
+    from .evaluation import tendon_path_problems  # the model imports this module's package
+
+    problems = tendon_path_problems(gripper)
+    if problems:
+        source = source or f"gripper {gripper.name!r}"
+        q = ", ".join(f"{v:g}" for v in gripper.design_q)
+        raise GripperError(
+            "\n".join(
+                f"{source}: variables: the initial design has no tendon path at design_q = [{q}] rad: {p}"
+                for p in problems
+            )
+        )
+    return gripper
 
 
 @lru_cache(maxsize=16)
@@ -48,24 +80,46 @@ def _shipped(name: str) -> Gripper:
 
 
 def paper_gripper(name: str = "paper") -> Gripper:
-    """A shipped gripper by name (``grippers/<name>.toml``): ``"paper"`` (default) or ``"p1-on-axis"``.
+    """A shipped gripper by name (``grippers/<name>.toml``): ``"paper"`` (default), ``"p1-on-axis"``
+    (the paper's finger under its two readings) or ``"three-phalanx"``.
 
     Raises
     ------
     ValueError
         No shipped gripper of that name.
+
+    Examples
+    --------
+    >>> g = paper_gripper()
+    >>> g.joint_names, g.route.names
+    (('theta1', 'theta2'), ('RP0', 'P1', 'RP1', 'RP2', 'P2', 'RP3'))
+    >>> g.variable_names[:3], g.design_names
+    (('x_RP0', 'y_RP0', 'x_RP1'), ('initial', 'paper-optimum'))
     """
-    if name not in preset_names():
-        raise ValueError(f"`preset` must be one of {list(preset_names())}; got {name!r}")
+    if not isinstance(name, str) or name not in preset_names():
+        raise ValueError(f"no shipped gripper {name!r} (grippers/*.toml); expected one of {list(preset_names())}")
     return _shipped(name)
 
 
 def load_gripper(spec) -> Gripper:
-    """A gripper from what a user wrote: a :class:`Gripper`, a dict, a shipped name or a ``.toml`` path."""
+    """A gripper from what a user wrote: a :class:`Gripper`, a dict, a shipped name or a ``.toml`` path.
+
+    Files and dicts are validated (:meth:`Gripper.from_dict`) and must have a tendon path for
+    their initial design (:func:`check_initial_design`); a :class:`Gripper` is returned as it is.
+
+    Raises
+    ------
+    GripperError
+        An invalid file or dict: every problem, one per line, with the source and key path.
+    FileNotFoundError
+        A ``.toml`` path that does not exist.
+    ValueError
+        Neither a shipped name nor a ``.toml`` file.
+    """
     if isinstance(spec, Gripper):
         return spec
     if isinstance(spec, dict):
-        return Gripper.from_dict(spec, source="inline gripper")
+        return check_initial_design(Gripper.from_dict(spec, source="inline gripper"), source="inline gripper")
     spec = str(spec)
     if spec in preset_names() and not spec.endswith(".toml"):
         return paper_gripper(spec)

@@ -8,11 +8,23 @@ joining consecutive elements by the tangent their wrap senses imply.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Element", "Route", "CCW", "CW", "KINDS", "ELEMENT_PARAMETERS"]
+__all__ = [
+    "Element",
+    "Route",
+    "CCW",
+    "CW",
+    "KINDS",
+    "ELEMENT_PARAMETERS",
+    "PARAMETER_LIMITS",
+    "parameter_problem",
+    "alpha_problem",
+    "element_problems",
+]
 
 CCW = +1
 """Wrap sense: the element lies on the tendon's left (counter-clockwise)."""
@@ -84,6 +96,47 @@ class Element:
         return out
 
 
+PARAMETER_LIMITS = {
+    # (kind, parameter): (lowest value, True if the lowest value itself is allowed, unit)
+    ("pin", "radius"): (0.0, True, "mm"),
+    ("pin", "mu"): (0.0, True, ""),
+    ("pulley", "radius"): (0.0, False, "mm"),
+    ("pulley", "journal_radius"): (0.0, False, "mm"),
+    ("pulley", "mu_bushing"): (0.0, False, ""),
+}
+"""Lower limits of the element parameters that have one (positions may be anything)."""
+
+
+def parameter_problem(kind: str, parameter: str, value) -> str | None:
+    """Why ``value`` cannot be parameter ``parameter`` of a ``kind`` element, or None.
+
+    >>> parameter_problem("pulley", "journal_radius", -1.5)
+    'must be > 0 mm; got -1.5'
+    >>> parameter_problem("pin", "x", -1.5) is None
+    True
+    """
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        return f"must be a finite number; got {value!r}"
+    limit = PARAMETER_LIMITS.get((kind, parameter))
+    if limit is None:
+        return None
+    low, inclusive, unit = limit
+    if value > low or (inclusive and value == low):
+        return None
+    unit = f" {unit}" if unit else ""
+    what = " for a pulley" if (kind, parameter) == ("pulley", "radius") else ""
+    return f"must be {'>=' if inclusive else '>'} {low:g}{unit}{what}; got {value!r}"
+
+
+def alpha_problem(radius: float, journal_radius: float, mu_bushing: float) -> str | None:
+    """Why a pulley's ``alpha = radius / (journal_radius * mu_bushing)`` is unusable (Eq. 11 needs
+    alpha > 1: a bushing that cannot turn), or None."""
+    alpha = radius / (journal_radius * mu_bushing)
+    if alpha > 1:
+        return None
+    return f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"
+
+
 def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
     """What is wrong with an element's fields, as ``(field, message)`` pairs, or ``[]``."""
     if kind not in KINDS:
@@ -92,28 +145,13 @@ def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
     if sense not in (CCW, CW):
         out.append(("sense", f"must be +1 (ccw) or -1 (cw); got {sense!r}"))
     for name in ELEMENT_PARAMETERS[kind]:
-        value = values.get(name)
-        if not isinstance(value, int | float) or isinstance(value, bool) or not np.isfinite(value):
-            out.append((name, f"must be a finite number; got {value!r}"))
-    if out:
-        return out
-    radius = values["radius"]
-    if kind == "pin":
-        if not radius >= 0:
-            out.append(("radius", f"must be >= 0 mm; got {radius!r}"))
-        if not values["mu"] >= 0:
-            out.append(("mu", f"must be >= 0; got {values['mu']!r}"))
-        return out
-    if not radius > 0:
-        out.append(("radius", f"must be > 0 mm for a pulley; got {radius!r}"))
-    if not values["journal_radius"] > 0:
-        out.append(("journal_radius", f"must be > 0 mm; got {values['journal_radius']!r}"))
-    if not values["mu_bushing"] > 0:
-        out.append(("mu_bushing", f"must be > 0; got {values['mu_bushing']!r}"))
-    if not out:
-        alpha = radius / (values["journal_radius"] * values["mu_bushing"])
-        if not alpha > 1:
-            out.append(("radius", f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"))
+        problem = parameter_problem(kind, name, values.get(name))
+        if problem:
+            out.append((name, problem))
+    if not out and kind == "pulley":
+        problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
+        if problem:
+            out.append(("radius", problem))
     return out
 
 
