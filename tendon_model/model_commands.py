@@ -16,18 +16,17 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .calibration import calibrate
+from .calibration import CALIBRATION_SETUP, calibrate, calibrated_values
 from .cli import CommandError, int_at_least
 from .evaluation import evaluate
-from .gripper import PRESETS, VARIABLES, paper_gripper, stroke_grid
+from .gripper import Gripper, stroke_grid
+from .gripper_files import PRESETS, load_gripper, paper_gripper
 from .io import git_commit, write_parquet_atomic, write_text_atomic
 from .paths import ensure_results_dir, results_dir
 from .validation import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
 
 __all__ = ["register", "read_designs", "evaluation_table", "MAX_EVALUATION_ROWS"]
 
-NAMED_DESIGNS = {"initial": "initial_design", "paper-optimum": "paper_optimum"}
-DESIGN_FILE_COLUMNS = (*VARIABLES, "label")
 
 MAX_EVALUATION_ROWS = 10_000_000
 """Most (design, configuration) rows one ``tendon evaluate`` computes, checked before anything
@@ -49,7 +48,7 @@ def _parse_angle(text: str, name: str) -> float:
 
     Within [-2 pi, 2 pi] (``validation.ANGLE_LIMIT``); anything else is a CommandError naming ``--name``.
     """
-    if not isinstance(text, str):  # Python 3.11's argparse turns `--theta1=--` into []
+    if not isinstance(text, str):  # Python 3.11's argparse turned `--q=--` into []
         text = " ".join(text)
     cleaned = text.strip().lower().replace(" ", "")
     match = _PI_ANGLE.fullmatch(cleaned)
@@ -71,53 +70,68 @@ def _parse_angle(text: str, name: str) -> float:
     return value
 
 
-def read_designs(specs: list[list[str]], gripper) -> pd.DataFrame:
-    """Designs from ``--design`` arguments: 8 numbers, a name, or a CSV / parquet file.
+def read_designs(specs: list[list[str]], gripper: Gripper) -> pd.DataFrame:
+    """Designs from ``--design`` arguments: one number per design variable, a named design of
+    the gripper, or a CSV / parquet file with the variables as columns.
 
-    Returns a frame with a ``label`` column and the eight design variables (mm). Every
+    Returns a frame with a ``label`` column and the gripper's design variables. Every
     coordinate is finite and within ``validation.DESIGN_LIMIT_MM``; a file holds at most
     ``MAX_EVALUATION_ROWS`` designs. Bad input raises CommandError naming the argument, or
     the file, line (row) and column.
     """
+    variables = gripper.variable_names
+    n = len(variables)
+    named = ", ".join(f"'{d}'" for d in gripper.design_names)
     frames = []
     for spec in specs:
-        if len(spec) == 8:
+        kind = _design_kind(spec, gripper)
+        if kind == "numbers":
             try:
                 values = [float(v) for v in spec]
             except ValueError:
-                raise _error(f"--design with 8 values needs 8 numbers (mm); got {' '.join(spec)!r}") from None
-            for name, value, text in zip(VARIABLES, values, spec, strict=True):
+                raise _error(f"--design with {n} values needs {n} numbers; got {' '.join(spec)!r}") from None
+            for name, value, text in zip(variables, values, spec, strict=True):
                 problem = coordinate_problem(value)
                 if problem:
                     raise _error(f"--design {name} {problem}; got {text!r}")
-            frames.append(pd.DataFrame([values], columns=list(VARIABLES)).assign(label="design"))
-        elif len(spec) == 1 and spec[0] in NAMED_DESIGNS:
-            values = getattr(gripper, NAMED_DESIGNS[spec[0]])
-            frames.append(pd.DataFrame([values], columns=list(VARIABLES)).assign(label=spec[0]))
-        elif len(spec) == 1:
-            frames.append(_read_design_file(Path(spec[0])))
+            frames.append(pd.DataFrame([values], columns=list(variables)).assign(label="design"))
+        elif kind == "named":
+            frames.append(pd.DataFrame([gripper.design(spec[0])], columns=list(variables)).assign(label=spec[0]))
+        elif kind == "file":
+            frames.append(_read_design_file(Path(spec[0]), variables, named))
         else:
             raise _error(
-                f"--design takes 8 numbers (mm, order {', '.join(VARIABLES)}), 'initial', 'paper-optimum' "
+                f"--design takes {n} numbers (order {', '.join(variables)}), a named design ({named}) "
                 f"or a .csv/.parquet file; got {len(spec)} values: {' '.join(spec)!r}"
             )
     table = pd.concat(frames, ignore_index=True)
-    return table[["label", *VARIABLES]]
+    return table[["label", *variables]]
 
 
-def _design_files(specs: list[list[str]]) -> list[str]:
+def _design_kind(spec: list[str], gripper: Gripper) -> str:
+    """What one ``--design`` argument is: ``"named"``, ``"file"``, ``"numbers"`` or ``"bad"``."""
+    if len(spec) == 1 and spec[0] in gripper.design_names:
+        return "named"
+    if len(spec) == 1 and (spec[0].lower().endswith((".csv", ".parquet", ".pq")) or gripper.n_variables != 1):
+        return "file"
+    return "numbers" if len(spec) == gripper.n_variables else "bad"
+
+
+def _design_files(specs: list[list[str]], gripper: Gripper) -> list[str]:
     """The ``--design`` arguments that name files."""
-    return [spec[0] for spec in specs if len(spec) == 1 and spec[0] not in NAMED_DESIGNS]
+    return [spec[0] for spec in specs if _design_kind(spec, gripper) == "file"]
 
 
-def _read_design_file(path: Path) -> pd.DataFrame:
+def _read_design_file(path: Path, variables: tuple[str, ...], named: str) -> pd.DataFrame:
     if not path.exists():
-        raise _error(f"design file {str(path)!r} does not exist (or give 8 numbers, 'initial' or 'paper-optimum')")
+        raise _error(
+            f"design file {str(path)!r} does not exist (or give {len(variables)} numbers or a named design: {named})"
+        )
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        frame = _read_design_csv(path)
+        frame = _read_design_csv(path, variables)
     elif suffix in (".parquet", ".pq"):
-        frame = _read_design_parquet(path)
+        frame = _read_design_parquet(path, variables)
     else:
         raise _error(f"design file {str(path)!r}: expected a .csv or .parquet file")
     if "label" not in frame.columns:
@@ -125,13 +139,13 @@ def _read_design_file(path: Path) -> pd.DataFrame:
     return frame
 
 
-def _check_header(path: Path, names: list[str], where: str) -> None:
+def _check_header(path: Path, names: list[str], where: str, variables: tuple[str, ...]) -> None:
     """Column names of a design file: each variable once, optionally 'label', nothing else."""
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
         raise _error(f"{path}: {where}column {repeated[0]!r} appears more than once")
-    unknown = [c for c in names if c not in DESIGN_FILE_COLUMNS]
-    missing = [c for c in VARIABLES if c not in names]
+    unknown = [c for c in names if c not in (*variables, "label")]
+    missing = [c for c in variables if c not in names]
     if unknown or missing:
         parts = []
         if missing:
@@ -139,7 +153,7 @@ def _check_header(path: Path, names: list[str], where: str) -> None:
         if unknown:
             parts.append(f"unknown columns {unknown}")
         hint = " (an unnamed first column is an index: write the file with index=False)" if "" in unknown else ""
-        raise _error(f"{path}: {where}{'; '.join(parts)}; expected {list(VARIABLES)} and optionally 'label'{hint}")
+        raise _error(f"{path}: {where}{'; '.join(parts)}; expected {list(variables)} and optionally 'label'{hint}")
 
 
 def _too_many_rows(path: Path):
@@ -151,7 +165,7 @@ _CSV_BLOCK = 65_536
 """Rows a design CSV is converted in at once (numpy parses a block ~3x faster than a loop)."""
 
 
-def _read_design_csv(path: Path) -> pd.DataFrame:
+def _read_design_csv(path: Path, variables: tuple[str, ...]) -> pd.DataFrame:
     """A design CSV, strictly: every row has exactly the header's fields, every coordinate is a
     finite number within DESIGN_LIMIT_MM; errors give the line (1-based, as in an editor) and column.
 
@@ -163,10 +177,11 @@ def _read_design_csv(path: Path) -> pd.DataFrame:
             reader = csv.reader(file, strict=True)
             header = next(reader, None)
             if header is None:
-                raise _error(f"{path}: no header line; expected {', '.join(VARIABLES)} (and optionally label)")
+                raise _error(f"{path}: no header line; expected {', '.join(variables)} (and optionally label)")
             names = [name.strip() for name in header]
-            _check_header(path, names, "line 1: ")
-            pick = operator.itemgetter(*(names.index(name) for name in VARIABLES))
+            _check_header(path, names, "line 1: ", variables)
+            columns = [names.index(name) for name in variables]
+            pick = operator.itemgetter(*columns) if len(columns) > 1 else (lambda row, i=columns[0]: (row[i],))
             label_at = names.index("label") if "label" in names else None
             shown = f"{names[0]}, ..., {names[-1]}"
             blocks, labels, block, lines, n_rows = [], [], [], [], 0
@@ -185,24 +200,24 @@ def _read_design_csv(path: Path) -> pd.DataFrame:
                 if label_at is not None:
                     labels.append(fields[label_at])
                 if len(block) == _CSV_BLOCK:
-                    blocks.append(_csv_coordinates(path, block, lines))
+                    blocks.append(_csv_coordinates(path, block, lines, variables))
                     block, lines = [], []
     except csv.Error as exc:
         raise _error(f"{path}: line {reader.line_num}: not a valid CSV line: {exc}") from None
     except UnicodeDecodeError as exc:
         raise _error(f"{path}: not a UTF-8 text file: {exc}") from None
     if block:
-        blocks.append(_csv_coordinates(path, block, lines))
+        blocks.append(_csv_coordinates(path, block, lines, variables))
     if not blocks:
         raise _error(f"{path}: no design rows under the header")
-    frame = pd.DataFrame(np.concatenate(blocks), columns=list(VARIABLES))
+    frame = pd.DataFrame(np.concatenate(blocks), columns=list(variables))
     if label_at is not None:
         frame["label"] = labels
     return frame
 
 
-def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int]) -> np.ndarray:
-    """Rows of coordinate texts (in VARIABLES order) as floats, each checked like ``float()``
+def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int], variables) -> np.ndarray:
+    """Rows of coordinate texts (in the variables' order) as floats, each checked like ``float()``
     and ``validation.coordinate_problem``; the first bad cell is named by line and column."""
     try:
         x = np.array(cells, dtype=float)  # the same syntax as float(), in C
@@ -211,7 +226,7 @@ def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int])
     except ValueError:
         pass
     for row, line in zip(cells, lines, strict=True):
-        for name, text in zip(VARIABLES, row, strict=True):
+        for name, text in zip(variables, row, strict=True):
             try:
                 value = float(text)
             except ValueError:
@@ -222,7 +237,7 @@ def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int])
     return np.array([[float(text) for text in row] for row in cells])  # numpy refused what float() takes
 
 
-def _read_design_parquet(path: Path) -> pd.DataFrame:
+def _read_design_parquet(path: Path, variables: tuple[str, ...]) -> pd.DataFrame:
     """A design parquet file: the CSV's column rules, numeric columns, finite values within
     DESIGN_LIMIT_MM; errors give the row (1-based) and column."""
     import pyarrow as pa
@@ -234,23 +249,23 @@ def _read_design_parquet(path: Path) -> pd.DataFrame:
             raise _too_many_rows(path)
         table = pq.read_table(path)
         names = [n for n in table.column_names if n not in _pandas_index_columns(table)]
-        _check_header(path, names, "")
+        _check_header(path, names, "", variables)
         frame = table.to_pandas()
     except (OSError, ValueError, pa.ArrowException) as exc:
         raise _error(f"{path}: could not be read as parquet: {exc}") from None
     if frame.empty:
         raise _error(f"{path}: no design rows")
-    for name in VARIABLES:
+    for name in variables:
         column = frame[name]
         if not pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
             raise _error(f"{path}: column {name}: expected numbers (mm); got {column.dtype} values")
-    x = frame[list(VARIABLES)].to_numpy(dtype=float, na_value=np.nan)
+    x = frame[list(variables)].to_numpy(dtype=float, na_value=np.nan)
     ok = np.abs(x) <= DESIGN_LIMIT_MM  # NaN (a missing value) fails too
     if not ok.all():
         i, j = (int(k) for k in np.argwhere(~ok)[0])
         value = float(x[i, j])
-        raise _error(f"{path}: row {i + 1}, column {VARIABLES[j]}: {coordinate_problem(value)}; got {value!r}")
-    out = pd.DataFrame(x, columns=list(VARIABLES))
+        raise _error(f"{path}: row {i + 1}, column {variables[j]}: {coordinate_problem(value)}; got {value!r}")
+    out = pd.DataFrame(x, columns=list(variables))
     if "label" in frame.columns:
         out["label"] = frame["label"].astype(str).to_numpy()
     return out
@@ -262,26 +277,23 @@ def _pandas_index_columns(table) -> set[str]:
     return {c for c in meta.get("index_columns", []) if isinstance(c, str)}
 
 
-def evaluation_table(gripper, designs: pd.DataFrame, theta1, theta2) -> pd.DataFrame:
-    """One row per (design, configuration): FTE, wraps, contact distances, contact flag.
+def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
+    """One row per (design, configuration): joint angles, FTE, wraps, contact distances, contact flag.
 
-    ``theta1`` and ``theta2`` are 1-d arrays of equal length (the configurations).
+    ``q`` has shape ``(n_configurations, n_joints)`` (rad); the joint columns are named after the joints.
     """
-    x = designs[list(VARIABLES)].to_numpy(float)
-    result = evaluate(gripper, x[:, None, :], np.asarray(theta1)[None, :], np.asarray(theta2)[None, :])
+    q = np.asarray(q, dtype=float)
+    x = designs[list(gripper.variable_names)].to_numpy(float)
+    result = evaluate(gripper, x[:, None, :], q[None, :, :])
     n_d, n_c = result.fte.shape
-    table = pd.DataFrame(
-        {
-            "label": np.repeat(designs["label"].to_numpy(), n_c),
-            "theta1": np.tile(theta1, n_d),
-            "theta2": np.tile(theta2, n_d),
-            "fte": result.fte.ravel(),
-        }
-    )
+    table = pd.DataFrame({"label": np.repeat(designs["label"].to_numpy(), n_c)})
+    for j, name in enumerate(gripper.joint_names):
+        table[name] = np.tile(q[:, j], n_d)
+    table["fte"] = result.fte.ravel()
     for k, name in enumerate(result.names):
         table[f"wrap_{name}"] = result.wrap[..., k].ravel()
-    for k, i in enumerate(gripper.route.pulley_indices):
-        table[f"contact_{result.names[i]}"] = result.contact[..., k].ravel()
+    for k, name in enumerate(result.pulley_names):
+        table[f"contact_{name}"] = result.contact[..., k].ravel()
     table["in_contact"] = result.in_contact.ravel()
     table["valid"] = result.valid.ravel()
     return table
@@ -309,9 +321,9 @@ def _same_file(a: Path, b: Path) -> bool:
         return a.resolve() == b.resolve()
 
 
-def _check_rows(n_designs: int, grid: int | None) -> None:
+def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
     """Refuse more than MAX_EVALUATION_ROWS (design, configuration) rows, before allocating them."""
-    rows = n_designs * (1 if grid is None else grid * grid)
+    rows = n_designs * (1 if grid is None else grid**n_joints)
     if rows <= MAX_EVALUATION_ROWS:
         return
     designs = f"{n_designs:,} design{'s' * (n_designs != 1)}"
@@ -335,19 +347,32 @@ def _write_table(table: pd.DataFrame, output: str | None) -> None:
     print(f"wrote {path} ({len(table)} rows)")
 
 
+def _joint_angles(gripper: Gripper, texts) -> np.ndarray:
+    """``--q``: one angle per joint, each a number or a multiple of pi; default the design configuration."""
+    if texts is None:
+        return np.array([gripper.design_q])
+    if len(texts) != gripper.n_joints:
+        raise _error(
+            f"--q takes {gripper.n_joints} angles (rad), one per joint ({', '.join(gripper.joint_names)}); "
+            f"got {len(texts)}: {' '.join(texts)!r}"
+        )
+    return np.array([[_parse_angle(t, f"q {name}") for t, name in zip(texts, gripper.joint_names, strict=True)]])
+
+
 def _cmd_evaluate(args) -> int:
-    gripper = paper_gripper(args.preset)
+    gripper = load_gripper(args.gripper)
     specs = args.design or [["initial"]]
+    if args.grid is not None and args.q is not None:
+        raise _error("give either --q (one configuration) or --grid N (the whole stroke), not both")
     if args.grid is None:
-        theta1 = np.array([_parse_angle(args.theta1, "theta1")])
-        theta2 = np.array([_parse_angle(args.theta2, "theta2")])
-    _check_output(args.output, [f for f in _design_files(specs) if Path(f).exists()])
+        q = _joint_angles(gripper, args.q)
+    _check_output(args.output, [f for f in _design_files(specs, gripper) if Path(f).exists()])
+    _check_rows(1, args.grid, gripper.n_joints)  # the grid alone, before any file is read
     designs = read_designs(specs, gripper)
-    _check_rows(len(designs), args.grid)
+    _check_rows(len(designs), args.grid, gripper.n_joints)
     if args.grid is not None:
-        grid1, grid2 = np.broadcast_arrays(*stroke_grid(args.grid))
-        theta1, theta2 = grid1.ravel(), grid2.ravel()
-    table = evaluation_table(gripper, designs, theta1, theta2)
+        q = stroke_grid(gripper, args.grid).reshape(-1, gripper.n_joints)
+    table = evaluation_table(gripper, designs, q)
     if not table["valid"].all():
         bad = sorted(set(table.loc[~table["valid"], "label"]))
         print(
@@ -360,14 +385,22 @@ def _cmd_evaluate(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
-    presets = sorted(PRESETS) if args.preset == "all" else [args.preset]
+    presets = sorted(CALIBRATION_SETUP) if args.gripper == "all" else [args.gripper]
     for preset in presets:
+        if preset not in CALIBRATION_SETUP:
+            raise _error(
+                f"--gripper {preset!r}: calibration fits the paper's undisclosed parameters to its published "
+                f"efficiencies, so it applies to the paper's grippers only: "
+                f"{', '.join(sorted(CALIBRATION_SETUP))} or all"
+            )
         cal = calibrate(preset)
-        held = paper_gripper(preset)
-        print(f"preset {preset!r}: least-squares fit to the paper's FTE at theta1 = theta2 = pi/4")
+        held = calibrated_values(paper_gripper(preset))
+        print(f"gripper {preset!r}: least-squares fit to the paper's FTE at its design configuration (pi/4, pi/4)")
         for name, value in cal.parameters.items():
-            print(f"  {name:<15} = {value:.8f} mm   (preset holds {getattr(held, name):.8f})")
-        print(f"  alpha           = {cal.gripper.alpha:.5f}")
+            print(f"  {name:<15} = {value:.8f} mm   (grippers/{preset}.toml holds {held[name]:.8f})")
+        for element in cal.gripper.route.elements:
+            if element.kind == "pulley":
+                print(f"  alpha {element.name:<9} = {element.alpha:.5f}")
         for name in cal.targets:
             print(
                 f"  FTE {name:<15} paper {cal.targets[name]:.4f}  model {cal.model[name]:.10f}  "
@@ -385,7 +418,7 @@ def _cmd_reproduce(args) -> int:
     meta = {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.preset": json.dumps({c.preset: c.gripper.parameters() for c in calibrations}, sort_keys=True),
+        "tendon.gripper": json.dumps({c.preset: c.gripper.to_dict() for c in calibrations}, sort_keys=True),
     }
     write_parquet_atomic(out / "reproduction.parquet", table, meta)
     write_text_atomic(out / "reproduction.md", reproduction_markdown(table, calibrations))
@@ -399,47 +432,61 @@ def _cmd_reproduce(args) -> int:
 
 def register(sub) -> None:
     """Add evaluate, calibrate and reproduce to the ``tendon`` subparsers."""
-    presets = ", ".join(f"'{p}'" for p in PRESETS)
+    shipped = ", ".join(PRESETS)
     p = sub.add_parser(
         "evaluate",
         help="FTE, wrap angles and contact distances of designs at joint angles",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
-            "Evaluate designs at one joint configuration or over a grid of the stroke.\n"
-            f"A design is 8 numbers in mm, in the order {', '.join(VARIABLES)}\n"
-            "(RP0 in frame A, RP1 and RP2 in frame B, RP3 in frame C), each finite and within\n"
-            f"+-{DESIGN_LIMIT_MM:,.0f} mm (DESIGN_LIMIT_MM). Angles are in rad: a number or a multiple of pi;\n"
-            "values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
-            "A design file (.csv or .parquet) has the eight variables as columns, optionally\n"
-            "'label', and nothing else; every CSV line has exactly the header's fields.\n"
-            f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
-            "per call. --output must not be one of the design files.\n\n"
+            "Evaluate designs of a gripper at one joint configuration or over a grid of its stroke.\n"
+            "The gripper is a shipped one (" + shipped + ") or any gripper file (.toml, see\n"
+            "grippers/paper.toml). A design is one number per design variable of the gripper, in the\n"
+            "order of its design space (the paper's: x_RP0 y_RP0 x_RP1 y_RP1 x_RP2 y_RP2 x_RP3 y_RP3, mm),\n"
+            f"each finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a named design of the\n"
+            "gripper ('initial' and those in its [designs] table); or a .csv/.parquet file whose columns are\n"
+            "the variables' names, optionally 'label', and nothing else (every CSV line has exactly the\n"
+            "header's fields). Angles are in rad: a number or a multiple of pi; values that begin with '-'\n"
+            "(-pi/2, -1e-3, -.5) are values, not options.\n"
+            f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS) per call.\n"
+            "--output must not be one of the design files. Output columns: label, one column per joint\n"
+            "(rad), fte, wrap_<element> (rad), contact_<pulley> (mm), in_contact, valid.\n\n"
             "examples:\n"
             "  tendon evaluate --design initial --design paper-optimum\n"
-            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --theta1 pi/2 --theta2 0\n"
-            "  tendon evaluate --design initial --theta1 -pi/2 --theta2 3pi/8\n"
-            "  tendon evaluate --design designs.csv --grid 21 --output table.parquet"
+            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"
+            "  tendon evaluate --design initial --q -pi/2 3pi/8\n"
+            "  tendon evaluate --design designs.csv --grid 21 --output table.parquet\n"
+            "  tendon evaluate --gripper grippers/three-phalanx.toml --design initial --grid 11"
         ),
+    )
+    p.add_argument(
+        "--gripper",
+        default="paper",
+        metavar="FILE_OR_NAME",
+        help=f"a gripper file (.toml) or a shipped gripper: {shipped} (default: paper)",
     )
     p.add_argument(
         "--design",
         nargs="+",
         action="append",
         metavar="VALUE",
-        help="8 numbers (mm), 'initial', 'paper-optimum', or a .csv/.parquet file with columns "
-        "named after the design variables (and optionally 'label'); repeatable "
-        "(default: initial)",
+        help="one number per design variable, a named design ('initial', 'paper-optimum', ...), or a "
+        ".csv/.parquet file with columns named after the design variables (and optionally 'label'); "
+        "repeatable (default: initial)",
     )
-    p.add_argument("--theta1", default="pi/4", help="joint 1 angle, rad, e.g. 0.5, pi/4, 3pi/8 or -pi/2 (default pi/4)")
-    p.add_argument("--theta2", default="pi/4", help="joint 2 angle, rad (default pi/4)")
+    p.add_argument(
+        "--q",
+        nargs="+",
+        metavar="ANGLE",
+        help="joint angles, rad, one per joint in chain order, e.g. --q pi/4 pi/4 or --q 0.5 -pi/8 "
+        "(default: the gripper's design configuration)",
+    )
     p.add_argument(
         "--grid",
         type=int_at_least(2),
         metavar="N",
-        help="instead of one configuration, an N x N grid over the stroke [0, pi/2]^2; N >= 2, and "
-        f"designs x N^2 at most {MAX_EVALUATION_ROWS:,}",
+        help="instead of one configuration, N points per joint over the whole stroke (N^joints "
+        f"configurations); N >= 2, and designs x N^joints at most {MAX_EVALUATION_ROWS:,}",
     )
-    p.add_argument("--preset", default="paper", choices=sorted(PRESETS), help=f"gripper preset: {presets}")
     p.add_argument("--output", metavar="FILE", help="write a .csv or .parquet table instead of printing")
     p.set_defaults(func=_cmd_evaluate)
 
@@ -449,23 +496,24 @@ def register(sub) -> None:
         description=(
             "Least-squares fit of P1's y in frame A (mm) and the bushing journal radius r_j (mm) to the "
             "paper's FTE of the initial (0.6314) and optimised (0.7906) designs at theta1 = theta2 = pi/4 "
-            "('paper' preset); the 'p1-on-axis' preset holds P1 at y = 0 and fits r_j to 0.6314 alone. "
-            "Prints the fit, its residuals and the values the preset holds."
+            "(gripper 'paper'); 'p1-on-axis' holds P1 at y = 0 and fits r_j to 0.6314 alone. Prints the fit, "
+            "its residuals and the values the gripper file holds. Applies to the paper's grippers only."
         ),
     )
     p.add_argument(
-        "--preset",
+        "--gripper",
         default="paper",
-        choices=[*sorted(PRESETS), "all"],
-        help="which preset's free parameters to fit (default: paper; all: every preset)",
+        metavar="NAME",
+        help=f"which paper gripper's free parameters to fit: {', '.join(sorted(CALIBRATION_SETUP))} or all "
+        "(default: paper)",
     )
     p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser(
         "reproduce",
         help="every number the paper publishes, next to the model's: results/reproduction.{md,parquet}",
-        description="Write reproduction.md and reproduction.parquet: one row per published claim and preset, "
-        "with the paper's value, the model's, the difference and a verdict.",
+        description="Write reproduction.md and reproduction.parquet: one row per published claim and paper "
+        "gripper (paper, p1-on-axis), with the paper's value, the model's, the difference and a verdict.",
     )
     p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
     p.set_defaults(func=_cmd_reproduce)

@@ -12,7 +12,8 @@ import pandas as pd
 
 from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE
 from .evaluation import evaluate
-from .gripper import STROKE, STROKE_GRID_POINTS, Gripper, paper_gripper, stroke_grid
+from .gripper import Gripper, stroke_grid
+from .gripper_files import paper_gripper
 
 __all__ = [
     "reproduction_table",
@@ -28,7 +29,7 @@ captions: agreement within 0.01."""
 
 def configuration_name(theta1: float, theta2: float) -> str:
     """'stretched', 'folded' or the angles, for a configuration on the stroke grid."""
-    lo, hi = STROKE
+    lo, hi = 0.0, np.pi / 2  # the paper's stroke, both joints
     if np.isclose(theta1, hi) and np.isclose(theta2, lo):
         return "stretched (theta1=pi/2, theta2=0)"
     if np.isclose(theta1, lo) and np.isclose(theta2, hi):
@@ -69,12 +70,11 @@ def _fmt(value) -> str:
 
 
 def _claims_for(gripper: Gripper) -> list[dict]:
-    preset = gripper.preset
+    preset = gripper.name
     fitted = set(CALIBRATION_SETUP.get(preset, ((), (), ()))[2])
-    designs = {"initial_design": gripper.initial_design, "paper_optimum": gripper.paper_optimum}
-    label = {"initial_design": "initial design", "paper_optimum": "optimised design"}
-    t1d, t2d = gripper.design_theta1, gripper.design_theta2
-    at_design = {k: float(evaluate(gripper, d, t1d, t2d).fte) for k, d in designs.items()}
+    designs = {"initial": gripper.initial_design, "paper-optimum": gripper.design("paper-optimum")}
+    label = {"initial": "initial design", "paper-optimum": "optimised design"}
+    at_design = {k: float(evaluate(gripper, d, gripper.design_q).fte) for k, d in designs.items()}
     rows = []
     for key in designs:
         is_fitted = key in fitted
@@ -90,8 +90,8 @@ def _claims_for(gripper: Gripper) -> list[dict]:
                 note="calibration target: agrees by construction" if is_fitted else "independent of the calibration",
             )
         )
-    paper_gain = 100 * (PUBLISHED_FTE["paper_optimum"] / PUBLISHED_FTE["initial_design"] - 1)
-    model_gain = 100 * (at_design["paper_optimum"] / at_design["initial_design"] - 1)
+    paper_gain = 100 * (PUBLISHED_FTE["paper-optimum"] / PUBLISHED_FTE["initial"] - 1)
+    model_gain = 100 * (at_design["paper-optimum"] / at_design["initial"] - 1)
     rows.append(
         _row(
             preset,
@@ -105,16 +105,15 @@ def _claims_for(gripper: Gripper) -> list[dict]:
         )
     )
 
-    theta1, theta2 = stroke_grid()
-    t1 = np.broadcast_to(theta1, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
-    t2 = np.broadcast_to(theta2, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
+    q = stroke_grid(gripper)  # 21 x 21 over [0, pi/2]^2
+    t1, t2 = q[..., 0], q[..., 1]
     extremes = {
         # design: (figure, lowest (caption), highest (caption), highest (text), text's lowest location)
-        "initial_design": ("Fig. 7", 0.61, 0.66, 0.65),
-        "paper_optimum": ("Fig. 8", 0.76, 0.83, 0.79),
+        "initial": ("Fig. 7", 0.61, 0.66, 0.65),
+        "paper-optimum": ("Fig. 8", 0.76, 0.83, 0.79),
     }
     for key, (fig, low, high_caption, high_text) in extremes.items():
-        result = evaluate(gripper, designs[key], theta1, theta2)
+        result = evaluate(gripper, designs[key], q)
         fte = result.fte
         i_low, i_high = np.unravel_index(np.nanargmin(fte), fte.shape), np.unravel_index(np.nanargmax(fte), fte.shape)
         where_low = configuration_name(t1[i_low], t2[i_low])
@@ -136,7 +135,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
                 "stretched (theta1=pi/2, theta2=0)",
                 where_low,
                 note="Sec. IV's text says the initial design's lowest is at the most folded position"
-                if key == "initial_design"
+                if key == "initial"
                 else "",
             ),
             _row(
@@ -169,7 +168,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
         pulley = ("P1", "P2")[i_c[2]]
         keeps = bool(np.nanmin(contact) >= 0)
         where_c = f"{pulley}, smallest at {configuration_name(t1[i_c[:2]], t2[i_c[:2]])} (first of ties)"
-        paper_claim = True if key == "paper_optimum" else "not stated"
+        paper_claim = True if key == "paper-optimum" else "not stated"
         rows.append(
             _row(
                 preset,
@@ -177,7 +176,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
                 "Sec. VI",
                 paper_claim,
                 keeps,
-                verdict=None if key == "paper_optimum" else ("n/a"),
+                verdict=None if key == "paper-optimum" else ("n/a"),
                 note=f"smallest contact distance over the 21 x 21 grid: {np.nanmin(contact):.3f} mm, {where_c}",
             )
         )
@@ -193,7 +192,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
             )
         )
 
-    wrap = evaluate(gripper, gripper.paper_optimum, t1d, t2d).wrap[..., gripper.route.names.index("RP2")]
+    wrap = evaluate(gripper, designs["paper-optimum"], gripper.design_q).wrap[..., gripper.route.names.index("RP2")]
     rows.append(
         _row(
             preset,
