@@ -9,9 +9,11 @@ import pandas as pd
 import pytest
 
 from tendon_model.cli import main
+from tendon_model.io import write_parquet_atomic
 from tendon_model.studies.compare import DEFAULT_TARGETS, comparison_table, default_studies
 from tendon_model.studies.config import load_study
 from tendon_model.studies.runner import Progress, run_study
+from tendon_model.studies.storage import read_metadata
 
 STUDY = """
 budget = 400
@@ -61,7 +63,7 @@ def test_cli_compare_writes_files(results, capsys):
     assert main(["compare", "--results", str(results), "--study", "small", "--targets", "0.6,0.7"]) == 0
     md = (results / "compare.md").read_text()
     assert "Global vs local optimum" in md and "FTE points" in md
-    assert "Paper's optimum.** Not feasible" in md
+    assert "Design `paper-optimum`.** Not feasible" in md
     assert "FTE >= 0.6" in md
     frame = pd.read_parquet(results / "compare.parquet")
     assert "evals_to_0_6_median" in frame.columns
@@ -93,7 +95,7 @@ def test_missing_column_is_named_with_its_study(results, tmp_path, capsys, colum
     for old in copy.glob("compare.*"):  # written by earlier tests
         old.unlink()
     path = copy / "small" / "runs.parquet"
-    pd.read_parquet(path).drop(columns=[column]).to_parquet(path)
+    write_parquet_atomic(path, pd.read_parquet(path).drop(columns=[column]), read_metadata(path))
     assert main(["compare", "--results", str(copy)]) == 2
     err = capsys.readouterr().err
     assert "'small'" in err and column in err and "runs.parquet" in err
@@ -106,7 +108,7 @@ def test_empty_runs_are_named(results, tmp_path, capsys):
     copy = tmp_path / "results"
     shutil.copytree(results, copy)
     path = copy / "small" / "runs.parquet"
-    pd.read_parquet(path).iloc[:0].to_parquet(path)
+    write_parquet_atomic(path, pd.read_parquet(path).iloc[:0], read_metadata(path))
     assert main(["compare", "--results", str(copy)]) == 2
     assert "runs.parquet has no rows" in capsys.readouterr().err
 
@@ -143,3 +145,15 @@ def test_tables_of_two_versions_are_refused(results, tmp_path, capsys):
         assert main([*command, "--results", str(tmp_path)]) == 2
         err = capsys.readouterr().err
         assert "mixes results of 2 versions" in err and "generations.parquet" in err
+
+
+def test_results_without_a_stored_gripper_are_named(results, tmp_path, capsys):
+    """Results must carry their gripper (issue 8): compare never falls back to a preset name."""
+    import shutil
+
+    copy = tmp_path / "results"
+    shutil.copytree(results, copy)
+    path = copy / "small" / "runs.parquet"
+    pd.read_parquet(path).to_parquet(path)  # pandas drops our metadata
+    assert main(["compare", "--results", str(copy)]) == 2
+    assert "carries no gripper" in capsys.readouterr().err
