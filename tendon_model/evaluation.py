@@ -288,36 +288,50 @@ def _limited_targets(gripper: Gripper):
     return out
 
 
-def design_value_problem(gripper: Gripper, designs) -> str | None:
-    """Why some design sets a radius, journal radius or friction coefficient out of its range
-    (or a pulley's alpha to <= 1), or None. Only variables that set such parameters are checked,
-    so the paper's design space (positions only) costs nothing."""
+def first_design_value_problem(gripper: Gripper, designs) -> tuple[tuple[int, ...], str] | None:
+    """The index of the first design that sets a radius, journal radius or friction coefficient
+    out of its range (or a pulley's alpha to <= 1) through a design variable, and what is wrong
+    with it; None if there is none. Only variables that set such parameters are looked at, so the
+    paper's design space (positions only) costs nothing."""
     limited = _limited_targets(gripper)
     if not limited:
         return None
     designs = np.asarray(designs, dtype=float)
+
+    def first(ok):
+        return tuple(int(k) for k in np.argwhere(~ok)[0])
+
     for i, v, kind, parameter in limited:
-        low, inclusive, unit = PARAMETER_LIMITS[(kind, parameter)]
+        low, inclusive, _ = PARAMETER_LIMITS[(kind, parameter)]
         values = designs[..., i]
-        ok = values >= low if inclusive else values > low
-        if not np.all(ok):
-            bad = tuple(int(k) for k in np.argwhere(~np.asarray(ok))[0]) if values.ndim else ()
+        ok = np.asarray(values >= low if inclusive else values > low)
+        if not ok.all():
+            bad = first(ok)
             problem = parameter_problem(kind, parameter, float(values[bad]))
-            return f"`designs` variable {v.name!r} sets {', '.join(v.targets)}, which {problem} at index {bad}"
+            return bad, f"variable {v.name!r} sets {', '.join(v.targets)}, which {problem}"
     params = design_parameters(gripper, designs)
     for e in gripper.route.elements:
         paths = [f"{e.name}.{p}" for p in ("radius", "journal_radius", "mu_bushing")]
         if e.kind == "pulley" and any(p in params for p in paths):
             r, rj, mu = (params.get(p, getattr(e, p.partition(".")[2])) for p in paths)
-            ok = np.asarray(r / (rj * mu) > 1)
-            if not np.all(ok):
-                bad = tuple(int(k) for k in np.argwhere(~ok)[0]) if ok.ndim else ()
-                alpha = float(np.broadcast_to(r / (rj * mu), ok.shape)[bad])
-                return (
-                    f"`designs` give pulley {e.name!r} alpha = radius / (journal_radius * mu_bushing) = {alpha:g} "
-                    f"at index {bad}; must be > 1"
+            alpha = np.broadcast_to(r / (rj * mu), designs.shape[:-1])
+            ok = alpha > 1
+            if not ok.all():
+                bad = first(ok)
+                return bad, (
+                    f"pulley {e.name!r} gets alpha = radius / (journal_radius * mu_bushing) = {float(alpha[bad]):g}; "
+                    "must be > 1"
                 )
     return None
+
+
+def design_value_problem(gripper: Gripper, designs, name: str = "designs") -> str | None:
+    """:func:`first_design_value_problem` as one message naming ``name`` and the index, or None."""
+    found = first_design_value_problem(gripper, designs)
+    if found is None:
+        return None
+    index, problem = found
+    return f"`{name}` {problem} at index {index}"
 
 
 def check_design_values(gripper: Gripper, designs) -> None:

@@ -125,7 +125,9 @@ def load_gripper(spec) -> Gripper:
         return paper_gripper(spec)
     path = Path(spec)
     if path.suffix.lower() != ".toml" and not path.exists():
-        raise ValueError(f"gripper {spec!r}: expected a shipped gripper ({', '.join(preset_names())}) or a .toml file")
+        raise ValueError(
+            f"`gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml file; got {spec!r}"
+        )
     return read_gripper(path)
 
 

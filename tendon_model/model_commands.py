@@ -16,18 +16,16 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .calibration import calibrate
+from .calibration import CALIBRATION_SETUP, calibrate, calibrated_values
 from .cli import CommandError, int_at_least
-from .evaluation import evaluate
-from .gripper import PRESETS, VARIABLES, paper_gripper, stroke_grid
+from .evaluation import evaluate, first_design_value_problem
+from .gripper import Gripper, GripperError, stroke_grid
+from .gripper_files import PRESETS, load_gripper, paper_gripper
 from .io import git_commit, write_parquet_atomic, write_text_atomic
 from .paths import ensure_results_dir, results_dir
 from .validation import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
 
-__all__ = ["register", "read_designs", "evaluation_table", "MAX_EVALUATION_ROWS"]
-
-NAMED_DESIGNS = {"initial": "initial_design", "paper-optimum": "paper_optimum"}
-DESIGN_FILE_COLUMNS = (*VARIABLES, "label")
+__all__ = ["register", "read_designs", "evaluation_table", "gripper_argument", "MAX_EVALUATION_ROWS"]
 
 MAX_EVALUATION_ROWS = 10_000_000
 """Most (design, configuration) rows one ``tendon evaluate`` computes, checked before anything
@@ -71,53 +69,86 @@ def _parse_angle(text: str, name: str) -> float:
     return value
 
 
-def read_designs(specs: list[list[str]], gripper) -> pd.DataFrame:
-    """Designs from ``--design`` arguments: 8 numbers, a name, or a CSV / parquet file.
+def _shown(names) -> str:
+    names = list(names)
+    return ", ".join(names) if len(names) <= 4 else f"{names[0]}, ..., {names[-1]}"
 
-    Returns a frame with a ``label`` column and the eight design variables (mm). Every
-    coordinate is finite and within ``validation.DESIGN_LIMIT_MM``; a file holds at most
-    ``MAX_EVALUATION_ROWS`` designs. Bad input raises CommandError naming the argument, or
-    the file, line (row) and column.
+
+def read_designs(specs: list[list[str]], gripper: Gripper) -> pd.DataFrame:
+    """Designs from ``--design`` arguments: ``n_variables`` numbers, a design name, or a CSV /
+    parquet file whose columns are the gripper's variable names.
+
+    Returns a frame with a ``label`` column and one column per design variable. Every value is
+    finite and within ``validation.DESIGN_LIMIT_MM``; a file holds at most ``MAX_EVALUATION_ROWS``
+    designs. Bad input raises CommandError naming the argument, or the file, line (row) and column.
     """
+    names = list(gripper.variable_names)
+    n = len(names)
     frames = []
     for spec in specs:
-        if len(spec) == 8:
+        if len(spec) == 1 and spec[0] in gripper.design_names:
+            values = gripper.design(spec[0])
+            frames.append(pd.DataFrame([values], columns=names).assign(label=spec[0]))
+        elif len(spec) == n and (n > 1 or _is_number(spec[0])):
             try:
                 values = [float(v) for v in spec]
             except ValueError:
-                raise _error(f"--design with 8 values needs 8 numbers (mm); got {' '.join(spec)!r}") from None
-            for name, value, text in zip(VARIABLES, values, spec, strict=True):
+                raise _error(
+                    f"--design with {n} values needs {n} numbers ({_shown(names)}); got {' '.join(spec)!r}"
+                ) from None
+            for name, value, text in zip(names, values, spec, strict=True):
                 problem = coordinate_problem(value)
                 if problem:
                     raise _error(f"--design {name} {problem}; got {text!r}")
-            frames.append(pd.DataFrame([values], columns=list(VARIABLES)).assign(label="design"))
-        elif len(spec) == 1 and spec[0] in NAMED_DESIGNS:
-            values = getattr(gripper, NAMED_DESIGNS[spec[0]])
-            frames.append(pd.DataFrame([values], columns=list(VARIABLES)).assign(label=spec[0]))
+            frames.append(pd.DataFrame([values], columns=names).assign(label="design"))
         elif len(spec) == 1:
-            frames.append(_read_design_file(Path(spec[0])))
+            frames.append(_read_design_file(Path(spec[0]), gripper))
         else:
             raise _error(
-                f"--design takes 8 numbers (mm, order {', '.join(VARIABLES)}), 'initial', 'paper-optimum' "
-                f"or a .csv/.parquet file; got {len(spec)} values: {' '.join(spec)!r}"
+                f"--design takes {n} numbers (gripper {gripper.name!r}: {', '.join(names)}), a design name "
+                f"({', '.join(repr(d) for d in gripper.design_names)}) or a .csv/.parquet file; "
+                f"got {len(spec)} values: {' '.join(spec)!r}"
             )
     table = pd.concat(frames, ignore_index=True)
-    return table[["label", *VARIABLES]]
+    table = table[["label", *names]]
+    found = first_design_value_problem(gripper, table[names].to_numpy(float))
+    if found:
+        (row,), problem = found
+        raise _error(f"--design {table['label'].iloc[row]!r}: {problem}")
+    return table
 
 
-def _design_files(specs: list[list[str]]) -> list[str]:
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _design_files(specs: list[list[str]], gripper: Gripper) -> list[str]:
     """The ``--design`` arguments that name files."""
-    return [spec[0] for spec in specs if len(spec) == 1 and spec[0] not in NAMED_DESIGNS]
+    return [
+        spec[0]
+        for spec in specs
+        if len(spec) == 1
+        and spec[0] not in gripper.design_names
+        and not (gripper.n_variables == 1 and _is_number(spec[0]))
+    ]
 
 
-def _read_design_file(path: Path) -> pd.DataFrame:
+def _read_design_file(path: Path, gripper: Gripper) -> pd.DataFrame:
+    names = gripper.variable_names
     if not path.exists():
-        raise _error(f"design file {str(path)!r} does not exist (or give 8 numbers, 'initial' or 'paper-optimum')")
+        raise _error(
+            f"design file {str(path)!r} does not exist (or give {len(names)} numbers or a design name: "
+            f"{', '.join(repr(d) for d in gripper.design_names)})"
+        )
     suffix = path.suffix.lower()
     if suffix == ".csv":
-        frame = _read_design_csv(path)
+        frame = _read_design_csv(path, names)
     elif suffix in (".parquet", ".pq"):
-        frame = _read_design_parquet(path)
+        frame = _read_design_parquet(path, names)
     else:
         raise _error(f"design file {str(path)!r}: expected a .csv or .parquet file")
     if "label" not in frame.columns:
@@ -125,13 +156,13 @@ def _read_design_file(path: Path) -> pd.DataFrame:
     return frame
 
 
-def _check_header(path: Path, names: list[str], where: str) -> None:
+def _check_header(path: Path, names: list[str], variables, where: str) -> None:
     """Column names of a design file: each variable once, optionally 'label', nothing else."""
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
         raise _error(f"{path}: {where}column {repeated[0]!r} appears more than once")
-    unknown = [c for c in names if c not in DESIGN_FILE_COLUMNS]
-    missing = [c for c in VARIABLES if c not in names]
+    unknown = [c for c in names if c not in (*variables, "label")]
+    missing = [c for c in variables if c not in names]
     if unknown or missing:
         parts = []
         if missing:
@@ -139,7 +170,10 @@ def _check_header(path: Path, names: list[str], where: str) -> None:
         if unknown:
             parts.append(f"unknown columns {unknown}")
         hint = " (an unnamed first column is an index: write the file with index=False)" if "" in unknown else ""
-        raise _error(f"{path}: {where}{'; '.join(parts)}; expected {list(VARIABLES)} and optionally 'label'{hint}")
+        raise _error(
+            f"{path}: {where}{'; '.join(parts)}; expected the gripper's variables {list(variables)} "
+            f"and optionally 'label'{hint}"
+        )
 
 
 def _too_many_rows(path: Path):
@@ -151,24 +185,27 @@ _CSV_BLOCK = 65_536
 """Rows a design CSV is converted in at once (numpy parses a block ~3x faster than a loop)."""
 
 
-def _read_design_csv(path: Path) -> pd.DataFrame:
-    """A design CSV, strictly: every row has exactly the header's fields, every coordinate is a
+def _read_design_csv(path: Path, variables) -> pd.DataFrame:
+    """A design CSV, strictly: every row has exactly the header's fields, every value is a
     finite number within DESIGN_LIMIT_MM; errors give the line (1-based, as in an editor) and column.
 
     Read with the csv module rather than pandas, which takes the first value of a row with one
     field too many for an index and shifts the rest (a different design, silently).
     """
+    variables = list(variables)
     try:
         with path.open(newline="", encoding="utf-8-sig") as file:
             reader = csv.reader(file, strict=True)
             header = next(reader, None)
             if header is None:
-                raise _error(f"{path}: no header line; expected {', '.join(VARIABLES)} (and optionally label)")
+                raise _error(f"{path}: no header line; expected {', '.join(variables)} (and optionally label)")
             names = [name.strip() for name in header]
-            _check_header(path, names, "line 1: ")
-            pick = operator.itemgetter(*(names.index(name) for name in VARIABLES))
+            _check_header(path, names, variables, "line 1: ")
+            indices = [names.index(name) for name in variables]
+            pick = (lambda fields: tuple(fields[i] for i in indices)) if len(indices) == 1 else None
+            pick = pick or operator.itemgetter(*indices)
             label_at = names.index("label") if "label" in names else None
-            shown = f"{names[0]}, ..., {names[-1]}"
+            shown = f"{names[0]}, ..., {names[-1]}" if len(names) > 1 else names[0]
             blocks, labels, block, lines, n_rows = [], [], [], [], 0
             for fields in reader:
                 if not fields:
@@ -185,24 +222,24 @@ def _read_design_csv(path: Path) -> pd.DataFrame:
                 if label_at is not None:
                     labels.append(fields[label_at])
                 if len(block) == _CSV_BLOCK:
-                    blocks.append(_csv_coordinates(path, block, lines))
+                    blocks.append(_csv_values(path, block, lines, variables))
                     block, lines = [], []
     except csv.Error as exc:
         raise _error(f"{path}: line {reader.line_num}: not a valid CSV line: {exc}") from None
     except UnicodeDecodeError as exc:
         raise _error(f"{path}: not a UTF-8 text file: {exc}") from None
     if block:
-        blocks.append(_csv_coordinates(path, block, lines))
+        blocks.append(_csv_values(path, block, lines, variables))
     if not blocks:
         raise _error(f"{path}: no design rows under the header")
-    frame = pd.DataFrame(np.concatenate(blocks), columns=list(VARIABLES))
+    frame = pd.DataFrame(np.concatenate(blocks), columns=variables)
     if label_at is not None:
         frame["label"] = labels
     return frame
 
 
-def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int]) -> np.ndarray:
-    """Rows of coordinate texts (in VARIABLES order) as floats, each checked like ``float()``
+def _csv_values(path: Path, cells: list[tuple[str, ...]], lines: list[int], variables) -> np.ndarray:
+    """Rows of value texts (in the variables' order) as floats, each checked like ``float()``
     and ``validation.coordinate_problem``; the first bad cell is named by line and column."""
     try:
         x = np.array(cells, dtype=float)  # the same syntax as float(), in C
@@ -211,7 +248,7 @@ def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int])
     except ValueError:
         pass
     for row, line in zip(cells, lines, strict=True):
-        for name, text in zip(VARIABLES, row, strict=True):
+        for name, text in zip(variables, row, strict=True):
             try:
                 value = float(text)
             except ValueError:
@@ -222,35 +259,36 @@ def _csv_coordinates(path: Path, cells: list[tuple[str, ...]], lines: list[int])
     return np.array([[float(text) for text in row] for row in cells])  # numpy refused what float() takes
 
 
-def _read_design_parquet(path: Path) -> pd.DataFrame:
+def _read_design_parquet(path: Path, variables) -> pd.DataFrame:
     """A design parquet file: the CSV's column rules, numeric columns, finite values within
     DESIGN_LIMIT_MM; errors give the row (1-based) and column."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    variables = list(variables)
     try:
         n_rows = pq.ParquetFile(path).metadata.num_rows
         if n_rows > MAX_EVALUATION_ROWS:
             raise _too_many_rows(path)
         table = pq.read_table(path)
         names = [n for n in table.column_names if n not in _pandas_index_columns(table)]
-        _check_header(path, names, "")
+        _check_header(path, names, variables, "")
         frame = table.to_pandas()
     except (OSError, ValueError, pa.ArrowException) as exc:
         raise _error(f"{path}: could not be read as parquet: {exc}") from None
     if frame.empty:
         raise _error(f"{path}: no design rows")
-    for name in VARIABLES:
+    for name in variables:
         column = frame[name]
         if not pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
             raise _error(f"{path}: column {name}: expected numbers (mm); got {column.dtype} values")
-    x = frame[list(VARIABLES)].to_numpy(dtype=float, na_value=np.nan)
+    x = frame[variables].to_numpy(dtype=float, na_value=np.nan)
     ok = np.abs(x) <= DESIGN_LIMIT_MM  # NaN (a missing value) fails too
     if not ok.all():
         i, j = (int(k) for k in np.argwhere(~ok)[0])
         value = float(x[i, j])
-        raise _error(f"{path}: row {i + 1}, column {VARIABLES[j]}: {coordinate_problem(value)}; got {value!r}")
-    out = pd.DataFrame(x, columns=list(VARIABLES))
+        raise _error(f"{path}: row {i + 1}, column {variables[j]}: {coordinate_problem(value)}; got {value!r}")
+    out = pd.DataFrame(x, columns=variables)
     if "label" in frame.columns:
         out["label"] = frame["label"].astype(str).to_numpy()
     return out
@@ -262,29 +300,35 @@ def _pandas_index_columns(table) -> set[str]:
     return {c for c in meta.get("index_columns", []) if isinstance(c, str)}
 
 
-def evaluation_table(gripper, designs: pd.DataFrame, theta1, theta2) -> pd.DataFrame:
-    """One row per (design, configuration): FTE, wraps, contact distances, contact flag.
+def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
+    """One row per (design, configuration): the joint angles, FTE, wraps, contact distances,
+    contact and validity flags.
 
-    ``theta1`` and ``theta2`` are 1-d arrays of equal length (the configurations).
+    ``q`` has shape ``(configurations, n_joints)`` (rad). Columns: ``label``, one per joint (named
+    after the joint, rad), ``fte``, ``wrap_<element>`` (rad), ``contact_<pulley>`` (mm),
+    ``in_contact``, ``valid``.
     """
-    x = designs[list(VARIABLES)].to_numpy(float)
-    result = evaluate(gripper, x[:, None, :], np.asarray(theta1)[None, :], np.asarray(theta2)[None, :])
+    q = np.asarray(q, dtype=float).reshape(-1, gripper.n_joints)
+    x = designs[list(gripper.variable_names)].to_numpy(float)
+    result = evaluate(gripper, x[:, None, :], q[None, :, :])
     n_d, n_c = result.fte.shape
-    table = pd.DataFrame(
-        {
-            "label": np.repeat(designs["label"].to_numpy(), n_c),
-            "theta1": np.tile(theta1, n_d),
-            "theta2": np.tile(theta2, n_d),
-            "fte": result.fte.ravel(),
-        }
-    )
+    columns = {"label": np.repeat(designs["label"].to_numpy(), n_c)}
+    for k, name in enumerate(gripper.joint_names):
+        columns[name] = np.tile(q[:, k], n_d)
+    columns["fte"] = result.fte.ravel()
     for k, name in enumerate(result.names):
-        table[f"wrap_{name}"] = result.wrap[..., k].ravel()
-    for k, i in enumerate(gripper.route.pulley_indices):
-        table[f"contact_{result.names[i]}"] = result.contact[..., k].ravel()
-    table["in_contact"] = result.in_contact.ravel()
-    table["valid"] = result.valid.ravel()
-    return table
+        columns[f"wrap_{name}"] = result.wrap[..., k].ravel()
+    for k, name in enumerate(result.pulley_names):
+        columns[f"contact_{name}"] = result.contact[..., k].ravel()
+    columns["in_contact"] = result.in_contact.ravel()
+    columns["valid"] = result.valid.ravel()
+    expected = 1 + gripper.n_joints + 1 + len(result.names) + len(result.pulley_names) + 2
+    if len(columns) != expected:
+        raise _error(
+            f"gripper {gripper.name!r}: a joint name is also a column of the table "
+            f"(label, fte, wrap_<element>, contact_<pulley>, in_contact, valid): rename the joint"
+        )
+    return pd.DataFrame(columns)
 
 
 def _check_output(output: str | None, design_files: list[str]) -> None:
@@ -309,13 +353,17 @@ def _same_file(a: Path, b: Path) -> bool:
         return a.resolve() == b.resolve()
 
 
-def _check_rows(n_designs: int, grid: int | None) -> None:
+def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
     """Refuse more than MAX_EVALUATION_ROWS (design, configuration) rows, before allocating them."""
-    rows = n_designs * (1 if grid is None else grid * grid)
+    rows = n_designs * (1 if grid is None else grid**n_joints)  # Python integers: no overflow
     if rows <= MAX_EVALUATION_ROWS:
         return
     designs = f"{n_designs:,} design{'s' * (n_designs != 1)}"
-    source = f"{designs} give{'s' * (n_designs == 1)}" if grid is None else f"--grid {grid} with {designs} gives"
+    if grid is None:
+        source = f"{designs} give{'s' * (n_designs == 1)}"
+    else:
+        power = f" ({grid}^{n_joints} configurations)" if n_joints != 2 else ""
+        source = f"--grid {grid}{power} with {designs} gives"
     raise _error(
         f"{source} {rows:,} rows (designs x configurations); the limit is {MAX_EVALUATION_ROWS:,} "
         "(MAX_EVALUATION_ROWS): use a smaller --grid or fewer designs"
@@ -335,19 +383,64 @@ def _write_table(table: pd.DataFrame, output: str | None) -> None:
     print(f"wrote {path} ({len(table)} rows)")
 
 
-def _cmd_evaluate(args) -> int:
-    gripper = paper_gripper(args.preset)
-    specs = args.design or [["initial"]]
-    if args.grid is None:
-        theta1 = np.array([_parse_angle(args.theta1, "theta1")])
-        theta2 = np.array([_parse_angle(args.theta2, "theta2")])
-    _check_output(args.output, [f for f in _design_files(specs) if Path(f).exists()])
-    designs = read_designs(specs, gripper)
-    _check_rows(len(designs), args.grid)
+def gripper_argument(spec: str, option: str = "--gripper") -> Gripper:
+    """The gripper a ``--gripper`` argument names: a shipped name or a .toml file.
+
+    A file's own errors (GripperError: one line per problem, each naming the file and key) pass
+    as they are; anything else becomes a CommandError naming the option.
+    """
+    if not isinstance(spec, str):  # Python 3.11's argparse turns `--gripper=--` into []
+        spec = " ".join(spec)
+    try:
+        return load_gripper(spec)
+    except GripperError:
+        raise
+    except ValueError:
+        raise _error(
+            f"{option} {spec!r}: expected a shipped gripper ({', '.join(PRESETS)}) or a gripper file (.toml)"
+        ) from None
+
+
+def _paper_preset(spec: str, command: str) -> str:
+    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it)."""
+    if spec in CALIBRATION_SETUP:
+        return spec
+    gripper = gripper_argument(spec)
+    for name in CALIBRATION_SETUP:
+        if gripper == paper_gripper(name):
+            return name
+    raise _error(
+        f"--gripper {spec!r}: tendon {command} applies to the paper's presets only "
+        f"({', '.join(sorted(CALIBRATION_SETUP))}): it fits or compares against the paper's published "
+        f"numbers, which are about the paper's finger; gripper {gripper.name!r} is not one of them"
+    )
+
+
+def _configurations(args, gripper: Gripper) -> np.ndarray:
+    """``--q`` (one angle per joint; default the gripper's design_q) or the ``--grid``, shape (c, n_joints)."""
     if args.grid is not None:
-        grid1, grid2 = np.broadcast_arrays(*stroke_grid(args.grid))
-        theta1, theta2 = grid1.ravel(), grid2.ravel()
-    table = evaluation_table(gripper, designs, theta1, theta2)
+        return stroke_grid(gripper, args.grid).reshape(-1, gripper.n_joints)
+    if args.q is None:
+        return np.array([gripper.design_q])
+    texts = [args.q] if isinstance(args.q, str) else list(args.q)
+    if len(texts) != gripper.n_joints:
+        raise _error(
+            f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
+            f"got {len(texts)}" + (f": {' '.join(texts)!r}" if texts else "")
+        )
+    return np.array([[_parse_angle(t, "q") for t in texts]])
+
+
+def _cmd_evaluate(args) -> int:
+    gripper = gripper_argument(args.gripper)
+    specs = args.design or [["initial"]]
+    q = None if args.grid is not None else _configurations(args, gripper)
+    _check_output(args.output, [f for f in _design_files(specs, gripper) if Path(f).exists()])
+    designs = read_designs(specs, gripper)
+    _check_rows(len(designs), args.grid, gripper.n_joints)
+    if q is None:
+        q = _configurations(args, gripper)
+    table = evaluation_table(gripper, designs, q)
     if not table["valid"].all():
         bad = sorted(set(table.loc[~table["valid"], "label"]))
         print(
@@ -360,14 +453,19 @@ def _cmd_evaluate(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
-    presets = sorted(PRESETS) if args.preset == "all" else [args.preset]
+    presets = sorted(CALIBRATION_SETUP) if args.gripper == "all" else [_paper_preset(args.gripper, "calibrate")]
     for preset in presets:
         cal = calibrate(preset)
-        held = paper_gripper(preset)
+        held = calibrated_values(paper_gripper(preset))
         print(f"preset {preset!r}: least-squares fit to the paper's FTE at theta1 = theta2 = pi/4")
         for name, value in cal.parameters.items():
-            print(f"  {name:<15} = {value:.8f} mm   (preset holds {getattr(held, name):.8f})")
-        print(f"  alpha           = {cal.gripper.alpha:.5f}")
+            print(f"  {name:<15} = {value:.8f} mm   (preset holds {held[name]:.8f})")
+        alphas = {e.name: e.alpha for e in cal.gripper.route.elements if e.kind == "pulley"}
+        if len(set(alphas.values())) == 1:
+            print(f"  alpha           = {next(iter(alphas.values())):.5f}   ({', '.join(alphas)})")
+        else:
+            for name, alpha in alphas.items():
+                print(f"  alpha {name:<9} = {alpha:.5f}")
         for name in cal.targets:
             print(
                 f"  FTE {name:<15} paper {cal.targets[name]:.4f}  model {cal.model[name]:.10f}  "
@@ -377,15 +475,19 @@ def _cmd_calibrate(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from .reproduction import reproduction_markdown, reproduction_table
+    from .reproduction import PAPER_PRESETS, reproduction_markdown, reproduction_table
 
+    presets = PAPER_PRESETS if args.gripper is None else (_paper_preset(args.gripper, "reproduce"),)
     out = ensure_results_dir(results_dir(args.results))
-    table = reproduction_table()
-    calibrations = [calibrate(p) for p in ("paper", "p1-on-axis")]
+    table = reproduction_table(presets)
+    calibrations = [calibrate(p) for p in presets]
+    grippers = {p: paper_gripper(p) for p in presets}
     meta = {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        "tendon.preset": json.dumps({c.preset: c.gripper.parameters() for c in calibrations}, sort_keys=True),
+        "tendon.grippers": json.dumps({p: g.to_dict() for p, g in grippers.items()}, sort_keys=True),
+        "tendon.gripper_sha256": json.dumps({p: g.sha256 for p, g in grippers.items()}, sort_keys=True),
+        "tendon.calibration": json.dumps({c.preset: c.parameters for c in calibrations}, sort_keys=True),
     }
     write_parquet_atomic(out / "reproduction.parquet", table, meta)
     write_text_atomic(out / "reproduction.md", reproduction_markdown(table, calibrations))
@@ -399,47 +501,66 @@ def _cmd_reproduce(args) -> int:
 
 def register(sub) -> None:
     """Add evaluate, calibrate and reproduce to the ``tendon`` subparsers."""
-    presets = ", ".join(f"'{p}'" for p in PRESETS)
+    shipped = ", ".join(PRESETS)
     p = sub.add_parser(
         "evaluate",
-        help="FTE, wrap angles and contact distances of designs at joint angles",
+        help="FTE, wrap angles and contact distances of designs at joint angles, for any gripper",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
-            "Evaluate designs at one joint configuration or over a grid of the stroke.\n"
-            f"A design is 8 numbers in mm, in the order {', '.join(VARIABLES)}\n"
-            "(RP0 in frame A, RP1 and RP2 in frame B, RP3 in frame C), each finite and within\n"
-            f"+-{DESIGN_LIMIT_MM:,.0f} mm (DESIGN_LIMIT_MM). Angles are in rad: a number or a multiple of pi;\n"
-            "values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
-            "A design file (.csv or .parquet) has the eight variables as columns, optionally\n"
-            "'label', and nothing else; every CSV line has exactly the header's fields.\n"
+            "Evaluate designs of a gripper at one joint configuration or over a grid of its stroke.\n"
+            f"--gripper names a shipped gripper ({shipped}; default paper) or a gripper file (.toml,\n"
+            "see grippers/paper.toml). A design is one number per design variable of the gripper, in\n"
+            "its order (the paper's: x_RP0, y_RP0, x_RP1, y_RP1, x_RP2, y_RP2, x_RP3, y_RP3, mm), each\n"
+            f"finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a design name of the gripper\n"
+            "('initial', and for the paper 'paper-optimum'); or a design file (.csv or .parquet) with the\n"
+            "gripper's variables as columns, optionally 'label', and nothing else; every CSV line has\n"
+            "exactly the header's fields.\n"
+            "--q gives one angle per joint (rad: a number or a multiple of pi; default: the gripper's\n"
+            "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
+            "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
             f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
-            "per call. --output must not be one of the design files.\n\n"
+            "per call. --output must not be one of the design files.\n"
+            "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
+            "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid.\n\n"
             "examples:\n"
             "  tendon evaluate --design initial --design paper-optimum\n"
-            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --theta1 pi/2 --theta2 0\n"
-            "  tendon evaluate --design initial --theta1 -pi/2 --theta2 3pi/8\n"
-            "  tendon evaluate --design designs.csv --grid 21 --output table.parquet"
+            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"
+            "  tendon evaluate --design initial --q -pi/2 3pi/8\n"
+            "  tendon evaluate --design designs.csv --grid 21 --output table.parquet\n"
+            "  tendon evaluate --gripper grippers/three-phalanx.toml --design initial --q pi/4 pi/3 0.2"
         ),
     )
+    p.add_argument(
+        "--gripper",
+        default="paper",
+        metavar="FILE_OR_PRESET",
+        help=f"a shipped gripper ({shipped}) or a gripper .toml file (default: paper)",
+    )
+    p.add_argument("--preset", dest="gripper", help=argparse.SUPPRESS)  # the old name, kept as an alias
     p.add_argument(
         "--design",
         nargs="+",
         action="append",
         metavar="VALUE",
-        help="8 numbers (mm), 'initial', 'paper-optimum', or a .csv/.parquet file with columns "
-        "named after the design variables (and optionally 'label'); repeatable "
-        "(default: initial)",
+        help="one number per design variable, a design name ('initial', 'paper-optimum', ...), or a "
+        ".csv/.parquet file with columns named after the design variables (and optionally 'label'); "
+        "repeatable (default: initial)",
     )
-    p.add_argument("--theta1", default="pi/4", help="joint 1 angle, rad, e.g. 0.5, pi/4, 3pi/8 or -pi/2 (default pi/4)")
-    p.add_argument("--theta2", default="pi/4", help="joint 2 angle, rad (default pi/4)")
-    p.add_argument(
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--q",
+        nargs="+",
+        metavar="ANGLE",
+        help="one joint angle per joint, rad, e.g. pi/4 pi/4 for the paper, or -pi/2 3pi/8 "
+        "(default: the gripper's design configuration, pi/4 pi/4 for the paper)",
+    )
+    where.add_argument(
         "--grid",
         type=int_at_least(2),
         metavar="N",
-        help="instead of one configuration, an N x N grid over the stroke [0, pi/2]^2; N >= 2, and "
-        f"designs x N^2 at most {MAX_EVALUATION_ROWS:,}",
+        help="instead of one configuration, N points per joint over the whole stroke (N^joints "
+        f"configurations); N >= 2, and designs x N^joints at most {MAX_EVALUATION_ROWS:,}",
     )
-    p.add_argument("--preset", default="paper", choices=sorted(PRESETS), help=f"gripper preset: {presets}")
     p.add_argument("--output", metavar="FILE", help="write a .csv or .parquet table instead of printing")
     p.set_defaults(func=_cmd_evaluate)
 
@@ -450,22 +571,30 @@ def register(sub) -> None:
             "Least-squares fit of P1's y in frame A (mm) and the bushing journal radius r_j (mm) to the "
             "paper's FTE of the initial (0.6314) and optimised (0.7906) designs at theta1 = theta2 = pi/4 "
             "('paper' preset); the 'p1-on-axis' preset holds P1 at y = 0 and fits r_j to 0.6314 alone. "
-            "Prints the fit, its residuals and the values the preset holds."
+            "Prints the fit, its residuals and the values the preset holds. Only for the paper's presets: "
+            "another gripper has no published efficiencies to fit."
         ),
     )
     p.add_argument(
-        "--preset",
+        "--gripper",
         default="paper",
-        choices=[*sorted(PRESETS), "all"],
-        help="which preset's free parameters to fit (default: paper; all: every preset)",
+        metavar="PRESET",
+        help="which paper preset's free parameters to fit: paper (default), p1-on-axis, their files, or all (both)",
     )
+    p.add_argument("--preset", dest="gripper", help=argparse.SUPPRESS)  # the old name, kept as an alias
     p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser(
         "reproduce",
         help="every number the paper publishes, next to the model's: results/reproduction.{md,parquet}",
         description="Write reproduction.md and reproduction.parquet: one row per published claim and preset, "
-        "with the paper's value, the model's, the difference and a verdict.",
+        "with the paper's value, the model's, the difference and a verdict. For the paper's presets only "
+        "(both by default).",
     )
     p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
+    p.add_argument(
+        "--gripper",
+        metavar="PRESET",
+        help="one paper preset (paper or p1-on-axis, or its file) instead of both",
+    )
     p.set_defaults(func=_cmd_reproduce)

@@ -3,6 +3,9 @@
 Pure computation: :func:`reproduction_table` returns a DataFrame; the CLI
 writes it. Claims whose paper value was used to calibrate a preset are marked
 ``fitted``: they agree by construction and are not evidence for the model.
+
+This is the paper's reproduction, so it names the paper's parts (RP2, P1, P2) and joints
+(theta1, theta2): it applies to the paper presets only (:data:`PAPER_PRESETS`).
 """
 
 from __future__ import annotations
@@ -12,23 +15,46 @@ import pandas as pd
 
 from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE
 from .evaluation import evaluate
-from .gripper import STROKE, STROKE_GRID_POINTS, Gripper, paper_gripper, stroke_grid
+from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .gripper_files import paper_gripper
 
 __all__ = [
     "reproduction_table",
     "reproduction_markdown",
     "configuration_name",
     "FIGURE_TOLERANCE",
+    "PAPER_PRESETS",
+    "check_paper_gripper",
 ]
+
+PAPER_PRESETS = ("paper", "p1-on-axis")
+"""The presets the reproduction applies to: the paper's finger under its two readings."""
+
+# the paper's two designs, as the gripper files name them, and as the report names them
+_DESIGNS = {"initial_design": "initial", "paper_optimum": "paper-optimum"}
 
 FIGURE_TOLERANCE = 0.01
 """Values read off the paper's colour-scaled surface plots (Figs. 7-8) and its two-decimal
 captions: agreement within 0.01."""
 
 
-def configuration_name(theta1: float, theta2: float) -> str:
-    """'stretched', 'folded' or the angles, for a configuration on the stroke grid."""
-    lo, hi = STROKE
+def check_paper_gripper(gripper: Gripper) -> None:
+    """ValueError unless ``gripper`` is one of the paper presets, unchanged (the reproduction
+    compares the paper's numbers with the paper's finger, and nothing else)."""
+    if gripper.name not in PAPER_PRESETS or gripper != paper_gripper(gripper.name):
+        raise ValueError(
+            f"the reproduction applies to the paper's presets only ({', '.join(PAPER_PRESETS)}): it compares the "
+            f"paper's published numbers with its finger; got gripper {gripper.name!r}"
+        )
+
+
+def configuration_name(theta1: float, theta2: float, gripper: Gripper | None = None) -> str:
+    """'stretched', 'folded' or the angles, for a configuration of the paper's finger (joint
+    ranges from ``gripper``, the paper preset by default)."""
+    gripper = gripper or paper_gripper()
+    lo, hi = gripper.joints[0].lower, gripper.joints[0].upper
+    if not (gripper.joints[1].lower == lo and gripper.joints[1].upper == hi):
+        raise ValueError("configuration_name expects the paper's finger: both joints over one range")
     if np.isclose(theta1, hi) and np.isclose(theta2, lo):
         return "stretched (theta1=pi/2, theta2=0)"
     if np.isclose(theta1, lo) and np.isclose(theta2, hi):
@@ -69,12 +95,13 @@ def _fmt(value) -> str:
 
 
 def _claims_for(gripper: Gripper) -> list[dict]:
-    preset = gripper.preset
-    fitted = set(CALIBRATION_SETUP.get(preset, ((), (), ()))[2])
-    designs = {"initial_design": gripper.initial_design, "paper_optimum": gripper.paper_optimum}
+    check_paper_gripper(gripper)
+    preset = gripper.name
+    fitted = {key for key, name in _DESIGNS.items() if name in CALIBRATION_SETUP.get(preset, ((), (), ()))[2]}
+    designs = {key: gripper.design(name) for key, name in _DESIGNS.items()}
+    published = {key: PUBLISHED_FTE[name] for key, name in _DESIGNS.items()}
     label = {"initial_design": "initial design", "paper_optimum": "optimised design"}
-    t1d, t2d = gripper.design_theta1, gripper.design_theta2
-    at_design = {k: float(evaluate(gripper, d, t1d, t2d).fte) for k, d in designs.items()}
+    at_design = {k: float(evaluate(gripper, d, gripper.design_q).fte) for k, d in designs.items()}
     rows = []
     for key in designs:
         is_fitted = key in fitted
@@ -83,14 +110,14 @@ def _claims_for(gripper: Gripper) -> list[dict]:
                 preset,
                 f"FTE of the {label[key]} at theta1 = theta2 = pi/4",
                 "Sec. IV",
-                PUBLISHED_FTE[key],
+                published[key],
                 at_design[key],
                 5e-5,
                 verdict="fitted" if is_fitted else None,
                 note="calibration target: agrees by construction" if is_fitted else "independent of the calibration",
             )
         )
-    paper_gain = 100 * (PUBLISHED_FTE["paper_optimum"] / PUBLISHED_FTE["initial_design"] - 1)
+    paper_gain = 100 * (published["paper_optimum"] / published["initial_design"] - 1)
     model_gain = 100 * (at_design["paper_optimum"] / at_design["initial_design"] - 1)
     rows.append(
         _row(
@@ -105,20 +132,19 @@ def _claims_for(gripper: Gripper) -> list[dict]:
         )
     )
 
-    theta1, theta2 = stroke_grid()
-    t1 = np.broadcast_to(theta1, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
-    t2 = np.broadcast_to(theta2, (STROKE_GRID_POINTS, STROKE_GRID_POINTS))
+    q = stroke_grid(gripper, STROKE_GRID_POINTS)  # (21, 21, 2): axis 0 theta1, axis 1 theta2
+    t1, t2 = q[..., 0], q[..., 1]
     extremes = {
         # design: (figure, lowest (caption), highest (caption), highest (text), text's lowest location)
         "initial_design": ("Fig. 7", 0.61, 0.66, 0.65),
         "paper_optimum": ("Fig. 8", 0.76, 0.83, 0.79),
     }
     for key, (fig, low, high_caption, high_text) in extremes.items():
-        result = evaluate(gripper, designs[key], theta1, theta2)
+        result = evaluate(gripper, designs[key], q)
         fte = result.fte
         i_low, i_high = np.unravel_index(np.nanargmin(fte), fte.shape), np.unravel_index(np.nanargmax(fte), fte.shape)
-        where_low = configuration_name(t1[i_low], t2[i_low])
-        where_high = configuration_name(t1[i_high], t2[i_high])
+        where_low = configuration_name(t1[i_low], t2[i_low], gripper)
+        where_high = configuration_name(t1[i_high], t2[i_high], gripper)
         name = label[key]
         rows += [
             _row(
@@ -166,9 +192,9 @@ def _claims_for(gripper: Gripper) -> list[dict]:
         ]
         contact = result.contact  # (21, 21, 2)
         i_c = np.unravel_index(np.nanargmin(contact), contact.shape)
-        pulley = ("P1", "P2")[i_c[2]]
+        pulley = result.pulley_names[i_c[2]]
         keeps = bool(np.nanmin(contact) >= 0)
-        where_c = f"{pulley}, smallest at {configuration_name(t1[i_c[:2]], t2[i_c[:2]])} (first of ties)"
+        where_c = f"{pulley}, smallest at {configuration_name(t1[i_c[:2]], t2[i_c[:2]], gripper)} (first of ties)"
         paper_claim = True if key == "paper_optimum" else "not stated"
         rows.append(
             _row(
@@ -193,7 +219,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
             )
         )
 
-    wrap = evaluate(gripper, gripper.paper_optimum, t1d, t2d).wrap[..., gripper.route.names.index("RP2")]
+    wrap = evaluate(gripper, designs["paper_optimum"], gripper.design_q).wrap[..., gripper.route.names.index("RP2")]
     rows.append(
         _row(
             preset,
@@ -212,14 +238,16 @@ def _claims_for(gripper: Gripper) -> list[dict]:
     return rows
 
 
-def reproduction_table(presets=("paper", "p1-on-axis")) -> pd.DataFrame:
-    """One row per published claim and preset.
+def reproduction_table(presets=PAPER_PRESETS) -> pd.DataFrame:
+    """One row per published claim and preset (paper presets only: :data:`PAPER_PRESETS`).
 
     Columns: preset, claim, source, paper, model (as text), paper_value, model_value,
     difference (model - paper), tolerance, unit, verdict (agrees / disagrees / fitted / n/a), note.
     """
     rows = []
     for preset in presets:
+        if preset not in PAPER_PRESETS:
+            raise ValueError(f"the reproduction applies to the paper's presets only {PAPER_PRESETS}; got {preset!r}")
         rows += _claims_for(paper_gripper(preset))
     return pd.DataFrame(rows)
 
@@ -251,7 +279,8 @@ def reproduction_markdown(table: pd.DataFrame, calibrations=()) -> str:
     ]
     for cal in calibrations:
         params = ", ".join(f"{k} = {v:.6f} mm" for k, v in cal.parameters.items())
-        res = ", ".join(f"{k}: {v:.1e}" for k, v in cal.residuals.items())
+        report_name = {name: key for key, name in _DESIGNS.items()}
+        res = ", ".join(f"{report_name.get(k, k)}: {v:.1e}" for k, v in cal.residuals.items())
         out.append(f"- Preset `{cal.preset}`: {params} (least squares; residuals {res}).")
     out.append("")
     for preset, part in table.groupby("preset", sort=False):

@@ -1,25 +1,28 @@
-"""Shared fixtures and an independent, plain-Python reference of the paper's model.
+"""Shared fixtures and an independent, plain-Python reference of the paper's model, for any gripper.
 
-The reference (``paper_reference`` fixture) re-implements the paper's friction
-model with the ``math`` module and loops, from the paper's own closed forms and
-the conventions recorded in /work/shared/model-notes.md, without calling any of
-``tendon_model``'s geometry code:
+The reference (``paper_reference`` fixture) re-implements the paper's friction model with the
+``math`` module and loops, from the paper's own closed forms and the conventions recorded in
+/work/shared/model-notes.md, without calling any of ``tendon_model``'s geometry code:
 
-* tangent points by the paper's Eqs. 4-7 (inner tangent through the crossing
-  point P, Eq. 4; outer tangent through the external centre P, Eq. 7; tangent
-  points from P, Eqs. 5-6 with the typo corrected: the squared radius in front
-  of (x_p - x_i) is that of the circle the points lie on; equal radii: the points
-  where the perpendicular to the centre line crosses the circle; a radius of 0:
-  the point itself), then the one of the paper's candidate pairs whose senses
-  match the route (CCW: circle on the tendon's left);
-* frames by Eqs. 1-3 (P1 at (p1_x, p1_y) in A, P2 at (0, L1) in B, theta2 clockwise);
+* tangent points by the paper's Eqs. 4-7 (inner tangent through the crossing point P, Eq. 4;
+  outer tangent through the external centre P, Eq. 7; tangent points from P, Eqs. 5-6 with the
+  typo corrected: the squared radius in front of (x_p - x_i) is that of the circle the points lie
+  on; equal radii: the points where the perpendicular to the centre line crosses the circle; a
+  radius of 0: the point itself), then the one of the paper's candidate pairs whose senses match
+  the route (CCW: circle on the tendon's left);
+* frames by Eqs. 1-3 for a serial chain: each joint's frame sits at its origin in its parent
+  frame and turns by sense * q relative to it (model-notes: for the paper, P1 at (p1_x, p1_y)
+  in A, P2 at (0, L1) in B, theta2 clockwise);
 * wrap angles by the Eq. 8 procedure (entry angle, departure in the entry frame);
-* pins by Eq. 9, pulleys by Eqs. 10-11, eta_tendon = eta_RP0 eta_P1 eta_RP1 eta_RP2
-  eta_P2 (model-notes: the text's reading of Eq. 12);
-* contact distances by Sec. III-A1 (model-notes: next pin's centre).
+* pins by Eq. 9, pulleys by Eqs. 10-11 with each pulley's own alpha = r_P / (r_j mu_b); the
+  efficiency is the product over every element but the last, the attachment (model-notes: the
+  text's reading of Eq. 12, eta_RP0 eta_P1 eta_RP1 eta_RP2 eta_P2 for the paper);
+* contact distances by Sec. III-A1 (model-notes: the next element's centre).
 
-Only the gripper's scalar parameters are read from ``tendon_model`` (they are
-checked against Appendix A in test_gripper.py).
+From ``tendon_model`` it reads only the gripper's public data: its joints (name, frame, parent,
+x, y, sense), its route's elements (name, kind, frame, x, y, radius, sense, mu, journal_radius,
+mu_bushing) and entry angle, and its design variables (targets), so it works for any gripper,
+including three-joint ones. Those values are checked against the paper in test_gripper.py.
 """
 
 from __future__ import annotations
@@ -34,15 +37,18 @@ from tendon_model import paper_gripper
 TWO_PI = 2.0 * math.pi
 CCW, CW = +1, -1
 
-# model-notes.md, "Tendon route (topology)": name, kind, frame, design slot, wrap sense.
+# model-notes.md, "Tendon route (topology)": name, kind, frame, wrap sense; "Geometry and
+# conventions": frames A (base), B (P1's centre, theta1 CCW), C (P2's centre, theta2 CW).
 PAPER_ROUTE = (
-    ("RP0", "pin", "A", 0, CCW),
-    ("P1", "pulley", "B", None, CCW),
-    ("RP1", "pin", "B", 1, CW),
-    ("RP2", "pin", "B", 2, CW),
-    ("P2", "pulley", "C", None, CCW),
-    ("RP3", "pin", "C", 3, CW),
+    ("RP0", "pin", "A", CCW),
+    ("P1", "pulley", "B", CCW),
+    ("RP1", "pin", "B", CW),
+    ("RP2", "pin", "B", CW),
+    ("P2", "pulley", "C", CCW),
+    ("RP3", "pin", "C", CW),
 )
+PAPER_DESIGN_SLOTS = {"RP0": 0, "RP1": 1, "RP2": 2, "RP3": 3}
+"""model-notes: the design vector is x_RP0, y_RP0, x_RP1, ... y_RP3: element -> pair index."""
 
 
 # ---------------------------------------------------------------------------
@@ -151,16 +157,37 @@ def _rot(angle, v):
     return (c * v[0] - s * v[1], s * v[0] + c * v[1])
 
 
-def frame_point(gripper, frame, local, theta1, theta2):
-    """A point given in frame A, B or C, in frame A (model-notes: 'Geometry and conventions')."""
-    if frame == "A":
-        return (float(local[0]), float(local[1]))
-    if frame == "B":
-        v = _rot(theta1, local)
-    else:
-        w = _rot(-theta2, local)
-        v = _rot(theta1, (w[0], gripper.phalanx1_length + w[1]))
-    return (gripper.p1_x + v[0], gripper.p1_y + v[1])
+def parameter_values(gripper, design):
+    """Parameter path -> value: the gripper's own numbers, with the design's written over the
+    targets of each design variable."""
+    values = {}
+    for e in gripper.route.elements:
+        for p in ("x", "y", "radius", "mu", "journal_radius", "mu_bushing"):
+            values[f"{e.name}.{p}"] = float(getattr(e, p))
+    for j in gripper.joints:
+        values[f"{j.name}.x"], values[f"{j.name}.y"] = float(j.x), float(j.y)
+    if design is not None:
+        for v, value in zip(gripper.variables, design, strict=True):
+            for target in v.targets:
+                values[target] = float(value)
+    return values
+
+
+def frame_poses(gripper, q, values):
+    """Frame name -> (origin x, origin y, angle) in the base frame: Eqs. 1-3 along the chain."""
+    poses = {gripper.base_frame: (0.0, 0.0, 0.0)}
+    for j, angle in zip(gripper.joints, q, strict=True):
+        ox, oy, pa = poses[j.parent]
+        dx, dy = _rot(pa, (values[f"{j.name}.x"], values[f"{j.name}.y"]))
+        poses[j.frame] = (ox + dx, oy + dy, pa + j.sense * float(angle))
+    return poses
+
+
+def frame_point(gripper, frame, local, q, values=None):
+    """A point given in ``frame``, in the base frame (model-notes: 'Geometry and conventions')."""
+    ox, oy, angle = frame_poses(gripper, q, values or parameter_values(gripper, None))[frame]
+    dx, dy = _rot(angle, (float(local[0]), float(local[1])))
+    return (ox + dx, oy + dy)
 
 
 def wrap_eq8(centre, entry, departure, sense):
@@ -185,42 +212,67 @@ def pulley_eta(wrap, alpha):
     return (a2 + ct - math.sqrt(radicand)) / (a2 - 1.0)
 
 
-def scalar_evaluate(gripper, design, theta1, theta2):
-    """One design at one configuration. Returns a SimpleNamespace (valid False: no tangent)."""
-    design = [float(v) for v in design]
-    radius = {"pin": gripper.pin_radius, "pulley": gripper.pulley_radius}
-    centres, radii, senses, kinds = [], [], [], []
-    for _name, kind, frame, slot, sense in PAPER_ROUTE:
-        local = (0.0, 0.0) if slot is None else (design[2 * slot], design[2 * slot + 1])
-        centres.append(frame_point(gripper, frame, local, theta1, theta2))
-        radii.append(radius[kind])
-        senses.append(sense)
-        kinds.append(kind)
-    n = len(PAPER_ROUTE)
-    # The tendon enters RP0 at its right-most point (paper Sec. II-A1, angle 0 in frame A).
-    arrival = [(centres[0][0] + radii[0], centres[0][1])] + [None] * (n - 1)
+def alpha_eq10(values, name):
+    """The line under Eq. 10: alpha = r_P / (r_j mu_bushing), from the pulley's own parameters."""
+    return values[f"{name}.radius"] / (values[f"{name}.journal_radius"] * values[f"{name}.mu_bushing"])
+
+
+def efficiency(gripper, wraps, values):
+    """eta_tendon from the wraps (Eqs. 9-11): every element but the last (the attachment)."""
+    fte = 1.0
+    for e, wrap in zip(gripper.route.elements[:-1], wraps, strict=False):
+        if e.kind == "pin":
+            fte *= pin_eta(wrap, values[f"{e.name}.mu"])
+        else:
+            fte *= pulley_eta(wrap, alpha_eq10(values, e.name))
+    return fte
+
+
+def scalar_evaluate(gripper, design, q):
+    """One design at one configuration ``q`` (one angle per joint). Returns a SimpleNamespace
+    (valid False: some tangent does not exist)."""
+    values = parameter_values(gripper, design)
+    poses = frame_poses(gripper, q, values)
+    elements = gripper.route.elements
+    centres, radii, senses = [], [], []
+    for e in elements:
+        ox, oy, angle = poses[e.frame]
+        dx, dy = _rot(angle, (values[f"{e.name}.x"], values[f"{e.name}.y"]))
+        centres.append((ox + dx, oy + dy))
+        radii.append(values[f"{e.name}.radius"])
+        senses.append(e.sense)
+    n = len(elements)
+    # The tendon enters the first element at the route's entry angle (the paper: RP0's
+    # right-most point, angle 0 in frame A, Sec. II-A1).
+    entry = gripper.route.entry_angle
+    arrival = [(centres[0][0] + radii[0] * math.cos(entry), centres[0][1] + radii[0] * math.sin(entry))]
+    arrival += [None] * (n - 1)
     departure = [None] * n
+    n_pulleys = sum(e.kind == "pulley" for e in elements)
     for i in range(n - 1):
         pair = paper_tangent(centres[i], radii[i], senses[i], centres[i + 1], radii[i + 1], senses[i + 1])
         if pair is None:
             nan = float("nan")
-            return SimpleNamespace(valid=False, fte=nan, wrap=[nan] * n, contact=[nan, nan], centres=centres)
+            return SimpleNamespace(valid=False, fte=nan, wrap=[nan] * n, contact=[nan] * n_pulleys, centres=centres)
         departure[i], arrival[i + 1] = pair
     wrap = [wrap_eq8(centres[i], arrival[i], departure[i], senses[i]) for i in range(n - 1)] + [0.0]
-    alpha = gripper.pulley_radius / (gripper.journal_radius * gripper.mu_bushing)
-    fte = 1.0
-    for i in range(n - 1):  # RP3 (the attachment) excluded: model-notes, text's reading of Eq. 12
-        fte *= pin_eta(wrap[i], gripper.mu_pin) if kinds[i] == "pin" else pulley_eta(wrap[i], alpha)
     contact = []
-    for i in range(n):
-        if kinds[i] == "pulley":
+    for i, e in enumerate(elements):
+        if e.kind == "pulley":
             nxt = centres[i + 1]
             contact.append(
                 math.hypot(nxt[0] - arrival[i][0], nxt[1] - arrival[i][1])
                 - math.hypot(nxt[0] - departure[i][0], nxt[1] - departure[i][1])
             )
     return SimpleNamespace(
-        valid=True, fte=fte, wrap=wrap, contact=contact, centres=centres, arrival=arrival, departure=departure
+        valid=True,
+        fte=efficiency(gripper, wrap, values),
+        wrap=wrap,
+        contact=contact,
+        centres=centres,
+        arrival=arrival,
+        departure=departure,
+        values=values,
     )
 
 
@@ -235,11 +287,15 @@ def paper_reference():
         candidates=paper_candidates,
         tangent=paper_tangent,
         frame_point=frame_point,
+        parameter_values=parameter_values,
         wrap=wrap_eq8,
         pin_eta=pin_eta,
         pulley_eta=pulley_eta,
+        alpha=alpha_eq10,
+        efficiency=efficiency,
         evaluate=scalar_evaluate,
         route=PAPER_ROUTE,
+        design_slots=PAPER_DESIGN_SLOTS,
     )
 
 

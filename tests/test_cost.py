@@ -11,11 +11,15 @@ from tendon_model import paper_gripper
 from tendon_model.cost import (
     INVALID_COST,
     SOFT_LIMIT,
-    STROKE_CONTACTS,
     design_objectives,
     paper_cost,
     soft_constraint,
+    stroke_contact_names,
+    stroke_contacts,
+    stroke_extremes,
 )
+from tendon_model.evaluation import evaluate
+from tendon_model.gripper import stroke_grid
 
 Q = math.pi / 4
 G = paper_gripper("paper")
@@ -31,12 +35,12 @@ def independent_cost(ref, gripper, design):
     """Eq. 12 from the scalar reference: 1/eta(pi/4, pi/4) + alpha sum exp(-gamma D) over the
     four soft constraints (model-notes: P1 at theta1 = 0, pi/2; P2 at theta2 = 0, pi/2, the
     other joint at its design value)."""
-    fte = ref.evaluate(gripper, design, Q, Q).fte
+    fte = ref.evaluate(gripper, design, (Q, Q)).fte
     d = [
-        ref.evaluate(gripper, design, 0.0, Q).contact[0],
-        ref.evaluate(gripper, design, math.pi / 2, Q).contact[0],
-        ref.evaluate(gripper, design, Q, 0.0).contact[1],
-        ref.evaluate(gripper, design, Q, math.pi / 2).contact[1],
+        ref.evaluate(gripper, design, (0.0, Q)).contact[0],
+        ref.evaluate(gripper, design, (math.pi / 2, Q)).contact[0],
+        ref.evaluate(gripper, design, (Q, 0.0)).contact[1],
+        ref.evaluate(gripper, design, (Q, math.pi / 2)).contact[1],
     ]
     if min(d) <= -0.5:  # exp(-gamma D) overflows a double below D ~ -0.71 mm
         return None, d
@@ -48,7 +52,14 @@ def test_initial_design_cost(paper):
     assert paper_cost(paper, paper.initial_design) == pytest.approx(1 / 0.6314, abs=2e-3)
     o = design_objectives(paper, paper.initial_design)
     assert o.stroke_contact.shape == (4,) and np.all(o.stroke_contact > 3.0)
-    assert len(STROKE_CONTACTS) == 4
+    # Sec. III-A / model-notes: P1 at theta1 = 0 and pi/2, P2 at theta2 = 0 and pi/2
+    assert stroke_contacts(paper) == ((0, 0, 0), (0, 0, 1), (1, 1, 0), (1, 1, 1))
+    assert stroke_contact_names(paper) == (
+        "P1 at theta1=lower",
+        "P1 at theta1=upper",
+        "P2 at theta2=lower",
+        "P2 at theta2=upper",
+    )
 
 
 def test_cost_equals_eq12_where_exp_is_exact(paper_reference, paper):
@@ -68,20 +79,34 @@ def test_cost_equals_eq12_where_exp_is_exact(paper_reference, paper):
 
 
 def test_stroke_contacts_match_reference(paper_reference, paper):
-    for design in (paper.initial_design, paper.paper_optimum):
+    for design in (paper.initial_design, paper.design("paper-optimum")):
         _, d = independent_cost(paper_reference, paper, design)
         o = design_objectives(paper, design)
         np.testing.assert_allclose(o.stroke_contact, d, rtol=0, atol=1e-10)
         assert o.contact_margin == pytest.approx(min(d), abs=1e-10)
     # model-notes: the paper's optimum has D = -2.05 mm at P1, theta1 = 0 (the first constraint)
-    assert design_objectives(paper, paper.paper_optimum).stroke_contact[0] == pytest.approx(-2.05, abs=0.005)
+    optimum = paper.design("paper-optimum")
+    assert design_objectives(paper, optimum).stroke_contact[0] == pytest.approx(-2.05, abs=0.005)
 
 
 def test_other_joint_does_not_change_stroke_contacts(paper):
     # model-notes: factorisation, so the design configuration's other joint is irrelevant
-    a = design_objectives(paper, paper.paper_optimum, 0.2, 1.3).stroke_contact
-    b = design_objectives(paper, paper.paper_optimum, 1.1, 0.4).stroke_contact
+    a = design_objectives(paper, paper.design("paper-optimum"), [0.2, 1.3]).stroke_contact
+    b = design_objectives(paper, paper.design("paper-optimum"), [1.1, 0.4]).stroke_contact
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def test_one_design_configuration_the_grippers(paper):
+    """Issue 8: paper_cost and design_objectives default to the gripper's design_q, so a gripper
+    with another design configuration gives one cost whichever function is asked."""
+    other = paper.replace(design_q=(0.3, 1.2))
+    designs = np.stack([paper.initial_design, paper.design("paper-optimum")])
+    cost = paper_cost(other, designs)
+    np.testing.assert_array_equal(cost, design_objectives(other, designs).cost)
+    np.testing.assert_array_equal(cost, paper_cost(paper, designs, [0.3, 1.2]))
+    assert not np.array_equal(cost, paper_cost(paper, designs))
+    fte = evaluate(paper, designs, np.array([0.3, 1.2])).fte
+    np.testing.assert_array_equal(design_objectives(other, designs).fte, fte)
 
 
 @FAST
@@ -133,7 +158,7 @@ def test_paper_cost_of_valid_designs_below_invalid_cost(design):
 def test_touching_pin_on_bound_is_valid(paper):
     # the initial design clipped into the bounds (its x_RP0 lies outside them), RP3 on y_RP3's lower bound
     design = np.clip(paper.initial_design, paper.lower, paper.upper)
-    design[6:8] = [0.0, paper.pulley_radius + paper.pin_radius]
+    design[6:8] = [0.0, paper.value("P2.radius") + paper.value("RP3.radius")]
     assert np.all(design >= paper.lower) and np.all(design <= paper.upper)
     # touching circles have an inner tangent (through the contact point): the path exists
     assert paper_cost(paper, design) < INVALID_COST
@@ -164,7 +189,44 @@ def test_cost_bad_input(paper):
         paper_cost(paper, np.zeros((3, 7)))
     with pytest.raises(ValueError, match="designs"):
         paper_cost(paper, np.full(8, np.nan))
-    with pytest.raises(ValueError, match="theta1"):
-        paper_cost(paper, paper.initial_design, 45, Q)
-    with pytest.raises(ValueError, match="theta2"):
-        design_objectives(paper, paper.initial_design, Q, np.inf)
+    with pytest.raises(ValueError, match=r"`q` must be in radians"):
+        paper_cost(paper, paper.initial_design, [45, Q])
+    with pytest.raises(ValueError, match=r"`q` must be finite"):
+        design_objectives(paper, paper.initial_design, [Q, np.inf])
+    with pytest.raises(ValueError, match=r"`q` must have shape \(\.\.\., 2\)"):
+        design_objectives(paper, paper.initial_design, Q)
+
+
+# --- stroke extremes ---------------------------------------------------------------------------------
+
+
+def test_stroke_extremes_are_the_grid_minima(paper):
+    """stroke_extremes is min over stroke_grid(g, n) of evaluate's FTE and of every pulley's
+    contact (its definition), vectorised over designs."""
+    rng = np.random.default_rng(5)
+    inside = paper.initial_design.copy()
+    inside[2:4] = 0.0  # RP1 at P1's centre: no tendon path anywhere
+    designs = np.concatenate([rng.uniform(paper.lower, paper.upper, size=(30, 8)), [paper.initial_design, inside]])
+    fte_min, contact_min = stroke_extremes(paper, designs, n=6)
+    ev = evaluate(paper, designs[:, None, None, :], stroke_grid(paper, 6))
+    valid = ev.valid.all(axis=(1, 2))
+    np.testing.assert_array_equal(valid, np.arange(32) != 31)
+    np.testing.assert_array_equal(fte_min[valid], ev.fte[valid].min(axis=(1, 2)))
+    np.testing.assert_array_equal(contact_min[valid], ev.contact[valid].min(axis=(1, 2, 3)))
+    assert np.all(np.isnan(fte_min[~valid])) and np.all(contact_min[~valid] == -np.inf)
+    # model-notes / reproduction: the initial design's lowest FTE over the 21 x 21 grid is 0.614
+    f, c = stroke_extremes(paper, paper.initial_design)
+    assert f == pytest.approx(0.614, abs=5e-4) and c > 0
+
+
+def test_pulley_radius_out_of_range_through_a_variable_is_refused():
+    """A design that sets a pulley's radius to <= 0 through a design variable is named, not evaluated."""
+    g = paper_gripper("three-phalanx")
+    x = np.stack([g.initial_design, g.initial_design])
+    x[1, g.variable_names.index("r_P23")] = -1.0
+    for call in (lambda: paper_cost(g, x), lambda: stroke_extremes(g, x, 3), lambda: evaluate(g, x, g.design_q)):
+        with pytest.raises(ValueError, match=r"'r_P23' sets P2.radius, P3.radius, which must be > 0 mm.*\(1,\)"):
+            call()
+    x[1, g.variable_names.index("r_P23")] = 0.1  # alpha = 0.1 / (2 * 0.08) < 1
+    with pytest.raises(ValueError, match=r"pulley 'P2' gets alpha = .*; must be > 1 at index \(1,\)"):
+        design_objectives(g, x)

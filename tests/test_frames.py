@@ -98,3 +98,22 @@ def test_transform_point_broadcasts():
     assert out.shape == (4, 2)
     for k in range(4):
         np.testing.assert_allclose(out[k], rotation(np.linspace(0, 1, 4)[k]) @ pts[k], atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ["paper", "three-phalanx"])
+def test_chain_poses_are_eq3_products(name):
+    """Every frame of a serial chain is H_A^F = H_A^B H_B^C ... (Eq. 3), each factor a joint's
+    origin in its parent and its rotation sense * q (Eq. 2); evaluation.frame_poses gives the same."""
+    from tendon_model import paper_gripper, stroke_grid
+    from tendon_model.evaluation import frame_poses
+
+    g = paper_gripper(name)
+    q = stroke_grid(g, 3).reshape(-1, g.n_joints)
+    poses = frame_poses(g, g.initial_design, q)
+    h = {g.base_frame: np.broadcast_to(np.eye(3), (len(q), 3, 3))}
+    for k, j in enumerate(g.joints):
+        h[j.frame] = h[j.parent] @ homogeneous(j.sense * q[:, k], [j.x, j.y])
+        ox, oy, angle = poses[j.frame]
+        np.testing.assert_allclose(np.broadcast_to(ox, len(q)), h[j.frame][:, 0, 2], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(np.broadcast_to(oy, len(q)), h[j.frame][:, 1, 2], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(rotation(angle), h[j.frame][:, :2, :2], rtol=0, atol=1e-15)
