@@ -423,6 +423,7 @@ def _configurations(args, gripper: Gripper) -> np.ndarray:
     if args.q is None:
         return np.array([gripper.design_q])
     texts = [args.q] if isinstance(args.q, str) else list(args.q)
+    texts = [t for text in texts for t in text.split(",")]  # --q=-pi/2,0 as well as --q -pi/2 0
     if len(texts) != gripper.n_joints:
         raise _error(
             f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
@@ -551,8 +552,8 @@ def register(sub) -> None:
         "--q",
         nargs="+",
         metavar="ANGLE",
-        help="one joint angle per joint, rad, e.g. pi/4 pi/4 for the paper, or -pi/2 3pi/8 "
-        "(default: the gripper's design configuration, pi/4 pi/4 for the paper)",
+        help="one joint angle per joint, rad, e.g. pi/4 pi/4 for the paper, -pi/2 3pi/8, or as one "
+        "argument --q=pi/4,pi/4 (default: the gripper's design configuration, pi/4 pi/4 for the paper)",
     )
     where.add_argument(
         "--grid",

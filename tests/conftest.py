@@ -199,6 +199,39 @@ def wrap_eq8(centre, entry, departure, sense):
     return 0.0 if wrap >= TWO_PI else wrap
 
 
+def _unit(v):
+    length = math.hypot(v[0], v[1])
+    return (v[0] / length, v[1] / length)
+
+
+def route_wraps(gripper, centres, radii, arrival, departure):
+    """Eq. 8 for every element but the last (the attachment, 0), from the tangent points.
+
+    A pin of radius 0 has its tangent points at its centre, where Eq. 8's angles are undefined;
+    its wrap is the limit of Eq. 8 for a vanishing radius: the same construction on the points
+    c - s n at unit distance, n the left normal of the tendon's direction in and out (the turn of
+    the tendon at the point, which is what the capstan formula, Eq. 9, needs).
+    """
+    elements = gripper.route.elements
+    wraps = []
+    for i, e in enumerate(elements[:-1]):
+        if radii[i] > 0:
+            wraps.append(wrap_eq8(centres[i], arrival[i], departure[i], e.sense))
+            continue
+        if i == 0:  # the tendon's direction at the entry point of a circle wrapped in sense s
+            theta = gripper.route.entry_angle
+            d_in = (-e.sense * math.sin(theta), e.sense * math.cos(theta))
+        else:
+            d_in = _unit((arrival[i][0] - departure[i - 1][0], arrival[i][1] - departure[i - 1][1]))
+        d_out = _unit((arrival[i + 1][0] - departure[i][0], arrival[i + 1][1] - departure[i][1]))
+        c = centres[i]
+        # c - s n with n = (-d_y, d_x), the left normal of d
+        a = (c[0] + e.sense * d_in[1], c[1] - e.sense * d_in[0])
+        d = (c[0] + e.sense * d_out[1], c[1] - e.sense * d_out[0])
+        wraps.append(wrap_eq8(c, a, d, e.sense))
+    return wraps + [0.0]
+
+
 def pin_eta(wrap, mu):
     """Eq. 9."""
     return math.exp(-mu * wrap)
@@ -255,7 +288,7 @@ def scalar_evaluate(gripper, design, q):
             nan = float("nan")
             return SimpleNamespace(valid=False, fte=nan, wrap=[nan] * n, contact=[nan] * n_pulleys, centres=centres)
         departure[i], arrival[i + 1] = pair
-    wrap = [wrap_eq8(centres[i], arrival[i], departure[i], senses[i]) for i in range(n - 1)] + [0.0]
+    wrap = route_wraps(gripper, centres, radii, arrival, departure)
     contact = []
     for i, e in enumerate(elements):
         if e.kind == "pulley":
@@ -289,6 +322,7 @@ def paper_reference():
         frame_point=frame_point,
         parameter_values=parameter_values,
         wrap=wrap_eq8,
+        route_wraps=route_wraps,
         pin_eta=pin_eta,
         pulley_eta=pulley_eta,
         alpha=alpha_eq10,

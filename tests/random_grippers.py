@@ -52,6 +52,8 @@ def gripper_dicts(draw, n_joints=None, radius_variable=None):
         )
     shared = draw(st.booleans()) if radius_variable is None else radius_variable
     shared_pulleys = draw(st.sampled_from([[0], [0, n - 1]] if n > 1 else [[0]])) if shared else []
+    for k in shared_pulleys:  # one radius for them all, before the clearances are worked out
+        pulleys[k]["radius"] = pulleys[shared_pulleys[0]]["radius"]
     # the largest radius a pulley can reach in the design space
     reach = [p["radius"] + (RADIUS_SPAN if k in shared_pulleys else 0.0) for k, p in enumerate(pulleys)]
     base_x, base_y = draw(st.floats(-20.0, 20.0)), draw(st.floats(-20.0, 20.0))
@@ -128,8 +130,6 @@ def gripper_dicts(draw, n_joints=None, radius_variable=None):
                 )
     if shared_pulleys:
         r = pulleys[shared_pulleys[0]]["radius"]
-        for k in shared_pulleys:
-            pulleys[k]["radius"] = r
         variables.append(
             {
                 "name": "pulley_radius",
@@ -150,11 +150,11 @@ def gripper_dicts(draw, n_joints=None, radius_variable=None):
 
 
 @st.composite
-def designs_and_q(draw, gripper, rows=st.integers(1, 4)):
+def designs_and_q(draw, gripper, max_rows=4):
     """Designs within the gripper's bounds and configurations within its joints' ranges."""
     import numpy as np
 
-    count = draw(rows)
+    count = draw(st.integers(1, max_rows))
     designs = [[draw(st.floats(v.lower, v.upper)) for v in gripper.variables] for _ in range(count)]
     q = [[draw(st.floats(j.lower, j.upper)) for j in gripper.joints] for _ in range(count)]
     return np.array(designs, dtype=float).reshape(count, gripper.n_variables), np.array(q, dtype=float)

@@ -12,7 +12,7 @@ from tendon_model.cli import build_parser, main
 
 NEGATIVE_VALUES = ["-1", "-1.5", "-1e-3", "-2.5E+1", "-.5", "-inf", "-Infinity", "-nan", "-pi", "-pi/2", "-3pi/8"]
 NEGATIVE_VALUES += ["-0.5*pi", "-PI/4", "-pi/0", "-1.5e0pi/2.5"]
-OPTIONS = ["-h", "--help", "--design", "--theta1", "--version", "-x", "--nope", "-pie", "-1x"]
+OPTIONS = ["-h", "--help", "--design", "--q", "--gripper", "--version", "-x", "--nope", "-pie", "-1x"]
 
 
 def all_parsers(parser):
@@ -35,8 +35,8 @@ def test_every_parser_takes_negative_numbers_and_angles_for_values():
 
 @pytest.mark.parametrize("value", ["-pi/2", "-3pi/8", "-0.5*pi", "-1e-3", "-.5", "-pi", "-inf"])
 def test_negative_angle_after_an_option_is_its_value(value):
-    args = build_parser().parse_args(["evaluate", "--theta1", value, "--theta2", value])
-    assert (args.theta1, args.theta2) == (value, value)
+    args = build_parser().parse_args(["evaluate", "--q", value, value, value])
+    assert args.q == [value, value, value]
 
 
 def test_negative_design_values_are_values():
@@ -46,17 +46,23 @@ def test_negative_design_values_are_values():
 
 
 def test_options_are_still_options():
-    args = build_parser().parse_args(["evaluate", "--design", "initial", "--theta1", "-pi/2", "--grid", "3"])
-    assert args.design == [["initial"]] and args.theta1 == "-pi/2" and args.grid == 3
+    args = build_parser().parse_args(["evaluate", "--design", "initial", "--q", "-pi/2", "0", "--output", "t.csv"])
+    assert args.design == [["initial"]] and args.q == ["-pi/2", "0"] and args.output == "t.csv"
+    args = build_parser().parse_args(["evaluate", "--gripper", "three-phalanx", "--grid", "3"])
+    assert args.gripper == "three-phalanx" and args.grid == 3 and args.q is None
 
 
 @pytest.mark.parametrize(
     "argv, needle",
     [
         (["evaluate", "--nope"], "--nope"),
-        (["evaluate", "--theta1"], "--theta1"),
+        (["evaluate", "--q"], "--q"),
+        (["evaluate", "--theta1", "0"], "--theta1"),
         (["evaluate", "--grid", "2.5"], "--grid"),
-        (["evaluate", "--preset", "other"], "--preset"),
+        (["evaluate", "--gripper", "other"], "--gripper"),
+        (["evaluate", "--preset", "other"], "--gripper"),
+        (["calibrate", "--gripper", "other"], "--gripper"),
+        (["reproduce", "--gripper", "other"], "--gripper"),
         ([], "COMMAND"),
         (["nocommand"], "nocommand"),
     ],
@@ -72,7 +78,8 @@ def test_help_and_version_return_0(capsys):
     assert main(["--version"]) == 0
     assert "tendon" in capsys.readouterr().out
     assert main(["evaluate", "--help"]) == 0
-    assert "--theta1" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "--q ANGLE [ANGLE ...]" in out and "--gripper FILE_OR_PRESET" in out
 
 
 def one_value_options():

@@ -8,9 +8,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from tendon_model import evaluate, paper_gripper
+from tendon_model import evaluate, paper_gripper, write_gripper
 from tendon_model.cli import main
-from tendon_model.gripper import VARIABLES
+
+G = paper_gripper()
+VARIABLES = G.variable_names
+OPTIMUM = G.design("paper-optimum")
 
 
 def run(capsys, *args):
@@ -28,29 +31,29 @@ def test_evaluate_named_designs_prints_the_papers_efficiencies(capsys):
 def test_evaluate_eight_numbers_with_negative_values_and_pi_angles(capsys, tmp_path):
     g = paper_gripper()
     out_file = tmp_path / "t.parquet"
-    code, _, _ = run(
-        capsys,
-        "evaluate",
-        "--design",
-        *map(str, g.paper_optimum),
-        "--theta1",
-        "pi/2",
-        "--theta2",
-        "0",
-        "--output",
-        str(out_file),
-    )
+    code, _, _ = run(capsys, "evaluate", "--design", *map(str, OPTIMUM), "--q", "pi/2", "0", "--output", str(out_file))
     assert code == 0
     table = pd.read_parquet(out_file)
-    expected = evaluate(g, g.paper_optimum, np.pi / 2, 0.0)
+    expected = evaluate(g, OPTIMUM, [np.pi / 2, 0.0])
     assert table["fte"].item() == pytest.approx(float(expected.fte), rel=1e-12)
     assert table["contact_P1"].item() == pytest.approx(float(expected.contact[0]), rel=1e-12)
-    assert {f"wrap_{n}" for n in expected.names} <= set(table.columns)
+    assert list(table.columns) == [
+        "label",
+        "theta1",
+        "theta2",
+        "fte",
+        *(f"wrap_{n}" for n in expected.names),
+        "contact_P1",
+        "contact_P2",
+        "in_contact",
+        "valid",
+    ]
+    assert (table["theta1"].item(), table["theta2"].item()) == (np.pi / 2, 0.0)
 
 
 def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
     g = paper_gripper()
-    designs = pd.DataFrame([g.initial_design, g.paper_optimum], columns=list(VARIABLES)).assign(label=["a", "b"])
+    designs = pd.DataFrame([g.initial_design, OPTIMUM], columns=list(VARIABLES)).assign(label=["a", "b"])
     path = tmp_path / "designs.csv"
     designs.to_csv(path, index=False)
     out_file = tmp_path / "grid.csv"
@@ -67,13 +70,20 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
 @pytest.mark.parametrize(
     "args, needle",
     [
-        (["--design", "1", "2", "3"], "8 numbers"),
+        (["--design", "1", "2", "3"], "takes 8 numbers (gripper 'paper': x_RP0, y_RP0"),
         (["--design", "1", "2", "3", "4", "5", "6", "7", "x"], "8 numbers"),
         (["--design", "missing.csv"], "missing.csv"),
-        (["--theta1", "45"], "theta1"),
-        (["--theta1", "forty"], "--theta1"),
+        (["--design", "optimum"], "'initial', 'paper-optimum'"),
+        (["--q", "45", "0"], "--q"),
+        (["--q", "forty", "0"], "--q"),
+        (["--q", "pi/4"], "--q takes one angle per joint of gripper 'paper' (theta1, theta2); got 1"),
+        (["--q", "0", "0", "0"], "got 3"),
+        (["--q", "0", "0", "--grid", "3"], "not allowed with"),
         (["--grid", "1"], "--grid"),
         (["--output", "table.txt"], "--output"),
+        (["--gripper", "nope"], "--gripper 'nope': expected a shipped gripper (p1-on-axis, paper, three-phalanx)"),
+        (["--gripper", "nope.toml"], "nope.toml: gripper file not found"),
+        (["--gripper", "three-phalanx", "--design", *["0"] * 8], "takes 9 numbers"),
     ],
 )
 def test_evaluate_bad_input_exits_2_with_one_line(capsys, args, needle):
@@ -88,6 +98,11 @@ def test_evaluate_unknown_and_missing_columns_are_named(capsys, tmp_path):
     path.write_text("x_RP0,foo\n1,2\n")
     code, _, err = run(capsys, "evaluate", "--design", str(path))
     assert code == 2 and "foo" in err and "y_RP0" in err and "bad.csv" in err
+    # the columns are the gripper's variables: a paper design file is not a three-phalanx one
+    path = tmp_path / "paper.csv"
+    pd.DataFrame([G.initial_design], columns=list(VARIABLES)).to_csv(path, index=False)
+    code, _, err = run(capsys, "evaluate", "--gripper", "three-phalanx", "--design", str(path))
+    assert code == 2 and "missing columns ['r_P23']" in err and "paper.csv" in err
 
 
 def test_evaluate_invalid_design_warns_and_keeps_the_rest(capsys):
@@ -96,8 +111,11 @@ def test_evaluate_invalid_design_warns_and_keeps_the_rest(capsys):
     assert "0.6314" in out
 
 
-def test_calibrate_prints_fit_and_residuals(capsys):
-    code, out, _ = run(capsys, "calibrate")
+@pytest.mark.parametrize(
+    "args", [[], ["--gripper", "paper"], ["--gripper", "grippers/paper.toml"], ["--preset", "paper"]]
+)
+def test_calibrate_prints_fit_and_residuals(capsys, args):
+    code, out, _ = run(capsys, "calibrate", *args)
     assert code == 0
     values = dict(re.findall(r"^\s+(p1_y|journal_radius)\s+=\s+(-?[0-9.]+) mm", out, flags=re.M))
     # model-notes.md: y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
@@ -105,6 +123,30 @@ def test_calibrate_prints_fit_and_residuals(capsys):
     assert float(values["journal_radius"]) == pytest.approx(2.81391, abs=5e-6)
     residuals = [float(r) for r in re.findall(r"residual ([-+0-9.e]+)", out)]
     assert len(residuals) == 2 and max(map(abs, residuals)) < 1e-10
+    # model-notes: alpha = 33.31666, for both pulleys
+    assert re.search(r"alpha\s+= 33\.31666\s+\(P1, P2\)", out)
+
+
+def test_calibrate_all_and_other_grippers(capsys, tmp_path):
+    code, out, _ = run(capsys, "calibrate", "--gripper", "all")
+    assert code == 0 and "preset 'paper'" in out and "preset 'p1-on-axis'" in out
+    err = one_line_error(capsys, "calibrate", "--gripper", "three-phalanx")
+    assert "paper's presets only" in err and "'three-phalanx'" in err
+    # a paper file with other numbers is not the paper's finger
+    path = tmp_path / "edited.toml"
+    write_gripper(G.with_values({"RP0.mu": 0.3}), path)
+    err = one_line_error(capsys, "calibrate", "--gripper", str(path))
+    assert "paper's presets only" in err
+
+
+def test_reproduce_is_for_the_paper_presets(capsys, tmp_path):
+    err = one_line_error(capsys, "reproduce", "--results", str(tmp_path), "--gripper", "grippers/three-phalanx.toml")
+    assert "paper's presets only" in err
+    assert not list(tmp_path.glob("reproduction.*"))
+    code, out, _ = run(capsys, "reproduce", "--results", str(tmp_path), "--gripper", "p1-on-axis")
+    assert code == 0
+    table = pd.read_parquet(tmp_path / "reproduction.parquet")
+    assert set(table["preset"]) == {"p1-on-axis"}
 
 
 def test_reproduce_writes_both_files(capsys, tmp_path):
@@ -114,6 +156,20 @@ def test_reproduce_writes_both_files(capsys, tmp_path):
     md = (tmp_path / "reproduction.md").read_text()
     assert len(table) > 20 and "| claim |" in md
     assert not list(tmp_path.glob("*.tmp"))
+    # the results carry the complete grippers they were computed from, and their hashes
+    import json
+
+    import pyarrow.parquet as pq
+
+    from tendon_model import Gripper
+
+    meta = pq.read_schema(tmp_path / "reproduction.parquet").metadata
+    grippers = json.loads(meta[b"tendon.grippers"])
+    hashes = json.loads(meta[b"tendon.gripper_sha256"])
+    assert set(grippers) == set(hashes) == {"paper", "p1-on-axis"}
+    for name, data in grippers.items():
+        g = Gripper.from_dict(data)
+        assert g == paper_gripper(name) and g.sha256 == hashes[name]
 
 
 def test_console_script_bad_input_has_no_traceback():
@@ -174,7 +230,7 @@ def test_design_csv_is_read_strictly(capsys, tmp_path, lines, needles):
 def test_design_csv_forms_that_are_fine(capsys, tmp_path):
     g = paper_gripper()
     values = [float(v) for v in ROW.split(",")]
-    expected = float(evaluate(g, np.array(values), np.pi / 4, np.pi / 4).fte)
+    expected = float(evaluate(g, np.array(values), g.design_q).fte)
     quoted = ",".join(f'"{v}"' for v in ROW.split(","))
     text = "\ufeff" + f"label,{HEADER}\r\n" + f'"a, b",{ROW}\r\n' + f"c,{quoted}\r\n" + "\r\n"
     path = tmp_path / "designs.csv"
@@ -201,7 +257,7 @@ def test_design_csv_label_column_anywhere_and_default_labels(capsys, tmp_path):
 
 def parquet_designs(path, **columns):
     g = paper_gripper()
-    frame = pd.DataFrame([g.initial_design, g.paper_optimum], columns=list(VARIABLES))
+    frame = pd.DataFrame([g.initial_design, OPTIMUM], columns=list(VARIABLES))
     for name, values in columns.items():
         frame[name] = values
     frame.to_parquet(path, index=False)
@@ -270,6 +326,9 @@ def test_grid_beyond_the_row_limit_is_refused_before_allocating(capsys):
     err = one_line_error(capsys, "evaluate", "--grid", "100000")
     assert "--grid 100000 with 1 design gives 10,000,000,000 rows" in err
     assert "the limit is 10,000,000" in err
+    # N^joints configurations: 216^3 = 10,077,696 rows for the three-phalanx finger
+    err = one_line_error(capsys, "evaluate", "--gripper", "three-phalanx", "--grid", "216")
+    assert "--grid 216 (216^3 configurations) with 1 design gives 10,077,696 rows" in err
 
 
 def test_row_limit_counts_designs_times_configurations(capsys, tmp_path, monkeypatch):
@@ -299,9 +358,10 @@ def test_grid_must_be_an_integer_of_at_least_2(capsys, grid):
 def test_help_documents_the_limits_and_negative_angles(capsys):
     assert main(["evaluate", "--help"]) == 0
     out = " ".join(capsys.readouterr().out.split())
-    assert "--theta1 -pi/2" in out
+    assert "--q -pi/2 3pi/8" in out and "--gripper" in out and "N^joints" in out
     assert "10,000,000" in out and "MAX_EVALUATION_ROWS" in out
-    assert "10,000 mm" in out and "DESIGN_LIMIT_MM" in out
+    assert "10,000 (DESIGN_LIMIT_MM)" in out
+    assert "--theta1" not in out and "--preset" not in out  # gone (--preset is a hidden alias)
 
 
 # --- angles and values beginning with '-' ----------------------------------------------------------
@@ -324,11 +384,11 @@ def test_help_documents_the_limits_and_negative_angles(capsys):
 def test_negative_angles_are_values(capsys, tmp_path, text, value):
     g = paper_gripper()
     out_file = tmp_path / "t.parquet"
-    code, _, err = run(capsys, "evaluate", "--theta1", text, "--theta2", text, "--output", str(out_file))
+    code, _, err = run(capsys, "evaluate", "--q", text, text, "--output", str(out_file))
     assert code == 0, err
     row = pd.read_parquet(out_file).iloc[0]
     assert row["theta1"] == pytest.approx(value, rel=1e-15) and row["theta2"] == pytest.approx(value, rel=1e-15)
-    assert row["fte"] == pytest.approx(float(evaluate(g, g.initial_design, value, value).fte), rel=1e-12)
+    assert row["fte"] == pytest.approx(float(evaluate(g, g.initial_design, [value, value]).fte), rel=1e-12)
 
 
 def test_designs_with_negative_forms_are_values(capsys, tmp_path):
@@ -337,7 +397,7 @@ def test_designs_with_negative_forms_are_values(capsys, tmp_path):
     out_file = tmp_path / "t.parquet"
     code, _, err = run(capsys, "evaluate", "--design", *texts, "--output", str(out_file))
     assert code == 0, err
-    expected = evaluate(g, np.array([float(t) for t in texts]), np.pi / 4, np.pi / 4)
+    expected = evaluate(g, np.array([float(t) for t in texts]), g.design_q)
     assert pd.read_parquet(out_file)["fte"].item() == pytest.approx(float(expected.fte), rel=1e-12)
     code, out, err = run(capsys, "evaluate", "--design", "-.5", *texts[1:])
     assert code == 0, err
@@ -352,14 +412,21 @@ def test_non_finite_or_absurd_design_numbers_are_rejected(capsys, first):
 
 @pytest.mark.parametrize("text", ["pi/0", "-pi/0", "3pi/0.0", "pi/", "-pi/x", "inf", "-inf", "nan", "1e400", "0x1p0"])
 def test_malformed_angles_name_the_option(capsys, text):
-    err = one_line_error(capsys, "evaluate", "--theta2", "0", f"--theta1={text}")
-    assert "--theta1" in err and repr(text) in err
+    err = one_line_error(capsys, "evaluate", f"--q=0,{text}")
+    assert "--q" in err and repr(text) in err
+
+
+def test_q_as_one_comma_separated_argument(capsys, tmp_path):
+    out_file = tmp_path / "t.csv"
+    assert run(capsys, "evaluate", "--q=-pi/2,3pi/8", "--output", str(out_file))[0] == 0
+    row = pd.read_csv(out_file).iloc[0]
+    assert (row["theta1"], row["theta2"]) == pytest.approx((-np.pi / 2, 3 * np.pi / 8), rel=1e-15)
 
 
 def test_an_empty_angle_names_the_option(capsys):
-    # Python 3.11's argparse hands `--theta1=--` over as an empty list
-    err = one_line_error(capsys, "evaluate", "--theta1=--")
-    assert "--theta1" in err
+    # Python 3.11's argparse hands `--q=--` over as an empty list
+    err = one_line_error(capsys, "evaluate", "--q=--")
+    assert "--q" in err
 
 
 def test_absurd_magnitudes_give_one_clear_line_and_no_numpy_warning():
@@ -380,7 +447,7 @@ def test_in_range_extremes_evaluate_without_numpy_warnings(tmp_path):
         [1e4, -1e4, 1e4, 1e4, -1e4, 1e4, -1e4, -1e4],
         [0.0] * 8,
         [1e-300] * 8,
-        [g.p1_x, g.p1_y, *g.initial_design[2:]],  # RP0 on P1's centre
+        [g.value("theta1.x"), g.value("theta1.y"), *g.initial_design[2:]],  # RP0 on P1's centre
         [*g.initial_design[:4], *g.initial_design[2:4], *g.initial_design[6:]],  # RP2 on RP1
     ]
     path = tmp_path / "extremes.csv"
@@ -392,3 +459,44 @@ def test_in_range_extremes_evaluate_without_numpy_warnings(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert "Warning" not in proc.stderr and "Traceback" not in proc.stderr
+
+
+# --- any gripper ------------------------------------------------------------------------------------
+
+
+def test_evaluate_a_gripper_file_on_its_whole_stroke(capsys, tmp_path):
+    g = paper_gripper("three-phalanx")
+    out_file = tmp_path / "grid.parquet"
+    code, _, err = run(
+        capsys, "evaluate", "--gripper", "grippers/three-phalanx.toml", "--grid", "3", "--output", str(out_file)
+    )
+    assert code == 0, err
+    table = pd.read_parquet(out_file)
+    assert list(table.columns[:5]) == ["label", "mcp", "pip", "dip", "fte"]
+    assert [c for c in table.columns if c.startswith("contact_")] == ["contact_P1", "contact_P2", "contact_P3"]
+    assert len(table) == 27  # 3^3 configurations, one design
+    expected = evaluate(g, g.initial_design, np.stack([table["mcp"], table["pip"], table["dip"]], axis=-1))
+    np.testing.assert_array_equal(table["fte"], expected.fte)
+
+
+def test_design_values_out_of_range_through_a_variable_are_named(capsys):
+    g = paper_gripper("three-phalanx")
+    values = [str(v) for v in g.initial_design[:-1]] + ["-1"]
+    err = one_line_error(capsys, "evaluate", "--gripper", "three-phalanx", "--design", *values)
+    assert "--design 'design': variable 'r_P23' sets P2.radius, P3.radius, which must be > 0 mm" in err
+
+
+def test_a_bad_gripper_file_gives_one_line_per_problem(capsys, tmp_path):
+    data = G.to_dict()
+    data["route"]["elements"][1]["journal_radius"] = -1.5
+    data["route"]["elements"][2]["frame"] = "Z"
+    import tomli_w
+
+    path = tmp_path / "my-finger.toml"
+    path.write_text(tomli_w.dumps(data))
+    code, out, err = run(capsys, "evaluate", "--gripper", str(path))
+    assert code == 2 and out == "" and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 2
+    assert lines[0] == f"tendon evaluate: error: {path}: route.elements[1].journal_radius must be > 0 mm; got -1.5"
+    assert lines[1].startswith(f"{path}: route.elements[2].frame 'Z' names no frame")

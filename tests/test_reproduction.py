@@ -3,7 +3,15 @@
 import numpy as np
 import pytest
 
-from tendon_model.reproduction import configuration_name, reproduction_markdown, reproduction_table
+from tendon_model import paper_gripper
+from tendon_model.calibration import calibrate
+from tendon_model.reproduction import (
+    PAPER_PRESETS,
+    check_paper_gripper,
+    configuration_name,
+    reproduction_markdown,
+    reproduction_table,
+)
 
 
 @pytest.fixture(scope="module")
@@ -64,6 +72,46 @@ def test_improvement_matches_the_papers_25_percent(table):
 
 
 def test_configuration_names():
+    # model-notes: theta1 = pi/2, theta2 = 0 is the stretched finger; theta1 = 0, theta2 = pi/2 the folded one
     assert configuration_name(np.pi / 2, 0.0).startswith("stretched")
     assert configuration_name(0.0, np.pi / 2).startswith("folded")
     assert configuration_name(0.5, 0.5).startswith("theta1=0.5000")
+
+
+def test_paper_presets_only():
+    assert PAPER_PRESETS == ("paper", "p1-on-axis")
+    for name in PAPER_PRESETS:
+        check_paper_gripper(paper_gripper(name))  # no error
+    with pytest.raises(ValueError, match="paper's presets only.*'three-phalanx'"):
+        check_paper_gripper(paper_gripper("three-phalanx"))
+    edited = paper_gripper().with_values({"RP0.mu": 0.3})  # a paper file with other numbers
+    with pytest.raises(ValueError, match="paper's presets only"):
+        check_paper_gripper(edited)
+    with pytest.raises(ValueError, match="paper's presets only"):
+        reproduction_table(("three-phalanx",))
+    with pytest.raises(ValueError, match="paper's finger"):
+        configuration_name(0.1, 0.2, paper_gripper("three-phalanx"))
+
+
+def test_one_preset_table_is_that_presets_rows(table):
+    one = reproduction_table(("p1-on-axis",))
+    expected = table[table["preset"] == "p1-on-axis"].reset_index(drop=True)
+    assert one.equals(expected)
+
+
+def test_report_names_the_calibration_as_the_release_did(table):
+    """The markdown is byte-identical to the release's (issue 8); its calibration line keeps the
+    release's names of the two designs."""
+    md = reproduction_markdown(table, [calibrate("paper")])
+    line = next(x for x in md.splitlines() if x.startswith("- Preset `paper`"))
+    assert line.startswith("- Preset `paper`: p1_y = -6.866770 mm, journal_radius = 2.813907 mm (least squares;")
+    assert "residuals initial_design: " in line and ", paper_optimum: " in line
+
+
+def test_report_is_the_releases(table):
+    """tests/data/release_reproduction.md is `make reproduce`'s report written by the release
+    before issue 8: the refactor changes none of it."""
+    from pathlib import Path
+
+    stored = (Path(__file__).parent / "data" / "release_reproduction.md").read_text(encoding="utf-8")
+    assert reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS]) == stored
