@@ -433,7 +433,9 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
                 "the last element is the tendon's attachment and must be a pin (radius 0 for a point)",
             )
         )
-    if len(design_q) != len(joints):
+    if design_q is None:
+        pass  # could not be read: reported where it was read
+    elif len(design_q) != len(joints):
         out.append(("design_q", f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
     else:
         for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
@@ -714,10 +716,11 @@ def _from_dict(data, source: str) -> Gripper:
             )
         )
     design_q = data.get("design_q")
-    if not (isinstance(design_q, list) and design_q):
+    if isinstance(design_q, list) and design_q:
+        design_q = [_number(errors, f"design_q[{i}]", v, "rad") for i, v in enumerate(design_q)]
+    else:
         errors.add("design_q", f"must be a list of joint angles (rad), one per joint; got {design_q!r}")
-        design_q = []
-    design_q = [_number(errors, f"design_q[{i}]", v, "rad") for i, v in enumerate(design_q)]
+        design_q = None
     cost = _table(errors, "cost", data.get("cost", {}), {"alpha", "gamma"})
     alpha = _number(errors, "cost.alpha", cost.get("alpha"), default=0.01)
     gamma = _number(errors, "cost.gamma", cost.get("gamma"), "1/mm", default=1000.0)

@@ -16,6 +16,14 @@ VARIABLES = G.variable_names
 OPTIMUM = G.design("paper-optimum")
 
 
+@pytest.fixture(autouse=True)
+def in_the_checkout(monkeypatch):
+    """Relative gripper paths (grippers/paper.toml) as a user in the checkout types them."""
+    from tendon_model.paths import PROJECT_ROOT
+
+    monkeypatch.chdir(PROJECT_ROOT)
+
+
 def run(capsys, *args):
     code = main(list(args))
     out, err = capsys.readouterr()
