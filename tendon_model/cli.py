@@ -60,7 +60,7 @@ class TendonParser(argparse.ArgumentParser):
 
     * An argument that looks like a negative number or angle (:data:`NEGATIVE_VALUE`) is a
       value, never an option. argparse only spares ``-2`` and ``-1.5``; it took ``-pi/2`` (the
-      help's own style), ``-1e-3``, ``-inf`` for unknown options, so ``--theta1 -pi/2`` and
+      help's own style), ``-1e-3``, ``-inf`` for unknown options, so ``--q -pi/2 0`` and
       ``--design -1e-3 ...`` failed with "expected one argument". No option of ours looks like
       a number, so nothing is lost. ``_parse_optional`` (classify one argument; None means a
       value) is argparse's private API: tests/test_cli.py checks it on every parser of the tree.
@@ -87,8 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = TendonParser(
         prog="tendon",
         description=(
-            "Static friction model of a tendon-driven finger (two pulleys, four routing pins) "
-            "and optimisation of its routing-point positions for force transmission efficiency (FTE). "
+            "Static friction model of a tendon-driven finger (the paper's, with two pulleys and four routing "
+            "pins, or any finger described in a gripper file) and optimisation of its design for force "
+            "transmission efficiency (FTE). "
             "Lengths in mm, angles in rad. Run 'tendon COMMAND --help' for each command."
         ),
     )

@@ -47,7 +47,7 @@ def _parse_angle(text: str, name: str) -> float:
 
     Within [-2 pi, 2 pi] (``validation.ANGLE_LIMIT``); anything else is a CommandError naming ``--name``.
     """
-    if not isinstance(text, str):  # Python 3.11's argparse turns `--theta1=--` into []
+    if not isinstance(text, str):  # Python 3.11's argparse turns `--q=--` into []
         text = " ".join(text)
     cleaned = text.strip().lower().replace(" ", "")
     match = _PI_ANGLE.fullmatch(cleaned)
