@@ -509,8 +509,9 @@ def register(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
             "Evaluate designs of a gripper at one joint configuration or over a grid of its stroke.\n"
-            f"--gripper names a shipped gripper ({shipped}; default paper) or a gripper file (.toml,\n"
-            "see grippers/paper.toml). A design is one number per design variable of the gripper, in\n"
+            f"--gripper names a shipped gripper ({shipped}; default paper)\n"
+            "or a gripper file (.toml, see grippers/paper.toml and grippers/three-phalanx.toml).\n"
+            "A design is one number per design variable of the gripper, in\n"
             "its order (the paper's: x_RP0, y_RP0, x_RP1, y_RP1, x_RP2, y_RP2, x_RP3, y_RP3, mm), each\n"
             f"finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a design name of the gripper\n"
             "('initial', and for the paper 'paper-optimum'); or a design file (.csv or .parquet) with the\n"
