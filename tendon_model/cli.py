@@ -87,8 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser = TendonParser(
         prog="tendon",
         description=(
-            "Static friction model of a tendon-driven finger (two pulleys, four routing pins) "
-            "and optimisation of its routing-point positions for force transmission efficiency (FTE). "
+            "Static friction model of a tendon-driven finger (the paper's, with two pulleys and four routing "
+            "pins, or any finger described in a gripper file) and optimisation of its design for force "
+            "transmission efficiency (FTE). "
             "Lengths in mm, angles in rad. Run 'tendon COMMAND --help' for each command."
         ),
     )
