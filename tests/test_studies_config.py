@@ -216,3 +216,15 @@ def test_gripper_from_a_file_an_inline_table_and_a_design_configuration(tmp_path
     bad = inline.replace("radius = 7.5", "radius = -7.5", 1)
     with pytest.raises(StudyError, match=r"\[gripper\]: route.elements\[1\].radius must be > 0 mm"):
         parse_study(bad, tmp_path / "t.toml")
+
+
+def test_study_show_and_run_take_a_gripper(capsys, tmp_path):
+    """Issue 8: every command takes the gripper; `study show --gripper` shows the study on it."""
+    import json
+
+    assert main(["study", "show", str(STUDIES / "ga.toml"), "--gripper", "three-phalanx"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["gripper"] == "three-phalanx" and info["joints"] == ["mcp", "pip", "dip"]
+    assert len(info["variables"]) == 9
+    assert main(["study", "show", str(STUDIES / "ga.toml"), "--gripper", str(tmp_path / "nope.toml")]) == 2
+    assert "nope.toml" in capsys.readouterr().err

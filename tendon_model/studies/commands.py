@@ -62,13 +62,32 @@ def _study_file_help() -> str:
     return "\n".join(lines)
 
 
+def _gripper_override(args):
+    """``--gripper FILE_OR_NAME``: a gripper that replaces the study file's ``gripper`` key."""
+    if getattr(args, "gripper", None) is None:
+        return None
+    from ..gripper_files import load_gripper
+
+    return load_gripper(args.gripper)
+
+
+def _add_gripper_option(parser) -> None:
+    parser.add_argument(
+        "--gripper",
+        metavar="FILE_OR_NAME",
+        default=None,
+        help="run the study on this gripper (a .toml file or a shipped name) instead of the one the "
+        "study file names; the study's version, and so its resume check, includes the gripper",
+    )
+
+
 def cmd_study_run(args) -> int:
     """Run a study file; print a one-line summary. Exit 0, or 1 if some task failed."""
     from ..paths import ensure_results_dir, results_dir
     from .config import load_study
     from .runner import run_study
 
-    study = load_study(args.study)
+    study = load_study(args.study, _gripper_override(args))
     summary = run_study(
         study,
         ensure_results_dir(results_dir(args.results)),
@@ -122,7 +141,7 @@ def cmd_study_show(args) -> int:
     """Print a study file's settings after validation, defaults filled in."""
     from .config import load_study
 
-    s = load_study(args.study)
+    s = load_study(args.study, _gripper_override(args))
     info = {
         "name": s.name,
         "file": str(s.path),
@@ -200,6 +219,7 @@ def register(subparsers) -> None:
         "(default: stop at once with exit 2)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress display (it is off anyway without a TTY)")
+    _add_gripper_option(run)
     run.set_defaults(func=cmd_study_run)
 
     lst = sub.add_parser(
@@ -216,6 +236,7 @@ def register(subparsers) -> None:
         description="Validate a study file and print its settings, defaults filled in.",
     )
     show.add_argument("study", metavar="STUDY.toml")
+    _add_gripper_option(show)
     show.set_defaults(func=cmd_study_show)
 
     cmp_ = subparsers.add_parser(

@@ -347,7 +347,7 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
     return out
 
 
-def parse_study(text: str, path: str | Path = "<string>") -> Study:
+def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | None = None) -> Study:
     """Parse and validate a study from TOML text.
 
     Parameters
@@ -356,6 +356,8 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
         The TOML source.
     path : str or Path
         Where it came from, for error messages and the default name.
+    gripper : Gripper, optional
+        Replaces the file's ``gripper`` key (``tendon study run --gripper``); ``q`` still applies.
 
     Returns
     -------
@@ -382,7 +384,7 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
     if not name or name.startswith("."):
         raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
     description = _check(where, "description", data.get("description", ""), str)
-    gripper = _gripper(where, path, data.get("gripper", "paper"))
+    gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
     top_problem = _check(where, "problem", data["problem"], PROBLEMS) if "problem" in data else None
@@ -436,7 +438,7 @@ def parse_study(text: str, path: str | Path = "<string>") -> Study:
     )
 
 
-def load_study(path: str | Path) -> Study:
+def load_study(path: str | Path, gripper: Gripper | None = None) -> Study:
     """Read and validate a study file (see the module docstring for the format).
 
     Raises
@@ -454,7 +456,7 @@ def load_study(path: str | Path) -> Study:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise StudyError(f"{path}: not a UTF-8 text file") from None
-    study = parse_study(text, path)
+    study = parse_study(text, path, gripper)
     # hash the exact bytes
     object.__setattr__(study, "sha256", study_version(raw, study.gripper))
     return study
