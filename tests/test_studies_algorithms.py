@@ -7,15 +7,17 @@ import pytest
 
 from tendon_model import design_objectives, paper_gripper
 from tendon_model.cost import stroke_extremes
+from tendon_model.objectives import Constraint, ProblemSpec
 from tendon_model.studies.algorithms import initial_point, run_task
-from tendon_model.studies.config import ALGORITHM_OPTIONS, Task
-from tendon_model.studies.problems import BiObjectiveProblem, EvaluationCounter, SingleObjectiveProblem
+from tendon_model.studies.config import ALGORITHM_OPTIONS, PROBLEMS, Task
+from tendon_model.studies.problems import CountedProblem, EvaluationCounter
 
 SMALL = {
     "ga": {"pop_size": 20},
     "de": {"pop_size": 20},
     "cmaes": {},
     "nsga2": {"pop_size": 20},
+    "nsga3": {"pop_size": 20, "partitions": 4},
     "slsqp": {},
     "slsqp-multistart": {"n_starts": 2},
 }
@@ -24,7 +26,10 @@ SMALL = {
 def make_task(algorithm, seed=7, budget=1200, **options):
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
     opts.update(SMALL[algorithm], **options)
-    return Task("t", algorithm, seed, opts, "bi" if algorithm == "nsga2" else "single", paper_gripper(), budget)
+    problem = ProblemSpec(PROBLEMS["bi" if algorithm == "nsga2" else "single"])
+    if algorithm == "nsga3":
+        problem = ProblemSpec(("fte", "fte_min_stroke", "contact_margin_stroke"))
+    return Task("t", algorithm, seed, opts, problem, paper_gripper(), budget)
 
 
 @pytest.fixture(scope="module")
@@ -50,8 +55,8 @@ def test_algorithm_improves_within_budget(algorithm, initial_cost):
     assert np.all(np.diff([g["n_evals"] for g in gens]) > 0)
     assert np.all(np.diff([g["best_cost"] for g in gens]) <= 0)
     assert gens[-1]["n_evals"] == run["n_evals"]
-    if algorithm == "nsga2":
-        assert result.pareto and all("contact_margin" in p for p in result.pareto)
+    if algorithm in ("nsga2", "nsga3"):
+        assert result.pareto and all("contact_margin" in p and "fte_min_stroke" in p for p in result.pareto)
     if algorithm == "slsqp":
         assert "clipped" in run["message"]
 
@@ -81,11 +86,12 @@ def test_problems_one_call_per_population():
     counter = EvaluationCounter(g, budget=15)
     X = np.random.default_rng(0).uniform(g.lower, g.upper, (10, 8))
     out = {}
-    SingleObjectiveProblem(counter)._evaluate(X, out)
+    CountedProblem(counter)._evaluate(X, out)
     assert out["F"].shape == (10, 1) and counter.n_evals == 10
     np.testing.assert_allclose(out["F"][:, 0], design_objectives(g, X).cost)
     out = {}
-    BiObjectiveProblem(counter)._evaluate(X, out)  # only 5 left in the budget
+    counter.spec = ProblemSpec(PROBLEMS["bi"])
+    CountedProblem(counter)._evaluate(X, out)  # only 5 left in the budget
     assert counter.n_evals == 15 and out["F"].shape == (10, 2)
     obj = design_objectives(g, X[:5])
     np.testing.assert_allclose(out["F"][:5, 0], np.where(obj.valid, -obj.fte, 1.0))
@@ -122,3 +128,31 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
     ours = minimize(f, x0, method="SLSQP", jac=jac, bounds=list(zip(lo, hi, strict=True)), options=options)
     np.testing.assert_array_equal(ours.x, own.x)
     assert ours.nit == own.nit
+
+
+# issue 9: hard constraints; every algorithm takes the problem it can handle
+STROKE_PROBLEM = ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),))
+
+
+@pytest.mark.parametrize("algorithm", ["ga", "de", "cmaes", "slsqp", "slsqp-multistart"])
+def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
+    opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
+    opts.update(SMALL[algorithm])
+    if algorithm == "slsqp":
+        opts["objective"] = "cost"
+    task = Task("t", algorithm, 7, opts, STROKE_PROBLEM, paper_gripper(), 1500)
+    result = run_task(task)
+    run = result.run
+    assert run["status"] == "ok", run["message"]
+    assert run["problem"] == "single" and "fte_min_stroke" in run["objectives"]
+    # the clipped initial design is feasible (contact 0.84 mm over the stroke, compare.md), so
+    # every method ends on a feasible design, whose stroke summaries are recomputed independently
+    assert run["feasible"] and run["in_contact_stroke"] and run["contact_min_stroke"] >= 0
+    x = np.array([run[v] for v in paper_gripper().variable_names])
+    fte_min, contact_min = stroke_extremes(paper_gripper(), x)
+    assert run["fte_min_stroke"] == pytest.approx(float(fte_min), abs=1e-12)
+    assert run["n_configurations"] > run["n_evals"] * 441  # each design over the 21 x 21 grid and more
+    if algorithm == "cmaes":
+        assert "constraints as a penalty" in run["message"]
+    if algorithm.startswith("slsqp"):
+        assert "inequality constraints as SLSQP constraints" in run["message"]

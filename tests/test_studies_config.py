@@ -40,12 +40,14 @@ def test_shipped_studies_are_valid():
         study = load_study(path)
         assert len(study.seeds) >= 10
         assert study.name == path.stem
-    assert {r.algorithm for r in load_study(STUDIES / "all.toml").runs} == set(ALGORITHMS)
+    assert {r.algorithm for r in load_study(STUDIES / "all.toml").runs} == set(ALGORITHMS) - {"nsga3"}
+    # the many-objective method runs in the shipped three-objective study
+    assert {r.algorithm for r in load_study(STUDIES / "pareto-stroke.toml").runs} == {"nsga2", "nsga3"}
 
 
 def test_parse_fills_defaults_and_derives_seeds():
     s = parse_study(GOOD, "x/t.toml")
-    assert s.gripper == paper_gripper("paper") and s.runs[0].problem == "single"
+    assert s.gripper == paper_gripper("paper") and s.runs[0].problem.label == "single"
     assert s.runs[0].options["pop_size"] == 10 and s.runs[0].options["eliminate_duplicates"] is True
     assert len(s.seeds) == 3 and len(set(s.seeds)) == 3
     assert s.seeds == parse_study(GOOD, "y/t.toml").seeds  # a function of the root alone
@@ -72,7 +74,25 @@ def test_parse_fills_defaults_and_derives_seeds():
         (("budget = 100", "budget = 100\nq = [3.0, 0.5]"), "key `q[0]` must be in joint 'theta1''s range [0, 1.5708]"),
         (("budget = 100", "budget = 100\nq = [0.5]"), "key `q` must be a list of 2 joint angles"),
         (("budget = 100", "budget = 100\ntheta1 = 0.5"), "unknown key `theta1`"),
-        (("budget = 100", 'budget = 100\nproblem = "bi"'), "key `run[0].problem` must be 'single'"),
+        (("budget = 100", 'budget = 100\nproblem = "bi"'), "`ga` optimises one objective; got 2"),
+        (("budget = 100", 'budget = 100\nobjectives = ["fte_max"]'), "key `objectives[0]` must be one of paper_cost"),
+        (
+            ("budget = 100", 'budget = 100\nconstraints = [{ kind = "contact_everywhere" }]'),
+            "key `constraints[0].kind` must be one of contact_stroke, contact_ends, linear",
+        ),
+        (
+            ("budget = 100", 'budget = 100\nconstraints = [{ kind = "contact_stroke", margin_mm = -1.0 }]'),
+            "key `constraints[0].margin_mm` must be a distance >= 0 mm",
+        ),
+        (
+            ("budget = 100", 'budget = 100\nconstraints = [{ kind = "contact_stroke", margin = 1.0 }]'),
+            "unknown key `constraints[0].margin` for a contact_stroke constraint",
+        ),
+        (
+            ("budget = 100", 'budget = 100\nconstraints = [{ kind = "linear", coefficients = { r_P1 = 1.0 } }]'),
+            "key `constraints[0].coefficients.r_P1` names no design variable of gripper 'paper'",
+        ),
+        (("budget = 100", 'budget = 100\nproblem = "single"\nobjectives = ["fte"]'), "give one of them, not both"),
         (("pop_size = 10", "pop_size = true"), "must be an integer; got True"),
         (("[[run]]", "[[runs]]"), "unknown key `runs`"),
         (("budget = 100", 'budget = 100\nname = "other"'), "key `name` must be the file's stem 'bad'"),
@@ -228,3 +248,16 @@ def test_study_show_and_run_take_a_gripper(capsys, tmp_path):
     assert len(info["variables"]) == 9
     assert main(["study", "show", str(STUDIES / "ga.toml"), "--gripper", str(tmp_path / "nope.toml")]) == 2
     assert "nope.toml" in capsys.readouterr().err
+
+
+def test_an_algorithm_given_a_problem_it_cannot_handle_is_refused_at_load():
+    """Issue 9: CMA-ES with three objectives, NSGA-II with one: file and key, before any run."""
+    three = 'objectives = ["fte", "fte_min_stroke", "contact_margin_stroke"]'
+    text = f'budget = 100\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "cmaes"\n{three}\n'
+    with pytest.raises(StudyError, match=r"t.toml: run\[0\] `cmaes` optimises one objective; got 3"):
+        parse_study(text, "t.toml")
+    text = 'budget = 100\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "nsga2"\nobjectives = ["fte"]\n'
+    with pytest.raises(StudyError, match=r"`nsga2` is a multi-objective method: give it 2 or 3 objectives"):
+        parse_study(text, "t.toml")
+    ok = parse_study(text.replace('["fte"]', f"{three.split('= ')[1]}").replace("nsga2", "nsga3"), "t.toml")
+    assert ok.runs[0].problem.n_obj == 3 and ok.runs[0].problem.label == "multi-3"

@@ -14,10 +14,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..cost import design_objectives, stroke_extremes
+from ..cost import design_objectives
 from ..gripper_files import load_gripper
 from ..io import write_parquet_atomic
+from ..objectives import ProblemSpec, problem_values
 from .stored import gripper_metadata, result_columns
+
+STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
 
 __all__ = ["write_sample_results"]
 
@@ -74,22 +77,41 @@ def write_sample_results(
                 if obj.cost[k] < best_cost:
                     best_cost, best, best_fte = float(obj.cost[k]), designs[k], float(obj.fte[k])
                 pool.append((designs, obj))
-                gens.append({**key, "generation": g, "n_evals": evals, "best_cost": best_cost, "best_fte": best_fte})
-            fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, best))
+                gens.append(
+                    {
+                        **key,
+                        "generation": g,
+                        "n_evals": evals,
+                        "best_cost": best_cost,
+                        "best_fte": best_fte,
+                        "best_objective": best_cost if algorithm != "nsga2" else float("nan"),
+                        "n_feasible": evals,
+                    }
+                )
+            summary = problem_values(gripper, best, STROKE_SPEC)
+            fte_min, fte_mean = float(summary.values["fte_min_stroke"]), float(summary.values["fte_mean_stroke"])
+            contact_min = float(summary.values["contact_margin_stroke"])
+            if not np.isfinite(contact_min):
+                contact_min = float("-inf")
+            spec = ProblemSpec(("fte", "contact_margin_ends") if algorithm == "nsga2" else ("paper_cost",))
             runs.append(
                 {
                     **key,
-                    "problem": "bi" if algorithm == "nsga2" else "single",
+                    "problem": spec.label,
+                    "objectives": spec.to_json(),
                     "gripper": gripper.name,
                     "options": json.dumps({"pop_size": population}),
                     "budget": evals,
                     "n_evals": evals,
+                    "n_configurations": evals * summary.n_configurations,
                     **dict(zip(names, map(float, best), strict=True)),
                     "best_cost": best_cost,
                     "fte_design": best_fte,
                     "fte_min_stroke": fte_min,
+                    "fte_mean_stroke": fte_mean,
                     "contact_min_stroke": contact_min,
                     "in_contact_stroke": bool(contact_min >= 0),
+                    "feasible": True,
                     "wall_time_s": 0.01,
                     "status": "ok",
                     "message": "",
@@ -102,9 +124,17 @@ def write_sample_results(
                 fte = np.concatenate([o.fte for _, o in pool])
                 margin = np.concatenate([o.contact_margin for _, o in pool])
                 keep = non_dominated(fte, margin)
-                for d, f, m in zip(designs[keep], fte[keep], margin[keep], strict=True):
+                front = problem_values(gripper, designs[keep], STROKE_SPEC).values
+                for i, (d, f, m) in enumerate(zip(designs[keep], fte[keep], margin[keep], strict=True)):
                     pareto.append(
-                        {**key, **dict(zip(names, map(float, d), strict=True)), "fte_design": f, "contact_margin": m}
+                        {
+                            **key,
+                            **dict(zip(names, map(float, d), strict=True)),
+                            "fte_design": f,
+                            "contact_margin": m,
+                            "fte_min_stroke": float(front["fte_min_stroke"][i]),
+                            "contact_margin_stroke": float(front["contact_margin_stroke"][i]),
+                        }
                     )
     meta = {
         "tendon.version": "sample",
@@ -113,7 +143,14 @@ def write_sample_results(
         "tendon.study": study,
         "tendon.study_sha256": "0" * 64,
     }
-    ints = {"seed": "int64", "budget": "int64", "n_evals": "int64", "generation": "int64"}
+    ints = {
+        "seed": "int64",
+        "budget": "int64",
+        "n_evals": "int64",
+        "n_configurations": "int64",
+        "generation": "int64",
+        "n_feasible": "int64",
+    }
 
     def frame(rows, kind):
         columns = result_columns(kind, gripper)

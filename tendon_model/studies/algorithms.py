@@ -19,8 +19,12 @@ from threadpoolctl import threadpool_limits
 
 from ..cost import design_objectives, stroke_extremes
 from ..gripper import Gripper
+from ..objectives import ProblemSpec, problem_values
 from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
+
+STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
+"""Whole-stroke summaries recorded for every best design and front member, whatever was optimised."""
 
 __all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point"]
 
@@ -55,7 +59,7 @@ def _budget_termination(counter: EvaluationCounter):
     return BudgetTermination()
 
 
-def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
+def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj: int = 2):
     """A fresh pymoo algorithm object for ``name`` with ``options`` (defaults filled in).
 
     Parameters
@@ -67,6 +71,8 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
         For the bounds and the initial design (``cmaes.x0 = "initial"``).
     seed : int
         Seeds a random starting point for CMA-ES.
+    n_obj : int
+        Number of objectives (NSGA-III's reference directions).
     """
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[name].items()}
     opts.update(options)
@@ -111,7 +117,23 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int):
             mutation=PM(),
             eliminate_duplicates=True,
         )
-    raise ValueError(f"`algorithm` {name!r} is not a pymoo algorithm; expected one of ga, de, cmaes, nsga2")
+    if name == "nsga3":
+        from pymoo.algorithms.moo.nsga3 import NSGA3
+        from pymoo.operators.crossover.sbx import SBX
+        from pymoo.operators.mutation.pm import PM
+        from pymoo.operators.sampling.rnd import FloatRandomSampling
+        from pymoo.util.ref_dirs import get_reference_directions
+
+        ref_dirs = get_reference_directions("das-dennis", n_obj, n_partitions=opts["partitions"])
+        return NSGA3(
+            ref_dirs=ref_dirs,
+            pop_size=max(opts["pop_size"], len(ref_dirs)),
+            sampling=FloatRandomSampling(),
+            crossover=SBX(),
+            mutation=PM(),
+            eliminate_duplicates=True,
+        )
+    raise ValueError(f"`algorithm` {name!r} is not a pymoo algorithm; expected one of ga, de, cmaes, nsga2, nsga3")
 
 
 def _generation_row(task: Task, generation: int, counter: EvaluationCounter) -> dict:
@@ -120,6 +142,8 @@ def _generation_row(task: Task, generation: int, counter: EvaluationCounter) -> 
         "n_evals": counter.n_evals,
         "best_cost": counter.best_cost,
         "best_fte": counter.best_fte,
+        "best_objective": counter.best_objective,
+        "n_feasible": counter.n_feasible,
     }
 
 
@@ -127,8 +151,9 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     from pymoo.core.callback import Callback
     from pymoo.optimize import minimize
 
-    problem = make_problem(task.problem, counter)
-    algorithm = build_algorithm(task.algorithm, task.options, counter.gripper, seed)
+    penalty = task.options.get("penalty") if task.algorithm == "cmaes" else None
+    problem = make_problem(counter, penalty)
+    algorithm = build_algorithm(task.algorithm, task.options, counter.gripper, seed, task.problem.n_obj)
     rows = result.generations
 
     class Recorder(Callback):
@@ -149,21 +174,32 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     if not rows or rows[-1]["n_evals"] != counter.n_evals:
         rows.append(_generation_row(task, len(rows) + 1, counter))
     message = f"{len(rows)} generations"
-    if task.algorithm == "nsga2":
+    if penalty is not None and problem.n_constr_columns:
+        message += (
+            f"; constraints as a penalty: F + {penalty:g} * sum(max(G, 0)) (CMA-ES gives infeasible points F = inf)"
+        )
+    if task.problem.n_obj > 1:
+        if res.X is None:  # no feasible design found: pymoo returns no front
+            return counter.best_x, message + "; no feasible front"
         X = np.atleast_2d(res.X)
         F = np.atleast_2d(res.F)
         keep = design_objectives(counter.gripper, X).valid
         X, F = X[keep], F[keep]
         obj = design_objectives(counter.gripper, X)
-        order = np.lexsort((F[:, 1], F[:, 0]))
+        stroke = problem_values(counter.gripper, X, STROKE_SPEC) if len(X) else None
+        order = np.lexsort(tuple(F[:, k] for k in reversed(range(F.shape[1]))))
         for i in order:
             result.pareto.append(
                 {
                     **dict(zip(counter.gripper.variable_names, map(float, X[i]), strict=True)),
                     "fte_design": float(obj.fte[i]),
                     "contact_margin": float(obj.contact_margin[i]),
+                    "fte_min_stroke": float(stroke.values["fte_min_stroke"][i]),
+                    "contact_margin_stroke": float(stroke.values["contact_margin_stroke"][i]),
                 }
             )
+        if not len(order):
+            return counter.best_x, message + "; empty front"
         best = order[int(np.argmin(obj.cost[order]))]
         message += f"; front of {len(order)} designs; best design = front member with the lowest paper cost"
         return X[best], message
@@ -188,13 +224,17 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     from scipy.stats import qmc
 
     g = counter.gripper
+    spec = task.problem
     lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
     bounds = list(zip(lo, hi, strict=True))
     rows = result.generations
     notes = []
-    log = task.options["objective"] == "log-cost"
+    log = task.options["objective"] == "log-cost" and spec.objectives[0] == "paper_cost"
     if log:
         notes.append("SLSQP on log F(p)")
+    constrained = spec.n_constraints(g) > 0
+    if constrained:
+        notes.append(f"{spec.n_constraints(g)} inequality constraints as SLSQP constraints")
     if task.algorithm == "slsqp":
         x0, note = initial_point(g)
         starts = [x0]
@@ -209,6 +249,9 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
         if not rows or rows[-1]["n_evals"] != counter.n_evals:
             rows.append(_generation_row(task, len(rows) + 1, counter))
 
+    def objective(F):
+        return np.log(F[..., 0]) if log else F[..., 0]
+
     statuses = []
     for k, x0 in enumerate(starts):
         cap = counter.n_evals + counter.remaining // (len(starts) - k)
@@ -216,32 +259,46 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
             statuses.append("budget exhausted before start")
             continue
 
-        last = {}
+        last, shifted = {}, {}
 
-        def fun(x, cap=cap, last=last):
-            if counter.n_evals >= cap:
-                raise BudgetExhausted
-            value = counter.evaluate_one(x)
-            last["x"], last["f"] = np.array(x, dtype=float), float(np.log(value)) if log else value
-            return last["f"]
+        def at(x, cap=cap, last=last):
+            """Objective and constraints at x (one model call, reused by fun and the constraints)."""
+            x = np.asarray(x, dtype=float)
+            if "x" not in last or not np.array_equal(last["x"], x):
+                if counter.n_evals >= cap:
+                    raise BudgetExhausted
+                vals = counter.evaluate_one(x)
+                last["x"], last["f"], last["g"] = x.copy(), float(objective(vals.F)[0]), vals.G[0]
+            return last["f"], last["g"]
 
-        def jac(x, cap=cap, last=last):
-            # scipy's own forward differences, but the 8 shifted designs in one model call
-            f0 = last["f"] if "x" in last and np.array_equal(last["x"], x) else fun(x)
-            h = forward_difference_steps(np.asarray(x, dtype=float), lo, hi)
-            if counter.n_evals + len(h) > cap:
-                raise BudgetExhausted
-            obj, _ = counter.evaluate(np.asarray(x, dtype=float) + np.diag(h))
-            f = np.log(obj.cost) if log else obj.cost
-            return (f - f0) / h
+        def differences(x, cap=cap, shifted=shifted):
+            # scipy's own forward differences, but the shifted designs in one model call
+            x = np.asarray(x, dtype=float)
+            if "x" not in shifted or not np.array_equal(shifted["x"], x):
+                f0, g0 = at(x)
+                h = forward_difference_steps(x, lo, hi)
+                if counter.n_evals + len(h) > cap:
+                    raise BudgetExhausted
+                vals, _ = counter.evaluate(x + np.diag(h))
+                shifted["x"] = x.copy()
+                shifted["df"] = (objective(vals.F) - f0) / h
+                shifted["dg"] = ((vals.G - g0) / h[:, None]).T
+            return shifted["df"], shifted["dg"]
 
+        constraints = []
+        if constrained:
+            # scipy's 'ineq' constraints are feasible where >= 0: our G <= 0, so -G
+            constraints = [
+                {"type": "ineq", "fun": lambda x, at=at: -at(x)[1], "jac": lambda x, d=differences: -d(x)[1]}
+            ]
         try:
             res = minimize(
-                fun,
+                lambda x, at=at: at(x)[0],
                 x0,
                 method="SLSQP",
-                jac=jac,
+                jac=lambda x, d=differences: d(x)[0],
                 bounds=bounds,
+                constraints=constraints,
                 callback=record,
                 options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]},
             )
@@ -322,7 +379,7 @@ def run_task(task: Task) -> TaskResult:
 def _run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     gripper = task.gripper
-    counter = EvaluationCounter(gripper, task.budget)
+    counter = EvaluationCounter(gripper, task.budget, task.problem)
     seed = algorithm_seed(task.algorithm, task.seed)
     result = TaskResult(run={})
     status = "ok"
@@ -337,28 +394,35 @@ def _run_task(task: Task) -> TaskResult:
         best_x = np.full(gripper.n_variables, np.nan)
         status = "failed"
     best_x = np.asarray(best_x, dtype=float)
+    feasible = False
     if np.all(np.isfinite(best_x)):
         obj = design_objectives(gripper, best_x)
         best_cost, fte = float(obj.cost), float(obj.fte)
         fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, best_x))
+        fte_mean = float(problem_values(gripper, best_x, STROKE_SPEC).values["fte_mean_stroke"])
+        feasible = bool(np.all(problem_values(gripper, best_x, task.problem).G <= 0))
     else:
-        best_cost = fte = fte_min = contact_min = float("nan")
+        best_cost = fte = fte_min = contact_min = fte_mean = float("nan")
     result.run = {
         "study": task.study,
         "task_id": task.task_id,
         "algorithm": task.algorithm,
         "seed": int(task.seed),
-        "problem": task.problem,
+        "problem": task.problem.label,
+        "objectives": task.problem.to_json(),
         "gripper": gripper.name,
         "options": json.dumps(task.options, sort_keys=True),
         "budget": int(task.budget),
         "n_evals": int(counter.n_evals),
+        "n_configurations": int(counter.n_configurations),
         **dict(zip(gripper.variable_names, map(float, best_x), strict=True)),
         "best_cost": best_cost,
         "fte_design": fte,
         "fte_min_stroke": fte_min,
+        "fte_mean_stroke": fte_mean,
         "contact_min_stroke": contact_min,
         "in_contact_stroke": bool(contact_min >= 0),
+        "feasible": feasible,
         "wall_time_s": time.perf_counter() - start,
         "status": status,
         "message": message,

@@ -47,12 +47,16 @@ def _float_list(text: str) -> list[float]:
 
 def _study_file_help() -> str:
     """The study file's keys and every algorithm's options with defaults, from the config's tables."""
+    from ..objectives import OBJECTIVES
     from .config import ALGORITHM_OPTIONS, PROBLEMS
 
     lines = [
         "study file keys:",
         "  name, description, gripper (a shipped name, a .toml path relative to the study file, or a [gripper]",
-        "  table), q (design configuration, rad, one per joint), problem (" + " | ".join(PROBLEMS) + "), budget",
+        "  table), q (design configuration, rad, one per joint), budget,",
+        "  objectives = [...] (1: single-objective; 2-3: nsga2/nsga3) from: " + ", ".join(OBJECTIVES) + ",",
+        "  constraints = [{ kind = contact_stroke | contact_ends, margin_mm = 0.0 } | { kind = linear,",
+        "  coefficients = { variable = a }, upper = b }], or problem = " + " | ".join(PROBLEMS) + " (shorthands)",
         "  [seeds] root + count, or list;  [[run]] algorithm, options = {...}, problem, budget",
         "algorithms and their options (default):",
     ]
@@ -153,7 +157,14 @@ def cmd_study_show(args) -> int:
         "variables": list(s.gripper.variable_names),
         "seeds": list(s.seeds),
         "runs": [
-            {"algorithm": r.algorithm, "problem": r.problem, "budget": r.budget, "options": r.options} for r in s.runs
+            {
+                "algorithm": r.algorithm,
+                "objectives": list(r.problem.objectives),
+                "constraints": [c.to_dict() for c in r.problem.constraints],
+                "budget": r.budget,
+                "options": r.options,
+            }
+            for r in s.runs
         ],
         "tasks": [t.task_id for t in s.tasks()],
     }

@@ -47,6 +47,7 @@ import numpy as np
 
 from ..gripper import Gripper, GripperError
 from ..gripper_files import load_gripper, preset_names
+from ..objectives import ProblemSpec, parse_problem
 
 __all__ = [
     "ALGORITHMS",
@@ -67,10 +68,15 @@ __all__ = [
     "MAX_TASKS",
     "MAX_POP_SIZE",
     "LOCAL_ALGORITHMS",
+    "MULTI_OBJECTIVE_ALGORITHMS",
 ]
 
-PROBLEMS = ("single", "bi")
-"""``single``: the paper's cost F(p). ``bi``: minimise (-FTE, -contact margin)."""
+PROBLEMS = {"single": ("paper_cost",), "bi": ("fte", "contact_margin_ends")}
+"""Shorthands for ``objectives``: ``single`` is the paper's cost F(p); ``bi`` maximises the FTE at
+the design configuration and the smallest soft-constraint contact distance."""
+
+MULTI_OBJECTIVE_ALGORITHMS = ("nsga2", "nsga3")
+"""Algorithms for two or three objectives; every other one takes exactly one."""
 
 MAX_BUDGET = 1_000_000_000
 """Largest ``budget`` (model evaluations per task): about 10 core-hours of model time."""
@@ -99,8 +105,10 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
         "pop_size": (int, 0),
         "restarts": (int, 4),
         "x0": (("random", "initial"), "random"),
+        "penalty": (float, 1000.0),
     },
     "nsga2": {"pop_size": (int, 60)},
+    "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
     "slsqp": {"ftol": (float, 1e-10), "maxiter": (int, 500), "objective": (("cost", "log-cost"), "cost")},
     "slsqp-multistart": {
         "n_starts": (int, 10),
@@ -113,7 +121,10 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
 (4 + 3 ln n); ``cmaes.restarts``: IPOP restarts with doubling population. ``slsqp*.objective``:
 SLSQP minimises F(p) itself (``"cost"``, the paper's local method) or log F(p) (``"log-cost"``,
 same minimisers; from random starts F(p) is ~1e218 and SLSQP stops at once with "Inequality
-constraints incompatible"). The multistart budget is shared out evenly among the starts."""
+constraints incompatible"). The multistart budget is shared out evenly among the starts.
+``cmaes.penalty``: pymoo's CMA-ES gives infeasible points F = inf (a death penalty), so with hard
+constraints it minimises ``F + penalty * sum(max(G, 0))`` (G in mm for contact constraints)
+instead, and the run says so. ``nsga3.partitions``: Das-Dennis reference directions."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
@@ -128,17 +139,19 @@ OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "n_starts": (1, 10_000, "an integer in [1, 10000]"),
     "maxiter": (1, 1_000_000, "an integer in [1, 1000000]"),
     "restarts": (0, 100, "an integer in [0, 100]"),
+    "partitions": (1, 100, "an integer in [1, 100]"),
+    "penalty": (0.0, 1e12, "a number in (0, 1e12]"),
     "sigma": (0.0, 1.0, "a number in (0, 1] (a share of the bounds' width)"),
     "ftol": (0.0, 1.0, "a number in (0, 1)"),
     "CR": (0.0, 1.0, "a number in [0, 1]"),
     "F": (0.0, 2.0, "a number in (0, 2]"),
 }
-_OPEN_LOW = {"sigma", "ftol", "F"}  # 0 itself not allowed
+_OPEN_LOW = {"sigma", "ftol", "F", "penalty"}  # 0 itself not allowed
 _OPEN_HIGH = {"ftol"}
 
-_DEFAULT_PROBLEM = {"nsga2": "bi"}
-_TOP_KEYS = {"name", "description", "gripper", "q", "problem", "budget", "seeds", "run"}
-_RUN_KEYS = {"algorithm", "options", "problem", "budget"}
+_DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
+_TOP_KEYS = {"name", "description", "gripper", "q", "problem", "objectives", "constraints", "budget", "seeds", "run"}
+_RUN_KEYS = {"algorithm", "options", "problem", "objectives", "constraints", "budget"}
 _SEED_KEYS = {"root", "count", "list"}
 
 
@@ -152,7 +165,7 @@ class RunSpec:
 
     algorithm: str
     options: dict
-    problem: str
+    problem: ProblemSpec
     budget: int
 
     @property
@@ -168,7 +181,7 @@ class Task:
     algorithm: str
     seed: int
     options: dict
-    problem: str
+    problem: ProblemSpec
     gripper: Gripper
     budget: int
 
@@ -319,6 +332,41 @@ def _design_q(where: str, gripper: Gripper, values) -> Gripper:
     return gripper.replace(design_q=tuple(q))
 
 
+def _problem_keys(where: str, prefix: str, table: dict, gripper: Gripper) -> ProblemSpec | None:
+    """``problem`` (a shorthand) or ``objectives`` + ``constraints`` of a study or a run, or None."""
+    has = [k for k in ("problem", "objectives", "constraints") if k in table]
+    if not has:
+        return None
+    if "problem" in table and "objectives" in table:
+        raise StudyError(f"{where}: keys `{prefix}problem` and `{prefix}objectives`: give one of them, not both")
+    if "problem" in table:
+        shorthand = _check(where, f"{prefix}problem", table["problem"], tuple(PROBLEMS))
+        objectives = list(PROBLEMS[shorthand])
+    else:
+        objectives = table.get("objectives", ["paper_cost"])
+    try:
+        spec = parse_problem(objectives, table.get("constraints"), gripper, where)
+    except ValueError as exc:
+        message = str(exc).replace("key `", f"key `{prefix}", 1) if prefix else str(exc)
+        raise StudyError(message) from None
+    return spec
+
+
+def _check_algorithm_takes(where: str, index: int, algorithm: str, problem: ProblemSpec) -> None:
+    """Every algorithm takes every problem it can handle, and says clearly when it cannot."""
+    if algorithm in MULTI_OBJECTIVE_ALGORITHMS:
+        if problem.n_obj < 2:
+            raise StudyError(
+                f"{where}: run[{index}] `{algorithm}` is a multi-objective method: give it 2 or 3 objectives "
+                f"(`objectives = [...]`); got {list(problem.objectives)}"
+            )
+    elif problem.n_obj != 1:
+        raise StudyError(
+            f"{where}: run[{index}] `{algorithm}` optimises one objective; got {problem.n_obj} "
+            f"({', '.join(problem.objectives)}): use {' or '.join(MULTI_OBJECTIVE_ALGORITHMS)} for several"
+        )
+
+
 def _options(where: str, index: int, algorithm: str, options) -> dict:
     key = f"run[{index}].options"
     if not isinstance(options, dict):
@@ -387,7 +435,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
     gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
-    top_problem = _check(where, "problem", data["problem"], PROBLEMS) if "problem" in data else None
+    top_problem = _problem_keys(where, "", data, gripper)
     if "budget" not in data:
         raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
     budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
@@ -411,15 +459,12 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
             raise StudyError(f"{where}: key `run[{i}].algorithm`: `{algorithm}` appears twice (task ids would clash)")
         seen.add(algorithm)
         options = _options(where, i, algorithm, run.get("options", {}))
-        if "problem" in run:
-            problem = _check(where, f"run[{i}].problem", run["problem"], PROBLEMS)
-        else:
-            problem = _DEFAULT_PROBLEM.get(algorithm, "single") if top_problem is None else top_problem
-        wanted = "bi" if algorithm == "nsga2" else "single"
-        if problem != wanted:
-            raise StudyError(
-                f"{where}: key `run[{i}].problem` must be '{wanted}' for algorithm `{algorithm}`; got {problem!r}"
-            )
+        problem = _problem_keys(where, f"run[{i}].", run, gripper)
+        if problem is None:
+            problem = top_problem
+        if problem is None:
+            problem = ProblemSpec(PROBLEMS[_DEFAULT_PROBLEM.get(algorithm, "single")])
+        _check_algorithm_takes(where, i, algorithm, problem)
         run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
         runs.append(RunSpec(algorithm, options, problem, run_budget))
     if len(runs) * len(seeds) > MAX_TASKS:

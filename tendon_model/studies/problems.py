@@ -1,8 +1,10 @@
 """The optimisation problems: one vectorised model call per population, counted.
 
 :class:`EvaluationCounter` is the one place where model evaluations are counted, for every
-method alike (one design evaluated = one evaluation; finite-difference points included). It
-also keeps the best design so far by the paper's cost, and enforces the budget.
+method alike (one design evaluated = one evaluation, whatever the problem; finite-difference
+points included), with the joint configurations the model evaluated beside. It keeps the best
+design so far by the problem (feasible first, then the objective; single-objective problems)
+and by the paper's cost (for the runtime-to-target tables), and enforces the budget.
 """
 
 from __future__ import annotations
@@ -12,15 +14,10 @@ import time
 import numpy as np
 from pymoo.core.problem import Problem
 
-from ..cost import INVALID_COST, design_objectives
 from ..gripper import Gripper
+from ..objectives import INVALID_OBJECTIVE, INVALID_VIOLATION, OBJECTIVES, ProblemSpec, ProblemValues, problem_values
 
-__all__ = ["EvaluationCounter", "BudgetExhausted", "SingleObjectiveProblem", "BiObjectiveProblem", "make_problem"]
-
-INVALID_FTE_OBJECTIVE = 1.0
-"""-FTE of a design with no tendon path (valid designs have -FTE in [-1, 0))."""
-INVALID_MARGIN_OBJECTIVE = 1e6
-"""-margin (mm) of a design with no tendon path: worse than any real contact distance."""
+__all__ = ["EvaluationCounter", "BudgetExhausted", "CountedProblem", "PenaltyProblem", "make_problem"]
 
 
 class BudgetExhausted(Exception):
@@ -28,7 +25,7 @@ class BudgetExhausted(Exception):
 
 
 class EvaluationCounter:
-    """Evaluate designs through :func:`tendon_model.design_objectives`, counting each one.
+    """Evaluate designs through :func:`tendon_model.objectives.problem_values`, counting each one.
 
     Parameters
     ----------
@@ -36,111 +33,164 @@ class EvaluationCounter:
         With its design configuration (``design_q``) and design space.
     budget : int
         Model evaluations allowed; designs beyond it are not evaluated.
+    spec : ProblemSpec
+        Objectives and constraints (default: the paper's cost alone).
 
     Attributes
     ----------
     n_evals : int
         Designs evaluated so far.
+    n_configurations : int
+        Joint configurations the model evaluated so far (all designs together).
     best_cost, best_fte : float
         Lowest F(p) so far and the FTE of that design.
     best_x : ndarray or None
-        The design with the lowest F(p) so far.
+        Single-objective problems: the best design so far (feasible first, then the lowest
+        objective); multi-objective ones: the design with the lowest F(p).
+    best_feasible : bool
+        Whether ``best_x`` satisfies every constraint.
+    best_objective : float
+        Single-objective problems: the best feasible objective so far in its natural form (FTE,
+        mm, F(p)); NaN while no feasible design has been seen.
+    n_feasible : int
+        Designs evaluated so far that satisfy every constraint.
     model_time : float
         Seconds spent inside the model (for the benchmark).
     """
 
-    def __init__(self, gripper: Gripper, budget: int):
+    def __init__(self, gripper: Gripper, budget: int, spec: ProblemSpec | None = None):
         self.gripper = gripper
+        self.spec = spec or ProblemSpec()
         self.budget = int(budget)
         self.n_evals = 0
+        self.n_configurations = 0
         self.best_cost = np.inf
         self.best_fte = np.nan
         self.best_x: np.ndarray | None = None
+        self.best_feasible = False
+        self._best_key = (np.inf, np.inf)
+        self.n_feasible = 0
+        self._best_cost_x: np.ndarray | None = None
         self.model_time = 0.0
+
+    @property
+    def best_objective(self) -> float:
+        if self.spec.n_obj != 1 or not self.best_feasible:
+            return float("nan")
+        value = self._best_key[1]
+        return -value if OBJECTIVES[self.spec.objectives[0]][0] == "max" else value
 
     @property
     def remaining(self) -> int:
         return max(self.budget - self.n_evals, 0)
 
-    def evaluate(self, X):
-        """Evaluate a batch (n, n_variables) within the budget; return ``(objectives, n_done)``.
+    def evaluate(self, X) -> tuple[ProblemValues, int]:
+        """Evaluate a batch (n, n_variables) within the budget; return ``(values, n_done)``.
 
-        Only the first ``min(n, remaining)`` rows are evaluated; the objectives cover those rows.
+        Only the first ``min(n, remaining)`` rows are evaluated; the values cover those rows.
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         n = min(len(X), self.remaining)
         start = time.perf_counter()
-        obj = design_objectives(self.gripper, X[:n])
+        vals = problem_values(self.gripper, X[:n], self.spec)
         self.model_time += time.perf_counter() - start
         self.n_evals += n
+        self.n_configurations += n * vals.n_configurations
         if n:
-            i = int(np.argmin(obj.cost))
-            if obj.cost[i] < self.best_cost:
-                self.best_cost = float(obj.cost[i])
-                self.best_fte = float(obj.fte[i])
-                self.best_x = X[i].copy()
-        return obj, n
+            self.n_feasible += int(np.count_nonzero(vals.violation <= 0))
+            i = int(np.argmin(vals.cost))
+            if vals.cost[i] < self.best_cost:
+                self.best_cost = float(vals.cost[i])
+                self.best_fte = float(vals.fte[i])
+                self._best_cost_x = X[i].copy()
+            if self.spec.n_obj == 1:
+                violation = vals.violation
+                order = np.lexsort((vals.F[:, 0], violation))
+                j = int(order[0])
+                key = (float(violation[j]), float(vals.F[j, 0]))
+                if key < self._best_key:
+                    self._best_key = key
+                    self.best_x = X[j].copy()
+                    self.best_feasible = key[0] <= 0.0
+            else:
+                self.best_x = self._best_cost_x
+        return vals, n
 
-    def evaluate_one(self, x) -> float:
-        """F(p) of one design, for scipy; raises :class:`BudgetExhausted` past the budget."""
+    def evaluate_one(self, x) -> ProblemValues:
+        """One design, for scipy; raises :class:`BudgetExhausted` past the budget."""
         if self.remaining <= 0:
             raise BudgetExhausted
-        obj, _ = self.evaluate(np.asarray(x, dtype=float)[None, :])
-        return float(obj.cost[0])
+        vals, _ = self.evaluate(np.asarray(x, dtype=float)[None, :])
+        return vals
 
 
-class _CountedProblem(Problem):
-    """A pymoo problem (elementwise=False) whose ``_evaluate`` makes one model call."""
+def _padded(vals: ProblemValues, n: int, rows: int, spec: ProblemSpec, n_constr: int):
+    """F and G for ``rows`` designs of which the first ``n`` were evaluated (the rest: invalid)."""
+    F = np.array([[INVALID_OBJECTIVE[name] for name in spec.objectives]] * rows, dtype=float)
+    G = np.full((rows, n_constr), INVALID_VIOLATION)
+    F[:n] = vals.F
+    G[:n] = vals.G
+    return F, G
 
-    def __init__(self, counter: EvaluationCounter, n_obj: int):
-        g = counter.gripper
+
+class CountedProblem(Problem):
+    """A pymoo problem (elementwise=False) whose ``_evaluate`` makes one model call per population.
+
+    ``n_obj`` and ``out["G"]`` carry the study's objectives and constraints; rows beyond the
+    budget get the invalid values without a model call.
+    """
+
+    def __init__(self, counter: EvaluationCounter):
+        g, spec = counter.gripper, counter.spec
+        self.n_constr_columns = spec.n_constraints(g)
         super().__init__(
-            n_var=g.n_variables, n_obj=n_obj, xl=np.array(g.lower), xu=np.array(g.upper), elementwise=False
+            n_var=g.n_variables,
+            n_obj=spec.n_obj,
+            n_ieq_constr=self.n_constr_columns,
+            xl=np.array(g.lower),
+            xu=np.array(g.upper),
+            elementwise=False,
         )
         self.counter = counter
 
+    def _evaluate(self, X, out, *args, **kwargs):
+        vals, n = self.counter.evaluate(X)
+        F, G = _padded(vals, n, len(X), self.counter.spec, self.n_constr_columns)
+        out["F"] = F
+        if self.n_constr_columns:
+            out["G"] = G
 
-class SingleObjectiveProblem(_CountedProblem):
-    """Minimise the paper's cost F(p) (Eq. 12) at the design configuration.
 
-    Finite everywhere (designs with no path cost ``INVALID_COST``), so CMA-ES never sees inf.
-    Rows beyond the budget get ``INVALID_COST`` without a model call.
+class PenaltyProblem(CountedProblem):
+    """The problem with its constraints folded into the objective: ``F + penalty * sum(max(G, 0))``.
+
+    For pymoo's CMA-ES, which gives infeasible points F = inf (a death penalty) and so cannot
+    move towards the feasible region from an infeasible start.
     """
 
-    def __init__(self, counter: EvaluationCounter):
-        super().__init__(counter, 1)
+    def __init__(self, counter: EvaluationCounter, penalty: float):
+        super().__init__(counter)
+        self.penalty = float(penalty)
+        Problem.__init__(
+            self,
+            n_var=self.n_var,
+            n_obj=self.n_obj,
+            n_ieq_constr=0,
+            xl=self.xl,
+            xu=self.xu,
+            elementwise=False,
+        )
 
     def _evaluate(self, X, out, *args, **kwargs):
-        obj, n = self.counter.evaluate(X)
-        F = np.full((len(X), 1), INVALID_COST)
-        F[:n, 0] = obj.cost
+        vals, n = self.counter.evaluate(X)
+        F, G = _padded(vals, n, len(X), self.counter.spec, self.n_constr_columns)
+        if self.n_constr_columns:
+            F = F + self.penalty * np.maximum(G, 0.0).sum(axis=1, keepdims=True)
         out["F"] = F
 
 
-class BiObjectiveProblem(_CountedProblem):
-    """Maximise FTE at the design configuration and the stroke-contact margin (mm).
-
-    pymoo minimises ``(-fte, -contact_margin)``; designs with no tendon path (and rows beyond
-    the budget) get ``(INVALID_FTE_OBJECTIVE, INVALID_MARGIN_OBJECTIVE)``.
-    """
-
-    def __init__(self, counter: EvaluationCounter):
-        super().__init__(counter, 2)
-
-    def _evaluate(self, X, out, *args, **kwargs):
-        obj, n = self.counter.evaluate(X)
-        F = np.empty((len(X), 2))
-        F[:, 0], F[:, 1] = INVALID_FTE_OBJECTIVE, INVALID_MARGIN_OBJECTIVE
-        valid = obj.valid
-        F[:n, 0] = np.where(valid, -np.nan_to_num(obj.fte), INVALID_FTE_OBJECTIVE)
-        F[:n, 1] = np.where(valid, -np.where(valid, obj.contact_margin, 0.0), INVALID_MARGIN_OBJECTIVE)
-        out["F"] = F
-
-
-def make_problem(kind: str, counter: EvaluationCounter) -> _CountedProblem:
-    """``"single"`` -> :class:`SingleObjectiveProblem`, ``"bi"`` -> :class:`BiObjectiveProblem`."""
-    if kind == "single":
-        return SingleObjectiveProblem(counter)
-    if kind == "bi":
-        return BiObjectiveProblem(counter)
-    raise ValueError(f"`problem` must be 'single' or 'bi'; got {kind!r}")
+def make_problem(counter: EvaluationCounter, penalty: float | None = None) -> CountedProblem:
+    """The pymoo problem of ``counter.spec``; with ``penalty``, constraints as a penalty (CMA-ES)."""
+    if penalty is not None and counter.spec.n_constraints(counter.gripper):
+        return PenaltyProblem(counter, penalty)
+    return CountedProblem(counter)

@@ -44,10 +44,10 @@ __all__ = [
 ]
 
 _KEY = ["study", "task_id", "algorithm", "seed"]
-_RUN_HEAD = _KEY + ["problem", "gripper", "options", "budget", "n_evals"]
-_RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "contact_min_stroke", "in_contact_stroke", "wall_time_s"]
-_RUN_TAIL += ["status", "message"]
-GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte"]
+_RUN_HEAD = _KEY + ["problem", "objectives", "gripper", "options", "budget", "n_evals", "n_configurations"]
+_RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
+_RUN_TAIL += ["in_contact_stroke", "feasible", "wall_time_s", "status", "message"]
+GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte", "best_objective", "n_feasible"]
 
 
 def run_columns(gripper: Gripper) -> list[str]:
@@ -56,7 +56,11 @@ def run_columns(gripper: Gripper) -> list[str]:
 
 
 def pareto_columns(gripper: Gripper) -> list[str]:
-    return _KEY + list(gripper.variable_names) + ["fte_design", "contact_margin"]
+    return (
+        _KEY
+        + list(gripper.variable_names)
+        + ["fte_design", "contact_margin", "fte_min_stroke", "contact_margin_stroke"]
+    )
 
 
 def result_columns(kind: str, gripper: Gripper) -> list[str]:
@@ -64,8 +68,8 @@ def result_columns(kind: str, gripper: Gripper) -> list[str]:
     return {"runs": run_columns, "pareto": pareto_columns}.get(kind, lambda g: GENERATION_COLUMNS)(gripper)
 
 
-_INT_COLUMNS = {"seed", "budget", "n_evals", "generation"}
-_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "gripper", "options", "status", "message"}
+_INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible"}
+_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "objectives", "gripper", "options", "status", "message"}
 _PART_GENERATIONS = "tendon.part.generations"
 _PART_PARETO = "tendon.part.pareto"
 
@@ -243,7 +247,7 @@ def _typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
             frame[c] = frame[c].astype("int64")
         elif c in _STR_COLUMNS:
             frame[c] = frame[c].astype(str)
-        elif c == "in_contact_stroke":
+        elif c in ("in_contact_stroke", "feasible"):
             frame[c] = frame[c].astype(bool)
         else:
             frame[c] = frame[c].astype("float64")
@@ -340,7 +344,7 @@ def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]
             ("pareto", pareto_columns(study.gripper)),
         ]
     ):
-        if name == "pareto" and not any(r.algorithm == "nsga2" for r in study.runs):
+        if name == "pareto" and not any(r.problem.n_obj > 1 for r in study.runs):
             continue
         frames = [parts[t][i] for t in order if len(parts[t][i])]
         frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)

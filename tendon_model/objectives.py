@@ -1,0 +1,352 @@
+"""Objectives and constraints as data: what a study optimises, and under which constraints.
+
+An :class:`ProblemSpec` names objectives (one: single-objective; two or three:
+multi-objective) and inequality constraints; :func:`problem_values` evaluates designs once and
+returns them in minimisation form, ``F`` (``(..., n_obj)``) and ``G`` (``(..., n_constr)``,
+feasible where every column is ``<= 0``), as pymoo takes them. Model code: no pymoo, no files.
+
+Objectives (each maximised or minimised as its name says):
+
+=========================  ====  ===============================================================
+name                       goal  formula
+=========================  ====  ===============================================================
+``paper_cost``             min   F(p) of Eq. 12: ``1/FTE(q*) + alpha sum exp(-gamma D)`` over the
+                                 soft constraints (each pulley at both ends of its joint's range)
+``fte``                    max   FTE at the design configuration q*
+``fte_min_stroke``         max   lowest FTE over the stroke grid (21 points per joint)
+``fte_mean_stroke``        max   mean FTE over the stroke grid
+``contact_margin_stroke``  max   smallest contact distance (mm) over every pulley and the grid
+``contact_margin_ends``    max   smallest of the soft constraints' contact distances (mm)
+=========================  ====  ===============================================================
+
+Constraints (``G <= 0``):
+
+* ``contact_stroke`` (``margin_mm`` >= 0): every pulley keeps contact over the whole stroke grid,
+  ``margin_mm - min_q D_p(q) <= 0``, one column per pulley;
+* ``contact_ends`` (``margin_mm`` >= 0): the paper's end points as hard constraints,
+  ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12;
+* ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
+  ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``.
+
+A design with no tendon path gets the worst value of every objective (``INVALID_OBJECTIVE``)
+and violates every model constraint by ``INVALID_VIOLATION``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cost import INVALID_COST, design_objectives, stroke_contacts
+from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .validation import as_designs
+
+__all__ = [
+    "OBJECTIVES",
+    "CONSTRAINT_KINDS",
+    "Constraint",
+    "ProblemSpec",
+    "ProblemValues",
+    "problem_values",
+    "INVALID_OBJECTIVE",
+    "INVALID_VIOLATION",
+]
+
+OBJECTIVES = {
+    # name: (goal, unit, what)
+    "paper_cost": ("min", "", "F(p) of Eq. 12 at the design configuration"),
+    "fte": ("max", "", "FTE at the design configuration"),
+    "fte_min_stroke": ("max", "", "lowest FTE over the stroke grid"),
+    "fte_mean_stroke": ("max", "", "mean FTE over the stroke grid"),
+    "contact_margin_stroke": ("max", "mm", "smallest contact distance over every pulley and the stroke grid"),
+    "contact_margin_ends": ("max", "mm", "smallest contact distance of Eq. 12's soft constraints"),
+}
+"""Every objective: whether it is maximised or minimised, its unit and what it is."""
+
+CONSTRAINT_KINDS = ("contact_stroke", "contact_ends", "linear")
+
+INVALID_OBJECTIVE = {
+    "paper_cost": INVALID_COST,
+    "fte": 1.0,
+    "fte_min_stroke": 1.0,
+    "fte_mean_stroke": 1.0,
+    "contact_margin_stroke": 1e6,
+    "contact_margin_ends": 1e6,
+}
+"""Minimisation-form value of each objective for a design with no tendon path (and for rows past
+the budget): worse than any real value (-FTE is in [-1, 0]; -margin below 1e4 mm; F(p) of a
+valid design below ~1e223)."""
+
+INVALID_VIOLATION = 1e6
+"""Violation (mm) of every model constraint for a design with no tendon path."""
+
+_STROKE_OBJECTIVES = {"fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"}
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One constraint: its kind and parameters (see the module docstring)."""
+
+    kind: str
+    margin_mm: float = 0.0
+    coefficients: tuple[tuple[str, float], ...] = ()
+    upper: float = 0.0
+
+    def to_dict(self) -> dict:
+        if self.kind == "linear":
+            return {"kind": "linear", "coefficients": dict(self.coefficients), "upper": self.upper}
+        return {"kind": self.kind, "margin_mm": self.margin_mm}
+
+    def n_columns(self, gripper: Gripper) -> int:
+        if self.kind == "contact_stroke":
+            return len(gripper.route.pulley_indices)
+        if self.kind == "contact_ends":
+            return len(stroke_contacts(gripper))
+        return 1
+
+    def labels(self, gripper: Gripper) -> list[str]:
+        if self.kind == "contact_stroke":
+            return [f"contact_stroke[{p}]" for p in gripper.route.pulley_names]
+        if self.kind == "contact_ends":
+            from .cost import stroke_contact_names
+
+            return [f"contact_ends[{n}]" for n in stroke_contact_names(gripper)]
+        terms = " + ".join(f"{a:g} {v}" for v, a in self.coefficients)
+        return [f"{terms} <= {self.upper:g}"]
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """What is optimised: objectives (names of ``OBJECTIVES``) and constraints."""
+
+    objectives: tuple[str, ...] = ("paper_cost",)
+    constraints: tuple[Constraint, ...] = field(default_factory=tuple)
+
+    @property
+    def n_obj(self) -> int:
+        return len(self.objectives)
+
+    @property
+    def label(self) -> str:
+        """``"single"`` or ``"multi-2"`` / ``"multi-3"``: the number of objectives decides."""
+        return "single" if self.n_obj == 1 else f"multi-{self.n_obj}"
+
+    def n_constraints(self, gripper: Gripper) -> int:
+        return sum(c.n_columns(gripper) for c in self.constraints)
+
+    def to_json(self) -> str:
+        return json.dumps({"objectives": list(self.objectives), "constraints": [c.to_dict() for c in self.constraints]})
+
+    @property
+    def needs_stroke(self) -> bool:
+        return bool(_STROKE_OBJECTIVES & set(self.objectives)) or any(
+            c.kind == "contact_stroke" for c in self.constraints
+        )
+
+
+@dataclass(frozen=True)
+class ProblemValues:
+    """What :func:`problem_values` returns for designs of leading shape ``S``.
+
+    Attributes
+    ----------
+    F : ndarray, S + (n_obj,)
+        Objectives in minimisation form (maximised ones negated).
+    G : ndarray, S + (n_constr,)
+        Constraints, feasible where ``<= 0``.
+    values : dict of str to ndarray, S
+        Every objective in its natural form (FTE, mm, F(p)), NaN for designs with no tendon path.
+    cost, fte : ndarray, S
+        F(p) (Eq. 12) and the FTE at the design configuration, for bookkeeping.
+    valid : ndarray of bool, S
+        A tendon path exists wherever the problem looks.
+    n_configurations : int
+        Joint configurations evaluated per design.
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    values: dict
+    cost: np.ndarray
+    fte: np.ndarray
+    valid: np.ndarray
+    n_configurations: int
+
+    @property
+    def violation(self) -> np.ndarray:
+        """Total constraint violation ``sum max(G, 0)`` (0 where feasible)."""
+        if self.G.shape[-1] == 0:
+            return np.zeros(self.F.shape[:-1])
+        return np.maximum(self.G, 0.0).sum(axis=-1)
+
+
+def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
+    """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid."""
+    try:  # the factorised whole-stroke evaluation (tendon_model.stroke), where present
+        from .stroke import stroke_metrics
+    except ImportError:
+        stroke_metrics = None
+    if stroke_metrics is not None:
+        m = stroke_metrics(gripper, designs, n)
+        return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, int(m.n_configurations_evaluated)
+    from .evaluation import _evaluate
+
+    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)
+    ev = _evaluate(gripper, designs[..., None, :], q)
+    valid = np.all(ev.valid, axis=-1)
+    with np.errstate(invalid="ignore"):
+        fte_min = np.where(valid, np.min(np.where(ev.valid, ev.fte, np.inf), axis=-1), np.nan)
+        fte_mean = np.where(valid, np.mean(np.where(ev.valid, ev.fte, 0.0), axis=-1), np.nan)
+        contact = np.where(
+            valid[..., None], np.min(np.where(ev.valid[..., None], ev.contact, np.inf), axis=-2), -np.inf
+        )
+    return fte_min, fte_mean, contact, valid, len(q)
+
+
+def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE_GRID_POINTS) -> ProblemValues:
+    """Objectives (minimisation form) and constraints of ``designs`` for ``spec``, in one pass.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    designs : array_like, shape (..., n_variables)
+    spec : ProblemSpec
+    n : int
+        Stroke grid points per joint, for the whole-stroke objectives and constraints.
+
+    Returns
+    -------
+    ProblemValues
+    """
+    designs = as_designs(designs, gripper.n_variables)
+    obj = design_objectives(gripper, designs)
+    n_configs = 1 + len(stroke_contacts(gripper))
+    valid = obj.valid
+    values = {
+        "paper_cost": obj.cost,
+        "fte": obj.fte,
+        "contact_margin_ends": np.where(valid, obj.contact_margin, np.nan),
+    }
+    contact_per_pulley = None
+    if spec.needs_stroke:
+        fte_min, fte_mean, contact_per_pulley, stroke_valid, n_stroke = _stroke(gripper, designs, n)
+        n_configs += n_stroke
+        valid = valid & stroke_valid
+        with np.errstate(invalid="ignore"):
+            margin = (
+                np.min(contact_per_pulley, axis=-1) if contact_per_pulley.shape[-1] else np.full(valid.shape, np.inf)
+            )
+        values.update(fte_min_stroke=fte_min, fte_mean_stroke=fte_mean, contact_margin_stroke=margin)
+    columns = []
+    for name in spec.objectives:
+        goal = OBJECTIVES[name][0]
+        v = values[name]
+        if name == "paper_cost":
+            f = np.where(obj.valid, v, INVALID_COST)  # finite everywhere already (Eq. 12 continued linearly)
+        else:
+            with np.errstate(invalid="ignore"):
+                f = np.where(valid, -v if goal == "max" else v, INVALID_OBJECTIVE[name])
+        columns.append(f)
+    F = np.stack(columns, axis=-1)
+    g_columns = []
+    for c in spec.constraints:
+        if c.kind == "contact_stroke":
+            g = c.margin_mm - contact_per_pulley
+            g_columns.append(np.where(valid[..., None], g, INVALID_VIOLATION))
+        elif c.kind == "contact_ends":
+            g = c.margin_mm - obj.stroke_contact
+            g_columns.append(np.where(obj.valid[..., None], g, INVALID_VIOLATION))
+        else:
+            index = {v: i for i, v in enumerate(gripper.variable_names)}
+            total = sum(a * designs[..., index[v]] for v, a in c.coefficients)
+            g_columns.append((total - c.upper)[..., None])
+    G = np.concatenate(g_columns, axis=-1) if g_columns else np.zeros(designs.shape[:-1] + (0,))
+    return ProblemValues(
+        F=F,
+        G=G,
+        values={k: np.where(valid, v, np.nan) if k != "paper_cost" else v for k, v in values.items()},
+        cost=obj.cost,
+        fte=obj.fte,
+        valid=valid,
+        n_configurations=n_configs,
+    )
+
+
+def parse_problem(objectives, constraints, gripper: Gripper, where: str) -> ProblemSpec:
+    """A :class:`ProblemSpec` from a study file's ``objectives`` and ``constraints`` keys.
+
+    Raises
+    ------
+    ValueError
+        ``"<where>: key `...` ..."``: an unknown objective or constraint kind, a constraint naming
+        an unknown variable, a negative margin, a wrong type.
+    """
+    if isinstance(objectives, str):
+        objectives = [objectives]
+    if not (isinstance(objectives, list) and objectives and all(isinstance(o, str) for o in objectives)):
+        raise ValueError(f"{where}: key `objectives` must be a list of 1 to 3 objective names; got {objectives!r}")
+    for i, name in enumerate(objectives):
+        if name not in OBJECTIVES:
+            raise ValueError(f"{where}: key `objectives[{i}]` must be one of {', '.join(OBJECTIVES)}; got {name!r}")
+    if len(set(objectives)) != len(objectives) or not 1 <= len(objectives) <= 3:
+        raise ValueError(f"{where}: key `objectives` must name 1 to 3 different objectives; got {objectives!r}")
+    if constraints is None:
+        constraints = []
+    if not isinstance(constraints, list):
+        raise ValueError(f"{where}: key `constraints` must be a list of tables; got {constraints!r}")
+    parsed = []
+    for i, raw in enumerate(constraints):
+        key = f"constraints[{i}]"
+        if not isinstance(raw, dict):
+            raise ValueError(f"{where}: key `{key}` must be a table such as {{ kind = 'contact_stroke' }}; got {raw!r}")
+        kind = raw.get("kind")
+        if kind not in CONSTRAINT_KINDS:
+            raise ValueError(f"{where}: key `{key}.kind` must be one of {', '.join(CONSTRAINT_KINDS)}; got {kind!r}")
+        allowed = {"kind", "coefficients", "upper"} if kind == "linear" else {"kind", "margin_mm"}
+        extra = sorted(set(raw) - allowed)
+        if extra:
+            raise ValueError(
+                f"{where}: unknown key `{key}.{extra[0]}` for a {kind} constraint; "
+                f"expected {', '.join(sorted(allowed))}"
+            )
+        if kind == "linear":
+            coefficients = raw.get("coefficients")
+            if not isinstance(coefficients, dict) or not coefficients:
+                raise ValueError(
+                    f"{where}: key `{key}.coefficients` must be a table {{ variable = coefficient }}; "
+                    f"got {coefficients!r}"
+                )
+            for var, a in coefficients.items():
+                if var not in gripper.variable_names:
+                    raise ValueError(
+                        f"{where}: key `{key}.coefficients.{var}` names no design variable of gripper "
+                        f"{gripper.name!r}; expected one of {', '.join(gripper.variable_names)}"
+                    )
+                if isinstance(a, bool) or not isinstance(a, int | float) or not math.isfinite(a):
+                    raise ValueError(f"{where}: key `{key}.coefficients.{var}` must be a finite number; got {a!r}")
+            upper = raw.get("upper", 0.0)
+            if isinstance(upper, bool) or not isinstance(upper, int | float) or not math.isfinite(upper):
+                raise ValueError(f"{where}: key `{key}.upper` must be a finite number; got {upper!r}")
+            parsed.append(
+                Constraint(
+                    "linear", coefficients=tuple((v, float(a)) for v, a in coefficients.items()), upper=float(upper)
+                )
+            )
+        else:
+            margin = raw.get("margin_mm", 0.0)
+            if (
+                isinstance(margin, bool)
+                or not isinstance(margin, int | float)
+                or not math.isfinite(margin)
+                or margin < 0
+            ):
+                raise ValueError(
+                    f"{where}: key `{key}.margin_mm` must be a distance >= 0 mm (a required clearance); got {margin!r}"
+                )
+            if kind == "contact_stroke" and not gripper.route.pulley_indices:
+                raise ValueError(f"{where}: key `{key}`: gripper {gripper.name!r} has no pulley to keep in contact")
+            parsed.append(Constraint(kind, margin_mm=float(margin)))
+    return ProblemSpec(tuple(objectives), tuple(parsed))
