@@ -107,7 +107,7 @@ def test_design_columns_are_the_stored_variable_names(tmp_path):
     folder = write_sample_results(tmp_path, "ga", algorithms=("ga",), seeds=(1,), generations=2)
     runs = pd.read_parquet(folder / "runs.parquet")
     names = list(paper_gripper().variable_names)
-    assert list(runs.columns[runs.columns.get_loc("n_evals") + 1 :][: len(names)]) == names
+    assert list(runs.columns[runs.columns.get_loc("n_configurations") + 1 :][: len(names)]) == names
     assert "theta1" not in runs.columns and "preset" not in runs.columns
     # the same file (metadata and all) without one design column
     write_parquet_atomic(folder / "runs.parquet", runs.drop(columns=[names[3]]), read_metadata(folder / "runs.parquet"))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
@@ -65,7 +66,9 @@ def test_algorithm_improves_within_budget(algorithm, initial_cost):
 def test_same_seed_same_run(algorithm):
     a, b = run_task(make_task(algorithm, budget=400)), run_task(make_task(algorithm, budget=400))
     a.run.pop("wall_time_s"), b.run.pop("wall_time_s")
-    assert a.run == b.run and a.generations == b.generations and a.pareto == b.pareto
+    assert a.run == b.run and a.pareto == b.pareto
+    # NaN (no feasible single objective yet, or a multi-objective run) equals itself here
+    pd.testing.assert_frame_equal(pd.DataFrame(a.generations), pd.DataFrame(b.generations), check_exact=True)
 
 
 def test_different_seeds_differ():
