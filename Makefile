@@ -7,7 +7,7 @@
 #
 #   RESULTS/<study>/runs.parquet   <- studies/<study>.toml, tendon_model/**/*.py  tendon study run
 #   RESULTS/reproduction.md        <- tendon_model/**/*.py                        tendon reproduce
-#   RESULTS/compare.md             <- RESULTS/all/runs.parquet                    tendon compare
+#   RESULTS/compare.md             <- every shipped study's runs.parquet          tendon compare
 #   RESULTS/figures/figures.json   <- RESULTS/all/runs.parquet, compare.md        tendon plot
 #   RESULTS/report.md              <- reproduction.md, compare.md, figures/       tendon report
 #
@@ -37,6 +37,7 @@ endif
 # quotes); in targets and prerequisites $(call esc,PATH) escapes spaces for make.
 empty :=
 space := $(empty) $(empty)
+comma := ,
 q = '$(subst ','\'',$(1))'
 esc = $(subst $(space),\$(space),$(1))
 
@@ -49,10 +50,11 @@ SOURCES := $(shell find tendon_model -name '*.py')
 
 .DEFAULT_GOAL := help
 .PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
-        study-local studies compare plots report clean
+        study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx studies compare plots \
+        report clean
 
 help: ## Show this help
-	@awk 'BEGIN {FS = ":.*## "} /^[a-zA-Z0-9_-]+:.*## / {printf "  \033[36m%-13s\033[0m %s\n", $$1, $$2}' $(MAKEFILE_LIST)
+	@awk 'BEGIN {FS = ":.*## "} /^[a-zA-Z0-9_-]+:.*## / {printf "  \033[36m%-20s\033[0m %s\n", $$1, $$2}' $(MAKEFILE_LIST)
 	@echo "  Results are files: a target rebuilds only what is missing or out of date."
 	@echo "  Variables: RESULTS=DIR (default results), JOBS=N (default 2), PYTHON (default python3)."
 
@@ -89,8 +91,11 @@ $(R)/%/runs.parquet: studies/%.toml $(SOURCES) | $(VENV_STAMP)
 $(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) reproduce --results $(RES)
 
-$(R)/compare.md: $(R)/all/runs.parquet $(SOURCES) | $(VENV_STAMP)
-	$(TENDON) compare --results $(RES) --study all
+SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx
+SHIPPED_RUNS := $(foreach s,$(SHIPPED_STUDIES),$(R)/$(s)/runs.parquet)
+
+$(R)/compare.md: $(SHIPPED_RUNS) $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) compare --results $(RES) --study $(subst $(space),$(comma),$(SHIPPED_STUDIES))
 
 $(R)/figures/figures.json: $(R)/all/runs.parquet $(R)/compare.md $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) plot --results $(RES) --study all
@@ -112,7 +117,17 @@ study-nsga2: $(R)/nsga2/runs.parquet ## Run the NSGA-II study (FTE vs stroke-con
 
 study-local: $(R)/local/runs.parquet ## Run the SLSQP baseline (single start and multistart) into results/local/
 
-studies: $(R)/all/runs.parquet ## Run every algorithm (studies/all.toml) into results/all/
+studies: $(SHIPPED_RUNS) ## Run the shipped studies (all, stroke, radii, pareto-stroke, three-phalanx) into results/
+
+study-all: $(R)/all/runs.parquet ## Run every algorithm on the paper's cost (studies/all.toml) into results/all/
+
+study-stroke: $(R)/stroke/runs.parquet ## Worst FTE over the stroke, contact as a hard constraint: results/stroke/
+
+study-radii: $(R)/radii/runs.parquet ## Pins and pulley radii with a radius ratio: results/radii/
+
+study-pareto-stroke: $(R)/pareto-stroke/runs.parquet ## NSGA-II / NSGA-III on whole-stroke objectives
+
+study-three-phalanx: $(R)/three-phalanx/runs.parquet ## The three-phalanx finger over its whole stroke
 
 compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed): results/compare.{md,parquet}
 

@@ -305,7 +305,9 @@ def test_compare_with_a_space_in_results(repo, venv, tmp_path, name):
     results = tmp_path / name
     proc = make(repo, "compare", f"RESULTS={results}", venv=venv)
     assert proc.returncode == 0, proc.stderr
-    assert logged(tmp_path)[-1] == ["compare", "--results", str(results), "--study", "all"]
+    assert logged(tmp_path)[-1] == [
+        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx"
+    ]  # fmt: skip
     assert (results / "compare.md").is_file() and (results / "all" / "runs.parquet").is_file()
     assert not (tmp_path / name.split()[0]).exists()  # no stray folder named after the first word
 
@@ -323,7 +325,8 @@ def test_venv_path_with_a_space(repo, tmp_path):
 # The pipeline
 # --------------------------------------------------------------------------------------------
 
-PIPELINE = ["reproduce", "study all", "compare", "plot", "report"]
+SHIPPED = ["study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx"]
+PIPELINE = ["reproduce", *SHIPPED, "compare", "plot", "report"]
 
 
 def test_fresh_report_dry_run_lists_the_pipeline(repo, venv):
@@ -351,9 +354,9 @@ def test_report_builds_what_it_needs_then_nothing(repo, venv, tmp_path, name):
 def test_report_after_studies_makes_the_reproduction(repo, venv, tmp_path):
     """The bug: `make studies; make report` wrote "Not available: reproduction.md is missing"."""
     assert make(repo, "studies", venv=venv).returncode == 0
-    assert commands(tmp_path) == ["study all"]
+    assert commands(tmp_path) == SHIPPED
     assert make(repo, "report", venv=venv).returncode == 0
-    assert commands(tmp_path) == ["study all", "reproduce", "compare", "plot", "report"]
+    assert commands(tmp_path) == [*SHIPPED, "reproduce", "compare", "plot", "report"]
 
 
 def _built(repo, venv) -> Path:

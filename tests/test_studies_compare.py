@@ -123,11 +123,15 @@ def test_compare_and_plot_refuse_to_mix_settings(results, tmp_path, capsys, chan
     shutil.copytree(results / "small", tmp_path / "small")
     (tmp_path / "other.toml").write_text(STUDY.replace("budget = 400", change).replace("[1, 2, 3]", "[1]"))
     run_study(load_study(tmp_path / "other.toml"), tmp_path, jobs=1, progress=False)
-    for command in (["compare"], ["plot", "--only", "convergence"]):
-        assert main([*command, "--results", str(tmp_path)]) == 2
-        err = capsys.readouterr().err
-        assert "cannot be compared" in err and "other" in err and "small" in err and "--study" in err
-    assert not (tmp_path / "compare.md").exists()
+    assert main(["plot", "--only", "convergence", "--results", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be compared" in err and "other" in err and "small" in err and "--study" in err
+    # compare groups them instead: one section per gripper (and design configuration), never one table
+    assert main(["compare", "--results", str(tmp_path)]) == 0
+    md = (tmp_path / "compare.md").read_text()
+    assert md.count("# Comparison of optimisers") == 2 and "Studies: other." in md and "Studies: small." in md
+    frame = pd.read_parquet(tmp_path / "compare.parquet")
+    assert frame.groupby("gripper_sha256")["study"].agg(lambda s: set(s) - {""}).map(len).eq(1).all()
     assert main(["compare", "--results", str(tmp_path), "--study", "other"]) == 0
 
 

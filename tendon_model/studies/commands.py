@@ -30,8 +30,10 @@ Compare optimisers from stored study results only; writes results/compare.md and
 results/compare.parquet: one row per (study, algorithm) with best / median / worst FTE at
 the design configuration across seeds, share of runs that keep contact over the stroke,
 evaluations to reach FTE targets, median wall time; plus the paper's optimum and the
-initial design re-evaluated in the model. By default compares the study `all` if
-results/all/runs.parquet exists, else every study folder found.
+initial design re-evaluated in the model; for every algorithm its objectives, hard
+constraints, feasible share, best objective, and the FTE at the design configuration, worst
+and mean over the stroke of that best run. By default compares every study folder found;
+studies of different grippers (or design configurations) get separate sections.
 """
 
 
@@ -263,7 +265,7 @@ def register(subparsers) -> None:
         "--study",
         action="append",
         metavar="NAME",
-        help="study folder(s) to include: repeatable or comma-separated; default: `all` if present, else every study",
+        help="study folder(s) to include: repeatable or comma-separated; default: every study folder",
     )
     cmp_.add_argument(
         "--targets",

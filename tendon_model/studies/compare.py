@@ -21,7 +21,8 @@ from .. import __version__
 from ..cost import design_objectives, stroke_extremes
 from ..gripper import STROKE_GRID_POINTS
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from .algorithms import initial_point
+from ..objectives import OBJECTIVES, problem_values
+from .algorithms import STROKE_SPEC, initial_point
 from .config import LOCAL_ALGORITHMS
 from .storage import (
     check_one_version,
@@ -119,6 +120,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
                 row[f"reached_{k}_share"] = float(hits.notna().mean())
             row["wall_time_median_s"] = float(r["wall_time_s"].median())
+            row.update(_objective_summary(r, ok))
             design = r.loc[ok["fte_design"].idxmax()] if len(ok) else None
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
@@ -143,12 +145,54 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "share_in_contact": float(contact_min >= 0),
                 "contact_min_stroke_median": contact_min,
                 "best_cost_best": float(obj.cost),
+                "best_fte_design": float(obj.fte),
+                "best_fte_min_stroke": fte_min,
+                "best_fte_mean_stroke": float(problem_values(gripper, x, STROKE_SPEC).values["fte_mean_stroke"]),
                 "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(variables)}),
             }
         )
     frame = pd.DataFrame(rows)
     frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
     return frame
+
+
+# objective -> the runs column holding the best design's value of it (natural form)
+_OBJECTIVE_COLUMN = {
+    "paper_cost": "best_cost",
+    "fte": "fte_design",
+    "fte_min_stroke": "fte_min_stroke",
+    "fte_mean_stroke": "fte_mean_stroke",
+    "contact_margin_stroke": "contact_min_stroke",
+}
+
+
+def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
+    """The runs' first objective, its best value among feasible runs, the feasible share, and the
+    whole-stroke figures of the run with that best value."""
+    spec = json.loads(r["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    feasible = ok[ok["feasible"].astype(bool)]
+    out = {
+        "objectives": ", ".join(spec["objectives"]),
+        "constraints": ", ".join(c["kind"] for c in spec["constraints"]),
+        "share_feasible": float(ok["feasible"].astype(bool).mean()) if len(ok) else math.nan,
+        "objective_best": math.nan,
+        "best_fte_design": math.nan,
+        "best_fte_min_stroke": math.nan,
+        "best_fte_mean_stroke": math.nan,
+    }
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or not len(feasible) or len(spec["objectives"]) > 1:
+        return out
+    values = feasible[column]
+    best = feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+    out.update(
+        objective_best=float(best[column]),
+        best_fte_design=float(best["fte_design"]),
+        best_fte_min_stroke=float(best["fte_min_stroke"]),
+        best_fte_mean_stroke=float(best["fte_mean_stroke"]),
+    )
+    return out
 
 
 def _fmt(x, digits=4) -> str:
@@ -188,6 +232,24 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         )
     lines += [
         "",
+        "## What each study optimised, over the whole stroke",
+        "",
+        "Per algorithm: the objectives and hard constraints of its runs, the share of runs whose best design "
+        "satisfies every constraint, the best value of the (first) objective among those, and for that run "
+        "the FTE at the design configuration, the worst and the mean FTE over the stroke grid.",
+        "",
+        "| study | algorithm | objectives | constraints | feasible | best objective | FTE at q* | worst FTE "
+        "over the stroke | mean FTE over the stroke |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {r.share_feasible:.0%} "
+            f"| {_fmt(r.objective_best)} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {_fmt(r.best_fte_mean_stroke)} |"
+        )
+    lines += [
+        "",
         "## Evaluations to reach an FTE target",
         "",
         "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
@@ -209,14 +271,15 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         "",
         "## Reference designs, re-evaluated in our model",
         "",
-        "| design | FTE | paper cost F(p) | smallest contact over the stroke (mm) | keeps contact |",
-        "|---|---|---|---|---|",
+        "| design | FTE | paper cost F(p) | worst FTE over the stroke | mean FTE over the stroke "
+        "| smallest contact over the stroke (mm) | keeps contact |",
+        "|---|---|---|---|---|---|---|",
     ]
     for label, r in refs.iterrows():
         keeps = "yes" if r.share_in_contact >= 1 else "no"
         lines.append(
-            f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} "
-            f"| {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |"
+            f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {_fmt(r.best_fte_mean_stroke)} | {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |"
         )
     # plain answers
     lines += ["", "## Answers", ""]
@@ -268,18 +331,57 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
                 f"- Best global FTE in contact vs design `{name}`: {100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
                 "FTE points."
             )
+    lines += _stroke_answers(a, refs, gripper)
     return "\n".join(lines) + "\n"
+
+
+def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
+    """Whole stroke against one configuration: the best design for the worst FTE over the stroke
+    (with contact as a hard constraint) against the best paper-cost design and the reference designs."""
+    stroke = a[(a["objectives"] == "fte_min_stroke") & a["constraints"].str.contains("contact_stroke")]
+    paper = a[(a["objectives"] == "paper_cost") & (a["share_in_contact"] > 0)]
+    if not len(stroke) or stroke["objective_best"].isna().all():
+        return []
+    s = stroke.loc[stroke["objective_best"].idxmax()]
+    out = [
+        f"- **Whole stroke.** Maximising the worst FTE over the stroke with contact over the whole stroke as a "
+        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {s.best_fte_min_stroke:.4f}, mean "
+        f"{s.best_fte_mean_stroke:.4f} and FTE {s.best_fte_design:.4f} at the design configuration."
+    ]
+    p_rows = a[a["objectives"] == "paper_cost"].dropna(subset=["objective_best"])
+    p_rows = p_rows[p_rows["share_in_contact"] > 0] if len(paper) else p_rows
+    if len(p_rows):
+        p = p_rows.loc[p_rows["best_fte_design"].idxmax()]
+        gap = s.best_fte_min_stroke - p.best_fte_min_stroke
+        holds = "holds" if gap <= 0.001 else "does not hold"
+        out.append(
+            f"- **One configuration for the whole stroke?** The best paper-cost design ({p.algorithm}, study "
+            f"{p.study}; optimised at one configuration with soft end-point penalties) has worst FTE "
+            f"{p.best_fte_min_stroke:.4f}, mean {p.best_fte_mean_stroke:.4f}, FTE {p.best_fte_design:.4f} at the "
+            f"design configuration: the whole-stroke optimum's worst FTE is {100 * gap:+.2f} FTE points from it, so "
+            f"the claim that optimising at one configuration covers the whole stroke {holds} (threshold 0.1 point)."
+        )
+    for name in gripper.designs:
+        r = refs.loc[name]
+        out.append(
+            f"- Design `{name}` over the stroke: worst FTE {_fmt(r.best_fte_min_stroke)}, mean "
+            f"{_fmt(r.best_fte_mean_stroke)}{'' if r.share_in_contact >= 1 else ', and it loses contact'}."
+        )
+    return out
 
 
 def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]:
     """Write ``results/compare.md`` and ``results/compare.parquet`` from stored study results.
+
+    Studies are grouped by gripper (design configuration included): FTEs of different fingers are
+    never put in one table; each group gets its own section, with its own reference designs.
 
     Parameters
     ----------
     results : path
         The results folder.
     studies : list of str, optional
-        Study folder names; default :func:`default_studies`.
+        Study folder names; default: every study folder with results.
     targets : sequence of float
         FTE targets for runtime-to-target.
 
@@ -289,18 +391,35 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         The markdown and parquet files written.
     """
     results = Path(results)
-    frame = comparison_table(results, studies, targets)
-    md = _markdown(frame, targets)
+    names = list(studies) if studies else sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    if not names:
+        names = default_studies(results)  # raises the usual "no study results" error
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        path = results / name / "runs.parquet"
+        sha = stored_gripper(path).sha256 if path.is_file() else name  # a missing study fails in its group
+        groups.setdefault(sha, []).append(name)
+    frames, sections, grippers, hashes = [], [], {}, []
+    for members in groups.values():
+        frame = comparison_table(results, members, targets)
+        gripper = frame.attrs["gripper"]
+        grippers[gripper.sha256] = gripper.to_dict()
+        hashes += frame.attrs["hashes"]
+        sections.append(_markdown(frame, targets))
+        table = frame.reset_index(drop=True)
+        table.attrs = {}  # the gripper travels in the metadata, not in pandas' attrs
+        frames.append(table.assign(gripper=gripper.name, gripper_sha256=gripper.sha256))
+    md = sections[0] if len(sections) == 1 else "\n---\n\n".join(sections)
     meta = {
         "tendon.version": __version__,
         "tendon.git_commit": git_commit(),
-        **gripper_metadata(frame.attrs["gripper"]),
-        "tendon.study": ",".join(frame.attrs["studies"]),
-        "tendon.study_sha256": ",".join(frame.attrs["hashes"]),
+        "tendon.grippers": json.dumps(grippers, sort_keys=True),
+        "tendon.study": ",".join(names),
+        "tendon.study_sha256": ",".join(hashes),
         "tendon.compare.targets": json.dumps(list(targets)),
     }
-    table = frame.reset_index(drop=True)
-    table.attrs = {}  # the gripper travels in the metadata, not in pandas' attrs
-    pq_path = write_parquet_atomic(results / "compare.parquet", table, meta)
+    if len(grippers) == 1:
+        meta.update(gripper_metadata(frame.attrs["gripper"]))
+    pq_path = write_parquet_atomic(results / "compare.parquet", pd.concat(frames, ignore_index=True), meta)
     md_path = write_text_atomic(results / "compare.md", md)
     return md_path, pq_path
