@@ -4,6 +4,12 @@ Each run's best-so-far is a step function of its evaluation count: it is
 sampled on one evaluation grid shared by all runs of an algorithm (the value
 of the last generation at or before each grid point), so seeds can be
 summarised point-wise by the median and the quartiles.
+
+A study with hard constraints (a run whose ``objectives`` entry in ``runs.parquet`` names
+constraints) gets the feasibility figure instead: the best feasible objective so far
+(``best_objective``, in the objective's own name and unit), one panel per objective the
+single-objective runs name, and the share of each generation's designs that satisfy every
+constraint (:func:`feasible_share`, from the cumulative ``n_feasible`` and ``n_evals``).
 """
 
 from __future__ import annotations
@@ -15,9 +21,20 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import FormatStrFormatter
 
+from ..objectives import OBJECTIVES
+from .pareto import run_problem
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
-__all__ = ["convergence_figure", "step_on_grid", "evaluation_grid", "cost_limits"]
+__all__ = [
+    "convergence_figure",
+    "step_on_grid",
+    "evaluation_grid",
+    "cost_limits",
+    "feasible_share",
+    "run_problems",
+    "has_constraints",
+    "objective_axis_label",
+]
 
 
 def evaluation_grid(n_evals, n_points: int = 200) -> np.ndarray:
@@ -65,9 +82,191 @@ def cost_limits(costs) -> tuple[float, float, bool]:
     return (lo / 1.15, hi * 1.5, True) if log else (lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo), False)
 
 
+def run_problems(runs: pd.DataFrame) -> dict[tuple[str, str], tuple[tuple[str, ...], tuple[dict, ...]]]:
+    """``(study, task_id)`` -> the run's objective names and constraint tables (``objectives`` JSON)."""
+    if runs is None or "objectives" not in runs:
+        return {}
+    return {
+        (study, task): run_problem(text)
+        for study, task, text in zip(runs["study"], runs["task_id"], runs["objectives"], strict=True)
+    }
+
+
+def has_constraints(runs: pd.DataFrame | None) -> bool:
+    """Whether any run of ``runs`` has a hard constraint (the feasibility figure is drawn then)."""
+    return any(constraints for _, constraints in run_problems(runs).values())
+
+
+def feasible_share(generations: pd.DataFrame) -> pd.DataFrame:
+    """Share of each generation's designs that satisfy every constraint, per run.
+
+    ``n_feasible`` and ``n_evals`` are cumulative, so the share of generation g is
+    ``(n_feasible[g] - n_feasible[g-1]) / (n_evals[g] - n_evals[g-1])`` (from 0 before the first);
+    NaN for a generation that evaluated no design.
+
+    Returns
+    -------
+    DataFrame
+        ``study``, ``task_id``, ``algorithm``, ``generation``, ``n_evals``, ``n_new``, ``share``.
+    """
+    out = []
+    for _, rows in generations.groupby(["study", "task_id"], sort=False):
+        rows = rows.sort_values("generation")
+        n_evals = rows["n_evals"].to_numpy(dtype=float)
+        new = np.diff(n_evals, prepend=0.0)
+        feasible = np.diff(rows["n_feasible"].to_numpy(dtype=float), prepend=0.0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            share = np.where(new > 0, feasible / np.where(new > 0, new, 1.0), np.nan)
+        out.append(
+            pd.DataFrame(
+                {
+                    "study": rows["study"].to_numpy(),
+                    "task_id": rows["task_id"].to_numpy(),
+                    "algorithm": rows["algorithm"].to_numpy(),
+                    "generation": rows["generation"].to_numpy(),
+                    "n_evals": rows["n_evals"].to_numpy(),
+                    "n_new": new.astype(int),
+                    "share": share,
+                }
+            )
+        )
+    columns = ["study", "task_id", "algorithm", "generation", "n_evals", "n_new", "share"]
+    return pd.concat(out, ignore_index=True) if out else pd.DataFrame(columns=columns)
+
+
+def objective_axis_label(name: str) -> str:
+    """y-label of a best-feasible-objective panel: which objective, its unit, which way is better."""
+    goal, unit, what = OBJECTIVES[name]
+    unit_text = f" ({unit})" if unit else ""
+    better = "higher is better" if goal == "max" else "lower is better"
+    return f"best feasible {name}{unit_text} so far\n{what}; {better}"
+
+
+def _constraint_text(constraints) -> str:
+    parts = []
+    for c in constraints:
+        if c.get("kind") == "linear":
+            terms = " + ".join(f"{a:g} {v}" for v, a in (c.get("coefficients") or {}).items())
+            parts.append(f"{terms} <= {c.get('upper', 0):g}")
+        else:
+            parts.append(f"{c.get('kind')} (margin {c.get('margin_mm', 0):g} mm)")
+    return ", ".join(parts)
+
+
+def _summary(ax, grid, curves, colour, ls, label, where="post"):
+    """Median (bold) and quartile band of ``curves`` sampled on ``grid``."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        # Grid points before a run's first generation are NaN: all-NaN columns are expected.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        median = np.nanmedian(curves, axis=0)
+        q1, q3 = np.nanpercentile(curves, [25, 75], axis=0)
+    ax.fill_between(grid, q1, q3, step=where, color=colour, alpha=0.18, lw=0)
+    ax.step(grid, median, where=where, color=colour, lw=2.0, ls=ls, label=label)
+
+
+def _feasibility_figure(generations: pd.DataFrame, runs: pd.DataFrame, path_stem, title_suffix: str):
+    """Best feasible objective per objective (one panel each) and the feasible share per generation."""
+    problems = run_problems(runs)
+    keys = list(zip(generations["study"], generations["task_id"], strict=True))
+    objective = np.array([(problems.get(k, ((), ()))[0] or ("paper_cost",)) for k in keys], dtype=object)
+    single = np.array([len(o) == 1 for o in objective], dtype=bool)
+    names = list(dict.fromkeys(o[0] for o, s in zip(objective, single, strict=True) if s))
+    constrained_keys = {k for k, (_, c) in problems.items() if c}
+    constrained = np.array([k in constrained_keys for k in keys], dtype=bool)
+    constraint_sets = list(dict.fromkeys(_constraint_text(c) for _, c in problems.values() if c))
+    fig, axes = new_figure(5.6 * (len(names) + 1), 5.0, 1, len(names) + 1)
+    panels = list(axes[0])
+    algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))
+    for ax, name in zip(panels, names, strict=False):
+        mask = single & np.array([o[0] == name for o in objective], dtype=bool)
+        rows_of = generations[mask]
+        for algorithm in algorithms:
+            rows = rows_of[rows_of["algorithm"] == algorithm]
+            if rows.empty:
+                continue
+            grid = evaluation_grid(rows["n_evals"])
+            colour, ls = algorithm_colour(algorithm), "--" if algorithm in LOCAL_ALGORITHMS else "-"
+            tasks = list(rows.groupby("task_id", sort=True))
+            for task, t in tasks:
+                t = t.sort_values("n_evals")
+                ax.step(
+                    t["n_evals"],
+                    t["best_objective"],
+                    where="post",
+                    color=colour,
+                    alpha=0.25,
+                    lw=0.7,
+                    ls=ls,
+                    gid=f"best:{task}",
+                )
+            curves = np.array([step_on_grid(t["n_evals"], t["best_objective"], grid) for _, t in tasks])
+            _summary(ax, grid, curves, colour, ls, f"{algorithm} (median of {len(tasks)} runs)")
+        ax.set_ylabel(objective_axis_label(name))
+        ax.set_title(f"Best feasible {name} (faint: seeds, bold: median, band: quartiles)", fontsize=9)
+    ax_share = panels[-1]
+    share = feasible_share(generations[constrained])
+    for algorithm in algorithms:
+        rows = share[share["algorithm"] == algorithm]
+        if rows.empty:
+            continue
+        grid = evaluation_grid(rows["n_evals"])
+        colour, ls = algorithm_colour(algorithm), "--" if algorithm in LOCAL_ALGORITHMS else "-"
+        tasks = list(rows.groupby("task_id", sort=True))
+        for task, t in tasks:
+            # "pre": a generation's share holds over the evaluations it spent, up to its n_evals.
+            # A dot per generation, at the evaluation count it ended on (the first one has no step).
+            ax_share.step(
+                t["n_evals"],
+                t["share"],
+                where="pre",
+                color=colour,
+                alpha=0.35,
+                lw=0.7,
+                ls=ls,
+                marker=".",
+                ms=3,
+                gid=f"share:{task}",
+            )
+        # On the grid a point takes the share of the generation that evaluated it.
+        curves = []
+        for _, t in tasks:
+            n, v = t["n_evals"].to_numpy(dtype=float), t["share"].to_numpy(dtype=float)
+            idx = np.searchsorted(n, grid, side="left")
+            curves.append(np.where(idx < len(n), v[np.clip(idx, 0, len(n) - 1)], np.nan))
+        _summary(ax_share, grid, np.array(curves), colour, ls, f"{algorithm} (median of {len(tasks)} runs)", "pre")
+    ax_share.set_ylim(-0.03, 1.03)
+    ax_share.set_ylabel("share of the generation's designs satisfying every constraint")
+    ax_share.set_title("Feasible designs per generation\n(constraints: " + "; ".join(constraint_sets) + ")", fontsize=9)
+    span = generations["n_evals"].max() / max(generations["n_evals"].min(), 1)
+    for ax in panels:
+        ax.set_xlabel("model evaluations")
+        if span >= 100:
+            ax.set_xscale("log")
+    handles = {}
+    for ax in panels:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(label, handle)
+    fig.legend(
+        list(handles.values()), list(handles), loc="outside lower center", ncols=min(len(handles), 4), frameon=False
+    )
+    fig.suptitle(f"Convergence under hard constraints{title_suffix}")
+    return save_figure(fig, Path(path_stem))
+
+
 @styled
-def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: str = "", configuration: str = ""):
+def convergence_figure(
+    generations: pd.DataFrame,
+    path_stem,
+    *,
+    title_suffix: str = "",
+    configuration: str = "",
+    runs: pd.DataFrame | None = None,
+):
     """Best cost (left) and best FTE (right) against model evaluations, for every algorithm.
+
+    Where ``runs`` has a run with hard constraints: the feasibility figure instead (module
+    docstring), one best-feasible-objective panel per objective the single-objective runs name
+    and the feasible share per generation of the constrained runs in the last panel.
 
     Parameters
     ----------
@@ -80,11 +279,15 @@ def convergence_figure(generations: pd.DataFrame, path_stem, *, title_suffix: st
     configuration : str
         The design configuration the FTE is taken at, as text
         (:func:`tendon_model.plotting.data.configuration_text`), for the FTE panel's title.
+    runs : DataFrame, optional
+        ``runs.parquet`` rows: each run's objectives and constraints (``objectives``).
 
     Returns
     -------
     list of Path
     """
+    if has_constraints(runs):
+        return _feasibility_figure(generations, runs, path_stem, title_suffix)
     fig, axes = new_figure(11.0, 4.8, 1, 2)
     ax_cost, ax_fte = axes[0]
     lo, hi, log = cost_limits(generations["best_cost"])

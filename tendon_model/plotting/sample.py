@@ -14,13 +14,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..cost import design_objectives
 from ..gripper_files import load_gripper
 from ..io import write_parquet_atomic
-from ..objectives import ProblemSpec, problem_values
+from ..objectives import OBJECTIVES, ProblemSpec, problem_values
 from .stored import gripper_metadata, result_columns
 
 STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
+FRONT_SPEC = ProblemSpec(("fte", "contact_margin_ends", "fte_min_stroke", "contact_margin_stroke"))
 
 __all__ = ["write_sample_results"]
 
@@ -33,6 +33,7 @@ def write_sample_results(
     generations: int = 12,
     population: int = 16,
     gripper="paper",
+    problems=None,
 ) -> Path:
     """Write ``<results>/<study>/{runs,generations,pareto}.parquet`` from a fake random search.
 
@@ -42,7 +43,13 @@ def write_sample_results(
         Results folder (created).
     study : str
     algorithms : sequence of str
-        ``nsga2`` runs get problem ``bi`` and pareto rows; the others ``single``.
+        By default ``nsga2`` runs get objectives (``fte``, ``contact_margin_ends``) and pareto rows,
+        the others ``paper_cost``.
+    problems : dict of str to ProblemSpec, optional
+        The problem of an algorithm's runs instead (objectives and constraints): a single-objective
+        one records ``best_objective`` (the best feasible value so far, natural form) and
+        ``n_feasible`` as a study does; a multi-objective one writes the non-dominated set of every
+        design the fake run evaluated, on its objectives, as the run's front.
     seeds : sequence of int
     generations, population : int
         Size of each fake run.
@@ -59,7 +66,13 @@ def write_sample_results(
     lower, upper = np.asarray(gripper.lower), np.asarray(gripper.upper)
     folder = Path(results) / study
     runs, gens, pareto = [], [], []
+    problems = dict(problems or {})
     for algorithm in algorithms:
+        spec = problems.get(algorithm) or ProblemSpec(
+            ("fte", "contact_margin_ends") if algorithm == "nsga2" else ("paper_cost",)
+        )
+        multi = spec.n_obj > 1
+        goal = OBJECTIVES[spec.objectives[0]][0]
         for seed in seeds:
             # deterministic across processes (hash() of a str is not)
             rng = np.random.default_rng([int(seed), *algorithm.encode()])
@@ -67,16 +80,30 @@ def write_sample_results(
             key = {"study": study, "task_id": task, "algorithm": algorithm, "seed": int(seed)}
             best = np.clip(np.asarray(gripper.initial_design), lower, upper)
             best_cost, best_fte = np.inf, np.nan
-            pool, evals = [], 0
+            # single-objective bookkeeping as a study's: feasible first, then the objective
+            best_key, best_x, best_feasible = (np.inf, np.inf), best, False
+            pool, evals, n_feasible = [], 0, 0
             for g in range(1, generations + 1):
                 spread = (upper - lower) * 0.25 * (1 - g / (generations + 1))
-                designs = np.clip(best + rng.normal(size=(population, len(names))) * spread, lower, upper)
-                obj = design_objectives(gripper, designs)
+                centre = best if multi else best_x
+                designs = np.clip(centre + rng.normal(size=(population, len(names))) * spread, lower, upper)
+                vals = problem_values(gripper, designs, spec)
                 evals += population
-                k = int(np.argmin(obj.cost))
-                if obj.cost[k] < best_cost:
-                    best_cost, best, best_fte = float(obj.cost[k]), designs[k], float(obj.fte[k])
-                pool.append((designs, obj))
+                violation = vals.violation
+                n_feasible += int(np.count_nonzero(violation <= 0))
+                k = int(np.argmin(vals.cost))
+                if vals.cost[k] < best_cost:
+                    best_cost, best, best_fte = float(vals.cost[k]), designs[k], float(vals.fte[k])
+                if not multi:
+                    j = int(np.lexsort((vals.F[:, 0], violation))[0])
+                    if (float(violation[j]), float(vals.F[j, 0])) < best_key:
+                        best_key = (float(violation[j]), float(vals.F[j, 0]))
+                        best_x, best_feasible = designs[j], bool(violation[j] <= 0)
+                pool.append((designs, vals))
+                if multi or not best_feasible:
+                    objective = float("nan")
+                else:
+                    objective = -best_key[1] if goal == "max" else best_key[1]
                 gens.append(
                     {
                         **key,
@@ -84,16 +111,17 @@ def write_sample_results(
                         "n_evals": evals,
                         "best_cost": best_cost,
                         "best_fte": best_fte,
-                        "best_objective": best_cost if algorithm != "nsga2" else float("nan"),
-                        "n_feasible": evals,
+                        "best_objective": objective,
+                        "n_feasible": n_feasible,
                     }
                 )
-            summary = problem_values(gripper, best, STROKE_SPEC)
+            chosen = best if multi else best_x
+            summary = problem_values(gripper, chosen, STROKE_SPEC)
             fte_min, fte_mean = float(summary.values["fte_min_stroke"]), float(summary.values["fte_mean_stroke"])
             contact_min = float(summary.values["contact_margin_stroke"])
             if not np.isfinite(contact_min):
                 contact_min = float("-inf")
-            spec = ProblemSpec(("fte", "contact_margin_ends") if algorithm == "nsga2" else ("paper_cost",))
+            feasible = bool(problem_values(gripper, chosen, spec).violation <= 0)
             runs.append(
                 {
                     **key,
@@ -103,35 +131,36 @@ def write_sample_results(
                     "options": json.dumps({"pop_size": population}),
                     "budget": evals,
                     "n_evals": evals,
-                    "n_configurations": evals * summary.n_configurations,
-                    **dict(zip(names, map(float, best), strict=True)),
-                    "best_cost": best_cost,
-                    "fte_design": best_fte,
+                    "n_configurations": evals * vals.n_configurations,
+                    **dict(zip(names, map(float, chosen), strict=True)),
+                    "best_cost": best_cost if multi else float(summary.cost),
+                    "fte_design": best_fte if multi else float(summary.fte),
                     "fte_min_stroke": fte_min,
                     "fte_mean_stroke": fte_mean,
                     "contact_min_stroke": contact_min,
                     "in_contact_stroke": bool(contact_min >= 0),
-                    "feasible": True,
+                    "feasible": feasible,
                     "wall_time_s": 0.01,
                     "status": "ok",
                     "message": "",
                 }
             )
-            if algorithm == "nsga2":
-                from .pareto import non_dominated
+            if multi:
+                from .pareto import non_dominated_set
 
                 designs = np.concatenate([d for d, _ in pool])
-                fte = np.concatenate([o.fte for _, o in pool])
-                margin = np.concatenate([o.contact_margin for _, o in pool])
-                keep = non_dominated(fte, margin)
-                front = problem_values(gripper, designs[keep], STROKE_SPEC).values
-                for i, (d, f, m) in enumerate(zip(designs[keep], fte[keep], margin[keep], strict=True)):
+                F = np.concatenate([v.F for _, v in pool])
+                G = np.concatenate([v.violation for _, v in pool])
+                # the front of a constrained problem holds feasible designs only
+                keep = non_dominated_set(np.where((G <= 0)[:, None], F, np.nan), ["min"] * spec.n_obj)
+                front = problem_values(gripper, designs[keep], FRONT_SPEC).values
+                for i, d in enumerate(designs[keep]):
                     pareto.append(
                         {
                             **key,
                             **dict(zip(names, map(float, d), strict=True)),
-                            "fte_design": f,
-                            "contact_margin": m,
+                            "fte_design": float(front["fte"][i]),
+                            "contact_margin": float(front["contact_margin_ends"][i]),
                             "fte_min_stroke": float(front["fte_min_stroke"][i]),
                             "contact_margin_stroke": float(front["contact_margin_stroke"][i]),
                         }

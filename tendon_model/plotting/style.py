@@ -46,6 +46,7 @@ ALGORITHM_COLOURS = {
     "cmaes": "#ff7f0e",
     "de": "#2ca02c",
     "nsga2": "#9467bd",
+    "nsga3": "#e377c2",
     "slsqp": "#7f7f7f",
     "slsqp-multistart": "#8c564b",
 }
