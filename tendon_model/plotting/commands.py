@@ -156,9 +156,9 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
     ValueError
         A surface joint pair the stored gripper does not have.
     """
-    from .convergence import convergence_figure
+    from .convergence import convergence_figure, feasibility_summary, has_constraints
     from .data import configuration_text, load_results
-    from .pareto import pareto_figure
+    from .pareto import LEGACY_OBJECTIVES, objective_sets, pareto_figure
     from .routing import routing_configurations, routing_figure
     from .runtime import runtime_figure
     from .stored import stored_targets
@@ -179,7 +179,11 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
     if data.generations is None:
         skip["convergence"] = skip["runtime"] = "no generations.parquet"
     if data.pareto is None or data.pareto.empty:
-        skip["pareto"] = "no pareto.parquet (NSGA-II not in the study)"
+        skip["pareto"] = "no pareto.parquet (no multi-objective run in the study)"
+    else:
+        sets = objective_sets(data.pareto, data.runs)
+        if not any(s.pairs for s in sets):
+            skip["pareto"] = "no multi-objective run names two objectives stored per front member"
     figures_dir = results / "figures"
     figures_dir.mkdir(parents=True, exist_ok=True)
     common = {
@@ -213,11 +217,27 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
                 stem,
                 title_suffix=f" (study {', '.join(data.studies)})",
                 configuration=configuration_text(gripper),
+                runs=data.runs,
             )
             details["algorithms"] = sorted(data.generations["algorithm"].unique())
+            details["feasibility"] = has_constraints(data.runs)
+            if details["feasibility"]:
+                details.update(feasibility_summary(data.generations, data.runs))
         elif name == "pareto":
             files, front = pareto_figure(gripper, data.pareto, data.runs, stem)
             details["front_size"] = len(front)
+            if not (len(sets) == 1 and sets[0].objectives == LEGACY_OBJECTIVES):
+                details["objective_sets"] = [
+                    {
+                        "objectives": list(s.objectives),
+                        "algorithms": s.algorithms,
+                        "pairs": [[y, x] for y, x in s.pairs],
+                        "skipped": s.skipped,
+                        "front_size": int((front["objectives"] == ",".join(s.objectives)).sum()),
+                    }
+                    for s in sets
+                    if s.pairs
+                ]
         else:
             files, used = runtime_figure(data.generations, stem, targets=targets or stored_targets(results))
             details["targets"] = used

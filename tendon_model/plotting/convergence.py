@@ -34,6 +34,7 @@ __all__ = [
     "run_problems",
     "has_constraints",
     "objective_axis_label",
+    "feasibility_summary",
 ]
 
 
@@ -151,6 +152,49 @@ def _constraint_text(constraints) -> str:
         else:
             parts.append(f"{c.get('kind')} (margin {c.get('margin_mm', 0):g} mm)")
     return ", ".join(parts)
+
+
+def feasibility_summary(generations: pd.DataFrame, runs: pd.DataFrame) -> dict:
+    """What the report says about the feasibility figure: objectives, constraints, shares, best values.
+
+    Returns
+    -------
+    dict
+        ``objectives`` (names of the single-objective runs' objectives), ``constraints`` (text),
+        ``feasible_share`` (algorithm -> median share of the first and of the last generation, over the
+        constrained runs), ``best_objective`` (objective -> algorithm -> median final best feasible value,
+        None where no run found a feasible design).
+    """
+    problems = run_problems(runs)
+    constrained = {k for k, (_, c) in problems.items() if c}
+    keys = list(zip(generations["study"], generations["task_id"], strict=True))
+    share = feasible_share(generations[[k in constrained for k in keys]])
+    shares = {}
+    for algorithm, rows in share.groupby("algorithm", sort=True):
+        by_task = [t.sort_values("generation")["share"].to_numpy() for _, t in rows.groupby("task_id")]
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            first, final = (float(np.nanmedian([v[i] for v in by_task])) for i in (0, -1))
+        shares[algorithm] = [round(first, 4), round(final, 4)]
+    best = {}
+    last = generations.sort_values("generation").groupby(["study", "task_id"], sort=False).tail(1)
+    for _, row in last.iterrows():
+        objectives = problems.get((row["study"], row["task_id"]), ((), ()))[0] or ("paper_cost",)
+        if len(objectives) == 1:
+            best.setdefault(objectives[0], {}).setdefault(row["algorithm"], []).append(float(row["best_objective"]))
+    medians = {
+        name: {
+            a: (round(float(np.nanmedian(v)), 4) if np.isfinite(v).any() else None)
+            for a, v in ((a, np.asarray(v)) for a, v in sorted(per.items()))
+        }
+        for name, per in best.items()
+    }
+    return {
+        "objectives": list(medians),
+        "constraints": list(dict.fromkeys(_constraint_text(c) for _, c in problems.values() if c)),
+        "feasible_share": shares,
+        "best_objective": medians,
+    }
 
 
 def _summary(ax, grid, curves, colour, ls, label, where="post"):

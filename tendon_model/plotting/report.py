@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..io import write_text_atomic
 
-__all__ = ["MANIFEST", "FIGURE_TEXT", "gripper_text", "write_report", "render_report"]
+__all__ = ["MANIFEST", "FIGURE_TEXT", "VARIANT_TEXT", "gripper_text", "write_report", "render_report"]
 
 MANIFEST = "figures.json"
 
@@ -60,6 +60,34 @@ FIGURE_TEXT = {
     ),
 }
 """Figure name -> (heading, what the figure shows)."""
+
+VARIANT_TEXT = {
+    "convergence": (
+        "feasibility",
+        "Convergence under hard constraints",
+        "The study has hard constraints, so the cost F(p) says little: the left panel(s) show, per objective "
+        "the single-objective runs name, the best objective value among the designs that satisfy every "
+        "constraint found so far (the y-label names the objective, its unit and which way is better; a curve "
+        "starts only once a run has found a feasible design), the right panel the share of each generation's "
+        "designs that satisfy every constraint (from the cumulative counts: new feasible designs / new "
+        "evaluations, one dot per generation). Each seed faint, the median bold, the band between the "
+        "quartiles; the local baseline (single-start SLSQP) is dashed.",
+    ),
+    "pareto": (
+        "objective_sets",
+        "Pareto fronts on the objectives the study names",
+        "One row of panels per set of objectives the multi-objective runs name, one panel per pair of "
+        "them: a three-objective front is shown as its three pairwise projections. Axes give each "
+        "objective's name, unit and meaning, and the arrow points the better way. Faint points: each seed's "
+        "final front; bold: the designs no member of any seed beats in every objective of the set (for two "
+        "objectives joined as a step line; for three, projected, so some bold points look dominated in a "
+        "single panel). Dotted red: a contact margin of 0 mm (below it the tendon leaves a pulley). Stars: "
+        "the best run of each single-objective algorithm, judged by its own objective; diamonds: the "
+        "gripper's initial design and its named reference designs.",
+    ),
+}
+"""Figure name -> (manifest key that selects it, heading, text): the caption of a study whose
+figure differs (hard constraints; multi-objective runs on other objectives than FTE and contact)."""
 
 INTRO = """\
 # Tendon routing optimisation: results
@@ -143,8 +171,30 @@ def _details(name: str, entry: dict) -> str:
         )
     if name == "runtime" and entry.get("targets"):
         parts.append(f"Targets: {', '.join(f'{t:.4f}' for t in entry['targets'])}.")
-    if name == "pareto" and "front_size" in entry:
+    if name == "pareto" and entry.get("objective_sets"):
+        for row, item in enumerate(entry["objective_sets"], start=1):
+            pairs = "; ".join(f"{y} against {x}" for y, x in item.get("pairs", []))
+            text = (
+                f"Row {row}: {', '.join(item.get('algorithms', []))} on ({', '.join(item['objectives'])}), "
+                f"{item.get('front_size', '?')} non-dominated designs; panels: {pairs}."
+            )
+            if item.get("skipped"):
+                text += f" Not drawn (not stored per front member): {', '.join(item['skipped'])}."
+            parts.append(text)
+    elif name == "pareto" and "front_size" in entry:
         parts.append(f"The combined front holds {entry['front_size']} designs.")
+    if name == "convergence" and entry.get("feasibility"):
+        if entry.get("constraints"):
+            parts.append(f"Constraints: {'; '.join(entry['constraints'])}.")
+        for objective, per in (entry.get("best_objective") or {}).items():
+            values = ", ".join(f"{a} {v:.4g}" if v is not None else f"{a} none feasible" for a, v in per.items())
+            parts.append(f"Median final best feasible {objective}: {values}.")
+        if entry.get("feasible_share"):
+            parts.append(
+                "Feasible share of the first and the last generation (median over seeds): "
+                + "; ".join(f"{a} {lo:.0%} -> {hi:.0%}" for a, (lo, hi) in entry["feasible_share"].items())
+                + "."
+            )
     return " ".join(parts)
 
 
@@ -176,10 +226,13 @@ def render_report(results: Path) -> str:
         if not png.is_file():
             missing.append(name)
             continue
+        entry = entries.get(name, {})
+        if name in VARIANT_TEXT and entry.get(VARIANT_TEXT[name][0]):
+            heading, text = VARIANT_TEXT[name][1:]
         out.append(f"### {heading}\n")
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
-        details = _details(name, entries.get(name, {}))
+        details = _details(name, entry)
         if details:
             caption += "\n\n" + details
         if (figures / f"{name}.svg").is_file():
@@ -189,7 +242,7 @@ def render_report(results: Path) -> str:
         out.append(
             "*Not drawn: "
             + ", ".join(f"`{m}`" for m in missing)
-            + " (run `make plots`; a figure whose data is absent, e.g. no NSGA-II study for the Pareto front, "
+            + " (run `make plots`; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
             "is skipped).*\n"
         )
     notes = manifest.get("notes") or []
