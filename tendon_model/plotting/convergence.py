@@ -177,7 +177,8 @@ def feasibility_summary(generations: pd.DataFrame, runs: pd.DataFrame) -> dict:
             first, final = (float(np.nanmedian([v[i] for v in by_task])) for i in (0, -1))
         shares[algorithm] = [round(first, 4), round(final, 4)]
     best = {}
-    last = generations.sort_values("generation").groupby(["study", "task_id"], sort=False).tail(1)
+    # each run's last generation, in the order of the file (the figure's panel order)
+    last = generations.loc[generations.groupby(["study", "task_id"], sort=False)["generation"].idxmax()].sort_index()
     for _, row in last.iterrows():
         objectives = problems.get((row["study"], row["task_id"]), ((), ()))[0] or ("paper_cost",)
         if len(objectives) == 1:
