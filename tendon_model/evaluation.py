@@ -140,17 +140,19 @@ def frame_poses(gripper: Gripper, designs, q) -> dict[str, tuple]:
     return poses
 
 
-def _centre_components(gripper: Gripper, designs: np.ndarray, q):
+def _centre_components(gripper: Gripper, designs: np.ndarray, q, indices=None):
     """Per element, the centre's (x, y) in the base frame as arrays broadcasting to ``S`` (mm).
 
     Cosines are taken on the frames' angles (shape of ``q``) before broadcasting against the designs.
+    ``indices``: only these elements (route indices), in this order; default all of them.
     """
     params = design_parameters(gripper, designs)
     poses = {}
     for name, (ox, oy, angle) in frame_poses(gripper, designs, q).items():
         poses[name] = (ox, oy, None, None) if name == gripper.base_frame else (ox, oy, np.cos(angle), np.sin(angle))
     out = []
-    for element in gripper.route.elements:
+    elements = gripper.route.elements
+    for element in elements if indices is None else (elements[i] for i in indices):
         lx = params.get(f"{element.name}.x", element.x)
         ly = params.get(f"{element.name}.y", element.y)
         ox, oy, c, s = poses[element.frame]
@@ -454,6 +456,33 @@ def _evaluate(gripper: Gripper, designs, q) -> Evaluation:
     )
 
 
+def _wrap_and_cos(n_in, n_out, sense):
+    """Wrap (Eq. 8, in [0, 2 pi]) of an element from the left normals of its tangents in and out,
+    and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out`` (Eq. 10)."""
+    (ax, ay), (bx, by) = n_in, n_out
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    signed = sense * _angle(cross, dot)  # in [-pi, pi]
+    return signed + TWO_PI * (signed < 0), -dot  # into [0, 2 pi], cheaper than np.mod
+
+
+def _pulley_alpha(params, e):
+    """Eq. 10's alpha of pulley ``e``, with the design's values of its parameters where it has them."""
+    return bushing_alpha(
+        params.get(f"{e.name}.radius", e.radius),
+        params.get(f"{e.name}.journal_radius", e.journal_radius),
+        params.get(f"{e.name}.mu_bushing", e.mu_bushing),
+    )
+
+
+def _contact(centre, next_centre, k, n_in, n_out):
+    """Contact distance (Sec. III-A1) of the element at ``centre`` with signed radius ``k``."""
+    (cx, cy), (nx, ny) = centre, next_centre
+    ax, ay = cx - k * n_in[0], cy - k * n_in[1]
+    dx, dy = cx - k * n_out[0], cy - k * n_out[1]
+    ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
+    return np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+
+
 def _evaluate_block(gripper: Gripper, designs, q, shape):
     """The hot path. Works on (x, y) components and tangent normals, never on stacked points.
 
@@ -469,11 +498,9 @@ def _evaluate_block(gripper: Gripper, designs, q, shape):
     n = len(centres)
     wraps, cos_t = [], []
     for i in range(n - 1):
-        (ax, ay), (bx, by) = normals[i], normals[i + 1]
-        cross, dot = ax * by - ay * bx, ax * bx + ay * by
-        signed = senses[i] * _angle(cross, dot)  # in [-pi, pi]
-        wraps.append(signed + TWO_PI * (signed < 0))  # into [0, 2 pi], cheaper than np.mod
-        cos_t.append(-dot)
+        wrap, cos = _wrap_and_cos(normals[i], normals[i + 1], senses[i])
+        wraps.append(wrap)
+        cos_t.append(cos)
     pulleys = route.pulley_indices
     pins = [i for i in range(n - 1) if i not in pulleys]
     mus = [params.get(f"{route.elements[i].name}.mu", route.elements[i].mu) for i in pins]
@@ -484,21 +511,66 @@ def _evaluate_block(gripper: Gripper, designs, q, shape):
         fte = np.exp(-sum(m * wraps[i] for m, i in zip(mus, pins, strict=True)))
     contact = np.empty(shape + (len(pulleys),))
     for j, i in enumerate(pulleys):
-        e = route.elements[i]
-        alpha = bushing_alpha(
-            params.get(f"{e.name}.radius", e.radius),
-            params.get(f"{e.name}.journal_radius", e.journal_radius),
-            params.get(f"{e.name}.mu_bushing", e.mu_bushing),
-        )
+        alpha = _pulley_alpha(params, route.elements[i])
         fte = fte * pulley_efficiency_from_cos(cos_t[i], alpha)
-        (cx, cy), (nx, ny) = centres[i], centres[i + 1]
-        ax, ay = cx - k[i] * normals[i][0], cy - k[i] * normals[i][1]
-        dx, dy = cx - k[i] * normals[i + 1][0], cy - k[i] * normals[i + 1][1]
-        ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
-        contact[..., j] = np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+        contact[..., j] = _contact(centres[i], centres[i + 1], k[i], normals[i], normals[i + 1])
     fte = np.broadcast_to(fte, shape).copy()
     # the last element is the attachment: no wrap
     wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
     # -1e-17 + 2 pi rounds to exactly 2 pi: that is a zero wrap.
     wrap[wrap >= TWO_PI] = 0.0
     return fte, wrap, contact
+
+
+@dataclass(frozen=True)
+class ElementTerms:
+    """What :func:`_element_terms` returns: per asked element (route index -> array broadcasting
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`evaluate` reports it), its
+    efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
+    element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
+    out of an element is missing, its terms are NaN."""
+
+    wrap: dict[int, np.ndarray]
+    efficiency: dict[int, np.ndarray]
+    contact: dict[int, np.ndarray]
+
+
+def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
+    """The terms of a few route elements (``indices``, none of them the attachment) at joint
+    angles ``q``, for validated inputs, computing only the centres and tangents they need.
+
+    The formulas are :func:`_evaluate_block`'s, term by term: the FTE as their product differs
+    from :func:`evaluate`'s only by rounding (it sums the pins' wraps before one exponential).
+    """
+    route = gripper.route
+    elements = route.elements
+    if any(not 0 <= i < len(elements) - 1 for i in indices):
+        raise ValueError(f"element indices must be in [0, {len(elements) - 2}] (not the attachment); got {indices}")
+    params = design_parameters(gripper, designs)
+    needed = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
+    centres = dict(zip(needed, _centre_components(gripper, designs, q, needed), strict=True))
+    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in needed}
+    senses = route.senses
+    normals = {}
+
+    def normal(i):  # left normal of the tangent into element i (i = 0: the entry)
+        if i not in normals:
+            if i == 0:
+                a = route.entry_angle
+                normals[i] = (-senses[0] * np.cos(a), -senses[0] * np.sin(a))
+            else:
+                (x1, y1), (x2, y2) = centres[i - 1], centres[i]
+                normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
+        return normals[i]
+
+    wrap, efficiency, contact = {}, {}, {}
+    for i in indices:
+        e = elements[i]
+        w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
+        if e.kind == "pulley":
+            efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
+            contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
+        else:
+            efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
+        wrap[i] = np.where(w >= TWO_PI, 0.0, w)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
