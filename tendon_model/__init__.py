@@ -1,6 +1,6 @@
 """Static friction model of a tendon-driven finger and tendon-routing optimisation.
 
-The model layer (frames, tangents, route, friction, gripper, evaluation, cost, calibration)
+The model layer (frames, tangents, route, friction, gripper, evaluation, stroke, cost, calibration)
 is pure numpy and knows no files; :mod:`tendon_model.gripper_files` reads and writes gripper
 files (TOML); the study layer (:mod:`tendon_model.studies`) wraps the model for pymoo and
 scipy; :mod:`tendon_model.plotting` draws stored results.
@@ -13,6 +13,7 @@ from .friction import pin_efficiency, pulley_efficiency
 from .gripper import Gripper, GripperError, Joint, Variable, stroke_grid
 from .gripper_files import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper
 from .route import CCW, CW, Element, Route
+from .stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
 from .tangents import tangent_points
 
 __version__ = "0.2.0"
@@ -30,6 +31,7 @@ __all__ = [
     "GripperError",
     "Joint",
     "Route",
+    "StrokeMetrics",
     "Variable",
     "calibrate",
     "contact_distance",
@@ -42,7 +44,9 @@ __all__ = [
     "pulley_efficiency",
     "read_gripper",
     "soft_constraint",
+    "stroke_dependencies",
     "stroke_grid",
+    "stroke_metrics",
     "tangent_points",
     "wrap_angle",
     "write_gripper",

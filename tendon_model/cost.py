@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import _evaluate, check_design_values
-from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .gripper import STROKE_GRID_POINTS, Gripper
+from .stroke import stroke_metrics
 from .validation import as_designs, as_q
 
 __all__ = [
@@ -189,14 +190,12 @@ def stroke_extremes(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> t
     -------
     fte_min, contact_min : ndarray, shape ``designs.shape[:-1]``
         Designs with no tendon path somewhere on the grid give NaN and ``-inf``.
+
+    Notes
+    -----
+    :func:`tendon_model.stroke_metrics`' ``fte_min`` and ``contact_min``: each element's factor
+    is evaluated only over the joints it depends on, which equals the minima of
+    :func:`tendon_model.evaluate` over ``stroke_grid(gripper, n)`` within rounding (tests: 1e-12).
     """
-    designs = as_designs(designs, gripper.n_variables)
-    check_design_values(gripper, designs)
-    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)  # (configurations, joints)
-    ev = _evaluate(gripper, designs[..., None, :], q)
-    valid = np.all(ev.valid, axis=-1)
-    with np.errstate(invalid="ignore"):
-        fte_min = np.where(valid, np.min(np.where(ev.valid, ev.fte, np.inf), axis=-1), np.nan)
-        contact = ev.contact.min(axis=-1) if ev.contact.shape[-1] else np.full(ev.fte.shape, np.inf)
-        contact_min = np.where(valid, np.min(np.where(ev.valid, contact, np.inf), axis=-1), -np.inf)
-    return fte_min, contact_min
+    m = stroke_metrics(gripper, designs, n)
+    return m.fte_min, m.contact_min

@@ -202,7 +202,8 @@ def test_cost_bad_input(paper):
 
 def test_stroke_extremes_are_the_grid_minima(paper):
     """stroke_extremes is min over stroke_grid(g, n) of evaluate's FTE and of every pulley's
-    contact (its definition), vectorised over designs."""
+    contact (its definition), vectorised over designs: within 1e-12 (issue 9), as it evaluates
+    each element's factor over the joints it depends on only (tests/test_stroke.py)."""
     rng = np.random.default_rng(5)
     inside = paper.initial_design.copy()
     inside[2:4] = 0.0  # RP1 at P1's centre: no tendon path anywhere
@@ -211,8 +212,8 @@ def test_stroke_extremes_are_the_grid_minima(paper):
     ev = evaluate(paper, designs[:, None, None, :], stroke_grid(paper, 6))
     valid = ev.valid.all(axis=(1, 2))
     np.testing.assert_array_equal(valid, np.arange(32) != 31)
-    np.testing.assert_array_equal(fte_min[valid], ev.fte[valid].min(axis=(1, 2)))
-    np.testing.assert_array_equal(contact_min[valid], ev.contact[valid].min(axis=(1, 2, 3)))
+    np.testing.assert_allclose(fte_min[valid], ev.fte[valid].min(axis=(1, 2)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(contact_min[valid], ev.contact[valid].min(axis=(1, 2, 3)), rtol=0, atol=1e-12)
     assert np.all(np.isnan(fte_min[~valid])) and np.all(contact_min[~valid] == -np.inf)
     # model-notes / reproduction: the initial design's lowest FTE over the 21 x 21 grid is 0.614
     f, c = stroke_extremes(paper, paper.initial_design)

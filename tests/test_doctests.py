@@ -11,6 +11,7 @@ MODULES = [
     "tendon_model.gripper",
     "tendon_model.gripper_files",
     "tendon_model.route",
+    "tendon_model.stroke",
 ]
 
 

@@ -1,0 +1,315 @@
+"""Whole-stroke metrics from per-element factors, each evaluated over only the joints it depends on.
+
+The FTE is a product of per-element factors (pins ``exp(-mu wrap)``, Eq. 9; pulleys Eqs. 10-11),
+and each element's wrap, like each pulley's contact distance, depends only on the joints between
+the frames of that element and of its two neighbours on the route (model-notes.md, "Tendon route
+(topology)"). :func:`stroke_dependencies` derives those joints from the gripper's chain and route;
+:func:`stroke_metrics` evaluates each factor over the grid of its own joints only and combines
+them into the lowest, mean and highest FTE over the whole ``n ** N`` stroke grid, and the smallest
+contact of each pulley. On the paper's finger every pin's wrap is constant over the stroke, P1's
+factor depends on theta1 only and P2's on theta2 only, so the 21 x 21 grid costs 1 + 21 + 21
+configurations instead of 441, and the FTE over the grid is ``c * f(theta1) * g(theta2)``.
+
+Shape contract as in :mod:`tendon_model.evaluation`: designs ``(..., n_variables)``, results of
+shape ``designs.shape[:-1]`` (per pulley: ``+ (n_pulleys,)``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from .evaluation import _element_terms, check_design_values
+from .gripper import STROKE_GRID_POINTS, Gripper
+from .validation import as_designs
+
+__all__ = ["StrokeMetrics", "stroke_dependencies", "stroke_metrics", "stroke_plan", "StrokeGroup"]
+
+BLOCK = 16_384
+"""(design, configuration) pairs per block in :func:`stroke_metrics`: the designs are taken in
+blocks so that every temporary array of the largest sub-grid stays about this size (in cache,
+as :data:`tendon_model.evaluation.CHUNK`), and memory stays bounded for any number of designs."""
+
+
+def _ancestors(gripper: Gripper) -> dict[str, frozenset[int]]:
+    """Frame name -> the joints on the chain from the base frame to it (the joints that move it)."""
+    out = {gripper.base_frame: frozenset()}
+    for index, joint in enumerate(gripper.joints):  # parents before children
+        out[joint.frame] = out[joint.parent] | {index}
+    return out
+
+
+def _fixed_frames(gripper: Gripper, index: int, targets: set[str]) -> tuple[str, ...]:
+    """The frames in which route element ``index``'s circle does not move: its own frame and, while
+    its centre sits on the axis of the joint that turns that frame (at the frame's origin, as a
+    number no design variable moves), that joint's parent frame too. A circle turned about its
+    own centre stays where it is: a joint pulley is fixed in the link before the joint as well as
+    in the link after it."""
+
+    def at_origin(part):  # (x, y) = (0, 0) in its frame, and no design variable moves it
+        return part.x == 0 and part.y == 0 and not {f"{part.name}.x", f"{part.name}.y"} & targets
+
+    e = gripper.route.elements[index]
+    frames, frame, on_axis = [e.frame], e.frame, at_origin(e)
+    while on_axis and frame != gripper.base_frame:
+        joint = gripper.joints[gripper.joint_of_frame(frame)]
+        frames.append(joint.parent)  # the frame's origin is a point of the parent (a design may move it)
+        frame, on_axis = joint.parent, at_origin(joint)
+    return tuple(frames)
+
+
+def stroke_dependencies(gripper: Gripper) -> tuple[frozenset[int], ...]:
+    """Per route element, the joints (indices into ``q``) its wrap, efficiency factor and, for a
+    pulley, contact distance depend on.
+
+    The rule (model-notes.md, "Tendon route (topology)": an element's wrap depends only on the
+    joints between the frames of that element and of its two neighbours on the route):
+
+    * Element ``i``'s wrap is the angle between the tangents into and out of it, and its contact
+      distance is built from its tangent points and the next centre: both are functions of the
+      relative positions of the circles ``i - 1``, ``i`` and ``i + 1``, and do not change when
+      all three are moved rigidly. For the first element the tangent in is the entry, whose
+      direction is fixed in the base frame: the base frame stands in for element ``i - 1``.
+    * Each circle is fixed in its frame. A circle centred on the axis of the joint that turns
+      its frame (at the frame's origin, ``x = y = 0``, not a design variable) is also fixed in
+      that joint's parent frame, and further up while the joint's own origin is that of its
+      parent's frame (again not a design variable): turning a circle about its centre does not
+      move it.
+    * For one frame per circle, the three circles move relative to each other only through the
+      joints on the chain paths between their frames: the union of the frames' ancestor chains
+      minus the joints common to all of them (those move the three rigidly). Each choice of
+      frames gives a set the terms depend on at most; over the stroke grid (a product of the
+      joints' ranges) they then depend only on the intersection of these sets, which is
+      returned. Design variables (pin positions, radii, joint origins) change where the circles
+      are in their frames, not which joints move them, so they change no set, except that a
+      centre or joint origin moved by a design variable is not taken to be on an axis.
+    * The last element is the attachment: no wrap and no factor, an empty set.
+
+    For the paper's finger this gives ``{}, {0}, {}, {}, {1}, {}``: the pins' wraps are constant
+    over the stroke, P1's terms depend on theta1 only and P2's on theta2 only, as measured with
+    the first release (model-notes.md).
+
+    Returns
+    -------
+    tuple of frozenset of int
+        One set per route element, in route order.
+
+    Examples
+    --------
+    >>> import tendon_model as tm
+    >>> g = tm.paper_gripper()
+    >>> [sorted(s) for s in stroke_dependencies(g)]      # RP0, P1, RP1, RP2, P2, RP3
+    [[], [0], [], [], [1], []]
+    """
+    targets = {t for v in gripper.variables for t in v.targets}
+    ancestors = _ancestors(gripper)
+    n = len(gripper.route.elements)
+    fixed = [_fixed_frames(gripper, i, targets) for i in range(n)]
+    out = []
+    for i in range(n - 1):
+        options = [(gripper.base_frame,) if i == 0 else fixed[i - 1], fixed[i], fixed[i + 1]]
+        found = None
+        for choice in itertools.product(*options):
+            chains = [ancestors[f] for f in choice]
+            between = frozenset.union(*chains) - frozenset.intersection(*chains)
+            found = between if found is None else found & between
+        out.append(found)
+    out.append(frozenset())  # the attachment
+    return tuple(out)
+
+
+@dataclass(frozen=True)
+class StrokeGroup:
+    """One evaluation of :func:`stroke_metrics`: the route elements whose terms depend on the
+    joints ``joints`` (sorted indices), evaluated over the grid of those joints, ``n ** len(joints)``
+    configurations, the other joints at their lower ends (they change none of these terms)."""
+
+    joints: tuple[int, ...]
+    elements: tuple[int, ...]
+
+
+def stroke_plan(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> tuple[StrokeGroup, ...]:
+    """How :func:`stroke_metrics` evaluates the ``n ** N`` grid: one group per distinct dependency
+    set of the elements that have a factor (every element but the attachment), or, where those
+    groups together would take as many configurations as the full grid or more (a route with no
+    saving), one group: every element over the full grid."""
+    deps = stroke_dependencies(gripper)
+    groups: dict[frozenset[int], list[int]] = {}
+    for i, s in enumerate(deps[:-1]):
+        groups.setdefault(s, []).append(i)
+    every = tuple(range(gripper.n_joints))
+    if sum(n ** len(s) for s in groups) >= n**gripper.n_joints:
+        return (StrokeGroup(every, tuple(range(len(deps) - 1))),)
+    return tuple(StrokeGroup(tuple(sorted(s)), tuple(e)) for s, e in sorted(groups.items(), key=_by_size))
+
+
+def _by_size(item):
+    s = item[0]
+    return len(s), sorted(s)
+
+
+def _components(plan: tuple[StrokeGroup, ...]) -> list[tuple[tuple[int, ...], list[int]]]:
+    """Groups linked by shared joints, as (their joints, sorted; indices into ``plan``). The FTE
+    over the full grid is the product of the components' FTE factors, each a function of its own
+    joints only and no two sharing a joint; a group with no joints is a component of its own."""
+    components: list[tuple[set[int], list[int]]] = []
+    for g, group in enumerate(plan):
+        joints, members = set(group.joints), [g]
+        for c in [c for c in components if c[0] & joints]:
+            components.remove(c)
+            joints |= c[0]
+            members += c[1]
+        components.append((joints, members))
+    return [(tuple(sorted(j)), sorted(m)) for j, m in components]
+
+
+@dataclass(frozen=True)
+class StrokeMetrics:
+    """What :func:`stroke_metrics` returns. Shapes with ``S = designs.shape[:-1]``.
+
+    Attributes
+    ----------
+    fte_min, fte_mean, fte_max : ndarray, S
+        Lowest, mean and highest FTE over the ``n ** N`` stroke grid; NaN where ``valid`` is False.
+    contact_min : ndarray, S
+        Smallest contact distance over every pulley and the whole grid (mm); ``-inf`` where
+        ``valid`` is False, ``inf`` for a route without pulleys.
+    contact_min_per_pulley : ndarray, S + (n_pulleys,)
+        Each pulley's smallest contact distance over the grid (mm), pulleys in route order;
+        ``-inf`` where ``valid`` is False.
+    valid : ndarray of bool, S
+        True where the tendon has a path at every configuration of the grid.
+    n_configurations_evaluated : int
+        Joint configurations the model evaluated per design, summed over the evaluations (the
+        groups of :func:`stroke_plan`): 43 for the paper's finger at n = 21 (1 + 21 + 21), against
+        441 for the full grid. The same for every design.
+    n_grid : int
+        Configurations of the grid the metrics are over: ``n ** N``.
+    """
+
+    fte_min: np.ndarray
+    fte_mean: np.ndarray
+    fte_max: np.ndarray
+    contact_min: np.ndarray
+    contact_min_per_pulley: np.ndarray
+    valid: np.ndarray
+    n_configurations_evaluated: int
+    n_grid: int
+
+
+def _sub_grid(gripper: Gripper, joints: tuple[int, ...], n: int) -> np.ndarray:
+    """Configurations ``(n ** len(joints), N)``: ``joints`` over :func:`tendon_model.stroke_grid`'s
+    axes (C order, the first joint slowest), every other joint at its lower end."""
+    q = np.tile(np.array(gripper.q_lower, dtype=float), (n ** len(joints), 1))
+    if joints:
+        axes = [np.linspace(gripper.joints[j].lower, gripper.joints[j].upper, n) for j in joints]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        for j, values in zip(joints, mesh, strict=True):
+            q[:, j] = values.ravel()
+    return q
+
+
+def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> StrokeMetrics:
+    """FTE (lowest, mean, highest) and contact distances (smallest) over the whole stroke grid.
+
+    The same numbers as :func:`tendon_model.evaluate` over ``stroke_grid(gripper, n)`` (within
+    rounding, ~1e-15), from far fewer configurations: each element's factor is evaluated over the
+    grid of the joints it depends on (:func:`stroke_dependencies`, :func:`stroke_plan`). The
+    factors' product over the full grid splits into components that share no joint (on the
+    paper's finger: the pins' constant, a function of theta1, one of theta2): within a component
+    its groups' factors are broadcast onto the grid of its joints and multiplied; over the full
+    grid, the lowest (highest) FTE is the product of the components' lowest (highest), as every
+    factor is positive, and the mean FTE the product of their means, as the grid is a product
+    of the joints' axes. Each pulley's smallest contact is the minimum over its own sub-grid.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    designs : array_like, shape (..., n_variables)
+    n : int
+        Points per joint (:func:`tendon_model.stroke_grid`): a grid of ``n ** N`` configurations.
+
+    Returns
+    -------
+    StrokeMetrics
+
+    Raises
+    ------
+    ValueError
+        Malformed designs, a design variable setting a parameter out of its range, or ``n < 1``.
+
+    Examples
+    --------
+    >>> import numpy as np, tendon_model as tm
+    >>> g = tm.paper_gripper()
+    >>> m = tm.stroke_metrics(g, np.stack([g.initial_design, g.design("paper-optimum")]))
+    >>> m.fte_min.round(3), m.fte_max.round(3)         # model-notes: 0.614/0.657 and 0.760/0.820
+    (array([0.614, 0.76 ]), array([0.657, 0.82 ]))
+    >>> m.contact_min.round(2), m.n_configurations_evaluated, m.n_grid   # the optimum loses P1
+    (array([ 4.58, -2.05]), 43, 441)
+    """
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+        raise ValueError(f"`n` (points per joint) must be an integer >= 1; got {n!r}")
+    n = int(n)
+    designs = as_designs(designs, gripper.n_variables)
+    check_design_values(gripper, designs)
+    shape = designs.shape[:-1]
+    flat = designs.reshape(-1, gripper.n_variables)
+    plan = stroke_plan(gripper, n)
+    components = _components(plan)
+    grids = [_sub_grid(gripper, group.joints, n) for group in plan]
+    pulleys = gripper.route.pulley_indices
+    largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
+    rows = max(1, BLOCK // largest)
+    count = len(flat)
+    stats = np.empty((3, count))  # lowest, mean, highest FTE
+    contact = np.empty((count, len(pulleys)))
+    valid = np.empty(count, dtype=bool)
+    for lo in range(0, count, rows):
+        block = flat[lo : lo + rows, None, :]
+        b = len(block)
+        factors, ok = [], np.ones(b, dtype=bool)
+        pulley_values = {}
+        for group, q in zip(plan, grids, strict=True):
+            terms = _element_terms(gripper, block, q, group.elements)
+            factor = np.ones((b, len(q)))
+            for i in group.elements:
+                factor = factor * terms.efficiency[i]
+            # NaN where a tangent is missing: the tangent out of each element but the attachment
+            # enters that element's factor, so this is "a tendon path at every configuration"
+            ok &= np.isfinite(factor).all(axis=-1)
+            factors.append(factor)
+            for i in group.elements:
+                if i in terms.contact:
+                    pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
+        low, mean, high = np.ones(b), np.ones(b), np.ones(b)
+        for joints, members in components:
+            product = np.ones((b,) + (n,) * len(joints))
+            for g in members:
+                axes = tuple(n if j in plan[g].joints else 1 for j in joints)
+                product = product * factors[g].reshape((b,) + axes)
+            product = product.reshape(b, -1)
+            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
+        stats[:, lo : lo + b] = low, mean, high
+        for p, i in enumerate(pulleys):
+            contact[lo : lo + b, p] = pulley_values[i]
+        valid[lo : lo + b] = ok
+    stats[:, ~valid] = np.nan
+    contact[~valid] = -np.inf
+    if pulleys:
+        contact_min = contact.min(axis=-1)
+    else:
+        contact_min = np.where(valid, np.inf, -np.inf)
+    evaluated = sum(len(q) for q in grids)
+    return StrokeMetrics(
+        fte_min=stats[0].reshape(shape),
+        fte_mean=stats[1].reshape(shape),
+        fte_max=stats[2].reshape(shape),
+        contact_min=contact_min.reshape(shape),
+        contact_min_per_pulley=contact.reshape(shape + (len(pulleys),)),
+        valid=valid.reshape(shape),
+        n_configurations_evaluated=evaluated,
+        n_grid=n**gripper.n_joints,
+    )
