@@ -1,10 +1,15 @@
-"""Throughput of ``evaluate``: 10,000 designs x 25 joint configurations, one core, per gripper.
+"""Throughput of ``evaluate`` and of the whole-stroke metrics, one core, per gripper.
 
-Prints configuration-evaluations per second for the vectorised call and for a
-straightforward per-design Python loop (the same function called once per
-design and configuration, as a naive user would), measured in the same run,
-and their ratio, for the paper's finger and the shipped three-phalanx finger.
-Targets (issues 2 and 8): >= 3e6 evaluations/s and >= 150x the loop for the paper's finger.
+1. ``evaluate`` on 10,000 designs x 25 joint configurations: configuration-evaluations per second
+   for the vectorised call and for a straightforward per-design Python loop (the same function
+   called once per design and configuration, as a naive user would), measured in the same run,
+   and their ratio, for the paper's finger and the shipped three-phalanx finger.
+   Targets (issues 2 and 8): >= 3e6 evaluations/s and >= 150x the loop for the paper's finger.
+2. Whole-stroke metrics (lowest, mean, highest FTE and each pulley's smallest contact over the
+   21^N stroke grid): designs per second for ``stroke_metrics`` (each element's factor over the
+   joints it depends on) and for the full grid (``evaluate`` on every grid configuration, then
+   min / mean / max), measured in the same run, their ratio, and the largest difference between
+   the two. Target (issue 9): >= 10x the full grid for the paper's finger (21 x 21 grid).
 """
 
 from __future__ import annotations
@@ -16,12 +21,16 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: numpy's ufuncs are si
 
 import numpy as np  # noqa: E402
 
-from tendon_model import evaluate, paper_gripper, stroke_grid  # noqa: E402
+from tendon_model import evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
 from tendon_model.gripper_files import preset_names  # noqa: E402
 
 N_DESIGNS, N_ANGLES = 10_000, 5
 LOOP_DESIGNS = 200  # the loop is slow: time a sample and scale per evaluation
 REPEATS = 5
+STROKE_POINTS = 21  # per joint: the 21^N grid of the whole-stroke objectives
+STROKE_DESIGNS = 10_000
+FULL_GRID_CONFIGURATIONS = 1_000_000  # the full grid is slow: time this many (design, configuration) pairs
+STROKE_TARGET = 10.0
 
 
 def best_of(fn, repeats=REPEATS):
@@ -61,6 +70,68 @@ def bench(gripper):
     return vec_rate, vec_rate / loop_rate
 
 
+def full_grid_metrics(gripper, designs, n=STROKE_POINTS):
+    """The definition the whole-stroke metrics replace: evaluate every grid configuration."""
+    ev = evaluate(gripper, designs[:, None, :], stroke_grid(gripper, n).reshape(-1, gripper.n_joints))
+    valid = ev.valid.all(axis=-1)
+    with np.errstate(invalid="ignore"):
+        fte = [np.where(valid, f(ev.fte, axis=-1), np.nan) for f in (np.min, np.mean, np.max)]
+        contact = np.where(valid[:, None], ev.contact.min(axis=-2), -np.inf)
+    return (*fte, contact)
+
+
+def nearly_straight(gripper, designs, n=STROKE_POINTS, within=1e-4):
+    """Designs with a pulley wrap within ``within`` rad of 0 or 2 pi somewhere on the grid, where
+    Eq. 11's square root of 1 + cos(theta_t) amplifies rounding: evaluate's own values of such a
+    pulley's factor spread by more than 1e-12 along joints that cannot change them."""
+    ev = evaluate(gripper, designs[:, None, :], stroke_grid(gripper, n).reshape(-1, gripper.n_joints))
+    w = ev.wrap[..., list(gripper.route.pulley_indices)]
+    with np.errstate(invalid="ignore"):
+        return np.any(np.minimum(w, 2 * np.pi - w) < within, axis=(1, 2))
+
+
+def bench_stroke(gripper):
+    rng = np.random.default_rng(20261215)
+    designs = rng.uniform(gripper.lower, gripper.upper, size=(STROKE_DESIGNS, gripper.n_variables))
+    grid = STROKE_POINTS**gripper.n_joints
+    full_designs = max(10, min(STROKE_DESIGNS, FULL_GRID_CONFIGURATIONS // grid))
+    metrics = stroke_metrics(gripper, designs, STROKE_POINTS)
+    fast = best_of(lambda: stroke_metrics(gripper, designs, STROKE_POINTS))
+    slow = best_of(lambda: full_grid_metrics(gripper, designs[:full_designs]), repeats=3)
+    fast_rate, slow_rate = STROKE_DESIGNS / fast, full_designs / slow
+    reference = full_grid_metrics(gripper, designs[:full_designs])
+    got = (metrics.fte_min, metrics.fte_mean, metrics.fte_max, metrics.contact_min_per_pulley)
+    with np.errstate(invalid="ignore"):
+        gaps = [np.abs(a[:full_designs] - b).reshape(full_designs, -1) for a, b in zip(got, reference, strict=True)]
+        gap = np.nanmax(np.concatenate(gaps, axis=1), axis=1, initial=0.0)  # per design
+    straight = nearly_straight(gripper, designs[:full_designs])
+    clear = float(gap[~straight].max(initial=0.0))
+    axes = " x ".join([str(STROKE_POINTS)] * gripper.n_joints)
+    print(
+        f"whole-stroke metrics, gripper {gripper.name!r}: FTE min / mean / max and contact per pulley over the "
+        f"{axes} grid ({grid} configurations per design)"
+    )
+    print(
+        f"  stroke_metrics: {fast_rate:10.0f} designs/s  ({STROKE_DESIGNS} designs, best of {REPEATS}; "
+        f"{metrics.n_configurations_evaluated} configurations evaluated per design)"
+    )
+    print(
+        f"  full grid     : {slow_rate:10.0f} designs/s  ({full_designs} designs, best of 3; evaluate on all {grid} "
+        "configurations, then min / mean / max)"
+    )
+    print(f"  ratio         : {fast_rate / slow_rate:10.1f} x")
+    print(
+        f"  largest difference to the full grid (FTE, mm): {clear:.1e} (target 1e-12) over the "
+        f"{int((~straight).sum())} designs whose pulley wraps stay 1e-4 rad clear of 0 and 2 pi"
+    )
+    if straight.any():
+        print(
+            f"    and {gap[straight].max():.1e} over the {int(straight.sum())} others, where Eq. 11's square root "
+            "amplifies evaluate's own rounding (tests/test_stroke.py)"
+        )
+    return fast_rate / slow_rate
+
+
 def main():
     rate, ratio = bench(paper_gripper("paper"))
     print(f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (target >= 150 x)")
@@ -68,6 +139,11 @@ def main():
     for name in others:
         other, _ = bench(paper_gripper(name))
         print(f"  {name}: {other / 1e6:.2f} M/s, {other / rate:.2f} x the paper's finger in the same run")
+    speedup = bench_stroke(paper_gripper("paper"))
+    print(f"  paper's finger: {speedup:.1f} x the full grid (target >= {STROKE_TARGET:.0f} x)")
+    for name in others:
+        other = bench_stroke(paper_gripper(name))
+        print(f"  {name}: {other:.0f} x the full grid")
 
 
 if __name__ == "__main__":
