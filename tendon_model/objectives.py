@@ -41,7 +41,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .cost import INVALID_COST, design_objectives, stroke_contacts
-from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .gripper import STROKE_GRID_POINTS, Gripper
+from .stroke import stroke_metrics
 from .validation import as_designs
 
 __all__ = [
@@ -184,26 +185,10 @@ class ProblemValues:
 
 
 def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
-    """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid."""
-    try:  # the factorised whole-stroke evaluation (tendon_model.stroke), where present
-        from .stroke import stroke_metrics
-    except ImportError:
-        stroke_metrics = None
-    if stroke_metrics is not None:
-        m = stroke_metrics(gripper, designs, n)
-        return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, int(m.n_configurations_evaluated)
-    from .evaluation import _evaluate
-
-    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)
-    ev = _evaluate(gripper, designs[..., None, :], q)
-    valid = np.all(ev.valid, axis=-1)
-    with np.errstate(invalid="ignore"):
-        fte_min = np.where(valid, np.min(np.where(ev.valid, ev.fte, np.inf), axis=-1), np.nan)
-        fte_mean = np.where(valid, np.mean(np.where(ev.valid, ev.fte, 0.0), axis=-1), np.nan)
-        contact = np.where(
-            valid[..., None], np.min(np.where(ev.valid[..., None], ev.contact, np.inf), axis=-2), -np.inf
-        )
-    return fte_min, fte_mean, contact, valid, len(q)
+    """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid (factorised:
+    :func:`tendon_model.stroke.stroke_metrics`, equal to the full grid within 1e-12)."""
+    m = stroke_metrics(gripper, designs, n)
+    return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, int(m.n_configurations_evaluated)
 
 
 def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE_GRID_POINTS) -> ProblemValues:

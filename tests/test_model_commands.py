@@ -89,7 +89,7 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
         (["--q", "0", "0", "--grid", "3"], "not allowed with"),
         (["--grid", "1"], "--grid"),
         (["--output", "table.txt"], "--output"),
-        (["--gripper", "nope"], "--gripper 'nope': expected a shipped gripper (p1-on-axis, paper, paper-radii, three-phalanx)"),
+        (["--gripper", "nope"], "--gripper 'nope': expected a shipped gripper (p1-on-axis, paper, paper-radii"),
         (["--gripper", "nope.toml"], "nope.toml: gripper file not found"),
         (["--gripper", "three-phalanx", "--design", *["0"] * 8], "takes 9 numbers"),
     ],

@@ -53,7 +53,12 @@ def test_whole_stroke_objectives_equal_the_full_grid(case):
     np.testing.assert_allclose(vals.G[v, :n_p], 0.5 - per_pulley, atol=1e-12)
     np.testing.assert_array_equal(vals.G[obj.valid, n_p:], -obj.stroke_contact[obj.valid])
     assert np.all(vals.G[~v, :n_p] == INVALID_VIOLATION)
-    assert vals.n_configurations >= 7**g.n_joints
+    # the design configuration, the soft constraints' end points, and the factorised stroke grid
+    from tendon_model.cost import stroke_contacts
+    from tendon_model.stroke import stroke_metrics
+
+    expected = 1 + len(stroke_contacts(g)) + stroke_metrics(g, x[:1], 7).n_configurations_evaluated
+    assert vals.n_configurations == expected
 
 
 def test_linear_constraint_is_exact():

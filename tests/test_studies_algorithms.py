@@ -9,6 +9,7 @@ import pytest
 from tendon_model import design_objectives, paper_gripper
 from tendon_model.cost import stroke_extremes
 from tendon_model.objectives import Constraint, ProblemSpec
+from tendon_model.stroke import stroke_metrics
 from tendon_model.studies.algorithms import initial_point, run_task
 from tendon_model.studies.config import ALGORITHM_OPTIONS, PROBLEMS, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
@@ -154,7 +155,9 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     x = np.array([run[v] for v in paper_gripper().variable_names])
     fte_min, contact_min = stroke_extremes(paper_gripper(), x)
     assert run["fte_min_stroke"] == pytest.approx(float(fte_min), abs=1e-12)
-    assert run["n_configurations"] > run["n_evals"] * 441  # each design over the 21 x 21 grid and more
+    # per design: q*, the four soft-constraint end points, and the factorised 21 x 21 grid (43 configurations)
+    per_design = 1 + 4 + stroke_metrics(paper_gripper(), x).n_configurations_evaluated
+    assert run["n_configurations"] == run["n_evals"] * per_design
     if algorithm == "cmaes":
         assert "constraints as a penalty" in run["message"]
     if algorithm.startswith("slsqp"):
