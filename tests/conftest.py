@@ -33,12 +33,12 @@ from types import SimpleNamespace
 import pytest
 from hypothesis import settings
 
+from tendon_model import paper_gripper
+
 # The same examples on every run and machine (the house rule: every random choice takes a seed),
 # so that CI cannot fail on an example no earlier run tried; failures print their reproduction blob.
 settings.register_profile("deterministic", derandomize=True, print_blob=True)
 settings.load_profile("deterministic")
-
-from tendon_model import paper_gripper
 
 TWO_PI = 2.0 * math.pi
 CCW, CW = +1, -1
