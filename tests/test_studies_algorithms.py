@@ -20,6 +20,7 @@ SMALL = {
     "cmaes": {},
     "nsga2": {"pop_size": 20},
     "nsga3": {"pop_size": 20, "partitions": 4},
+    "scipy-de": {"popsize": 3},
     "slsqp": {},
     "slsqp-multistart": {"n_starts": 2},
 }
@@ -138,7 +139,7 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
 STROKE_PROBLEM = ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),))
 
 
-@pytest.mark.parametrize("algorithm", ["ga", "de", "cmaes", "slsqp", "slsqp-multistart"])
+@pytest.mark.parametrize("algorithm", ["ga", "de", "cmaes", "scipy-de", "slsqp", "slsqp-multistart"])
 def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
     opts.update(SMALL[algorithm])
@@ -158,7 +159,7 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     # per design: q*, the four soft-constraint end points, and the factorised 21 x 21 grid (43 configurations)
     per_design = 1 + 4 + stroke_metrics(paper_gripper(), x).n_configurations_evaluated
     assert run["n_configurations"] == run["n_evals"] * per_design
-    if algorithm == "cmaes":
+    if algorithm in ("cmaes", "scipy-de"):
         assert "constraints as a penalty" in run["message"]
     if algorithm.startswith("slsqp"):
         assert "inequality constraints as SLSQP constraints" in run["message"]

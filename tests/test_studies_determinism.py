@@ -38,6 +38,9 @@ options = { pop_size = 20 }
 [[run]]
 algorithm = "cmaes"
 [[run]]
+algorithm = "scipy-de"
+options = { popsize = 3 }
+[[run]]
 algorithm = "nsga2"
 options = { pop_size = 20 }
 """

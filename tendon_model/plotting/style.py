@@ -47,6 +47,7 @@ ALGORITHM_COLOURS = {
     "de": "#2ca02c",
     "nsga2": "#9467bd",
     "nsga3": "#e377c2",
+    "scipy-de": "#bcbd22",
     "slsqp": "#7f7f7f",
     "slsqp-multistart": "#8c564b",
 }

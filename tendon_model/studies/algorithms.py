@@ -311,6 +311,64 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     return counter.best_x, "; ".join(notes)
 
 
+def _run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+    """scipy's ``differential_evolution``, vectorized, seeded, stopped by the evaluation budget.
+
+    ``tol = 0`` and a ``maxiter`` beyond the budget leave the stop to the counter; ``polish`` is off
+    (its L-BFGS-B would run outside the budget). Constraints, if any, enter as a penalty
+    ``F + penalty * sum(max(G, 0))``, as for CMA-ES, and the message says so.
+    """
+    from scipy.optimize import differential_evolution
+
+    g, opts = counter.gripper, task.options
+    n_constr = task.problem.n_constraints(g)
+    rows = result.generations
+    population = opts["popsize"] * g.n_variables
+
+    def func(X):
+        designs = np.atleast_2d(np.asarray(X, dtype=float).T)  # scipy passes (n_variables, S)
+        vals, n = counter.evaluate(designs)
+        F = np.full(len(designs), np.inf)
+        F[:n] = vals.F[:, 0] + (opts["penalty"] * vals.violation if n_constr else 0.0)
+        if n < len(designs) or counter.remaining <= 0:
+            raise BudgetExhausted
+        return F
+
+    def record(*_args, **_kwargs):
+        if not rows or rows[-1]["n_evals"] != counter.n_evals:
+            rows.append(_generation_row(task, len(rows) + 1, counter))
+
+    message = f"scipy differential_evolution ({opts['strategy']}, population {population}, vectorized)"
+    try:
+        # scipy's convergence check takes the std of the energies: 1e250 (no tendon path) squared
+        # overflows there, harmlessly (tol = 0 never stops it)
+        with np.errstate(over="ignore", invalid="ignore"):
+            differential_evolution(
+                func,
+                list(zip(g.lower, g.upper, strict=True)),
+                strategy=opts["strategy"],
+                maxiter=counter.budget // population + 2,
+                popsize=opts["popsize"],
+                tol=0.0,
+                atol=0.0,
+                mutation=opts["mutation"],
+                recombination=opts["recombination"],
+                rng=np.random.default_rng(seed),
+                callback=record,
+                polish=False,
+                init="latinhypercube",
+                updating="deferred",
+                vectorized=True,
+            )
+        message += "; stopped before the budget"
+    except BudgetExhausted:
+        message += "; stopped: evaluation budget reached"
+    record()
+    if n_constr:
+        message += f"; constraints as a penalty: F + {opts['penalty']:g} * sum(max(G, 0))"
+    return counter.best_x, message
+
+
 _BLAS_LOCK = threading.Lock()
 _BLAS_STATE = {"depth": 0, "limiter": None}
 
@@ -386,6 +444,8 @@ def _run_task(task: Task) -> TaskResult:
     try:
         if task.algorithm in ("slsqp", "slsqp-multistart"):
             best_x, message = _run_slsqp(task, counter, seed, result)
+        elif task.algorithm == "scipy-de":
+            best_x, message = _run_scipy_de(task, counter, seed, result)
         else:
             best_x, message = _run_pymoo(task, counter, seed, result)
     except Exception as exc:  # noqa: BLE001 - recorded in the run's row

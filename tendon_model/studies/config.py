@@ -109,6 +109,16 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     },
     "nsga2": {"pop_size": (int, 60)},
     "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
+    "scipy-de": {
+        "popsize": (int, 5),
+        "strategy": (
+            ("best1bin", "rand1bin", "currenttobest1bin", "best2bin", "rand2bin", "randtobest1bin"),
+            "best1bin",
+        ),
+        "mutation": (float, 0.5),
+        "recombination": (float, 0.7),
+        "penalty": (float, 1000.0),
+    },
     "slsqp": {"ftol": (float, 1e-10), "maxiter": (int, 500), "objective": (("cost", "log-cost"), "cost")},
     "slsqp-multistart": {
         "n_starts": (int, 10),
@@ -124,7 +134,10 @@ same minimisers; from random starts F(p) is ~1e218 and SLSQP stops at once with 
 constraints incompatible"). The multistart budget is shared out evenly among the starts.
 ``cmaes.penalty``: pymoo's CMA-ES gives infeasible points F = inf (a death penalty), so with hard
 constraints it minimises ``F + penalty * sum(max(G, 0))`` (G in mm for contact constraints)
-instead, and the run says so. ``nsga3.partitions``: Das-Dennis reference directions."""
+instead, and the run says so; ``scipy-de.penalty`` the same for scipy's DE. ``nsga3.partitions``:
+Das-Dennis reference directions. ``scipy-de``: ``scipy.optimize.differential_evolution``,
+vectorized (one model call per generation), ``tol = 0`` and ``polish = False`` so that the
+evaluation budget alone stops it, seeded, population ``popsize`` times the number of variables."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
@@ -141,12 +154,15 @@ OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "restarts": (0, 100, "an integer in [0, 100]"),
     "partitions": (1, 100, "an integer in [1, 100]"),
     "penalty": (0.0, 1e12, "a number in (0, 1e12]"),
+    "popsize": (1, 1000, "an integer in [1, 1000] (population = popsize x variables)"),
+    "mutation": (0.0, 2.0, "a number in (0, 2]"),
+    "recombination": (0.0, 1.0, "a number in [0, 1]"),
     "sigma": (0.0, 1.0, "a number in (0, 1] (a share of the bounds' width)"),
     "ftol": (0.0, 1.0, "a number in (0, 1)"),
     "CR": (0.0, 1.0, "a number in [0, 1]"),
     "F": (0.0, 2.0, "a number in (0, 2]"),
 }
-_OPEN_LOW = {"sigma", "ftol", "F", "penalty"}  # 0 itself not allowed
+_OPEN_LOW = {"sigma", "ftol", "F", "penalty", "mutation"}  # 0 itself not allowed
 _OPEN_HIGH = {"ftol"}
 
 _DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
