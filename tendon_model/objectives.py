@@ -54,6 +54,7 @@ __all__ = [
     "problem_values",
     "INVALID_OBJECTIVE",
     "INVALID_VIOLATION",
+    "STROKE_SPEC",
 ]
 
 OBJECTIVES = {
@@ -146,6 +147,10 @@ class ProblemSpec:
         return bool(_STROKE_OBJECTIVES & set(self.objectives)) or any(
             c.kind == "contact_stroke" for c in self.constraints
         )
+
+
+STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
+"""Whole-stroke summaries recorded for every best design and front member, whatever was optimised."""
 
 
 @dataclass(frozen=True)

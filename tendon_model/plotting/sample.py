@@ -16,10 +16,9 @@ import pandas as pd
 
 from ..gripper_files import load_gripper
 from ..io import write_parquet_atomic
-from ..objectives import OBJECTIVES, ProblemSpec, problem_values
+from ..objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from .stored import gripper_metadata, result_columns
 
-STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
 FRONT_SPEC = ProblemSpec(("fte", "contact_margin_ends", "fte_min_stroke", "contact_margin_stroke"))
 
 __all__ = ["write_sample_results"]

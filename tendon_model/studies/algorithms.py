@@ -17,14 +17,12 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..cost import design_objectives, stroke_extremes
+from ..cost import design_objectives
 from ..gripper import Gripper
-from ..objectives import ProblemSpec, problem_values
+from ..objectives import STROKE_SPEC, problem_values
+from ..stroke import stroke_metrics
 from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
-
-STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
-"""Whole-stroke summaries recorded for every best design and front member, whatever was optimised."""
 
 __all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point"]
 
@@ -458,8 +456,8 @@ def _run_task(task: Task) -> TaskResult:
     if np.all(np.isfinite(best_x)):
         obj = design_objectives(gripper, best_x)
         best_cost, fte = float(obj.cost), float(obj.fte)
-        fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, best_x))
-        fte_mean = float(problem_values(gripper, best_x, STROKE_SPEC).values["fte_mean_stroke"])
+        stroke = stroke_metrics(gripper, best_x)  # one whole-stroke evaluation for the three summaries
+        fte_min, fte_mean, contact_min = float(stroke.fte_min), float(stroke.fte_mean), float(stroke.contact_min)
         feasible = bool(np.all(problem_values(gripper, best_x, task.problem).G <= 0))
     else:
         best_cost = fte = fte_min = contact_min = fte_mean = float("nan")

@@ -18,11 +18,12 @@ import numpy as np
 import pandas as pd
 
 from .. import __version__
-from ..cost import design_objectives, stroke_extremes
+from ..cost import design_objectives
 from ..gripper import STROKE_GRID_POINTS
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from ..objectives import OBJECTIVES, problem_values
-from .algorithms import STROKE_SPEC, initial_point
+from ..objectives import OBJECTIVES
+from ..stroke import stroke_metrics
+from .algorithms import initial_point
 from .config import LOCAL_ALGORITHMS
 from .storage import (
     check_one_version,
@@ -131,7 +132,8 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     refs += [("initial-design", np.asarray(gripper.initial_design, dtype=float)), ("initial-design-clipped", clipped)]
     for label, x in refs:
         obj = design_objectives(gripper, x)
-        fte_min, contact_min = (float(v) for v in stroke_extremes(gripper, x))
+        stroke = stroke_metrics(gripper, x)
+        fte_min, contact_min = float(stroke.fte_min), float(stroke.contact_min)
         rows.append(
             {
                 "kind": "reference",
@@ -147,7 +149,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "best_cost_best": float(obj.cost),
                 "best_fte_design": float(obj.fte),
                 "best_fte_min_stroke": fte_min,
-                "best_fte_mean_stroke": float(problem_values(gripper, x, STROKE_SPEC).values["fte_mean_stroke"]),
+                "best_fte_mean_stroke": float(stroke.fte_mean),
                 "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(variables)}),
             }
         )

@@ -140,13 +140,13 @@ class CountedProblem(Problem):
     budget get the invalid values without a model call.
     """
 
-    def __init__(self, counter: EvaluationCounter):
+    def __init__(self, counter: EvaluationCounter, constraints_as_g: bool = True):
         g, spec = counter.gripper, counter.spec
         self.n_constr_columns = spec.n_constraints(g)
         super().__init__(
             n_var=g.n_variables,
             n_obj=spec.n_obj,
-            n_ieq_constr=self.n_constr_columns,
+            n_ieq_constr=self.n_constr_columns if constraints_as_g else 0,
             xl=np.array(g.lower),
             xu=np.array(g.upper),
             elementwise=False,
@@ -169,17 +169,8 @@ class PenaltyProblem(CountedProblem):
     """
 
     def __init__(self, counter: EvaluationCounter, penalty: float):
-        super().__init__(counter)
+        super().__init__(counter, constraints_as_g=False)
         self.penalty = float(penalty)
-        Problem.__init__(
-            self,
-            n_var=self.n_var,
-            n_obj=self.n_obj,
-            n_ieq_constr=0,
-            xl=self.xl,
-            xu=self.xu,
-            elementwise=False,
-        )
 
     def _evaluate(self, X, out, *args, **kwargs):
         vals, n = self.counter.evaluate(X)
