@@ -43,6 +43,22 @@ __all__ = [
 ]
 
 
+def _mark_optima(ax, optima, x_column: str, y_column: str) -> None:
+    """A star per single-objective algorithm's best run, at its (x, y) objective values."""
+    for _, row in optima.iterrows():
+        ax.plot(
+            row[x_column],
+            row[y_column],
+            marker="*",
+            ms=12,
+            ls="",
+            color=algorithm_colour(row["algorithm"]),
+            mec="black",
+            mew=0.5,
+            label=f"best {row['algorithm']} run ({row['task_id']})",
+        )
+
+
 def non_dominated(fte, margin) -> np.ndarray:
     """Boolean mask of points no other point beats in both FTE and margin (both maximised)."""
     fte = np.asarray(fte, dtype=float)
@@ -133,18 +149,7 @@ def _legacy_figure(gripper: Gripper, pareto: pd.DataFrame, runs: pd.DataFrame, p
     )
 
     optima = single_objective_optima(gripper, runs)
-    for _, row in optima.iterrows():
-        ax.plot(
-            row["contact_margin"],
-            row["fte_design"],
-            marker="*",
-            ms=12,
-            ls="",
-            color=algorithm_colour(row["algorithm"]),
-            mec="black",
-            mew=0.5,
-            label=f"best {row['algorithm']} run ({row['task_id']})",
-        )
+    _mark_optima(ax, optima, "contact_margin", "fte_design")
     # The gripper's reference designs: its initial design and every named design.
     references = {name: np.asarray(gripper.design(name)) for name in gripper.design_names}
     obj = design_objectives(gripper, np.stack(list(references.values())))
@@ -412,18 +417,7 @@ def _objectives_figure(gripper: Gripper, sets: list[ObjectiveSet], runs: pd.Data
             for name, draw in ((x_name, ax.axvline), (y_name, ax.axhline)):
                 if OBJECTIVES[name][1] == "mm":
                     draw(0.0, color=WARNING_COLOUR, lw=1.0, ls=":", label="contact margin 0 mm")
-            for _, row in optima.iterrows():
-                ax.plot(
-                    row[x_name],
-                    row[y_name],
-                    marker="*",
-                    ms=12,
-                    ls="",
-                    color=algorithm_colour(row["algorithm"]),
-                    mec="black",
-                    mew=0.5,
-                    label=f"best {row['algorithm']} run ({row['task_id']})",
-                )
+            _mark_optima(ax, optima, x_name, y_name)
             for k, (design, v) in enumerate(references.items()):
                 ax.plot(
                     v[x_name],
