@@ -10,8 +10,8 @@ from tendon_model import design_objectives, paper_gripper
 from tendon_model.cost import stroke_extremes
 from tendon_model.objectives import Constraint, ProblemSpec
 from tendon_model.stroke import stroke_metrics
-from tendon_model.studies.algorithms import initial_point, run_task
-from tendon_model.studies.config import ALGORITHM_OPTIONS, PROBLEMS, Task
+from tendon_model.studies.algorithms import TaskResult, initial_point, polish, polish_budget, run_task
+from tendon_model.studies.config import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
 
 SMALL = {
@@ -163,3 +163,64 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
         assert "constraints as a penalty" in run["message"]
     if algorithm.startswith("slsqp"):
         assert "inequality constraints as SLSQP constraints" in run["message"]
+
+
+# issue 10: the polish, counted in the budget
+@pytest.mark.parametrize("algorithm", list(POLISHED_ALGORITHMS))
+def test_polish_runs_inside_the_budget_and_never_worsens(algorithm):
+    task = make_task(algorithm, budget=1500)
+    reserve = polish_budget(task)
+    assert reserve == 150  # polish_share 0.1 of 1500
+    run = run_task(task).run
+    assert run["status"] == "ok", run["message"]
+    assert run["polished"] and run["n_evals_polish"] > 0
+    assert run["n_evals"] <= run["budget"]
+    # the global phase stopped at the budget less the reserve
+    assert run["n_evals"] - run["n_evals_polish"] <= run["budget"] - reserve
+    assert "polished by SLSQP" in run["message"]
+    # never worse: the paper cost of the polished design is at most the unpolished one's
+    assert run["best_cost"] <= run["best_cost_unpolished"]
+    # the stored summaries are those of the stored design, recomputed here
+    x = np.array([run[v] for v in paper_gripper().variable_names])
+    assert run["best_cost"] == pytest.approx(float(design_objectives(paper_gripper(), x).cost), rel=1e-12)
+
+
+@pytest.mark.parametrize("algorithm", ["ga", "nsga2"])
+def test_no_polish_uses_the_whole_budget_and_repeats_the_design(algorithm):
+    run = run_task(make_task(algorithm, budget=600, polish=False)).run
+    assert not run["polished"] and run["n_evals_polish"] == 0 and "polished" not in run["message"]
+    assert run["n_evals"] == 600
+    for column in ("best_cost", "fte_design", "fte_min_stroke", "contact_min_stroke", "in_contact_stroke", "feasible"):
+        assert run[f"{column}_unpolished"] == run[column]
+
+
+def test_polish_from_a_near_optimum_reaches_slsqp_s_own_optimum():
+    """Independent check: SLSQP (scipy's own finite differences) on log F(p) from the same start."""
+    from scipy.optimize import minimize
+
+    g = paper_gripper()
+    lo, hi = np.asarray(g.lower), np.asarray(g.upper)
+    # the best design of studies/all.toml (compare.md), moved off its optimum by 0.05 mm
+    x0 = np.array([-11.0, -10.0, -5.2, 9.0, 19.56, -15.17, 15.66, 8.45]) + 0.05
+    x0 = np.clip(x0, lo, hi)
+    counter = EvaluationCounter(g, 2000)
+    task = make_task("ga", budget=2000)
+    x, status = polish(task, counter, x0, TaskResult(run={}))
+    own = minimize(
+        lambda z: float(np.log(design_objectives(g, z).cost)),
+        x0,
+        method="SLSQP",
+        bounds=list(zip(lo, hi, strict=True)),
+        options={"ftol": 1e-10, "maxiter": 500},
+    )
+    assert "terminated successfully" in status
+    # same optimiser, same differences (test_vectorised_finite_differences...): the same optimum
+    assert float(design_objectives(g, x).cost) == pytest.approx(float(np.exp(own.fun)), rel=1e-9)
+
+
+def test_polish_keeps_hard_constraints():
+    opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS["de"].items()} | {"pop_size": 20}
+    run = run_task(Task("t", "de", 7, opts, STROKE_PROBLEM, paper_gripper(), 1500)).run
+    assert run["status"] == "ok" and run["polished"], run["message"]
+    assert run["feasible"] and run["feasible_unpolished"]
+    assert run["fte_min_stroke"] >= run["fte_min_stroke_unpolished"]

@@ -59,6 +59,43 @@ def test_comparison_rows(results):
     assert po.contact_min_stroke_median < -2
 
 
+def test_success_rates_with_and_without_polish(results):
+    """Recounted from runs.parquet: runs in contact within 0.1 % of the best in-contact FTE at q*."""
+    runs = pd.read_parquet(results / "small" / "runs.parquet")
+    frame = comparison_table(results).set_index("algorithm")
+    pool = pd.concat(
+        [
+            runs.loc[runs["in_contact_stroke"], "fte_design"],
+            runs.loc[runs["in_contact_stroke_unpolished"], "fte_design_unpolished"],
+        ]
+    )
+    threshold = pool.max() * (1 - 0.001)
+    for algorithm, polished in (("de", True), ("slsqp", False)):
+        r = runs[runs["algorithm"] == algorithm]
+        assert r["polished"].all() == polished
+        after = int(((r["fte_design"] >= threshold) & r["in_contact_stroke"]).sum())
+        before = int(((r["fte_design_unpolished"] >= threshold) & r["in_contact_stroke_unpolished"]).sum())
+        assert frame.loc[algorithm, "n_success"] == after and frame.loc[algorithm, "n_success_unpolished"] == before
+        assert frame.loc[algorithm, "success_threshold"] == pytest.approx(threshold, rel=1e-15)
+    assert main(["compare", "--results", str(results), "--study", "small"]) == 0
+    md = (results / "compare.md").read_text()
+    assert "## Success rates, with and without the polish" in md
+    assert f"| small | de | 3 | {int(frame.loc['de', 'n_success'])}/3 |" in md
+
+
+def test_runs_under_labels_are_compared_apart(tmp_path):
+    text = STUDY.replace("budget = 400", "budget = 300") + (
+        '[[run]]\nalgorithm = "de"\nlabel = "de-nopolish"\noptions = { pop_size = 20, polish = false }\n'
+    )
+    (tmp_path / "lab.toml").write_text(text)
+    run_study(load_study(tmp_path / "lab.toml"), tmp_path / "results", jobs=1, progress=False)
+    frame = comparison_table(tmp_path / "results")
+    rows = frame[frame["kind"] == "algorithm"].set_index("algorithm")
+    assert list(rows.index) == ["de", "de-nopolish", "slsqp"]
+    assert rows.loc["de-nopolish", "method"] == "de" and rows.loc["de-nopolish", "n_polished"] == 0
+    assert rows.loc["de", "n_polished"] == 3
+
+
 def test_cli_compare_writes_files(results, capsys):
     assert main(["compare", "--results", str(results), "--study", "small", "--targets", "0.6,0.7"]) == 0
     md = (results / "compare.md").read_text()

@@ -152,6 +152,11 @@ def test_too_many_tasks_are_refused(monkeypatch):
         ("slsqp", "ftol = 0.0", "key `run[0].options.ftol` must be a number in (0, 1)"),
         ("slsqp-multistart", "n_starts = 0", "key `run[0].options.n_starts` must be an integer in [1, 10000]"),
         ("nsga2", "pop_size = 1", "key `run[0].options.pop_size` must be an integer in [2, 100000]"),
+        ("ga", "polish_share = 1.0", "key `run[0].options.polish_share` must be a number in (0, 1)"),
+        ("de", "polish = 1", "key `run[0].options.polish` must be true or false; got 1"),
+        ("ga", "crossover_eta = 0.0", "key `run[0].options.crossover_eta` must be a number in (0, 1000]"),
+        ("ga", "crossover_prob_var = 2.0", "key `run[0].options.crossover_prob_var` must be a number in [0, 1]"),
+        ("slsqp", "polish = true", "unknown key `run[0].options.polish` for algorithm `slsqp`"),
     ],
 )
 def test_every_option_value_is_validated(algorithm, option, expected):
@@ -171,7 +176,25 @@ def test_every_de_variant_accepted_is_one_pymoo_builds():
 
 def test_duplicate_algorithm_rejected():
     text = GOOD + '\n[[run]]\nalgorithm = "ga"\n'
-    with pytest.raises(StudyError, match="appears twice"):
+    with pytest.raises(StudyError, match="label `ga` appears twice"):
+        parse_study(text, "t.toml")
+
+
+def test_labels_let_one_algorithm_run_under_several_settings():
+    text = GOOD + '\n[[run]]\nalgorithm = "ga"\nlabel = "ga-pop20"\noptions = { pop_size = 20 }\n'
+    study = parse_study(text, "t.toml")
+    assert [r.label for r in study.runs] == ["ga", "ga-pop20"]
+    tasks = study.tasks()
+    assert [t.task_id for t in tasks[3:]] == [f"ga-pop20-{s}" for s in study.seeds]
+    assert {t.algorithm for t in tasks} == {"ga"} and tasks[3].options["pop_size"] == 20
+    with pytest.raises(StudyError, match="label `ga-pop20` appears twice"):
+        parse_study(text + '\n[[run]]\nalgorithm = "de"\nlabel = "ga-pop20"\n', "t.toml")
+
+
+@pytest.mark.parametrize("label", ['"GA"', '""', '"-x"', '"a/b"', "3", '"' + "x" * 65 + '"'])
+def test_bad_labels_are_refused(label):
+    text = GOOD.replace('algorithm = "ga"', f'algorithm = "ga"\nlabel = {label}')
+    with pytest.raises(StudyError, match=r"t.toml: key `run\[0\].label`"):
         parse_study(text, "t.toml")
 
 

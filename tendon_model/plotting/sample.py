@@ -76,7 +76,7 @@ def write_sample_results(
             # deterministic across processes (hash() of a str is not)
             rng = np.random.default_rng([int(seed), *algorithm.encode()])
             task = f"{algorithm}-{seed}"
-            key = {"study": study, "task_id": task, "algorithm": algorithm, "seed": int(seed)}
+            key = {"study": study, "task_id": task, "algorithm": algorithm, "label": algorithm, "seed": int(seed)}
             best = np.clip(np.asarray(gripper.initial_design), lower, upper)
             best_cost, best_fte = np.inf, np.nan
             # single-objective bookkeeping as a study's: feasible first, then the objective
@@ -121,6 +121,15 @@ def write_sample_results(
             if not np.isfinite(contact_min):
                 contact_min = float("-inf")
             feasible = bool(problem_values(gripper, chosen, spec).violation <= 0)
+            figures = {
+                "best_cost": best_cost if multi else float(summary.cost),
+                "fte_design": best_fte if multi else float(summary.fte),
+                "fte_min_stroke": fte_min,
+                "fte_mean_stroke": fte_mean,
+                "contact_min_stroke": contact_min,
+                "in_contact_stroke": bool(contact_min >= 0),
+                "feasible": feasible,
+            }
             runs.append(
                 {
                     **key,
@@ -132,13 +141,10 @@ def write_sample_results(
                     "n_evals": evals,
                     "n_configurations": evals * vals.n_configurations,
                     **dict(zip(names, map(float, chosen), strict=True)),
-                    "best_cost": best_cost if multi else float(summary.cost),
-                    "fte_design": best_fte if multi else float(summary.fte),
-                    "fte_min_stroke": fte_min,
-                    "fte_mean_stroke": fte_mean,
-                    "contact_min_stroke": contact_min,
-                    "in_contact_stroke": bool(contact_min >= 0),
-                    "feasible": feasible,
+                    **figures,
+                    "polished": False,  # the fake optimiser does not polish
+                    "n_evals_polish": 0,
+                    **{f"{k}_unpolished": v for k, v in figures.items()},
                     "wall_time_s": 0.01,
                     "status": "ok",
                     "message": "",
@@ -178,6 +184,7 @@ def write_sample_results(
         "n_configurations": "int64",
         "generation": "int64",
         "n_feasible": "int64",
+        "n_evals_polish": "int64",
     }
 
     def frame(rows, kind):

@@ -21,10 +21,10 @@ from ..cost import design_objectives
 from ..gripper import Gripper
 from ..objectives import STROKE_SPEC, problem_values
 from ..stroke import stroke_metrics
-from .config import ALGORITHM_OPTIONS, Task, algorithm_seed
+from .config import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
 
-__all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point"]
+__all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point", "polish", "polish_budget"]
 
 
 @dataclass
@@ -83,8 +83,8 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
         return GA(
             pop_size=opts["pop_size"],
             sampling=FloatRandomSampling(),
-            crossover=SBX(),
-            mutation=PM(),
+            crossover=SBX(eta=opts["crossover_eta"], prob_var=opts["crossover_prob_var"]),
+            mutation=PM(eta=opts["mutation_eta"]),
             eliminate_duplicates=opts["eliminate_duplicates"],
         )
     if name == "de":
@@ -152,12 +152,11 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
     penalty = task.options.get("penalty") if task.algorithm == "cmaes" else None
     problem = make_problem(counter, penalty)
     algorithm = build_algorithm(task.algorithm, task.options, counter.gripper, seed, task.problem.n_obj)
-    rows = result.generations
+    record = _recorder(task, counter, result)
 
     class Recorder(Callback):
         def notify(self, algorithm):
-            if not rows or rows[-1]["n_evals"] != counter.n_evals:
-                rows.append(_generation_row(task, len(rows) + 1, counter))
+            record()
 
     res = minimize(
         problem,
@@ -169,9 +168,8 @@ def _run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
         copy_algorithm=False,
         copy_termination=False,
     )
-    if not rows or rows[-1]["n_evals"] != counter.n_evals:
-        rows.append(_generation_row(task, len(rows) + 1, counter))
-    message = f"{len(rows)} generations"
+    record()
+    message = f"{len(result.generations)} generations"
     if penalty is not None and problem.n_constr_columns:
         message += (
             f"; constraints as a penalty: F + {penalty:g} * sum(max(G, 0)) (CMA-ES gives infeasible points F = inf)"
@@ -217,15 +215,98 @@ def forward_difference_steps(x: np.ndarray, lower: np.ndarray, upper: np.ndarray
     return (x + h) - x
 
 
-def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+@dataclass
+class _SlsqpPoint:
+    """The best point of one SLSQP run by (constraint violation, objective): feasible first."""
+
+    key: tuple = (np.inf, np.inf)
+    x: np.ndarray | None = None
+
+
+def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict, record):
+    """SLSQP from ``x0`` until it converges or ``counter.n_evals`` reaches ``cap``.
+
+    ``objective(vals)`` maps the counter's :class:`~tendon_model.objectives.ProblemValues` to the
+    minimised values (one per design); ``constrained``: ``vals.G <= 0`` as SLSQP inequality
+    constraints. Gradients are scipy's own forward differences (:func:`forward_difference_steps`)
+    with the shifted designs in one model call. Returns SLSQP's message (or that the budget
+    stopped it) and the best point it evaluated.
+    """
     from scipy.optimize import minimize
+
+    g = counter.gripper
+    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+    last, shifted, best = {}, {}, _SlsqpPoint()
+
+    def keep(X, vals):
+        values = objective(vals)
+        for i in range(len(X)):
+            key = (float(vals.violation[i]) if constrained else 0.0, float(values[i]))
+            if key < best.key:
+                best.key, best.x = key, np.array(X[i], dtype=float)
+
+    def at(x):
+        """Objective and constraints at x (one model call, reused by fun and the constraints)."""
+        x = np.asarray(x, dtype=float)
+        if "x" not in last or not np.array_equal(last["x"], x):
+            if counter.n_evals >= cap:
+                raise BudgetExhausted
+            vals = counter.evaluate_one(x)
+            keep(x[None, :], vals)
+            last["x"], last["f"], last["g"] = x.copy(), float(objective(vals)[0]), vals.G[0]
+        return last["f"], last["g"]
+
+    def differences(x):
+        # scipy's own forward differences, but the shifted designs in one model call
+        x = np.asarray(x, dtype=float)
+        if "x" not in shifted or not np.array_equal(shifted["x"], x):
+            f0, g0 = at(x)
+            h = forward_difference_steps(x, lo, hi)
+            if counter.n_evals + len(h) > cap:
+                raise BudgetExhausted
+            X = x + np.diag(h)
+            vals, _ = counter.evaluate(X)
+            keep(X, vals)
+            shifted["x"] = x.copy()
+            shifted["df"] = (objective(vals) - f0) / h
+            shifted["dg"] = ((vals.G - g0) / h[:, None]).T
+        return shifted["df"], shifted["dg"]
+
+    constraints = []
+    if constrained:
+        # scipy's 'ineq' constraints are feasible where >= 0: our G <= 0, so -G
+        constraints = [{"type": "ineq", "fun": lambda x: -at(x)[1], "jac": lambda x: -differences(x)[1]}]
+    try:
+        res = minimize(
+            lambda x: at(x)[0],
+            np.asarray(x0, dtype=float),
+            method="SLSQP",
+            jac=lambda x: differences(x)[0],
+            bounds=list(zip(lo, hi, strict=True)),
+            constraints=constraints,
+            callback=record,
+            options={"ftol": options["ftol"], "maxiter": options["maxiter"]},
+        )
+        status = str(res.message)
+    except BudgetExhausted:
+        status = "stopped: evaluation budget reached"
+    record()
+    return status, best
+
+
+def _slsqp_objective(spec, log: bool):
+    """The minimised values SLSQP sees: the problem's first objective, or log F(p) with ``log``."""
+    if log and spec.objectives[0] == "paper_cost":
+        return lambda vals: np.log(vals.F[..., 0])
+    return lambda vals: vals.F[..., 0]
+
+
+def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
     from scipy.stats import qmc
 
     g = counter.gripper
     spec = task.problem
     lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
-    bounds = list(zip(lo, hi, strict=True))
-    rows = result.generations
     notes = []
     log = task.options["objective"] == "log-cost" and spec.objectives[0] == "paper_cost"
     if log:
@@ -242,71 +323,53 @@ def _run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRe
         n = task.options["n_starts"]
         starts = list(qmc.scale(qmc.LatinHypercube(d=len(lo), seed=seed).random(n), lo, hi))
         notes.append(f"{n} starts by Latin hypercube (seed {seed})")
-
-    def record(_xk=None):
-        if not rows or rows[-1]["n_evals"] != counter.n_evals:
-            rows.append(_generation_row(task, len(rows) + 1, counter))
-
-    def objective(F):
-        return np.log(F[..., 0]) if log else F[..., 0]
-
+    record = _recorder(task, counter, result)
+    objective = _slsqp_objective(spec, log)
     statuses = []
     for k, x0 in enumerate(starts):
         cap = counter.n_evals + counter.remaining // (len(starts) - k)
         if counter.remaining <= 0:
             statuses.append("budget exhausted before start")
             continue
-
-        last, shifted = {}, {}
-
-        def at(x, cap=cap, last=last):
-            """Objective and constraints at x (one model call, reused by fun and the constraints)."""
-            x = np.asarray(x, dtype=float)
-            if "x" not in last or not np.array_equal(last["x"], x):
-                if counter.n_evals >= cap:
-                    raise BudgetExhausted
-                vals = counter.evaluate_one(x)
-                last["x"], last["f"], last["g"] = x.copy(), float(objective(vals.F)[0]), vals.G[0]
-            return last["f"], last["g"]
-
-        def differences(x, cap=cap, shifted=shifted):
-            # scipy's own forward differences, but the shifted designs in one model call
-            x = np.asarray(x, dtype=float)
-            if "x" not in shifted or not np.array_equal(shifted["x"], x):
-                f0, g0 = at(x)
-                h = forward_difference_steps(x, lo, hi)
-                if counter.n_evals + len(h) > cap:
-                    raise BudgetExhausted
-                vals, _ = counter.evaluate(x + np.diag(h))
-                shifted["x"] = x.copy()
-                shifted["df"] = (objective(vals.F) - f0) / h
-                shifted["dg"] = ((vals.G - g0) / h[:, None]).T
-            return shifted["df"], shifted["dg"]
-
-        constraints = []
-        if constrained:
-            # scipy's 'ineq' constraints are feasible where >= 0: our G <= 0, so -G
-            constraints = [
-                {"type": "ineq", "fun": lambda x, at=at: -at(x)[1], "jac": lambda x, d=differences: -d(x)[1]}
-            ]
-        try:
-            res = minimize(
-                lambda x, at=at: at(x)[0],
-                x0,
-                method="SLSQP",
-                jac=lambda x, d=differences: d(x)[0],
-                bounds=bounds,
-                constraints=constraints,
-                callback=record,
-                options={"ftol": task.options["ftol"], "maxiter": task.options["maxiter"]},
-            )
-            statuses.append(str(res.message))
-        except BudgetExhausted:
-            statuses.append("stopped: evaluation budget reached")
-        record()
+        statuses.append(_slsqp(counter, x0, cap, objective, constrained, task.options, record)[0])
     counts = {s: statuses.count(s) for s in dict.fromkeys(statuses)}
     notes.append("; ".join(f"{s}" + (f" (x{c})" if c > 1 else "") for s, c in counts.items()))
     return counter.best_x, "; ".join(notes)
+
+
+def _recorder(task: Task, counter: EvaluationCounter, result: TaskResult):
+    """A callback that appends a generation row whenever the evaluation count has moved."""
+    rows = result.generations
+
+    def record(*_args, **_kwargs):
+        if not rows or rows[-1]["n_evals"] != counter.n_evals:
+            rows.append(_generation_row(task, len(rows) + 1, counter))
+
+    return record
+
+
+def polish(task: Task, counter: EvaluationCounter, x0, result: TaskResult) -> tuple[np.ndarray, str]:
+    """SLSQP from a global run's best design ``x0`` with the counter's remaining budget.
+
+    Single-objective problems: SLSQP on the problem's objective (log F(p) for the paper cost, whose
+    values span 1 to 1e218), its hard constraints as SLSQP constraints; the returned design is the
+    counter's best (feasible first), never worse than ``x0``. Multi-objective problems (NSGA-II):
+    SLSQP on log F(p) from the front member ``x0``; the returned design is the one of lowest F(p)
+    among ``x0`` and the points SLSQP evaluated. Like scipy's ``differential_evolution(polish=True)``,
+    but inside the budget.
+    """
+    spec, g = task.problem, counter.gripper
+    options = {k: v for k, (_, v) in ALGORITHM_OPTIONS["slsqp"].items()}
+    record = _recorder(task, counter, result)
+    if spec.n_obj == 1:
+        constrained = spec.n_constraints(g) > 0
+        status, _ = _slsqp(counter, x0, counter.budget, _slsqp_objective(spec, True), constrained, options, record)
+        return counter.best_x, status
+    start_cost = float(design_objectives(g, x0).cost)
+    status, best = _slsqp(counter, x0, counter.budget, lambda vals: np.log(vals.cost), False, options, record)
+    if best.x is not None and np.exp(best.key[1]) < start_cost:
+        return best.x, status
+    return np.asarray(x0, dtype=float), status
 
 
 def _run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
@@ -320,7 +383,6 @@ def _run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
 
     g, opts = counter.gripper, task.options
     n_constr = task.problem.n_constraints(g)
-    rows = result.generations
     population = opts["popsize"] * g.n_variables
 
     def func(X):
@@ -332,10 +394,7 @@ def _run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
             raise BudgetExhausted
         return F
 
-    def record(*_args, **_kwargs):
-        if not rows or rows[-1]["n_evals"] != counter.n_evals:
-            rows.append(_generation_row(task, len(rows) + 1, counter))
-
+    record = _recorder(task, counter, result)
     message = f"scipy differential_evolution ({opts['strategy']}, population {population}, vectorized)"
     try:
         # scipy's convergence check takes the std of the energies: 1e250 (no tendon path) squared
@@ -432,6 +491,38 @@ def run_task(task: Task) -> TaskResult:
     return result
 
 
+def _design_summary(gripper: Gripper, x, spec) -> dict:
+    """The runs row's figures of one design: paper cost, FTE at q*, whole stroke, feasibility."""
+    x = np.asarray(x, dtype=float)
+    if not np.all(np.isfinite(x)):
+        nan = float("nan")
+        return dict.fromkeys(_SUMMARY, nan) | {"in_contact_stroke": False, "feasible": False}
+    obj = design_objectives(gripper, x)
+    stroke = stroke_metrics(gripper, x)  # one whole-stroke evaluation for the three summaries
+    contact_min = float(stroke.contact_min)
+    return {
+        "best_cost": float(obj.cost),
+        "fte_design": float(obj.fte),
+        "fte_min_stroke": float(stroke.fte_min),
+        "fte_mean_stroke": float(stroke.fte_mean),
+        "contact_min_stroke": contact_min,
+        "in_contact_stroke": bool(contact_min >= 0),
+        "feasible": bool(np.all(problem_values(gripper, x, spec).G <= 0)),
+    }
+
+
+_SUMMARY = ("best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke")
+
+
+def polish_budget(task: Task) -> int:
+    """Evaluations a task keeps for its polish: ``polish_share`` of the budget (at least one
+    SLSQP step: 2 + n_variables), 0 where the run does not polish."""
+    if task.algorithm not in POLISHED_ALGORITHMS or not task.options.get("polish", False):
+        return 0
+    reserve = max(int(round(task.budget * task.options["polish_share"])), 2 + task.gripper.n_variables)
+    return min(reserve, task.budget - 1)
+
+
 def _run_task(task: Task) -> TaskResult:
     start = time.perf_counter()
     gripper = task.gripper
@@ -439,32 +530,37 @@ def _run_task(task: Task) -> TaskResult:
     seed = algorithm_seed(task.algorithm, task.seed)
     result = TaskResult(run={})
     status = "ok"
+    reserve = polish_budget(task)
+    unpolished, n_evals_polish = None, 0
     try:
+        counter.budget = task.budget - reserve  # the global phase leaves the polish its share
         if task.algorithm in ("slsqp", "slsqp-multistart"):
             best_x, message = _run_slsqp(task, counter, seed, result)
         elif task.algorithm == "scipy-de":
             best_x, message = _run_scipy_de(task, counter, seed, result)
         else:
             best_x, message = _run_pymoo(task, counter, seed, result)
+        counter.budget = task.budget
+        if reserve and best_x is not None and counter.remaining > 0:
+            unpolished = _design_summary(gripper, best_x, task.problem)
+            before = counter.n_evals
+            best_x, note = polish(task, counter, best_x, result)
+            n_evals_polish = counter.n_evals - before
+            message += f"; polished by SLSQP from {before} evaluations ({n_evals_polish} used): {note}"
     except Exception as exc:  # noqa: BLE001 - recorded in the run's row
         status, message, best_x = "failed", f"{type(exc).__name__}: {exc}", counter.best_x
     if best_x is None:
         best_x = np.full(gripper.n_variables, np.nan)
         status = "failed"
     best_x = np.asarray(best_x, dtype=float)
-    feasible = False
-    if np.all(np.isfinite(best_x)):
-        obj = design_objectives(gripper, best_x)
-        best_cost, fte = float(obj.cost), float(obj.fte)
-        stroke = stroke_metrics(gripper, best_x)  # one whole-stroke evaluation for the three summaries
-        fte_min, fte_mean, contact_min = float(stroke.fte_min), float(stroke.fte_mean), float(stroke.contact_min)
-        feasible = bool(np.all(problem_values(gripper, best_x, task.problem).G <= 0))
-    else:
-        best_cost = fte = fte_min = contact_min = fte_mean = float("nan")
+    summary = _design_summary(gripper, best_x, task.problem)
+    if unpolished is None:
+        unpolished = summary
     result.run = {
         "study": task.study,
         "task_id": task.task_id,
         "algorithm": task.algorithm,
+        "label": task.label,
         "seed": int(task.seed),
         "problem": task.problem.label,
         "objectives": task.problem.to_json(),
@@ -474,13 +570,10 @@ def _run_task(task: Task) -> TaskResult:
         "n_evals": int(counter.n_evals),
         "n_configurations": int(counter.n_configurations),
         **dict(zip(gripper.variable_names, map(float, best_x), strict=True)),
-        "best_cost": best_cost,
-        "fte_design": fte,
-        "fte_min_stroke": fte_min,
-        "fte_mean_stroke": fte_mean,
-        "contact_min_stroke": contact_min,
-        "in_contact_stroke": bool(contact_min >= 0),
-        "feasible": feasible,
+        **summary,
+        "polished": n_evals_polish > 0,
+        "n_evals_polish": int(n_evals_polish),
+        **{f"{k}_unpolished": v for k, v in unpolished.items()},
         "wall_time_s": time.perf_counter() - start,
         "status": status,
         "message": message,

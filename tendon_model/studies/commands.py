@@ -161,6 +161,7 @@ def cmd_study_show(args) -> int:
         "runs": [
             {
                 "algorithm": r.algorithm,
+                "label": r.label,
                 "objectives": list(r.problem.objectives),
                 "constraints": [c.to_dict() for c in r.problem.constraints],
                 "budget": r.budget,

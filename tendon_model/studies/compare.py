@@ -26,6 +26,7 @@ from ..stroke import stroke_metrics
 from .algorithms import initial_point
 from .config import LOCAL_ALGORITHMS
 from .storage import (
+    UNPOLISHED_COLUMNS,
     check_one_version,
     common_gripper,
     default_studies,
@@ -91,10 +92,12 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     rows, hashes = [], []
     for name, (runs, gens, meta, _) in loaded.items():
         hashes.append(meta.get("tendon.study_sha256", "unknown"))
-        algos = sorted(runs["algorithm"].unique(), key=lambda a: _ALGO_ORDER.index(a) if a in _ALGO_ORDER else 99)
-        for algo in algos:
-            r = runs[runs["algorithm"] == algo]
-            g = gens[gens["algorithm"] == algo]
+        runs, gens = _with_labels(runs), _with_labels(gens)
+        labels = runs.drop_duplicates("label")[["label", "algorithm"]]
+        order = sorted(labels.itertuples(index=False), key=lambda t: (_order(t.algorithm), t.label))
+        for algo, method in ((t.label, t.algorithm) for t in order):
+            r = runs[runs["label"] == algo]
+            g = gens[gens["label"] == algo]
             ok = r[r["status"] == "ok"]
             fte = ok["fte_design"]
             inc = ok[ok["in_contact_stroke"]]
@@ -102,6 +105,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 "kind": "algorithm",
                 "study": name,
                 "algorithm": algo,
+                "method": method,
                 "n_runs": len(r),
                 "n_failed": int((r["status"] != "ok").sum()),
                 "budget": int(r["budget"].max()),
@@ -122,6 +126,9 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
                 row[f"reached_{k}_share"] = float(hits.notna().mean())
             row["wall_time_median_s"] = float(r["wall_time_s"].median())
             row.update(_objective_summary(r, ok))
+            row["_quality"] = _quality(ok)
+            row["_quality_unpolished"] = _quality(ok, unpolished=True)
+            row["n_polished"] = int(ok["polished"].sum()) if "polished" in ok else 0
             design = r.loc[ok["fte_design"].idxmax()] if len(ok) else None
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
@@ -154,8 +161,83 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
             }
         )
     frame = pd.DataFrame(rows)
+    frame = _success_rates(frame)
     frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
     return frame
+
+
+def _order(algorithm: str) -> int:
+    return _ALGO_ORDER.index(algorithm) if algorithm in _ALGO_ORDER else 99
+
+
+def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
+    """Results from before run labels (one run per algorithm) get their algorithm as label."""
+    if "label" not in frame:
+        return frame.assign(label=frame["algorithm"])
+    return frame.assign(label=frame["label"].where(frame["label"].notna(), frame["algorithm"]))
+
+
+SUCCESS_TOLERANCE = 0.001
+"""A run succeeds when its best design is within 0.1 % of the best any run of the same problem
+(objectives and constraints) found, for the same gripper (issue 10)."""
+
+
+def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[float]]:
+    """Per run, the figure success is judged on, larger is better, NaN where the run does not count.
+
+    Paper cost: the FTE at the design configuration, for designs that keep contact over the whole
+    stroke (the paper's aim; its soft constraints do not guarantee that). Any other single objective:
+    its value (natural form, negated if minimised) for designs that satisfy every hard constraint.
+    Multi-objective runs: the FTE of their best paper-cost design, as for the paper cost.
+    """
+    if not len(ok):
+        return "", []
+
+    def col(c):  # results from before the polish have no *_unpolished columns: nothing was polished
+        return UNPOLISHED_COLUMNS[c] if unpolished and UNPOLISHED_COLUMNS[c] in ok else c
+
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    key = json.dumps(spec, sort_keys=True)
+    if name == "paper_cost" or len(spec["objectives"]) > 1:
+        keep = ok[col("in_contact_stroke")].astype(bool).to_numpy()
+        values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
+        return json.dumps({"objectives": ["paper_cost"], "constraints": []}, sort_keys=True), list(values)
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None:
+        return key, [math.nan] * len(ok)
+    sign = -1.0 if OBJECTIVES[name][0] == "min" else 1.0
+    keep = ok[col("feasible")].astype(bool).to_numpy()
+    return key, list(np.where(keep, sign * ok[col(column)].to_numpy(dtype=float), np.nan))
+
+
+def _success_rates(frame: pd.DataFrame) -> pd.DataFrame:
+    """Fill ``success_ref``, ``n_success`` and ``n_success_unpolished`` of the algorithm rows: the
+    runs within :data:`SUCCESS_TOLERANCE` of the best figure any run of the same problem reached."""
+    if "_quality" not in frame:
+        return frame
+    algos = frame["kind"] == "algorithm"
+    best: dict[str, float] = {}
+    for q in list(frame.loc[algos, "_quality"]) + list(frame.loc[algos, "_quality_unpolished"]):
+        key, values = q
+        finite = [v for v in values if math.isfinite(v)]
+        if finite:
+            best[key] = max(best.get(key, -math.inf), max(finite))
+    for column in ("success_ref", "success_threshold", "n_success", "n_success_unpolished"):
+        frame[column] = math.nan
+    for i in frame.index[algos]:
+        for column, (key, values) in (
+            ("n_success", frame.at[i, "_quality"]),
+            ("n_success_unpolished", frame.at[i, "_quality_unpolished"]),
+        ):
+            if key not in best:
+                continue
+            ref = best[key]
+            threshold = ref - SUCCESS_TOLERANCE * abs(ref)
+            frame.at[i, column] = float(sum(v >= threshold for v in values if math.isfinite(v)))
+            frame.at[i, "success_ref"] = ref
+            frame.at[i, "success_threshold"] = threshold
+    return frame.drop(columns=["_quality", "_quality_unpolished"])
 
 
 # objective -> the runs column holding the best design's value of it (natural form)
@@ -232,6 +314,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"| {_fmt(r.fte_worst)} | {_fmt(r.fte_best_in_contact)} | {r.share_in_contact:.0%} "
             f"| {r.n_evals_median:.0f} | {r.wall_time_median_s:.2f} |"
         )
+    lines += _success_markdown(a)
     lines += [
         "",
         "## What each study optimised, over the whole stroke",
@@ -285,8 +368,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         )
     # plain answers
     lines += ["", "## Answers", ""]
-    glob = a[~a["algorithm"].isin(LOCAL_ALGORITHMS)]
-    local = a[a["algorithm"].isin(LOCAL_ALGORITHMS)]
+    glob = a[~a["method"].isin(LOCAL_ALGORITHMS)]
+    local = a[a["method"].isin(LOCAL_ALGORITHMS)]
     g_best = glob["fte_best_in_contact"].max() if len(glob) else math.nan
     l_best = local["fte_best_in_contact"].max() if len(local) else math.nan
     if math.isfinite(g_best) and math.isfinite(l_best):
@@ -335,6 +418,34 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             )
     lines += _stroke_answers(a, refs, gripper)
     return "\n".join(lines) + "\n"
+
+
+def _success_markdown(a: pd.DataFrame) -> list[str]:
+    if "n_success" not in a or a["n_success"].isna().all():
+        return []
+    lines = [
+        "",
+        "## Success rates, with and without the polish",
+        "",
+        f"A run succeeds when its best design is within {100 * SUCCESS_TOLERANCE:g} % of the best design any run "
+        "of the same problem found in these studies (the reference): for the paper cost, the FTE at the design "
+        "configuration of a design that keeps contact over the whole stroke; for other objectives, the objective "
+        "of a design that satisfies every hard constraint. *Before polish*: the run's best design when its global "
+        "phase ended (with the polish on, that phase had the budget less the polish's share); runs without a polish "
+        "count the same design twice.",
+        "",
+        "| study | algorithm | runs | success | before polish | polished runs | reference | threshold |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        if not math.isfinite(r.n_success):
+            continue
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.n_success)}/{r.n_runs} "
+            f"| {int(r.n_success_unpolished)}/{r.n_runs} | {int(r.n_polished)} | {_fmt(abs(r.success_ref))} "
+            f"| {_fmt(abs(r.success_threshold))} |"
+        )
+    return lines
 
 
 def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:

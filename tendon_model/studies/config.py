@@ -18,7 +18,9 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
     # list = [1, 2, 3]          # ... or an explicit list of seeds
 
     [[run]]
-    algorithm = "ga"            # ga, cmaes, de, nsga2, slsqp, slsqp-multistart
+    algorithm = "ga"            # ga, cmaes, de, scipy-de, nsga2, nsga3, slsqp, slsqp-multistart
+    # label = "ga-pop60"        # optional, default the algorithm: names the run's tasks and rows, so
+                                # that one study can run an algorithm under several settings
     options = { pop_size = 60 } # algorithm options (see ALGORITHM_OPTIONS)
     # problem = "single"        # per-run override
     # budget = 3000             # per-run override
@@ -69,6 +71,7 @@ __all__ = [
     "MAX_POP_SIZE",
     "LOCAL_ALGORITHMS",
     "MULTI_OBJECTIVE_ALGORITHMS",
+    "POLISHED_ALGORITHMS",
 ]
 
 PROBLEMS = {"single": ("paper_cost",), "bi": ("fte", "contact_margin_ends")}
@@ -96,18 +99,38 @@ DE_VARIANTS = tuple(
 )
 """pymoo's DE variants: ``DE/selection/number of differences/crossover``."""
 
+_POLISH = {"polish": (bool, True), "polish_share": (float, 0.1)}
+"""The polish options of every global method (see ``ALGORITHM_OPTIONS``' notes)."""
+
+POLISHED_ALGORITHMS = ("ga", "de", "cmaes", "scipy-de", "nsga2")
+"""Global methods that end, by default, with a bounded SLSQP refinement of their best design."""
+
 # name -> {option: (type, default)}; type is int, float, bool, str, or a tuple of allowed strings.
 ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
-    "ga": {"pop_size": (int, 50), "eliminate_duplicates": (bool, True)},
-    "de": {"pop_size": (int, 40), "variant": (DE_VARIANTS, "DE/rand/1/bin"), "CR": (float, 0.7), "F": (float, 0.6)},
+    "ga": {
+        "pop_size": (int, 50),
+        "eliminate_duplicates": (bool, True),
+        "crossover_eta": (float, 15.0),
+        "crossover_prob_var": (float, 0.5),
+        "mutation_eta": (float, 20.0),
+        **_POLISH,
+    },
+    "de": {
+        "pop_size": (int, 40),
+        "variant": (DE_VARIANTS, "DE/rand/1/bin"),
+        "CR": (float, 0.7),
+        "F": (float, 0.6),
+        **_POLISH,
+    },
     "cmaes": {
         "sigma": (float, 0.25),
         "pop_size": (int, 0),
         "restarts": (int, 4),
         "x0": (("random", "initial"), "random"),
         "penalty": (float, 1000.0),
+        **_POLISH,
     },
-    "nsga2": {"pop_size": (int, 60)},
+    "nsga2": {"pop_size": (int, 60), **_POLISH},
     "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
     "scipy-de": {
         "popsize": (int, 5),
@@ -118,6 +141,7 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
         "mutation": (float, 0.5),
         "recombination": (float, 0.7),
         "penalty": (float, 1000.0),
+        **_POLISH,
     },
     "slsqp": {"ftol": (float, 1e-10), "maxiter": (int, 500), "objective": (("cost", "log-cost"), "cost")},
     "slsqp-multistart": {
@@ -137,7 +161,15 @@ constraints it minimises ``F + penalty * sum(max(G, 0))`` (G in mm for contact c
 instead, and the run says so; ``scipy-de.penalty`` the same for scipy's DE. ``nsga3.partitions``:
 Das-Dennis reference directions. ``scipy-de``: ``scipy.optimize.differential_evolution``,
 vectorized (one model call per generation), ``tol = 0`` and ``polish = False`` so that the
-evaluation budget alone stops it, seeded, population ``popsize`` times the number of variables."""
+evaluation budget alone stops it, seeded, population ``popsize`` times the number of variables.
+
+``polish`` (every global method, default on): the run ends with SLSQP from its best design
+(:mod:`~tendon_model.studies.algorithms`, the problem's hard constraints as SLSQP constraints),
+counted in the same budget, as scipy's ``differential_evolution(polish=True)`` does: the global
+phase gets the budget less ``polish_share`` of it, SLSQP whatever is left. NSGA-II polishes its
+front member with the lowest paper cost, on the paper cost; its front stays as found. The run
+records the best before and after. ``ga.crossover_eta``, ``ga.crossover_prob_var`` (SBX's
+per-variable probability) and ``ga.mutation_eta`` (PM) are pymoo's defaults unless set."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
@@ -159,15 +191,20 @@ OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "recombination": (0.0, 1.0, "a number in [0, 1]"),
     "sigma": (0.0, 1.0, "a number in (0, 1] (a share of the bounds' width)"),
     "ftol": (0.0, 1.0, "a number in (0, 1)"),
+    "polish_share": (0.0, 1.0, "a number in (0, 1) (the share of the budget kept for polishing)"),
+    "crossover_eta": (0.0, 1000.0, "a number in (0, 1000]"),
+    "crossover_prob_var": (0.0, 1.0, "a number in [0, 1]"),
+    "mutation_eta": (0.0, 1000.0, "a number in (0, 1000]"),
     "CR": (0.0, 1.0, "a number in [0, 1]"),
     "F": (0.0, 2.0, "a number in (0, 2]"),
 }
-_OPEN_LOW = {"sigma", "ftol", "F", "penalty", "mutation"}  # 0 itself not allowed
-_OPEN_HIGH = {"ftol"}
+_OPEN_LOW = {"sigma", "ftol", "F", "penalty", "mutation", "polish_share", "crossover_eta", "mutation_eta"}
+_OPEN_HIGH = {"ftol", "polish_share"}  # 0 / 1 themselves not allowed
 
 _DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
 _TOP_KEYS = {"name", "description", "gripper", "q", "problem", "objectives", "constraints", "budget", "seeds", "run"}
-_RUN_KEYS = {"algorithm", "options", "problem", "objectives", "constraints", "budget"}
+_RUN_KEYS = {"algorithm", "label", "options", "problem", "objectives", "constraints", "budget"}
+_LABEL_CHARS = set("abcdefghijklmnopqrstuvwxyz0123456789_.-")
 _SEED_KEYS = {"root", "count", "list"}
 
 
@@ -177,12 +214,17 @@ class StudyError(ValueError):
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One ``[[run]]`` table: an algorithm with its options (defaults filled in)."""
+    """One ``[[run]]`` table: an algorithm with its options (defaults filled in), under its label."""
 
     algorithm: str
     options: dict
     problem: ProblemSpec
     budget: int
+    label: str = ""
+
+    def __post_init__(self):
+        if not self.label:
+            object.__setattr__(self, "label", self.algorithm)
 
     @property
     def options_json(self) -> str:
@@ -191,7 +233,11 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class Task:
-    """One (algorithm, seed) run of a study: the unit of work and of storage."""
+    """One (run, seed) of a study: the unit of work and of storage.
+
+    ``label`` names the ``[[run]]`` (default: its algorithm); the random streams depend on the
+    algorithm and the seed only, so runs of one algorithm under several labels (a tuning study)
+    share their random numbers (common random numbers)."""
 
     study: str
     algorithm: str
@@ -200,10 +246,15 @@ class Task:
     problem: ProblemSpec
     gripper: Gripper
     budget: int
+    label: str = ""
+
+    def __post_init__(self):
+        if not self.label:
+            object.__setattr__(self, "label", self.algorithm)
 
     @property
     def task_id(self) -> str:
-        return f"{self.algorithm}-{self.seed}"
+        return f"{self.label}-{self.seed}"
 
 
 @dataclass(frozen=True)
@@ -223,7 +274,7 @@ class Study:
     def tasks(self) -> list[Task]:
         """Every (algorithm, seed) task, in file order: runs, then seeds."""
         return [
-            Task(self.name, r.algorithm, s, r.options, r.problem, self.gripper, r.budget)
+            Task(self.name, r.algorithm, s, r.options, r.problem, self.gripper, r.budget, r.label)
             for r in self.runs
             for s in self.seeds
         ]
@@ -383,6 +434,18 @@ def _check_algorithm_takes(where: str, index: int, algorithm: str, problem: Prob
         )
 
 
+def _label(where: str, index: int, label) -> str:
+    key = f"run[{index}].label"
+    if not isinstance(label, str) or not label or not set(label) <= _LABEL_CHARS or label[0] in ".-":
+        raise StudyError(
+            f"{where}: key `{key}` must be a name of lowercase letters, digits, '_', '.' and '-' (not starting "
+            f"with '.' or '-'; it names the run's result files); got {label!r}"
+        )
+    if len(label) > 64:
+        raise StudyError(f"{where}: key `{key}` may have at most 64 characters; got {len(label)}")
+    return label
+
+
 def _options(where: str, index: int, algorithm: str, options) -> dict:
     key = f"run[{index}].options"
     if not isinstance(options, dict):
@@ -471,9 +534,13 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
             raise StudyError(
                 f"{where}: key `run[{i}].algorithm` must be one of {', '.join(ALGORITHMS)}; got {algorithm!r}"
             )
-        if algorithm in seen:
-            raise StudyError(f"{where}: key `run[{i}].algorithm`: `{algorithm}` appears twice (task ids would clash)")
-        seen.add(algorithm)
+        label = _label(where, i, run.get("label", algorithm))
+        if label in seen:
+            raise StudyError(
+                f"{where}: run[{i}] label `{label}` appears twice (task ids would clash): give each run of one "
+                "algorithm its own `label`"
+            )
+        seen.add(label)
         options = _options(where, i, algorithm, run.get("options", {}))
         problem = _problem_keys(where, f"run[{i}].", run, gripper)
         if problem is None:
@@ -482,7 +549,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
             problem = ProblemSpec(PROBLEMS[_DEFAULT_PROBLEM.get(algorithm, "single")])
         _check_algorithm_takes(where, i, algorithm, problem)
         run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
-        runs.append(RunSpec(algorithm, options, problem, run_budget))
+        runs.append(RunSpec(algorithm, options, problem, run_budget, label))
     if len(runs) * len(seeds) > MAX_TASKS:
         raise StudyError(
             f"{where}: {len(runs)} runs x {len(seeds)} seeds = {len(runs) * len(seeds)} tasks; the limit is {MAX_TASKS}"

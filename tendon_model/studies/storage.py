@@ -41,12 +41,20 @@ __all__ = [
     "ASSEMBLED_TABLES",
     "check_one_version",
     "common_gripper",
+    "UNPOLISHED_COLUMNS",
 ]
 
-_KEY = ["study", "task_id", "algorithm", "seed"]
+_KEY = ["study", "task_id", "algorithm", "label", "seed"]
 _RUN_HEAD = _KEY + ["problem", "objectives", "gripper", "options", "budget", "n_evals", "n_configurations"]
 _RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
-_RUN_TAIL += ["in_contact_stroke", "feasible", "wall_time_s", "status", "message"]
+_RUN_TAIL += ["in_contact_stroke", "feasible"]
+# the best design before the polish (the same as the final one where no polish ran)
+_UNPOLISHED = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
+_UNPOLISHED += ["in_contact_stroke", "feasible"]
+UNPOLISHED_COLUMNS = {c: f"{c}_unpolished" for c in _UNPOLISHED}
+"""Run column -> the column holding the same figure for the best design before the polish."""
+_RUN_TAIL += ["polished", "n_evals_polish", *UNPOLISHED_COLUMNS.values()]
+_RUN_TAIL += ["wall_time_s", "status", "message"]
 GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte", "best_objective", "n_feasible"]
 
 
@@ -68,8 +76,9 @@ def result_columns(kind: str, gripper: Gripper) -> list[str]:
     return {"runs": run_columns, "pareto": pareto_columns}.get(kind, lambda g: GENERATION_COLUMNS)(gripper)
 
 
-_INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible"}
-_STR_COLUMNS = {"study", "task_id", "algorithm", "problem", "objectives", "gripper", "options", "status", "message"}
+_INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible", "n_evals_polish"}
+_BOOL_COLUMNS = {"in_contact_stroke", "feasible", "polished", "in_contact_stroke_unpolished", "feasible_unpolished"}
+_STR_COLUMNS = {"study", "task_id", "algorithm", "label", "problem", "objectives", "gripper", "options", "status", "message"}
 _PART_GENERATIONS = "tendon.part.generations"
 _PART_PARETO = "tendon.part.pareto"
 
@@ -247,7 +256,7 @@ def _typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
             frame[c] = frame[c].astype("int64")
         elif c in _STR_COLUMNS:
             frame[c] = frame[c].astype(str)
-        elif c in ("in_contact_stroke", "feasible"):
+        elif c in _BOOL_COLUMNS:
             frame[c] = frame[c].astype(bool)
         else:
             frame[c] = frame[c].astype("float64")
