@@ -78,7 +78,8 @@ def result_columns(kind: str, gripper: Gripper) -> list[str]:
 
 _INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible", "n_evals_polish"}
 _BOOL_COLUMNS = {"in_contact_stroke", "feasible", "polished", "in_contact_stroke_unpolished", "feasible_unpolished"}
-_STR_COLUMNS = {"study", "task_id", "algorithm", "label", "problem", "objectives", "gripper", "options", "status", "message"}
+_STR_COLUMNS = {"study", "task_id", "algorithm", "label", "problem", "objectives", "gripper", "options"}
+_STR_COLUMNS |= {"status", "message"}
 _PART_GENERATIONS = "tendon.part.generations"
 _PART_PARETO = "tendon.part.pareto"
 
