@@ -50,7 +50,7 @@ SOURCES := $(shell find tendon_model -name '*.py')
 
 .DEFAULT_GOAL := help
 .PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
-        study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx studies compare plots \
+        study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning studies compare plots \
         report clean
 
 help: ## Show this help
@@ -79,9 +79,10 @@ lint: $(VENV_STAMP) ## Check style with ruff
 calibrate: $(VENV_STAMP) ## Fit the two undisclosed parameters to the paper's efficiencies
 	$(TENDON) calibrate
 
-bench: $(VENV_STAMP) ## Throughput of the model and of the study runner
+BASELINE ?= 336eadf
+bench: $(VENV_STAMP) ## Model latency and throughput; studies against scipy's DE and against BASELINE (a commit)
 	$(PY) benchmarks/bench_model.py
-	$(PY) benchmarks/bench_studies.py
+	$(PY) benchmarks/bench_studies.py --baseline $(call q,$(BASELINE))
 
 # --- the results pipeline: file targets ---------------------------------------------------
 
@@ -91,7 +92,7 @@ $(R)/%/runs.parquet: studies/%.toml $(SOURCES) | $(VENV_STAMP)
 $(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) reproduce --results $(RES)
 
-SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx
+SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx tuning
 SHIPPED_RUNS := $(foreach s,$(SHIPPED_STUDIES),$(R)/$(s)/runs.parquet)
 
 $(R)/compare.md: $(SHIPPED_RUNS) $(SOURCES) | $(VENV_STAMP)
@@ -117,7 +118,7 @@ study-nsga2: $(R)/nsga2/runs.parquet ## Run the NSGA-II study (FTE vs stroke-con
 
 study-local: $(R)/local/runs.parquet ## Run the SLSQP baseline (single start and multistart) into results/local/
 
-studies: $(SHIPPED_RUNS) ## Run the shipped studies (all, stroke, radii, pareto-stroke, three-phalanx) into results/
+studies: $(SHIPPED_RUNS) ## Run the shipped studies (all, stroke, radii, pareto-stroke, three-phalanx, tuning) into results/
 
 study-all: $(R)/all/runs.parquet ## Run every algorithm on the paper's cost (studies/all.toml) into results/all/
 
@@ -128,6 +129,8 @@ study-radii: $(R)/radii/runs.parquet ## Pins and pulley radii with a radius rati
 study-pareto-stroke: $(R)/pareto-stroke/runs.parquet ## NSGA-II / NSGA-III on whole-stroke objectives
 
 study-three-phalanx: $(R)/three-phalanx/runs.parquet ## The three-phalanx finger over its whole stroke
+
+study-tuning: $(R)/tuning/runs.parquet ## The tuning study behind the shipped settings (GA, DE, CMA-ES, scipy-de; two problems)
 
 compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed): results/compare.{md,parquet}
 

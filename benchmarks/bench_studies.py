@@ -1,20 +1,24 @@
-"""Throughput of the study runner: `tendon study run studies/ga.toml` with --jobs 1 and 2.
+"""The studies' speed, measured side by side in one run (issue 10). No asserts: numbers to read.
 
-Prints, from one invocation:
+1. **Race against scipy's DE.** On the paper's problem (F(p), Eq. 12) at 10,000 evaluations, the
+   10 seeds of ``studies/all.toml``, one core, in this process: each single-objective global method
+   of ``all.toml`` (its settings, polish included) and scipy's ``differential_evolution`` called as a
+   user would without this tool (vectorized, popsize 40, tol 0, no polish, on ``paper_cost``). Per
+   method: runs reaching FTE >= 0.748 with contact kept over the whole stroke, median FTE, median
+   wall time per run and its ratio to scipy's.
+2. **Where a run's time goes.** For the same runs: the share spent in the model (the counter's
+   model calls) versus the optimiser (pymoo / scipy / cma bookkeeping and our glue).
+3. **A whole study.** ``tendon study run`` of ``studies/all.toml`` with ``--jobs 2`` in a fresh
+   process, end to end; with ``--baseline COMMIT``, the same study file of that commit run by that
+   commit's code (``git archive``, same interpreter and packages) and by today's, in this run.
 
-* wall time of the GA study end to end (a fresh `tendon` process, as `make study-ga` runs it)
-  with --jobs 1 and --jobs 2, median of 3 repetitions each (interleaved), the throughput in
-  model evaluations per second, and the parallel speed-up;
-* for one task of each algorithm (the GA study's budget): the share of the run's time spent
-  in model evaluations (the problem's `_evaluate` / the SLSQP objective) versus the
-  optimiser's own bookkeeping.
-
-Usage: ``python benchmarks/bench_studies.py [--reps 3] [--study studies/ga.toml]``. No asserts.
+Usage: ``python benchmarks/bench_studies.py [--seeds 10] [--reps 1] [--baseline 336eadf]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import statistics
 import subprocess
@@ -23,86 +27,142 @@ import tempfile
 import time
 from pathlib import Path
 
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
-TENDON = [sys.executable, "-c", "import sys; from tendon_model.cli import main; sys.exit(main())"]
+TARGET = 0.748
 
 
-def run_cli(study: Path, jobs: int) -> tuple[float, float]:
-    """End-to-end and runner-internal wall time of one fresh `tendon study run`."""
+def race(n_seeds: int):
+    from scipy.optimize import differential_evolution
+
+    from tendon_model import paper_cost
+    from tendon_model.studies.algorithms import run_task
+    from tendon_model.studies.config import load_study
+
+    study = load_study(ROOT / "studies" / "all.toml")
+    seeds = study.seeds[:n_seeds]
+    g = study.gripper
+    rows = []
+    for run in study.runs:
+        if run.algorithm not in ("ga", "de", "cmaes", "scipy-de"):
+            continue
+        results = []
+        for task in (t for t in study.tasks() if t.label == run.label and t.seed in seeds):
+            r = run_task(task)
+            results.append((r.run, r.model_time))
+        ok = [x["fte_design"] >= TARGET and x["in_contact_stroke"] for x, _ in results]
+        rows.append(
+            {
+                "method": f"{run.label} (ours)",
+                "success": sum(ok),
+                "runs": len(results),
+                "fte_median": statistics.median(x["fte_design"] for x, _ in results),
+                "wall": statistics.median(x["wall_time_s"] for x, _ in results),
+                "model_share": statistics.median(m / x["wall_time_s"] for x, m in results),
+            }
+        )
+    # scipy as a user calls it: popsize 40 x 8 variables = 320 per generation, 31 generations ~ 10,000
+    from tendon_model import design_objectives, stroke_metrics
+
+    bounds = list(zip(g.lower, g.upper, strict=True))
+    out = []
+    for seed in seeds:
+        model = [0.0]
+
+        def f(X, model=model):
+            start = time.perf_counter()
+            value = paper_cost(g, np.asarray(X).T)
+            model[0] += time.perf_counter() - start
+            return value
+
+        start = time.perf_counter()
+        with np.errstate(over="ignore", invalid="ignore"):
+            res = differential_evolution(
+                f, bounds, popsize=40, tol=0, maxiter=30, polish=False, vectorized=True, updating="deferred", rng=seed
+            )
+        wall = time.perf_counter() - start
+        obj_fte = float(design_objectives(g, res.x).fte)
+        keeps = float(stroke_metrics(g, res.x).contact_min) >= 0
+        out.append((obj_fte, keeps, wall, model[0] / wall, res.nfev))
+    rows.append(
+        {
+            "method": "scipy differential_evolution (popsize 40, tol 0)",
+            "success": sum(f >= TARGET and k for f, k, *_ in out),
+            "runs": len(out),
+            "fte_median": statistics.median(f for f, *_ in out),
+            "wall": statistics.median(w for _, _, w, *_ in out),
+            "model_share": statistics.median(s for *_, s, _ in out),
+            "nfev": int(statistics.median(n for *_, n in out)),
+        }
+    )
+    return rows
+
+
+def run_cli(study: Path, jobs: int, code: Path | None = None) -> float:
+    """Wall time of one fresh ``tendon study run`` (of ``code``'s package if given)."""
+    env = dict(os.environ)
+    if code is not None:
+        env["PYTHONPATH"] = str(code)
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        out = subprocess.run(
-            [*TENDON, "study", "run", str(study), "--results", tmp, "--jobs", str(jobs), "--quiet"],
+        subprocess.run(
+            [sys.executable, "-m", "tendon_model", "study", "run", str(study), "--results", tmp, "--jobs", str(jobs)],
             capture_output=True,
             text=True,
             check=True,
+            env=env,
+            cwd=str(code or ROOT),
         )
-        total = time.perf_counter() - start
-    inner = re.search(r", ([0-9.]+) s -> ", out.stdout)
-    return total, float(inner.group(1)) if inner else float("nan")
-
-
-def model_shares(study_path: Path) -> list[tuple[str, int, float, float]]:
-    import numpy as np
-
-    from tendon_model.studies.algorithms import run_task
-    from tendon_model.studies.config import ALGORITHM_OPTIONS, Task, load_study
-
-    study = load_study(study_path)
-    budget = study.runs[0].budget
-    rows = []
-    for algorithm, schema in ALGORITHM_OPTIONS.items():
-        opts = {k: v for k, (_, v) in schema.items()}
-        if algorithm == study.runs[0].algorithm:
-            opts.update(study.runs[0].options)
-        task = Task(
-            "bench",
-            algorithm,
-            study.seeds[0],
-            opts,
-            "bi" if algorithm == "nsga2" else "single",
-            study.gripper,
-            budget,
-        )
-        result = run_task(task)
-        wall = result.run["wall_time_s"]
-        rows.append((algorithm, result.run["n_evals"], wall, result.model_time / wall))
-    _ = np
-    return rows
+        return time.perf_counter() - start
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--study", type=Path, default=ROOT / "studies" / "ga.toml")
-    parser.add_argument("--reps", type=int, default=3)
+    parser.add_argument("--seeds", type=int, default=10, help="seeds of all.toml in the race (default 10)")
+    parser.add_argument("--reps", type=int, default=1, help="repetitions of the whole-study timing (default 1)")
+    parser.add_argument("--baseline", default="", help="a commit whose all.toml and code to time beside today's")
     args = parser.parse_args(argv)
 
-    from tendon_model.studies.config import load_study
+    print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
+    print(f"   {'method':48s} {'FTE>=0.748+contact':>18s} {'median FTE':>10s} {'wall/run':>9s} {'vs scipy':>8s}")
+    rows = race(args.seeds)
+    scipy_wall = rows[-1]["wall"]
+    for r in rows:
+        print(
+            f"   {r['method']:48s} {r['success']:>9d}/{r['runs']:<8d} {r['fte_median']:10.4f} {r['wall']:8.3f}s "
+            f"{r['wall'] / scipy_wall:7.2f}x"
+        )
+    good = [r for r in rows[:-1] if r["success"] >= 0.9 * r["runs"]]
+    if good:
+        best = min(good, key=lambda r: r["wall"])
+        print(
+            f"   fastest of ours with >= 90 % successes: {best['method']}, {best['wall']:.3f} s per run = "
+            f"{best['wall'] / scipy_wall:.2f}x scipy's DE ({rows[-1]['success']}/{rows[-1]['runs']} successes)"
+        )
+    print("2. share of a run's wall time in the model (median over the seeds); the rest is the optimiser's:")
+    for r in rows:
+        print(f"   {r['method']:48s} model {r['model_share']:6.1%}   optimiser and glue {1 - r['model_share']:6.1%}")
 
-    study = load_study(args.study)
-    n_evals = sum(t.budget for t in study.tasks())
-    print(f"study {study.name}: {len(study.tasks())} tasks, {n_evals} model evaluations in all")
-    times = {1: [], 2: []}
-    for _ in range(args.reps):
-        for jobs in (1, 2):
-            times[jobs].append(run_cli(args.study, jobs))
-    med = {j: (statistics.median(t for t, _ in v), statistics.median(i for _, i in v)) for j, v in times.items()}
-    for jobs in (1, 2):
-        total, inner = med[jobs]
-        print(
-            f"  --jobs {jobs}: {total:6.2f} s end to end (runner {inner:6.2f} s), "
-            f"{n_evals / total:8.0f} evaluations/s end to end; median of {args.reps}"
-        )
-    print(
-        f"  speed-up --jobs 2 over --jobs 1: {med[1][0] / med[2][0]:.2f}x end to end, "
-        f"{med[1][1] / med[2][1]:.2f}x runner only"
-    )
-    print("one task per algorithm (budget of the study; time in the model vs the optimiser's bookkeeping):")
-    for algorithm, n, wall, share in model_shares(args.study):
-        print(
-            f"  {algorithm:17s} {n:6d} evals  {wall:6.2f} s  {n / wall:8.0f} evals/s  "
-            f"model {share:5.1%}  optimiser {1 - share:5.1%}"
-        )
+    print(f"3. tendon study run studies/all.toml --jobs 2, fresh process, median of {args.reps}:")
+    now = statistics.median(run_cli(ROOT / "studies" / "all.toml", 2) for _ in range(args.reps))
+    print(f"   today's all.toml, today's code: {now:7.2f} s")
+    if args.baseline:
+        with tempfile.TemporaryDirectory() as tmp:
+            old = Path(tmp) / "baseline"
+            old.mkdir()
+            archive = subprocess.run(
+                ["git", "-C", str(ROOT), "archive", args.baseline], capture_output=True, check=True
+            )
+            subprocess.run(["tar", "-x", "-C", str(old)], input=archive.stdout, check=True)
+            study = old / "studies" / "all.toml"
+            base = statistics.median(run_cli(study, 2, code=old) for _ in range(args.reps))
+            today = statistics.median(run_cli(study, 2) for _ in range(args.reps))
+            n_runs = len(re.findall(r"^\[\[run\]\]", study.read_text(), flags=re.M))
+            print(f"   {args.baseline}'s all.toml ({n_runs} algorithms), {args.baseline}'s code: {base:7.2f} s")
+            print(f"   {args.baseline}'s all.toml, today's code: {today:7.2f} s  ->  {base / today:.2f}x faster")
     return 0
 
 

@@ -306,7 +306,7 @@ def test_compare_with_a_space_in_results(repo, venv, tmp_path, name):
     proc = make(repo, "compare", f"RESULTS={results}", venv=venv)
     assert proc.returncode == 0, proc.stderr
     assert logged(tmp_path)[-1] == [
-        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx"
+        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx,tuning"
     ]  # fmt: skip
     assert (results / "compare.md").is_file() and (results / "all" / "runs.parquet").is_file()
     assert not (tmp_path / name.split()[0]).exists()  # no stray folder named after the first word
@@ -325,7 +325,7 @@ def test_venv_path_with_a_space(repo, tmp_path):
 # The pipeline
 # --------------------------------------------------------------------------------------------
 
-SHIPPED = ["study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx"]
+SHIPPED = ["study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx", "study tuning"]
 PIPELINE = ["reproduce", *SHIPPED, "compare", "plot", "report"]
 
 

@@ -80,10 +80,16 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
         from pymoo.operators.mutation.pm import PM
         from pymoo.operators.sampling.rnd import FloatRandomSampling
 
+        if opts["crossover"] == "de":
+            from pymoo.operators.crossover.dex import DEX
+
+            crossover = DEX(F=opts["crossover_F"], CR=opts["crossover_CR"])
+        else:
+            crossover = SBX(eta=opts["crossover_eta"], prob_var=opts["crossover_prob_var"])
         return GA(
             pop_size=opts["pop_size"],
             sampling=FloatRandomSampling(),
-            crossover=SBX(eta=opts["crossover_eta"], prob_var=opts["crossover_prob_var"]),
+            crossover=crossover,
             mutation=PM(eta=opts["mutation_eta"]),
             eliminate_duplicates=opts["eliminate_duplicates"],
         )

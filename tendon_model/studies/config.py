@@ -110,6 +110,9 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     "ga": {
         "pop_size": (int, 50),
         "eliminate_duplicates": (bool, True),
+        "crossover": (("de", "sbx"), "de"),
+        "crossover_F": (float, 0.6),
+        "crossover_CR": (float, 0.9),
         "crossover_eta": (float, 15.0),
         "crossover_prob_var": (float, 0.5),
         "mutation_eta": (float, 20.0),
@@ -118,7 +121,7 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     "de": {
         "pop_size": (int, 40),
         "variant": (DE_VARIANTS, "DE/rand/1/bin"),
-        "CR": (float, 0.7),
+        "CR": (float, 0.9),
         "F": (float, 0.6),
         **_POLISH,
     },
@@ -126,14 +129,14 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
         "sigma": (float, 0.25),
         "pop_size": (int, 0),
         "restarts": (int, 4),
-        "x0": (("random", "initial"), "random"),
+        "x0": (("initial", "random"), "initial"),
         "penalty": (float, 1000.0),
         **_POLISH,
     },
     "nsga2": {"pop_size": (int, 60), **_POLISH},
     "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
     "scipy-de": {
-        "popsize": (int, 5),
+        "popsize": (int, 10),
         "strategy": (
             ("best1bin", "rand1bin", "currenttobest1bin", "best2bin", "rand2bin", "randtobest1bin"),
             "best1bin",
@@ -168,8 +171,19 @@ evaluation budget alone stops it, seeded, population ``popsize`` times the numbe
 counted in the same budget, as scipy's ``differential_evolution(polish=True)`` does: the global
 phase gets the budget less ``polish_share`` of it, SLSQP whatever is left. NSGA-II polishes its
 front member with the lowest paper cost, on the paper cost; its front stays as found. The run
-records the best before and after. ``ga.crossover_eta``, ``ga.crossover_prob_var`` (SBX's
-per-variable probability) and ``ga.mutation_eta`` (PM) are pymoo's defaults unless set."""
+records the best before and after.
+
+``ga.crossover``: ``"de"`` (default) is pymoo's differential-evolution crossover (``DEX``, binomial,
+``crossover_F``, ``crossover_CR``) inside the GA's tournament selection, polynomial mutation and
+elitist survival; ``"sbx"`` is pymoo's default GA crossover (SBX, ``crossover_eta``,
+``crossover_prob_var`` its per-variable probability). ``ga.mutation_eta``: PM's eta.
+
+The defaults come from the tuning study (``studies/tuning.toml``, README): on the paper's problem
+at 10,000 evaluations, GA with SBX reached FTE >= 0.7483 with contact in 0 of 10 seeds (the optimum
+lies along a narrow diagonal valley that coordinate-wise operators cannot follow), with the DE
+crossover in 10 of 10; DE with CR 0.9 in 10 of 10 (CR 0.7: 8); CMA-ES from the initial design in
+10 of 10 (random starts: 6, the others stuck in a local minimum of F(p) that loses contact
+mid-stroke); scipy's DE with popsize 10 in 9 of 10 (popsize 5: 8)."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
@@ -194,11 +208,14 @@ OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "polish_share": (0.0, 1.0, "a number in (0, 1) (the share of the budget kept for polishing)"),
     "crossover_eta": (0.0, 1000.0, "a number in (0, 1000]"),
     "crossover_prob_var": (0.0, 1.0, "a number in [0, 1]"),
+    "crossover_F": (0.0, 2.0, "a number in (0, 2]"),
+    "crossover_CR": (0.0, 1.0, "a number in [0, 1]"),
     "mutation_eta": (0.0, 1000.0, "a number in (0, 1000]"),
     "CR": (0.0, 1.0, "a number in [0, 1]"),
     "F": (0.0, 2.0, "a number in (0, 2]"),
 }
 _OPEN_LOW = {"sigma", "ftol", "F", "penalty", "mutation", "polish_share", "crossover_eta", "mutation_eta"}
+_OPEN_LOW |= {"crossover_F"}
 _OPEN_HIGH = {"ftol", "polish_share"}  # 0 / 1 themselves not allowed
 
 _DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
