@@ -136,12 +136,12 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     "nsga2": {"pop_size": (int, 60), **_POLISH},
     "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
     "scipy-de": {
-        "popsize": (int, 10),
+        "popsize": (int, 5),
         "strategy": (
             ("best1bin", "rand1bin", "currenttobest1bin", "best2bin", "rand2bin", "randtobest1bin"),
             "best1bin",
         ),
-        "mutation": (float, 0.5),
+        "mutation": (float, 0.7),
         "recombination": (float, 0.7),
         "penalty": (float, 1000.0),
         **_POLISH,
@@ -183,7 +183,9 @@ at 10,000 evaluations, GA with SBX reached FTE >= 0.7483 with contact in 0 of 10
 lies along a narrow diagonal valley that coordinate-wise operators cannot follow), with the DE
 crossover in 10 of 10; DE with CR 0.9 in 10 of 10 (CR 0.7: 8); CMA-ES from the initial design in
 10 of 10 (random starts: 6, the others stuck in a local minimum of F(p) that loses contact
-mid-stroke); scipy's DE with popsize 10 in 9 of 10 (popsize 5: 8)."""
+mid-stroke); scipy's DE is the most fragile: its best setting found, popsize 5 with mutation 0.7,
+reached the target in 18 of 20 runs over two sets of 10 seeds (mutation 0.5: 17; popsize 10: 15),
+most misses within 0.0002 of the target."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
