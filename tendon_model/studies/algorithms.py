@@ -81,9 +81,9 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
         from pymoo.operators.sampling.rnd import FloatRandomSampling
 
         if opts["crossover"] == "de":
-            from pymoo.operators.crossover.dex import DEX
+            from .operators import SeededDEX
 
-            crossover = DEX(F=opts["crossover_F"], CR=opts["crossover_CR"])
+            crossover = SeededDEX(F=opts["crossover_F"], CR=opts["crossover_CR"])
         else:
             crossover = SBX(eta=opts["crossover_eta"], prob_var=opts["crossover_prob_var"])
         return GA(
