@@ -16,8 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import _evaluate, check_design_values
+from .evaluation import _evaluate_numpy, check_broadcast, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper
+from .plan import as_rows, broadcast_table, gripper_plan, kernels
 from .stroke import stroke_metrics
 from .validation import as_designs, as_q
 
@@ -130,11 +131,51 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     >>> stroke_contact_names(g)[0], round(float(o.stroke_contact[1, 0]), 2)   # the optimum loses P1
     ('P1 at theta1=lower', -2.05)
     """
+    plan = gripper_plan(gripper)
+    designs = as_designs(designs, plan.n_variables)
+    if plan.checks_values:
+        check_design_values(gripper, designs)
+    if q is None:
+        q, q_rows = plan.design_q, plan.design_q_rows
+    else:
+        q = as_q(q, plan.n_joints)
+        check_broadcast(designs, q)
+        q_rows = as_rows(q, plan.n_joints)
+    shape, size, bc = broadcast_table(designs.shape[:-1], q.shape[:-1])
+    m = len(plan.constraints)
+    out = np.empty((3, size))  # FTE, contact margin, cost
+    stroke_contact = np.empty((size, m))
+    valid = np.empty(size, dtype=bool)
+    kernels().model_kernel(
+        plan.ints,
+        plan.floats,
+        as_rows(designs, plan.n_variables),
+        q_rows,
+        bc,
+        out,
+        np.empty((1, plan.n_elements)),  # scratch: one configuration's wraps
+        np.empty((1, plan.n_pulleys)),  # and contacts
+        stroke_contact,
+        valid,
+    )
+    return DesignObjectives(
+        fte=out[0].reshape(shape),
+        stroke_contact=stroke_contact.reshape(shape + (m,)),
+        contact_margin=out[1].reshape(shape),
+        cost=out[2].reshape(shape),
+        valid=valid.reshape(shape),
+    )
+
+
+def _design_objectives_numpy(gripper: Gripper, designs, q=None) -> DesignObjectives:
+    """:func:`design_objectives` by the numpy path (:func:`tendon_model.evaluation._evaluate_numpy`
+    on the design configuration and the soft constraints' configurations, then Eq. 12 in numpy).
+    Not used in production; the tests check the compiled kernel against it."""
     designs = as_designs(designs, gripper.n_variables)
     check_design_values(gripper, designs)
     q = as_q(gripper.design_q if q is None else q, gripper.n_joints)
     configurations = _stroke_configurations(gripper, np.array(q, dtype=float))
-    result = _evaluate(gripper, designs[..., None, :], configurations)
+    result = _evaluate_numpy(gripper, designs[..., None, :], configurations)
     constraints = stroke_contacts(gripper)
     contact = result.contact  # (..., 1 + m, pulleys)
     stroke_contact = np.stack([contact[..., 1 + c, p] for c, (p, _, _) in enumerate(constraints)], axis=-1)

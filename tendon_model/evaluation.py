@@ -15,6 +15,7 @@ import numpy as np
 
 from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
+from .plan import as_rows, broadcast_table, gripper_plan, kernels
 from .route import PARAMETER_LIMITS, Route, parameter_problem
 from .tangents import tangent_normal, tangent_points
 from .validation import as_designs, as_q
@@ -265,17 +266,24 @@ def evaluate(gripper: Gripper, designs, q) -> Evaluation:
     >>> r.fte.shape, r.wrap.shape, r.contact.shape
     ((2, 5, 5), (2, 5, 5, 6), (2, 5, 5, 2))
     """
-    designs = as_designs(designs, gripper.n_variables)
-    check_design_values(gripper, designs)
-    q = as_q(q, gripper.n_joints)
+    plan = gripper_plan(gripper)
+    designs = as_designs(designs, plan.n_variables)
+    if plan.checks_values:
+        check_design_values(gripper, designs)
+    q = as_q(q, plan.n_joints)
+    check_broadcast(designs, q)
+    return _evaluate(gripper, designs, q)
+
+
+def check_broadcast(designs: np.ndarray, q: np.ndarray) -> None:
+    """Raise ValueError unless the leading shapes of ``designs`` and ``q`` broadcast together."""
     try:
-        np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
+        broadcast_table(designs.shape[:-1], q.shape[:-1])
     except ValueError:
         raise ValueError(
             f"`designs` (leading shape {designs.shape[:-1]}) and `q` (leading shape {q.shape[:-1]}) "
             "must broadcast together"
         ) from None
-    return _evaluate(gripper, designs, q)
 
 
 def _limited_targets(gripper: Gripper):
@@ -400,7 +408,7 @@ def _angle(y, x):
 
 
 CHUNK = 16_384
-"""Configurations per block in :func:`_evaluate`: blocks this size keep every temporary
+"""Configurations per block in :func:`_evaluate_numpy`: blocks this size keep every temporary
 array in cache, which is ~20 % faster than one call on 250,000 configurations."""
 
 
@@ -418,8 +426,50 @@ def _route_geometry(gripper: Gripper, designs, q):
     return centres, normals, k
 
 
-def _evaluate(gripper: Gripper, designs, q) -> Evaluation:
-    """Validated inputs -> Evaluation, in blocks of about ``CHUNK`` configurations along axis 0."""
+_UNUSED = np.empty((0, 0))
+"""The kernel's ``stroke_contact`` argument when it evaluates (it never writes it then)."""
+
+
+def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray) -> Evaluation:
+    """Validated float arrays -> Evaluation, by the compiled kernel (:mod:`tendon_model.kernels`).
+
+    The one production path, whatever the number of configurations: each configuration is
+    computed alone, so a result does not depend on the batch it came in.
+    """
+    plan = gripper_plan(gripper)
+    shape, size, bc = broadcast_table(designs.shape[:-1], q.shape[:-1])
+    out = np.empty((1, size))
+    wrap = np.empty((size, plan.n_elements))
+    contact = np.empty((size, plan.n_pulleys))
+    valid = np.empty(size, dtype=bool)
+    kernels().model_kernel(
+        plan.ints,
+        plan.floats,
+        as_rows(designs, plan.n_variables),
+        as_rows(q, plan.n_joints),
+        bc,
+        out,
+        wrap,
+        contact,
+        _UNUSED,
+        valid,
+    )
+    fte = out[0]
+    return Evaluation(
+        fte=fte.reshape(shape),
+        wrap=wrap.reshape(shape + (plan.n_elements,)),
+        contact=contact.reshape(shape + (plan.n_pulleys,)),
+        valid=valid.reshape(shape),
+        names=plan.names,
+        pulley_names=plan.pulley_names,
+        _inputs=(gripper, designs, q),
+    )
+
+
+def _evaluate_numpy(gripper: Gripper, designs, q) -> Evaluation:
+    """The numpy path: validated inputs -> Evaluation, in blocks of about ``CHUNK``
+    configurations along axis 0. Not used in production; the tests check the compiled kernel
+    against it (within 1e-12, NaN where it has NaN)."""
     shape = np.broadcast_shapes(designs.shape[:-1], np.shape(q)[:-1])
     per_row = int(np.prod(shape[1:], dtype=np.int64)) if shape else 1
     rows = max(1, CHUNK // max(per_row, 1))
