@@ -18,7 +18,7 @@ import numpy as np
 
 from .evaluation import _evaluate_numpy, check_broadcast, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper
-from .plan import as_rows, broadcast_table, gripper_plan, kernels
+from .plan import as_rows, broadcast_table, check_values, gripper_plan, kernels
 from .stroke import stroke_metrics
 from .validation import as_designs, as_q
 
@@ -133,8 +133,8 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     """
     plan = gripper_plan(gripper)
     designs = as_designs(designs, plan.n_variables)
-    if plan.checks_values:
-        check_design_values(gripper, designs)
+    rows = as_rows(designs, plan.n_variables)
+    check_values(plan, gripper, designs, rows)
     if q is None:
         q, q_rows = plan.design_q, plan.design_q_rows
     else:
@@ -149,7 +149,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     kernels().model_kernel(
         plan.ints,
         plan.floats,
-        as_rows(designs, plan.n_variables),
+        rows,
         q_rows,
         bc,
         out,

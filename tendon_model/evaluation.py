@@ -15,7 +15,7 @@ import numpy as np
 
 from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
 from .gripper import Gripper
-from .plan import as_rows, broadcast_table, gripper_plan, kernels
+from .plan import as_rows, broadcast_table, check_values, gripper_plan, kernels
 from .route import PARAMETER_LIMITS, Route, parameter_problem
 from .tangents import tangent_normal, tangent_points
 from .validation import as_designs, as_q
@@ -268,11 +268,11 @@ def evaluate(gripper: Gripper, designs, q) -> Evaluation:
     """
     plan = gripper_plan(gripper)
     designs = as_designs(designs, plan.n_variables)
-    if plan.checks_values:
-        check_design_values(gripper, designs)
+    rows = as_rows(designs, plan.n_variables)
+    check_values(plan, gripper, designs, rows)
     q = as_q(q, plan.n_joints)
     check_broadcast(designs, q)
-    return _evaluate(gripper, designs, q)
+    return _evaluate(gripper, designs, q, rows)
 
 
 def check_broadcast(designs: np.ndarray, q: np.ndarray) -> None:
@@ -430,11 +430,12 @@ _UNUSED = np.empty((0, 0))
 """The kernel's ``stroke_contact`` argument when it evaluates (it never writes it then)."""
 
 
-def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray) -> Evaluation:
+def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -> Evaluation:
     """Validated float arrays -> Evaluation, by the compiled kernel (:mod:`tendon_model.kernels`).
 
     The one production path, whatever the number of configurations: each configuration is
-    computed alone, so a result does not depend on the batch it came in.
+    computed alone, so a result does not depend on the batch it came in. ``rows``: ``designs``
+    as :func:`tendon_model.plan.as_rows` gives them, when the caller has them.
     """
     plan = gripper_plan(gripper)
     shape, size, bc = broadcast_table(designs.shape[:-1], q.shape[:-1])
@@ -445,7 +446,7 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray) -> Evaluatio
     kernels().model_kernel(
         plan.ints,
         plan.floats,
-        as_rows(designs, plan.n_variables),
+        as_rows(designs, plan.n_variables) if rows is None else rows,
         as_rows(q, plan.n_joints),
         bc,
         out,

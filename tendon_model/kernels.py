@@ -40,9 +40,9 @@ J_INTS = 2
 E_FRAME, E_KIND, E_SENSE = 0, 1, 2
 E_INTS = 3
 PIN, PULLEY = 0, 1
-# per soft constraint in pi: its pulley (index among the pulleys), its joint
-C_PULLEY, C_JOINT = 0, 1
-C_INTS = 2
+# per soft constraint in pi: its pulley (index among the pulleys, and in the route), its joint
+C_PULLEY, C_ELEMENT, C_JOINT = 0, 1, 2
+C_INTS = 3
 # then per design-variable target in pi: (slot in pf, variable index)
 # pf header: the entry tangent's left normal (x, y), the pins' one mu, cost alpha and gamma
 F_ENTRY_X, F_ENTRY_Y, F_MU, F_ALPHA, F_GAMMA = 0, 1, 2, 3, 4
@@ -64,6 +64,15 @@ INVALID_COST = 1e250  # tendon_model.cost.INVALID_COST
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 """numpy's error model: 1 / 0 is inf and sqrt(-1) NaN, as in the numpy path, instead of raising."""
+
+
+@njit(**_OPTIONS)
+def _contact(cx, cy, k, ax, ay, bx, by, next_x, next_y):
+    """Contact distance (Sec. III-A1) of the circle at ``(cx, cy)`` with signed radius ``k``: its
+    tangent points are ``c - k n`` for the left normals ``a`` (in) and ``b`` (out); scalars only."""
+    ex, ey = next_x - (cx - k * ax), next_y - (cy - k * ay)
+    gx, gy = next_x - (cx - k * bx), next_y - (cy - k * by)
+    return math.sqrt(ex * ex + ey * ey) - math.sqrt(gx * gx + gy * gy)
 
 
 @njit(**_OPTIONS)
@@ -178,7 +187,23 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                 work[W_NX, i] = cos_part * ex - sin_part * ey
                 work[W_NY, i] = cos_part * ey + sin_part * ex
             fte = np.nan
-            if exists:
+            if exists and conf > 0:
+                # a soft constraint needs its pulley's contact and that the path exists: with
+                # every tangent there, the FTE is finite (alpha > 1), so it is not computed
+                i = pi[ic + (conf - 1) * C_INTS + C_ELEMENT]
+                stroke_contact[n, conf - 1] = _contact(
+                    work[W_CX, i],
+                    work[W_CY, i],
+                    work[W_K, i],
+                    work[W_NX, i],
+                    work[W_NY, i],
+                    work[W_NX, i + 1],
+                    work[W_NY, i + 1],
+                    work[W_CX, i + 1],
+                    work[W_CY, i + 1],
+                )
+                fte = 1.0
+            elif exists:
                 pin_sum = 0.0
                 p = 0
                 for i in range(ne - 1):
@@ -199,11 +224,17 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                         radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
                         radicand = radicand if radicand > 0.0 else 0.0  # 1 + cos_t can round below 0
                         work[W_ETA, p] = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
-                        # contact distance (Sec. III-A1): tangent points c - k n, the next centre
-                        kk, cx, cy = work[W_K, i], work[W_CX, i], work[W_CY, i]
-                        ex, ey = work[W_CX, i + 1] - (cx - kk * ax), work[W_CY, i + 1] - (cy - kk * ay)
-                        gx, gy = work[W_CX, i + 1] - (cx - kk * bx), work[W_CY, i + 1] - (cy - kk * by)
-                        contact[row, p] = math.sqrt(ex * ex + ey * ey) - math.sqrt(gx * gx + gy * gy)
+                        contact[row, p] = _contact(
+                            work[W_CX, i],
+                            work[W_CY, i],
+                            work[W_K, i],
+                            ax,
+                            ay,
+                            bx,
+                            by,
+                            work[W_CX, i + 1],
+                            work[W_CY, i + 1],
+                        )
                         p += 1
                     elif one_mu:
                         pin_sum += w
@@ -226,8 +257,6 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
             ok = fte == fte
             if not ok:
                 break
-            if conf > 0:
-                stroke_contact[n, conf - 1] = contact[0, pi[ic + (conf - 1) * C_INTS + C_PULLEY]]
         valid[n] = ok
         if not objectives:
             out[0, n] = fte0
@@ -259,3 +288,29 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
             d_row -= counter[axis] * bc[1 + ndim + axis]
             q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
             counter[axis] = 0
+
+
+@njit(**_OPTIONS)
+def first_bad_design(ci, cf, designs):
+    """The first row of ``designs`` that sets a parameter out of its range, or -1.
+
+    One check per row of ``ci`` (int64, (checks, 4)) and ``cf`` (float64, (checks, 3)), as
+    :func:`tendon_model.evaluation.first_design_value_problem` makes them (which then names the
+    problem): ``(0, variable, inclusive, -)`` with ``(low, -, -)``, the variable's value must be
+    >= low (inclusive) or > low; ``(1, v_r, v_rj, v_mu)`` with the constants ``(r, rj, mu)``, a
+    pulley's alpha = r / (rj mu) (under Eq. 10) must be > 1, each of the three the design's
+    value where its variable is >= 0.
+    """
+    for n in range(designs.shape[0]):
+        for c in range(ci.shape[0]):
+            if ci[c, 0] == 0:
+                x, low = designs[n, ci[c, 1]], cf[c, 0]
+                if not (x >= low if ci[c, 2] != 0 else x > low):
+                    return n
+            else:
+                r = designs[n, ci[c, 1]] if ci[c, 1] >= 0 else cf[c, 0]
+                rj = designs[n, ci[c, 2]] if ci[c, 2] >= 0 else cf[c, 1]
+                mu = designs[n, ci[c, 3]] if ci[c, 3] >= 0 else cf[c, 2]
+                if not r / (rj * mu) > 1:
+                    return n
+    return -1

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .gripper import Gripper
+from .route import PARAMETER_LIMITS
 
-__all__ = ["Plan", "gripper_plan", "broadcast_table", "kernels", "as_rows"]
+__all__ = ["Plan", "gripper_plan", "broadcast_table", "kernels", "as_rows", "check_values"]
 
 _ELEMENT_PARAMETERS = ("x", "y", "radius", "mu", "journal_radius", "mu_bushing")
 """The order of an element's parameters in the plan (kernels.E_X ... E_MUB)."""
@@ -47,7 +48,9 @@ class Plan:
     pulley_indices : tuple of int
     checks_values : bool
         Some design variable sets a radius, journal radius or friction coefficient (a value
-        with a lower limit, or a pulley's alpha): designs need :func:`check_design_values`.
+        with a lower limit, or a pulley's alpha): designs need checking.
+    check_ints, check_floats : ndarray (int64 (checks, 4), float64 (checks, 3)), read-only
+        Those checks, for :func:`tendon_model.kernels.first_bad_design`.
     """
 
     ints: np.ndarray
@@ -63,6 +66,8 @@ class Plan:
     pulley_names: tuple
     pulley_indices: tuple
     checks_values: bool
+    check_ints: np.ndarray
+    check_floats: np.ndarray
     gripper: weakref.ref
 
 
@@ -136,7 +141,7 @@ def _build(gripper: Gripper) -> Plan:
         ]
         floats += [float(getattr(e, p)) for p in _ELEMENT_PARAMETERS]
     for p, joint, _ in constraints:
-        ints += [p, joint]
+        ints += [p, pulley_indices[p], joint]
     for _, joint, end in constraints:
         floats.append(gripper.joints[joint].lower if end == 0 else gripper.joints[joint].upper)
     ints[K.H_VARIABLE_SLOTS] = len(slots)
@@ -144,7 +149,18 @@ def _build(gripper: Gripper) -> Plan:
         ints += [slot, index]
 
     # the only variables first_design_value_problem looks at (positions have no limits)
-    checks_values = bool(_limited_targets(gripper))
+    limited = _limited_targets(gripper)
+    check_ints, check_floats = [], []
+    for index, _, kind, parameter in limited:
+        low, inclusive, _ = PARAMETER_LIMITS[(kind, parameter)]
+        check_ints.append((0, index, int(inclusive), 0))
+        check_floats.append((low, 0.0, 0.0))
+    if limited:
+        for e in elements:
+            paths = [f"{e.name}.{p}" for p in ("radius", "journal_radius", "mu_bushing")]
+            if e.kind == "pulley" and any(p in variable for p in paths):
+                check_ints.append((1, *(variable.get(p, -1) for p in paths)))
+                check_floats.append((e.radius, e.journal_radius, e.mu_bushing))
     design_q = _frozen(as_q(np.array(gripper.design_q, dtype=float), gripper.n_joints))
     return Plan(
         ints=_frozen(np.array(ints, dtype=np.int64)),
@@ -159,7 +175,9 @@ def _build(gripper: Gripper) -> Plan:
         names=route.names,
         pulley_names=route.pulley_names,
         pulley_indices=pulley_indices,
-        checks_values=checks_values,
+        checks_values=bool(limited),
+        check_ints=_frozen(np.array(check_ints, dtype=np.int64).reshape(-1, 4)),
+        check_floats=_frozen(np.array(check_floats, dtype=np.float64).reshape(-1, 3)),
         gripper=weakref.ref(gripper),
     )
 
@@ -208,6 +226,16 @@ def as_rows(array: np.ndarray, n: int) -> np.ndarray:
 
 
 _KERNELS = None
+
+
+def check_values(plan: Plan, gripper: Gripper, designs: np.ndarray, rows: np.ndarray) -> None:
+    """Raise ValueError naming the first design that sets a parameter out of its range (the
+    message of :func:`tendon_model.evaluation.check_design_values`); a compiled scan finds
+    whether there is one, so a valid call costs microseconds."""
+    if plan.checks_values and kernels().first_bad_design(plan.check_ints, plan.check_floats, rows) >= 0:
+        from .evaluation import check_design_values
+
+        check_design_values(gripper, designs)
 
 
 def kernels():
