@@ -10,19 +10,34 @@
    joints it depends on) and for the full grid (``evaluate`` on every grid configuration, then
    min / mean / max), measured in the same run, their ratio, and the largest difference between
    the two. Target (issue 9): >= 10x the full grid for the paper's finger (21 x 21 grid).
+3. Per-call latency (issue 10): ``design_objectives`` for 1 and for 16 designs (each at its 5
+   configurations: the design configuration and the 4 soft-constraint ends) and a plain Python
+   loop over the same equations for one design (``tests/oracle.py``: ``plain_objectives``, the
+   math module on floats), best of many repeats, in the same run. Targets: 1 design >= 5x faster
+   than the loop; 16 designs <= 1/3 of the loop's time for one. Also ``evaluate`` for one
+   configuration, and the numba kernel's first-call compile time (a fresh cache directory, in a
+   subprocess) and its load time from the cache, both kept out of the timed figures.
 """
 
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
+import tempfile
 import time
+import timeit
+from pathlib import Path
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: numpy's ufuncs are single-threaded anyway
 
 import numpy as np  # noqa: E402
 
-from tendon_model import evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
+from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
 from tendon_model.gripper_files import preset_names  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from oracle import plain_objectives  # noqa: E402
 
 N_DESIGNS, N_ANGLES = 10_000, 5
 LOOP_DESIGNS = 200  # the loop is slow: time a sample and scale per evaluation
@@ -132,7 +147,76 @@ def bench_stroke(gripper):
     return fast_rate / slow_rate
 
 
+LATENCY_CALLS = 2000  # per timing; best of LATENCY_REPEATS
+LATENCY_REPEATS = 7
+LOOP_TARGET, BATCH_TARGET = 5.0, 1 / 3
+
+
+def per_call(fn, number=LATENCY_CALLS):
+    return min(timeit.repeat(fn, number=number, repeat=LATENCY_REPEATS)) / number
+
+
+def bench_latency(gripper):
+    rng = np.random.default_rng(20261216)
+    one = rng.uniform(gripper.lower, gripper.upper, size=gripper.n_variables)
+    sixteen = rng.uniform(gripper.lower, gripper.upper, size=(16, gripper.n_variables))
+    design_objectives(gripper, sixteen)  # compiled (or loaded) before timing
+    t1 = per_call(lambda: design_objectives(gripper, one))
+    t16 = per_call(lambda: design_objectives(gripper, sixteen))
+    loop = per_call(lambda: plain_objectives(gripper, one), number=LATENCY_CALLS // 10)
+    t_eval = per_call(lambda: evaluate(gripper, one, gripper.design_q))
+    m = len(design_objectives(gripper, one).stroke_contact)
+    print(
+        f"per-call latency, gripper {gripper.name!r}: design_objectives at {1 + m} configurations per design "
+        f"(best of {LATENCY_REPEATS} x {LATENCY_CALLS} calls)"
+    )
+    print(f"  design_objectives, 1 design  : {t1 * 1e6:8.1f} us")
+    print(f"  design_objectives, 16 designs: {t16 * 1e6:8.1f} us  ({t16 / 16 * 1e6:.2f} us per design)")
+    print(f"  plain Python loop, 1 design  : {loop * 1e6:8.1f} us  (tests/oracle.py: plain_objectives)")
+    print(f"  evaluate, 1 configuration    : {t_eval * 1e6:8.1f} us")
+    print(
+        f"  loop / 1 design : {loop / t1:6.1f} x (target >= {LOOP_TARGET:.0f} x);  "
+        f"16 designs / loop: {t16 / loop:5.2f} (target <= {BATCH_TARGET:.2f})"
+    )
+    return loop / t1, t16 / loop
+
+
+COMPILE_SCRIPT = """
+import time
+t0 = time.perf_counter()
+import numpy as np, tendon_model as tm
+g = tm.paper_gripper("paper")
+t1 = time.perf_counter()
+tm.design_objectives(g, np.array(g.initial_design))
+t2 = time.perf_counter()
+tm.evaluate(g, np.array(g.initial_design), g.design_q)
+t3 = time.perf_counter()
+print(t2 - t1, t3 - t2)
+"""
+
+
+def bench_compile():
+    """First call in a fresh interpreter: with an empty numba cache (compiles), then again (loads)."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        times = []
+        for _ in range(2):
+            out = subprocess.run([sys.executable, "-c", COMPILE_SCRIPT], env=env, capture_output=True, text=True)
+            out.check_returncode()
+            times.append(float(out.stdout.split()[0]))
+    print("numba kernel, first call of design_objectives in a fresh interpreter (not in the figures above):")
+    print(f"  empty cache (compiles): {times[0]:6.2f} s;  from the cache: {times[1] * 1e3:6.0f} ms")
+
+
 def main():
+    bench_compile()
+    ratio_loop, ratio_batch = bench_latency(paper_gripper("paper"))
+    print(
+        f"  paper's finger: 1 design {ratio_loop:.1f} x faster than the loop (target >= {LOOP_TARGET:.0f} x), "
+        f"16 designs {ratio_batch:.2f} of the loop's time (target <= {BATCH_TARGET:.2f})"
+    )
+    for name in [n for n in preset_names() if n not in ("paper", "p1-on-axis")]:
+        bench_latency(paper_gripper(name))
     rate, ratio = bench(paper_gripper("paper"))
     print(f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (target >= 150 x)")
     others = [n for n in preset_names() if n not in ("paper", "p1-on-axis")]
