@@ -218,7 +218,10 @@ def main():
     for name in [n for n in preset_names() if n not in ("paper", "p1-on-axis")]:
         bench_latency(paper_gripper(name))
     rate, ratio = bench(paper_gripper("paper"))
-    print(f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (target >= 150 x)")
+    print(
+        f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (issue 8's target >= 150 x "
+        "was set when a call cost ~150 us of numpy overhead; issue 10 made each of the loop's calls ~10 x cheaper)"
+    )
     others = [n for n in preset_names() if n not in ("paper", "p1-on-axis")]
     for name in others:
         other, _ = bench(paper_gripper(name))

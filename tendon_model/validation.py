@@ -53,9 +53,10 @@ def as_angle(value, name: str) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}` must be a number or an array of numbers (rad); {exc}") from None
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"`{name}` must be finite (rad); got a NaN or infinite value")
-    if arr.size and np.max(np.abs(arr)) > ANGLE_LIMIT:
+    # one pass for both checks (NaN fails `<=` like inf), then the message of the first that fails
+    if arr.size and not np.abs(arr).max() <= ANGLE_LIMIT:
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"`{name}` must be finite (rad); got a NaN or infinite value")
         worst = arr.flat[np.argmax(np.abs(arr))]
         raise ValueError(f"`{name}` must be in radians within [-2 pi, 2 pi]; got {worst:g} (degrees given by mistake?)")
     return arr
