@@ -94,6 +94,14 @@ def test_runs_under_labels_are_compared_apart(tmp_path):
     assert list(rows.index) == ["de", "de-nopolish", "slsqp"]
     assert rows.loc["de-nopolish", "method"] == "de" and rows.loc["de-nopolish", "n_polished"] == 0
     assert rows.loc["de", "n_polished"] == 3
+    assert main(["compare", "--results", str(tmp_path / "results")]) == 0
+    md = (tmp_path / "results" / "compare.md").read_text()
+    line = next(x for x in md.splitlines() if x.startswith("- **Settings of de on paper_cost** (study lab)"))
+    import re
+
+    ranked = re.findall(r"`([a-z.-]+)` (\d+)/3", line)
+    assert sorted(k for k, _ in ranked) == ["de", "de-nopolish"] and "slsqp" not in line
+    assert [int(n) for _, n in ranked] == sorted((int(rows.loc[k, "n_success"]) for k, _ in ranked), reverse=True)
 
 
 def test_cli_compare_writes_files(results, capsys):

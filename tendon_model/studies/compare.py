@@ -417,7 +417,29 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
                 "FTE points."
             )
     lines += _stroke_answers(a, refs, gripper)
+    lines += _settings_answers(a)
     return "\n".join(lines) + "\n"
+
+
+def _settings_answers(a: pd.DataFrame) -> list[str]:
+    """Where a study runs one method under several labels (a tuning study): per problem and method,
+    the settings ranked by successes after the polish, then before it, then median wall time."""
+    if "n_success" not in a:
+        return []
+    out = []
+    for (study, method, objectives), rows in a.groupby(["study", "method", "objectives"], sort=False):
+        if len(rows) < 2 or rows["n_success"].isna().all():
+            continue
+        ranked = rows.sort_values(
+            ["n_success", "n_success_unpolished", "wall_time_median_s"], ascending=[False, False, True]
+        )
+        cells = ", ".join(
+            f"`{r.algorithm}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
+            f"{r.wall_time_median_s:.2f} s)"
+            for r in ranked.itertuples()
+        )
+        out.append(f"- **Settings of {method} on {objectives}** (study {study}), best first: {cells}.")
+    return out
 
 
 def _success_markdown(a: pd.DataFrame) -> list[str]:
