@@ -109,7 +109,7 @@ POLISHED_ALGORITHMS = ("ga", "de", "cmaes", "scipy-de", "nsga2")
 ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     "ga": {
         "pop_size": (int, 50),
-        "eliminate_duplicates": (bool, True),
+        "eliminate_duplicates": (bool, False),
         "crossover": (("de", "sbx"), "de"),
         "crossover_F": (float, 0.6),
         "crossover_CR": (float, 0.9),
@@ -127,7 +127,7 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
     },
     "cmaes": {
         "sigma": (float, 0.25),
-        "pop_size": (int, 0),
+        "pop_size": (int, 40),
         "restarts": (int, 4),
         "x0": (("initial", "random"), "initial"),
         "penalty": (float, 1000.0),
@@ -181,9 +181,11 @@ elitist survival; ``"sbx"`` is pymoo's default GA crossover (SBX, ``crossover_et
 The defaults come from the tuning study (``studies/tuning.toml``, README): on the paper's problem
 at 10,000 evaluations, GA with SBX reached FTE >= 0.7483 with contact in 0 of 10 seeds (the optimum
 lies along a narrow diagonal valley that coordinate-wise operators cannot follow), with the DE
-crossover in 10 of 10; DE with CR 0.9 in 10 of 10 (CR 0.7: 8); CMA-ES from the initial design in
+crossover in 10 of 10, as fast without pymoo's duplicate elimination (10% less time, also 10 of
+10); DE with CR 0.9 in 10 of 10 (CR 0.7: 8); CMA-ES from the initial design in
 10 of 10 (random starts: 6, the others stuck in a local minimum of F(p) that loses contact
-mid-stroke); scipy's DE with popsize 5 and mutation 0.5 in 9 of 10 (popsize 10: 7; mutation 0.7: 8).
+mid-stroke), and with a population of 40 instead of cma's 10 just as often in half the time
+(pymoo's and cma's work per generation dominates a run); scipy's DE with popsize 5 and mutation 0.5 in 9 of 10 (popsize 10: 7; mutation 0.7: 8).
 The tuning study's seeds are not those of ``all.toml``, which reports the chosen settings."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
