@@ -48,7 +48,7 @@ def test_shipped_studies_are_valid():
 def test_parse_fills_defaults_and_derives_seeds():
     s = parse_study(GOOD, "x/t.toml")
     assert s.gripper == paper_gripper("paper") and s.runs[0].problem.label == "single"
-    assert s.runs[0].options["pop_size"] == 10 and s.runs[0].options["eliminate_duplicates"] is True
+    assert s.runs[0].options["pop_size"] == 10 and s.runs[0].options["eliminate_duplicates"] is False
     assert len(s.seeds) == 3 and len(set(s.seeds)) == 3
     assert s.seeds == parse_study(GOOD, "y/t.toml").seeds  # a function of the root alone
     assert [t.task_id for t in s.tasks()] == [f"ga-{k}" for k in s.seeds]
