@@ -3,7 +3,7 @@
 1. **Race against scipy's DE.** On the paper's problem (F(p), Eq. 12) at 10,000 evaluations, the
    10 seeds of ``studies/all.toml``, one core, in this process: each single-objective global method
    of ``all.toml`` (its settings, polish included) and scipy's ``differential_evolution`` called as a
-   user would without this tool (vectorized, popsize 40, tol 0, no polish, on ``paper_cost``). Per
+   user would without this tool (vectorized, tol 0, no polish, on ``paper_cost``; popsize 5 and 40). Per
    method: runs reaching FTE >= 0.748 with contact kept over the whole stroke, median FTE, median
    wall time per run and its ratio to scipy's.
 2. **Where a run's time goes.** For the same runs: the share spent in the model (the counter's
@@ -47,7 +47,7 @@ def race(n_seeds: int):
     g = study.gripper
     rows = []
     for run in study.runs:
-        if run.algorithm not in ("ga", "de", "cmaes", "scipy-de"):
+        if run.algorithm not in ("ga", "de", "vector-de", "cmaes", "scipy-de"):
             continue
         results = []
         for task in (t for t in study.tasks() if t.label == run.label and t.seed in seeds):
@@ -64,40 +64,44 @@ def race(n_seeds: int):
                 "model_share": statistics.median(m / x["wall_time_s"] for x, m in results),
             }
         )
-    # scipy as a user calls it: popsize 40 x 8 variables = 320 per generation, 31 generations ~ 10,000
+    # scipy as a user calls it, on paper_cost: population 40 (popsize 5 x 8 variables, as our DE) for
+    # 250 generations, and popsize 40 (population 320) for 31 generations: ~10,000 evaluations each
     from tendon_model import design_objectives, stroke_metrics
 
     bounds = list(zip(g.lower, g.upper, strict=True))
-    out = []
-    for seed in seeds:
-        model = [0.0]
+    for popsize in (5, 40):
+        maxiter = 10_000 // (popsize * g.n_variables) - 1
+        out = []
+        for seed in seeds:
+            model = [0.0]
 
-        def f(X, model=model):
+            def f(X, model=model):
+                start = time.perf_counter()
+                value = paper_cost(g, np.asarray(X).T)
+                model[0] += time.perf_counter() - start
+                return value
+
             start = time.perf_counter()
-            value = paper_cost(g, np.asarray(X).T)
-            model[0] += time.perf_counter() - start
-            return value
-
-        start = time.perf_counter()
-        with np.errstate(over="ignore", invalid="ignore"):
-            res = differential_evolution(
-                f, bounds, popsize=40, tol=0, maxiter=30, polish=False, vectorized=True, updating="deferred", rng=seed
-            )
-        wall = time.perf_counter() - start
-        obj_fte = float(design_objectives(g, res.x).fte)
-        keeps = float(stroke_metrics(g, res.x).contact_min) >= 0
-        out.append((obj_fte, keeps, wall, model[0] / wall, res.nfev))
-    rows.append(
-        {
-            "method": "scipy differential_evolution (popsize 40, tol 0)",
-            "success": sum(f >= TARGET and k for f, k, *_ in out),
-            "runs": len(out),
-            "fte_median": statistics.median(f for f, *_ in out),
-            "wall": statistics.median(w for _, _, w, *_ in out),
-            "model_share": statistics.median(s for *_, s, _ in out),
-            "nfev": int(statistics.median(n for *_, n in out)),
-        }
-    )
+            with np.errstate(over="ignore", invalid="ignore"):
+                res = differential_evolution(
+                    f, bounds, popsize=popsize, tol=0, maxiter=maxiter, polish=False, vectorized=True,
+                    updating="deferred", rng=seed,
+                )  # fmt: skip
+            wall = time.perf_counter() - start
+            fte = float(design_objectives(g, res.x).fte)
+            keeps = float(stroke_metrics(g, res.x).contact_min) >= 0
+            out.append((fte, keeps, wall, model[0] / wall))
+        rows.append(
+            {
+                "method": f"scipy differential_evolution, popsize {popsize}",
+                "success": sum(f >= TARGET and k for f, k, *_ in out),
+                "runs": len(out),
+                "fte_median": statistics.median(f for f, *_ in out),
+                "wall": statistics.median(w for _, _, w, _ in out),
+                "model_share": statistics.median(s for *_, s in out),
+                "scipy": True,
+            }
+        )
     return rows
 
 
@@ -129,18 +133,22 @@ def main(argv=None) -> int:
     print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
     print(f"   {'method':48s} {'FTE>=0.748+contact':>18s} {'median FTE':>10s} {'wall/run':>9s} {'vs scipy':>8s}")
     rows = race(args.seeds)
-    scipy_wall = rows[-1]["wall"]
+    # the comparison: scipy's fastest setting among those that reach the target as often as ours must
+    scipy_rows = [r for r in rows if r.get("scipy")]
+    scipy = min([r for r in scipy_rows if r["success"] >= 0.9 * r["runs"]] or scipy_rows, key=lambda r: r["wall"])
+    scipy_wall = scipy["wall"]
     for r in rows:
         print(
             f"   {r['method']:48s} {r['success']:>9d}/{r['runs']:<8d} {r['fte_median']:10.4f} {r['wall']:8.3f}s "
             f"{r['wall'] / scipy_wall:7.2f}x"
         )
-    good = [r for r in rows[:-1] if r["success"] >= 0.9 * r["runs"]]
+    good = [r for r in rows if not r.get("scipy") and r["success"] >= 0.9 * r["runs"]]
     if good:
         best = min(good, key=lambda r: r["wall"])
         print(
             f"   fastest of ours with >= 90 % successes: {best['method']}, {best['wall']:.3f} s per run = "
-            f"{best['wall'] / scipy_wall:.2f}x scipy's DE ({rows[-1]['success']}/{rows[-1]['runs']} successes)"
+            f"{best['wall'] / scipy_wall:.2f}x scipy's faster DE ({scipy['method']}: {scipy['success']}/"
+            f"{scipy['runs']} successes)"
         )
     print("2. share of a run's wall time in the model (median over the seeds); the rest is the optimiser's:")
     for r in rows:

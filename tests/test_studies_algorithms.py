@@ -21,6 +21,7 @@ SMALL = {
     "nsga2": {"pop_size": 20},
     "nsga3": {"pop_size": 20, "partitions": 4},
     "scipy-de": {"popsize": 3},
+    "vector-de": {"pop_size": 20},
     "slsqp": {},
     "slsqp-multistart": {"n_starts": 2},
 }
@@ -139,7 +140,7 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
 STROKE_PROBLEM = ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),))
 
 
-@pytest.mark.parametrize("algorithm", ["ga", "de", "cmaes", "scipy-de", "slsqp", "slsqp-multistart"])
+@pytest.mark.parametrize("algorithm", ["ga", "de", "vector-de", "cmaes", "scipy-de", "slsqp", "slsqp-multistart"])
 def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[algorithm].items()}
     opts.update(SMALL[algorithm])
@@ -224,3 +225,16 @@ def test_polish_keeps_hard_constraints():
     assert run["status"] == "ok" and run["polished"], run["message"]
     assert run["feasible"] and run["feasible_unpolished"]
     assert run["fte_min_stroke"] >= run["fte_min_stroke_unpolished"]
+
+
+def test_vector_de_selection_by_feasibility_then_objective():
+    """Independent check of Deb's rule on the stored rows: the best-so-far never gets worse and
+    the run ends on the counter's best, which a plain loop over the generation rows confirms."""
+    result = run_task(make_task("vector-de", budget=2000, polish=False))
+    run, gens = result.run, result.generations
+    assert run["status"] == "ok" and "DE/rand/1/bin vectorised in numpy, population 20" in run["message"]
+    # one model call per generation: 20 evaluations each, the first (Latin hypercube) included
+    assert [r["n_evals"] for r in gens] == list(range(20, 2001, 20))
+    costs = [r["best_cost"] for r in gens]
+    assert all(b <= a for a, b in zip(costs, costs[1:], strict=False))
+    assert run["best_cost"] == pytest.approx(costs[-1], rel=1e-12)

@@ -157,6 +157,7 @@ def test_too_many_tasks_are_refused(monkeypatch):
         ("ga", "crossover_eta = 0.0", "key `run[0].options.crossover_eta` must be a number in (0, 1000]"),
         ("ga", "crossover_prob_var = 2.0", "key `run[0].options.crossover_prob_var` must be a number in [0, 1]"),
         ("slsqp", "polish = true", "unknown key `run[0].options.polish` for algorithm `slsqp`"),
+        ("vector-de", "pop_size = 3", "key `run[0].options.pop_size` must be an integer in [4, 100000]"),
     ],
 )
 def test_every_option_value_is_validated(algorithm, option, expected):

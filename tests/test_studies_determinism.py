@@ -38,6 +38,13 @@ options = { pop_size = 20 }
 [[run]]
 algorithm = "cmaes"
 [[run]]
+algorithm = "ga"
+label = "ga-sbx"
+options = { pop_size = 20, crossover = "sbx", eliminate_duplicates = true }
+[[run]]
+algorithm = "vector-de"
+options = { pop_size = 20 }
+[[run]]
 algorithm = "scipy-de"
 options = { popsize = 3 }
 [[run]]

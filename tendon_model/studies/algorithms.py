@@ -432,6 +432,58 @@ def _run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
     return counter.best_x, message
 
 
+def _run_vector_de(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+    """DE/rand/1/bin in a few numpy operations per generation: one model call per generation and
+    no per-individual Python objects, so that its cost per generation is the model's, not an
+    optimiser's bookkeeping (pymoo's DE spends 94 % of a run outside the model).
+
+    Storn & Price (1997): each target ``x_i`` gets the trial ``u_i``: for each variable, with
+    probability ``CR`` (and for one variable drawn at random, always) ``x_r1 + F (x_r2 - x_r3)``
+    with ``r1, r2, r3`` distinct and not ``i``, else ``x_i``. A trial component beyond a bound is
+    drawn uniformly between the target's value and that bound (pymoo's ``repair_random_init``).
+    Selection is Deb's feasibility rule, as pymoo's: the trial replaces the target when its
+    constraint violation is lower, or equal and its objective no higher. The first population is a
+    Latin hypercube. Constraints, if any, are the problem's G: no penalty.
+    """
+    from scipy.stats import qmc
+
+    g, opts = counter.gripper, task.options
+    rng = np.random.default_rng(seed)
+    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+    n, d = opts["pop_size"], g.n_variables
+    record = _recorder(task, counter, result)
+    X = qmc.scale(qmc.LatinHypercube(d=d, seed=rng).random(n), lo, hi)
+
+    def evaluate(designs):
+        vals, k = counter.evaluate(designs)
+        f = np.full(len(designs), np.inf)
+        v = np.full(len(designs), np.inf)
+        f[:k], v[:k] = vals.F[:, 0], vals.violation
+        return f, v, k
+
+    f, v, _ = evaluate(X)
+    record()
+    generations = 1
+    others = np.arange(1, n)  # r1, r2, r3 are drawn among the n - 1 members other than i
+    while counter.remaining > 0:
+        picks = np.argsort(rng.random((n, n - 1)), axis=1)[:, :3]
+        r = (np.arange(n)[:, None] + others[picks]) % n
+        mutant = X[r[:, 0]] + opts["F"] * (X[r[:, 1]] - X[r[:, 2]])
+        cross = rng.random((n, d)) < opts["CR"]
+        cross[np.arange(n), rng.integers(0, d, n)] = True
+        trial = np.where(cross, mutant, X)
+        low, high = trial < lo, trial > hi
+        u = rng.random((n, d))
+        trial = np.where(low, X - u * (X - lo), np.where(high, X + u * (hi - X), trial))
+        ft, vt, k = evaluate(trial)
+        better = (vt < v) | ((vt == v) & (ft <= f))
+        better[k:] = False  # beyond the budget: not evaluated
+        X[better], f[better], v[better] = trial[better], ft[better], vt[better]
+        generations += 1
+        record()
+    return counter.best_x, f"DE/rand/1/bin vectorised in numpy, population {n}, {generations} generations"
+
+
 _BLAS_LOCK = threading.Lock()
 _BLAS_STATE = {"depth": 0, "limiter": None}
 
@@ -544,6 +596,8 @@ def _run_task(task: Task) -> TaskResult:
             best_x, message = _run_slsqp(task, counter, seed, result)
         elif task.algorithm == "scipy-de":
             best_x, message = _run_scipy_de(task, counter, seed, result)
+        elif task.algorithm == "vector-de":
+            best_x, message = _run_vector_de(task, counter, seed, result)
         else:
             best_x, message = _run_pymoo(task, counter, seed, result)
         counter.budget = task.budget

@@ -51,7 +51,7 @@ DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.748)
 the runs' best designs spread from 0.69 to 0.749 (the best seen: 0.7490). 0.70 ~ the local
 optimum, 0.72 and 0.74 separate the global methods, 0.748 = within 0.001 of the best seen."""
 
-_ALGO_ORDER = ("ga", "cmaes", "de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
+_ALGO_ORDER = ("ga", "cmaes", "de", "vector-de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
 
 
 def _target_key(t: float) -> str:

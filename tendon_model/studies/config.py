@@ -102,7 +102,7 @@ DE_VARIANTS = tuple(
 _POLISH = {"polish": (bool, True), "polish_share": (float, 0.1)}
 """The polish options of every global method (see ``ALGORITHM_OPTIONS``' notes)."""
 
-POLISHED_ALGORITHMS = ("ga", "de", "cmaes", "scipy-de", "nsga2")
+POLISHED_ALGORITHMS = ("ga", "de", "vector-de", "cmaes", "scipy-de", "nsga2")
 """Global methods that end, by default, with a bounded SLSQP refinement of their best design."""
 
 # name -> {option: (type, default)}; type is int, float, bool, str, or a tuple of allowed strings.
@@ -133,6 +133,7 @@ ALGORITHM_OPTIONS: dict[str, dict[str, tuple]] = {
         "penalty": (float, 1000.0),
         **_POLISH,
     },
+    "vector-de": {"pop_size": (int, 40), "CR": (float, 0.9), "F": (float, 0.6), **_POLISH},
     "nsga2": {"pop_size": (int, 60), **_POLISH},
     "nsga3": {"pop_size": (int, 92), "partitions": (int, 12)},
     "scipy-de": {
@@ -166,6 +167,10 @@ Das-Dennis reference directions. ``scipy-de``: ``scipy.optimize.differential_evo
 vectorized (one model call per generation), ``tol = 0`` and ``polish = False`` so that the
 evaluation budget alone stops it, seeded, population ``popsize`` times the number of variables.
 
+``vector-de``: DE/rand/1/bin written in numpy (one model call and a few array operations per
+generation, :func:`~tendon_model.studies.algorithms._run_vector_de`), with pymoo DE's tuned
+settings; it exists because pymoo's own bookkeeping is 94 % of a pymoo DE run on this model.
+
 ``polish`` (every global method, default on): the run ends with SLSQP from its best design
 (:mod:`~tendon_model.studies.algorithms`, the problem's hard constraints as SLSQP constraints),
 counted in the same budget, as scipy's ``differential_evolution(polish=True)`` does: the global
@@ -178,15 +183,15 @@ records the best before and after.
 elitist survival; ``"sbx"`` is pymoo's default GA crossover (SBX, ``crossover_eta``,
 ``crossover_prob_var`` its per-variable probability). ``ga.mutation_eta``: PM's eta.
 
-The defaults come from the tuning study (``studies/tuning.toml``, README): on the paper's problem
-at 10,000 evaluations, GA with SBX reached FTE >= 0.7483 with contact in 0 of 10 seeds (the optimum
-lies along a narrow diagonal valley that coordinate-wise operators cannot follow), with the DE
-crossover in 10 of 10, as fast without pymoo's duplicate elimination (10% less time, also 10 of
-10); DE with CR 0.9 in 10 of 10 (CR 0.7: 8); CMA-ES from the initial design in
-10 of 10 (random starts: 6, the others stuck in a local minimum of F(p) that loses contact
-mid-stroke), and with a population of 40 instead of cma's 10 just as often in half the time
-(pymoo's and cma's work per generation dominates a run); scipy's DE with popsize 5 and mutation 0.5 in 9 of 10 (popsize 10: 7; mutation 0.7: 8).
-The tuning study's seeds are not those of ``all.toml``, which reports the chosen settings."""
+The defaults come from the tuning study (``studies/tuning.toml``, its own seeds, README; counts
+are runs of 10 within 0.1 % of the best FTE with contact kept, after the polish): GA with SBX 0 on
+the paper's problem (the optimum lies along a narrow diagonal valley that coordinate-wise
+operators do not follow), with the DE crossover 10, as many without pymoo's duplicate
+elimination, which costs time; DE with CR 0.9 10 (CR 0.7: 10, but 7 before the polish); CMA-ES
+from the initial design 10 (random starts: 8; the others end in a local minimum of F(p) that loses
+contact mid-stroke), as many with a population of 40 as with cma's 10, in less time (pymoo's and
+cma's work per generation dominates a run); scipy's DE with popsize 5 and mutation 0.5 9
+(popsize 10: 7; mutation 0.7: 8). ``studies/all.toml`` reports the chosen settings on other seeds."""
 
 ALGORITHMS = tuple(ALGORITHM_OPTIONS)
 
@@ -490,6 +495,11 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
             too_high = value >= high if name in _OPEN_HIGH else value > high
             if too_low or too_high:
                 raise StudyError(f"{where}: key `{key}.{name}` must be {allowed}; got {value!r}")
+        if algorithm == "vector-de" and name == "pop_size" and value < 4:
+            raise StudyError(
+                f"{where}: key `{key}.pop_size` must be an integer in [4, {MAX_POP_SIZE}] (DE/rand/1 draws three "
+                f"members besides the target); got {value!r}"
+            )
         out[name] = value
     return out
 
