@@ -24,7 +24,7 @@ from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..objectives import OBJECTIVES
 from ..stroke import stroke_metrics
 from .algorithms import initial_point
-from .config import LOCAL_ALGORITHMS
+from .config import LOCAL_ALGORITHMS, PROBLEMS
 from .storage import (
     UNPOLISHED_COLUMNS,
     check_one_version,
@@ -188,7 +188,8 @@ def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[floa
     Paper cost: the FTE at the design configuration, for designs that keep contact over the whole
     stroke (the paper's aim; its soft constraints do not guarantee that). Any other single objective:
     its value (natural form, negated if minimised) for designs that satisfy every hard constraint.
-    Multi-objective runs: the FTE of their best paper-cost design, as for the paper cost.
+    Multi-objective runs of the ``bi`` problem (FTE against the soft-constraint margin, the paper's
+    trade-off): the FTE of their best paper-cost design, as for the paper cost; other fronts: none.
     """
     if not len(ok):
         return "", []
@@ -199,6 +200,8 @@ def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[floa
     spec = json.loads(ok["objectives"].iloc[0])
     name = spec["objectives"][0]
     key = json.dumps(spec, sort_keys=True)
+    if len(spec["objectives"]) > 1 and list(spec["objectives"]) != list(PROBLEMS["bi"]):
+        return "", []  # a front over other objectives has no one figure to succeed on
     if name == "paper_cost" or len(spec["objectives"]) > 1:
         keep = ok[col("in_contact_stroke")].astype(bool).to_numpy()
         values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
