@@ -119,7 +119,7 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
             sampling=FloatRandomSampling(),
             crossover=SBX(),
             mutation=PM(),
-            eliminate_duplicates=True,
+            eliminate_duplicates=opts["eliminate_duplicates"],
         )
     if name == "nsga3":
         from pymoo.algorithms.moo.nsga3 import NSGA3
