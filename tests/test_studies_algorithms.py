@@ -201,8 +201,8 @@ def test_polish_from_a_near_optimum_reaches_slsqp_s_own_optimum():
 
     g = paper_gripper()
     lo, hi = np.asarray(g.lower), np.asarray(g.upper)
-    # the best design of studies/all.toml (compare.md), moved off its optimum by 0.05 mm
-    x0 = np.array([-11.0, -10.0, -5.2, 9.0, 19.56, -15.17, 15.66, 8.45]) + 0.05
+    # the best design of a studies/all.toml run (FTE 0.7490, rounded to 1e-4 mm), moved by 0.05 mm
+    x0 = np.array([-11.0, -10.0, 5.0079, 9.0, 7.384, 31.6358, -5.9157, 9.654]) + 0.05
     x0 = np.clip(x0, lo, hi)
     counter = EvaluationCounter(g, 2000)
     task = make_task("ga", budget=2000)
