@@ -1,0 +1,523 @@
+"""Uncertain parameters of a gripper, and global (Sobol) sensitivity of the model to them.
+
+Model layer: numpy (and SALib for the Sobol design and estimators), no files, no plotting.
+
+* :class:`UncertainParameter` -- one parameter of the gripper, by path (``"RP0.mu"``,
+  ``"P1.journal_radius"``, ``"theta1.y"``), with a uniform or a normal distribution. A
+  parameter that a design variable sets (a pin position of the paper's design space) is
+  uncertain as a tolerance around the design's value (``offset=True``).
+* :class:`UncertaintySpec` -- a tuple of them, with the SALib problem they make.
+* :func:`uncertain_gripper` -- the vectorisation trick: a gripper whose design space is the
+  original one plus one variable per uncertain parameter, so that ``designs x samples`` are
+  one array of extended designs, evaluated by one call of
+  :func:`tendon_model.design_objectives` / :func:`tendon_model.stroke_metrics`.
+* :func:`sobol_analysis` -- Saltelli's sampling scheme on a scrambled Sobol sequence
+  (:func:`SALib.sample.sobol.sample`) and the first-order and total indices with bootstrap
+  confidence intervals (:func:`SALib.analyze.sobol.analyze`: the estimators of Saltelli et al.
+  2010, "Variance based sensitivity analysis of model output", CPC 181, and Jansen 1999), for
+  any model function ``samples (n, d) -> {output: array (..., n)}``; the leading axes (one per
+  design) are analysed one by one, from one model call.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .gripper import Gripper, Variable
+
+__all__ = [
+    "KINDS",
+    "MAX_N_BASE",
+    "UncertaintyError",
+    "UncertainParameter",
+    "UncertaintySpec",
+    "UncertainGripper",
+    "uncertain_gripper",
+    "SobolResult",
+    "sobol_analysis",
+    "check_n_base",
+    "gripper_model",
+    "OUTPUTS",
+]
+
+KINDS = ("uniform", "normal")
+"""The distributions: ``uniform`` on [low, high], ``normal`` with mean and sd (sd = 0: a point mass)."""
+
+MAX_N_BASE = 2**20
+"""Largest ``n_base``: (2 d + 2) 2^20 samples is already ~19 million model evaluations for d = 8."""
+
+OUTPUTS = ("fte", "fte_min", "contact_min")
+"""The gripper outputs :func:`gripper_model` computes: FTE at the design configuration
+(:func:`tendon_model.design_objectives`), the lowest FTE and the smallest pulley contact
+distance (mm) over the stroke grid (:func:`tendon_model.stroke_metrics`)."""
+
+
+class UncertaintyError(ValueError):
+    """An uncertain parameter or an analysis setting that cannot be used; the message names it."""
+
+
+def _number(where: str, key: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise UncertaintyError(f"{where}: `{key}` must be a finite number; got {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise UncertaintyError(f"{where}: `{key}` must be a finite number; got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class UncertainParameter:
+    """One uncertain parameter of a gripper and its distribution.
+
+    Parameters
+    ----------
+    path : str
+        The parameter, ``"<element or joint>.<parameter>"`` (:meth:`tendon_model.Gripper.value`).
+    kind : {"uniform", "normal"}
+    low, high : float
+        Bounds of a uniform distribution, ``low < high``.
+    mean, sd : float
+        Mean and standard deviation of a normal one, ``sd >= 0`` (0: the value is ``mean``).
+    offset : bool
+        The sample is added to the parameter's nominal value (the design's value when a design
+        variable sets it, the gripper's otherwise): a tolerance, ``low = -0.1, high = 0.1`` mm.
+        Required for a parameter a design variable sets.
+
+    Raises
+    ------
+    UncertaintyError
+        An unknown kind, missing or extra distribution values, ``low >= high``, ``sd < 0``; the
+        message names the parameter.
+    """
+
+    path: str
+    kind: str
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    sd: float | None = None
+    offset: bool = False
+
+    def __post_init__(self):
+        if not isinstance(self.path, str) or "." not in self.path:
+            raise UncertaintyError(
+                f"uncertain parameter {self.path!r}: `path` must be '<element or joint>.<parameter>' ('RP0.mu')"
+            )
+        where = f"uncertain parameter {self.path!r}"
+        if self.kind not in KINDS:
+            raise UncertaintyError(f"{where}: `kind` must be one of {', '.join(KINDS)}; got {self.kind!r}")
+        if not isinstance(self.offset, bool):
+            raise UncertaintyError(f"{where}: `offset` must be true or false; got {self.offset!r}")
+        needed, other = ("low", "high"), ("mean", "sd")
+        if self.kind == "normal":
+            needed, other = other, needed
+        for key in other:
+            if getattr(self, key) is not None:
+                raise UncertaintyError(f"{where}: a {self.kind} distribution takes {' and '.join(needed)}, not `{key}`")
+        for key in needed:
+            if getattr(self, key) is None:
+                raise UncertaintyError(f"{where}: a {self.kind} distribution needs `{key}`")
+            object.__setattr__(self, key, _number(where, key, getattr(self, key)))
+        if self.kind == "uniform" and not self.low < self.high:
+            raise UncertaintyError(f"{where}: needs low < high; got low = {self.low:g}, high = {self.high:g}")
+        if self.kind == "normal" and self.sd < 0:
+            raise UncertaintyError(f"{where}: `sd` must be >= 0; got {self.sd:g}")
+
+    @property
+    def is_constant(self) -> bool:
+        """A point mass (normal with sd = 0): no variance, indices 0, not given to SALib."""
+        return self.kind == "normal" and self.sd == 0
+
+    @property
+    def centre(self) -> float:
+        """The distribution's mean."""
+        return 0.5 * (self.low + self.high) if self.kind == "uniform" else self.mean
+
+    def salib(self) -> tuple[str, list[float]]:
+        """SALib's ``dists`` entry and ``bounds`` row: ``('unif', [low, high])`` or ``('norm', [mean, sd])``."""
+        return ("unif", [self.low, self.high]) if self.kind == "uniform" else ("norm", [self.mean, self.sd])
+
+
+@dataclass(frozen=True)
+class UncertaintySpec:
+    """The uncertain parameters of one analysis, in column order of the sample matrix.
+
+    Raises
+    ------
+    UncertaintyError
+        No parameter, or one path twice.
+    """
+
+    parameters: tuple[UncertainParameter, ...]
+
+    def __post_init__(self):
+        object.__setattr__(self, "parameters", tuple(self.parameters))
+        if not self.parameters:
+            raise UncertaintyError("an uncertainty spec needs at least one uncertain parameter")
+        seen = set()
+        for p in self.parameters:
+            if not isinstance(p, UncertainParameter):
+                raise UncertaintyError(f"parameters must be UncertainParameter; got {p!r}")
+            if p.path in seen:
+                raise UncertaintyError(f"uncertain parameter {p.path!r} is given twice")
+            seen.add(p.path)
+
+    def __len__(self):
+        return len(self.parameters)
+
+    @property
+    def paths(self) -> tuple[str, ...]:
+        return tuple(p.path for p in self.parameters)
+
+    @property
+    def varying(self) -> tuple[int, ...]:
+        """Indices of the parameters with a spread (all but point masses): SALib's variables."""
+        return tuple(i for i, p in enumerate(self.parameters) if not p.is_constant)
+
+    def salib_problem(self) -> dict:
+        """SALib's problem dict over :attr:`varying`: ``num_vars``, ``names``, ``bounds``, ``dists``."""
+        chosen = [self.parameters[i] for i in self.varying]
+        return {
+            "num_vars": len(chosen),
+            "names": [p.path for p in chosen],
+            "bounds": [p.salib()[1] for p in chosen],
+            "dists": [p.salib()[0] for p in chosen],
+        }
+
+    @property
+    def centres(self) -> np.ndarray:
+        """Each distribution's mean, shape (n_params,)."""
+        return np.array([p.centre for p in self.parameters], dtype=float)
+
+
+def check_n_base(n_base, where: str = "n_base") -> int:
+    """``n_base`` as an int: a power of two in [2, MAX_N_BASE].
+
+    SALib's Sobol sampler only warns for other counts ("Convergence properties of the Sobol'
+    sequence is only valid if N is equal to 2^n"); its balance properties, and so the
+    estimators' convergence, need a power of two, so anything else is refused here.
+    """
+    if isinstance(n_base, bool) or not isinstance(n_base, int | np.integer):
+        raise UncertaintyError(f"{where} must be an integer power of two (2^k, k >= 1); got {n_base!r}")
+    n_base = int(n_base)
+    if n_base < 2 or n_base & (n_base - 1):
+        raise UncertaintyError(f"{where} must be a power of two (2^k, k >= 1), as Sobol' sequences need; got {n_base}")
+    if n_base > MAX_N_BASE:
+        raise UncertaintyError(f"{where} must be at most 2^20 = {MAX_N_BASE} (MAX_N_BASE); got {n_base}")
+    return n_base
+
+
+# -- the gripper, extended by the uncertain parameters ----------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class UncertainGripper:
+    """A gripper whose design space is the original one plus the uncertain parameters.
+
+    Attributes
+    ----------
+    base : Gripper
+        The original gripper.
+    spec : UncertaintySpec
+    gripper : Gripper
+        The extended gripper: the original variables (less any whose every target is uncertain:
+        those targets move to the uncertain parameters' variables), then one variable per
+        uncertain parameter, named ``"~<path>"``.
+    kept : tuple of int
+        The original variables kept, in order: columns ``0 .. len(kept) - 1`` of an extended design.
+    base_variable : tuple of int or None
+        Per uncertain parameter, the original variable that sets it (None: none does).
+    nominal : ndarray, shape (n_params,)
+        Per uncertain parameter, the gripper's own value (used where no variable sets it).
+    """
+
+    base: Gripper
+    spec: UncertaintySpec
+    gripper: Gripper
+    kept: tuple[int, ...]
+    base_variable: tuple[int | None, ...]
+    nominal: np.ndarray
+
+    def designs(self, designs, samples) -> np.ndarray:
+        """Extended designs: every design with every sample, shape ``designs.shape[:-1] + (n_samples, n_ext)``.
+
+        Parameters
+        ----------
+        designs : array_like, shape (..., n_variables of the base gripper)
+        samples : array_like, shape (n_samples, n_params)
+            Parameter values (offsets for ``offset`` parameters), columns in ``spec`` order.
+        """
+        designs = np.asarray(designs, dtype=float)
+        samples = np.asarray(samples, dtype=float)
+        n_var, n_par = self.base.n_variables, len(self.spec)
+        if designs.ndim < 1 or designs.shape[-1] != n_var:
+            raise UncertaintyError(f"designs must have shape (..., {n_var}); got {designs.shape}")
+        if samples.ndim != 2 or samples.shape[1] != n_par:
+            raise UncertaintyError(f"samples must have shape (n_samples, {n_par}); got {samples.shape}")
+        lead, n = designs.shape[:-1], samples.shape[0]
+        out = np.empty(lead + (n, len(self.kept) + n_par))
+        out[..., : len(self.kept)] = designs[..., None, list(self.kept)]
+        for k, (p, v) in enumerate(zip(self.spec.parameters, self.base_variable, strict=True)):
+            column = len(self.kept) + k
+            base = designs[..., None, v] if v is not None else self.nominal[k]
+            out[..., column] = base + samples[:, k] if p.offset else samples[:, k]
+        return out
+
+
+def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripper:
+    """Extend ``gripper``'s design space by the uncertain parameters of ``spec``.
+
+    Every route element parameter (x, y, radius, mu, journal_radius, mu_bushing) and every
+    joint origin (x, y) can be a design variable's target, so every one can be uncertain: the
+    compiled kernels and :func:`tendon_model.stroke_metrics` then evaluate designs x samples in
+    one vectorised call.
+
+    Raises
+    ------
+    UncertaintyError
+        A path the gripper does not have; a parameter a design variable sets without ``offset``.
+    """
+    if not isinstance(gripper, Gripper):
+        raise UncertaintyError(f"`gripper` must be a Gripper; got {type(gripper).__name__}")
+    if not isinstance(spec, UncertaintySpec):
+        raise UncertaintyError(f"`spec` must be an UncertaintySpec; got {type(spec).__name__}")
+    setter = {t: i for i, v in enumerate(gripper.variables) for t in v.targets}
+    nominal, base_variable = [], []
+    for p in spec.parameters:
+        try:
+            nominal.append(gripper.value(p.path))
+        except ValueError:
+            names = [f"{e.name}.{q}" for e in gripper.route.elements for q in e.parameters]
+            names += [f"{j.name}.{q}" for j in gripper.joints for q in ("x", "y")]
+            raise UncertaintyError(
+                f"uncertain parameter {p.path!r}: gripper {gripper.name!r} has no such parameter; "
+                f"expected one of {', '.join(names)}"
+            ) from None
+        v = setter.get(p.path)
+        if v is not None and not p.offset:
+            raise UncertaintyError(
+                f"uncertain parameter {p.path!r} is set by design variable {gripper.variables[v].name!r}: give its "
+                "uncertainty as a tolerance around the design's value (offset = true)"
+            )
+        base_variable.append(v)
+    uncertain = set(spec.paths)
+    variables, kept = [], []
+    for i, v in enumerate(gripper.variables):
+        targets = tuple(t for t in v.targets if t not in uncertain)
+        if targets:
+            variables.append(Variable(v.name, targets, v.lower, v.upper, v.initial))
+            kept.append(i)
+    for p, value, v in zip(spec.parameters, nominal, base_variable, strict=True):
+        if v is not None:  # bounds as the design space has them (never enforced by the model)
+            source = gripper.variables[v]
+            low, high, initial = source.lower, source.upper, source.initial
+        else:  # a nominal range that passes the gripper's own limits; the samples are checked per design
+            low, high, initial = value, value + 1e-9 * max(1.0, abs(value)), value
+        variables.append(Variable(f"~{p.path}", (p.path,), low, high, initial))
+    extended = gripper.replace(variables=tuple(variables), designs={})
+    return UncertainGripper(gripper, spec, extended, tuple(kept), tuple(base_variable), np.array(nominal))
+
+
+def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | None = None) -> Callable:
+    """A model function for :func:`sobol_analysis`: samples -> each output per design and sample.
+
+    One call of :func:`tendon_model.design_objectives` and/or :func:`tendon_model.stroke_metrics`
+    on all ``designs x samples`` extended designs (:meth:`UncertainGripper.designs`).
+
+    Parameters
+    ----------
+    ug : UncertainGripper
+    designs : array_like, shape (n_designs, n_variables)
+    outputs : sequence of str
+        Of :data:`OUTPUTS`.
+    n_grid : int, optional
+        Points per joint of the stroke grid (default :data:`tendon_model.gripper.STROKE_GRID_POINTS`).
+
+    Returns
+    -------
+    callable
+        ``model(samples (n, n_params)) -> {output: array (n_designs, n)}``.
+    """
+    from .cost import design_objectives
+    from .gripper import STROKE_GRID_POINTS
+    from .stroke import stroke_metrics
+
+    bad = [o for o in outputs if o not in OUTPUTS]
+    if bad:
+        raise UncertaintyError(f"unknown outputs {bad}; expected some of {', '.join(OUTPUTS)}")
+    designs = np.asarray(designs, dtype=float)
+    n_grid = STROKE_GRID_POINTS if n_grid is None else n_grid
+
+    def model(samples):
+        ext = ug.designs(designs, samples)
+        out = {}
+        try:
+            if "fte" in outputs:
+                out["fte"] = design_objectives(ug.gripper, ext).fte
+            if {"fte_min", "contact_min"} & set(outputs):
+                m = stroke_metrics(ug.gripper, ext, n_grid)
+                out["fte_min"], out["contact_min"] = m.fte_min, m.contact_min
+        except ValueError as exc:  # a sample outside a parameter's range (a negative mu, alpha <= 1)
+            raise UncertaintyError(f"the parameter samples give a gripper the model rejects: {exc}") from None
+        return {o: out[o] for o in outputs}
+
+    return model
+
+
+# -- Sobol analysis ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SobolResult:
+    """First-order and total Sobol indices, per output, design (leading axes) and parameter.
+
+    Attributes
+    ----------
+    outputs : tuple of str
+    paths : tuple of str
+    S1, S1_conf, ST, ST_conf : dict of str to ndarray, shape (..., n_params)
+        Per output: the indices and the half-widths of their bootstrap confidence intervals
+        (``conf_level``). A point-mass parameter has 0 everywhere.
+    n_base, n_samples, seed : int
+    conf_level : float
+    mean, std : dict of str to ndarray, shape (...)
+        Each output's sample mean and standard deviation over the base samples (matrix A).
+    timings : dict of str to float
+        Wall time (s) of ``sampling``, ``model``, ``analysis`` and ``total`` (the rest is glue).
+    """
+
+    outputs: tuple[str, ...]
+    paths: tuple[str, ...]
+    S1: dict
+    S1_conf: dict
+    ST: dict
+    ST_conf: dict
+    n_base: int
+    n_samples: int
+    seed: int
+    conf_level: float
+    mean: dict
+    std: dict
+    timings: dict = field(default_factory=dict)
+
+
+def sobol_samples(spec: UncertaintySpec, n_base: int, seed: int) -> np.ndarray:
+    """Saltelli's design on a scrambled Sobol sequence, in parameter units: shape ((d + 2) n_base, n_params)
+    with d the number of :attr:`UncertaintySpec.varying` parameters (point masses are their mean)."""
+    from SALib.sample import sobol as sobol_sample
+
+    n_base = check_n_base(n_base)
+    problem = spec.salib_problem()
+    out = np.tile(spec.centres, (n_base * (problem["num_vars"] + 2), 1))
+    if problem["num_vars"]:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # never let a SALib warning pass silently
+            values = sobol_sample.sample(problem, n_base, calc_second_order=False, scramble=True, seed=seed)
+        out[:, list(spec.varying)] = values
+    return out
+
+
+def sobol_analysis(
+    spec: UncertaintySpec,
+    model: Callable[[np.ndarray], Mapping[str, np.ndarray]],
+    n_base: int,
+    seed: int,
+    num_resamples: int = 100,
+    conf_level: float = 0.95,
+) -> SobolResult:
+    """Sobol indices (first order S1, total ST, bootstrap confidence intervals) of a model's outputs.
+
+    Samples with :func:`sobol_samples` ((d + 2) n_base points, one model call), then estimates
+    per output and per leading index with :func:`SALib.analyze.sobol.analyze` (no second order;
+    S1 after Saltelli et al. 2010, ST after Jansen 1999; bootstrap with ``num_resamples``
+    resamples, seeded).
+
+    Parameters
+    ----------
+    spec : UncertaintySpec
+    model : callable
+        ``samples (n, n_params) -> {output: array (..., n)}``: any leading axes (one per design).
+    n_base : int
+        A power of two (:func:`check_n_base`).
+    seed : int
+        Seeds the scrambled Sobol sequence and the bootstrap.
+
+    Raises
+    ------
+    UncertaintyError
+        A bad ``n_base`` or ``seed``, a model output of the wrong shape or with non-finite values
+        (a sample with no tendon path).
+    """
+    from SALib.analyze import sobol as sobol_analyze
+
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**32:
+        raise UncertaintyError(f"seed must be an integer in [0, 2^32); got {seed!r}")
+    seed = int(seed)
+    n_base = check_n_base(n_base)
+    start = time.perf_counter()
+    samples = sobol_samples(spec, n_base, seed)
+    t_sample = time.perf_counter()
+    outputs = model(samples)
+    t_model = time.perf_counter()
+    problem = spec.salib_problem()
+    varying = list(spec.varying)
+    n = len(samples)
+    S1, S1c, ST, STc, mean, std = {}, {}, {}, {}, {}, {}
+    analysis = 0.0
+    for name, y in outputs.items():
+        y = np.asarray(y, dtype=float)
+        if y.ndim < 1 or y.shape[-1] != n:
+            raise UncertaintyError(f"model output {name!r} must have shape (..., {n}); got {y.shape}")
+        lead = y.shape[:-1]
+        flat = y.reshape(-1, n)
+        bad = ~np.isfinite(flat)
+        if bad.any():
+            row = int(np.argmax(bad.any(axis=1)))
+            raise UncertaintyError(
+                f"model output {name!r} is not finite for {int(bad[row].sum())} of {n} samples of design "
+                f"{np.unravel_index(row, lead) if lead else ()} (no tendon path there): narrow the distributions"
+            )
+        res = np.zeros((4, len(flat), len(spec)))
+        t0 = time.perf_counter()
+        for r, row in enumerate(flat):
+            if problem["num_vars"] and np.ptp(row) > 0:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    si = sobol_analyze.analyze(
+                        problem,
+                        row,
+                        calc_second_order=False,
+                        num_resamples=num_resamples,
+                        conf_level=conf_level,
+                        seed=seed,
+                    )
+                for k, key in enumerate(("S1", "S1_conf", "ST", "ST_conf")):
+                    res[k, r, varying] = si[key]
+        analysis += time.perf_counter() - t0
+        base = flat[:, :n_base]  # matrix A of the design: an unbiased sample of the output
+        for store, k in zip((S1, S1c, ST, STc), range(4), strict=True):
+            store[name] = res[k].reshape(lead + (len(spec),))
+        mean[name] = base.mean(axis=1).reshape(lead)
+        std[name] = base.std(axis=1).reshape(lead)
+    total = time.perf_counter() - start
+    return SobolResult(
+        outputs=tuple(outputs),
+        paths=spec.paths,
+        S1=S1,
+        S1_conf=S1c,
+        ST=ST,
+        ST_conf=STc,
+        n_base=n_base,
+        n_samples=n,
+        seed=seed,
+        conf_level=conf_level,
+        mean=mean,
+        std=std,
+        timings={"sampling": t_sample - start, "model": t_model - t_sample, "analysis": analysis, "total": total},
+    )
