@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "tendon_model.studies.commands",
     "tendon_model.plotting.commands",
     "tendon_model.clean",
+    "tendon_model.sensitivity",
 )
 
 

@@ -77,8 +77,9 @@ class UncertainParameter:
 
     Parameters
     ----------
-    path : str
-        The parameter, ``"<element or joint>.<parameter>"`` (:meth:`tendon_model.Gripper.value`).
+    path : str or sequence of str
+        The parameter, ``"<element or joint>.<parameter>"`` (:meth:`tendon_model.Gripper.value`),
+        or several that share one value (every pin's ``mu``).
     kind : {"uniform", "normal"}
     low, high : float
         Bounds of a uniform distribution, ``low < high``.
@@ -88,6 +89,8 @@ class UncertainParameter:
         The sample is added to the parameter's nominal value (the design's value when a design
         variable sets it, the gripper's otherwise): a tolerance, ``low = -0.1, high = 0.1`` mm.
         Required for a parameter a design variable sets.
+    name : str, optional
+        Its label in results (default: the path, or the paths joined by ``+``).
 
     Raises
     ------
@@ -96,20 +99,28 @@ class UncertainParameter:
         message names the parameter.
     """
 
-    path: str
+    path: str | tuple[str, ...]
     kind: str
     low: float | None = None
     high: float | None = None
     mean: float | None = None
     sd: float | None = None
     offset: bool = False
+    name: str | None = None
 
     def __post_init__(self):
-        if not isinstance(self.path, str) or "." not in self.path:
+        paths = (self.path,) if isinstance(self.path, str) else self.path
+        if not (
+            isinstance(paths, tuple | list) and paths and all(isinstance(p, str) and "." in p for p in paths)
+        ) or len(set(paths)) != len(paths):
             raise UncertaintyError(
-                f"uncertain parameter {self.path!r}: `path` must be '<element or joint>.<parameter>' ('RP0.mu')"
+                f"uncertain parameter {self.path!r}: `path` must be '<element or joint>.<parameter>' ('RP0.mu') "
+                "or a list of distinct ones (one shared value)"
             )
-        where = f"uncertain parameter {self.path!r}"
+        object.__setattr__(self, "path", paths[0] if len(paths) == 1 else tuple(paths))
+        if self.name is None:
+            object.__setattr__(self, "name", "+".join(paths))
+        where = f"uncertain parameter {self.name!r}"
         if self.kind not in KINDS:
             raise UncertaintyError(f"{where}: `kind` must be one of {', '.join(KINDS)}; got {self.kind!r}")
         if not isinstance(self.offset, bool):
@@ -128,6 +139,11 @@ class UncertainParameter:
             raise UncertaintyError(f"{where}: needs low < high; got low = {self.low:g}, high = {self.high:g}")
         if self.kind == "normal" and self.sd < 0:
             raise UncertaintyError(f"{where}: `sd` must be >= 0; got {self.sd:g}")
+
+    @property
+    def paths(self) -> tuple[str, ...]:
+        """The parameter paths it sets (several: one shared value, e.g. every pin's mu)."""
+        return (self.path,) if isinstance(self.path, str) else self.path
 
     @property
     def is_constant(self) -> bool:
@@ -160,20 +176,25 @@ class UncertaintySpec:
         object.__setattr__(self, "parameters", tuple(self.parameters))
         if not self.parameters:
             raise UncertaintyError("an uncertainty spec needs at least one uncertain parameter")
-        seen = set()
+        seen, names = set(), set()
         for p in self.parameters:
             if not isinstance(p, UncertainParameter):
                 raise UncertaintyError(f"parameters must be UncertainParameter; got {p!r}")
-            if p.path in seen:
-                raise UncertaintyError(f"uncertain parameter {p.path!r} is given twice")
-            seen.add(p.path)
+            for path in p.paths:
+                if path in seen:
+                    raise UncertaintyError(f"uncertain parameter {path!r} is given twice")
+                seen.add(path)
+            if p.name in names:
+                raise UncertaintyError(f"uncertain parameter name {p.name!r} is given twice")
+            names.add(p.name)
 
     def __len__(self):
         return len(self.parameters)
 
     @property
-    def paths(self) -> tuple[str, ...]:
-        return tuple(p.path for p in self.parameters)
+    def names(self) -> tuple[str, ...]:
+        """The parameters' names (a single path, or the name of a shared one)."""
+        return tuple(p.name for p in self.parameters)
 
     @property
     def varying(self) -> tuple[int, ...]:
@@ -185,7 +206,7 @@ class UncertaintySpec:
         chosen = [self.parameters[i] for i in self.varying]
         return {
             "num_vars": len(chosen),
-            "names": [p.path for p in chosen],
+            "names": [p.name for p in chosen],
             "bounds": [p.salib()[1] for p in chosen],
             "dists": [p.salib()[0] for p in chosen],
         }
@@ -228,7 +249,7 @@ class UncertainGripper:
     gripper : Gripper
         The extended gripper: the original variables (less any whose every target is uncertain:
         those targets move to the uncertain parameters' variables), then one variable per
-        uncertain parameter, named ``"~<path>"``.
+        uncertain parameter, named ``"~<name>"``.
     kept : tuple of int
         The original variables kept, in order: columns ``0 .. len(kept) - 1`` of an extended design.
     base_variable : tuple of int or None
@@ -288,25 +309,34 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
     if not isinstance(spec, UncertaintySpec):
         raise UncertaintyError(f"`spec` must be an UncertaintySpec; got {type(spec).__name__}")
     setter = {t: i for i, v in enumerate(gripper.variables) for t in v.targets}
+    names = [f"{e.name}.{q}" for e in gripper.route.elements for q in e.parameters]
+    names += [f"{j.name}.{q}" for j in gripper.joints for q in ("x", "y")]
     nominal, base_variable = [], []
     for p in spec.parameters:
-        try:
-            nominal.append(gripper.value(p.path))
-        except ValueError:
-            names = [f"{e.name}.{q}" for e in gripper.route.elements for q in e.parameters]
-            names += [f"{j.name}.{q}" for j in gripper.joints for q in ("x", "y")]
-            raise UncertaintyError(
-                f"uncertain parameter {p.path!r}: gripper {gripper.name!r} has no such parameter; "
-                f"expected one of {', '.join(names)}"
-            ) from None
-        v = setter.get(p.path)
+        values = []
+        for path in p.paths:
+            try:
+                values.append(gripper.value(path))
+            except ValueError:
+                raise UncertaintyError(
+                    f"uncertain parameter {p.name!r}: gripper {gripper.name!r} has no parameter {path!r}; "
+                    f"expected one of {', '.join(names)}"
+                ) from None
+        setters = {setter.get(path) for path in p.paths}
+        v = setter.get(p.paths[0])
         if v is not None and not p.offset:
             raise UncertaintyError(
-                f"uncertain parameter {p.path!r} is set by design variable {gripper.variables[v].name!r}: give its "
+                f"uncertain parameter {p.name!r} is set by design variable {gripper.variables[v].name!r}: give its "
                 "uncertainty as a tolerance around the design's value (offset = true)"
             )
+        if len(p.paths) > 1 and (setters != {None} or (p.offset and len(set(values)) > 1)):
+            raise UncertaintyError(
+                f"uncertain parameter {p.name!r}: a shared value needs parameters no design variable sets"
+                + (" and, with offset, of equal nominal values" if p.offset else "")
+            )
+        nominal.append(values[0])
         base_variable.append(v)
-    uncertain = set(spec.paths)
+    uncertain = {path for p in spec.parameters for path in p.paths}
     variables, kept = [], []
     for i, v in enumerate(gripper.variables):
         targets = tuple(t for t in v.targets if t not in uncertain)
@@ -319,7 +349,7 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
             low, high, initial = source.lower, source.upper, source.initial
         else:  # a nominal range that passes the gripper's own limits; the samples are checked per design
             low, high, initial = value, value + 1e-9 * max(1.0, abs(value)), value
-        variables.append(Variable(f"~{p.path}", (p.path,), low, high, initial))
+        variables.append(Variable(f"~{p.name}", p.paths, low, high, initial))
     extended = gripper.replace(variables=tuple(variables), designs={})
     return UncertainGripper(gripper, spec, extended, tuple(kept), tuple(base_variable), np.array(nominal))
 
@@ -380,7 +410,8 @@ class SobolResult:
     Attributes
     ----------
     outputs : tuple of str
-    paths : tuple of str
+    names : tuple of str
+        The parameters' names (:attr:`UncertaintySpec.names`).
     S1, S1_conf, ST, ST_conf : dict of str to ndarray, shape (..., n_params)
         Per output: the indices and the half-widths of their bootstrap confidence intervals
         (``conf_level``). A point-mass parameter has 0 everywhere.
@@ -393,7 +424,7 @@ class SobolResult:
     """
 
     outputs: tuple[str, ...]
-    paths: tuple[str, ...]
+    names: tuple[str, ...]
     S1: dict
     S1_conf: dict
     ST: dict
@@ -508,7 +539,7 @@ def sobol_analysis(
     total = time.perf_counter() - start
     return SobolResult(
         outputs=tuple(outputs),
-        paths=spec.paths,
+        names=spec.names,
         S1=S1,
         S1_conf=S1c,
         ST=ST,
