@@ -1,0 +1,106 @@
+"""The Sobol pipeline (tendon_model.uncertainty.sobol_analysis) and ``tendon sensitivity``.
+
+Ishigami function (Ishigami & Homma 1990), a = 7, b = 0.1, X_i ~ U(-pi, pi): analytic indices
+S1 = (0.3139, 0.4424, 0), ST = (0.5576, 0.4424, 0.2437) (Saltelli et al. 2008, "Global
+Sensitivity Analysis: The Primer"; the closed forms of the Ishigami variances).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from tendon_model.cli import main
+from tendon_model.uncertainty import UncertainParameter, UncertaintySpec, sobol_analysis
+
+S1_ISHIGAMI = np.array([0.3139, 0.4424, 0.0])
+ST_ISHIGAMI = np.array([0.5576, 0.4424, 0.2437])
+
+
+def ishigami(x, a=7.0, b=0.1):
+    return np.sin(x[:, 0]) + a * np.sin(x[:, 1]) ** 2 + b * x[:, 2] ** 4 * np.sin(x[:, 0])
+
+
+def test_ishigami_indices_match_the_published_ones():
+    spec = UncertaintySpec([UncertainParameter(f"x.{i}", "uniform", -np.pi, np.pi) for i in range(3)])
+
+    def model(x):  # two "designs": the function and 2x it (same indices), one call
+        y = ishigami(x)
+        return {"y": np.stack([y, 2 * y])}
+
+    r = sobol_analysis(spec, model, n_base=2**13, seed=7)
+    assert r.S1["y"].shape == (2, 3)
+    for d in range(2):
+        # Tolerance from the sample size: SALib's bootstrap half-width of the 95 % interval
+        # (1.96 standard errors at N = 8192); 2x it is ~4 standard errors. The interval itself
+        # must be narrow enough (0.05) for the check to mean something.
+        for got, conf, ref in ((r.S1, r.S1_conf, S1_ISHIGAMI), (r.ST, r.ST_conf, ST_ISHIGAMI)):
+            assert np.all(conf["y"][d] < 0.05)
+            assert np.all(np.abs(got["y"][d] - ref) <= 2 * conf["y"][d] + 1e-3)
+    # seeded: the same numbers again
+    again = sobol_analysis(spec, model, n_base=2**13, seed=7)
+    np.testing.assert_array_equal(again.ST["y"], r.ST["y"])
+
+
+ANALYSIS = """
+gripper = "paper"
+designs = ["initial", "paper-optimum"]
+n_base = 64
+seed = 1
+[[design]]
+name = "mine"
+values = [-11.0, -10.0, 4.1519, 10.3772, 6.4615, 27.7812, -4.5391, 9.6753]
+[[parameter]]
+name = "pin mu"
+path = ["RP0.mu", "RP1.mu", "RP2.mu", "RP3.mu"]
+kind = "uniform"
+low = 0.15
+high = 0.25
+[[parameter]]
+path = "P1.mu_bushing"
+kind = "normal"
+mean = 0.08
+sd = 0.005
+[[parameter]]
+path = "RP1.y"
+kind = "uniform"
+low = -0.1
+high = 0.1
+offset = true
+"""
+
+
+def test_the_command_writes_indices_and_a_figure(tmp_path):
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS)
+    assert main(["sensitivity", str(file), "--results", str(tmp_path / "res")]) == 0
+    frame = pd.read_parquet(tmp_path / "res" / "sensitivity" / "small.parquet")
+    assert len(frame) == 3 * 3 * 3  # designs x outputs x parameters
+    assert set(frame["parameter"]) == {"pin mu", "P1.mu_bushing", "RP1.y"}
+    assert frame[["S1", "S1_conf", "ST", "ST_conf"]].notna().all().all()
+    # the attachment's mu enters no factor (model-notes); the pins' shared mu dominates the initial FTE
+    initial = frame[(frame.design == "initial") & (frame.output == "fte")].set_index("parameter")
+    assert initial.loc["pin mu", "ST"] > 0.5
+    assert (tmp_path / "res" / "figures" / "small.png").is_file()
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (('kind = "normal"', 'kind = "gamma"'), "small.toml: parameter[1] ('P1.mu_bushing') `kind` must be one of"),
+        (("low = 0.15", "low = 0.3"), "small.toml: parameter[0] ('pin mu') needs low < high"),
+        (("sd = 0.005", "sd = -0.005"), "small.toml: parameter[1] ('P1.mu_bushing') `sd` must be >= 0"),
+        (('path = "RP1.y"', 'path = "RP7.y"'), "small.toml: parameter[2].path uncertain parameter 'RP7.y'"),
+        (("n_base = 64", "n_base = 100"), "small.toml: n_base must be a power of two"),
+        (("seed = 1", "seed = -1"), "small.toml: seed must be an integer"),
+    ],
+)
+def test_bad_input_is_one_line_naming_file_and_key(tmp_path, capsys, change, message):
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS.replace(*change))
+    assert main(["sensitivity", str(file), "--results", str(tmp_path / "res")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert message in err, err
+    assert not (tmp_path / "res" / "sensitivity").exists()
