@@ -50,7 +50,7 @@ SOURCES := $(shell find tendon_model -name '*.py')
 
 .DEFAULT_GOAL := help
 .PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
-        study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning studies compare plots \
+        sensitivity study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning studies compare plots \
         report clean
 
 help: ## Show this help
@@ -83,11 +83,15 @@ BASELINE ?= 336eadf
 bench: $(VENV_STAMP) ## Model latency and throughput; studies against scipy's DE and against BASELINE (a commit)
 	$(PY) benchmarks/bench_model.py
 	$(PY) benchmarks/bench_studies.py --baseline $(call q,$(BASELINE))
+	$(PY) benchmarks/bench_sensitivity.py
 
 # --- the results pipeline: file targets ---------------------------------------------------
 
 $(R)/%/runs.parquet: studies/%.toml $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) study run studies/$*.toml --results $(RES) --jobs $(JOBS)
+
+$(R)/sensitivity/%.parquet: analyses/%.toml $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) sensitivity analyses/$*.toml --results $(RES)
 
 $(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) reproduce --results $(RES)
@@ -105,6 +109,8 @@ $(R)/report.md: $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $
 	$(TENDON) report --results $(RES)
 
 # --- their names ---------------------------------------------------------------------------
+
+sensitivity: $(R)/sensitivity/sensitivity.parquet ## Sobol indices of FTE, worst stroke FTE, contact margin (analyses/sensitivity.toml)
 
 reproduce: $(R)/reproduction.md ## Re-derive every number the paper publishes: results/reproduction.{md,parquet}
 
