@@ -1,0 +1,449 @@
+"""What the bounds cost: the active bounds of an optimum and what relaxing each one gains.
+
+For a design that a study found best, :func:`bound_costs`
+
+1. polishes it with SLSQP on the study's own objective (log F(p) for the paper cost, as the
+   studies' polish does; the objective in minimisation form otherwise), hard constraints kept as
+   SLSQP constraints, so that the point sits on the optimum to the solver's precision;
+2. finds the active bounds (within ``tolerance`` times the bound's width) and active constraints;
+3. estimates the KKT multiplier of every active bound from the first-order optimality condition
+   ``grad m = sum_k lambda_k grad c_k`` (``c_k >= 0`` the active bounds and constraints,
+   ``lambda >= 0``), solved by non-negative least squares with central differences of the
+   smooth objective. scipy's SLSQP (1.17) returns the multipliers of general constraints
+   (``OptimizeResult.multipliers``) but not those of bounds, so they are computed here, independently
+   of the solver. ``lambda_i`` is the decrease of the optimal minimised objective per mm of moving
+   bound ``i`` outward (sensitivity theorem, Nocedal & Wright 2006, Sec. 12.8);
+4. converts it to the designer's figure: for the paper cost, the FTE at the design configuration.
+   With ``m = log F`` and ``F = 1/FTE`` while the soft terms ``alpha sum exp(-gamma D)`` are
+   negligible, ``d FTE = -FTE^2 dF = -FTE dm``, so the FTE gained per mm is ``FTE * lambda``; the
+   soft terms' share of F is reported (``soft_share``) and the conversion is flagged where it is
+   not negligible (> :data:`SOFT_SHARE_LIMIT`). For other single objectives the figure is the
+   objective in natural form (FTE, mm) and the gain per mm is ``lambda`` itself;
+5. checks each estimate by re-optimising (SLSQP from the polished design, the same objective and
+   constraints) with that one bound moved ``relaxation_mm`` outward, and reports the figure's
+   actual gain.
+
+Everything is deterministic (SLSQP from a fixed start, fixed difference steps) and every model
+evaluation goes through :class:`~tendon_model.studies.problems.EvaluationCounter`. No files.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from ..gripper import Gripper
+from ..evaluation import evaluate
+from ..objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
+from .algorithms import forward_difference_steps
+from .problems import EvaluationCounter
+
+__all__ = [
+    "ACTIVE_TOLERANCE",
+    "RELAXATION_MM",
+    "SOFT_SHARE_LIMIT",
+    "BOUND_COST_COLUMNS",
+    "BoundCosts",
+    "bound_costs",
+]
+
+ACTIVE_TOLERANCE = 1e-6
+"""A bound is active where the design lies within this share of the bound's width from it."""
+
+RELAXATION_MM = 1.0
+"""How far the check moves one bound outward (mm, or the variable's unit)."""
+
+SOFT_SHARE_LIMIT = 1e-6
+"""Largest share of F(p) the soft terms may have for ``d FTE = -FTE^2 dF`` to be exact enough: the
+relative error of the converted gain is about this share times the soft terms' relative change."""
+
+_CONSTRAINT_ACTIVE = 1e-6  # a general constraint G_j is active where G_j >= -1e-6 (its unit: mm)
+_CENTRAL_STEP = 1e-5  # difference step (mm): error ~ h^2 f''' + eps |f| / h, both < 1e-9 here
+_SLSQP_FTOL = 1e-12
+_FEASIBLE = 1e-9  # a constraint G_j <= 1e-9 (mm or rad) counts as kept: SLSQP ends on them within ~1e-10
+_SLSQP_MAXITER = 200
+
+BOUND_COST_COLUMNS = [
+    "variable",
+    "side",
+    "bound",
+    "value",
+    "multiplier",
+    "gain_per_mm",
+    "relaxed_bound",
+    "reoptimised_gain",
+    "agreement",
+    "reoptimised_decrease",
+    "objective_agreement",
+    "reoptimised_status",
+    "n_evals_reoptimised",
+]
+"""Columns of :attr:`BoundCosts.table`: the variable and which of its bounds is active, the bound
+and the design's value, the multiplier of the minimised objective (per unit of the variable), the
+figure's gain per unit estimated from it, the moved bound, the figure's gain SLSQP actually obtained
+with it, their ratio (re-optimised / estimated x ``relaxation``), the same check on the minimised objective
+itself (its decrease, and that over ``multiplier x relaxation``), SLSQP's message and its
+evaluations."""
+
+
+@dataclass(frozen=True)
+class BoundCosts:
+    """What :func:`bound_costs` returns.
+
+    Attributes
+    ----------
+    design : ndarray
+        The polished design the multipliers are taken at.
+    start_design : ndarray
+        The design given.
+    objective : str
+        What SLSQP minimised (``"log F(p)"``, ``"-fte"``, ...).
+    figure : str
+        What the gains are gains of (``"FTE at the design configuration"``, the objective's name).
+    figure_value, start_figure_value : float
+        The figure at the polished design and at the design given.
+    relaxation : float
+        How far each bound was moved for the check.
+    table : pandas.DataFrame
+        One row per active bound, columns :data:`BOUND_COST_COLUMNS`.
+    active_constraints : tuple of str
+        Labels of the hard constraints active at the polished design.
+    constraint_multipliers : dict of str to float
+        Their multipliers (same least-squares solution as the bounds').
+    kkt_residual : float
+        ``|grad m - sum lambda_k grad c_k| / |grad m|`` at the polished design: near 0 at a KKT
+        point; large where the design is not a constrained optimum (then the multipliers mean little).
+    soft_share : float
+        Paper cost only: the soft terms' share of F(p) at the polished design (NaN otherwise).
+    polish_status : str
+        SLSQP's message for the polish.
+    n_evals : int
+        Model evaluations in all (polish, differences, checks).
+    notes : tuple of str
+        What a reader should know (the FTE conversion flagged, a check that left the feasible set).
+    """
+
+    design: np.ndarray
+    start_design: np.ndarray
+    objective: str
+    figure: str
+    figure_value: float
+    start_figure_value: float
+    relaxation: float
+    table: pd.DataFrame
+    active_constraints: tuple[str, ...] = ()
+    constraint_multipliers: dict = field(default_factory=dict)
+    kkt_residual: float = math.nan
+    soft_share: float = math.nan
+    polish_status: str = ""
+    n_evals: int = 0
+    notes: tuple[str, ...] = ()
+
+
+class _Problem:
+    """Batched evaluation ``X -> (m, G, figure, soft_share)``, counted.
+
+    ``m``: the minimised objective; ``G``: constraints, feasible where ``<= 0``: the spec's, then
+    (model objectives) one ``-wrap`` column per pin at the design configuration; ``figure``: the
+    designer's figure, larger is better.
+
+    A pin's wrap angle is taken in [0, 2 pi) by the model, so where the tendon is about to leave a
+    pin (wrap -> 0+) the wrap jumps to ~2 pi and the FTE drops by ``exp(-2 pi mu)``: the best
+    designs of the paper's problem sit on such an edge (the tendon just touching RP2). Here a pin's
+    wrap is read as signed, ``theta - 2 pi`` above pi, and for the FTE at the design configuration
+    (paper cost, ``fte``) the efficiency is continued smoothly across the edge (the FTE times
+    ``exp(2 pi mu)`` where the signed wrap is negative); ``signed wrap >= 0`` is then a constraint,
+    active at such designs. Where the wrap is >= 0 the values equal the model's.
+    """
+
+    def __init__(self, gripper: Gripper, spec: ProblemSpec, objective):
+        self.gripper, self.spec, self.custom = gripper, spec, objective
+        self.counter = EvaluationCounter(gripper, 10**12, spec)
+        self.n_custom = 0
+        self.labels = [label for c in spec.constraints for label in c.labels(gripper)]
+        elements = gripper.route.elements
+        # the attachment (last element) contributes no efficiency: its wrap is no constraint
+        self.pins = [k for k, e in enumerate(elements[:-1]) if e.kind == "pin"] if objective is None else []
+        self.mu = np.array([elements[k].mu for k in self.pins], dtype=float)
+        self.labels += [f"wrap[{elements[k].name}] >= 0 at q*" for k in self.pins]
+        name = spec.objectives[0]
+        self.continued = objective is None and name in ("paper_cost", "fte")
+        if objective is not None:
+            self.objective, self.figure = "the given objective", "decrease of the given objective"
+        elif name == "paper_cost":
+            self.objective, self.figure = "log F(p)", "FTE at the design configuration"
+        else:
+            sign = "-" if OBJECTIVES[name][0] == "max" else ""
+            self.objective, self.figure = f"{sign}{name}", name
+
+    @property
+    def n_evals(self) -> int:
+        return self.counter.n_evals + self.n_custom
+
+    def __call__(self, X):
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        if self.custom is not None:
+            self.n_custom += len(X)
+            m = np.asarray(self.custom(X), dtype=float).reshape(len(X))
+            self.last_valid = np.isfinite(m)
+            if self.spec.constraints:
+                vals, _ = self.counter.evaluate(X)
+                G = vals.G
+            else:
+                G = np.zeros((len(X), 0))
+            return m, G, -m, np.full(len(X), np.nan)
+        vals, _ = self.counter.evaluate(X)
+        self.last_valid = vals.valid
+        G = vals.G
+        boost = np.ones(len(X))
+        if self.pins:
+            wrap = np.full((len(X), len(self.pins)), np.nan)
+            ok = vals.valid
+            if ok.any():  # the same designs at q*, for the wraps (the counter counted them above)
+                wrap[ok] = evaluate(self.gripper, X[ok], self.gripper.design_q).wrap[:, self.pins]
+            signed = np.where(wrap > np.pi, wrap - 2 * np.pi, wrap)
+            G = np.concatenate([G, np.where(np.isfinite(signed), -signed, INVALID_VIOLATION)], axis=1)
+            if self.continued:
+                boost = np.exp(2 * np.pi * (self.mu * (signed < 0)).sum(axis=1))
+        fte = vals.fte * boost
+        name = self.spec.objectives[0]
+        if name == "paper_cost":
+            cost = vals.F[:, 0]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                soft = np.where(vals.valid, cost - 1.0 / vals.fte, np.nan)
+                cost = np.where(vals.valid, 1.0 / fte + soft, cost)
+                share = soft / cost
+            return np.log(cost), G, fte, share
+        if name == "fte":
+            return np.where(vals.valid, -fte, vals.F[:, 0]), G, np.where(vals.valid, fte, np.nan), np.nan * boost
+        goal = OBJECTIVES[name][0]
+        natural = -vals.F[:, 0] if goal == "max" else vals.F[:, 0]
+        return vals.F[:, 0], G, natural if goal == "max" else -natural, np.full(len(X), np.nan)
+
+
+def _minimise(problem: _Problem, x0, lower, upper):
+    """SLSQP from ``x0`` within ``[lower, upper]``, constraints ``G <= 0`` as SLSQP constraints.
+
+    Gradients: scipy's own forward differences (:func:`forward_difference_steps`), the shifted
+    designs in one batched call. Returns the better of ``x0`` and SLSQP's end point (feasible first,
+    then lower ``m``) and SLSQP's message.
+    """
+    from scipy.optimize import minimize
+
+    cache: dict = {}
+    constrained = bool(problem.labels)
+
+    def at(x):
+        x = np.asarray(x, dtype=float)
+        if "x" not in cache or not np.array_equal(cache["x"], x):
+            m, G, _, _ = problem(x)
+            cache.update(x=x.copy(), m=float(m[0]), G=G[0])
+        return cache["m"], cache["G"]
+
+    def grad(x):
+        x = np.asarray(x, dtype=float)
+        if "gx" not in cache or not np.array_equal(cache["gx"], x):
+            m0, g0 = at(x)
+            h = forward_difference_steps(x, lower, upper)
+            m, G, _, _ = problem(x + np.diag(h))
+            cache.update(gx=x.copy(), dm=(m - m0) / h, dG=((G - g0) / h[:, None]).T)
+        return cache["dm"], cache["dG"]
+
+    constraints = []
+    if constrained:
+        constraints = [{"type": "ineq", "fun": lambda x: -at(x)[1], "jac": lambda x: -grad(x)[1]}]
+    res = minimize(
+        lambda x: at(x)[0],
+        np.clip(np.asarray(x0, dtype=float), lower, upper),
+        method="SLSQP",
+        jac=lambda x: grad(x)[0],
+        bounds=list(zip(lower, upper, strict=True)),
+        constraints=constraints,
+        options={"ftol": _SLSQP_FTOL, "maxiter": _SLSQP_MAXITER},
+    )
+    candidates = np.stack([np.clip(np.asarray(x0, dtype=float), lower, upper), np.clip(res.x, lower, upper)])
+    m, G, _, _ = problem(candidates)
+    violation = np.maximum(G - _FEASIBLE, 0.0).sum(axis=1) if G.shape[1] else np.zeros(2)
+    best = int(np.lexsort((m, violation))[0])
+    return candidates[best], str(res.message)
+
+
+def _gradients(problem: _Problem, x):
+    """Derivatives of ``m`` and ``G`` at ``x``: central differences, one batched call of 4 n designs.
+
+    Where a central point has no tendon path (a pin inside a pulley just past a bound), the
+    second-order one-sided difference on the other side (``(-3 f0 + 4 f1 - f2) / 2h``) instead.
+    """
+    n = len(x)
+    h = _CENTRAL_STEP
+    E = np.eye(n) * h
+    X = np.concatenate([x[None, :], x + E, x - E, x + 2 * E, x - 2 * E])
+    m, G, _, _ = problem(X)
+    valid = problem.last_valid
+    f = np.concatenate([m[:, None], G], axis=1)  # (1 + 4n, 1 + n_constr)
+    f0, fp, fm, fp2, fm2 = f[0], f[1 : n + 1], f[n + 1 : 2 * n + 1], f[2 * n + 1 : 3 * n + 1], f[3 * n + 1 :]
+    vp, vm = valid[1 : n + 1] & valid[2 * n + 1 : 3 * n + 1], valid[n + 1 : 2 * n + 1] & valid[3 * n + 1 :]
+    central = (fp - fm) / (2 * h)
+    forward = (-3 * f0 + 4 * fp - fp2) / (2 * h)
+    backward = (3 * f0 - 4 * fm + fm2) / (2 * h)
+    d = np.where((vp & vm)[:, None], central, np.where(vp[:, None], forward, backward))
+    return d[:, 0], d[:, 1:].T
+
+
+def bound_costs(
+    gripper: Gripper,
+    design,
+    spec: ProblemSpec | None = None,
+    *,
+    objective=None,
+    tolerance: float = ACTIVE_TOLERANCE,
+    relaxation: float = RELAXATION_MM,
+    polish: bool = True,
+) -> BoundCosts:
+    """The active bounds of ``design`` and the figure gained per mm of relaxing each (module docstring).
+
+    Parameters
+    ----------
+    gripper : Gripper
+        Its design space gives the bounds.
+    design : array_like, shape (n_variables,)
+        A study's best design (clipped into the bounds first).
+    spec : ProblemSpec, optional
+        A single-objective problem (default: the paper's cost). Its hard constraints stay constraints.
+    objective : callable, optional
+        ``X (n, n_variables) -> (n,)`` minimised instead of the spec's objective (the figure is then
+        its decrease); the spec's constraints, if any, still apply. For tests and other models.
+    tolerance : float
+        Active where within ``tolerance`` times the bound's width of the bound; in (0, 0.5).
+    relaxation : float
+        How far the check moves each active bound outward; > 0.
+    polish : bool
+        Re-run SLSQP from ``design`` first (default); without it the multipliers are taken at
+        ``design`` as given.
+
+    Returns
+    -------
+    BoundCosts
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a design of the wrong length or not finite, a multi-objective ``spec``,
+        a ``tolerance`` or ``relaxation`` out of range, an ``objective`` that is not callable.
+    """
+    spec = spec or ProblemSpec()
+    if not isinstance(spec, ProblemSpec):
+        raise ValueError(f"`spec` must be a ProblemSpec; got {type(spec).__name__}")
+    if spec.n_obj != 1:
+        raise ValueError(f"`spec` must have one objective; got {spec.n_obj}: {', '.join(spec.objectives)}")
+    if objective is not None and not callable(objective):
+        raise ValueError(f"`objective` must be callable X -> values; got {type(objective).__name__}")
+    x0 = np.asarray(design, dtype=float)
+    if x0.shape != (gripper.n_variables,) or not np.all(np.isfinite(x0)):
+        raise ValueError(
+            f"`design` must be {gripper.n_variables} finite numbers ({', '.join(gripper.variable_names)}); "
+            f"got shape {x0.shape}"
+        )
+    if not (isinstance(tolerance, int | float) and 0 < tolerance < 0.5):
+        raise ValueError(f"`tolerance` must be a share of the bound width in (0, 0.5); got {tolerance!r}")
+    if not (isinstance(relaxation, int | float) and math.isfinite(relaxation) and relaxation > 0):
+        raise ValueError(f"`relaxation` must be a finite distance > 0; got {relaxation!r}")
+    lower, upper = np.array(gripper.lower, dtype=float), np.array(gripper.upper, dtype=float)
+    names = gripper.variable_names
+    problem = _Problem(gripper, spec, objective)
+    start = np.clip(x0, lower, upper)
+    if polish:
+        x, status = _minimise(problem, start, lower, upper)
+    else:
+        x, status = start, "not polished"
+    m, G, fig, soft = problem(np.stack([start, x]))
+    start_figure, figure, soft_share = float(fig[0]), float(fig[1]), float(soft[1])
+
+    width = upper - lower
+    at_lower = np.abs(x - lower) <= tolerance * width
+    at_upper = ~at_lower & (np.abs(upper - x) <= tolerance * width)
+    active = [(i, "lower") for i in np.flatnonzero(at_lower)] + [(i, "upper") for i in np.flatnonzero(at_upper)]
+    active.sort()
+    g_active = np.flatnonzero(G[1] >= -_CONSTRAINT_ACTIVE) if G.shape[1] else np.array([], dtype=int)
+
+    # stationarity: grad m = A lambda, lambda >= 0; columns: the active constraints' gradients (c >= 0)
+    dm, dG = _gradients(problem, x)
+    columns = [np.eye(len(x))[i] * (1.0 if side == "lower" else -1.0) for i, side in active]
+    columns += [-dG[j] for j in g_active]
+    if columns:
+        from scipy.optimize import nnls
+
+        A = np.stack(columns, axis=1)
+        lam, res_norm = nnls(A, dm)
+    else:
+        lam, res_norm = np.zeros(0), float(np.linalg.norm(dm))
+    scale = float(np.linalg.norm(dm))
+    kkt_residual = res_norm / scale if scale > 0 else 0.0
+
+    notes = []
+    factor = 1.0
+    if objective is None and spec.objectives[0] == "paper_cost":
+        factor = figure  # d FTE = -FTE dm with m = log F = -log FTE (soft terms negligible)
+        if not soft_share <= SOFT_SHARE_LIMIT:
+            notes.append(
+                f"the soft terms are {soft_share:.2g} of F(p) at the design (> {SOFT_SHARE_LIMIT:g}): "
+                "FTE per mm = FTE x multiplier of log F(p) is approximate there"
+            )
+    rows = []
+    for k, (i, side) in enumerate(active):
+        moved_lower, moved_upper = lower.copy(), upper.copy()
+        if side == "lower":
+            moved_lower[i] -= relaxation
+            moved = moved_lower[i]
+        else:
+            moved_upper[i] += relaxation
+            moved = moved_upper[i]
+        before = problem.n_evals
+        x_new, status_new = _minimise(problem, x, moved_lower, moved_upper)
+        m_new, G_new, fig_new, _ = problem(x_new)
+        gain = float(fig_new[0]) - figure
+        decrease = float(m[1] - m_new[0])
+        if G_new.shape[1] and np.maximum(G_new[0] - _FEASIBLE, 0.0).sum() > 0:
+            notes.append(f"re-optimising with {names[i]}'s {side} bound moved ended infeasible")
+            gain = math.nan
+        estimate = factor * float(lam[k])
+        expected = estimate * relaxation
+        rows.append(
+            {
+                "variable": names[i],
+                "side": side,
+                "bound": float(lower[i] if side == "lower" else upper[i]),
+                "value": float(x[i]),
+                "multiplier": float(lam[k]),
+                "gain_per_mm": estimate,
+                "relaxed_bound": float(moved),
+                "reoptimised_gain": gain,
+                "agreement": gain / expected if expected != 0 else math.nan,
+                "reoptimised_decrease": decrease,
+                "objective_agreement": decrease / (float(lam[k]) * relaxation) if lam[k] != 0 else math.nan,
+                "reoptimised_status": status_new,
+                "n_evals_reoptimised": problem.n_evals - before,
+            }
+        )
+    table = pd.DataFrame(rows, columns=BOUND_COST_COLUMNS)
+    labels = tuple(problem.labels[j] for j in g_active)
+    return BoundCosts(
+        design=x,
+        start_design=x0,
+        objective=problem.objective,
+        figure=problem.figure,
+        figure_value=figure,
+        start_figure_value=start_figure,
+        relaxation=float(relaxation),
+        table=table,
+        active_constraints=labels,
+        constraint_multipliers={lab: float(lam[len(active) + k]) for k, lab in enumerate(labels)},
+        kkt_residual=float(kkt_residual),
+        soft_share=soft_share,
+        polish_status=status,
+        n_evals=problem.n_evals,
+        notes=tuple(notes),
+    )
