@@ -35,8 +35,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..gripper import Gripper
 from ..evaluation import evaluate
+from ..gripper import Gripper
 from ..objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
 from .algorithms import forward_difference_steps
 from .problems import EvaluationCounter
@@ -45,6 +45,7 @@ __all__ = [
     "ACTIVE_TOLERANCE",
     "RELAXATION_MM",
     "SOFT_SHARE_LIMIT",
+    "KKT_RESIDUAL_LIMIT",
     "BOUND_COST_COLUMNS",
     "BoundCosts",
     "bound_costs",
@@ -55,6 +56,12 @@ ACTIVE_TOLERANCE = 1e-6
 
 RELAXATION_MM = 1.0
 """How far the check moves one bound outward (mm, or the variable's unit)."""
+
+KKT_RESIDUAL_LIMIT = 1e-3
+"""Largest relative KKT residual at which the multipliers are trusted. Above it the point is not a
+smooth KKT point: typically a minimum over the stroke grid (``fte_min_stroke``, ``contact_stroke``)
+whose active configuration switches there, where one-sided slopes differ and no multiplier exists;
+only the re-optimised gain then answers the question."""
 
 SOFT_SHARE_LIMIT = 1e-6
 """Largest share of F(p) the soft terms may have for ``d FTE = -FTE^2 dF`` to be exact enough: the
@@ -384,6 +391,11 @@ def bound_costs(
     kkt_residual = res_norm / scale if scale > 0 else 0.0
 
     notes = []
+    if kkt_residual > KKT_RESIDUAL_LIMIT:
+        notes.append(
+            f"not a smooth KKT point (relative residual {kkt_residual:.2g} > {KKT_RESIDUAL_LIMIT:g}; a minimum over "
+            "the stroke grid switching configuration there): the multipliers do not hold, the re-optimised gains do"
+        )
     factor = 1.0
     if objective is None and spec.objectives[0] == "paper_cost":
         factor = figure  # d FTE = -FTE dm with m = log F = -log FTE (soft terms negligible)

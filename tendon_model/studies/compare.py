@@ -21,9 +21,10 @@ from .. import __version__
 from ..cost import design_objectives
 from ..gripper import STROKE_GRID_POINTS
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from ..objectives import OBJECTIVES
+from ..objectives import OBJECTIVES, parse_problem
 from ..stroke import stroke_metrics
 from .algorithms import initial_point
+from .bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM, bound_costs
 from .config import LOCAL_ALGORITHMS, PROBLEMS
 from .storage import (
     UNPOLISHED_COLUMNS,
@@ -82,8 +83,11 @@ def stored_targets(results) -> tuple[float, ...]:
     return DEFAULT_TARGETS
 
 
-def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataFrame:
-    """The comparison as a frame (see the module docstring); reads stored results only."""
+def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: bool = False) -> pd.DataFrame:
+    """The comparison as a frame (see the module docstring); reads stored results only.
+
+    With ``bounds``, ``frame.attrs["bound_costs"]`` holds :func:`bound_cost_table` of these studies.
+    """
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
     loaded = {name: _load(results, name) for name in names}
@@ -163,6 +167,64 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS) -> pd.DataF
     frame = pd.DataFrame(rows)
     frame = _success_rates(frame)
     frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
+    if bounds:
+        frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+    return frame
+
+
+def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
+    """Per single-objective problem (objectives and constraints) of these studies: the run with the
+    best stored design by the problem's own objective (feasible runs only), and its spec."""
+    best: dict[str, tuple[float, pd.Series, object]] = {}
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        for key, r in ok.groupby("objectives", sort=False):
+            spec_dict = json.loads(key)
+            if len(spec_dict["objectives"]) != 1:
+                continue
+            name = spec_dict["objectives"][0]
+            column = _OBJECTIVE_COLUMN.get(name)
+            if column is None:
+                continue
+            r = r[r["feasible"].astype(bool)]
+            if not len(r):
+                continue
+            sign = 1.0 if OBJECTIVES[name][0] == "min" else -1.0
+            i = (sign * r[column]).idxmin()
+            value = float(sign * r.loc[i, column])
+            canon = json.dumps(spec_dict, sort_keys=True)
+            if canon not in best or value < best[canon][0]:
+                spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
+                best[canon] = (value, r.loc[i], spec)
+    return [(row, spec) for _, row, spec in best.values()]
+
+
+def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """What the bounds cost (:func:`~tendon_model.studies.bounds.bound_costs`) at the best stored
+    design of each single-objective problem of these studies: one row per active bound."""
+    rows = []
+    for run, spec in _best_runs(gripper, runs_by_study):
+        x = np.array([float(run[v]) for v in gripper.variable_names])
+        r = bound_costs(gripper, x, spec)
+        base = {
+            "study": run["study"],
+            "algorithm": run["label"],
+            "seed": int(run["seed"]),
+            "objectives": ", ".join(spec.objectives),
+            "constraints": ", ".join(c.kind for c in spec.constraints),
+            "figure": r.figure,
+            "figure_value": r.figure_value,
+            "start_figure_value": r.start_figure_value,
+            "active_constraints": "; ".join(f"{k} (multiplier {v:.3g})" for k, v in r.constraint_multipliers.items()),
+            "kkt_residual": r.kkt_residual,
+            "soft_share": r.soft_share,
+            "n_evals": r.n_evals,
+            "notes": "; ".join(r.notes),
+        }
+        table = r.table.to_dict("records") or [{"variable": ""}]  # no active bound: one row saying so
+        rows += [{**base, **t} for t in table]
+    frame = pd.DataFrame(rows)
     return frame
 
 
@@ -421,7 +483,60 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             )
     lines += _stroke_answers(a, refs, gripper)
     lines += _settings_answers(a)
+    lines += _bounds_markdown(frame.attrs.get("bound_costs"))
     return "\n".join(lines) + "\n"
+
+
+def _bounds_markdown(b) -> list[str]:
+    """The section "What the bounds cost" from :func:`bound_cost_table`'s frame."""
+    if b is None or not len(b):
+        return []
+    lines = [
+        "",
+        "## What the bounds cost",
+        "",
+        f"For the best stored design of each single-objective problem: SLSQP re-run from it on the study's own "
+        f"objective (log F(p) for the paper cost), the bounds it sits on (within {ACTIVE_TOLERANCE:g} of the "
+        "bound's width), and for each the gain per mm of moving that bound outward, from the KKT multiplier "
+        "(first-order optimality, central differences; for the paper cost converted to FTE at the design "
+        "configuration as FTE x multiplier of log F(p), exact while Eq. 12's soft terms are negligible), next to "
+        f"what SLSQP actually gains with the bound moved {RELAXATION_MM:g} mm (*agreement* = re-optimised gain / "
+        "estimate). A multiplier is a slope at the optimum: the 1 mm check differs from it by the curvature of "
+        "the optimum's value along the bound, so agreement near 1 says the linear figure can be trusted for "
+        "moves of about a millimetre, and a large multiplier says that bound is the one worth moving in the CAD "
+        "model. A pin whose tendon is about to leave it (wrap angle 0 at the design configuration) counts as "
+        "an active constraint: the model's wrap jumps to 2 pi there. *n/a*: the design is no smooth KKT point "
+        f"(relative residual > {KKT_RESIDUAL_LIMIT:g}, a minimum over the stroke grid), so no multiplier exists; "
+        "the re-optimised gain still answers.",
+        "",
+        "| problem | design (study, algorithm, seed) | figure at the design | active constraints "
+        "| variable | bound | value | gain per mm (multiplier) | gain for 1 mm (re-optimised) | agreement "
+        "| evals |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in b.iterrows():
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        who = f"{r.study}, {r.algorithm}, {int(r.seed)}"
+        figure = f"{r.figure} {_fmt(r.figure_value)}"
+        if not r.variable:
+            lines.append(
+                f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | no active bound "
+                f"| | | | | | {int(r.n_evals)} |"
+            )
+            continue
+        smooth = r.kkt_residual <= KKT_RESIDUAL_LIMIT
+        estimate, agreement = (_fmt(r.gain_per_mm, 5), _fmt(r.agreement, 2)) if smooth else ("n/a", "n/a")
+        lines.append(
+            f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | {r.variable} "
+            f"| {r.side} {r.bound:g} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
+            f"| {agreement} | {int(r.n_evals_reoptimised)} |"
+        )
+    notes = {(r.objectives, r.notes) for _, r in b.iterrows() if isinstance(r.notes, str) and r.notes}
+    for objectives, note in sorted(notes):
+        lines.append(f"\n- {objectives}: {note}.")
+    total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
+    lines += ["", f"Model evaluations for this section's bound costs: {total}."]
+    return lines
 
 
 def _settings_answers(a: pd.DataFrame) -> list[str]:
@@ -509,7 +624,8 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
 
 
 def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]:
-    """Write ``results/compare.md`` and ``results/compare.parquet`` from stored study results.
+    """Write ``results/compare.md``, ``results/compare.parquet`` and (where a single-objective study
+    has results) ``results/bound_costs.parquet`` from stored study results.
 
     Studies are grouped by gripper (design configuration included): FTEs of different fingers are
     never put in one table; each group gets its own section, with its own reference designs.
@@ -538,8 +654,13 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         sha = stored_gripper(path).sha256 if path.is_file() else name  # a missing study fails in its group
         groups.setdefault(sha, []).append(name)
     frames, sections, grippers, hashes = [], [], {}, []
+    bound_frames = []
     for members in groups.values():
-        frame = comparison_table(results, members, targets)
+        frame = comparison_table(results, members, targets, bounds=True)
+        costs = frame.attrs.get("bound_costs")
+        if costs is not None and len(costs):
+            g = frame.attrs["gripper"]
+            bound_frames.append(costs.assign(gripper=g.name, gripper_sha256=g.sha256))
         gripper = frame.attrs["gripper"]
         grippers[gripper.sha256] = gripper.to_dict()
         hashes += frame.attrs["hashes"]
@@ -559,5 +680,7 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
     if len(grippers) == 1:
         meta.update(gripper_metadata(frame.attrs["gripper"]))
     pq_path = write_parquet_atomic(results / "compare.parquet", pd.concat(frames, ignore_index=True), meta)
+    if bound_frames:
+        write_parquet_atomic(results / "bound_costs.parquet", pd.concat(bound_frames, ignore_index=True), meta)
     md_path = write_text_atomic(results / "compare.md", md)
     return md_path, pq_path
