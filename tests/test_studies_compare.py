@@ -112,6 +112,9 @@ def test_cli_compare_writes_files(results, capsys):
     assert "FTE >= 0.6" in md
     frame = pd.read_parquet(results / "compare.parquet")
     assert "evals_to_0_6_median" in frame.columns
+    assert "## What the bounds cost" in md
+    costs = pd.read_parquet(results / "bound_costs.parquet")
+    assert set(costs["objectives"]) == {"paper_cost"} and len(costs) >= 1
     assert main(["compare", "--results", str(results), "--study", "missing"]) == 2
     assert "missing" in capsys.readouterr().err
 
