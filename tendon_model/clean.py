@@ -30,7 +30,8 @@ must not look like ours. (A results folder from before the marker existed is ref
 
 What is deleted, even in a recognised folder, is only what the tool writes: the study folders (a
 sub-folder holding ``parts/`` or ``runs.parquet``, removed whole), ``reproduction.*``, ``compare.*``,
-``figures/``, ``report.md`` and temporary files of interrupted atomic writes (``.*.tmp``). README.md,
+``figures/``, ``sensitivity/``, ``bound_costs.parquet``, ``report.md`` and temporary files of interrupted
+atomic writes (``.*.tmp``). README.md,
 the marker and anything else are kept, and the kept entries are named.
 """
 
@@ -55,9 +56,9 @@ else:  # run as a file by `make clean` (python -I: no script folder on sys.path)
 
 __all__ = ["CleanRefused", "GENERATED_FILES", "check_results_dir", "generated_entries", "clean", "main", "register"]
 
-GENERATED_FILES = ("reproduction.*", "compare.*", "report.md", ".*.tmp")
+GENERATED_FILES = ("reproduction.*", "compare.*", "bound_costs.parquet", "report.md", ".*.tmp")
 """Name patterns of the files the tool writes at the top of a results folder."""
-GENERATED_DIRS = ("figures",)
+GENERATED_DIRS = ("figures", "sensitivity")
 KEEP = ("README.md", RESULTS_MARKER)
 
 
