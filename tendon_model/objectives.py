@@ -19,6 +19,19 @@ name                       goal  formula
 ``contact_margin_ends``    max   smallest of the soft constraints' contact distances (mm)
 =========================  ====  ===============================================================
 
+Robust objectives (a study's ``[uncertainty]`` table, :class:`~tendon_model.robust.RobustSpec`:
+estimated on the same fixed samples at every call, so deterministic; ``q10`` is the table's
+``quantile``, 0.1 by default; a sample with no tendon path counts as FTE 0 and no contact):
+
+==============================  ====  ==========================================================
+``fte_mean_robust``             max   mean FTE at the design configuration over the samples
+``fte_q10_robust``              max   its low quantile over the samples
+``fte_min_stroke_mean_robust``  max   mean over the samples of the lowest FTE over the stroke
+``fte_min_stroke_q10_robust``   max   its low quantile over the samples
+``contact_probability_robust``  max   share of samples keeping every pulley in contact over the
+                                      whole stroke grid
+==============================  ====  ==========================================================
+
 Constraints (``G <= 0``):
 
 * ``contact_stroke`` (``margin_mm`` >= 0): every pulley keeps contact over the whole stroke grid,
@@ -26,7 +39,9 @@ Constraints (``G <= 0``):
 * ``contact_ends`` (``margin_mm`` >= 0): the paper's end points as hard constraints,
   ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12;
 * ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
-  ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``.
+  ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``;
+* ``contact_probability`` (``minimum`` in (0, 1], needs ``[uncertainty]``): the share of samples
+  keeping contact over the whole stroke is at least ``minimum``, ``minimum - p <= 0``.
 
 A design with no tendon path gets the worst value of every objective (``INVALID_OBJECTIVE``)
 and violates every model constraint by ``INVALID_VIOLATION``.
@@ -42,6 +57,7 @@ import numpy as np
 
 from .cost import INVALID_COST, design_objectives, stroke_contacts
 from .gripper import STROKE_GRID_POINTS, Gripper
+from .robust import ROBUST_OBJECTIVES, ROBUST_STROKE_OBJECTIVES, RobustSpec, robust_values
 from .stroke import stroke_metrics
 from .validation import as_designs
 
@@ -65,10 +81,15 @@ OBJECTIVES = {
     "fte_mean_stroke": ("max", "", "mean FTE over the stroke grid"),
     "contact_margin_stroke": ("max", "mm", "smallest contact distance over every pulley and the stroke grid"),
     "contact_margin_ends": ("max", "mm", "smallest contact distance of Eq. 12's soft constraints"),
+    "fte_mean_robust": ("max", "", "mean FTE over the uncertainty samples"),
+    "fte_q10_robust": ("max", "", "low quantile of the FTE over the uncertainty samples"),
+    "fte_min_stroke_mean_robust": ("max", "", "mean over the uncertainty samples of the lowest stroke FTE"),
+    "fte_min_stroke_q10_robust": ("max", "", "low quantile over the uncertainty samples of the lowest stroke FTE"),
+    "contact_probability_robust": ("max", "", "share of uncertainty samples keeping contact over the stroke"),
 }
 """Every objective: whether it is maximised or minimised, its unit and what it is."""
 
-CONSTRAINT_KINDS = ("contact_stroke", "contact_ends", "linear")
+CONSTRAINT_KINDS = ("contact_stroke", "contact_ends", "linear", "contact_probability")
 
 INVALID_OBJECTIVE = {
     "paper_cost": INVALID_COST,
@@ -77,6 +98,7 @@ INVALID_OBJECTIVE = {
     "fte_mean_stroke": 1.0,
     "contact_margin_stroke": 1e6,
     "contact_margin_ends": 1e6,
+    **{name: 1.0 for name in ROBUST_OBJECTIVES},
 }
 """Minimisation-form value of each objective for a design with no tendon path (and for rows past
 the budget): worse than any real value (-FTE is in [-1, 0]; -margin below 1e4 mm; F(p) of a
@@ -96,8 +118,11 @@ class Constraint:
     margin_mm: float = 0.0
     coefficients: tuple[tuple[str, float], ...] = ()
     upper: float = 0.0
+    minimum: float = 1.0
 
     def to_dict(self) -> dict:
+        if self.kind == "contact_probability":
+            return {"kind": self.kind, "minimum": self.minimum}
         if self.kind == "linear":
             return {"kind": "linear", "coefficients": dict(self.coefficients), "upper": self.upper}
         return {"kind": self.kind, "margin_mm": self.margin_mm}
@@ -116,16 +141,29 @@ class Constraint:
             from .cost import stroke_contact_names
 
             return [f"contact_ends[{n}]" for n in stroke_contact_names(gripper)]
+        if self.kind == "contact_probability":
+            return [f"contact_probability >= {self.minimum:g}"]
         terms = " + ".join(f"{a:g} {v}" for v, a in self.coefficients)
         return [f"{terms} <= {self.upper:g}"]
 
 
 @dataclass(frozen=True)
 class ProblemSpec:
-    """What is optimised: objectives (names of ``OBJECTIVES``) and constraints."""
+    """What is optimised: objectives (names of ``OBJECTIVES``) and constraints.
+
+    ``robust``: the uncertainty (and its fixed samples) of the robust objectives and of a
+    ``contact_probability`` constraint; None when the problem has neither.
+    """
 
     objectives: tuple[str, ...] = ("paper_cost",)
     constraints: tuple[Constraint, ...] = field(default_factory=tuple)
+    robust: RobustSpec | None = None
+
+    def __post_init__(self):
+        if self.needs_robust and self.robust is None:
+            raise ValueError(
+                "robust objectives and the contact_probability constraint need an uncertainty spec (`robust`)"
+            )
 
     @property
     def n_obj(self) -> int:
@@ -140,7 +178,24 @@ class ProblemSpec:
         return sum(c.n_columns(gripper) for c in self.constraints)
 
     def to_json(self) -> str:
-        return json.dumps({"objectives": list(self.objectives), "constraints": [c.to_dict() for c in self.constraints]})
+        data = {"objectives": list(self.objectives), "constraints": [c.to_dict() for c in self.constraints]}
+        if self.robust is not None:
+            data["uncertainty"] = self.robust.to_dict()
+        return json.dumps(data)
+
+    @property
+    def needs_robust(self) -> bool:
+        """Some objective or constraint is over the uncertainty samples."""
+        return bool(set(ROBUST_OBJECTIVES) & set(self.objectives)) or any(
+            c.kind == "contact_probability" for c in self.constraints
+        )
+
+    @property
+    def needs_robust_stroke(self) -> bool:
+        """Some robust objective or constraint needs the whole stroke of every sample."""
+        return bool(ROBUST_STROKE_OBJECTIVES & set(self.objectives)) or any(
+            c.kind == "contact_probability" for c in self.constraints
+        )
 
     @property
     def needs_stroke(self) -> bool:
@@ -170,7 +225,7 @@ class ProblemValues:
     valid : ndarray of bool, S
         A tendon path exists wherever the problem looks.
     n_configurations : int
-        Joint configurations evaluated per design.
+        Joint configurations evaluated per design (robust problems: every sample's included).
     """
 
     F: np.ndarray
@@ -230,6 +285,11 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
                 np.min(contact_per_pulley, axis=-1) if contact_per_pulley.shape[-1] else np.full(valid.shape, np.inf)
             )
         values.update(fte_min_stroke=fte_min, fte_mean_stroke=fte_mean, contact_margin_stroke=margin)
+    if spec.needs_robust:
+        robust, robust_valid, n_robust = robust_values(gripper, designs, spec.robust, spec.needs_robust_stroke, n)
+        n_configs += n_robust
+        valid = valid & robust_valid
+        values.update(robust)
     columns = []
     for name in spec.objectives:
         goal = OBJECTIVES[name][0]
@@ -249,6 +309,9 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
         elif c.kind == "contact_ends":
             g = c.margin_mm - obj.stroke_contact
             g_columns.append(np.where(obj.valid[..., None], g, INVALID_VIOLATION))
+        elif c.kind == "contact_probability":
+            g = c.minimum - values["contact_probability_robust"]
+            g_columns.append(np.where(valid, g, INVALID_VIOLATION)[..., None])
         else:
             index = {v: i for i, v in enumerate(gripper.variable_names)}
             total = sum(a * designs[..., index[v]] for v, a in c.coefficients)
@@ -265,14 +328,20 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
     )
 
 
-def parse_problem(objectives, constraints, gripper: Gripper, where: str) -> ProblemSpec:
+def parse_problem(
+    objectives, constraints, gripper: Gripper, where: str, robust: RobustSpec | None = None
+) -> ProblemSpec:
     """A :class:`ProblemSpec` from a study file's ``objectives`` and ``constraints`` keys.
+
+    ``robust`` is the file's ``[uncertainty]`` table, parsed; the problem carries it only when a
+    robust objective or a ``contact_probability`` constraint needs it.
 
     Raises
     ------
     ValueError
         ``"<where>: key `...` ..."``: an unknown objective or constraint kind, a constraint naming
-        an unknown variable, a negative margin, a wrong type.
+        an unknown variable, a negative margin, a wrong type, a robust objective or constraint in
+        a file without an ``[uncertainty]`` table.
     """
     if isinstance(objectives, str):
         objectives = [objectives]
@@ -281,6 +350,12 @@ def parse_problem(objectives, constraints, gripper: Gripper, where: str) -> Prob
     for i, name in enumerate(objectives):
         if name not in OBJECTIVES:
             raise ValueError(f"{where}: key `objectives[{i}]` must be one of {', '.join(OBJECTIVES)}; got {name!r}")
+    for i, name in enumerate(objectives):
+        if name in ROBUST_OBJECTIVES and robust is None:
+            raise ValueError(
+                f"{where}: key `objectives[{i}]` = {name!r} is over parameter uncertainty: it needs an "
+                "[uncertainty] table (samples, seed, [[uncertainty.parameter]]), which the file lacks"
+            )
     if len(set(objectives)) != len(objectives) or not 1 <= len(objectives) <= 3:
         raise ValueError(f"{where}: key `objectives` must name 1 to 3 different objectives; got {objectives!r}")
     if constraints is None:
@@ -295,14 +370,27 @@ def parse_problem(objectives, constraints, gripper: Gripper, where: str) -> Prob
         kind = raw.get("kind")
         if kind not in CONSTRAINT_KINDS:
             raise ValueError(f"{where}: key `{key}.kind` must be one of {', '.join(CONSTRAINT_KINDS)}; got {kind!r}")
-        allowed = {"kind", "coefficients", "upper"} if kind == "linear" else {"kind", "margin_mm"}
+        allowed = {
+            "linear": {"kind", "coefficients", "upper"},
+            "contact_probability": {"kind", "minimum"},
+        }.get(kind, {"kind", "margin_mm"})
         extra = sorted(set(raw) - allowed)
         if extra:
             raise ValueError(
                 f"{where}: unknown key `{key}.{extra[0]}` for a {kind} constraint; "
                 f"expected {', '.join(sorted(allowed))}"
             )
-        if kind == "linear":
+        if kind == "contact_probability":
+            if robust is None:
+                raise ValueError(
+                    f"{where}: key `{key}` (contact_probability) is over parameter uncertainty: it needs an "
+                    "[uncertainty] table (samples, seed, [[uncertainty.parameter]]), which the file lacks"
+                )
+            minimum = raw.get("minimum", 1.0)
+            if isinstance(minimum, bool) or not isinstance(minimum, int | float) or not 0 < minimum <= 1:
+                raise ValueError(f"{where}: key `{key}.minimum` must be a share in (0, 1]; got {minimum!r}")
+            parsed.append(Constraint(kind, minimum=float(minimum)))
+        elif kind == "linear":
             coefficients = raw.get("coefficients")
             if not isinstance(coefficients, dict) or not coefficients:
                 raise ValueError(
@@ -339,4 +427,5 @@ def parse_problem(objectives, constraints, gripper: Gripper, where: str) -> Prob
             if kind == "contact_stroke" and not gripper.route.pulley_indices:
                 raise ValueError(f"{where}: key `{key}`: gripper {gripper.name!r} has no pulley to keep in contact")
             parsed.append(Constraint(kind, margin_mm=float(margin)))
-    return ProblemSpec(tuple(objectives), tuple(parsed))
+    needs = bool(set(ROBUST_OBJECTIVES) & set(objectives)) or any(c.kind == "contact_probability" for c in parsed)
+    return ProblemSpec(tuple(objectives), tuple(parsed), robust if needs else None)

@@ -47,7 +47,15 @@ from .uncertainty import (
     uncertain_gripper,
 )
 
-__all__ = ["Analysis", "load_analysis", "parse_analysis", "run_analysis", "result_frame", "register"]
+__all__ = [
+    "Analysis",
+    "load_analysis",
+    "parse_analysis",
+    "parse_parameters",
+    "run_analysis",
+    "result_frame",
+    "register",
+]
 
 _TOP = {"description", "gripper", "designs", "design", "n_base", "seed", "outputs", "parameter"}
 _PARAMETER = {"path", "name", "kind", "low", "high", "mean", "sd", "offset"}
@@ -168,37 +176,7 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         fail("designs", f"names a design twice: {names}")
     if not names:
         fail("designs", "names no design")
-    raw = data.get("parameter")
-    if not isinstance(raw, list) or not raw:
-        fail("parameter", "must be one or more [[parameter]] tables (path, kind, low/high or mean/sd)")
-    parameters = []
-    for i, table in enumerate(raw):
-        key = f"parameter[{i}]"
-        if not isinstance(table, dict):
-            fail(key, "must be a table")
-        for k in table:
-            if k not in _PARAMETER:
-                fail(f"{key}.{k}", f"is not a known key; expected one of {', '.join(sorted(_PARAMETER))}")
-        for k in ("path", "kind"):
-            if k not in table:
-                fail(f"{key}.{k}", "is missing")
-        try:
-            parameters.append(
-                UncertainParameter(
-                    **{k: tuple(v) if k == "path" and isinstance(v, list) else v for k, v in table.items()}
-                )
-            )
-        except UncertaintyError as exc:
-            fail(key, _reason(str(exc)))
-    try:
-        spec = UncertaintySpec(parameters)
-    except UncertaintyError as exc:
-        fail("parameter", str(exc))
-    try:
-        uncertain_gripper(gripper, spec)
-    except UncertaintyError as exc:
-        index = next((i for i, p in enumerate(parameters) if repr(p.name) in str(exc)), None)
-        fail("parameter" if index is None else f"parameter[{index}].path", str(exc))
+    spec = parse_parameters(data.get("parameter"), gripper, where)
     return Analysis(
         name=path.stem,
         gripper=gripper,
@@ -210,6 +188,64 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         outputs=tuple(outputs),
         description=description,
     )
+
+
+def parse_parameters(raw, gripper: Gripper, where: str, key: str = "parameter") -> UncertaintySpec:
+    """The ``[[parameter]]`` tables of an analysis file (or ``[[uncertainty.parameter]]`` of a
+    study file) as an :class:`UncertaintySpec`, checked against ``gripper``.
+
+    Parameters
+    ----------
+    raw : list of dict
+        The tables as TOML gives them.
+    gripper : Gripper
+        The gripper whose parameters they name.
+    where : str
+        The file, for messages.
+    key : str
+        The tables' key, for messages (``parameter[2].sd``).
+
+    Raises
+    ------
+    UncertaintyError
+        ``"<where>: <key>[i].<field> <reason>"``: not tables, an unknown field, a bad distribution,
+        a path the gripper does not have.
+    """
+
+    def fail(k, message):
+        raise UncertaintyError(f"{where}: {k} {message}")
+
+    if not isinstance(raw, list) or not raw:
+        fail(key, f"must be one or more [[{key}]] tables (path, kind, low/high or mean/sd)")
+    parameters = []
+    for i, table in enumerate(raw):
+        item = f"{key}[{i}]"
+        if not isinstance(table, dict):
+            fail(item, "must be a table")
+        for k in table:
+            if k not in _PARAMETER:
+                fail(f"{item}.{k}", f"is not a known key; expected one of {', '.join(sorted(_PARAMETER))}")
+        for k in ("path", "kind"):
+            if k not in table:
+                fail(f"{item}.{k}", "is missing")
+        try:
+            parameters.append(
+                UncertainParameter(
+                    **{k: tuple(v) if k == "path" and isinstance(v, list) else v for k, v in table.items()}
+                )
+            )
+        except UncertaintyError as exc:
+            fail(item, _reason(str(exc)))
+    try:
+        spec = UncertaintySpec(parameters)
+    except UncertaintyError as exc:
+        fail(key, str(exc))
+    try:
+        uncertain_gripper(gripper, spec)
+    except UncertaintyError as exc:
+        index = next((i for i, p in enumerate(parameters) if repr(p.name) in str(exc)), None)
+        fail(key if index is None else f"{key}[{index}].path", str(exc))
+    return spec
 
 
 def _reason(message: str) -> str:

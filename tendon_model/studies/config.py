@@ -50,6 +50,8 @@ import numpy as np
 from ..gripper import Gripper, GripperError
 from ..gripper_files import load_gripper, preset_names
 from ..objectives import ProblemSpec, parse_problem
+from ..robust import MAX_SAMPLES, RobustSpec
+from ..uncertainty import UncertaintyError
 
 __all__ = [
     "ALGORITHMS",
@@ -230,10 +232,23 @@ _OPEN_LOW |= {"crossover_F"}
 _OPEN_HIGH = {"ftol", "polish_share"}  # 0 / 1 themselves not allowed
 
 _DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
-_TOP_KEYS = {"name", "description", "gripper", "q", "problem", "objectives", "constraints", "budget", "seeds", "run"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "gripper",
+    "q",
+    "problem",
+    "objectives",
+    "constraints",
+    "budget",
+    "seeds",
+    "run",
+    "uncertainty",
+}
 _RUN_KEYS = {"algorithm", "label", "options", "problem", "objectives", "constraints", "budget"}
 _LABEL_CHARS = set("abcdefghijklmnopqrstuvwxyz0123456789_.-")
 _SEED_KEYS = {"root", "count", "list"}
+_UNCERTAINTY_KEYS = {"samples", "seed", "quantile", "parameter"}
 
 
 class StudyError(ValueError):
@@ -427,7 +442,38 @@ def _design_q(where: str, gripper: Gripper, values) -> Gripper:
     return gripper.replace(design_q=tuple(q))
 
 
-def _problem_keys(where: str, prefix: str, table: dict, gripper: Gripper) -> ProblemSpec | None:
+def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
+    """The study's ``[uncertainty]`` table: the samples of its robust objectives.
+
+    ``samples`` (per design, >= 1), ``seed``, ``quantile`` (default 0.1) and
+    ``[[uncertainty.parameter]]`` tables in the analysis files' format
+    (:func:`tendon_model.sensitivity.parse_parameters`).
+    """
+    from ..sensitivity import parse_parameters
+
+    if not isinstance(table, dict):
+        raise StudyError(f"{where}: key `uncertainty` must be a table (samples, seed, [[uncertainty.parameter]])")
+    _unknown(where, "uncertainty.", table, _UNCERTAINTY_KEYS)
+    for key in ("samples", "seed"):
+        if key not in table:
+            raise StudyError(f"{where}: key `uncertainty.{key}` is missing")
+    samples = _positive(where, "uncertainty.samples", table["samples"], 1, MAX_SAMPLES)
+    seed = _positive(where, "uncertainty.seed", table["seed"], 0, MAX_SEED)
+    quantile = _check(where, "uncertainty.quantile", table.get("quantile", 0.1), float)
+    if not 0 < quantile < 1:
+        raise StudyError(f"{where}: key `uncertainty.quantile` must be in (0, 1); got {quantile!r}")
+    try:
+        spec = parse_parameters(table.get("parameter"), gripper, where, "uncertainty.parameter")
+    except UncertaintyError as exc:
+        head, _, tail = str(exc).partition(": ")
+        key, _, reason = tail.partition(" ")
+        raise StudyError(f"{head}: key `{key}` {reason}") from None
+    return RobustSpec(spec, samples, seed, quantile)
+
+
+def _problem_keys(
+    where: str, prefix: str, table: dict, gripper: Gripper, robust: RobustSpec | None = None
+) -> ProblemSpec | None:
     """``problem`` (a shorthand) or ``objectives`` + ``constraints`` of a study or a run, or None."""
     has = [k for k in ("problem", "objectives", "constraints") if k in table]
     if not has:
@@ -440,7 +486,7 @@ def _problem_keys(where: str, prefix: str, table: dict, gripper: Gripper) -> Pro
     else:
         objectives = table.get("objectives", ["paper_cost"])
     try:
-        spec = parse_problem(objectives, table.get("constraints"), gripper, where)
+        spec = parse_problem(objectives, table.get("constraints"), gripper, where, robust)
     except ValueError as exc:
         message = str(exc).replace("key `", f"key `{prefix}", 1) if prefix else str(exc)
         raise StudyError(message) from None
@@ -547,7 +593,8 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
     gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
-    top_problem = _problem_keys(where, "", data, gripper)
+    robust = _uncertainty(where, data["uncertainty"], gripper) if "uncertainty" in data else None
+    top_problem = _problem_keys(where, "", data, gripper, robust)
     if "budget" not in data:
         raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
     budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
@@ -575,7 +622,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
             )
         seen.add(label)
         options = _options(where, i, algorithm, run.get("options", {}))
-        problem = _problem_keys(where, f"run[{i}].", run, gripper)
+        problem = _problem_keys(where, f"run[{i}].", run, gripper, robust)
         if problem is None:
             problem = top_problem
         if problem is None:

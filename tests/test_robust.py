@@ -1,0 +1,167 @@
+"""Robust objectives (issue 11): zero spread is the nominal model, the samples are common random
+numbers, and a study file's [uncertainty] table is validated with the file and key named."""
+
+import numpy as np
+import pytest
+
+import tendon_model as tm
+from tendon_model.objectives import ProblemSpec, problem_values
+from tendon_model.robust import RobustSpec, robust_values
+from tendon_model.studies.config import StudyError, parse_study
+from tendon_model.studies.problems import EvaluationCounter
+from tendon_model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec
+
+
+@pytest.fixture(scope="module")
+def gripper():
+    return tm.paper_gripper()
+
+
+@pytest.fixture(scope="module")
+def designs(gripper):
+    rng = np.random.default_rng(3)
+    random = gripper.lower + rng.random((6, gripper.n_variables)) * (np.array(gripper.upper) - gripper.lower)
+    return np.vstack([gripper.initial_design, gripper.design("paper-optimum"), random])
+
+
+def _point_masses(gripper):
+    """Every kind of uncertain parameter, each a point mass at its nominal value (an offset of 0
+    for a design variable's target)."""
+    return UncertaintySpec(
+        (
+            UncertainParameter("P1.mu_bushing", "normal", mean=gripper.value("P1.mu_bushing"), sd=0.0),
+            UncertainParameter("P2.journal_radius", "normal", mean=gripper.value("P2.journal_radius"), sd=0.0),
+            UncertainParameter("theta1.y", "normal", mean=gripper.value("theta1.y"), sd=0.0),
+            UncertainParameter("RP1.x", "normal", mean=0.0, sd=0.0, offset=True),
+        )
+    )
+
+
+def _spread(gripper):
+    return UncertaintySpec(
+        (
+            UncertainParameter("P1.mu_bushing", "uniform", low=0.06, high=0.10),
+            UncertainParameter("theta1.y", "normal", mean=gripper.value("theta1.y"), sd=0.2),
+        )
+    )
+
+
+def test_zero_spread_equals_the_nominal_objectives(gripper, designs):
+    robust = RobustSpec(_point_masses(gripper), n_samples=5, seed=1)
+    nominal = problem_values(gripper, designs, ProblemSpec(("fte_min_stroke",)))
+    values, valid, n_conf = robust_values(gripper, designs, robust)
+    fte = np.where(nominal.valid, nominal.fte, 0.0)
+    fte_min = np.where(nominal.valid, nominal.values["fte_min_stroke"], 0.0)
+    np.testing.assert_allclose(values["fte_mean_robust"], fte, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(values["fte_q10_robust"], fte, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(values["fte_min_stroke_mean_robust"], fte_min, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(values["fte_min_stroke_q10_robust"], fte_min, rtol=0, atol=1e-12)
+    contact = nominal.valid & (nominal.values["contact_margin_stroke"] >= 0)
+    np.testing.assert_array_equal(values["contact_probability_robust"], contact.astype(float))
+    assert 0 < contact.sum() < len(designs)  # both cases are checked
+    assert n_conf == 5 * nominal.n_configurations
+
+
+def test_robust_problem_in_minimisation_form(gripper, designs):
+    robust = RobustSpec(_point_masses(gripper), n_samples=3, seed=1)
+    spec = ProblemSpec(
+        ("fte_min_stroke_q10_robust",), (tm.objectives.Constraint("contact_probability", minimum=1.0),), robust
+    )
+    vals = problem_values(gripper, designs, spec)
+    nominal = problem_values(gripper, designs, ProblemSpec(("fte_min_stroke",)))
+    ok = nominal.valid
+    np.testing.assert_allclose(vals.F[ok, 0], nominal.F[ok, 0], rtol=0, atol=1e-12)
+    lost = ~(nominal.values["contact_margin_stroke"] >= 0)
+    np.testing.assert_array_equal(vals.G[:, 0] > 0, lost)
+
+
+def test_samples_are_common_random_numbers(gripper, designs):
+    a, b = RobustSpec(_spread(gripper), 16, seed=7), RobustSpec(_spread(gripper), 16, seed=7)
+    np.testing.assert_array_equal(a.samples, b.samples)
+    assert not np.array_equal(a.samples, RobustSpec(_spread(gripper), 16, seed=8).samples)
+    first, _, _ = robust_values(gripper, designs, a)
+    again, _, _ = robust_values(gripper, designs[::-1], a)  # another batch: the same function
+    for k in first:
+        np.testing.assert_array_equal(first[k], again[k][::-1])
+    assert np.ptp(a.samples[:, 0]) > 0 and np.all((a.samples[:, 0] >= 0.06) & (a.samples[:, 0] <= 0.10))
+
+
+def test_counting_one_design_one_evaluation(gripper, designs):
+    robust = RobustSpec(_spread(gripper), 8, seed=1)
+    counter = EvaluationCounter(gripper, 100, ProblemSpec(("fte_mean_robust",), (), robust))
+    vals, n = counter.evaluate(designs)
+    assert n == counter.n_evals == len(designs)
+    # the nominal design configurations, and every sample's
+    assert vals.n_configurations == (1 + 8) * (1 + len(tm.cost.stroke_contacts(gripper)))
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (0, "key `uncertainty.samples` must be an integer in [1, "),
+        (-3, "key `uncertainty.samples` must be an integer in [1, "),
+        (1.5, "key `uncertainty.samples` must be an integer"),
+    ],
+)
+def test_bad_sample_count(value, message):
+    text = _STUDY.format(objective="fte_q10_robust", uncertainty=_UNCERTAINTY.format(samples=value))
+    with pytest.raises(StudyError, match=r"^robust\.toml: " + _escape(message)):
+        parse_study(text, "robust.toml")
+
+
+def test_robust_objective_needs_an_uncertainty_table():
+    with pytest.raises(StudyError) as info:
+        parse_study(_STUDY.format(objective="fte_min_stroke_q10_robust", uncertainty=""), "robust.toml")
+    message = str(info.value)
+    assert message.startswith("robust.toml: key `objectives[0]`") and "[uncertainty]" in message
+    assert "\n" not in message
+
+
+def test_bad_parameter_names_file_and_key():
+    table = _UNCERTAINTY.format(samples=8).replace("P1.mu_bushing", "P1.nothing")
+    with pytest.raises(StudyError, match=r"^robust\.toml: key `uncertainty\.parameter\[0\]\.path` .*P1\.nothing"):
+        parse_study(_STUDY.format(objective="fte_q10_robust", uncertainty=table), "robust.toml")
+    with pytest.raises(StudyError, match=r"^robust\.toml: key `uncertainty\.quantile` must be in \(0, 1\)"):
+        parse_study(
+            _STUDY.format(objective="fte_q10_robust", uncertainty=_UNCERTAINTY.format(samples=8) + "quantile = 1.0\n")
+            .replace("quantile = 1.0\n", "")
+            .replace("seed = 5\n", "seed = 5\nquantile = 1.0\n"),
+            "robust.toml",
+        )
+
+
+def test_study_parses_the_robust_problem():
+    study = parse_study(
+        _STUDY.format(objective="fte_q10_robust", uncertainty=_UNCERTAINTY.format(samples=8)), "robust.toml"
+    )
+    problem = study.runs[0].problem
+    assert problem.robust is not None and problem.robust.samples.shape == (8, 1)
+    assert '"samples": 8' in problem.to_json()
+
+
+def _escape(text):
+    import re
+
+    return re.escape(text)
+
+
+_STUDY = """
+objectives = ["{objective}"]
+budget = 100
+[seeds]
+list = [1]
+[[run]]
+algorithm = "de"
+{uncertainty}
+"""
+
+_UNCERTAINTY = """
+[uncertainty]
+samples = {samples}
+seed = 5
+[[uncertainty.parameter]]
+path = "P1.mu_bushing"
+kind = "uniform"
+low = 0.06
+high = 0.10
+"""
