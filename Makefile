@@ -50,7 +50,7 @@ SOURCES := $(shell find tendon_model -name '*.py')
 
 .DEFAULT_GOAL := help
 .PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
-        sensitivity study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning studies compare plots \
+        sensitivity study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning study-robust studies compare plots \
         report clean
 
 help: ## Show this help
@@ -137,6 +137,8 @@ study-pareto-stroke: $(R)/pareto-stroke/runs.parquet ## NSGA-II / NSGA-III on wh
 study-three-phalanx: $(R)/three-phalanx/runs.parquet ## The three-phalanx finger over its whole stroke
 
 study-tuning: $(R)/tuning/runs.parquet ## The tuning study behind the shipped settings (GA, DE, CMA-ES, scipy-de; two problems)
+
+study-robust: $(R)/robust/runs.parquet ## Nominal versus robust (10 % quantile over uncertainty) worst stroke FTE: results/robust/
 
 compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed): results/compare.{md,parquet}
 

@@ -152,7 +152,7 @@ class ProblemSpec:
     """What is optimised: objectives (names of ``OBJECTIVES``) and constraints.
 
     ``robust``: the uncertainty (and its fixed samples) of the robust objectives and of a
-    ``contact_probability`` constraint; None when the problem has neither.
+    ``contact_probability`` constraint (required by them; evaluated only for them).
     """
 
     objectives: tuple[str, ...] = ("paper_cost",)
@@ -333,8 +333,9 @@ def parse_problem(
 ) -> ProblemSpec:
     """A :class:`ProblemSpec` from a study file's ``objectives`` and ``constraints`` keys.
 
-    ``robust`` is the file's ``[uncertainty]`` table, parsed; the problem carries it only when a
-    robust objective or a ``contact_probability`` constraint needs it.
+    ``robust`` is the file's ``[uncertainty]`` table, parsed; every problem of the file carries it
+    (so that a nominal run's best design is judged over the same samples), and it is evaluated
+    only where a robust objective or a ``contact_probability`` constraint needs it.
 
     Raises
     ------
@@ -427,5 +428,4 @@ def parse_problem(
             if kind == "contact_stroke" and not gripper.route.pulley_indices:
                 raise ValueError(f"{where}: key `{key}`: gripper {gripper.name!r} has no pulley to keep in contact")
             parsed.append(Constraint(kind, margin_mm=float(margin)))
-    needs = bool(set(ROBUST_OBJECTIVES) & set(objectives)) or any(c.kind == "contact_probability" for c in parsed)
-    return ProblemSpec(tuple(objectives), tuple(parsed), robust if needs else None)
+    return ProblemSpec(tuple(objectives), tuple(parsed), robust)

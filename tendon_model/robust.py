@@ -32,6 +32,8 @@ __all__ = [
     "RobustSpec",
     "random_samples",
     "robust_values",
+    "robust_summary",
+    "summary_line",
 ]
 
 ROBUST_OBJECTIVES = (
@@ -214,3 +216,47 @@ def robust_values(
             raise
         raise UncertaintyError(f"the uncertainty samples give a gripper the model rejects: {exc}") from None
     return values, valid, robust.n_samples * per_sample
+
+
+def robust_summary(gripper: Gripper, design, robust: RobustSpec, n: int = STROKE_GRID_POINTS) -> dict:
+    """One design's nominal and robust figures: what a robust design gives up and gains.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    design : array_like, shape (n_variables,)
+    robust : RobustSpec
+    n : int
+        Stroke grid points per joint.
+
+    Returns
+    -------
+    dict
+        ``fte`` and ``fte_min_stroke`` (nominal; NaN without a tendon path), ``contact_stroke``
+        (nominal contact over the whole stroke), and every value of :func:`robust_values`.
+    """
+    from .cost import design_objectives
+    from .stroke import stroke_metrics
+
+    x = np.asarray(design, dtype=float)
+    obj = design_objectives(gripper, x)
+    m = stroke_metrics(gripper, x, n)
+    values, _, _ = robust_values(gripper, x, robust, True, n)
+    return {
+        "fte": float(obj.fte),
+        "fte_min_stroke": float(m.fte_min),
+        "contact_stroke": bool(m.valid and m.contact_min >= 0),
+        **{k: float(v) for k, v in values.items()},
+    }
+
+
+def summary_line(summary: dict, robust: RobustSpec) -> str:
+    """:func:`robust_summary` as one sentence for a run's message."""
+    q = f"{100 * robust.quantile:g} %"
+    return (
+        f"over {robust.n_samples} uncertainty samples (seed {robust.seed}) the best design has FTE mean "
+        f"{summary['fte_mean_robust']:.4f}, {q} quantile {summary['fte_q10_robust']:.4f}; worst stroke FTE mean "
+        f"{summary['fte_min_stroke_mean_robust']:.4f}, {q} quantile {summary['fte_min_stroke_q10_robust']:.4f}; "
+        f"contact probability {summary['contact_probability_robust']:.3f} (nominal: FTE {summary['fte']:.4f}, "
+        f"worst {summary['fte_min_stroke']:.4f})"
+    )

@@ -9,7 +9,7 @@ from tendon_model.objectives import ProblemSpec, problem_values
 from tendon_model.robust import RobustSpec, robust_values
 from tendon_model.studies.config import StudyError, parse_study
 from tendon_model.studies.problems import EvaluationCounter
-from tendon_model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec
+from tendon_model.uncertainty import UncertainParameter, UncertaintySpec
 
 
 @pytest.fixture(scope="module")

@@ -614,6 +614,13 @@ def _run_task(task: Task) -> TaskResult:
         status = "failed"
     best_x = np.asarray(best_x, dtype=float)
     summary = _design_summary(gripper, best_x, task.problem)
+    robust = task.problem.robust
+    if robust is not None and np.all(np.isfinite(best_x)):
+        from ..robust import robust_summary, summary_line
+
+        if task.problem.needs_robust:
+            message += f"; every evaluation used {robust.n_samples} uncertainty samples"
+        message += "; " + summary_line(robust_summary(gripper, best_x, robust), robust)
     if unpolished is None:
         unpolished = summary
     result.run = {
