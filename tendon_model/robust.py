@@ -139,6 +139,17 @@ class RobustSpec:
             self._extended[key] = uncertain_gripper(gripper, self.spec)
         return self._extended[key]
 
+    @classmethod
+    def from_dict(cls, data: dict) -> RobustSpec:
+        """The spec :meth:`to_dict` wrote (the same seed: the same samples)."""
+        from .uncertainty import UncertainParameter
+
+        parameters = [
+            UncertainParameter(**{k: tuple(v) if k == "path" and isinstance(v, list) else v for k, v in p.items()})
+            for p in data["parameters"]
+        ]
+        return cls(UncertaintySpec(parameters), data["samples"], data["seed"], data["quantile"])
+
     def to_dict(self) -> dict:
         """The spec as plain data (for the runs row): samples, seed, quantile, parameters."""
         return {

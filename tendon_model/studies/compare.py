@@ -21,7 +21,7 @@ from .. import __version__
 from ..cost import design_objectives
 from ..gripper import STROKE_GRID_POINTS
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from ..objectives import OBJECTIVES, parse_problem
+from ..objectives import OBJECTIVES, parse_problem, problem_values
 from ..stroke import stroke_metrics
 from .algorithms import initial_point
 from .bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM, bound_costs
@@ -167,6 +167,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
     frame = pd.DataFrame(rows)
     frame = _success_rates(frame)
     frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
+    frame.attrs["robust"] = robust_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     if bounds:
         frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     return frame
@@ -198,6 +199,94 @@ def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
                 spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
                 best[canon] = (value, r.loc[i], spec)
     return [(row, spec) for _, row, spec in best.values()]
+
+
+def robust_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """Nominal versus robust: per run (label) of a study with an ``[uncertainty]`` table and both
+    nominal and robust runs, its best design and that design's nominal and robust figures.
+
+    The best design of a run is its seeds' best by the run's own problem (least violation, then
+    the first objective), re-evaluated on the study's fixed samples
+    (:func:`tendon_model.robust.robust_summary`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run: study, algorithm (label), seed, robust (whether the run optimised over
+        the uncertainty), objectives, constraints, samples, quantile and the summary's figures.
+    """
+    from ..robust import RobustSpec, robust_summary
+
+    rows = []
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        found = []
+        for label, r in ok.groupby("label", sort=False):
+            data = json.loads(r["objectives"].iloc[0])
+            if "uncertainty" not in data:
+                continue
+            robust = RobustSpec.from_dict(data["uncertainty"])
+            spec = parse_problem(data["objectives"], data["constraints"], gripper, f"study {study}", robust)
+            X = r[list(gripper.variable_names)].to_numpy(dtype=float)
+            vals = problem_values(gripper, X, spec)
+            i = int(np.lexsort((vals.F[:, 0], vals.violation))[0])
+            found.append(
+                {
+                    "study": study,
+                    "algorithm": label,
+                    "seed": int(r["seed"].iloc[i]),
+                    "robust": spec.needs_robust,
+                    "objectives": ", ".join(spec.objectives),
+                    "constraints": ", ".join(c.labels(gripper)[0].split("[")[0] for c in spec.constraints),
+                    "samples": robust.n_samples,
+                    "quantile": robust.quantile,
+                    **robust_summary(gripper, X[i], robust),
+                }
+            )
+        if len({f["robust"] for f in found}) == 2:
+            rows += found
+    return pd.DataFrame(rows)
+
+
+def _robust_markdown(t) -> list[str]:
+    """The section "Nominal versus robust" from :func:`robust_table`'s frame."""
+    if t is None or not len(t):
+        return []
+    q = f"{100 * t['quantile'].iloc[0]:g} %"
+    lines = [
+        "",
+        "## Nominal versus robust",
+        "",
+        f"Each run's best design, nominally and over the study's {int(t['samples'].iloc[0])} uncertainty samples "
+        f"(fixed, seeded: the same for every design): the FTE at the design configuration, the worst FTE over the "
+        f"stroke, its mean and {q} quantile over the samples, and the share of samples that keep every pulley "
+        "in contact over the whole stroke (a sample with no tendon path counts as FTE 0, no contact).",
+        "",
+        f"| study | run | problem | seed | FTE | worst FTE | contact | mean worst FTE | {q} worst FTE "
+        "| contact probability |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in t.iterrows():
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {problem} | {int(r.seed)} | {_fmt(r.fte)} | {_fmt(r.fte_min_stroke)} "
+            f"| {'yes' if r.contact_stroke else 'no'} | {_fmt(r.fte_min_stroke_mean_robust)} "
+            f"| {_fmt(r.fte_min_stroke_q10_robust)} | {_fmt(r.contact_probability_robust, 3)} |"
+        )
+    for study, g in t.groupby("study", sort=False):
+        nominal, robust = g[~g["robust"]], g[g["robust"]]
+        if len(nominal) == 1 and len(robust) == 1:
+            a, b = nominal.iloc[0], robust.iloc[0]
+            lines += [
+                "",
+                f"{study}: the robust design ({b.algorithm}) gives up {a.fte_min_stroke - b.fte_min_stroke:+.4f} "
+                f"of nominal worst FTE ({_fmt(a.fte_min_stroke)} -> {_fmt(b.fte_min_stroke)}) and changes the {q} "
+                f"quantile of the worst FTE by {b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust:+.4f} and "
+                f"the contact probability from {_fmt(a.contact_probability_robust, 3)} to "
+                f"{_fmt(b.contact_probability_robust, 3)}.",
+            ]
+    return lines
 
 
 def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
@@ -484,6 +573,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     lines += _stroke_answers(a, refs, gripper)
     lines += _settings_answers(a)
     lines += _bounds_markdown(frame.attrs.get("bound_costs"))
+    lines += _robust_markdown(frame.attrs.get("robust"))
     return "\n".join(lines) + "\n"
 
 
