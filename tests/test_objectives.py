@@ -15,6 +15,7 @@ from tendon_model.objectives import (
     parse_problem,
     problem_values,
 )
+from tendon_model.robust import ROBUST_OBJECTIVES
 
 
 @pytest.fixture(scope="module", params=["paper", "three-phalanx"])
@@ -29,7 +30,8 @@ def case(request):
 
 def test_whole_stroke_objectives_equal_the_full_grid(case):
     g, x = case
-    spec = ProblemSpec(tuple(OBJECTIVES), (Constraint("contact_stroke", 0.5), Constraint("contact_ends", 0.0)))
+    nominal = tuple(name for name in OBJECTIVES if name not in ROBUST_OBJECTIVES)  # robust ones: test_robust.py
+    spec = ProblemSpec(nominal, (Constraint("contact_stroke", 0.5), Constraint("contact_ends", 0.0)))
     vals = problem_values(g, x, spec, n=7)
     # independent reference: evaluate on the full 7^N grid, reduce by hand
     q = stroke_grid(g, 7).reshape(-1, g.n_joints)
@@ -44,7 +46,7 @@ def test_whole_stroke_objectives_equal_the_full_grid(case):
     per_pulley = ev.contact[v].min(axis=1)
     np.testing.assert_allclose(vals.values["contact_margin_stroke"][v], per_pulley.min(axis=1), atol=1e-12)
     # F: minimisation form in the spec's order; maximised objectives negated
-    k = list(OBJECTIVES).index("fte_min_stroke")
+    k = list(nominal).index("fte_min_stroke")
     np.testing.assert_allclose(vals.F[v, k], -ev.fte[v].min(axis=1), atol=1e-12)
     assert np.all(vals.F[~v, k] == INVALID_OBJECTIVE["fte_min_stroke"])
     np.testing.assert_array_equal(vals.F[:, 0], obj.cost)

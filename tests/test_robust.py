@@ -165,3 +165,39 @@ kind = "uniform"
 low = 0.06
 high = 0.10
 """
+
+
+def test_nominal_versus_robust_section(tmp_path):
+    """A tiny robust study: the compare section holds both runs, with the figures of
+    robust_summary at the stored best designs, and the robust run meets its constraint."""
+    from tendon_model.robust import robust_summary
+    from tendon_model.studies.compare import compare, comparison_table
+    from tendon_model.studies.config import load_study
+    from tendon_model.studies.runner import run_study
+
+    text = (
+        "budget = 300\n[seeds]\nlist = [1]\n"
+        '[[run]]\nalgorithm = "vector-de"\nlabel = "nominal"\noptions = { pop_size = 12, polish = false }\n'
+        'objectives = ["fte_min_stroke"]\nconstraints = [{ kind = "contact_stroke" }]\n'
+        '[[run]]\nalgorithm = "vector-de"\nlabel = "robust"\noptions = { pop_size = 12, polish = false }\n'
+        'objectives = ["fte_min_stroke_mean_robust"]\nconstraints = [{ kind = "contact_probability", minimum = 0.5 }]\n'
+        + _UNCERTAINTY.format(samples=6)
+    )
+    (tmp_path / "rob.toml").write_text(text)
+    study = load_study(tmp_path / "rob.toml")
+    run_study(study, tmp_path / "results", jobs=1, progress=False)
+    frame = comparison_table(tmp_path / "results", ["rob"])
+    t = frame.attrs["robust"]
+    assert list(t["algorithm"]) == ["nominal", "robust"] and list(t["robust"]) == [False, True]
+    robust = study.runs[1].problem.robust
+    runs = __import__("pandas").read_parquet(tmp_path / "results" / "rob" / "runs.parquet")
+    g = study.gripper
+    for _, row in t.iterrows():
+        stored = runs[runs["label"] == row.algorithm].iloc[0]
+        s = robust_summary(g, stored[list(g.variable_names)].to_numpy(float), robust)
+        assert row.fte_min_stroke_q10_robust == s["fte_min_stroke_q10_robust"]
+        assert row.contact_probability_robust == s["contact_probability_robust"]
+        assert "uncertainty samples" in stored["message"]
+    assert t["contact_probability_robust"].iloc[1] >= 0.5
+    md, _ = compare(tmp_path / "results", ["rob"])
+    assert "## Nominal versus robust" in md.read_text()
