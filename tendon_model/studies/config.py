@@ -25,6 +25,10 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
     # problem = "single"        # per-run override
     # budget = 3000             # per-run override
 
+A study may add an ``[uncertainty]`` table (``samples``, ``seed``, ``quantile`` and
+``[[uncertainty.parameter]]`` tables as in analysis files) for the robust objectives of
+:mod:`tendon_model.objectives`; every run's problem carries its fixed samples.
+
 Seeds from ``root`` + ``count`` are ``numpy.random.SeedSequence(root).spawn(count)``,
 each turned into a 31-bit integer, so they never depend on the number of jobs or the
 backend. Every error names the file, the key and what was expected.
