@@ -96,7 +96,7 @@ $(R)/sensitivity/%.parquet: analyses/%.toml $(SOURCES) | $(VENV_STAMP)
 $(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) reproduce --results $(RES)
 
-SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx tuning
+SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx tuning robust
 SHIPPED_RUNS := $(foreach s,$(SHIPPED_STUDIES),$(R)/$(s)/runs.parquet)
 
 $(R)/compare.md: $(SHIPPED_RUNS) $(SOURCES) | $(VENV_STAMP)
@@ -105,7 +105,8 @@ $(R)/compare.md: $(SHIPPED_RUNS) $(SOURCES) | $(VENV_STAMP)
 $(R)/figures/figures.json: $(R)/all/runs.parquet $(R)/compare.md $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) plot --results $(RES) --study all
 
-$(R)/report.md: $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $(SOURCES) | $(VENV_STAMP)
+$(R)/report.md: $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $(R)/sensitivity/sensitivity.parquet \
+                 $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) report --results $(RES)
 
 # --- their names ---------------------------------------------------------------------------
@@ -124,7 +125,7 @@ study-nsga2: $(R)/nsga2/runs.parquet ## Run the NSGA-II study (FTE vs stroke-con
 
 study-local: $(R)/local/runs.parquet ## Run the SLSQP baseline (single start and multistart) into results/local/
 
-studies: $(SHIPPED_RUNS) ## Run the shipped studies (all, stroke, radii, pareto-stroke, three-phalanx, tuning) into results/
+studies: $(SHIPPED_RUNS) ## Run the shipped studies (all, stroke, radii, pareto-stroke, three-phalanx, tuning, robust) into results/
 
 study-all: $(R)/all/runs.parquet ## Run every algorithm on the paper's cost (studies/all.toml) into results/all/
 

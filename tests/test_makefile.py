@@ -43,6 +43,8 @@ outputs = {{
     "plot": ["figures/routing.png", "figures/figures.json"],
     "report": ["report.md"],
 }}.get(argv[0], [])
+if argv[0] == "sensitivity":
+    outputs = [f"sensitivity/{{pathlib.Path(argv[1]).stem}}.parquet"]
 if argv[:2] == ["study", "run"]:
     stem = pathlib.Path(argv[2]).stem
     outputs = [f"{{stem}}/parts/{{stem}}-1.parquet", f"{{stem}}/runs.parquet"]
@@ -77,6 +79,7 @@ def repo(tmp_path) -> Path:
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
     shutil.copytree(ROOT / "tendon_model", dest / "tendon_model", ignore=ignore)
     shutil.copytree(ROOT / "studies", dest / "studies")
+    shutil.copytree(ROOT / "analyses", dest / "analyses")
     for name in ("Makefile", "pyproject.toml", "README.md", "results/README.md"):
         (dest / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, dest / name)
@@ -306,7 +309,7 @@ def test_compare_with_a_space_in_results(repo, venv, tmp_path, name):
     proc = make(repo, "compare", f"RESULTS={results}", venv=venv)
     assert proc.returncode == 0, proc.stderr
     assert logged(tmp_path)[-1] == [
-        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx,tuning"
+        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx,tuning,robust"
     ]  # fmt: skip
     assert (results / "compare.md").is_file() and (results / "all" / "runs.parquet").is_file()
     assert not (tmp_path / name.split()[0]).exists()  # no stray folder named after the first word
@@ -325,8 +328,11 @@ def test_venv_path_with_a_space(repo, tmp_path):
 # The pipeline
 # --------------------------------------------------------------------------------------------
 
-SHIPPED = ["study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx", "study tuning"]
-PIPELINE = ["reproduce", *SHIPPED, "compare", "plot", "report"]
+SHIPPED = [
+    "study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx", "study tuning",
+    "study robust",
+]  # fmt: skip
+PIPELINE = ["reproduce", *SHIPPED, "compare", "plot", "sensitivity", "report"]
 
 
 def test_fresh_report_dry_run_lists_the_pipeline(repo, venv):
@@ -356,7 +362,7 @@ def test_report_after_studies_makes_the_reproduction(repo, venv, tmp_path):
     assert make(repo, "studies", venv=venv).returncode == 0
     assert commands(tmp_path) == SHIPPED
     assert make(repo, "report", venv=venv).returncode == 0
-    assert commands(tmp_path) == [*SHIPPED, "reproduce", "compare", "plot", "report"]
+    assert commands(tmp_path) == [*SHIPPED, "reproduce", "compare", "plot", "sensitivity", "report"]
 
 
 def _built(repo, venv) -> Path:

@@ -198,6 +198,46 @@ def _details(name: str, entry: dict) -> str:
     return " ".join(parts)
 
 
+_OUTPUT_TEXT = {
+    "fte": "FTE at the design configuration",
+    "fte_min": "worst FTE over the stroke",
+    "contact_min": "contact margin over the stroke",
+}
+
+
+def _sensitivity_sections(results: Path) -> list[str]:
+    """One section per stored Sobol analysis (``results/sensitivity/*.parquet``): its figure and,
+    per design and output, the parameter with the largest total index, read from the parquet."""
+    import pandas as pd
+
+    out = []
+    for path in sorted((results / "sensitivity").glob("*.parquet")):
+        frame = pd.read_parquet(path)
+        name = path.stem
+        out.append(f"## How far to trust an optimum: sensitivity (`{name}`)\n")
+        out.append(
+            "Sobol indices (`tendon sensitivity`): the share of each output's variance that each uncertain "
+            "parameter carries, alone (S1) and with its interactions (ST), with 95 % bootstrap intervals. "
+            "The largest total index per design and output:\n"
+        )
+        for (design, output), rows in frame.groupby(["design", "output"], sort=False):
+            top = rows.sort_values("ST", ascending=False).iloc[0]
+            out.append(
+                f"- `{design}`, {_OUTPUT_TEXT.get(output, output)} (mean {top.output_mean:.4g}, sd "
+                f"{top.output_std:.3g}): **{top.parameter}**, ST {top.ST:.2f} +- {top.ST_conf:.2f}, "
+                f"S1 {top.S1:.2f}."
+            )
+        out.append(
+            "\nWhere a pin position's tolerance dominates the FTE of an optimum, the optimum puts the tendon "
+            "on the edge of that pin's neighbour (a wrap of about 0): a move off the edge makes the model count "
+            "an almost full turn of wrap there, so the FTE jumps; see README, *How far to trust an optimum*.\n"
+        )
+        png = results / "figures" / f"{name}.png"
+        if png.is_file():
+            out.append(f"![Sobol indices of {name}](figures/{name}.png)\n")
+    return out
+
+
 def render_report(results: Path) -> str:
     """The text of ``report.md`` for the results folder ``results``."""
     results = Path(results)
@@ -245,6 +285,7 @@ def render_report(results: Path) -> str:
             + " (run `make plots`; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
             "is skipped).*\n"
         )
+    out += _sensitivity_sections(results)
     notes = manifest.get("notes") or []
     if notes:
         out.append("## Notes from plotting\n")
