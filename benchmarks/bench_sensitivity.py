@@ -1,6 +1,7 @@
 """Time of the shipped 8-parameter Sobol analysis (analyses/sensitivity.toml, n_base 2^12) for one
 design, split into the model (one vectorised design_objectives + stroke_metrics call on all
-samples), SALib's sampling, SALib's analysis (three outputs, 100 bootstrap resamples each) and
+samples), SALib's sampling, the indices (SALib's estimators, three outputs, 100 bootstrap resamples
+each, as one matrix product: tendon_model.uncertainty.sobol_indices) and
 our glue; next to the whole-stroke throughput measured in the same run (issue 11, "Speed").
 One core. Run by ``make bench``.
 """
@@ -44,7 +45,7 @@ def main():
     for key, value in (
         ("model", t["model"]),
         ("SALib sampling", t["sampling"]),
-        ("SALib analysis", t["analysis"]),
+        ("indices (bootstrap)", t["analysis"]),
         ("glue", glue),
     ):
         print(f"  {key:15s}: {value:6.2f} s  ({value / total:5.1%})")

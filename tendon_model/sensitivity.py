@@ -310,11 +310,11 @@ def _command(args) -> int:
         "commit": git_commit(),
     }
     write_parquet_atomic(target, frame, metadata)
-    salib = result.timings["sampling"] + result.timings["analysis"]
+    t = result.timings
     print(
         f"{target}: {len(analysis.design_names)} designs x {result.n_samples} samples "
         f"({len(analysis.spec)} parameters, n_base {result.n_base}) in {time.perf_counter() - start:.1f} s "
-        f"(model {result.timings['model']:.1f} s, SALib {salib:.1f} s)"
+        f"(model {t['model']:.1f} s, SALib's sampling {t['sampling']:.1f} s, the indices {t['analysis']:.1f} s)"
     )
     if not args.no_figure:
         from .plotting.sensitivity import sensitivity_figure

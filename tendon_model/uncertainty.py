@@ -454,6 +454,50 @@ def sobol_samples(spec: UncertaintySpec, n_base: int, seed: int) -> np.ndarray:
     return out
 
 
+def bootstrap_counts(n_base: int, num_resamples: int, seed: int) -> np.ndarray:
+    """How often each of the ``n_base`` base samples appears in each bootstrap resample, shape
+    ``(num_resamples, n_base)``: the resamples :func:`SALib.analyze.sobol.analyze` draws with
+    ``seed`` (``default_rng(seed).integers(N, size=(N, num_resamples))``, column k = resample k)."""
+    r = np.random.default_rng(seed).integers(n_base, size=(n_base, num_resamples))
+    flat = (r + n_base * np.arange(num_resamples)).T.ravel()
+    return np.bincount(flat, minlength=num_resamples * n_base).reshape(num_resamples, n_base).astype(float)
+
+
+def sobol_indices(y, d: int, n_base: int, counts: np.ndarray, z: float) -> np.ndarray:
+    """S1, S1_conf, ST, ST_conf (each shape ``(d,)``) of one output ``y`` of Saltelli's design
+    without second order (rows A, AB_1..AB_d, B per base sample), as SALib computes them.
+
+    S1_j = mean(B (AB_j - A)) / var(A, B) (Saltelli et al. 2010) and ST_j = mean((A - AB_j)^2) /
+    (2 var(A, B)) (Jansen 1999), on the output standardised as SALib does; the confidence half-width
+    is ``z`` times the standard deviation (ddof 1) of the estimates over the bootstrap resamples
+    ``counts`` (:func:`bootstrap_counts`). A resampled mean is ``counts @ values / n_base``: one
+    matrix product for every resample and parameter instead of SALib's loop over parameters with
+    an ``(n_base, num_resamples)`` array each.
+    """
+    y = np.asarray(y, dtype=float)
+    y = (y - y.mean()) / y.std()
+    step = d + 2
+    A, B = y[0::step], y[step - 1 :: step]
+    AB = np.stack([y[j + 1 :: step] for j in range(d)], axis=1)
+    eps = np.finfo(float).eps
+    columns = np.column_stack([B[:, None] * (AB - A[:, None]), (A[:, None] - AB) ** 2, A, A * A, B, B * B])
+    full = columns.mean(axis=0)
+    boot = counts @ columns / n_base
+
+    def indices(m):
+        first, total = m[..., :d], 0.5 * m[..., d : 2 * d]
+        a, a2, b, b2 = (m[..., 2 * d + k] for k in range(4))
+        var = (a2 + b2) / 2 - ((a + b) / 2) ** 2
+        var = np.asarray(var)[..., None]
+        ok = var > eps
+        safe = np.where(ok, var, 1.0)
+        return np.where(ok, first / safe, 0.0), np.where(ok, total / safe, 0.0)
+
+    s1, st = indices(full)
+    s1_boot, st_boot = indices(boot)
+    return np.stack([s1, z * s1_boot.std(axis=0, ddof=1), st, z * st_boot.std(axis=0, ddof=1)])
+
+
 def sobol_analysis(
     spec: UncertaintySpec,
     model: Callable[[np.ndarray], Mapping[str, np.ndarray]],
@@ -465,9 +509,10 @@ def sobol_analysis(
     """Sobol indices (first order S1, total ST, bootstrap confidence intervals) of a model's outputs.
 
     Samples with :func:`sobol_samples` ((d + 2) n_base points, one model call), then estimates
-    per output and per leading index with :func:`SALib.analyze.sobol.analyze` (no second order;
-    S1 after Saltelli et al. 2010, ST after Jansen 1999; bootstrap with ``num_resamples``
-    resamples, seeded).
+    per output and per leading index with :func:`sobol_indices`: SALib's estimators
+    (:func:`SALib.analyze.sobol.analyze`, no second order; S1 after Saltelli et al. 2010, ST after
+    Jansen 1999) and its seeded bootstrap with ``num_resamples`` resamples, the resampled means
+    computed as one matrix product (the tests check the numbers against SALib's own).
 
     Parameters
     ----------
@@ -485,7 +530,7 @@ def sobol_analysis(
         A bad ``n_base`` or ``seed``, a model output of the wrong shape or with non-finite values
         (a sample with no tendon path).
     """
-    from SALib.analyze import sobol as sobol_analyze
+    from scipy.stats import norm
 
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**32:
         raise UncertaintyError(f"seed must be an integer in [0, 2^32); got {seed!r}")
@@ -501,6 +546,8 @@ def sobol_analysis(
     n = len(samples)
     S1, S1c, ST, STc, mean, std = {}, {}, {}, {}, {}, {}
     analysis = 0.0
+    counts = None
+    z = float(norm.ppf(0.5 + conf_level / 2))
     for name, y in outputs.items():
         y = np.asarray(y, dtype=float)
         if y.ndim < 1 or y.shape[-1] != n:
@@ -516,20 +563,11 @@ def sobol_analysis(
             )
         res = np.zeros((4, len(flat), len(spec)))
         t0 = time.perf_counter()
+        if counts is None:
+            counts = bootstrap_counts(n_base, num_resamples, seed)
         for r, row in enumerate(flat):
             if problem["num_vars"] and np.ptp(row) > 0:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    si = sobol_analyze.analyze(
-                        problem,
-                        row,
-                        calc_second_order=False,
-                        num_resamples=num_resamples,
-                        conf_level=conf_level,
-                        seed=seed,
-                    )
-                for k, key in enumerate(("S1", "S1_conf", "ST", "ST_conf")):
-                    res[k, r, varying] = si[key]
+                res[:, r, varying] = sobol_indices(row, problem["num_vars"], n_base, counts, z)
         analysis += time.perf_counter() - t0
         base = flat[:, :n_base]  # matrix A of the design: an unbiased sample of the output
         for store, k in zip((S1, S1c, ST, STc), range(4), strict=True):

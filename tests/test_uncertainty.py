@@ -118,3 +118,25 @@ def test_unknown_paths_and_design_targets_are_refused():
 def test_n_base_must_be_a_power_of_two(n):
     with pytest.raises(UncertaintyError, match="n_base must be"):
         check_n_base(n)
+
+
+def test_our_sobol_estimates_equal_salib_s_own():
+    """The matrix-product bootstrap gives SALib's numbers: same estimators, same resamples."""
+    import warnings
+
+    from SALib.analyze import sobol as salib_sobol
+
+    from tendon_model.uncertainty import bootstrap_counts, sobol_indices
+
+    rng = np.random.default_rng(7)
+    d, n = 5, 256
+    y = rng.standard_normal((d + 2) * n) ** 3 + np.repeat(rng.random(n), d + 2)
+    problem = {"num_vars": d, "names": [f"x{i}" for i in range(d)], "bounds": [[0, 1]] * d}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = salib_sobol.analyze(problem, y, calc_second_order=False, num_resamples=50, conf_level=0.95, seed=11)
+    from scipy.stats import norm
+
+    ours = sobol_indices(y, d, n, bootstrap_counts(n, 50, 11), float(norm.ppf(0.975)))
+    for k, key in enumerate(("S1", "S1_conf", "ST", "ST_conf")):
+        np.testing.assert_allclose(ours[k], ref[key], rtol=1e-10, atol=1e-12, err_msg=key)
