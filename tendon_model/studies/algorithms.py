@@ -24,7 +24,7 @@ from ..stroke import stroke_metrics
 from .config import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, Task, algorithm_seed
 from .problems import BudgetExhausted, EvaluationCounter, make_problem
 
-__all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point", "polish", "polish_budget"]
+__all__ = ["TaskResult", "run_task", "build_algorithm", "initial_point", "polish", "polish_budget", "slsqp_batched"]
 
 
 @dataclass
@@ -229,71 +229,78 @@ class _SlsqpPoint:
     x: np.ndarray | None = None
 
 
-def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict, record):
-    """SLSQP from ``x0`` until it converges or ``counter.n_evals`` reaches ``cap``.
+def slsqp_batched(values, x0, lower, upper, constrained: bool, options: dict, callback=None):
+    """scipy's SLSQP on ``values(X) -> (f, G)`` for batches ``X`` of shape (k, n), bounded.
 
-    ``objective(vals)`` maps the counter's :class:`~tendon_model.objectives.ProblemValues` to the
-    minimised values (one per design); ``constrained``: ``vals.G <= 0`` as SLSQP inequality
-    constraints. Gradients are scipy's own forward differences (:func:`forward_difference_steps`)
-    with the shifted designs in one model call. Returns SLSQP's message (or that the budget
-    stopped it) and the best point it evaluated.
+    ``f`` (k,) is minimised; with ``constrained``, ``G <= 0`` (k, m) are SLSQP inequality
+    constraints. Each point is evaluated once (fun and the constraints share the call); gradients
+    are scipy's own forward differences (:func:`forward_difference_steps`) with the shifted
+    designs in one call. ``options``: ``ftol`` and ``maxiter``. Returns scipy's ``OptimizeResult``;
+    an exception raised by ``values`` (a budget) propagates.
     """
     from scipy.optimize import minimize
 
-    g = counter.gripper
-    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
-    last, shifted, best = {}, {}, _SlsqpPoint()
-
-    def keep(X, vals):
-        values = objective(vals)
-        for i in range(len(X)):
-            key = (float(vals.violation[i]) if constrained else 0.0, float(values[i]))
-            if key < best.key:
-                best.key, best.x = key, np.array(X[i], dtype=float)
+    last, shifted = {}, {}
 
     def at(x):
-        """Objective and constraints at x (one model call, reused by fun and the constraints)."""
         x = np.asarray(x, dtype=float)
         if "x" not in last or not np.array_equal(last["x"], x):
-            if counter.n_evals >= cap:
-                raise BudgetExhausted
-            vals = counter.evaluate_one(x)
-            keep(x[None, :], vals)
-            last["x"], last["f"], last["g"] = x.copy(), float(objective(vals)[0]), vals.G[0]
+            f, G = values(x[None, :])
+            last["x"], last["f"], last["g"] = x.copy(), float(f[0]), G[0]
         return last["f"], last["g"]
 
     def differences(x):
-        # scipy's own forward differences, but the shifted designs in one model call
         x = np.asarray(x, dtype=float)
         if "x" not in shifted or not np.array_equal(shifted["x"], x):
             f0, g0 = at(x)
-            h = forward_difference_steps(x, lo, hi)
-            if counter.n_evals + len(h) > cap:
-                raise BudgetExhausted
-            X = x + np.diag(h)
-            vals, _ = counter.evaluate(X)
-            keep(X, vals)
+            h = forward_difference_steps(x, lower, upper)
+            f, G = values(x + np.diag(h))
             shifted["x"] = x.copy()
-            shifted["df"] = (objective(vals) - f0) / h
-            shifted["dg"] = ((vals.G - g0) / h[:, None]).T
+            shifted["df"] = (f - f0) / h
+            shifted["dg"] = ((G - g0) / h[:, None]).T
         return shifted["df"], shifted["dg"]
 
     constraints = []
     if constrained:
         # scipy's 'ineq' constraints are feasible where >= 0: our G <= 0, so -G
         constraints = [{"type": "ineq", "fun": lambda x: -at(x)[1], "jac": lambda x: -differences(x)[1]}]
+    return minimize(
+        lambda x: at(x)[0],
+        np.asarray(x0, dtype=float),
+        method="SLSQP",
+        jac=lambda x: differences(x)[0],
+        bounds=list(zip(lower, upper, strict=True)),
+        constraints=constraints,
+        callback=callback,
+        options={"ftol": options["ftol"], "maxiter": options["maxiter"]},
+    )
+
+
+def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict, record):
+    """SLSQP (:func:`slsqp_batched`) from ``x0`` until it converges or ``counter.n_evals`` would pass ``cap``.
+
+    ``objective(vals)`` maps the counter's :class:`~tendon_model.objectives.ProblemValues` to the
+    minimised values (one per design); ``constrained``: ``vals.G <= 0`` as SLSQP inequality
+    constraints. A batch that would pass ``cap`` is not evaluated. Returns SLSQP's message (or
+    that the budget stopped it) and the best point it evaluated.
+    """
+    g = counter.gripper
+    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+    best = _SlsqpPoint()
+
+    def values(X):
+        if counter.n_evals + len(X) > cap:
+            raise BudgetExhausted
+        vals, _ = counter.evaluate(X)
+        f = objective(vals)
+        for i in range(len(X)):
+            key = (float(vals.violation[i]) if constrained else 0.0, float(f[i]))
+            if key < best.key:
+                best.key, best.x = key, np.array(X[i], dtype=float)
+        return f, vals.G
+
     try:
-        res = minimize(
-            lambda x: at(x)[0],
-            np.asarray(x0, dtype=float),
-            method="SLSQP",
-            jac=lambda x: differences(x)[0],
-            bounds=list(zip(lo, hi, strict=True)),
-            constraints=constraints,
-            callback=record,
-            options={"ftol": options["ftol"], "maxiter": options["maxiter"]},
-        )
-        status = str(res.message)
+        status = str(slsqp_batched(values, x0, lo, hi, constrained, options, callback=record).message)
     except BudgetExhausted:
         status = "stopped: evaluation budget reached"
     record()

@@ -38,7 +38,7 @@ import pandas as pd
 from ..evaluation import evaluate
 from ..gripper import Gripper
 from ..objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
-from .algorithms import forward_difference_steps
+from .algorithms import slsqp_batched
 from .problems import EvaluationCounter
 
 __all__ = [
@@ -232,46 +232,14 @@ class _Problem:
 
 
 def _minimise(problem: _Problem, x0, lower, upper):
-    """SLSQP from ``x0`` within ``[lower, upper]``, constraints ``G <= 0`` as SLSQP constraints.
-
-    Gradients: scipy's own forward differences (:func:`forward_difference_steps`), the shifted
-    designs in one batched call. Returns the better of ``x0`` and SLSQP's end point (feasible first,
-    then lower ``m``) and SLSQP's message.
+    """SLSQP (:func:`~tendon_model.studies.algorithms.slsqp_batched`) from ``x0`` within
+    ``[lower, upper]``, constraints ``G <= 0`` as SLSQP constraints. Returns the better of ``x0``
+    and SLSQP's end point (feasible first, then lower ``m``) and SLSQP's message.
     """
-    from scipy.optimize import minimize
-
-    cache: dict = {}
-    constrained = bool(problem.labels)
-
-    def at(x):
-        x = np.asarray(x, dtype=float)
-        if "x" not in cache or not np.array_equal(cache["x"], x):
-            m, G, _, _ = problem(x)
-            cache.update(x=x.copy(), m=float(m[0]), G=G[0])
-        return cache["m"], cache["G"]
-
-    def grad(x):
-        x = np.asarray(x, dtype=float)
-        if "gx" not in cache or not np.array_equal(cache["gx"], x):
-            m0, g0 = at(x)
-            h = forward_difference_steps(x, lower, upper)
-            m, G, _, _ = problem(x + np.diag(h))
-            cache.update(gx=x.copy(), dm=(m - m0) / h, dG=((G - g0) / h[:, None]).T)
-        return cache["dm"], cache["dG"]
-
-    constraints = []
-    if constrained:
-        constraints = [{"type": "ineq", "fun": lambda x: -at(x)[1], "jac": lambda x: -grad(x)[1]}]
-    res = minimize(
-        lambda x: at(x)[0],
-        np.clip(np.asarray(x0, dtype=float), lower, upper),
-        method="SLSQP",
-        jac=lambda x: grad(x)[0],
-        bounds=list(zip(lower, upper, strict=True)),
-        constraints=constraints,
-        options={"ftol": _SLSQP_FTOL, "maxiter": _SLSQP_MAXITER},
-    )
-    candidates = np.stack([np.clip(np.asarray(x0, dtype=float), lower, upper), np.clip(res.x, lower, upper)])
+    start = np.clip(np.asarray(x0, dtype=float), lower, upper)
+    options = {"ftol": _SLSQP_FTOL, "maxiter": _SLSQP_MAXITER}
+    res = slsqp_batched(lambda X: problem(X)[:2], start, lower, upper, bool(problem.labels), options)
+    candidates = np.stack([start, np.clip(res.x, lower, upper)])
     m, G, _, _ = problem(candidates)
     violation = np.maximum(G - _FEASIBLE, 0.0).sum(axis=1) if G.shape[1] else np.zeros(2)
     best = int(np.lexsort((m, violation))[0])
