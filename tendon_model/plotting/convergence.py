@@ -209,6 +209,21 @@ def _summary(ax, grid, curves, colour, ls, label, where="post"):
     ax.step(grid, median, where=where, color=colour, lw=2.0, ls=ls, label=label)
 
 
+def _per_algorithm(rows: pd.DataFrame):
+    """Per algorithm of ``rows`` (local methods last, dashed): ``(algorithm, evaluation grid,
+    colour, line style, [(task_id, task rows), ...])``, the setup every convergence panel shares."""
+    for algorithm in sorted(rows["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a)):
+        mine = rows[rows["algorithm"] == algorithm]
+        ls = "--" if algorithm in LOCAL_ALGORITHMS else "-"
+        yield (
+            algorithm,
+            evaluation_grid(mine["n_evals"]),
+            algorithm_colour(algorithm),
+            ls,
+            list(mine.groupby("task_id", sort=True)),
+        )
+
+
 def _feasibility_figure(generations: pd.DataFrame, runs: pd.DataFrame, path_stem, title_suffix: str):
     """Best feasible objective per objective (one panel each) and the feasible share per generation."""
     problems = run_problems(runs)
@@ -221,17 +236,9 @@ def _feasibility_figure(generations: pd.DataFrame, runs: pd.DataFrame, path_stem
     constraint_sets = list(dict.fromkeys(_constraint_text(c) for _, c in problems.values() if c))
     fig, axes = new_figure(5.6 * (len(names) + 1), 5.0, 1, len(names) + 1)
     panels = list(axes[0])
-    algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))
     for ax, name in zip(panels, names, strict=False):
         mask = single & np.array([o[0] == name for o in objective], dtype=bool)
-        rows_of = generations[mask]
-        for algorithm in algorithms:
-            rows = rows_of[rows_of["algorithm"] == algorithm]
-            if rows.empty:
-                continue
-            grid = evaluation_grid(rows["n_evals"])
-            colour, ls = algorithm_colour(algorithm), "--" if algorithm in LOCAL_ALGORITHMS else "-"
-            tasks = list(rows.groupby("task_id", sort=True))
+        for algorithm, grid, colour, ls, tasks in _per_algorithm(generations[mask]):
             for task, t in tasks:
                 t = t.sort_values("n_evals")
                 ax.step(
@@ -250,13 +257,7 @@ def _feasibility_figure(generations: pd.DataFrame, runs: pd.DataFrame, path_stem
         ax.set_title(f"Best feasible {name} (faint: seeds, bold: median, band: quartiles)", fontsize=9)
     ax_share = panels[-1]
     share = feasible_share(generations[constrained])
-    for algorithm in algorithms:
-        rows = share[share["algorithm"] == algorithm]
-        if rows.empty:
-            continue
-        grid = evaluation_grid(rows["n_evals"])
-        colour, ls = algorithm_colour(algorithm), "--" if algorithm in LOCAL_ALGORITHMS else "-"
-        tasks = list(rows.groupby("task_id", sort=True))
+    for algorithm, grid, colour, ls, tasks in _per_algorithm(share):
         for task, t in tasks:
             # "pre": a generation's share holds over the evaluations it spent, up to its n_evals.
             # A dot per generation, at the evaluation count it ended on (the first one has no step).
@@ -336,13 +337,7 @@ def convergence_figure(
     fig, axes = new_figure(11.0, 4.8, 1, 2)
     ax_cost, ax_fte = axes[0]
     lo, hi, log = cost_limits(generations["best_cost"])
-    algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))
-    for algorithm in algorithms:
-        rows = generations[generations["algorithm"] == algorithm]
-        grid = evaluation_grid(rows["n_evals"])
-        colour = algorithm_colour(algorithm)
-        ls = "--" if algorithm in LOCAL_ALGORITHMS else "-"
-        tasks = list(rows.groupby("task_id", sort=True))
+    for algorithm, grid, colour, ls, tasks in _per_algorithm(generations):
         for ax, column in ((ax_cost, "best_cost"), (ax_fte, "best_fte")):
             curves = np.array([step_on_grid(t["n_evals"], t[column], grid) for _, t in tasks])
             if column == "best_cost":
