@@ -90,6 +90,13 @@ class Analysis:
     description: str = ""
 
 
+def _known_keys(fail, prefix: str, table: dict, allowed) -> None:
+    """``fail(key, message)`` on the first key of ``table`` not in ``allowed``, named with ``prefix``."""
+    for k in table:
+        if k not in allowed:
+            fail(f"{prefix}{k}", f"is not a known key; expected one of {', '.join(sorted(allowed))}")
+
+
 def load_analysis(path) -> Analysis:
     """Read and validate an analysis file; UncertaintyError (a ValueError) names the file and the key."""
     path = Path(path)
@@ -111,9 +118,7 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
     def fail(key, message):
         raise UncertaintyError(f"{where}: {key} {message}")
 
-    for k in data:
-        if k not in _TOP:
-            fail(k, f"is not a known key; expected one of {', '.join(sorted(_TOP))}")
+    _known_keys(fail, "", data, _TOP)
     try:
         gripper = _gripper(where, path, data.get("gripper", "paper"))
     except StudyError as exc:
@@ -154,9 +159,7 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         key = f"design[{i}]"
         if not isinstance(table, dict):
             fail(key, "must be a table with name and values")
-        for k in table:
-            if k not in _DESIGN:
-                fail(f"{key}.{k}", f"is not a known key; expected one of {', '.join(sorted(_DESIGN))}")
+        _known_keys(fail, f"{key}.", table, _DESIGN)
         n, values = table.get("name"), table.get("values")
         if not isinstance(n, str) or not n:
             fail(f"{key}.name", f"must be a non-empty string; got {n!r}")
@@ -222,9 +225,7 @@ def parse_parameters(raw, gripper: Gripper, where: str, key: str = "parameter") 
         item = f"{key}[{i}]"
         if not isinstance(table, dict):
             fail(item, "must be a table")
-        for k in table:
-            if k not in _PARAMETER:
-                fail(f"{item}.{k}", f"is not a known key; expected one of {', '.join(sorted(_PARAMETER))}")
+        _known_keys(fail, f"{item}.", table, _PARAMETER)
         for k in ("path", "kind"):
             if k not in table:
                 fail(f"{item}.{k}", "is missing")
