@@ -231,8 +231,17 @@ OPTION_RANGES: dict[str, tuple[float, float, str]] = {
     "CR": (0.0, 1.0, "a number in [0, 1]"),
     "F": (0.0, 2.0, "a number in (0, 2]"),
 }
-_OPEN_LOW = {"sigma", "ftol", "F", "penalty", "mutation", "polish_share", "crossover_eta", "mutation_eta"}
-_OPEN_LOW |= {"crossover_F"}
+_OPEN_LOW = {  # 0 itself not allowed
+    "sigma",
+    "ftol",
+    "F",
+    "penalty",
+    "mutation",
+    "polish_share",
+    "crossover_eta",
+    "crossover_F",
+    "mutation_eta",
+}
 _OPEN_HIGH = {"ftol", "polish_share"}  # 0 / 1 themselves not allowed
 
 _DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
