@@ -69,6 +69,18 @@ class Calibration:
         return max(abs(r) for r in self.residuals.values())
 
 
+RESIDUAL_FLOOR = 1e-12
+"""Residuals below this print as "below 1e-12": their digits are rounding (about 1e-15 here),
+which depends on the CPU and the BLAS build, so printing them would make reports differ
+between machines (model-notes: the fit's residuals are below 1e-12)."""
+
+
+def format_residual(residual: float) -> str:
+    """A residual as text that no machine's rounding changes: ``"below 1e-12"`` under
+    :data:`RESIDUAL_FLOOR`, else two significant digits with its sign (``"+3.2e-05"``)."""
+    return f"below {RESIDUAL_FLOOR:.0e}" if abs(residual) < RESIDUAL_FLOOR else f"{residual:+.1e}"
+
+
 def calibrate(preset: str = "paper") -> Calibration:
     """Least-squares fit of a preset's free parameters to the published FTEs.
 

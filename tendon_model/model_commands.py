@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from . import __version__
-from .calibration import CALIBRATION_SETUP, calibrate, calibrated_values
+from .calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
 from .cli import CommandError, int_at_least
 from .evaluation import evaluate, first_design_value_problem
 from .gripper import Gripper, GripperError, stroke_grid
@@ -470,7 +470,7 @@ def _cmd_calibrate(args) -> int:
         for name in cal.targets:
             print(
                 f"  FTE {name:<15} paper {cal.targets[name]:.4f}  model {cal.model[name]:.10f}  "
-                f"residual {cal.residuals[name]:+.2e}"
+                f"residual {format_residual(cal.residuals[name])}"
             )
     return 0
 

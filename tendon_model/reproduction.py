@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE
+from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE, format_residual
 from .evaluation import evaluate
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .gripper_files import paper_gripper
@@ -280,7 +280,7 @@ def reproduction_markdown(table: pd.DataFrame, calibrations=()) -> str:
     for cal in calibrations:
         params = ", ".join(f"{k} = {v:.6f} mm" for k, v in cal.parameters.items())
         report_name = {name: key for key, name in _DESIGNS.items()}
-        res = ", ".join(f"{report_name.get(k, k)}: {v:.1e}" for k, v in cal.residuals.items())
+        res = ", ".join(f"{report_name.get(k, k)}: {format_residual(v)}" for k, v in cal.residuals.items())
         out.append(f"- Preset `{cal.preset}`: {params} (least squares; residuals {res}).")
     out.append("")
     for preset, part in table.groupby("preset", sort=False):

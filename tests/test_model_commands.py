@@ -129,10 +129,11 @@ def test_calibrate_prints_fit_and_residuals(capsys, args):
     # model-notes.md: y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
     assert float(values["p1_y"]) == pytest.approx(-6.86677, abs=5e-6)
     assert float(values["journal_radius"]) == pytest.approx(2.81391, abs=5e-6)
-    residuals = [float(r) for r in re.findall(r"residual ([-+0-9.e]+)", out)]
-    assert len(residuals) == 2 and max(map(abs, residuals)) < 1e-10
-    # model-notes: alpha = 33.31666, for both pulleys
-    assert re.search(r"alpha\s+= 33\.31666\s+\(P1, P2\)", out)
+    # two targets, two parameters: an exact fit, printed at a precision no machine changes
+    assert re.findall(r"residual (.+)$", out, flags=re.M) == ["below 1e-12"] * 2
+    # model-notes: alpha = 33.31666, for both pulleys (one unit of the 5th decimal)
+    alpha = re.search(r"alpha\s+= ([0-9.]+)\s+\(P1, P2\)", out)
+    assert alpha and float(alpha.group(1)) == pytest.approx(33.31666, abs=1e-5)
 
 
 def test_calibrate_all_and_other_grippers(capsys, tmp_path):

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
+from text_numbers import assert_same_text
 
 from tendon_model import paper_gripper
-from tendon_model.calibration import calibrate
+from tendon_model.calibration import RESIDUAL_FLOOR, calibrate, format_residual
 from tendon_model.reproduction import (
     PAPER_PRESETS,
     check_paper_gripper,
@@ -100,18 +101,57 @@ def test_one_preset_table_is_that_presets_rows(table):
 
 
 def test_report_names_the_calibration_as_the_release_did(table):
-    """The markdown is byte-identical to the release's (issue 8); its calibration line keeps the
-    release's names of the two designs."""
+    """The calibration line keeps the release's names of the two designs (issue 8) and prints
+    residuals at a precision no machine changes (issue 15: the fit's residuals are rounding,
+    about 1e-15, which differs between CPUs and BLAS builds)."""
     md = reproduction_markdown(table, [calibrate("paper")])
     line = next(x for x in md.splitlines() if x.startswith("- Preset `paper`"))
-    assert line.startswith("- Preset `paper`: p1_y = -6.866770 mm, journal_radius = 2.813907 mm (least squares;")
-    assert "residuals initial_design: " in line and ", paper_optimum: " in line
+    # model-notes.md: y_B = -6.86677 mm, r_j = 2.81391 mm; one unit of the printed 6th decimal
+    assert_same_text(
+        line,
+        "- Preset `paper`: p1_y = -6.866770 mm, journal_radius = 2.813907 mm (least squares; "
+        "residuals initial_design: below 1e-12, paper_optimum: below 1e-12).",
+    )
+
+
+def test_residuals_print_the_same_whatever_the_rounding():
+    """The residuals of two machines (this one's and another CPU's, issue 15) print alike; a
+    residual that is not rounding prints its value."""
+    assert format_residual(8.881784197001252e-16) == format_residual(-4.107825191113079e-15) == "below 1e-12"
+    assert format_residual(-5.551115123125783e-16) == "below 1e-12"
+    assert format_residual(3.2e-5) == "+3.2e-05"
+    assert format_residual(-RESIDUAL_FLOOR) == "-1.0e-12"
 
 
 def test_report_is_the_releases(table):
     """tests/data/release_reproduction.md is `make reproduce`'s report written by the release
-    before issue 8: the refactor changes none of it."""
+    before issue 8 (its residuals since printed as "below 1e-12", issue 15): the refactor changes
+    none of its words, and each of its numbers is the release's within one unit of its last
+    printed digit (another CPU may round a value at a rounding boundary the other way)."""
     from pathlib import Path
 
     stored = (Path(__file__).parent / "data" / "release_reproduction.md").read_text(encoding="utf-8")
-    assert reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS]) == stored
+    assert_same_text(reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS]), stored)
+
+
+# Another machine, simulated: OpenBLAS's kernels of an older CPU and numpy's SIMD dispatch cut
+# to its baseline. On this machine that alone moves the fit's residuals from 8.9e-16 to -4.1e-15.
+OTHER_CPU = {"OPENBLAS_CORETYPE": "Prescott", "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"}
+
+
+def test_the_report_reads_the_same_on_another_cpu(table):
+    """Issue 15: the report computed with other BLAS kernels and other SIMD paths has the same
+    words, and numbers within one unit of their last printed digit."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import sys; from tendon_model.calibration import calibrate; "
+        "from tendon_model.reproduction import PAPER_PRESETS, reproduction_markdown, reproduction_table; "
+        "sys.stdout.write(reproduction_markdown(reproduction_table(), [calibrate(p) for p in PAPER_PRESETS]))"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in OTHER_CPU} | OTHER_CPU
+    other = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, check=True)
+    here = reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS])
+    assert_same_text(other.stdout, here)
