@@ -1,7 +1,6 @@
 """The tolerant text comparison of tests/text_numbers.py can fail where it must."""
 
 import pytest
-
 from text_numbers import assert_same_text, last_digit_unit
 
 
