@@ -42,6 +42,7 @@ from .uncertainty import (
     UncertaintyError,
     UncertaintySpec,
     check_n_base,
+    check_sobol_memory,
     gripper_model,
     sobol_analysis,
     uncertain_gripper,
@@ -180,6 +181,7 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
     if not names:
         fail("designs", "names no design")
     spec = parse_parameters(data.get("parameter"), gripper, where)
+    check_sobol_memory(len(spec), n_base, len(names), len(outputs), f"{where}: n_base")
     return Analysis(
         name=path.stem,
         gripper=gripper,
@@ -258,6 +260,7 @@ def _reason(message: str) -> str:
 def run_analysis(analysis: Analysis, n_grid: int | None = None) -> SobolResult:
     """Sobol indices of every output for every design of ``analysis``: one model call for all
     designs x samples (:func:`tendon_model.uncertainty.gripper_model`)."""
+    check_sobol_memory(len(analysis.spec), analysis.n_base, len(analysis.designs), len(analysis.outputs))
     ug = uncertain_gripper(analysis.gripper, analysis.spec)
     model = gripper_model(ug, analysis.designs, analysis.outputs, n_grid)
     return sobol_analysis(analysis.spec, model, analysis.n_base, analysis.seed)

@@ -42,6 +42,9 @@ __all__ = [
     "SobolResult",
     "sobol_analysis",
     "check_n_base",
+    "check_sobol_memory",
+    "sobol_memory_bytes",
+    "SOBOL_MEMORY_BUDGET_BYTES",
     "gripper_model",
     "OUTPUTS",
 ]
@@ -51,6 +54,15 @@ KINDS = ("uniform", "normal")
 
 MAX_N_BASE = 2**20
 """Largest ``n_base``: (2 d + 2) 2^20 samples is already ~19 million model evaluations for d = 8."""
+
+SOBOL_MEMORY_BUDGET_BYTES = 4 * 2**30
+"""Memory an analysis may take (4 GiB): :func:`check_sobol_memory` refuses a size whose
+:func:`sobol_memory_bytes` exceeds it before anything is allocated (issue 15: n_base = 2^20 on
+8 parameters and 3 designs ended in a MemoryError after 37 s)."""
+
+MODEL_CHUNK_ROWS = 2**15
+"""(design, sample) rows per model call of :func:`gripper_model`: the model's working arrays (a
+stroke grid per row) then stay at tens of MB whatever the analysis size."""
 
 OUTPUTS = ("fte", "fte_min", "contact_min")
 """The gripper outputs :func:`gripper_model` computes: FTE at the design configuration
@@ -384,7 +396,7 @@ def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | 
     designs = np.asarray(designs, dtype=float)
     n_grid = STROKE_GRID_POINTS if n_grid is None else n_grid
 
-    def model(samples):
+    def chunk(samples):
         ext = ug.designs(designs, samples)
         out = {}
         try:
@@ -395,7 +407,13 @@ def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | 
                 out["fte_min"], out["contact_min"] = m.fte_min, m.contact_min
         except ValueError as exc:  # a sample outside a parameter's range (a negative mu, alpha <= 1)
             raise UncertaintyError(f"the parameter samples give a gripper the model rejects: {exc}") from None
-        return {o: out[o] for o in outputs}
+        return out
+
+    def model(samples):
+        # in chunks of samples: one vectorised call each, memory bounded by MODEL_CHUNK_ROWS rows
+        step = max(1, MODEL_CHUNK_ROWS // max(1, len(designs)))
+        parts = [chunk(samples[k : k + step]) for k in range(0, max(len(samples), 1), step)]
+        return {o: np.concatenate([p[o] for p in parts], axis=-1) for o in outputs}
 
     return model
 
@@ -436,6 +454,35 @@ class SobolResult:
     mean: dict
     std: dict
     timings: dict = field(default_factory=dict)
+
+
+def sobol_memory_bytes(n_params: int, n_base: int, n_designs: int, n_outputs: int, num_resamples: int = 100) -> int:
+    """Peak memory (bytes) of a Sobol analysis, an upper estimate of what it holds at once.
+
+    ``n = (n_params + 2) n_base`` samples: SALib's design and our copy (``2 n n_params`` floats);
+    every output for every design (``n n_designs n_outputs``); per analysed row, the bootstrap
+    counts and the estimator's columns (``num_resamples n_base`` and ``3 (2 n_params + 4) n_base``),
+    with half as much again for temporaries; the model's working set (:data:`MODEL_CHUNK_ROWS` rows
+    of 8 kB). Measured on the shipped analysis (8 parameters, 3 designs, 3 outputs): peak growth
+    252 MiB at n_base 8192 (estimate 295), 356 MiB at 32768 (estimate 409); test_uncertainty.py
+    checks a measured growth against it.
+    """
+    n = (n_params + 2) * n_base
+    floats = 2 * n * n_params + n * n_designs * n_outputs + num_resamples * n_base + 3 * (2 * n_params + 4) * n_base
+    return 12 * floats + 8192 * MODEL_CHUNK_ROWS
+
+
+def check_sobol_memory(n_params: int, n_base: int, n_designs: int, n_outputs: int, where: str = "n_base") -> None:
+    """Refuse an analysis size whose :func:`sobol_memory_bytes` exceeds
+    :data:`SOBOL_MEMORY_BUDGET_BYTES`, before anything is allocated."""
+    need = sobol_memory_bytes(n_params, n_base, n_designs, n_outputs)
+    if need > SOBOL_MEMORY_BUDGET_BYTES:
+        raise UncertaintyError(
+            f"{where}: {n_base} with {n_params} parameters, {n_designs} designs and {n_outputs} outputs needs about "
+            f"{need / 2**30:.1f} GiB, more than the analysis memory budget of "
+            f"{SOBOL_MEMORY_BUDGET_BYTES / 2**30:.0f} GiB (SOBOL_MEMORY_BUDGET_BYTES): lower n_base, or analyse "
+            "fewer designs or parameters"
+        )
 
 
 def sobol_samples(spec: UncertaintySpec, n_base: int, seed: int) -> np.ndarray:
@@ -536,6 +583,7 @@ def sobol_analysis(
         raise UncertaintyError(f"seed must be an integer in [0, 2^32); got {seed!r}")
     seed = int(seed)
     n_base = check_n_base(n_base)
+    check_sobol_memory(len(spec), n_base, 1, 1)  # the model's outputs add to it: its callers check those
     start = time.perf_counter()
     samples = sobol_samples(spec, n_base, seed)
     t_sample = time.perf_counter()

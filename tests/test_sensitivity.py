@@ -104,3 +104,46 @@ def test_bad_input_is_one_line_naming_file_and_key(tmp_path, capsys, change, mes
     assert "\n" not in err and "Traceback" not in err
     assert message in err, err
     assert not (tmp_path / "res" / "sensitivity").exists()
+
+
+def test_the_memory_estimate_bounds_what_an_analysis_takes(tmp_path):
+    """Issue 15: the resident set of an analysis grows by less than sobol_memory_bytes says
+    (measured in a fresh process; ru_maxrss is the peak), and the model runs in chunks, so the
+    growth is far below the unchunked model's (about 300 bytes per design and sample before)."""
+    import subprocess
+    import sys
+
+    script = f"""
+import resource, tomllib
+from pathlib import Path
+from tendon_model import stroke_metrics
+from tendon_model.sensitivity import parse_analysis, run_analysis
+from tendon_model.uncertainty import sobol_memory_bytes
+data = tomllib.loads({ANALYSIS!r}); data["n_base"] = 16384
+a = parse_analysis(data, Path("small.toml"))
+stroke_metrics(a.gripper, a.gripper.initial_design[None], 5)  # imports and compiled kernels first
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+run_analysis(a, n_grid=11)
+grown = (resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before) * 1024
+print(grown, sobol_memory_bytes(len(a.spec), 16384, len(a.designs), len(a.outputs)))
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd=tmp_path)
+    grown, estimate = map(int, out.stdout.split())
+    assert 0 <= grown <= estimate
+
+
+def test_an_analysis_too_large_for_memory_is_refused_when_read(tmp_path, capsys):
+    """Issue 15: the shipped analysis at n_base = 2^20 (8 parameters, 3 designs) ended in a
+    MemoryError after 37 s; it is refused from its size when the file is read, naming the file
+    and the key, and nothing is written."""
+    from pathlib import Path
+
+    shipped = (Path(__file__).parents[1] / "analyses" / "sensitivity.toml").read_text(encoding="utf-8")
+    file = tmp_path / "big.toml"
+    file.write_text(shipped.replace("n_base = 4096", "n_base = 1048576"))
+    assert main(["sensitivity", str(file), "--results", str(tmp_path / "res")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "Traceback" not in err
+    assert "big.toml: n_base: 1048576 with 8 parameters, 3 designs and 3 outputs needs about" in err, err
+    assert "SOBOL_MEMORY_BUDGET_BYTES" in err
+    assert not (tmp_path / "res").exists()
