@@ -17,12 +17,25 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field, replace
+from numbers import Real
 from types import MappingProxyType, SimpleNamespace
 
 import numpy as np
 
-from .route import CCW, CW, ELEMENT_PARAMETERS, Element, Route, alpha_problem, parameter_problem
+from .route import (
+    CCW,
+    CW,
+    ELEMENT_PARAMETERS,
+    Element,
+    Route,
+    alpha_problem,
+    element_problems,
+    journal_problem,
+    parameter_problem,
+)
+from .validation import ANGLE_LIMIT, DESIGN_LIMIT_MM, as_designs, coordinate_problem
 
 __all__ = [
     "Gripper",
@@ -30,6 +43,8 @@ __all__ = [
     "Joint",
     "Variable",
     "JOINT_PARAMETERS",
+    "NAME_PATTERN",
+    "EVALUATION_COLUMNS",
     "STROKE_GRID_POINTS",
     "stroke_grid",
 ]
@@ -41,6 +56,21 @@ JOINT_PARAMETERS = ("x", "y")
 """A joint's numeric parameters: its origin in the parent frame (mm)."""
 
 _SENSES = {"ccw": CCW, "cw": CW}
+
+NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_-]*"
+"""What a frame, joint, element or variable name must match: names are parts of parameter paths
+(``"RP1.x"``: a ``.`` would split them), of column names (``wrap_RP1``) and of figure labels.
+A variable name may also be ``~`` and any text: the uncertain parameters' variables of
+:func:`tendon_model.uncertainty.uncertain_gripper`."""
+_NAME = re.compile(NAME_PATTERN + r"\Z")
+
+EVALUATION_COLUMNS = ("label", "fte", "in_contact", "valid")
+"""Columns of ``tendon evaluate``'s table besides one per joint (and ``wrap_<element>``,
+``contact_<pulley>``): no joint may be named like one of them."""
+
+CONCENTRIC_TOLERANCE_MM = 1e-9
+"""Two pulley centres closer than this (mm) at ``design_q`` count as concentric: far below any
+manufacturing tolerance, far above the rounding of the frame transforms."""
 
 
 class GripperError(ValueError):
@@ -185,9 +215,14 @@ class Gripper:
     def __post_init__(self):
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "variables", tuple(self.variables))
-        object.__setattr__(self, "design_q", tuple(float(v) for v in self.design_q))
-        named = {k: tuple(float(v) for v in vals) for k, vals in dict(self.designs).items()}
+        # numbers become floats; anything else is left as it is for the checks to name
+        object.__setattr__(self, "design_q", tuple(_as_float(v) for v in self.design_q))
+        named = {k: tuple(_as_float(v) for v in vals) for k, vals in dict(self.designs).items()}
         object.__setattr__(self, "designs", MappingProxyType(named))
+        object.__setattr__(self, "cost_alpha", _as_float(self.cost_alpha))
+        object.__setattr__(self, "cost_gamma", _as_float(self.cost_gamma))
+        # the one validation of every way of making a gripper (the constructor, replace,
+        # with_values, with_design, from_dict and so read_gripper): consistency_problems
         problems = gripper_problems(self)
         if problems:
             raise GripperError("\n".join(f"gripper {self.name!r}: {p}" for p in problems))
@@ -265,10 +300,29 @@ class Gripper:
         raise ValueError(f"gripper {self.name!r} has no parameter {path!r}")
 
     def with_values(self, values: dict[str, float]) -> Gripper:
-        """A copy with parameters replaced by path (``{"P1.radius": 8.0}``); bounds stay as they are."""
+        """A copy with parameters replaced by path (``{"P1.radius": 8.0}``); bounds stay as they are.
+
+        Raises
+        ------
+        ValueError
+            An unknown path.
+        GripperError
+            A value the gripper cannot take, named by its key path (``route.elements[1].radius``).
+        """
         values = dict(values)
         for path in values:
             self.value(path)  # raises for an unknown path
+        problems = []
+        for i, e in enumerate(self.route.elements):
+            changed = {p: values[f"{e.name}.{p}"] for p in e.parameters if f"{e.name}.{p}" in values}
+            if changed:
+                merged = {p: _as_float(changed.get(p, getattr(e, p))) for p in e.parameters}
+                problems += [(f"route.elements[{i}].{k}", m) for k, m in element_problems(e.kind, e.sense, merged)]
+        for path, value in values.items():
+            if not _real(value):
+                problems.append((path, f"must be a finite number; got {value!r}"))
+        if problems:
+            raise GripperError("\n".join(f"gripper {self.name!r}: {k} {m}" for k, m in problems))
         elements = tuple(
             replace(e, **{p: float(values[f"{e.name}.{p}"]) for p in e.parameters if f"{e.name}.{p}" in values})
             for e in self.route.elements
@@ -280,8 +334,22 @@ class Gripper:
         return replace(self, joints=joints, route=replace(self.route, elements=elements))
 
     def with_design(self, design) -> Gripper:
-        """The gripper with one design's values written into its parameters (for drawings and files)."""
-        design = np.asarray(design, dtype=float)
+        """The gripper with one design's values written into its parameters (for drawings and files).
+
+        Raises
+        ------
+        ValueError
+            ``design`` is not one finite value per design variable, shape ``(n_variables,)``.
+        GripperError
+            The design gives the gripper a value it cannot take (:meth:`with_values`).
+        """
+        shape = np.shape(design)
+        if shape != (self.n_variables,):
+            raise ValueError(
+                f"`design` must have shape ({self.n_variables},) (one value per design variable: "
+                f"{', '.join(self.variable_names)}); got {shape}"
+            )
+        design = as_designs(design, self.n_variables, "design")
         return self.with_values({t: float(design[i]) for i, v in enumerate(self.variables) for t in v.targets})
 
     def replace(self, **changes) -> Gripper:
@@ -354,12 +422,71 @@ def gripper_problems(g: Gripper) -> list[str]:
             g.designs,
             g.cost_alpha,
             g.cost_gamma,
+            entry_angle=g.route.entry_angle,
+            name=g.name,
+            description=g.description,
+            outlines={
+                **{f"joints[{i}].outline": j.outline for i, j in enumerate(g.joints)},
+                "base_outline": g.base_outline,
+            },
         )
     ]
 
 
+def _real(value) -> bool:
+    # float and int first: the ABC check of numbers.Real costs ~1 us, and a gripper has ~100 numbers
+    kind = type(value)
+    return kind is float or kind is int or (kind is not bool and isinstance(value, Real))
+
+
+def _as_float(value):
+    return float(value) if _real(value) else value
+
+
 def _finite(value) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+    return _real(value) and math.isfinite(value)
+
+
+def _value_problem(value, unit: str) -> str | None:
+    """Why a number of a gripper is refused, or None: not a finite number, or beyond its limit
+    (``"rad"``: +-2 pi, as joint angles ``q``; ``"mm"`` and ``"design"``: DESIGN_LIMIT_MM, as
+    design coordinates; ``""``: none)."""
+    if not _finite(value):
+        return f"must be a finite number{f' ({unit})' if unit in ('mm', 'rad') else ''}; got {value!r}"
+    if unit == "rad" and abs(value) > ANGLE_LIMIT:
+        return f"must be in radians within [-2 pi, 2 pi]; got {value:g} (degrees given by mistake?)"
+    if unit in ("mm", "design") and abs(value) > DESIGN_LIMIT_MM:
+        return f"{coordinate_problem(value)}; got {value!r}"
+    return None
+
+
+def _name_problem(value, what: str = "name") -> str | None:
+    """Why ``value`` cannot be a frame, joint, element or variable name (:data:`NAME_PATTERN`), or None."""
+    if isinstance(value, str) and _NAME.match(value):
+        return None
+    return (
+        f"must be a {what} of letters, digits, '_' and '-', not starting with a digit or '-' "
+        f"({NAME_PATTERN}: it is part of parameter paths and column names); got {value!r}"
+    )
+
+
+def _frame_centres(base_frame, joints, elements, design_q) -> list | None:
+    """Each element's centre in the base frame at ``design_q`` (mm), or None if a field is missing."""
+    poses = {base_frame: (0.0, 0.0, 0.0)}  # frame -> (angle, x, y) in the base frame
+    for j, q in zip(joints, design_q, strict=True):
+        if j.parent not in poses or not all(_finite(v) for v in (j.x, j.y, q)) or j.sense not in (CCW, CW):
+            return None
+        a, x, y = poses[j.parent]
+        c, s = math.cos(a), math.sin(a)
+        poses[j.frame] = (a + j.sense * q, x + c * j.x - s * j.y, y + s * j.x + c * j.y)
+    out = []
+    for e in elements:
+        if e.frame not in poses or not (_finite(e.x) and _finite(e.y)):
+            return None
+        a, x, y = poses[e.frame]
+        c, s = math.cos(a), math.sin(a)
+        out.append((x + c * e.x - s * e.y, y + s * e.x + c * e.y))
+    return out
 
 
 def _unknown_path(path: str, paths: dict, kinds: dict) -> str:
@@ -374,8 +501,24 @@ def _unknown_path(path: str, paths: dict, kinds: dict) -> str:
     return f"{path!r}: {parameter!r} is not a parameter of {kind} {owner!r}; expected one of {list(allowed)}"
 
 
-def consistency_problems(base_frame, joints, elements, variables, design_q, designs, cost_alpha, cost_gamma):
-    """Everything that can be wrong between the parts of a gripper, as ``(key path, message)``.
+def consistency_problems(
+    base_frame,
+    joints,
+    elements,
+    variables,
+    design_q,
+    designs,
+    cost_alpha,
+    cost_gamma,
+    entry_angle=None,
+    name=None,
+    description=None,
+    outlines=None,
+):
+    """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
+
+    The one set of checks of every way of making a :class:`Gripper` (its constructor and so
+    ``replace``, ``with_values``, ``with_design``, :meth:`Gripper.from_dict` and gripper files).
 
     The parts are :class:`Joint`, :class:`~tendon_model.route.Element` and :class:`Variable`
     values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
@@ -383,6 +526,24 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
     reading of a file reports every problem once.
     """
     out = []
+    if name is not None and not (isinstance(name, str) and name):
+        out.append(("name", f"must be a non-empty string; got {name!r}"))
+    if description is not None and not isinstance(description, str):
+        out.append(("description", f"must be a string; got {description!r}"))
+    if base_frame is not None and _name_problem(base_frame):
+        out.append(("base_frame", _name_problem(base_frame, "frame name")))
+        base_frame = None
+    if entry_angle is not None and _value_problem(entry_angle, "rad"):
+        out.append(("route.entry_angle", _value_problem(entry_angle, "rad")))
+    for key, points in (outlines or {}).items():
+        for k, point in enumerate(points):
+            bad = [v for v in point if _value_problem(v, "mm")] if isinstance(point, tuple | list) else [point]
+            if bad or len(point) != 2:
+                out.append((f"{key}[{k}]", f"must be a pair (x, y) of finite numbers within +-{DESIGN_LIMIT_MM:g} mm"))
+    if cost_alpha is not None and not _finite(cost_alpha):
+        out.append(("cost.alpha", _value_problem(cost_alpha, "")))
+    if cost_gamma is not None and not _finite(cost_gamma):
+        out.append(("cost.gamma", _value_problem(cost_gamma, "1/mm")))
     frames = [base_frame] if base_frame else []
     # a frame whose name could not be read: references to frames are not checked, so that one
     # bad name is reported once
@@ -392,6 +553,22 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
         out.append(("joints", "must list at least one joint (the serial chain, base first)"))
     for i, j in enumerate(joints):
         where = f"joints[{i}]"
+        for key in ("name", "frame", "parent"):
+            value = getattr(j, key)
+            if value is not None and _name_problem(value):
+                out.append((f"{where}.{key}", _name_problem(value, "frame name" if key != "name" else "name")))
+        if isinstance(j.name, str) and (j.name in EVALUATION_COLUMNS or j.name.startswith(("wrap_", "contact_"))):
+            out.append(
+                (
+                    f"{where}.name",
+                    f"{j.name!r} is also a column of `tendon evaluate`'s table ({', '.join(EVALUATION_COLUMNS)}, "
+                    "wrap_<element>, contact_<pulley>): rename the joint",
+                )
+            )
+        for key in ("lower", "upper"):
+            value = getattr(j, key)
+            if value is not None and _value_problem(value, "rad"):
+                out.append((f"{where}.range", _value_problem(value, "rad")))
         if j.parent is not None and frames_known and j.parent not in frames:
             out.append(
                 (
@@ -410,8 +587,9 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
         if _finite(j.lower) and _finite(j.upper) and not j.lower < j.upper:
             out.append((f"{where}.range", f"must be [low, high] (rad) with low < high; got [{j.lower}, {j.upper}]"))
         for p in JOINT_PARAMETERS:
-            if getattr(j, p) is not None and not _finite(getattr(j, p)):
-                out.append((f"{where}.{p}", "must be a finite number (mm)"))
+            value = getattr(j, p)
+            if value is not None and _value_problem(value, "mm"):
+                out.append((f"{where}.{p}", _value_problem(value, "mm")))
         if j.name is not None:
             if j.name in owners:
                 out.append((f"{where}.name", f"{j.name!r} is used twice (first at {owners[j.name]}); names are unique"))
@@ -420,6 +598,8 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
         out.append(("route.elements", "must list at least two elements (pins and pulleys in tendon order)"))
     for i, e in enumerate(elements):
         where = f"route.elements[{i}]"
+        if e.name is not None and _name_problem(e.name):
+            out.append((f"{where}.name", _name_problem(e.name)))
         if e.frame is not None and frames_known and e.frame not in frames:
             out.append((f"{where}.frame", f"{e.frame!r} names no frame; expected one of {frames}"))
         if e.name is not None:
@@ -438,6 +618,9 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
     elif len(design_q) != len(joints):
         out.append(("design_q", f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
     else:
+        for i, q in enumerate(design_q):
+            if q is not None and _value_problem(q, "rad"):
+                out.append((f"design_q[{i}]", _value_problem(q, "rad")))
         for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
             if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
                 out.append((f"design_q[{i}]", f"must lie in joint {j.name!r}'s range [{j.lower}, {j.upper}]; got {q}"))
@@ -460,6 +643,17 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
     ranges = {}  # parameter path -> (lowest, highest) value the design space gives it
     for i, v in enumerate(variables):
         where = f"variables[{i}]"
+        if v.name is not None and _name_problem(v.name) and not (isinstance(v.name, str) and v.name[:1] == "~"):
+            out.append((f"{where}.name", _name_problem(v.name)))
+        if v.targets is not None and not (
+            isinstance(v.targets, tuple | list) and all(isinstance(t, str) for t in v.targets)
+        ):
+            out.append((f"{where}.targets", f"must be a tuple of parameter paths ('RP1.x'); got {v.targets!r}"))
+            continue
+        for bound in ("lower", "upper", "initial"):
+            value = getattr(v, bound)
+            if value is not None and _value_problem(value, "design"):
+                out.append((f"{where}.{bound}", _value_problem(value, "design")))
         if v.name is not None:
             if v.name in seen_vars:
                 out.append((f"{where}.name", f"{v.name!r} is used twice (first at {seen_vars[v.name]})"))
@@ -468,7 +662,7 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
             seen_vars.setdefault(v.name, f"{where}.name")
         if v.targets is not None and not v.targets:
             out.append((f"{where}.targets", "must name at least one parameter"))
-        bounded = _finite(v.lower) and _finite(v.upper)
+        bounded = not _value_problem(v.lower, "design") and not _value_problem(v.upper, "design")
         if bounded and not v.lower < v.upper:
             out.append((where, f"bounds must satisfy lower < upper; got lower = {v.lower}, upper = {v.upper}"))
         for t in v.targets or ():
@@ -482,7 +676,8 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
             kind, parameter = paths[t]
             for bound in ("lower", "upper", "initial"):
                 value = getattr(v, bound)
-                problem = parameter_problem(kind, parameter, value) if kind and _finite(value) else None
+                usable = kind and not _value_problem(value, "design")
+                problem = parameter_problem(kind, parameter, value) if usable else None
                 if problem:
                     out.append((f"{where}.{bound}", f"sets {t}, which {problem}"))
             if bounded and kind:
@@ -509,13 +704,43 @@ def consistency_problems(base_frame, joints, elements, variables, design_q, desi
                         f"mu_bushing {low[2]:g}, which {problem}",
                     )
                 )
+            problem = None if problem else journal_problem(low[0], low[1])
+            if problem:
+                out.append(
+                    (
+                        "variables",
+                        f"let route.elements[{i}] ({e.name!r}) reach radius {low[0]:g} and journal_radius "
+                        f"{low[1]:g}: journal_radius {problem}",
+                    )
+                )
     for name, values in designs.items():
         if name == "initial":
             out.append(("designs.initial", "is reserved for the design space's initial values"))
         if values is not None and len(values) != len(variables):
             out.append((f"designs.{name}", f"must have {len(variables)} values (one per variable); got {len(values)}"))
+        for k, value in enumerate(values or ()):
+            if _value_problem(value, "design"):
+                out.append((f"designs.{name}[{k}]", _value_problem(value, "design")))
     if _finite(cost_alpha) and _finite(cost_gamma) and not (cost_alpha >= 0 and cost_gamma > 0):
         out.append(("cost", f"must have alpha >= 0 and gamma > 0 (1/mm); got {cost_alpha}, {cost_gamma}"))
+    # two pulleys with one centre (P2 on P1's axis: a joint at its parent's origin with a pulley
+    # on both links) overlap whatever the angles: refused, as such a finger cannot be built and
+    # the model would still give it an FTE
+    pulleys = [k for k, e in enumerate(elements) if e.kind == "pulley"]
+    if len(pulleys) >= 2 and design_q is not None and len(design_q) == len(joints) and frames_known:
+        centres = _frame_centres(base_frame, joints, elements, design_q)
+        for n, a in enumerate(pulleys):
+            for b in pulleys[n + 1 :] if centres else ():
+                (xa, ya), (xb, yb) = centres[a], centres[b]
+                if math.hypot(xb - xa, yb - ya) < CONCENTRIC_TOLERANCE_MM:
+                    out.append(
+                        (
+                            f"route.elements[{b}]",
+                            f"({elements[b].name!r}) is concentric with route.elements[{a}] ({elements[a].name!r}) "
+                            "at design_q: two pulleys on one axis overlap (is a joint's origin at its parent's "
+                            "origin?)",
+                        )
+                    )
     return out
 
 
@@ -685,6 +910,8 @@ def _from_dict(data, source: str) -> Gripper:
             problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
             if problem:
                 errors.add(f"{key}.radius", problem)
+            elif journal_problem(values["radius"], values["journal_radius"]):
+                errors.add(f"{key}.journal_radius", journal_problem(values["radius"], values["journal_radius"]))
         elements.append(
             SimpleNamespace(
                 name=_string(errors, f"{key}.name", raw.get("name")),
@@ -734,7 +961,10 @@ def _from_dict(data, source: str) -> Gripper:
         ]
         designs[dname] = None if None in vals else tuple(vals)
     base_outline = _points(errors, "base_outline", data.get("base_outline"))
-    for key, message in consistency_problems(base_frame, joints, elements, variables, design_q, designs, alpha, gamma):
+    outlines = {f"joints[{i}].outline": j.outline for i, j in enumerate(joints)} | {"base_outline": base_outline}
+    for key, message in consistency_problems(
+        base_frame, joints, elements, variables, design_q, designs, alpha, gamma, entry, outlines=outlines
+    ):
         errors.add(key, message)
     errors.raise_if_any()
     return Gripper(

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .validation import DESIGN_LIMIT_MM
+
 __all__ = [
     "Element",
     "Route",
@@ -23,6 +25,7 @@ __all__ = [
     "PARAMETER_LIMITS",
     "parameter_problem",
     "alpha_problem",
+    "journal_problem",
     "element_problems",
 ]
 
@@ -117,6 +120,10 @@ def parameter_problem(kind: str, parameter: str, value) -> str | None:
     """
     if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
         return f"must be a finite number; got {value!r}"
+    if abs(value) > DESIGN_LIMIT_MM:
+        # every parameter can be a design variable, and the model refuses design values beyond it
+        unit = " mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
+        return f"must be within +-{DESIGN_LIMIT_MM:,.0f}{unit} (DESIGN_LIMIT_MM); got {value!r}"
     limit = PARAMETER_LIMITS.get((kind, parameter))
     if limit is None:
         return None
@@ -137,6 +144,16 @@ def alpha_problem(radius: float, journal_radius: float, mu_bushing: float) -> st
     return f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"
 
 
+def journal_problem(radius: float, journal_radius: float) -> str | None:
+    """Why a pulley's journal (the shaft its bushing turns on, inside the pulley) cannot have
+    ``journal_radius`` for a pulley of ``radius``, or None: it must be smaller than the pulley.
+    (alpha > 1 alone allows a journal up to 1 / mu_bushing times the pulley, 12 times for the
+    paper's bushings: such a pulley cannot be built, so it is refused rather than warned about.)"""
+    if journal_radius < radius:
+        return None
+    return f"must be < the pulley's radius ({radius:g} mm: the journal turns inside the pulley); got {journal_radius!r}"
+
+
 def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
     """What is wrong with an element's fields, as ``(field, message)`` pairs, or ``[]``."""
     if kind not in KINDS:
@@ -152,6 +169,8 @@ def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
         problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
         if problem:
             out.append(("radius", problem))
+        elif journal_problem(values["radius"], values["journal_radius"]):
+            out.append(("journal_radius", journal_problem(values["radius"], values["journal_radius"])))
     return out
 
 

@@ -46,7 +46,9 @@ def gripper_dicts(draw, n_joints=None, radius_variable=None):
                 "x": draw(st.floats(-OFFSET / math.sqrt(2), OFFSET / math.sqrt(2))),
                 "y": draw(st.floats(-OFFSET / math.sqrt(2), OFFSET / math.sqrt(2))),
                 "radius": r,
-                "journal_radius": draw(st.floats(0.5, 2.0)),
+                # below the smallest radius the design space allows (2.0 - RADIUS_SPAN): a journal
+                # turns inside its pulley
+                "journal_radius": draw(st.floats(0.5, 1.4)),
                 "mu_bushing": draw(st.floats(0.02, 0.12)),
             }
         )
