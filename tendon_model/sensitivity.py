@@ -43,11 +43,14 @@ from .uncertainty import (
     UncertaintySpec,
     check_n_base,
     gripper_model,
+    sample_problem,
     sobol_analysis,
+    sobol_samples,
     uncertain_gripper,
 )
 
 __all__ = [
+    "MIN_N_BASE",
     "Analysis",
     "load_analysis",
     "parse_analysis",
@@ -56,6 +59,12 @@ __all__ = [
     "result_frame",
     "register",
 ]
+
+MIN_N_BASE = 64
+"""Smallest ``n_base`` of an analysis file. Saltelli's estimators converge as 1/sqrt(n_base): at
+n_base = 2 the paper's finger gets S1 = 1.94 (an index is at most 1), and at 64 the bootstrap
+confidence half-widths are still ~0.2 (the shipped analysis uses 4096). :func:`sobol_analysis`
+itself takes any power of two, for tests."""
 
 _TOP = {"description", "gripper", "designs", "design", "n_base", "seed", "outputs", "parameter"}
 _PARAMETER = {"path", "name", "kind", "low", "high", "mean", "sd", "offset"}
@@ -132,6 +141,12 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         n_base = check_n_base(data["n_base"], "")
     except UncertaintyError as exc:
         fail("n_base", str(exc).strip())
+    if n_base < MIN_N_BASE:
+        fail(
+            "n_base",
+            f"must be at least {MIN_N_BASE} (MIN_N_BASE: below it the Sobol estimates are noise, S1 = 1.94 at "
+            f"n_base = 2); got {n_base}",
+        )
     seed = data.get("seed")
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**32:
         fail("seed", f"must be an integer in [0, 2^32) (every random choice is seeded); got {seed!r}")
@@ -180,6 +195,12 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
     if not names:
         fail("designs", "names no design")
     spec = parse_parameters(data.get("parameter"), gripper, where)
+    # the samples are seeded: draw them now, so that one outside the model's limits is refused
+    # here rather than failing the analysis after its model call
+    found = sample_problem(uncertain_gripper(gripper, spec), np.stack(rows), sobol_samples(spec, n_base, seed), names)
+    if found:
+        k, field_, why = found
+        fail(f"parameter[{k}]{'.' + field_ if field_ else ''}", why)
     return Analysis(
         name=path.stem,
         gripper=gripper,
@@ -260,7 +281,7 @@ def run_analysis(analysis: Analysis, n_grid: int | None = None) -> SobolResult:
     designs x samples (:func:`tendon_model.uncertainty.gripper_model`)."""
     ug = uncertain_gripper(analysis.gripper, analysis.spec)
     model = gripper_model(ug, analysis.designs, analysis.outputs, n_grid)
-    return sobol_analysis(analysis.spec, model, analysis.n_base, analysis.seed)
+    return sobol_analysis(analysis.spec, model, analysis.n_base, analysis.seed, design_names=analysis.design_names)
 
 
 def result_frame(analysis: Analysis, result: SobolResult):

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .gripper import Gripper, Variable
+from .validation import DESIGN_LIMIT_MM
 
 __all__ = [
     "KINDS",
@@ -43,6 +44,7 @@ __all__ = [
     "sobol_analysis",
     "check_n_base",
     "gripper_model",
+    "sample_problem",
     "OUTPUTS",
 ]
 
@@ -354,6 +356,93 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
     return UncertainGripper(gripper, spec, extended, tuple(kept), tuple(base_variable), np.array(nominal))
 
 
+def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) -> tuple[int, str, str] | None:
+    """The first uncertain parameter whose samples give some design a value the model refuses.
+
+    Samples are seeded and drawn once (:class:`tendon_model.robust.RobustSpec`,
+    :func:`sobol_samples`), so a sample outside the model's limits fails every evaluation the
+    same way, and checking them once, before any evaluation, says which parameter is at fault.
+
+    Parameters
+    ----------
+    ug : UncertainGripper
+    designs : array_like, shape (n_designs, n_variables of the base gripper)
+        The designs the samples are applied to (for a study: its bounds and initial design, the
+        extremes the offsets are added to).
+    samples : array_like, shape (n_samples, n_params)
+    design_names : sequence of str, optional
+        The designs' names, for the message (default: their indices).
+
+    Returns
+    -------
+    (int, str, str) or None
+        The parameter's index in ``ug.spec``, the field of its distribution to blame (``"low"``,
+        ``"high"``, ``"mean"``, ``"sd"``; ``""`` for a pulley's alpha or journal) and why
+        (``"sample 3 of 48 sets theta1.y to 1.2e+06 (design 0), which must be within ..."``);
+        None when every value is accepted: every parameter within its limits
+        (:func:`tendon_model.route.parameter_problem`: radii, mu, coordinates within
+        DESIGN_LIMIT_MM) and every pulley with alpha > 1 and its journal inside it.
+    """
+    from .evaluation import design_parameters
+    from .route import PARAMETER_LIMITS, alpha_problem, journal_problem, parameter_problem
+
+    samples = np.asarray(samples, dtype=float)
+    ext = ug.designs(np.atleast_2d(np.asarray(designs, dtype=float)), samples)  # (designs, samples, n_ext)
+    kinds = {e.name: e.kind for e in ug.base.route.elements}
+    first, n = len(ug.kept), len(samples)
+
+    def label(d):
+        return f"design {design_names[d]!r}" if design_names is not None else f"design {int(d)}"
+
+    def blame(k, value, d, s, check):
+        p = ug.spec.parameters[k]
+        if p.kind == "uniform":
+            return "low" if samples[s, k] < p.centre else "high"
+        return "sd" if check(value - samples[s, k] + p.mean) is None else "mean"
+
+    for k, p in enumerate(ug.spec.parameters):
+        values = ext[..., first + k]
+        for path in p.paths:
+            owner, _, parameter = path.partition(".")
+            kind = kinds.get(owner, "joint")
+
+            def check(v, kind=kind, parameter=parameter):
+                return parameter_problem(kind, parameter, float(v))
+
+            # one vectorised pass; the scalar check only for the first value it flags
+            ok = np.abs(values) <= DESIGN_LIMIT_MM
+            if (kind, parameter) in PARAMETER_LIMITS:
+                low, inclusive, _ = PARAMETER_LIMITS[(kind, parameter)]
+                ok &= values >= low if inclusive else values > low
+            for d, s in np.argwhere(~ok):
+                v = float(values[d, s])
+                why = check(v)
+                if why:
+                    field_ = blame(k, v, d, s, check)
+                    return k, field_, f"sample {s} of {n} sets {path} to {v:g} ({label(d)}), which {why}"
+    params = design_parameters(ug.gripper, ext)
+    for e in ug.base.route.elements:
+        paths = [f"{e.name}.{q}" for q in ("radius", "journal_radius", "mu_bushing")]
+        owners = [k for k, p in enumerate(ug.spec.parameters) if set(p.paths) & set(paths)]
+        if e.kind != "pulley" or not owners:
+            continue
+        r, rj, mu = (np.broadcast_to(params.get(q, getattr(e, q.partition(".")[2])), ext.shape[:-1]) for q in paths)
+        ok = (r / (rj * mu) > 1) & (rj < r)
+        if not ok.all():
+            d, s = np.argwhere(~ok)[0]
+            a, b, c = float(r[d, s]), float(rj[d, s]), float(mu[d, s])
+            why = alpha_problem(a, b, c) or f"journal_radius {journal_problem(a, b)}"
+            return (
+                owners[0],
+                "",
+                (
+                    f"sample {s} of {n} gives pulley {e.name!r} radius {a:g}, journal_radius {b:g}, mu_bushing {c:g} "
+                    f"({label(d)}), which {why}"
+                ),
+            )
+    return None
+
+
 def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | None = None) -> Callable:
     """A model function for :func:`sobol_analysis`: samples -> each output per design and sample.
 
@@ -498,6 +587,14 @@ def sobol_indices(y, d: int, n_base: int, counts: np.ndarray, z: float) -> np.nd
     return np.stack([s1, z * s1_boot.std(axis=0, ddof=1), st, z * st_boot.std(axis=0, ddof=1)])
 
 
+def _design_label(row: int, lead: tuple, names) -> str:
+    """A design for messages: its name (``'ga-best'``), else its index as plain integers (``2``, ``(1, 0)``)."""
+    if names is not None and len(lead) == 1 and row < len(names):
+        return repr(names[row])
+    index = tuple(int(i) for i in np.unravel_index(row, lead)) if lead else ()
+    return str(index[0]) if len(index) == 1 else str(index)
+
+
 def sobol_analysis(
     spec: UncertaintySpec,
     model: Callable[[np.ndarray], Mapping[str, np.ndarray]],
@@ -505,6 +602,7 @@ def sobol_analysis(
     seed: int,
     num_resamples: int = 100,
     conf_level: float = 0.95,
+    design_names=None,
 ) -> SobolResult:
     """Sobol indices (first order S1, total ST, bootstrap confidence intervals) of a model's outputs.
 
@@ -523,6 +621,8 @@ def sobol_analysis(
         A power of two (:func:`check_n_base`).
     seed : int
         Seeds the scrambled Sobol sequence and the bootstrap.
+    design_names : sequence of str, optional
+        Names of the designs along a single leading axis, for messages.
 
     Raises
     ------
@@ -559,7 +659,7 @@ def sobol_analysis(
             row = int(np.argmax(bad.any(axis=1)))
             raise UncertaintyError(
                 f"model output {name!r} is not finite for {int(bad[row].sum())} of {n} samples of design "
-                f"{np.unravel_index(row, lead) if lead else ()} (no tendon path there): narrow the distributions"
+                f"{_design_label(row, lead, design_names)} (no tendon path there): narrow the distributions"
             )
         res = np.zeros((4, len(flat), len(spec)))
         t0 = time.perf_counter()

@@ -55,7 +55,7 @@ from ..gripper import Gripper, GripperError
 from ..gripper_files import load_gripper, preset_names
 from ..objectives import ProblemSpec, parse_problem
 from ..robust import MAX_SAMPLES, RobustSpec
-from ..uncertainty import UncertaintyError
+from ..uncertainty import UncertaintyError, sample_problem
 
 __all__ = [
     "ALGORITHMS",
@@ -481,7 +481,32 @@ def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
         head, _, tail = str(exc).partition(": ")
         key, _, reason = tail.partition(" ")
         raise StudyError(f"{head}: key `{key}` {reason}") from None
-    return RobustSpec(spec, samples, seed, quantile)
+    robust = RobustSpec(spec, samples, seed, quantile)
+    # the samples are drawn once, seeded: one outside the model's limits would fail every task
+    # the same way (and again on a rerun), so it is refused here, at the design space's bounds
+    # and initial design (the extremes a tolerance is added to)
+    extremes = np.stack([gripper.lower, gripper.upper, gripper.initial_design])
+    found = sample_problem(
+        robust.extended(gripper), extremes, robust.samples, ("lower bounds", "upper bounds", "initial")
+    )
+    if found:
+        k, field_, why = found
+        raise StudyError(f"{where}: key `uncertainty.parameter[{k}]{'.' + field_ if field_ else ''}` {why}")
+    return robust
+
+
+def _result_column_names(where: str, gripper: Gripper) -> None:
+    """A design variable is a column of the study's results: none may be named like another column."""
+    from .storage import GENERATION_COLUMNS, pareto_columns, run_columns  # storage imports this module
+
+    runs, pareto = run_columns(gripper), pareto_columns(gripper)
+    for i, name in enumerate(gripper.variable_names):
+        if runs.count(name) > 1 or pareto.count(name) > 1 or name in GENERATION_COLUMNS:
+            raise StudyError(
+                f"{where}: gripper {gripper.name!r}: key `variables[{i}].name` {name!r} is also a column of the "
+                "study's results (study, task_id, seed, budget, fte_design, ...: studies/storage.py): rename the "
+                "variable"
+            )
 
 
 def _problem_keys(
@@ -604,6 +629,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
     description = _check(where, "description", data.get("description", ""), str)
     gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
+    _result_column_names(where, gripper)
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
     robust = _uncertainty(where, data["uncertainty"], gripper) if "uncertainty" in data else None
