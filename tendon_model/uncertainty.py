@@ -396,8 +396,8 @@ def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) ->
 
     def blame(k, value, d, s, check):
         p = ug.spec.parameters[k]
-        if p.kind == "uniform":
-            return "low" if samples[s, k] < p.centre else "high"
+        if p.kind == "uniform":  # too high only beyond +DESIGN_LIMIT_MM; every other limit is a lowest value
+            return "high" if value > DESIGN_LIMIT_MM else "low"
         return "sd" if check(value - samples[s, k] + p.mean) is None else "mean"
 
     for k, p in enumerate(ug.spec.parameters):
