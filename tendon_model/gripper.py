@@ -35,7 +35,7 @@ from .route import (
     journal_problem,
     parameter_problem,
 )
-from .validation import ANGLE_LIMIT, DESIGN_LIMIT_MM, as_designs, coordinate_problem
+from .validation import ANGLE_LIMIT, DESIGN_LIMIT_MM, as_designs, coordinate_problem, grid_points
 
 __all__ = [
     "Gripper",
@@ -744,8 +744,30 @@ def consistency_problems(
     return out
 
 
+def check_gripper(gripper, name: str = "gripper") -> None:
+    """Raise TypeError unless ``gripper`` is a :class:`Gripper` (a name, a dict or None is not:
+    say how to make one)."""
+    if not isinstance(gripper, Gripper):
+        shown = repr(gripper)
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise TypeError(
+            f"`{name}` must be a Gripper (tendon_model.load_gripper(name_or_file_or_dict) makes one); "
+            f"got {type(gripper).__name__} {shown}"
+        )
+
+
 def stroke_grid(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> np.ndarray:
-    """Joint angles covering the stroke: ``n`` points per joint, shape ``(n,) * N + (N,)`` (rad)."""
+    """Joint angles covering the stroke: ``n`` points per joint, shape ``(n,) * N + (N,)`` (rad).
+
+    Raises
+    ------
+    TypeError
+        ``gripper`` is not a :class:`Gripper`.
+    ValueError
+        ``n`` is not an integer >= 2, or ``n ** N`` exceeds ``validation.MAX_GRID_POINTS``.
+    """
+    check_gripper(gripper)
+    n = grid_points(n, gripper.n_joints)
     axes = [np.linspace(j.lower, j.upper, n) for j in gripper.joints]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gripper import Gripper
+from .gripper import Gripper, check_gripper
 from .route import PARAMETER_LIMITS
 
 __all__ = ["Plan", "gripper_plan", "broadcast_table", "kernels", "as_rows", "check_values"]
@@ -79,6 +79,7 @@ def gripper_plan(gripper: Gripper) -> Plan:
     plan = _PLANS.get(id(gripper))
     if plan is not None and plan.gripper() is gripper:
         return plan
+    check_gripper(gripper)  # on a miss only: every public model function starts here
     plan = _build(gripper)
     key = id(gripper)
     _PLANS[key] = plan

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import _element_terms, check_design_values
-from .gripper import STROKE_GRID_POINTS, Gripper
-from .validation import as_designs
+from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
+from .validation import as_designs, grid_points
 
 __all__ = ["StrokeMetrics", "stroke_dependencies", "stroke_metrics", "stroke_plan", "StrokeGroup"]
 
@@ -103,6 +103,7 @@ def stroke_dependencies(gripper: Gripper) -> tuple[frozenset[int], ...]:
     >>> [sorted(s) for s in stroke_dependencies(g)]      # RP0, P1, RP1, RP2, P2, RP3
     [[], [0], [], [], [1], []]
     """
+    check_gripper(gripper)
     targets = {t for v in gripper.variables for t in v.targets}
     ancestors = _ancestors(gripper)
     n = len(gripper.route.elements)
@@ -250,9 +251,8 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     >>> m.contact_min.round(2), m.n_configurations_evaluated, m.n_grid   # the optimum loses P1
     (array([ 4.58, -2.05]), 43, 441)
     """
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-        raise ValueError(f"`n` (points per joint) must be an integer >= 1; got {n!r}")
-    n = int(n)
+    check_gripper(gripper)
+    n = grid_points(n, gripper.n_joints)
     designs = as_designs(designs, gripper.n_variables)
     check_design_values(gripper, designs)
     shape = designs.shape[:-1]

@@ -6,7 +6,16 @@ import math
 
 import numpy as np
 
-__all__ = ["as_designs", "as_angle", "as_q", "coordinate_problem", "ANGLE_LIMIT", "DESIGN_LIMIT_MM"]
+__all__ = [
+    "as_designs",
+    "as_angle",
+    "as_q",
+    "grid_points",
+    "coordinate_problem",
+    "ANGLE_LIMIT",
+    "DESIGN_LIMIT_MM",
+    "MAX_GRID_POINTS",
+]
 
 ANGLE_LIMIT = 2 * np.pi
 """Joint angles beyond +-2 pi rad are taken for degrees given by mistake."""
@@ -16,6 +25,10 @@ DESIGN_LIMIT_MM = 1e4
 long and its bounds span tens of mm, so a larger value is a unit mistake or garbage; far
 beyond it the model's squared distances overflow (~1e154 mm) into warnings and a wrong
 "no tendon path"."""
+
+MAX_GRID_POINTS = 10_000_000
+"""Most configurations a stroke grid may hold (``n ** n_joints``): 10 million, the command
+line's MAX_EVALUATION_ROWS; ``stroke_grid(g, 10**6)`` on two joints would be 7.3 TiB."""
 
 _LIMIT_TEXT = f"within +-{DESIGN_LIMIT_MM:,.0f} mm (DESIGN_LIMIT_MM; the paper's finger is about 100 mm)"
 
@@ -29,13 +42,27 @@ def coordinate_problem(value: float) -> str | None:
     return None
 
 
+def _real_array(value, name: str, what: str) -> np.ndarray:
+    """``value`` as a float array, refusing what a cast to float would silently change: complex
+    numbers (the imaginary part dropped) and masked arrays with masked entries (the mask
+    ignored). ValueError names ``name``; ``what`` says what was expected."""
+    if np.ma.isMaskedArray(value):
+        if np.ma.getmaskarray(value).any():
+            raise ValueError(f"`{name}` must be {what}; got a masked array with masked entries (fill or drop them)")
+        value = np.ma.getdata(value)
+    arr = np.asarray(value)
+    if arr.dtype.kind == "c":
+        raise ValueError(f"`{name}` must be {what}; got complex numbers ({arr.dtype})")
+    try:
+        return arr.astype(float, copy=False)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"`{name}` must be {what}; {exc}") from None
+
+
 def as_designs(designs, n: int = 8, name: str = "designs") -> np.ndarray:
     """Return ``designs`` as a float array of shape (..., n), finite, with every coordinate
     within +-``DESIGN_LIMIT_MM``, or raise ValueError naming ``name``, the value and its index."""
-    try:
-        arr = np.asarray(designs, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"`{name}` must be an array of numbers with shape (..., {n}); {exc}") from None
+    arr = _real_array(designs, name, f"an array of real numbers with shape (..., {n})")
     if arr.ndim == 0 or arr.shape[-1] != n:
         raise ValueError(f"`{name}` must have shape (..., {n}); got {arr.shape}")
     # one pass for both checks: NaN compares False, so it fails `<=` like inf and 1e200
@@ -49,10 +76,7 @@ def as_designs(designs, n: int = 8, name: str = "designs") -> np.ndarray:
 
 def as_angle(value, name: str) -> np.ndarray:
     """Return a joint angle array in rad, finite and within [-2 pi, 2 pi], or raise ValueError."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"`{name}` must be a number or an array of numbers (rad); {exc}") from None
+    arr = _real_array(value, name, "a real number or an array of real numbers (rad)")
     # one pass for both checks (NaN fails `<=` like inf), then the message of the first that fails
     if arr.size and not np.abs(arr).max() <= ANGLE_LIMIT:
         if not np.all(np.isfinite(arr)):
@@ -68,3 +92,21 @@ def as_q(value, n_joints: int, name: str = "q") -> np.ndarray:
     if arr.ndim == 0 or arr.shape[-1] != n_joints:
         raise ValueError(f"`{name}` must have shape (..., {n_joints}) (one angle per joint, rad); got {arr.shape}")
     return arr
+
+
+def grid_points(n, n_joints: int, name: str = "n") -> int:
+    """Points per joint of a stroke grid as an int: at least 2 (both ends of every joint's
+    range) and at most ``MAX_GRID_POINTS`` configurations in all, or raise ValueError naming ``name``."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer):
+        raise ValueError(f"`{name}` (points per joint) must be an integer >= 2; got {n!r}")
+    n = int(n)
+    if n < 2:
+        raise ValueError(
+            f"`{name}` (points per joint) must be >= 2, so the grid holds both ends of each range; got {n}"
+        )
+    if n**n_joints > MAX_GRID_POINTS:
+        raise ValueError(
+            f"`{name}` = {n} points per joint gives {n}^{n_joints} configurations, more than "
+            f"{MAX_GRID_POINTS:,} (MAX_GRID_POINTS)"
+        )
+    return n

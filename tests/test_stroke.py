@@ -186,7 +186,8 @@ def test_paper_metrics_equal_the_full_grid(preset):
         assert m.contact_min_per_pulley[-2, 0] == pytest.approx(-2.05, abs=5e-3)
 
 
-@pytest.mark.parametrize("n", [1, 2, 5])
+# (n = 1, the lower ends only, is no stroke: refused since issue 15, tests/test_api_misuse.py)
+@pytest.mark.parametrize("n", [2, 3, 5])
 def test_paper_metrics_on_other_grids(paper, n):
     assert_equal_to_full_grid(paper, around_the_bounds(paper, 100, n), n)
 
