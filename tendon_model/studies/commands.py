@@ -20,8 +20,11 @@ skips finished tasks, so an interrupted study (even kill -9) completes on restar
 exactly the rows of an uninterrupted one. At the end runs.parquet, generations.parquet
 and (NSGA-II) pareto.parquet are assembled. The numbers do not depend on --jobs or
 --backend or a resume. Failed tasks are reported on stderr (exit 1) and run again by the
-next run. One run at a time per study folder: a second run of the same study into the same
-folder stops at once (exit 2), or waits with --wait. A part file of another study or of an
+next run. Runs whose best design violates a hard constraint are counted as infeasible in
+the summary, and the best FTE is that of feasible runs only; if every run finished and
+none is feasible, the summary says "infeasible" instead and the exit status is 3. One run
+at a time per study folder: a second run of the same study into the same folder stops at
+once (exit 2), or waits with --wait. A part file of another study or of an
 edited study file is an error (exit 2): delete results/<study>/ to start over.
 """
 
@@ -88,7 +91,7 @@ def _add_gripper_option(parser) -> None:
 
 
 def cmd_study_run(args) -> int:
-    """Run a study file; print a one-line summary. Exit 0, or 1 if some task failed."""
+    """Run a study file; print a one-line summary. Exit 0; 1 if some task failed; 3 if no run is feasible."""
     from ..paths import ensure_results_dir, results_dir
     from .config import load_study
     from .runner import run_study
@@ -107,14 +110,39 @@ def cmd_study_run(args) -> int:
         print(f"tendon study run: note: --jobs {args.jobs} capped at {summary.jobs}", file=sys.stderr)
     for task_id, reason in summary.failures:
         print(f"tendon study run: task {task_id} failed: {reason}", file=sys.stderr)
-    best = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
+    none_feasible = summary.n_feasible == 0 and summary.n_infeasible > 0
+    if none_feasible:
+        headline = f"infeasible: no run found a design that satisfies the constraints{_violation_text(summary)}"
+    else:
+        headline = f"best FTE {summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "best FTE -"
+    infeasible = f", {summary.n_infeasible} infeasible" if summary.n_infeasible else ""
     print(
         f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
-        f"{summary.n_failed} failed), best FTE {best}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
+        f"{summary.n_failed} failed{infeasible}), {headline}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
     )
     if summary.n_failed:
         print(f"tendon study run: {summary.n_failed} task(s) failed; run again to retry them", file=sys.stderr)
-    return 1 if summary.n_failed else 0
+        return 1
+    if none_feasible:
+        print(
+            f"tendon study run: no feasible design in any of the {summary.n_infeasible} runs "
+            f"(exit {EXIT_INFEASIBLE}): the constraints may contradict each other or the bounds",
+            file=sys.stderr,
+        )
+        return EXIT_INFEASIBLE
+    return 0
+
+
+EXIT_INFEASIBLE = 3
+"""Exit status of ``tendon study run`` when every run finished but none found a design that
+satisfies the study's hard constraints (1: some task failed; 2: bad input)."""
+
+
+def _violation_text(summary) -> str:
+    v = summary.least_violation
+    if v != v:
+        return ""
+    return f" (least total violation {v:.3g}, mm for contact and coordinate constraints)"
 
 
 def cmd_study_list(args) -> int:

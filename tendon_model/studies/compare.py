@@ -103,8 +103,11 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
             r = runs[runs["label"] == algo]
             g = gens[gens["label"] == algo]
             ok = r[r["status"] == "ok"]
-            fte = ok["fte_design"]
-            inc = ok[ok["in_contact_stroke"]]
+            # best-of-method figures are of feasible designs only: an infeasible design's FTE
+            # answers no question the study asked
+            feas = ok[ok["feasible"].astype(bool)]
+            fte = feas["fte_design"]
+            inc = feas[feas["in_contact_stroke"].astype(bool)]
             row = {
                 "kind": "algorithm",
                 "study": name,
@@ -112,6 +115,9 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
                 "method": method,
                 "n_runs": len(r),
                 "n_failed": int((r["status"] != "ok").sum()),
+                "n_feasible": len(feas),
+                "n_infeasible": len(ok) - len(feas),
+                "least_violation": _least_violation(gripper, ok) if len(ok) and not len(feas) else math.nan,
                 "budget": int(r["budget"].max()),
                 "fte_best": float(fte.max()) if len(fte) else math.nan,
                 "fte_median": float(fte.median()) if len(fte) else math.nan,
@@ -119,12 +125,13 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
                 "fte_best_in_contact": float(inc["fte_design"].max()) if len(inc) else math.nan,
                 "share_in_contact": float(ok["in_contact_stroke"].mean()) if len(ok) else math.nan,
                 "contact_min_stroke_median": float(ok["contact_min_stroke"].median()) if len(ok) else math.nan,
-                "best_cost_best": float(ok["best_cost"].min()) if len(ok) else math.nan,
+                "best_cost_best": float(feas["best_cost"].min()) if len(feas) else math.nan,
                 "n_evals_median": float(r["n_evals"].median()),
                 "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
             }
+            g_feasible = _feasible_generations(g, r)
             for t in targets:
-                hits = first_hits(g, t).reindex(r["task_id"])
+                hits = first_hits(g_feasible, t).reindex(r["task_id"])
                 k = _target_key(t)
                 row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
                 row[f"reached_{k}_share"] = float(hits.notna().mean())
@@ -133,7 +140,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
             row["_quality"] = _quality(ok)
             row["_quality_unpolished"] = _quality(ok, unpolished=True)
             row["n_polished"] = int(ok["polished"].sum()) if "polished" in ok else 0
-            design = r.loc[ok["fte_design"].idxmax()] if len(ok) else None
+            design = r.loc[feas["fte_design"].idxmax()] if len(feas) else None
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
             )
@@ -171,6 +178,32 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
     if bounds:
         frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     return frame
+
+
+def _least_violation(gripper, ok: pd.DataFrame) -> float:
+    """The smallest total constraint violation ``sum max(G, 0)`` of these runs' best designs,
+    each under its own problem (NaN where none stored a design)."""
+    spec_dict = json.loads(ok["objectives"].iloc[0])
+    robust = None
+    if "uncertainty" in spec_dict:
+        from ..robust import RobustSpec
+
+        robust = RobustSpec.from_dict(spec_dict["uncertainty"])
+    spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
+    X = ok[list(gripper.variable_names)].to_numpy(dtype=float)
+    X = X[np.all(np.isfinite(X), axis=1)]
+    if not len(X):
+        return math.nan
+    return float(problem_values(gripper, X, spec).violation.min())
+
+
+def _feasible_generations(g: pd.DataFrame, r: pd.DataFrame) -> pd.DataFrame:
+    """The generations of single-objective runs from the first one whose best design is feasible
+    (``best_objective`` is NaN before): a target reached by an infeasible design does not count.
+    Multi-objective runs record no feasibility per generation: kept as they are."""
+    if not len(r) or len(json.loads(r["objectives"].iloc[0])["objectives"]) != 1 or "best_objective" not in g:
+        return g
+    return g[g["best_objective"].notna()]
 
 
 def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
@@ -354,7 +387,7 @@ def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[floa
     if len(spec["objectives"]) > 1 and list(spec["objectives"]) != list(PROBLEMS["bi"]):
         return "", []  # a front over other objectives has no one figure to succeed on
     if name == "paper_cost" or len(spec["objectives"]) > 1:
-        keep = ok[col("in_contact_stroke")].astype(bool).to_numpy()
+        keep = ok[col("in_contact_stroke")].astype(bool).to_numpy() & ok[col("feasible")].astype(bool).to_numpy()
         values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
         return json.dumps({"objectives": ["paper_cost"], "constraints": []}, sort_keys=True), list(values)
     column = _OBJECTIVE_COLUMN.get(name)
@@ -441,6 +474,34 @@ def _fmt(x, digits=4) -> str:
     return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
 
 
+def _pct(x) -> str:
+    """A share as a percentage; ``-`` where there is none (every run failed)."""
+    return f"{x:.0%}" if isinstance(x, float) and math.isfinite(x) else "-"
+
+
+def _none_word(r) -> str:
+    """What a best-of-method cell says where the row has no feasible run: ``""`` if it has one."""
+    if r.n_runs and r.n_failed >= r.n_runs:
+        return "all failed"
+    if not r.n_feasible:
+        return "none feasible"
+    return ""
+
+
+def _stat(r, x, digits=4) -> str:
+    """A best-of-method statistic of row ``r``: its value, or why there is none."""
+    return _none_word(r) or _fmt(x, digits)
+
+
+def _runs_cell(r) -> str:
+    """``"3"``, ``"3 (1 failed, 2 infeasible)"``, ``"2 runs failed"``."""
+    n_runs, n_failed, n_infeasible = int(r.n_runs), int(r.n_failed), int(r.n_infeasible)
+    if n_runs and n_failed >= n_runs:
+        return f"{n_runs} runs failed"
+    notes = [f"{n_failed} failed"] * bool(n_failed) + [f"{n_infeasible} infeasible"] * bool(n_infeasible)
+    return f"{n_runs} ({', '.join(notes)})" if notes else str(n_runs)
+
+
 def _markdown(frame: pd.DataFrame, targets) -> str:
     a = frame[frame["kind"] == "algorithm"]
     refs = frame[frame["kind"] == "reference"].set_index("algorithm")
@@ -464,10 +525,16 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     ]
     for _, r in a.iterrows():
         lines.append(
-            f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.budget)} | {_fmt(r.fte_best)} | {_fmt(r.fte_median)} "
-            f"| {_fmt(r.fte_worst)} | {_fmt(r.fte_best_in_contact)} | {r.share_in_contact:.0%} "
-            f"| {r.n_evals_median:.0f} | {r.wall_time_median_s:.2f} |"
+            f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {int(r.budget)} | {_stat(r, r.fte_best)} "
+            f"| {_stat(r, r.fte_median)} | {_stat(r, r.fte_worst)} | {_stat(r, r.fte_best_in_contact)} "
+            f"| {_pct(r.share_in_contact)} | {_fmt(r.n_evals_median, 0)} | {_fmt(r.wall_time_median_s, 2)} |"
         )
+    if (a["n_infeasible"] > 0).any():
+        lines += [
+            "",
+            "*Infeasible* runs ended on a design that violates a hard constraint of their study: the FTE columns "
+            "are over the feasible runs only (*none feasible* where there is none).",
+        ]
     lines += _success_markdown(a)
     lines += [
         "",
@@ -482,9 +549,12 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for _, r in a.iterrows():
+        best = _stat(r, r.objective_best)
+        if math.isfinite(r.least_violation):
+            best += f" (least violation {r.least_violation:.3g})"
         lines.append(
-            f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {r.share_feasible:.0%} "
-            f"| {_fmt(r.objective_best)} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
+            f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
             f"| {_fmt(r.best_fte_mean_stroke)} |"
         )
     lines += [
@@ -504,7 +574,10 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         for t in targets:
             k = _target_key(t)
             med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
-            cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+            if _none_word(r):
+                cells.append(_none_word(r))
+            else:
+                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
         lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -636,8 +709,8 @@ def _settings_answers(a: pd.DataFrame) -> list[str]:
         return []
     out = []
     for (study, method, objectives), rows in a.groupby(["study", "method", "objectives"], sort=False):
-        if len(rows) < 2 or rows["n_success"].isna().all():
-            continue
+        if len(rows) < 2 or rows["n_success"].isna().any():
+            continue  # a setting with no feasible or no finished run has no success count to rank
         ranked = rows.sort_values(
             ["n_success", "n_success_unpolished", "wall_time_median_s"], ascending=[False, False, True]
         )
@@ -651,7 +724,7 @@ def _settings_answers(a: pd.DataFrame) -> list[str]:
 
 
 def _success_markdown(a: pd.DataFrame) -> list[str]:
-    if "n_success" not in a or a["n_success"].isna().all():
+    if "n_success" not in a or (a["n_success"].isna().all() and not any(_none_word(r) for _, r in a.iterrows())):
         return []
     lines = [
         "",
@@ -669,6 +742,8 @@ def _success_markdown(a: pd.DataFrame) -> list[str]:
     ]
     for _, r in a.iterrows():
         if not math.isfinite(r.n_success):
+            if _none_word(r):
+                lines.append(f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {_none_word(r)} | | | | |")
             continue
         lines.append(
             f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.n_success)}/{r.n_runs} "

@@ -47,6 +47,15 @@ class StudySummary:
     jobs: int = 1
     failures: tuple[tuple[str, str], ...] = ()
     """(task id, reason) of every failed task."""
+    n_infeasible: int = 0
+    """Finished tasks whose best design violates a hard constraint (``best_fte`` ignores them)."""
+    least_violation: float = float("nan")
+    """Where no finished task is feasible: the smallest total violation ``sum max(G, 0)`` of their
+    best designs (mm for contact and coordinate constraints); NaN otherwise."""
+
+    @property
+    def n_feasible(self) -> int:
+        return self.n_tasks - self.n_failed - self.n_infeasible
 
 
 class Progress:
@@ -273,9 +282,16 @@ def _run_locked(study, out_dir, jobs, backend, scheduler, progress, start) -> St
     finally:
         bar.close()
     files = assemble(out_dir, study, parts)
-    runs = [parts[t.task_id][0].iloc[0] for t in study.tasks()]
-    ftes = [r["fte_design"] for r in runs if r["status"] == "ok" and np.isfinite(r["fte_design"])]
-    failures = tuple((r["task_id"], r["message"]) for r in runs if r["status"] != "ok")
+    runs = [(t, parts[t.task_id][0].iloc[0]) for t in study.tasks()]
+    ok = [(t, r) for t, r in runs if r["status"] == "ok"]
+    # the best FTE is a feasible design's: an infeasible one's FTE answers no question asked
+    ftes = [r["fte_design"] for _, r in ok if bool(r["feasible"]) and np.isfinite(r["fte_design"])]
+    infeasible = [(t, r) for t, r in ok if not bool(r["feasible"])]
+    least = float("nan")
+    if infeasible and len(infeasible) == len(ok):
+        found = [v for v in (_violation(t, r) for t, r in infeasible) if not np.isnan(v)]
+        least = min(found, default=float("nan"))  # NaN: no run stored a design at all
+    failures = tuple((r["task_id"], r["message"]) for _, r in runs if r["status"] != "ok")
     return StudySummary(
         study=study.name,
         out_dir=out_dir,
@@ -289,4 +305,15 @@ def _run_locked(study, out_dir, jobs, backend, scheduler, progress, start) -> St
         files=tuple(files),
         jobs=jobs,
         failures=failures,
+        n_infeasible=len(infeasible),
+        least_violation=least,
     )
+
+
+def _violation(task, row) -> float:
+    """Total constraint violation of a stored run's best design under its task's problem."""
+    from ..objectives import problem_values
+
+    x = row[list(task.gripper.variable_names)].to_numpy(dtype=float)
+    with np.errstate(all="ignore"):  # a design far outside the bounds may overflow; inf says so
+        return float(problem_values(task.gripper, x[None], task.problem).violation[0])
