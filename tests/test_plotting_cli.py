@@ -229,3 +229,32 @@ def test_study_is_repeatable_or_comma_separated(results, capsys):
     assert main(["plot", "--results", str(results), "--study", "all", "--only", "routing"]) == 0
     assert main(["plot", "--results", str(results), "--study", "all,nope", "--only", "routing"]) == 2
     assert "'nope'" in capsys.readouterr().err
+
+
+def test_report_leaves_out_figures_whose_data_changed_after_drawing(results):
+    assert main(["plot", "--results", str(results)]) == 0
+    assert main(["report", "--results", str(results)]) == 0
+    for name in FIGURES:
+        assert f"](figures/{name}.png)" in (results / "report.md").read_text()
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    rewrite(results / "all" / "runs.parquet", runs.iloc[1:])  # one run fewer: every figure is stale
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    for name in FIGURES:
+        assert f"figures/{name}.png" not in report
+    assert report.count("Figure not drawn from the current data (`all/runs.parquet` changed since)") == len(FIGURES)
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0  # redrawn: shown again
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "](figures/routing.png)" in report and "](figures/convergence.png)" not in report
+
+
+def test_report_leaves_out_figures_with_no_record_of_their_data(results):
+    assert main(["plot", "--results", str(results)]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    del manifest["figures"]["routing"]["sources"]  # as an older `tendon plot` wrote it
+    (results / "figures" / "figures.json").write_text(json.dumps(manifest))
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "figures/routing.png" not in report and "no record of the data it was drawn from" in report
+    assert "](figures/convergence.png)" in report

@@ -104,3 +104,41 @@ def test_bad_input_is_one_line_naming_file_and_key(tmp_path, capsys, change, mes
     assert "\n" not in err and "Traceback" not in err
     assert message in err, err
     assert not (tmp_path / "res" / "sensitivity").exists()
+
+
+def test_the_report_never_embeds_a_figure_of_other_data(tmp_path):
+    """A rerun with --no-figure after the analysis changed (one parameter fewer) leaves the old
+    figure on disk; the report must not show it as the figure of the new numbers."""
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS)
+    res = tmp_path / "res"
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0
+    assert main(["report", "--results", str(res)]) == 0
+    assert "](figures/small.png)" in (res / "report.md").read_text()  # drawn from these data: shown
+
+    last = ANALYSIS.rindex("[[parameter]]")
+    file.write_text(ANALYSIS[:last])  # without RP1.y
+    assert main(["sensitivity", str(file), "--results", str(res), "--no-figure"]) == 0
+    assert (res / "figures" / "small.png").is_file()  # the old figure is still there
+    assert main(["report", "--results", str(res)]) == 0
+    report = (res / "report.md").read_text()
+    assert "figures/small.png" not in report
+    assert "Figure not drawn from the current data (`sensitivity/small.parquet` changed since)" in report
+    assert "without `--no-figure`" in report
+
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0  # redrawn: shown again
+    assert main(["report", "--results", str(res)]) == 0
+    assert "](figures/small.png)" in (res / "report.md").read_text()
+
+
+def test_a_figure_without_a_record_of_its_data_is_left_out(tmp_path):
+    """A figure drawn but never recorded (killed before its record was written, or drawn by an
+    older version) counts as stale."""
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS)
+    res = tmp_path / "res"
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0
+    (res / "figures" / "small.sources.json").unlink()
+    assert main(["report", "--results", str(res)]) == 0
+    report = (res / "report.md").read_text()
+    assert "figures/small.png" not in report and "no record of the data it was drawn from" in report

@@ -157,15 +157,22 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         A surface joint pair the stored gripper does not have.
     """
     from .convergence import convergence_figure, feasibility_summary, has_constraints
-    from .data import configuration_text, load_results
+    from .data import configuration_text, default_studies, load_results
     from .pareto import LEGACY_OBJECTIVES, objective_sets, pareto_figure
+    from .report import data_sources
     from .routing import routing_configurations, routing_figure
     from .runtime import runtime_figure
     from .stored import stored_targets
     from .surfaces import fte_surface_figure, joint_pairs, surface_extremes
 
     results = Path(results)
-    data = load_results(results, studies)  # every check happens here, before any file is written
+    names = list(studies) if studies else default_studies(results)
+    # what the figures are drawn from, hashed before it is read: the report embeds a figure only
+    # while these files are unchanged (a figure of edited data is left out, never shown stale)
+    inputs = [results / n / f"{t}.parquet" for n in names for t in ("runs", "generations", "pareto")]
+    sources = data_sources(results, inputs)
+    target_sources = sources if targets else {**sources, **data_sources(results, [results / "compare.parquet"])}
+    data = load_results(results, names)  # every check happens here, before any file is written
     wanted = list(only) if only else list(FIGURES)
     gripper = data.gripper  # rebuilt from the results files
     best = data.best_run()
@@ -241,7 +248,8 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         else:
             files, used = runtime_figure(data.generations, stem, targets=targets or stored_targets(results))
             details["targets"] = used
-        entries[name] = {"files": [f.name for f in files], **common, **details}
+        drawn_from = target_sources if name == "runtime" else sources
+        entries[name] = {"files": [f.name for f in files], **common, **details, "sources": drawn_from}
         log(f"wrote {', '.join(str(f) for f in files)}")
     for note in data.notes:
         log(f"note: {note}")

@@ -5,19 +5,91 @@ The report only reads what earlier steps stored: ``reproduction.md``,
 ``figures/figures.json`` (written by ``tendon plot``; it carries the study
 names and numbers the captions quote). A missing input is named in the
 report, and only figures that exist are linked.
+
+A figure is embedded only if it was drawn from the data as it is now: whoever draws a figure
+records the sha256 of every file it was drawn from (``sources``: the manifest entry of a study
+figure, ``figures/<name>.sources.json`` beside a sensitivity figure), and the report compares
+them with the files' current hashes (not their times, which a copy or a checkout changes). A
+figure with no record, or drawn from other data, is left out with a line saying why and how to
+redraw it.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 from pathlib import Path
 
 from ..io import write_text_atomic
 
-__all__ = ["MANIFEST", "FIGURE_TEXT", "VARIANT_TEXT", "gripper_text", "write_report", "render_report"]
+__all__ = [
+    "MANIFEST",
+    "FIGURE_TEXT",
+    "VARIANT_TEXT",
+    "gripper_text",
+    "write_report",
+    "render_report",
+    "file_sha256",
+    "data_sources",
+    "stale_reason",
+    "write_sources",
+]
 
 MANIFEST = "figures.json"
+SOURCES_SUFFIX = ".sources.json"
+"""``figures/<name>.sources.json``: the data a figure outside the manifest was drawn from."""
+
+
+def file_sha256(path) -> str:
+    """The sha256 of a file's bytes, as hex."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def data_sources(results, paths) -> dict[str, str]:
+    """``{path relative to results: sha256}`` of those of ``paths`` that exist: what a figure about
+    to be drawn is drawn from. Hash before reading the data, so that a file replaced meanwhile
+    makes the figure look stale rather than current."""
+    results = Path(results)
+    out = {}
+    for p in map(Path, paths):
+        if p.is_file():
+            key = p.relative_to(results).as_posix() if p.is_relative_to(results) else str(p.resolve())
+            out[key] = file_sha256(p)
+    return out
+
+
+def write_sources(stem, sources: dict[str, str]) -> Path:
+    """Write ``<stem>.sources.json`` (see :data:`SOURCES_SUFFIX`) atomically."""
+    path = Path(stem).with_name(Path(stem).name + SOURCES_SUFFIX)
+    return write_text_atomic(path, json.dumps({"sources": sources}, indent=2, sort_keys=True) + "\n")
+
+
+def stale_reason(results, sources) -> str:
+    """Why a figure recorded as drawn from ``sources`` does not show the current data; ``""`` if it does."""
+    if not sources:
+        return "no record of the data it was drawn from"
+    changed = []
+    for rel, sha in sorted(sources.items()):
+        path = Path(results) / rel
+        if not path.is_file():
+            changed.append(f"`{rel}` is gone")
+        elif file_sha256(path) != sha:
+            changed.append(f"`{rel}` changed since")
+    return "; ".join(changed)
+
+
+def _recorded_sources(stem: Path) -> dict | None:
+    path = stem.with_name(stem.name + SOURCES_SUFFIX)
+    try:
+        return json.loads(path.read_text(encoding="utf-8")).get("sources")
+    except (OSError, ValueError, AttributeError):
+        return None  # no record, or not one we can read: the figure counts as stale
+
 
 FIGURE_TEXT = {
     "routing": (
@@ -212,7 +284,11 @@ def _sensitivity_sections(results: Path) -> list[str]:
 
     out = []
     for path in sorted((results / "sensitivity").glob("*.parquet")):
-        frame = pd.read_parquet(path)
+        try:
+            frame = pd.read_parquet(path)
+        except Exception as exc:  # pyarrow's errors do not name the file
+            message = f"{path}: not a readable sensitivity table ({exc}); run `tendon sensitivity` again"
+            raise ValueError(message) from None
         name = path.stem
         out.append(f"## How far to trust an optimum: sensitivity (`{name}`)\n")
         out.append(
@@ -234,7 +310,14 @@ def _sensitivity_sections(results: Path) -> list[str]:
         )
         png = results / "figures" / f"{name}.png"
         if png.is_file():
-            out.append(f"![Sobol indices of {name}](figures/{name}.png)\n")
+            stale = stale_reason(results, _recorded_sources(png.with_suffix("")))
+            if stale:
+                out.append(
+                    f"*Figure not drawn from the current data ({stale}): run `tendon sensitivity "
+                    f"<analysis file of {name}>` without `--no-figure` to redraw it.*\n"
+                )
+            else:
+                out.append(f"![Sobol indices of {name}](figures/{name}.png)\n")
     return out
 
 
@@ -270,6 +353,13 @@ def render_report(results: Path) -> str:
         if name in VARIANT_TEXT and entry.get(VARIANT_TEXT[name][0]):
             heading, text = VARIANT_TEXT[name][1:]
         out.append(f"### {heading}\n")
+        stale = stale_reason(results, entry.get("sources"))
+        if stale:
+            out.append(
+                f"*Figure not drawn from the current data ({stale}): run `tendon plot` (or `make plots`) "
+                "to redraw it.*\n"
+            )
+            continue
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
         details = _details(name, entry)

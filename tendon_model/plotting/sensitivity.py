@@ -27,12 +27,25 @@ OUTPUT_LABELS = {
 def sensitivity_figure(parquet, stem) -> list[Path]:
     """Draw ``parquet`` (rows of :func:`tendon_model.sensitivity.result_frame`) to ``stem``.png/.svg.
 
+    ``stem``.sources.json records the sha256 of ``parquet`` (as a path relative to the results
+    folder, the parent of ``stem``'s folder): the report embeds the figure only while the parquet
+    is unchanged. It is removed before drawing and written after, so a figure drawn only in part
+    is never taken for a current one.
+
     Returns
     -------
     list of Path
         The files written.
     """
-    frame = pd.read_parquet(parquet)
+    from .report import data_sources, write_sources
+
+    stem = Path(stem)
+    stem.with_name(stem.name + ".sources.json").unlink(missing_ok=True)
+    sources = data_sources(stem.parent.parent, [parquet])  # hashed before it is read
+    try:
+        frame = pd.read_parquet(parquet)
+    except Exception as exc:  # pyarrow's errors do not name the file
+        raise ValueError(f"{parquet}: not a readable sensitivity table ({exc})") from None
     outputs = list(dict.fromkeys(frame["output"]))
     designs = list(dict.fromkeys(frame["design"]))
     n_params = frame["parameter"].nunique()
@@ -52,5 +65,7 @@ def sensitivity_figure(parquet, stem) -> list[Path]:
             if r == len(outputs) - 1:
                 ax.set_xlabel("Sobol index")
     axes[0][0].legend(fontsize=7, loc="lower right")
-    Path(stem).parent.mkdir(parents=True, exist_ok=True)
-    return save_figure(fig, stem)
+    stem.parent.mkdir(parents=True, exist_ok=True)
+    files = save_figure(fig, stem)
+    write_sources(stem, sources)
+    return files
