@@ -258,3 +258,22 @@ def test_report_leaves_out_figures_with_no_record_of_their_data(results):
     report = (results / "report.md").read_text()
     assert "figures/routing.png" not in report and "no record of the data it was drawn from" in report
     assert "](figures/convergence.png)" in report
+
+
+def test_an_infeasible_best_design_gets_no_fte_headline(results, capsys):
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    rewrite(results / "all" / "runs.parquet", runs.assign(feasible=False))
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
+    assert "no run satisfies its study's hard constraints" in capsys.readouterr().out
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "infeasible, drawn for reference only" in report and "Our best optimum is run" not in report
+
+
+def test_the_best_design_is_a_feasible_one(results):
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    best = runs["fte_design"].idxmax()
+    rewrite(results / "all" / "runs.parquet", runs.assign(feasible=runs.index != best, in_contact_stroke=True))
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
+    entry = json.loads((results / "figures" / "figures.json").read_text())["figures"]["routing"]
+    assert entry["best_feasible"] and entry["best_task"] != runs.loc[best, "task_id"]

@@ -201,6 +201,7 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         "best_task": str(best["task_id"]),
         "best_fte_design": float(best["fte_design"]),
         "best_in_contact": bool(best["in_contact_stroke"]),
+        "best_feasible": bool(best.get("feasible", True)),
     }
     entries = {}
     for name in wanted:

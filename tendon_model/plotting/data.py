@@ -102,6 +102,13 @@ class StudyResults:
         ok = self.ok_runs.dropna(subset=["fte_design"])
         if ok.empty:
             raise ResultsError(f"study {', '.join(self.studies)}: no run with status 'ok' in runs.parquet")
+        feasible = ok[ok["feasible"].astype(bool)] if "feasible" in ok else ok
+        if feasible.empty:
+            note = "no run satisfies its study's hard constraints: 'our best' is an infeasible design"
+            if note not in self.notes:
+                self.notes.append(note)
+        else:
+            ok = feasible  # an infeasible design is never preferred to a feasible one
         contact = ok[ok["in_contact_stroke"].astype(bool)]
         if contact.empty:
             note = "no run keeps contact over the stroke: 'our best' is the best FTE regardless"

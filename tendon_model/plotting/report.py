@@ -225,7 +225,12 @@ def _details(name: str, entry: dict) -> str:
     parts = []
     if entry.get("studies"):
         parts.append(f"Study: {', '.join(entry['studies'])}; gripper `{entry.get('gripper', '?')}`.")
-    if name in ("routing", "surfaces") and entry.get("best_task"):
+    if name in ("routing", "surfaces") and entry.get("best_task") and entry.get("best_feasible") is False:
+        parts.append(
+            f"No run found a design that satisfies its study's hard constraints: 'our best' is run "
+            f"`{entry['best_task']}`, infeasible, drawn for reference only (no optimum to report)."
+        )
+    elif name in ("routing", "surfaces") and entry.get("best_task"):
         contact = "keeps" if entry.get("best_in_contact") else "does not keep"
         parts.append(
             f"Our best optimum is run `{entry['best_task']}` (FTE {entry['best_fte_design']:.4f} at the design "

@@ -315,5 +315,4 @@ def _violation(task, row) -> float:
     from ..objectives import problem_values
 
     x = row[list(task.gripper.variable_names)].to_numpy(dtype=float)
-    with np.errstate(all="ignore"):  # a design far outside the bounds may overflow; inf says so
-        return float(problem_values(task.gripper, x[None], task.problem).violation[0])
+    return float(problem_values(task.gripper, x[None], task.problem).violation[0])
