@@ -277,3 +277,16 @@ def test_the_best_design_is_a_feasible_one(results):
     assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
     entry = json.loads((results / "figures" / "figures.json").read_text())["figures"]["routing"]
     assert entry["best_feasible"] and entry["best_task"] != runs.loc[best, "task_id"]
+
+
+def test_unreadable_stored_files_are_named(results, capsys):
+    assert main(["plot", "--results", str(results)]) == 0
+    (results / "figures" / "figures.json").write_text("{not json")
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "`figures/figures.json` is unreadable" in report and "](figures/routing.png)" not in report
+    (results / "compare.parquet").write_bytes(b"not parquet")
+    capsys.readouterr()
+    assert main(["plot", "--results", str(results), "--only", "runtime"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and f"{results / 'compare.parquet'}: unreadable" in err

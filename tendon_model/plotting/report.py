@@ -330,12 +330,13 @@ def render_report(results: Path) -> str:
     """The text of ``report.md`` for the results folder ``results``."""
     results = Path(results)
     figures = results / "figures"
-    manifest = {}
+    manifest, unreadable = {}, ""
     if (figures / MANIFEST).is_file():
         try:
             manifest = json.loads((figures / MANIFEST).read_text(encoding="utf-8"))
-        except json.JSONDecodeError:
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             manifest = {}
+            unreadable = f"*`figures/{MANIFEST}` is unreadable ({exc}): run `tendon plot` (or `make plots`).*\n"
     entries = manifest.get("figures", {})
     out = [INTRO]
     about = gripper_text(manifest.get("gripper", {}))
@@ -348,6 +349,8 @@ def render_report(results: Path) -> str:
     out.append("One row per algorithm (over its seeds), plus the gripper's reference designs.\n")
     out.append(_embed(results / "compare.md", "make compare"))
     out.append("## Figures\n")
+    if unreadable:
+        out.append(unreadable)
     missing = []
     for name, (heading, text) in FIGURE_TEXT.items():
         png = figures / f"{name}.png"

@@ -28,6 +28,7 @@ from .bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM, bound_c
 from .config import LOCAL_ALGORITHMS, PROBLEMS
 from .storage import (
     UNPOLISHED_COLUMNS,
+    ResultsError,
     check_one_version,
     common_gripper,
     default_studies,
@@ -77,9 +78,14 @@ def stored_targets(results) -> tuple[float, ...]:
     """The targets the stored ``compare.parquet`` used, else ``DEFAULT_TARGETS``: figures match the table."""
     path = Path(results) / "compare.parquet"
     if path.is_file():
-        stored = read_metadata(path).get("tendon.compare.targets")
-        if stored:
-            return tuple(json.loads(stored))
+        try:
+            stored = read_metadata(path).get("tendon.compare.targets")
+            targets = tuple(float(t) for t in json.loads(stored)) if stored else DEFAULT_TARGETS
+        except Exception as exc:  # pyarrow's and json's errors do not name the file
+            raise ResultsError(
+                f"{path}: unreadable ({type(exc).__name__}: {exc}); run `tendon compare` again or pass --targets"
+            ) from None
+        return targets
     return DEFAULT_TARGETS
 
 
