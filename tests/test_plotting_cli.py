@@ -229,3 +229,64 @@ def test_study_is_repeatable_or_comma_separated(results, capsys):
     assert main(["plot", "--results", str(results), "--study", "all", "--only", "routing"]) == 0
     assert main(["plot", "--results", str(results), "--study", "all,nope", "--only", "routing"]) == 2
     assert "'nope'" in capsys.readouterr().err
+
+
+def test_report_leaves_out_figures_whose_data_changed_after_drawing(results):
+    assert main(["plot", "--results", str(results)]) == 0
+    assert main(["report", "--results", str(results)]) == 0
+    for name in FIGURES:
+        assert f"](figures/{name}.png)" in (results / "report.md").read_text()
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    rewrite(results / "all" / "runs.parquet", runs.iloc[1:])  # one run fewer: every figure is stale
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    for name in FIGURES:
+        assert f"figures/{name}.png" not in report
+    assert report.count("Figure not drawn from the current data (`all/runs.parquet` changed since)") == len(FIGURES)
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0  # redrawn: shown again
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "](figures/routing.png)" in report and "](figures/convergence.png)" not in report
+
+
+def test_report_leaves_out_figures_with_no_record_of_their_data(results):
+    assert main(["plot", "--results", str(results)]) == 0
+    manifest = json.loads((results / "figures" / "figures.json").read_text())
+    del manifest["figures"]["routing"]["sources"]  # as an older `tendon plot` wrote it
+    (results / "figures" / "figures.json").write_text(json.dumps(manifest))
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "figures/routing.png" not in report and "no record of the data it was drawn from" in report
+    assert "](figures/convergence.png)" in report
+
+
+def test_an_infeasible_best_design_gets_no_fte_headline(results, capsys):
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    rewrite(results / "all" / "runs.parquet", runs.assign(feasible=False))
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
+    assert "no run satisfies its study's hard constraints" in capsys.readouterr().out
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "infeasible, drawn for reference only" in report and "Our best optimum is run" not in report
+
+
+def test_the_best_design_is_a_feasible_one(results):
+    runs = pd.read_parquet(results / "all" / "runs.parquet")
+    best = runs["fte_design"].idxmax()
+    rewrite(results / "all" / "runs.parquet", runs.assign(feasible=runs.index != best, in_contact_stroke=True))
+    assert main(["plot", "--results", str(results), "--only", "routing"]) == 0
+    entry = json.loads((results / "figures" / "figures.json").read_text())["figures"]["routing"]
+    assert entry["best_feasible"] and entry["best_task"] != runs.loc[best, "task_id"]
+
+
+def test_unreadable_stored_files_are_named(results, capsys):
+    assert main(["plot", "--results", str(results)]) == 0
+    (results / "figures" / "figures.json").write_text("{not json")
+    assert main(["report", "--results", str(results)]) == 0
+    report = (results / "report.md").read_text()
+    assert "`figures/figures.json` is unreadable" in report and "](figures/routing.png)" not in report
+    (results / "compare.parquet").write_bytes(b"not parquet")
+    capsys.readouterr()
+    assert main(["plot", "--results", str(results), "--only", "runtime"]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and f"{results / 'compare.parquet'}: unreadable" in err

@@ -147,3 +147,41 @@ def test_an_analysis_too_large_for_memory_is_refused_when_read(tmp_path, capsys)
     assert "big.toml: n_base: 1048576 with 8 parameters, 3 designs and 3 outputs needs about" in err, err
     assert "SOBOL_MEMORY_BUDGET_BYTES" in err
     assert not (tmp_path / "res").exists()
+
+
+def test_the_report_never_embeds_a_figure_of_other_data(tmp_path):
+    """A rerun with --no-figure after the analysis changed (one parameter fewer) leaves the old
+    figure on disk; the report must not show it as the figure of the new numbers."""
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS)
+    res = tmp_path / "res"
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0
+    assert main(["report", "--results", str(res)]) == 0
+    assert "](figures/small.png)" in (res / "report.md").read_text()  # drawn from these data: shown
+
+    last = ANALYSIS.rindex("[[parameter]]")
+    file.write_text(ANALYSIS[:last])  # without RP1.y
+    assert main(["sensitivity", str(file), "--results", str(res), "--no-figure"]) == 0
+    assert (res / "figures" / "small.png").is_file()  # the old figure is still there
+    assert main(["report", "--results", str(res)]) == 0
+    report = (res / "report.md").read_text()
+    assert "figures/small.png" not in report
+    assert "Figure not drawn from the current data (`sensitivity/small.parquet` changed since)" in report
+    assert "without `--no-figure`" in report
+
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0  # redrawn: shown again
+    assert main(["report", "--results", str(res)]) == 0
+    assert "](figures/small.png)" in (res / "report.md").read_text()
+
+
+def test_a_figure_without_a_record_of_its_data_is_left_out(tmp_path):
+    """A figure drawn but never recorded (killed before its record was written, or drawn by an
+    older version) counts as stale."""
+    file = tmp_path / "small.toml"
+    file.write_text(ANALYSIS)
+    res = tmp_path / "res"
+    assert main(["sensitivity", str(file), "--results", str(res)]) == 0
+    (res / "figures" / "small.sources.json").unlink()
+    assert main(["report", "--results", str(res)]) == 0
+    report = (res / "report.md").read_text()
+    assert "figures/small.png" not in report and "no record of the data it was drawn from" in report
