@@ -73,6 +73,13 @@ CONCENTRIC_TOLERANCE_MM = 1e-9
 manufacturing tolerance, far above the rounding of the frame transforms."""
 
 
+COST_ALPHA_MAX = 1e3
+"""Largest soft-constraint weight alpha of Eq. 12 (the paper's: 0.01)."""
+
+COST_GAMMA_MAX = 1e6
+"""Largest soft-constraint sharpness gamma of Eq. 12, 1/mm (the paper's: 1000)."""
+
+
 class GripperError(ValueError):
     """A gripper description that cannot be used; the message names the source and every key path."""
 
@@ -723,6 +730,13 @@ def consistency_problems(
                 out.append((f"designs.{name}[{k}]", _value_problem(value, "design")))
     if _finite(cost_alpha) and _finite(cost_gamma) and not (cost_alpha >= 0 and cost_gamma > 0):
         out.append(("cost", f"must have alpha >= 0 and gamma > 0 (1/mm); got {cost_alpha}, {cost_gamma}"))
+    # Eq. 12's soft term is continued linearly past an exponent of 500 (alpha e^500 ~ 1e217 at the
+    # paper's alpha); these caps keep every cost finite and below INVALID_COST = 1e250 for any design
+    # within DESIGN_LIMIT_MM (alpha 1e3, gamma 1e6 /mm, D = -2e4 mm: about 3e230)
+    if _finite(cost_alpha) and cost_alpha > COST_ALPHA_MAX:
+        out.append(("cost.alpha", f"must be at most {COST_ALPHA_MAX:g} (the paper's is 0.01); got {cost_alpha:g}"))
+    if _finite(cost_gamma) and cost_gamma > COST_GAMMA_MAX:
+        out.append(("cost.gamma", f"must be at most {COST_GAMMA_MAX:g} 1/mm (the paper's is 1000); got {cost_gamma:g}"))
     # two pulleys with one centre (P2 on P1's axis: a joint at its parent's origin with a pulley
     # on both links) overlap whatever the angles: refused, as such a finger cannot be built and
     # the model would still give it an FTE

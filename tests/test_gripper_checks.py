@@ -55,6 +55,9 @@ CASES = {
         lambda d: d["cost"].update(gamma=float("nan")),
         "cost.gamma",
     ),
+    # a weight or sharpness that overflows Eq. 12's cost to inf (README: the cost is finite everywhere)
+    "cost.alpha huge": (lambda g: g.replace(cost_alpha=1e300), lambda d: d["cost"].update(alpha=1e300), "cost.alpha"),
+    "cost.gamma huge": (lambda g: g.replace(cost_gamma=1e300), lambda d: d["cost"].update(gamma=1e300), "cost.gamma"),
     "entry angle in degrees": (
         lambda g: g.replace(route=dataclasses.replace(g.route, entry_angle=90.0)),
         lambda d: d["route"].update(entry_angle=90.0),
@@ -283,3 +286,15 @@ def test_sobol_messages_name_the_design_not_a_numpy_index():
     with pytest.raises(UncertaintyError, match=r"of design 2 \(") as info:
         sobol_analysis(spec, model, 8, 1)
     assert "np." not in str(info.value)
+
+
+def test_the_cost_is_finite_at_the_largest_weight_and_sharpness_allowed():
+    """README: F(p) finite everywhere, and below INVALID_COST wherever a tendon path exists, at
+    the caps of cost.alpha and cost.gamma, for designs out to DESIGN_LIMIT_MM."""
+    from tendon_model.gripper import COST_ALPHA_MAX, COST_GAMMA_MAX
+
+    g = PAPER.replace(cost_alpha=COST_ALPHA_MAX, cost_gamma=COST_GAMMA_MAX)
+    designs = np.random.default_rng(15).uniform(-1e4, 1e4, (5000, g.n_variables))
+    o = tm.design_objectives(g, designs)
+    assert np.isfinite(o.cost).all()
+    assert (o.cost[o.valid] < tm.INVALID_COST).all() and o.valid.any()
