@@ -14,7 +14,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from tendon_model.cli import main
-from tendon_model.studies.config import StudyError, load_study
+from tendon_model.studies.config import load_study
 from tendon_model.studies.runner import run_study
 from tendon_model.studies.storage import (
     GENERATION_COLUMNS,
@@ -127,18 +127,18 @@ def test_rerun_skips_and_resume_after_deleted_parts(reference, tmp_path):
 
 
 def test_corrupt_and_foreign_part_files_are_named(reference, tmp_path, capsys):
-    study, out, _ = reference
+    study, out, ref = reference
     path = write_study(tmp_path)
     results = tmp_path / "results"
     run_study(study, results, jobs=1, progress=False)
     part = sorted((results / "mini" / "parts").glob("*.parquet"))[0]
     part.write_bytes(b"not a parquet file")
-    with pytest.raises(StudyError, match=part.name):
-        run_study(load_study(path), results, jobs=1, progress=False)
-    assert main(["study", "run", str(path), "--results", str(results)]) == 2
-    err = capsys.readouterr().err
-    assert part.name in err and "unreadable" in err and "Traceback" not in err
-    part.unlink()
+    # a damaged part is named and its task computed again, never used (issue: part checksums)
+    assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
+    out_text, err = capsys.readouterr()
+    assert part.name in err and "damaged part file" in err and "computed again" in err and "Traceback" not in err
+    assert "1 run, 11 already done" in out_text
+    assert_same(tables(results / "mini"), ref)
     # an edited study file: the remaining parts are of another version of the study
     path.write_text(STUDY.replace("budget = 300", "budget = 301"))
     assert main(["study", "run", str(path), "--results", str(results)]) == 2

@@ -22,7 +22,12 @@ and (NSGA-II) pareto.parquet are assembled. The numbers do not depend on --jobs 
 --backend or a resume. Failed tasks are reported on stderr (exit 1) and run again by the
 next run. One run at a time per study folder: a second run of the same study into the same
 folder stops at once (exit 2), or waits with --wait. A part file of another study or of an
-edited study file is an error (exit 2): delete results/<study>/ to start over.
+edited study file is an error (exit 2): delete results/<study>/ to start over. A part file
+that fails its checksum (parts/<task_id>.parquet.sha256), or has none, is named on stderr
+and its task run again. A study folder deleted during the run is made again (folder,
+marker, lock and the parts finished so far). With --backend dask, a scheduler that goes
+away, or a cluster without workers for --no-workers-timeout seconds, stops the run with
+one line (exit 2); finished parts are kept and the next run resumes.
 """
 
 _COMPARE_HELP = """\
@@ -45,6 +50,17 @@ def _float_list(text: str) -> list[float]:
     if not values or not all(0 < v <= 1 for v in values):
         raise argparse.ArgumentTypeError(f"must be FTE values in (0, 1]; got {text!r}")
     return values
+
+
+def _seconds(text: str) -> float:
+    """An argparse ``type``: a number of seconds > 0, or ``inf``."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be a number of seconds > 0, or inf; got {text!r}")
+    return value
 
 
 def _study_file_help() -> str:
@@ -102,6 +118,7 @@ def cmd_study_run(args) -> int:
         scheduler=args.scheduler,
         progress=None if not args.quiet else False,
         wait=args.wait,
+        no_workers_timeout_s=args.no_workers_timeout,
     )
     if summary.jobs < args.jobs:
         print(f"tendon study run: note: --jobs {args.jobs} capped at {summary.jobs}", file=sys.stderr)
@@ -211,20 +228,28 @@ def register(subparsers) -> None:
         type=int_at_least(1),
         default=2,
         metavar="N",
-        help="tasks run in parallel (default 2; 1 runs in this process); capped at the number of tasks "
+        help="tasks run in parallel (default 2; with loky, 1 runs in this process); capped at the number of tasks "
         "to run and, with loky, at the number of cores",
     )
     run.add_argument(
         "--backend",
         choices=("loky", "dask"),
         default="loky",
-        help="joblib backend: loky = local processes (default); dask = an existing Dask cluster",
+        help="where tasks run: loky = local processes (default); dask = an existing Dask cluster",
     )
     run.add_argument(
         "--scheduler",
         metavar="ADDRESS",
         default=None,
         help="Dask scheduler address, e.g. tcp://127.0.0.1:8786 (with --backend dask)",
+    )
+    run.add_argument(
+        "--no-workers-timeout",
+        type=_seconds,
+        default=None,
+        metavar="SECONDS",
+        help="with --backend dask: stop (exit 2, finished tasks kept) once the cluster has had no workers "
+        "for this long; inf waits for workers, with a note (default: $TENDON_NO_WORKERS_TIMEOUT, else 60)",
     )
     run.add_argument(
         "--wait",

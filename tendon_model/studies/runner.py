@@ -1,11 +1,16 @@
 """Run a study: one task per (algorithm, seed), in parallel across tasks, resumable.
 
 Each task runs serially and vectorised (parallelising inside a pymoo run is slower). Tasks
-are spread with joblib: the ``loky`` backend on local cores, or the ``dask`` backend on an
-existing Dask cluster. Seeds come from the study file alone, so any number of jobs and
-either backend give the same numbers. Each finished task's part file is written as soon as
-it arrives; a re-run skips tasks whose part exists, so a study killed at any moment and
-restarted ends with exactly the rows of an uninterrupted one.
+are spread over local cores by loky's process pool, or over an existing Dask cluster by its
+client, at most ``jobs`` at a time. Seeds come from the study file alone, so any number of
+jobs and either backend give the same numbers. Each finished task's part file is written as
+soon as it arrives; a re-run skips tasks whose part exists (and whose checksum holds), so a
+study killed at any moment and restarted ends with exactly the rows of an uninterrupted one.
+
+A lost cluster stops the run with one line (:class:`ClusterLost`) and keeps the finished
+parts: a scheduler that goes away, or no workers for ``no_workers_timeout_s`` seconds. A
+study folder deleted during the run is made again, with its lock, its results folder's
+marker and the parts finished so far, before the next part is written.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ import os
 import sys
 import threading
 import time
+import uuid
 from concurrent.futures import as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -21,13 +27,42 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import write_text_atomic
+from ..paths import RESULTS_MARKER
 from .algorithms import run_task
 from .config import Study, StudyError
-from .storage import ASSEMBLED_TABLES, assemble, existing_parts, read_part, write_part
+from .storage import (
+    ASSEMBLED_TABLES,
+    assemble,
+    existing_parts,
+    part_path,
+    read_part,
+    restore_part,
+    verified_bytes,
+    write_part,
+)
 
-__all__ = ["run_study", "StudySummary", "StudyRunning", "Progress", "BACKENDS", "effective_jobs", "study_lock"]
+__all__ = [
+    "run_study",
+    "StudySummary",
+    "StudyRunning",
+    "ClusterLost",
+    "Progress",
+    "BACKENDS",
+    "effective_jobs",
+    "study_lock",
+    "no_workers_timeout",
+    "NO_WORKERS_TIMEOUT_S",
+    "NO_WORKERS_ENV",
+]
 
 BACKENDS = ("loky", "dask")
+NO_WORKERS_TIMEOUT_S = 60.0
+"""Default of ``--no-workers-timeout``: seconds a run waits for a Dask cluster that has no
+workers before it stops (long enough for a worker to restart, short enough to notice)."""
+NO_WORKERS_ENV = "TENDON_NO_WORKERS_TIMEOUT"
+"""Environment variable that sets the no-workers timeout where the option is not given."""
+_POLL_S = 0.5  # how often a Dask run looks at its futures and the cluster's workers
 
 
 @dataclass(frozen=True)
@@ -84,6 +119,13 @@ class Progress:
             self.stream.write("\n")
             self.stream.flush()
 
+    def note(self, text: str) -> None:
+        """A line on stderr (``tendon study run: note: ...``), above the progress line."""
+        if self.enabled:
+            self.stream.write("\r\033[K")
+        print(f"tendon study run: note: {text}", file=sys.stderr, flush=True)
+        self._draw()
+
 
 def _watch_parent(parent_pid: int) -> None:
     """Worker initializer: exit as soon as the process that started the worker is gone.
@@ -105,10 +147,27 @@ def _watch_parent(parent_pid: int) -> None:
 _WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
+# loky's resource tracker (a process of its own) warns at its exit about semaphores whose
+# owner died before unregistering them, then unlinks them: after a kill of the workers on
+# SIGTERM or Ctrl-C that is expected, and the cleanup is done. A -W option it inherits from
+# our interpreter flags (multiprocessing.util._args_from_interpreter_flags) silences it there.
+_QUIET_TRACKER = "ignore::UserWarning:joblib.externals.loky.backend.resource_tracker"
+
+
+def _quiet_resource_tracker() -> None:
+    """Start loky's resource tracker (if not yet running) with its shutdown warnings off."""
+    from joblib.externals.loky.backend.resource_tracker import ensure_running
+
+    if _QUIET_TRACKER not in sys.warnoptions:
+        sys.warnoptions.append(_QUIET_TRACKER)
+    ensure_running()
+
+
 def _local_results(tasks, jobs: int):
     """Yield TaskResults from ``jobs`` loky worker processes, killed on any exit of ours."""
     from joblib.externals.loky import ProcessPoolExecutor
 
+    _quiet_resource_tracker()
     executor = ProcessPoolExecutor(
         max_workers=jobs, initializer=_watch_parent, initargs=(os.getpid(),), env=_WORKER_ENV
     )
@@ -128,7 +187,7 @@ def _local_results(tasks, jobs: int):
         executor.shutdown(wait=clean, kill_workers=not clean)
 
 
-def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None):
+def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None, no_workers_s: float, note):
     """Yield TaskResults as they finish (any order)."""
     if backend not in BACKENDS:
         raise ValueError(f"`backend` must be one of {', '.join(BACKENDS)}; got {backend!r}")
@@ -141,21 +200,127 @@ def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None):
     if backend == "loky":
         yield from _local_results(tasks, jobs)
         return
-    import joblib
-
     if not scheduler:
         raise ValueError("`--backend dask` needs `--scheduler ADDRESS` (e.g. tcp://127.0.0.1:8786)")
-    try:
-        from .cluster import connect
-    except ImportError as exc:  # pragma: no cover - dask is a dependency
-        raise ValueError(f"the dask backend needs dask.distributed: {exc}") from None
+    yield from _cluster_results(tasks, jobs, scheduler, no_workers_s, note)
+
+
+class ClusterLost(StudyError):
+    """The Dask cluster went away during a run (scheduler gone, or no workers for too long)."""
+
+
+def no_workers_timeout(seconds: float | None = None) -> float:
+    """The no-workers timeout in seconds: ``seconds``, else ``$TENDON_NO_WORKERS_TIMEOUT``, else
+    :data:`NO_WORKERS_TIMEOUT_S`; ``inf`` waits for workers as long as it takes.
+
+    Raises
+    ------
+    ValueError
+        Not a number > 0 (``inf`` allowed); the message names the argument or the variable.
+    """
+    where, given = "`no_workers_timeout_s`", seconds
+    if seconds is None:
+        given = os.environ.get(NO_WORKERS_ENV, "").strip()
+        if not given:
+            return NO_WORKERS_TIMEOUT_S
+        where = f"${NO_WORKERS_ENV}"
+        try:
+            seconds = float(given)
+        except ValueError:
+            seconds = float("nan")
+    if not seconds > 0:  # NaN too
+        raise ValueError(f"{where} must be a number of seconds > 0, or inf to wait for workers; got {given!r}")
+    return float(seconds)
+
+
+def _cluster_results(tasks, jobs: int, scheduler: str, no_workers_s: float, note):
+    """Yield TaskResults from the Dask cluster at ``scheduler``, at most ``jobs`` tasks at a time.
+
+    The client's own futures never fail when workers vanish (the tasks wait for new ones) and
+    fail with a traceback per task when the scheduler does; so this loop polls both, and stops
+    with :class:`ClusterLost`: the scheduler is gone, or there has been no worker for
+    ``no_workers_s`` seconds (``note`` says so when the cluster first has none).
+    """
+    from distributed import CancelledError, KilledWorker, wait
+
+    from .cluster import connect
+
     client = connect(scheduler)
+    queue = list(reversed(tasks))
+    running: dict = {}
+    idle_since = None  # monotonic time the cluster was first seen without workers
+    lost = f"--scheduler {scheduler!r}: lost the connection to the Dask scheduler"
     try:
-        with joblib.parallel_config(backend="dask"):
-            parallel = joblib.Parallel(n_jobs=jobs if jobs > 0 else -1, return_as="generator_unordered", batch_size=1)
-            yield from parallel(joblib.delayed(run_task)(t) for t in tasks)
+        while queue or running:
+            while queue and len(running) < jobs and client.status == "running":
+                task = queue.pop()
+                key = f"tendon-{task.task_id}-{uuid.uuid4().hex}"  # unique: never a result of another run
+                running[client.submit(run_task, task, pure=False, key=key)] = task
+            try:
+                done = wait(list(running), timeout=_POLL_S, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = ()
+            except CancelledError:  # the client cancels every future when the scheduler goes
+                raise ClusterLost(lost) from None
+            for future in done:
+                task = running.pop(future)
+                try:
+                    yield future.result()
+                except CancelledError:
+                    raise ClusterLost(lost) from None
+                except KilledWorker:
+                    raise ClusterLost(
+                        f"--scheduler {scheduler!r}: every Dask worker that ran task {task.task_id} died "
+                        "(KilledWorker: too many worker deaths for one task; see the workers' logs)"
+                    ) from None
+            if client.status != "running":
+                raise ClusterLost(lost)
+            n_workers = _n_workers(client)
+            if n_workers is None or n_workers > 0:
+                if idle_since is not None and n_workers:
+                    note(f"the Dask cluster at {scheduler} has {n_workers} worker(s) again")
+                    idle_since = None
+                continue
+            now = time.monotonic()
+            if idle_since is None:
+                idle_since = now
+                then = f"stopping in {no_workers_s:g} s unless one connects" if np.isfinite(no_workers_s) else "waiting"
+                note(f"the Dask cluster at {scheduler} has no workers; {then} (--no-workers-timeout)")
+            elif now - idle_since >= no_workers_s:
+                raise ClusterLost(
+                    f"--scheduler {scheduler!r}: the Dask cluster has had no workers for {no_workers_s:g} s "
+                    f"(start some with `dask worker {scheduler}`, or wait longer with --no-workers-timeout SECONDS)"
+                )
     finally:
-        client.close()
+        _close_client(client, list(running))
+
+
+def _n_workers(client) -> int | None:
+    """The workers the scheduler knows of, or None if it does not answer within a few seconds."""
+    try:
+        return len(client.nthreads(callback_timeout=5))
+    except Exception:  # noqa: BLE001 - a scheduler going away: the caller sees the client's status
+        return None
+
+
+def _close_client(client, running: list) -> None:
+    """Cancel our unfinished tasks and close the client.
+
+    After the scheduler is lost the client keeps trying to reconnect in its event loop, and
+    closing it (now or at exit) makes it log "Failed to reconnect" and tracebacks of the
+    cancelled attempt. The run has said what happened in one line, so that client's logger
+    stays quiet from then on (it only ever speaks for a client, and this one is gone).
+    """
+    import logging
+
+    if client.status != "running":
+        logging.getLogger("distributed.client").setLevel(logging.CRITICAL + 1)
+    try:
+        if client.status == "running" and running:
+            client.cancel(running)
+        client.close(timeout=5)
+    except Exception:  # noqa: BLE001 - the run's outcome is already decided; nothing to report
+        pass
 
 
 def effective_jobs(jobs: int, n_tasks: int, backend: str) -> int:
@@ -172,6 +337,40 @@ class StudyRunning(StudyError):
     """Another ``tendon study run`` holds the study folder's lock."""
 
 
+class _HeldLock:
+    """``out_dir/.lock``, held by this run; taken again on the new file if the folder is made again."""
+
+    def __init__(self, out_dir: Path):
+        self.path = Path(out_dir) / ".lock"
+        self.locks: list = []
+        self.inode = None
+
+    def acquire(self, wait: bool) -> None:
+        from filelock import FileLock, Timeout
+
+        lock = FileLock(str(self.path))
+        try:
+            lock.acquire(timeout=-1 if wait else 0)
+        except Timeout:
+            raise StudyRunning(
+                f"{self.path.parent}: the study is already running (another `tendon study run` holds "
+                f"{self.path}); wait for it to finish, or run again with --wait"
+            ) from None
+        self.locks.append(lock)
+        self.inode = os.stat(self.path).st_ino
+
+    def intact(self) -> bool:
+        """The lock file at the path is still the one held (our open file keeps its inode in use)."""
+        try:
+            return os.stat(self.path).st_ino == self.inode
+        except FileNotFoundError:
+            return False
+
+    def release(self) -> None:
+        for lock in reversed(self.locks):
+            lock.release()
+
+
 @contextmanager
 def study_lock(out_dir: Path, wait: bool):
     """Hold ``out_dir/.lock`` for the block: one run of a study folder at a time.
@@ -179,20 +378,52 @@ def study_lock(out_dir: Path, wait: bool):
     With ``wait`` False a second run stops at once with :class:`StudyRunning`; with ``wait``
     True it waits for the first one to finish (and then finds its tasks done).
     """
-    from filelock import FileLock, Timeout
-
-    lock = FileLock(str(out_dir / ".lock"))
+    held = _HeldLock(out_dir)
+    held.acquire(wait)
     try:
-        lock.acquire(timeout=-1 if wait else 0)
-    except Timeout:
-        raise StudyRunning(
-            f"{out_dir}: the study is already running (another `tendon study run` holds {out_dir / '.lock'}); "
-            "wait for it to finish, or run again with --wait"
-        ) from None
-    try:
-        yield
+        yield held
     finally:
-        lock.release()
+        held.release()
+
+
+class _Folder:
+    """The study folder of a run, made again if it is deleted during the run.
+
+    A study folder deleted while the run goes on (``rm -rf results``, a ``make clean``)
+    would lose the parts finished so far, its lock (so a second run could start beside this
+    one) and the results folder's marker (so ``tendon clean`` would refuse the folder). Before
+    each part is written and before the tables are assembled, :meth:`check` makes them all
+    again: the folders, the marker (with the text it had), the lock, and every part finished
+    so far, from the bytes kept in memory.
+    """
+
+    def __init__(self, results: Path, out_dir: Path, lock: _HeldLock, data: dict[str, bytes], note):
+        self.results, self.out_dir, self.lock, self.data, self.note = Path(results), out_dir, lock, data, note
+        marker = self.results / RESULTS_MARKER
+        self.marker_text = marker.read_text(encoding="utf-8") if marker.is_file() else None
+
+    def check(self) -> None:
+        if self.lock.intact():
+            return
+        (self.out_dir / "parts").mkdir(parents=True, exist_ok=True)
+        marker = self.results / RESULTS_MARKER
+        if self.marker_text is not None and not marker.is_file():
+            write_text_atomic(marker, self.marker_text)
+        try:
+            self.lock.acquire(wait=False)
+        except StudyRunning:
+            raise StudyRunning(
+                f"{self.out_dir} was deleted during this run and another `tendon study run` now holds its lock; "
+                "this run stops (the other one computes the same rows)"
+            ) from None
+        restored = [t for t in self.data if not part_path(self.out_dir, t).is_file()]
+        for task_id in restored:
+            restore_part(part_path(self.out_dir, task_id), self.data[task_id])
+        self.note(
+            f"{self.out_dir} was deleted during the run: made it again, with its lock"
+            + (f", {marker.name}" if self.marker_text is not None else "")
+            + f" and the {len(restored)} part file(s) finished so far"
+        )
 
 
 def run_study(
@@ -203,6 +434,7 @@ def run_study(
     scheduler: str | None = None,
     progress: bool | None = None,
     wait: bool = False,
+    no_workers_timeout_s: float | None = None,
 ) -> StudySummary:
     """Run every task of ``study`` that has no successful part file yet, then assemble its tables.
 
@@ -213,15 +445,19 @@ def run_study(
     results : path
         The results folder; the study writes ``results/<study.name>/``.
     jobs : int
-        Parallel tasks; 1 runs in this process. Capped by :func:`effective_jobs`.
+        Parallel tasks; 1 runs in this process (loky). Capped by :func:`effective_jobs`.
     backend : {"loky", "dask"}
-        ``"dask"`` runs the tasks on the cluster at ``scheduler`` through joblib's dask backend.
+        ``"dask"`` runs the tasks on the cluster at ``scheduler``, at most ``jobs`` at a time.
     scheduler : str, optional
         Address of a running Dask scheduler (dask backend only).
     progress : bool, optional
         Show progress on stderr; by default only when stderr is a terminal.
     wait : bool
         If another run holds the study folder, wait for it instead of stopping.
+    no_workers_timeout_s : float, optional
+        Dask backend: stop after this many seconds in which the cluster has no worker (``inf``:
+        wait for workers, with a note). Default: ``$TENDON_NO_WORKERS_TIMEOUT``, else
+        :data:`NO_WORKERS_TIMEOUT_S`; see :func:`no_workers_timeout`.
 
     Returns
     -------
@@ -230,31 +466,40 @@ def run_study(
     Raises
     ------
     StudyError
-        A part file is unreadable or belongs to another study (named in the message).
+        A part file belongs to another study or version of the study file, or to a task the
+        study does not have (named in the message).
     StudyRunning
         Another run of the same study folder is in progress (and ``wait`` is False).
+    ClusterLost
+        The Dask scheduler went away, or the cluster had no workers for the timeout; the parts
+        finished before are kept, and the message says how many and to run again.
 
     Notes
     -----
-    Tasks whose part records a failure are run again. Before any task runs, the assembled
-    tables of an earlier run are removed, so that an interrupted rerun never leaves tables
-    of one version of the study beside parts of another.
+    Tasks whose part records a failure are run again, and so are tasks whose part fails its
+    checksum or has none (a note on stderr names each). Before any task runs, the assembled
+    tables of an earlier run are removed, so that an interrupted rerun never leaves tables of
+    one version of the study beside parts of another.
     """
     if jobs < 1:
         raise ValueError(f"`--jobs` must be an integer >= 1; got {jobs}")
+    no_workers_s = no_workers_timeout(no_workers_timeout_s) if backend == "dask" else NO_WORKERS_TIMEOUT_S
     start = time.perf_counter()
     out_dir = Path(results) / study.name
     # before any work: a results path that is a file, or a folder we may not write, fails here
     (out_dir / "parts").mkdir(parents=True, exist_ok=True)
-    with study_lock(out_dir, wait):
-        return _run_locked(study, out_dir, jobs, backend, scheduler, progress, start)
+    with study_lock(out_dir, wait) as lock:
+        return _run_locked(study, Path(results), lock, jobs, backend, scheduler, progress, no_workers_s, start)
 
 
-def _run_locked(study, out_dir, jobs, backend, scheduler, progress, start) -> StudySummary:
-    parts = existing_parts(out_dir, study)
+def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_workers_s, start) -> StudySummary:
+    out_dir = results / study.name
+    scan = existing_parts(out_dir, study)
+    _report_damaged(scan.damaged)
+    parts, data = scan.parts, scan.data
     retry = {t for t, p in parts.items() if p[0]["status"].iloc[0] != "ok"}
     for task_id in retry:
-        del parts[task_id]
+        del parts[task_id], data[task_id]
     tasks = [t for t in study.tasks() if t.task_id not in parts]
     if tasks:
         for name in ASSEMBLED_TABLES:
@@ -263,15 +508,25 @@ def _run_locked(study, out_dir, jobs, backend, scheduler, progress, start) -> St
     done_fte = [float(p[0]["fte_design"].iloc[0]) for p in parts.values()]
     best = max((f for f in done_fte if np.isfinite(f)), default=np.nan)
     bar = Progress(study.name, len(study.tasks()), len(parts), best, enabled=progress)
+    folder = _Folder(results, out_dir, lock, data, bar.note)
     model_time = 0.0
     try:
-        for result in _parallel_results(tasks, jobs, backend, scheduler):
+        for result in _parallel_results(tasks, jobs, backend, scheduler, no_workers_s, bar.note):
+            folder.check()
             path = write_part(out_dir, study, result)
-            parts[result.run["task_id"]] = read_part(path, study)
+            task_id = result.run["task_id"]
+            data[task_id] = verified_bytes(path)
+            parts[task_id] = read_part(path, study, data[task_id])
             model_time += result.model_time
             bar.update(result.run["fte_design"])
+    except ClusterLost as exc:
+        kept = len([t for t in parts if t not in retry])
+        raise ClusterLost(
+            f"{exc}; {kept} of {len(study.tasks())} tasks done and kept in {out_dir / 'parts'}: run again to resume"
+        ) from None
     finally:
         bar.close()
+    folder.check()
     files = assemble(out_dir, study, parts)
     runs = [parts[t.task_id][0].iloc[0] for t in study.tasks()]
     ftes = [r["fte_design"] for r in runs if r["status"] == "ok" and np.isfinite(r["fte_design"])]
@@ -290,3 +545,11 @@ def _run_locked(study, out_dir, jobs, backend, scheduler, progress, start) -> St
         jobs=jobs,
         failures=failures,
     )
+
+
+def _report_damaged(damaged: dict[Path, str], shown: int = 5) -> None:
+    """One note per part file that is not used (at most ``shown``, then a count)."""
+    for path, reason in list(damaged.items())[:shown]:
+        print(f"tendon study run: note: {reason}: not used; task {path.stem} is computed again", file=sys.stderr)
+    if len(damaged) > shown:
+        print(f"tendon study run: note: and {len(damaged) - shown} more such part file(s)", file=sys.stderr)

@@ -3,21 +3,29 @@
 Layout and schemas are those of ``results/README.md``. A part file
 (``results/<study>/parts/<task_id>.parquet``) holds the task's ``runs`` row as its table,
 and its generation and Pareto rows as exact JSON in the schema metadata, beside the
-metadata keys every results file carries. Part files are written atomically; one whose
-study name or study-file hash differs from the study being run, or that cannot be read,
-is an error naming the file, never silently reused.
+metadata keys every results file carries. Part files are written atomically, each followed
+by its checksum file ``<task_id>.parquet.sha256`` (the sha256 of the part's bytes, in the
+format of ``sha256sum``), written atomically too. A part whose bytes do not match its
+checksum is damaged: it is never used, and its task runs again. A part without a checksum
+(written before tendon recorded them, or a run stopped between the two writes) is run
+again too: nothing vouches for its bytes, and a rerun gives the same rows. A part whose
+study name or study-file hash differs from the study being run is an error naming the
+file, never silently reused.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
 import json
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
 from .. import __version__
 from ..gripper import Gripper, GripperError
-from ..io import git_commit, write_parquet_atomic
+from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomic
 from .algorithms import TaskResult
 from .config import Study, StudyError
 
@@ -33,7 +41,10 @@ __all__ = [
     "pareto_columns",
     "study_metadata",
     "part_path",
+    "checksum_path",
     "write_part",
+    "restore_part",
+    "PartScan",
     "read_part",
     "existing_parts",
     "assemble",
@@ -101,11 +112,38 @@ def gripper_metadata(gripper: Gripper) -> dict[str, str]:
 
 
 def read_metadata(path) -> dict[str, str]:
-    """The ``tendon.*`` key-value metadata of a parquet file."""
+    """The ``tendon.*`` key-value metadata of a parquet file.
+
+    Raises
+    ------
+    ResultsError
+        The file is missing, truncated or damaged; the message names it and says how to remake it.
+    """
     import pyarrow.parquet as pq
 
-    meta = pq.read_schema(path).metadata or {}
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
+        raise _damaged(path, exc) from None
     return {k.decode(): v.decode() for k, v in meta.items() if k.startswith(b"tendon.")}
+
+
+def _damaged(path, exc: BaseException) -> ResultsError:
+    """The error for a stored table that pyarrow cannot read: which file, and how to remake it."""
+    path = Path(path)
+    if isinstance(exc, FileNotFoundError):
+        return ResultsError(f"{path} not found")
+    if path.stem in ASSEMBLED_TABLES:
+        remake = (
+            f"run `tendon study run` on the study file of {path.parent.name!r} again: it reassembles "
+            f"the tables from {path.parent / 'parts'} (and reruns the tasks whose part is missing)"
+        )
+    else:
+        remake = "delete it and run the command that writes it again (results/README.md lists them)"
+    reason = " ".join(str(exc).split())[:200]
+    return ResultsError(
+        f"{path} is damaged or truncated, not a readable parquet file ({type(exc).__name__}: {reason}); {remake}"
+    )
 
 
 ASSEMBLED_TABLES = ("runs", "generations", "pareto")
@@ -176,7 +214,7 @@ def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -
     try:
         frame = pd.read_parquet(path)
     except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
-        raise ResultsError(f"study {study!r}: {path} is unreadable ({type(exc).__name__}: {exc})") from None
+        raise ResultsError(f"study {study!r}: {_damaged(path, exc)}") from None
     gripper = stored_gripper(path) if kind != "generations" else None
     missing = [c for c in result_columns(kind, gripper) if c not in frame.columns]
     if missing:
@@ -250,6 +288,18 @@ def part_path(out_dir: Path, task_id: str) -> Path:
     return Path(out_dir) / "parts" / f"{task_id}.parquet"
 
 
+def checksum_path(part: Path) -> Path:
+    """The checksum file of a part file: ``<task_id>.parquet.sha256``."""
+    part = Path(part)
+    return part.with_name(part.name + ".sha256")
+
+
+def _write_checksum(part: Path, data: bytes) -> None:
+    # after the part, so a checksum never vouches for a part that is not there yet; a run
+    # stopped between the two leaves a part without checksum, which the next run recomputes
+    write_text_atomic(checksum_path(part), f"{hashlib.sha256(data).hexdigest()}  {Path(part).name}\n")
+
+
 def _typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
     frame = frame.reindex(columns=columns)
     for c in columns:
@@ -269,36 +319,87 @@ def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
 
 
 def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
-    """Write one finished task's part file atomically; return its path."""
+    """Write one finished task's part file, then its checksum file, atomically; return its path."""
     run = result.run
     key = {k: run[k] for k in _KEY}
     meta = study_metadata(study)
     meta[_PART_GENERATIONS] = json.dumps(_rows(result.generations, key, GENERATION_COLUMNS))
     meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, pareto_columns(study.gripper)))
     frame = _typed(pd.DataFrame([run]), run_columns(study.gripper))
-    return write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
+    path = write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
+    _write_checksum(path, path.read_bytes())
+    return path
 
 
-def read_part(path: Path, study: Study) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    """Read and check a part file: ``(run, generations, pareto)`` frames.
+def restore_part(path: Path, data: bytes) -> Path:
+    """Write a part file's bytes (kept from :class:`PartScan` or :func:`verified_bytes`) and
+    its checksum again, atomically: for a part deleted during a run."""
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+    _write_checksum(path, data)
+    return Path(path)
+
+
+class PartDamaged(StudyError):
+    """A part file's bytes are not vouched for by its checksum file: its task must run again."""
+
+
+class ForeignPart(StudyError):
+    """A part file of another study, or of another version of the study file."""
+
+
+def verified_bytes(path: Path) -> bytes:
+    """The bytes of a part file, checked against its checksum file.
 
     Raises
     ------
+    PartDamaged
+        No checksum file, an unreadable one, or bytes whose sha256 differs; the message says which.
+    """
+    path = Path(path)
+    data = path.read_bytes()
+    try:
+        recorded = checksum_path(path).read_text(encoding="utf-8").split()[0].lower()
+    except FileNotFoundError:
+        raise PartDamaged(
+            f"{path}: no checksum file {checksum_path(path).name} (written by an older tendon, or a run "
+            "stopped between the part and its checksum)"
+        ) from None
+    except (OSError, UnicodeDecodeError, IndexError) as exc:
+        raise PartDamaged(f"{path}: unreadable checksum file {checksum_path(path).name} ({exc})") from None
+    actual = hashlib.sha256(data).hexdigest()
+    if actual != recorded:
+        raise PartDamaged(
+            f"{path}: damaged part file: its sha256 {actual[:12]} differs from the recorded {recorded[:12]}"
+        )
+    return data
+
+
+def read_part(path: Path, study: Study, data: bytes | None = None) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Read and check a part file: ``(run, generations, pareto)`` frames.
+
+    ``data``, if given, is the part's content (already checked by :func:`verified_bytes`):
+    it is parsed instead of the file, so the rows are those of the bytes that were checked.
+
+    Raises
+    ------
+    ForeignPart
+        Of another study or another version of the study file.
     StudyError
-        Unreadable, of another study or another version of the study file, or inconsistent.
+        Unreadable or inconsistent.
     """
     import pyarrow.parquet as pq
 
     path = Path(path)
     hint = f"delete it (or the folder {path.parent}) to recompute"
     try:
-        table = pq.read_table(path)
+        table = pq.read_table(path if data is None else io.BytesIO(data))
         meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
         run = table.to_pandas()
     except Exception as exc:  # noqa: BLE001 - any unreadable file is reported by name
         raise StudyError(f"{path}: unreadable part file ({type(exc).__name__}: {exc}); {hint}") from None
     if meta.get("tendon.study") != study.name or meta.get("tendon.study_sha256") != study.sha256:
-        raise StudyError(
+        raise ForeignPart(
             f"{path}: part file of another study or another version of {study.path} "
             f"(study {meta.get('tendon.study')!r}, sha256 {str(meta.get('tendon.study_sha256'))[:12]}, "
             f"expected {study.name!r}, {study.sha256[:12]}); {hint}"
@@ -313,26 +414,58 @@ def read_part(path: Path, study: Study) -> tuple[pd.DataFrame, pd.DataFrame, pd.
     return run, _typed(gens, GENERATION_COLUMNS), _typed(pareto, pareto_columns(study.gripper))
 
 
-def existing_parts(out_dir: Path, study: Study) -> dict[str, tuple]:
+@dataclass
+class PartScan:
+    """The part files of a study folder, as :func:`existing_parts` found them."""
+
+    parts: dict[str, tuple] = field(default_factory=dict)
+    """Task id -> ``(run, generations, pareto)`` of every part whose checksum holds."""
+    data: dict[str, bytes] = field(default_factory=dict)
+    """Task id -> that part's bytes (to write it again if the folder is deleted during the run)."""
+    damaged: dict[Path, str] = field(default_factory=dict)
+    """Part file -> why it is not used (damaged, or no checksum): its task runs again."""
+
+
+def existing_parts(out_dir: Path, study: Study) -> PartScan:
     """Every part file in ``out_dir/parts``, checked; keyed by task id.
 
     Temporary files (``.<name>.tmp`` left by a run killed while writing) are removed: only a
-    finished rename makes a part. A part file of a task the study does not have is an error.
+    finished rename makes a part. A part file of a task the study does not have, or of another
+    study or version (an intact one, or one without checksum that reads as such), is an error,
+    raised before anything is used. A part that fails its checksum goes into
+    :attr:`PartScan.damaged`, so that its task runs again; it is left on disk until the new
+    part replaces it.
     """
     parts_dir = Path(out_dir) / "parts"
+    scan = PartScan()
     if not parts_dir.is_dir():
-        return {}
+        return scan
     for stale in parts_dir.glob(".*.tmp"):
         stale.unlink(missing_ok=True)
     wanted = {t.task_id for t in study.tasks()}
-    found = {}
     for path in sorted(parts_dir.glob("*.parquet")):
         if path.name.startswith("."):
             continue
         if path.stem not in wanted:
             raise StudyError(f"{path}: part file of a task that {study.path} does not have; delete it to go on")
-        found[path.stem] = read_part(path, study)
-    return found
+        try:
+            data = verified_bytes(path)
+        except PartDamaged as exc:
+            if checksum_path(path).is_file():  # bytes that fail their checksum say nothing
+                scan.damaged[path] = str(exc)
+                continue
+            reason = str(exc)
+            try:  # no checksum: still refuse a part of another version, as before checksums
+                read_part(path, study)
+            except ForeignPart:
+                raise
+            except StudyError:
+                reason += ", and it is unreadable"
+            scan.damaged[path] = reason
+            continue
+        scan.parts[path.stem] = read_part(path, study, data)
+        scan.data[path.stem] = data
+    return scan
 
 
 def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]:
