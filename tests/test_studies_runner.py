@@ -387,3 +387,76 @@ def test_interrupted_rerun_of_an_edited_study_reports_no_stale_results(reference
         assert main([*command, "--results", str(results), "--study", "mini"]) == 2
         err = capsys.readouterr().err
         assert "incomplete" in err and "tendon study run" in err
+
+
+# reliability issue, item 12: the results folder deleted during a run
+def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts(
+    reference, tmp_path, capsys, monkeypatch
+):
+    """``rm -rf results`` while a study runs: the run makes the folder again (marker with its
+    text, lock, the parts finished so far), holds the new lock, and ends with every part and
+    the tables of an uninterrupted run; a rerun finds every task done."""
+    import shutil
+
+    from filelock import FileLock, Timeout
+
+    import tendon_model.studies.runner as runner
+    from tendon_model.paths import RESULTS_MARKER
+
+    study, _, ref = reference
+    path = write_study(tmp_path)
+    results = tmp_path / "r"
+    out = results / "mini"
+    real = runner.write_part
+    written, lock_free_after, marker = [], [], {}
+
+    def write_then_delete(out_dir, study_, result):
+        if len(written) == 3:
+            marker["text"] = (results / RESULTS_MARKER).read_text()
+            shutil.rmtree(results)
+        if len(written) == 5:  # after the folder was made again: is the new lock held?
+            try:
+                FileLock(str(out / ".lock")).acquire(timeout=0)
+                lock_free_after.append(True)
+            except Timeout:
+                lock_free_after.append(False)
+            assert (results / RESULTS_MARKER).read_text() == marker["text"]
+        written.append(result.run["task_id"])
+        return real(out_dir, study_, result)
+
+    monkeypatch.setattr(runner, "write_part", write_then_delete)
+    assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
+    err = capsys.readouterr().err
+    assert "was deleted during the run: made it again" in err and "the 3 part file(s) finished so far" in err
+    assert lock_free_after == [False], "the lock of the made-again folder is not held"
+    assert (results / RESULTS_MARKER).is_file() and (out / ".lock").is_file()
+    parts = sorted(p.stem for p in (out / "parts").glob("*.parquet"))
+    assert parts == sorted(t.task_id for t in study.tasks())
+    assert all((out / "parts" / f"{t}.parquet.sha256").is_file() for t in parts)
+    assert_same(tables(out), ref)
+    monkeypatch.setattr(runner, "write_part", real)
+    assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
+    assert "0 run, 12 already done" in capsys.readouterr().out
+    assert_same(tables(out), ref)
+
+
+# reliability issue, item 13: loky's resource tracker warns of "leaked semlock" objects at its
+# exit after a SIGTERM killed the workers; the cleanup it then does is what is wanted
+TRACKER = """
+import sys
+from tendon_model.studies import runner
+if sys.argv[1] == "quiet":
+    runner._quiet_resource_tracker()
+from joblib.externals.loky.backend import resource_tracker
+resource_tracker.register("/tendon-test-not-a-semaphore", "semlock")  # never unregistered: "leaked"
+"""
+
+
+@pytest.mark.parametrize("mode", ["quiet", "default"])
+def test_loky_resource_tracker_says_nothing_at_shutdown(mode):
+    proc = subprocess.run([sys.executable, "-c", TRACKER, mode], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    if mode == "quiet":
+        assert proc.stderr == ""
+    else:  # the warning the test guards against is real: without the filter it is printed
+        assert "leaked semlock" in proc.stderr
