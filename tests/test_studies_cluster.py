@@ -8,6 +8,7 @@ can exit at once after the failure (no thread or event loop left holding it).
 from __future__ import annotations
 
 import http.server
+import os
 import socket
 import struct
 import subprocess
@@ -214,3 +215,184 @@ def test_cli_silent_scheduler_exits_2_with_one_line(tmp_path, silent_port):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("tendon study: error: ") and repr(address) in lines[0]
     assert wall < 10, f"took {wall:.1f} s"
+
+
+# reliability issue, items 8 and 9: a cluster lost during a run stops it with one line,
+# keeping the finished parts; a rerun resumes to the rows of an uninterrupted run
+DASK = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+WORKER = [sys.executable, "-m", "distributed.cli.dask_worker"]
+# two quick tasks, then two that take seconds each: the cluster is lost during the third
+LOSABLE = """
+name = "losable"
+budget = 300
+[seeds]
+root = 3
+count = 2
+[[run]]
+algorithm = "slsqp"
+[[run]]
+algorithm = "ga"
+budget = 30000
+options = { pop_size = 20 }
+"""
+NO_WORKERS_S = 2.0  # the timeout the tests give: long enough to be seen, short for the suite
+
+
+def poll(condition, timeout_s: float, what: str) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            pytest.fail(f"{what} not within {timeout_s} s")
+        time.sleep(0.05)
+
+
+@pytest.fixture
+def scheduler(tmp_path):
+    """``(address, processes)``: a `dask scheduler` on loopback in a subprocess; ``start_worker()``
+    adds a `dask worker` (no nanny, so that killing it loses it)."""
+    pytest.importorskip("distributed")
+    port = closed_port()
+    address = f"tcp://127.0.0.1:{port}"
+    procs = {}
+    log = (tmp_path / "scheduler.log").open("w")
+    procs["scheduler"] = subprocess.Popen(
+        [*DASK, "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], stdout=log, stderr=log
+    )
+
+    def answers() -> bool:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=1).close()
+            return True
+        except OSError:
+            return False
+
+    poll(answers, 30, "the scheduler")
+
+    def start_worker():
+        procs["worker"] = subprocess.Popen(
+            [*WORKER, address, "--nthreads", "1", "--no-nanny", "--no-dashboard"],
+            stdout=log,
+            stderr=log,
+        )
+
+    yield address, procs, start_worker
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait(timeout=10)
+    log.close()
+
+
+@pytest.fixture(scope="module")
+def losable_reference(tmp_path_factory):
+    from tendon_model.studies.config import load_study
+    from tendon_model.studies.runner import run_study
+
+    folder = tmp_path_factory.mktemp("losable")
+    path = folder / "losable.toml"
+    path.write_text(LOSABLE)
+    run_study(load_study(path), folder / "r", jobs=2, progress=False)
+    return path, tables(folder / "r" / "losable")
+
+
+def tables(out):
+    import pandas as pd
+
+    frames = {t: pd.read_parquet(out / f"{t}.parquet") for t in ("runs", "generations")}
+    frames["runs"] = frames["runs"].drop(columns="wall_time_s")
+    return frames
+
+
+def lose_cluster_mid_run(tmp_path, scheduler, what: str) -> tuple[subprocess.CompletedProcess, int, float]:
+    """Run LOSABLE on the cluster, kill its worker or its scheduler once two parts are written:
+    (the finished process, parts kept, seconds from the kill to the exit)."""
+    address, procs, start_worker = scheduler
+    start_worker()
+    study = tmp_path / "losable.toml"
+    study.write_text(LOSABLE)
+    parts = tmp_path / "r" / "losable" / "parts"
+    cmd = [*TENDON, "study", "run", str(study), "--results", str(tmp_path / "r"), "--backend", "dask"]
+    cmd += ["--scheduler", address, "--jobs", "1", "--no-workers-timeout", str(NO_WORKERS_S)]
+    run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    poll(lambda: len(list(parts.glob("*.parquet"))) >= 2 or run.poll() is not None, 60, "two parts")
+    procs[what].kill()
+    killed = time.monotonic()
+    try:
+        out, err = run.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        run.kill()
+        pytest.fail(f"`tendon study run` still running 60 s after its {what} was killed")
+    n_kept = len(list(parts.glob("*.parquet")))
+    assert 2 <= n_kept < 4, "the study finished before its cluster could be lost"
+    return subprocess.CompletedProcess(cmd, run.returncode, out, err), n_kept, time.monotonic() - killed
+
+
+def resume_equals_reference(tmp_path, losable_reference, n_kept: int) -> None:
+    from tendon_model.studies.config import load_study
+    from tendon_model.studies.runner import run_study
+
+    _, ref = losable_reference
+    summary = run_study(load_study(tmp_path / "losable.toml"), tmp_path / "r", jobs=2, progress=False)
+    assert summary.n_skipped == n_kept and summary.n_run == 4 - n_kept
+    import pandas as pd
+
+    for name, frame in tables(tmp_path / "r" / "losable").items():
+        pd.testing.assert_frame_equal(frame, ref[name], check_exact=True)
+
+
+def test_all_workers_lost_stops_after_the_timeout_with_one_line(tmp_path, scheduler, losable_reference):
+    proc, n_kept, after_s = lose_cluster_mid_run(tmp_path, scheduler, "worker")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    errors = [line for line in proc.stderr.splitlines() if "error:" in line]
+    assert len(errors) == 1 and len(proc.stderr.strip().splitlines()) == 2, proc.stderr  # the note, the error
+    assert f"has had no workers for {NO_WORKERS_S:g} s" in errors[0] and "--no-workers-timeout" in errors[0]
+    assert f"{n_kept} of 4 tasks done and kept" in errors[0] and "run again to resume" in errors[0]
+    assert "parallel_config" not in proc.stderr
+    assert NO_WORKERS_S <= after_s < NO_WORKERS_S + 15, f"stopped {after_s:.1f} s after the last worker died"
+    resume_equals_reference(tmp_path, losable_reference, n_kept)
+
+
+def test_scheduler_lost_stops_at_once_with_one_line(tmp_path, scheduler, losable_reference):
+    proc, n_kept, after_s = lose_cluster_mid_run(tmp_path, scheduler, "scheduler")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "lost the connection to the Dask scheduler" in lines[0], proc.stderr
+    assert f"{n_kept} of 4 tasks done and kept" in lines[0] and "run again to resume" in lines[0]
+    assert after_s < 15, f"stopped {after_s:.1f} s after the scheduler died"
+    resume_equals_reference(tmp_path, losable_reference, n_kept)
+
+
+def test_no_workers_from_the_start_names_the_cli_options(tmp_path, scheduler):
+    """No worker ever: the timeout from $TENDON_NO_WORKERS_TIMEOUT, a message for the
+    command line (not joblib's `parallel_config(...)` advice)."""
+    address, _, _ = scheduler
+    study = tmp_path / "tiny.toml"
+    study.write_text(STUDY)
+    cmd = [*TENDON, "study", "run", str(study), "--results", str(tmp_path / "r"), "--backend", "dask"]
+    env = {**os.environ, "TENDON_NO_WORKERS_TIMEOUT": "1"}
+    proc = subprocess.run([*cmd, "--scheduler", address], capture_output=True, text=True, timeout=60, env=env)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr
+    last = proc.stderr.strip().splitlines()[-1]
+    assert "has had no workers for 1 s" in last and f"dask worker {address}" in last and "--no-workers-timeout" in last
+    assert "parallel_config" not in proc.stderr
+    env["TENDON_NO_WORKERS_TIMEOUT"] = "soon"
+    proc = subprocess.run([*cmd, "--scheduler", address], capture_output=True, text=True, timeout=60, env=env)
+    assert proc.returncode == 2 and "$TENDON_NO_WORKERS_TIMEOUT" in proc.stderr and "'soon'" in proc.stderr
+
+
+def test_no_workers_timeout_inf_waits_for_a_worker_with_a_note(tmp_path, scheduler):
+    address, _, start_worker = scheduler
+    study = tmp_path / "tiny.toml"
+    study.write_text(STUDY)
+    cmd = [*TENDON, "study", "run", str(study), "--results", str(tmp_path / "r"), "--backend", "dask"]
+    cmd += ["--scheduler", address, "--no-workers-timeout", "inf"]
+    err_path = tmp_path / "err.txt"
+    with err_path.open("w") as err:
+        run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True)
+        poll(lambda: "has no workers; waiting" in err_path.read_text(), 30, "the note that it waits")
+        time.sleep(NO_WORKERS_S)  # longer than the other tests' timeout: still waiting
+        assert run.poll() is None, err_path.read_text()
+        start_worker()
+        out, _ = run.communicate(timeout=60)
+    assert run.returncode == 0, err_path.read_text()
+    assert "1 tasks (1 run" in out and "worker(s) again" in err_path.read_text()
