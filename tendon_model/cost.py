@@ -157,6 +157,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
         np.empty((1, plan.n_pulleys)),  # and contacts
         stroke_contact,
         valid,
+        np.empty((1, plan.n_elements), dtype=bool),  # and which elements are touched
     )
     return DesignObjectives(
         fte=out[0].reshape(shape),

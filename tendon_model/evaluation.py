@@ -53,6 +53,13 @@ class Evaluation:
     valid : ndarray of bool, S
         False where some tangent does not exist (a pin inside or overlapping
         the next circle): ``fte``, ``wrap``, ``contact`` and the points are NaN there.
+    touched : ndarray of bool, S + (n_elements,)
+        Which elements the tendon touches. Under the gripper's default ``wrapping = "taut"``
+        an element between the first and the last is touched iff the tendon's path without it
+        would pass through it or on the side opposite to its wrap sense; an untouched element
+        has wrap 0 and efficiency 1, no tangent points (NaN), and an untouched pulley's contact
+        distance is minus the distance by which the straight tendon misses it. Under
+        ``"paper"`` every element is touched. False where ``valid`` is False.
     names : tuple of str
         Element names in route order.
     pulley_names : tuple of str
@@ -66,6 +73,7 @@ class Evaluation:
     wrap: np.ndarray
     contact: np.ndarray
     valid: np.ndarray
+    touched: np.ndarray
     names: tuple[str, ...]
     pulley_names: tuple[str, ...]
     _inputs: tuple = field(repr=False)  # (gripper, designs, q), for the points
@@ -426,6 +434,78 @@ def _route_geometry(gripper: Gripper, designs, q):
     return centres, normals, k
 
 
+TAUT_STEPS = 4
+"""At most ``TAUT_STEPS (n + 1)`` steps of the taut path's active-set iteration on a route of
+``n`` elements (:func:`tendon_model.kernels._taut_path`; one element changes per step): where it
+reaches no fixed point by then (none exists: the route's senses contradict each other there)
+the configuration has no tendon path."""
+
+
+def _taut_route(gripper: Gripper, designs, q, shape):
+    """The taut tendon's path: the numpy twin of :func:`tendon_model.kernels._taut_path`, step
+    for step (the same first-minimum choice of the element to add or remove).
+
+    Returns ``centres`` (cx, cy), signed radii ``k``, ``touched`` (bool, ``shape + (n,)``),
+    ``n_in`` (nx, ny): per element the left normal of the tangent into it from the previous
+    touched element (element 0: the entry), ``nxt`` (int, ``shape + (n,)``): the next touched
+    element after each, ``clearance`` (mm, ``shape + (n,)``; -inf at the ends), all as arrays of
+    ``shape + (n,)``, and ``converged`` (bool, ``shape``): a fixed point was reached.
+    """
+    route = gripper.route
+    senses = np.array(route.senses, dtype=float)
+    params = design_parameters(gripper, designs)
+    comps = _centre_components(gripper, designs, q)
+    n = len(comps)
+    cx = np.stack([np.broadcast_to(x, shape) for x, _ in comps], axis=-1)
+    cy = np.stack([np.broadcast_to(y, shape) for _, y in comps], axis=-1)
+    k = np.stack(
+        [np.broadcast_to(e.sense * params.get(f"{e.name}.radius", e.radius), shape) for e in route.elements], axis=-1
+    ).astype(float)
+    index = np.arange(n)
+    interior = (index > 0) & (index < n - 1)
+    touched = np.ones(shape + (n,), dtype=bool)
+    entry = (-senses[0] * np.cos(route.entry_angle), -senses[0] * np.sin(route.entry_angle))
+
+    def take(a, i):
+        return np.take_along_axis(a, i, axis=-1)
+
+    def normal_between(a, b):
+        nx, ny = tangent_normal(take(cx, b) - take(cx, a), take(cy, b) - take(cy, a), take(k, b) - take(k, a))
+        return nx, ny
+
+    steps = TAUT_STEPS * (n + 1)
+    converged = np.zeros(shape, dtype=bool)
+    for step in range(steps):
+        last = np.maximum.accumulate(np.where(touched, index, -1), axis=-1)  # last touched <= i
+        first = np.minimum.accumulate(np.where(touched, index, n)[..., ::-1], axis=-1)[..., ::-1]  # first >= i
+        prev = np.concatenate([np.zeros(shape + (1,), dtype=int), last[..., :-1]], axis=-1)
+        nxt = np.concatenate([first[..., 1:], np.full(shape + (1,), n - 1)], axis=-1)
+        # the tangent that joins each element's touched neighbours, skipping it: for a touched
+        # element the path without it, for an untouched one the path itself
+        nx, ny = normal_between(prev, nxt)
+        with np.errstate(invalid="ignore"):
+            g = senses * ((cx - take(cx, prev)) * nx + (cy - take(cy, prev)) * ny + take(k, prev) - k)
+        g = np.where(interior, g, -np.inf)
+        n_in = normal_between(prev, index + np.zeros(shape + (n,), dtype=int))
+        with np.errstate(invalid="ignore"):
+            add = np.where(~touched & interior & (g < 0), g, np.inf)
+            remove = np.where(touched & interior & (g >= 0) & np.isfinite(nx), g, -np.inf)
+        to_add = np.isfinite(add.min(axis=-1))
+        to_remove = ~to_add & np.isfinite(remove.max(axis=-1))
+        converged = ~(to_add | to_remove)
+        if converged.all() or step == steps - 1:
+            break
+        rows_add = np.argmin(add, axis=-1)[..., None]
+        rows_remove = np.argmax(remove, axis=-1)[..., None]
+        current_add = take(touched, rows_add)
+        current_remove = take(touched, rows_remove)
+        np.put_along_axis(touched, rows_add, np.where(to_add[..., None], True, current_add), axis=-1)
+        np.put_along_axis(touched, rows_remove, np.where(to_remove[..., None], False, current_remove), axis=-1)
+    nx_in = np.where(index == 0, entry[0], n_in[0])
+    ny_in = np.where(index == 0, entry[1], n_in[1])
+    return (cx, cy), k, touched, (nx_in, ny_in), nxt, g, converged
+
+
 _UNUSED = np.empty((0, 0))
 """The kernel's ``stroke_contact`` argument when it evaluates (it never writes it then)."""
 
@@ -443,6 +523,7 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
     wrap = np.empty((size, plan.n_elements))
     contact = np.empty((size, plan.n_pulleys))
     valid = np.empty(size, dtype=bool)
+    touched = np.empty((size, plan.n_elements), dtype=bool)
     kernels().model_kernel(
         plan.ints,
         plan.floats,
@@ -454,6 +535,7 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
         contact,
         _UNUSED,
         valid,
+        touched,
     )
     fte = out[0]
     return Evaluation(
@@ -461,6 +543,7 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
         wrap=wrap.reshape(shape + (plan.n_elements,)),
         contact=contact.reshape(shape + (plan.n_pulleys,)),
         valid=valid.reshape(shape),
+        touched=touched.reshape(shape + (plan.n_elements,)),
         names=plan.names,
         pulley_names=plan.pulley_names,
         _inputs=(gripper, designs, q),
@@ -474,8 +557,15 @@ def _evaluate_numpy(gripper: Gripper, designs, q) -> Evaluation:
     shape = np.broadcast_shapes(designs.shape[:-1], np.shape(q)[:-1])
     per_row = int(np.prod(shape[1:], dtype=np.int64)) if shape else 1
     rows = max(1, CHUNK // max(per_row, 1))
+    n = len(gripper.route.elements)
+
+    def _block(gripper, designs, q, shape):
+        if gripper.wrapping == "taut":
+            return _evaluate_block_taut(gripper, designs, q, shape)
+        return (*_evaluate_block(gripper, designs, q, shape), np.ones(shape + (n,), dtype=bool))
+
     if not shape or shape[0] <= rows:
-        fte, wrap, contact = _evaluate_block(gripper, designs, q, shape)
+        fte, wrap, contact, touched = _block(gripper, designs, q, shape)
     else:
         ndim = len(shape)
 
@@ -486,21 +576,23 @@ def _evaluate_numpy(gripper: Gripper, designs, q) -> Evaluation:
             return a[lo:hi] if aligned == ndim and a.shape[0] > 1 else a
 
         parts = [
-            _evaluate_block(
+            _block(
                 gripper, block(designs, lo, lo + rows), block(q, lo, lo + rows), (min(rows, shape[0] - lo), *shape[1:])
             )
             for lo in range(0, shape[0], rows)
         ]
-        fte, wrap, contact = (np.concatenate(p, axis=0) for p in zip(*parts, strict=True))
+        fte, wrap, contact, touched = (np.concatenate(p, axis=0) for p in zip(*parts, strict=True))
     valid = np.isfinite(fte)
     if not valid.all():
         wrap[~valid] = np.nan
         contact[~valid] = np.nan
+        touched[~valid] = False
     return Evaluation(
         fte=fte,
         wrap=wrap,
         contact=contact,
         valid=valid,
+        touched=touched,
         names=gripper.route.names,
         pulley_names=gripper.route.pulley_names,
         _inputs=(gripper, designs, q),
@@ -532,6 +624,59 @@ def _contact(centre, next_centre, k, n_in, n_out):
     dx, dy = cx - k * n_out[0], cy - k * n_out[1]
     ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
     return np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+
+
+def _evaluate_block_taut(gripper: Gripper, designs, q, shape):
+    """:func:`_evaluate_block` under taut wrapping: the path of :func:`_taut_route`, then the
+    same formulas on the touched elements (an untouched one: wrap 0, efficiency 1, and a
+    pulley's contact distance minus its clearance). Returns ``fte, wrap, contact, touched``."""
+    route = gripper.route
+    senses = route.senses
+    params = design_parameters(gripper, designs)
+    (cx, cy), k, touched, (nx, ny), nxt, g, converged = _taut_route(gripper, designs, q, shape)
+    n = cx.shape[-1]
+    exists = np.all(np.isfinite(nx[..., 1:]) | ~touched[..., 1:], axis=-1) & converged
+
+    def at(a, i):
+        return a[..., i]
+
+    def after(a, i):
+        return np.take_along_axis(a, nxt[..., i : i + 1], axis=-1)[..., 0]
+
+    pulleys = route.pulley_indices
+    wraps, etas = [], []
+    contact = np.empty(shape + (len(pulleys),))
+    pin_terms = []
+    for i in range(n - 1):
+        e = route.elements[i]
+        w, cos = _wrap_and_cos((at(nx, i), at(ny, i)), (after(nx, i), after(ny, i)), senses[i])
+        on = at(touched, i)
+        w = np.where(on, w, 0.0)
+        wraps.append(w)
+        if e.kind == "pulley":
+            eta = np.where(on, pulley_efficiency_from_cos(cos, _pulley_alpha(params, e)), 1.0)
+            etas.append(eta)
+            touching = _contact(
+                (at(cx, i), at(cy, i)),
+                (after(cx, i), after(cy, i)),
+                at(k, i),
+                (at(nx, i), at(ny, i)),
+                (after(nx, i), after(ny, i)),
+            )
+            contact[..., pulleys.index(i)] = np.where(on, touching, -at(g, i))
+        else:
+            pin_terms.append((params.get(f"{e.name}.mu", e.mu), w))
+    mus = [m for m, _ in pin_terms]
+    if all(isinstance(m, float) and m == mus[0] for m in mus):
+        fte = pin_efficiency(sum(w for _, w in pin_terms), mus[0] if mus else 0.0)
+    else:
+        fte = np.exp(-sum(m * w for m, w in pin_terms))
+    for eta in etas:
+        fte = fte * eta
+    fte = np.where(exists, np.broadcast_to(fte, shape), np.nan)
+    wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
+    wrap[wrap >= TWO_PI] = 0.0
+    return fte, wrap, contact, touched
 
 
 def _evaluate_block(gripper: Gripper, designs, q, shape):
@@ -579,11 +724,17 @@ class ElementTerms:
     to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`evaluate` reports it), its
     efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
     element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
-    out of an element is missing, its terms are NaN."""
+    out of an element is missing, its terms are NaN. These are the terms of the route with every
+    element wrapped; under taut wrapping, ``needed`` says per asked interior element whether the
+    tangent joining its two neighbours passes through it or on its wrong side (or does not
+    exist): where every interior element is needed at a configuration, every element wrapped is
+    the taut path there (:func:`tendon_model.kernels._taut_path` stops at once), and these are its
+    terms."""
 
     wrap: dict[int, np.ndarray]
     efficiency: dict[int, np.ndarray]
     contact: dict[int, np.ndarray]
+    needed: dict[int, np.ndarray] = field(default_factory=dict)
 
 
 def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
@@ -598,9 +749,9 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
     if any(not 0 <= i < len(elements) - 1 for i in indices):
         raise ValueError(f"element indices must be in [0, {len(elements) - 2}] (not the attachment); got {indices}")
     params = design_parameters(gripper, designs)
-    needed = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
-    centres = dict(zip(needed, _centre_components(gripper, designs, q, needed), strict=True))
-    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in needed}
+    around = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
+    centres = dict(zip(around, _centre_components(gripper, designs, q, around), strict=True))
+    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in around}
     senses = route.senses
     normals = {}
 
@@ -614,9 +765,15 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
                 normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
         return normals[i]
 
-    wrap, efficiency, contact = {}, {}, {}
+    wrap, efficiency, contact, needed = {}, {}, {}, {}
+    taut = gripper.wrapping == "taut"
     for i in indices:
         e = elements[i]
+        if taut and i > 0:  # the tangent from i - 1 to i + 1, skipping i: its clearance (kernels._clearance)
+            (xa, ya), (xb, yb), (xi, yi) = centres[i - 1], centres[i + 1], centres[i]
+            nx, ny = tangent_normal(xb - xa, yb - ya, k[i + 1] - k[i - 1])
+            with np.errstate(invalid="ignore"):
+                needed[i] = ~(senses[i] * ((xi - xa) * nx + (yi - ya) * ny + k[i - 1] - k[i]) >= 0.0)
         w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
         if e.kind == "pulley":
             efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
@@ -624,4 +781,4 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
         else:
             efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
         wrap[i] = np.where(w >= TWO_PI, 0.0, w)
-    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact, needed=needed)

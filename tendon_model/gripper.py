@@ -46,6 +46,7 @@ __all__ = [
     "NAME_PATTERN",
     "EVALUATION_COLUMNS",
     "STROKE_GRID_POINTS",
+    "WRAPPINGS",
     "stroke_grid",
 ]
 
@@ -72,6 +73,14 @@ CONCENTRIC_TOLERANCE_MM = 1e-9
 """Two pulley centres closer than this (mm) at ``design_q`` count as concentric: far below any
 manufacturing tolerance, far above the rounding of the frame transforms."""
 
+
+WRAPPINGS = ("taut", "paper")
+"""The wrapping conventions (a gripper's ``wrapping``). ``"taut"``: an element between the
+first and the last of the route is touched if and only if the tendon's path without it would
+pass through it or on the side opposite to its wrap sense; an untouched element has wrap 0,
+efficiency 1, and its neighbours are joined by one tangent (as MuJoCo's spatial tendons and
+OpenSim's wrap objects do). ``"paper"``: every element is always wrapped, its wrap in [0, 2 pi)
+(Eq. 8), so a pin the tendon leaves counts a wrap near 2 pi."""
 
 COST_ALPHA_MAX = 1e3
 """Largest soft-constraint weight alpha of Eq. 12 (the paper's: 0.01)."""
@@ -191,6 +200,11 @@ class Gripper:
         Named reference designs (``"initial"`` is always the design space's initial values).
     base_outline : tuple of (x, y)
         The base as a polygon in the base frame (mm): drawings only.
+    wrapping : {"taut", "paper"}
+        How the tendon meets the route's elements between the first and the last (see
+        :data:`WRAPPINGS`): ``"taut"`` (the default), a taut tendon runs straight past an
+        element it does not press against, which then carries no wrap and no friction;
+        ``"paper"``, every element is always wrapped (Eq. 8), for exact replication of the paper.
 
     Examples
     --------
@@ -218,6 +232,7 @@ class Gripper:
     description: str = ""
     designs: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
     base_outline: tuple[tuple[float, float], ...] = ()
+    wrapping: str = "taut"
 
     def __post_init__(self):
         object.__setattr__(self, "joints", tuple(self.joints))
@@ -379,6 +394,7 @@ class Gripper:
             },
             "variables": [v.to_dict() for v in self.variables],
             "designs": {k: list(v) for k, v in self.designs.items()},
+            "wrapping": self.wrapping,
         }
         if self.base_outline:
             out["base_outline"] = [[float(a), float(b)] for a, b in self.base_outline]
@@ -430,6 +446,7 @@ def gripper_problems(g: Gripper) -> list[str]:
             g.cost_alpha,
             g.cost_gamma,
             entry_angle=g.route.entry_angle,
+            wrapping=g.wrapping,
             name=g.name,
             description=g.description,
             outlines={
@@ -521,6 +538,7 @@ def consistency_problems(
     name=None,
     description=None,
     outlines=None,
+    wrapping="taut",
 ):
     """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
 
@@ -533,6 +551,8 @@ def consistency_problems(
     reading of a file reports every problem once.
     """
     out = []
+    if wrapping is not None and wrapping not in WRAPPINGS:
+        out.append(("wrapping", f"must be one of {', '.join(map(repr, WRAPPINGS))}; got {wrapping!r}"))
     if name is not None and not (isinstance(name, str) and name):
         out.append(("name", f"must be a non-empty string; got {name!r}"))
     if description is not None and not isinstance(description, str):
@@ -874,6 +894,7 @@ _TOP = {
     "variables",
     "designs",
     "base_outline",
+    "wrapping",
 }
 _JOINT = {"name", "frame", "parent", "x", "y", "sense", "range", "outline"}
 _ELEMENT = {"name", "kind", "frame", "sense", "x", "y", "radius", "mu", "journal_radius", "mu_bushing"}
@@ -998,8 +1019,19 @@ def _from_dict(data, source: str) -> Gripper:
         designs[dname] = None if None in vals else tuple(vals)
     base_outline = _points(errors, "base_outline", data.get("base_outline"))
     outlines = {f"joints[{i}].outline": j.outline for i, j in enumerate(joints)} | {"base_outline": base_outline}
+    wrapping = data.get("wrapping", "taut")
     for key, message in consistency_problems(
-        base_frame, joints, elements, variables, design_q, designs, alpha, gamma, entry, outlines=outlines
+        base_frame,
+        joints,
+        elements,
+        variables,
+        design_q,
+        designs,
+        alpha,
+        gamma,
+        entry,
+        outlines=outlines,
+        wrapping=wrapping,
     ):
         errors.add(key, message)
     errors.raise_if_any()
@@ -1015,4 +1047,5 @@ def _from_dict(data, source: str) -> Gripper:
         description=description,
         designs=MappingProxyType(designs),
         base_outline=base_outline,
+        wrapping=wrapping,
     )

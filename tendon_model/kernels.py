@@ -31,8 +31,9 @@ from numba import njit
 
 # --- plan layout (tendon_model.plan writes it) -------------------------------------------------
 # pi header: counts and the pins' one-mu flag
-H_JOINTS, H_ELEMENTS, H_PULLEYS, H_ONE_MU, H_CONSTRAINTS, H_VARIABLE_SLOTS = 0, 1, 2, 3, 4, 5
-I_HEADER = 6
+# and the wrapping convention (H_TAUT: 1 for "taut", 0 for "paper")
+H_JOINTS, H_ELEMENTS, H_PULLEYS, H_ONE_MU, H_CONSTRAINTS, H_VARIABLE_SLOTS, H_TAUT = 0, 1, 2, 3, 4, 5, 6
+I_HEADER = 7
 # per joint in pi: parent joint (-1: the base frame), sense
 J_PARENT, J_SENSE = 0, 1
 J_INTS = 2
@@ -54,12 +55,14 @@ J_FLOATS = 2
 E_X, E_Y, E_R, E_MU, E_RJ, E_MUB = 0, 1, 2, 3, 4, 5
 E_FLOATS = 6
 # rows of the scratch array `work` (columns: joints or elements)
-W_OX, W_OY, W_ANGLE, W_COS, W_SIN, W_CX, W_CY, W_K, W_NX, W_NY, W_ETA, W_Q = range(12)
-W_ROWS = 12
+# (W_T: 1.0 where the element is touched; W_G: its clearance, taut wrapping only)
+W_OX, W_OY, W_ANGLE, W_COS, W_SIN, W_CX, W_CY, W_K, W_NX, W_NY, W_ETA, W_Q, W_T, W_G = range(14)
+W_ROWS = 14
 
 TWO_PI = 2.0 * math.pi
 TOUCH_TOLERANCE = 1e-12  # tendon_model.tangents.TOUCH_TOLERANCE
 SOFT_LIMIT = 500.0  # tendon_model.cost.SOFT_LIMIT
+TAUT_STEPS = 4  # tendon_model.evaluation.TAUT_STEPS
 INVALID_COST = 1e250  # tendon_model.cost.INVALID_COST
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
@@ -76,7 +79,114 @@ def _contact(cx, cy, k, ax, ay, bx, by, next_x, next_y):
 
 
 @njit(**_OPTIONS)
-def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, valid):
+def _normal(x1, y1, k1, x2, y2, k2):
+    """Left normal of the tangent from the circle (x1, y1) to (x2, y2), signed radii k1, k2
+    (:func:`tendon_model.tangents.tangent_normal`): ``(exists, nx, ny)``; scalars only."""
+    dx, dy = x2 - x1, y2 - y1
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
+    cos_part = (k2 - k1) * inv
+    qq = 1.0 - cos_part * cos_part
+    if not qq >= -TOUCH_TOLERANCE:
+        return False, np.nan, np.nan
+    sin_part = math.sqrt(qq) if qq > 0.0 else 0.0
+    ex, ey = dx * inv, dy * inv
+    return True, cos_part * ex - sin_part * ey, cos_part * ey + sin_part * ex
+
+
+@njit(**_OPTIONS)
+def _clearance(sense, cx, cy, k, ax, ay, ka, nx, ny):
+    """How far (mm) the tangent line through the circle (ax, ay), signed radius ka, with left
+    normal (nx, ny) passes from the circle (cx, cy), signed radius k, on that circle's side
+    (its wrap sense ``sense``): >= 0 where the line clears it, < 0 where it passes through it or
+    on the wrong side. ``sense ((c - a) . n + ka - k)``: the line is ``{p: (p - a) . n = -ka}``."""
+    return sense * ((cx - ax) * nx + (cy - ay) * ny + ka - k)
+
+
+@njit(**_OPTIONS)
+def _taut_path(pi, ie, ne, work):
+    """The taut tendon's touched elements (W_T), the left normals of its tangents (W_NX, W_NY:
+    into each touched element from the previous touched one; the entry's at 0) and each
+    interior element's clearance (W_G), by an active-set iteration from every element touched.
+
+    The first element (the entry is on it) and the last (the attachment) are always touched.
+    An interior element is touched iff the path without it passes through it or on its wrong
+    side (clearance < 0). Each step adds the untouched element the path violates most or, if
+    none, removes the touched element whose neighbours' tangent clears it most; it stops when
+    neither exists (a fixed point). Returns whether a fixed point was reached within
+    ``TAUT_STEPS (n + 1)`` steps and every tangent of its path exists: where the route's senses
+    contradict each other no subset is a fixed point (the tests find none by brute force there),
+    and the configuration has no tendon path, as where a tangent is missing.
+    """
+    for i in range(ne):
+        work[W_T, i] = 1.0
+        work[W_G, i] = -np.inf
+    exists = True
+    steps = TAUT_STEPS * (ne + 1)
+    for step in range(steps):
+        # the path's tangents, between consecutive touched elements
+        exists = True
+        a = 0
+        for i in range(1, ne):
+            if work[W_T, i] == 0.0:
+                continue
+            ok, nx, ny = _normal(work[W_CX, a], work[W_CY, a], work[W_K, a], work[W_CX, i], work[W_CY, i], work[W_K, i])
+            exists = exists and ok
+            work[W_NX, i], work[W_NY, i] = nx, ny
+            a = i
+        add, add_g, remove, remove_g = -1, 0.0, -1, -1.0
+        a = 0
+        for i in range(1, ne - 1):
+            b = i + 1
+            while work[W_T, b] == 0.0:
+                b += 1
+            sense = pi[ie + i * E_INTS + E_SENSE]
+            if work[W_T, i] != 0.0:  # clearance of the tangent that would skip it
+                ok, nx, ny = _normal(
+                    work[W_CX, a], work[W_CY, a], work[W_K, a], work[W_CX, b], work[W_CY, b], work[W_K, b]
+                )
+                g = _clearance(
+                    sense,
+                    work[W_CX, i],
+                    work[W_CY, i],
+                    work[W_K, i],
+                    work[W_CX, a],
+                    work[W_CY, a],
+                    work[W_K, a],
+                    nx,
+                    ny,
+                )
+                work[W_G, i] = g
+                if ok and g >= 0.0 and g > remove_g:
+                    remove, remove_g = i, g
+                a = i
+            else:  # clearance of the tangent that skips it
+                g = _clearance(
+                    sense,
+                    work[W_CX, i],
+                    work[W_CY, i],
+                    work[W_K, i],
+                    work[W_CX, a],
+                    work[W_CY, a],
+                    work[W_K, a],
+                    work[W_NX, b],
+                    work[W_NY, b],
+                )
+                work[W_G, i] = g
+                if g < add_g:
+                    add, add_g = i, g
+        if add < 0 and remove < 0:
+            return exists  # a fixed point
+        if step == steps - 1:
+            break
+        if add >= 0:
+            work[W_T, add] = 1.0
+        else:
+            work[W_T, remove] = 0.0
+    return False
+
+
+@njit(**_OPTIONS)
+def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, valid, touched):
     """The model on every configuration of a broadcast, in one compiled loop.
 
     Parameters
@@ -98,6 +208,9 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
         Three rows of ``out`` only (otherwise unused, any shape).
     valid : ndarray of bool, shape (N)
         A tendon path at the configuration (three rows: at every configuration of the design).
+    touched : ndarray of bool, shape (N, n_elements)
+        Written with ``wrap``: which elements the tendon touches (every one under the paper's
+        wrapping; under taut wrapping, :func:`_taut_path`).
 
     Notes
     -----
@@ -106,7 +219,9 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     wraps (Eq. 8) and ``cos(theta_t) = -n_in . n_out`` (Eq. 10), pins (Eq. 9: one exponential of
     the summed wraps when all pins share one constant mu), pulleys (Eq. 11, each with its own
     alpha), contact distances (Sec. III-A1); NaN in FTE, wraps and contacts where a tangent does
-    not exist. With three rows, each design is evaluated at ``q`` and, for each soft constraint
+    not exist. Under taut wrapping (``H_TAUT``) the tangents join touched elements only
+    (:func:`_taut_path`); an untouched element has wrap 0 and efficiency 1, and an untouched
+    pulley's contact distance is minus its clearance (continuous across lift-off: both are 0 there). With three rows, each design is evaluated at ``q`` and, for each soft constraint
     ``(pulley, joint)``, at ``q`` with that joint at one end of its range; the cost is Eq. 12,
     ``1 / fte + sum alpha exp(-gamma D)`` continued linearly past an exponent of ``SOFT_LIMIT``;
     invalid designs get NaN, NaN, -inf, ``INVALID_COST``.
@@ -123,6 +238,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     objectives = out.shape[0] == 3
     n_conf = 1 + m if objectives else 1
     one_mu = pi[H_ONE_MU] != 0
+    taut = pi[H_TAUT] != 0
     work = np.empty((W_ROWS, max(nj, ne, 1)))
     v = pf.copy()  # the plan's constants, with the current design's values written in
     counter = np.zeros(max(bc[0], 1), dtype=np.int64)
@@ -170,7 +286,9 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
             # left normals of the tangents (tangent_normal): W_NX[i] into element i, 0 the entry
             work[W_NX, 0], work[W_NY, 0] = v[F_ENTRY_X], v[F_ENTRY_Y]
             exists = True
-            for i in range(1, ne):
+            if taut:
+                exists = _taut_path(pi, ie, ne, work)
+            for i in range(1 if not taut else ne, ne):
                 dx = work[W_CX, i] - work[W_CX, i - 1]
                 dy = work[W_CY, i] - work[W_CY, i - 1]
                 offset = work[W_K, i] - work[W_K, i - 1]
@@ -191,25 +309,45 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                 # a soft constraint needs its pulley's contact and that the path exists: with
                 # every tangent there, the FTE is finite (alpha > 1), so it is not computed
                 i = pi[ic + (conf - 1) * C_INTS + C_ELEMENT]
-                stroke_contact[n, conf - 1] = _contact(
-                    work[W_CX, i],
-                    work[W_CY, i],
-                    work[W_K, i],
-                    work[W_NX, i],
-                    work[W_NY, i],
-                    work[W_NX, i + 1],
-                    work[W_NY, i + 1],
-                    work[W_CX, i + 1],
-                    work[W_CY, i + 1],
-                )
+                b = i + 1
+                while taut and work[W_T, b] == 0.0:
+                    b += 1
+                if taut and work[W_T, i] == 0.0:  # left: by how far the straight tendon misses it
+                    stroke_contact[n, conf - 1] = -work[W_G, i]
+                else:
+                    stroke_contact[n, conf - 1] = _contact(
+                        work[W_CX, i],
+                        work[W_CY, i],
+                        work[W_K, i],
+                        work[W_NX, i],
+                        work[W_NY, i],
+                        work[W_NX, b],
+                        work[W_NY, b],
+                        work[W_CX, b],
+                        work[W_CY, b],
+                    )
                 fte = 1.0
             elif exists:
                 pin_sum = 0.0
                 p = 0
                 for i in range(ne - 1):
                     b, f = ie + i * E_INTS, fe + i * E_FLOATS
+                    nxt = i + 1  # the next touched element: the next one unless the tendon leaves some
+                    if taut:
+                        touched[row, i] = work[W_T, i] != 0.0
+                        if not touched[row, i]:  # no wrap, efficiency 1; a pulley's contact: -clearance
+                            wrap[row, i] = 0.0
+                            if pi[b + E_KIND] == PULLEY:
+                                work[W_ETA, p] = 1.0
+                                contact[row, p] = -work[W_G, i]
+                                p += 1
+                            continue
+                        while work[W_T, nxt] == 0.0:
+                            nxt += 1
+                    else:
+                        touched[row, i] = True
                     ax, ay = work[W_NX, i], work[W_NY, i]
-                    bx, by = work[W_NX, i + 1], work[W_NY, i + 1]
+                    bx, by = work[W_NX, nxt], work[W_NY, nxt]
                     cross, dot = ax * by - ay * bx, ax * bx + ay * by
                     # tendon_model.evaluation._angle: arctan(y / x) plus the quadrant
                     angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
@@ -232,8 +370,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                             ay,
                             bx,
                             by,
-                            work[W_CX, i + 1],
-                            work[W_CY, i + 1],
+                            work[W_CX, nxt],
+                            work[W_CY, nxt],
                         )
                         p += 1
                     elif one_mu:
@@ -241,6 +379,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     else:
                         pin_sum += v[f + E_MU] * w
                 wrap[row, ne - 1] = 0.0  # the attachment
+                touched[row, ne - 1] = True
                 # Eq. 9 for all pins, then each pulley's factor in route order, as the numpy path
                 fte = math.exp(-v[F_MU] * pin_sum) if one_mu else math.exp(-pin_sum)
                 for j in range(p):
@@ -250,6 +389,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                 if not objectives:
                     for i in range(ne):
                         wrap[row, i] = np.nan
+                        touched[row, i] = False
                     for i in range(npul):
                         contact[row, i] = np.nan
             if conf == 0:

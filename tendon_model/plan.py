@@ -123,7 +123,8 @@ def _build(gripper: Gripper) -> Plan:
         gripper.cost_alpha,
         gripper.cost_gamma,
     ]
-    ints = [len(gripper.joints), len(elements), len(pulley_indices), int(one_mu), len(constraints), 0]
+    taut = int(gripper.wrapping == "taut")
+    ints = [len(gripper.joints), len(elements), len(pulley_indices), int(one_mu), len(constraints), 0, taut]
     slots = []  # (slot in floats, variable index) for every parameter a design variable sets
     for j in gripper.joints:
         ints += [frames[j.parent], j.sense]

@@ -212,6 +212,26 @@ def _sub_grid(gripper: Gripper, joints: tuple[int, ...], n: int) -> np.ndarray:
     return q
 
 
+def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
+    """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
+    ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
+    the compiled model (:func:`tendon_model.evaluation._evaluate`) at every configuration, in
+    blocks of about :data:`BLOCK` configurations."""
+    from .evaluation import _evaluate
+    from .gripper import stroke_grid
+
+    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)
+    step = max(1, BLOCK // len(q))
+    for lo in range(0, len(designs), step):
+        r = _evaluate(gripper, designs[lo : lo + step, None, :], q)
+        at = rows[lo : lo + step]
+        ok = r.valid.all(axis=-1)
+        with np.errstate(invalid="ignore"):
+            stats[:, at] = r.fte.min(axis=-1), r.fte.mean(axis=-1), r.fte.max(axis=-1)
+            contact[at] = r.contact.min(axis=-2)
+        valid[at] = ok
+
+
 def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> StrokeMetrics:
     """FTE (lowest, mean, highest) and contact distances (smallest) over the whole stroke grid.
 
@@ -267,6 +287,8 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     stats = np.empty((3, count))  # lowest, mean, highest FTE
     contact = np.empty((count, len(pulleys)))
     valid = np.empty(count, dtype=bool)
+    taut = gripper.wrapping == "taut"
+    every_wrapped = np.ones(count, dtype=bool)  # taut: every element wrapped is the taut path everywhere
     for lo in range(0, count, rows):
         block = flat[lo : lo + rows, None, :]
         b = len(block)
@@ -274,6 +296,8 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
         pulley_values = {}
         for group, q in zip(plan, grids, strict=True):
             terms = _element_terms(gripper, block, q, group.elements)
+            for needed in terms.needed.values():
+                every_wrapped[lo : lo + b] &= np.broadcast_to(needed, (b, len(q))).all(axis=-1)
             factor = np.ones((b, len(q)))
             for i in group.elements:
                 factor = factor * terms.efficiency[i]
@@ -296,13 +320,20 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
         for p, i in enumerate(pulleys):
             contact[lo : lo + b, p] = pulley_values[i]
         valid[lo : lo + b] = ok
+    evaluated = sum(len(q) for q in grids)
+    if taut:
+        # where the tendon leaves some element somewhere (or no path has every element wrapped),
+        # the factors above are not the taut path's: those designs over the full grid
+        left = np.flatnonzero(~(every_wrapped & valid))
+        if len(left):
+            evaluated += n**gripper.n_joints
+            _full_grid(gripper, flat[left], n, stats, contact, valid, left)
     stats[:, ~valid] = np.nan
     contact[~valid] = -np.inf
     if pulleys:
         contact_min = contact.min(axis=-1)
     else:
         contact_min = np.where(valid, np.inf, -np.inf)
-    evaluated = sum(len(q) for q in grids)
     return StrokeMetrics(
         fte_min=stats[0].reshape(shape),
         fte_mean=stats[1].reshape(shape),

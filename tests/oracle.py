@@ -384,3 +384,110 @@ def plain_objectives(gripper, design, soft_limit=500.0, invalid_cost=1e250):
         exact = math.exp(min(x, soft_limit))
         soft += gripper.cost_alpha * (exact * (1.0 + (x - soft_limit)) if x > soft_limit else exact)
     return fte, contacts, 1.0 / fte + soft, True
+
+
+# ---------------------------------------------------------------------------
+# Taut wrapping by brute force: every subset of the interior elements, the fixed points kept
+# ---------------------------------------------------------------------------
+
+
+def _clearance(centre, radius, sense, t1, t2):
+    """How far the line through the tangent points t1 -> t2 passes from the circle on the side
+    of its wrap sense (CCW: on the tendon's left): >= 0 clear, < 0 through it or on its wrong side."""
+    u = (t2[0] - t1[0], t2[1] - t1[1])
+    length = math.hypot(*u)
+    return sense * _cross(u, (centre[0] - t1[0], centre[1] - t1[1])) / length - radius
+
+
+def _geometry(gripper, design, q):
+    values = parameter_values(gripper, design)
+    poses = frame_poses(gripper, q, values)
+    centres, radii = [], []
+    for e in gripper.route.elements:
+        ox, oy, angle = poses[e.frame]
+        dx, dy = _rot(angle, (values[f"{e.name}.x"], values[f"{e.name}.y"]))
+        centres.append((ox + dx, oy + dy))
+        radii.append(values[f"{e.name}.radius"])
+    return values, centres, radii
+
+
+def taut_fixed_points(gripper, design, q):
+    """Every taut tendon path of one design at one configuration, found by trying every subset
+    of the interior elements (the first and the last are always touched): the subsets T whose
+    path exists, every touched interior element of which the tangent joining its touched
+    neighbours passes through or on the wrong side of (clearance < 0, or no such tangent), and
+    every untouched one of which the tangent spanning it clears (clearance >= 0).
+
+    Returns a list of SimpleNamespace(touched, fte, wrap, contact, length), one per fixed point:
+    wraps (Eq. 8) and efficiencies (Eqs. 9-11) of the touched elements, 0 and 1 for the others;
+    a touched pulley's contact distance (Sec. III-A1) with the next touched element's centre, an
+    untouched one's minus its clearance.
+    """
+    values, centres, radii = _geometry(gripper, design, q)
+    elements = gripper.route.elements
+    n = len(elements)
+    senses = [e.sense for e in elements]
+    entry = gripper.route.entry_angle
+    found = []
+    for mask in range(2 ** (n - 2)):
+        touched = [True] + [bool(mask >> (i - 1) & 1) for i in range(1, n - 1)] + [True]
+        on = [i for i in range(n) if touched[i]]
+        tangents = {}
+        ok = True
+        for a, b in zip(on, on[1:]):
+            pair = paper_tangent(centres[a], radii[a], senses[a], centres[b], radii[b], senses[b])
+            if pair is None:
+                ok = False
+                break
+            tangents[(a, b)] = pair
+        if not ok:
+            continue
+        fixed = True
+        clearance = {}
+        for i in range(1, n - 1):
+            a = max(j for j in on if j < i)
+            b = min(j for j in on if j > i)
+            pair = tangents.get((a, b)) or paper_tangent(
+                centres[a], radii[a], senses[a], centres[b], radii[b], senses[b]
+            )
+            g = -math.inf if pair is None else _clearance(centres[i], radii[i], senses[i], *pair)
+            clearance[i] = g
+            if touched[i] != (g < 0):
+                fixed = False
+                break
+        if not fixed:
+            continue
+        arrival = [None] * n
+        departure = [None] * n
+        arrival[0] = (centres[0][0] + radii[0] * math.cos(entry), centres[0][1] + radii[0] * math.sin(entry))
+        for (a, b), (t1, t2) in tangents.items():
+            departure[a], arrival[b] = t1, t2
+        # Eq. 8 on the touched elements (route_wraps' zero-radius limit needs the neighbours'
+        # points: use it on the sub-route of touched elements)
+        sub = SimpleNamespace(route=SimpleNamespace(elements=[elements[i] for i in on], entry_angle=entry))
+        sub_wraps = route_wraps(
+            sub, [centres[i] for i in on], [radii[i] for i in on], [arrival[i] for i in on], [departure[i] for i in on]
+        )
+        wrap = [0.0] * n
+        for i, w in zip(on, sub_wraps, strict=True):
+            wrap[i] = w
+        contact = []
+        for i, e in enumerate(elements):
+            if e.kind != "pulley":
+                continue
+            if touched[i]:
+                nxt = centres[min(j for j in on if j > i)]
+                contact.append(
+                    math.hypot(nxt[0] - arrival[i][0], nxt[1] - arrival[i][1])
+                    - math.hypot(nxt[0] - departure[i][0], nxt[1] - departure[i][1])
+                )
+            else:
+                contact.append(-clearance[i])
+        length = sum(math.hypot(t2[0] - t1[0], t2[1] - t1[1]) for t1, t2 in tangents.values())
+        length += sum(radii[i] * wrap[i] for i in on)
+        found.append(
+            SimpleNamespace(
+                touched=touched, fte=efficiency(gripper, wrap, values), wrap=wrap, contact=contact, length=length
+            )
+        )
+    return found
