@@ -66,7 +66,8 @@ class Evaluation:
         Pulley names, in the order of ``contact``.
     centres, arrival, departure : ndarray, S + (n_elements, 2)
         Element centres and the tendon's tangent points in frame A (mm), built
-        on first access. The first arrival is the entry point; the last departure is NaN.
+        on first access. The first arrival is the entry point; the last departure is NaN, and so
+        are an untouched element's tangent points.
     """
 
     fte: np.ndarray
@@ -87,6 +88,8 @@ class Evaluation:
     def _points(self):
         # built once, on first access to centres / arrival / departure (not on the hot path)
         gripper, designs, q = self._inputs
+        if gripper.wrapping == "taut":
+            return self._taut_points()
         centres, normals, k = _route_geometry(gripper, designs, q)
         shape, n = self.fte.shape, len(centres)
 
@@ -105,6 +108,25 @@ class Evaluation:
             for i, (cx, cy) in enumerate(centres[: n - 1])
         ] + [(np.nan, np.nan)]
         return stack(centres), stack(arrival), stack(departure)
+
+    def _taut_points(self):
+        # the taut path's tangent points: an untouched element has none (NaN)
+        gripper, designs, q = self._inputs
+        shape = self.fte.shape
+        (cx, cy), k, touched, (nx, ny), nxt, _, _ = _taut_route(gripper, designs, q, shape)
+        nx_out = np.take_along_axis(nx, nxt, axis=-1)
+        ny_out = np.take_along_axis(ny, nxt, axis=-1)
+        on = touched & self.valid[..., None]
+        last = np.arange(cx.shape[-1]) == cx.shape[-1] - 1
+        centres = np.stack([cx, cy], axis=-1)
+        arrival = np.stack([cx - k * nx, cy - k * ny], axis=-1)
+        departure = np.stack([cx - k * nx_out, cy - k * ny_out], axis=-1)
+        centres[~self.valid] = np.nan
+        arrival[~on] = np.nan
+        departure[~on | last] = np.nan
+        for a in (centres, arrival, departure):
+            a.setflags(write=False)
+        return centres, arrival, departure
 
     @property
     def centres(self) -> np.ndarray:

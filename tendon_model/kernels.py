@@ -221,7 +221,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     alpha), contact distances (Sec. III-A1); NaN in FTE, wraps and contacts where a tangent does
     not exist. Under taut wrapping (``H_TAUT``) the tangents join touched elements only
     (:func:`_taut_path`); an untouched element has wrap 0 and efficiency 1, and an untouched
-    pulley's contact distance is minus its clearance (continuous across lift-off: both are 0 there). With three rows, each design is evaluated at ``q`` and, for each soft constraint
+    pulley's contact distance is minus its clearance (continuous across lift-off: both are 0
+    there). With three rows, each design is evaluated at ``q`` and, for each soft constraint
     ``(pulley, joint)``, at ``q`` with that joint at one end of its range; the cost is Eq. 12,
     ``1 / fte + sum alpha exp(-gamma D)`` continued linearly past an exponent of ``SOFT_LIMIT``;
     invalid designs get NaN, NaN, -inf, ``INVALID_COST``.

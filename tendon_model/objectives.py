@@ -224,8 +224,9 @@ class ProblemValues:
         F(p) (Eq. 12) and the FTE at the design configuration, for bookkeeping.
     valid : ndarray of bool, S
         A tendon path exists wherever the problem looks.
-    n_configurations : int
-        Joint configurations evaluated per design (robust problems: every sample's included).
+    n_configurations : float
+        Joint configurations evaluated per design, on average over the designs (robust problems:
+        every sample's included): whole-stroke metrics evaluate some designs on the full grid.
     """
 
     F: np.ndarray
@@ -234,7 +235,7 @@ class ProblemValues:
     cost: np.ndarray
     fte: np.ndarray
     valid: np.ndarray
-    n_configurations: int
+    n_configurations: float
 
     @property
     def violation(self) -> np.ndarray:
@@ -248,7 +249,7 @@ def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
     """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid (factorised:
     :func:`tendon_model.stroke.stroke_metrics`, equal to the full grid within 1e-12)."""
     m = stroke_metrics(gripper, designs, n)
-    return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, int(m.n_configurations_evaluated)
+    return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, m.n_configurations_evaluated
 
 
 def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE_GRID_POINTS) -> ProblemValues:

@@ -189,7 +189,7 @@ def robust_values(
         contact, distance >= 0, over the whole stroke grid).
     valid : ndarray of bool, shape (...)
         At least one sample has a tendon path.
-    n_configurations : int
+    n_configurations : float
         Joint configurations evaluated per design: samples x configurations per sample.
 
     Raises
@@ -220,7 +220,7 @@ def robust_values(
                 fte_min_stroke_q10_robust=np.quantile(fte_min, q, axis=-1),
                 contact_probability_robust=contact.mean(axis=-1),
             )
-            per_sample += int(m.n_configurations_evaluated)
+            per_sample += m.n_configurations_evaluated
             valid = valid & m.valid.any(axis=-1)
     except ValueError as exc:
         if isinstance(exc, UncertaintyError):

@@ -182,10 +182,11 @@ class StrokeMetrics:
         ``-inf`` where ``valid`` is False.
     valid : ndarray of bool, S
         True where the tendon has a path at every configuration of the grid.
-    n_configurations_evaluated : int
+    n_configurations_evaluated : float
         Joint configurations the model evaluated per design, summed over the evaluations (the
-        groups of :func:`stroke_plan`): 43 for the paper's finger at n = 21 (1 + 21 + 21), against
-        441 for the full grid. The same for every design.
+        groups of :func:`stroke_plan`), on average over the designs: 43 for the paper's finger at
+        n = 21 (1 + 21 + 21), against 441 for the full grid, which taut wrapping adds for each
+        design whose tendon leaves an element somewhere on the stroke.
     n_grid : int
         Configurations of the grid the metrics are over: ``n ** N``.
     """
@@ -196,7 +197,7 @@ class StrokeMetrics:
     contact_min: np.ndarray
     contact_min_per_pulley: np.ndarray
     valid: np.ndarray
-    n_configurations_evaluated: int
+    n_configurations_evaluated: float
     n_grid: int
 
 
@@ -326,7 +327,7 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
         # the factors above are not the taut path's: those designs over the full grid
         left = np.flatnonzero(~(every_wrapped & valid))
         if len(left):
-            evaluated += n**gripper.n_joints
+            evaluated += n**gripper.n_joints * len(left) / max(count, 1)
             _full_grid(gripper, flat[left], n, stats, contact, valid, left)
     stats[:, ~valid] = np.nan
     contact[~valid] = -np.inf

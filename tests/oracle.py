@@ -434,7 +434,7 @@ def taut_fixed_points(gripper, design, q):
         on = [i for i in range(n) if touched[i]]
         tangents = {}
         ok = True
-        for a, b in zip(on, on[1:]):
+        for a, b in zip(on, on[1:], strict=False):
             pair = paper_tangent(centres[a], radii[a], senses[a], centres[b], radii[b], senses[b])
             if pair is None:
                 ok = False

@@ -9,6 +9,10 @@ do not depend on the paper's finger (issue 8, "Checks of correctness").
 * a rigid motion of the base changes no wrap;
 * a pulley radius moved through a design variable changes that pulley's alpha as Eq. 10 says.
 
+The oracle comparisons use the paper's wrapping (every element wrapped: the oracle's convention);
+the geometric checks run under both wrappings (tests/test_taut.py checks the default, taut
+wrapping, against a brute-force search).
+
 Tolerances: coordinates are O(100) mm, so double-precision rounding in two independent
 constructions differs by O(1e-13) mm; 1e-9 (mm, rad) leaves a wide margin and is still far below
 any modelling effect. FTEs are products of O(10) factors: relative 1e-9.
@@ -20,12 +24,13 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, evaluate, read_gripper, stroke_grid, write_gripper
 from tendon_model.frames import rotate
+from tendon_model.gripper import WRAPPINGS
 
 FAST = settings(max_examples=60, deadline=None)
 ATOL = 1e-9
@@ -38,8 +43,11 @@ def angular_gap(a, b):
 
 
 @st.composite
-def case(draw, n_joints=None, radius_variable=None):
-    g = Gripper.from_dict(draw(gripper_dicts(n_joints=n_joints, radius_variable=radius_variable)), "random")
+def case(draw, n_joints=None, radius_variable=None, wrapping="paper"):
+    """A random gripper in ``wrapping`` (None: either), designs and configurations."""
+    data = draw(gripper_dicts(n_joints=n_joints, radius_variable=radius_variable))
+    data["wrapping"] = draw(st.sampled_from(WRAPPINGS)) if wrapping is None else wrapping
+    g = Gripper.from_dict(data, "random")
     designs, q = draw(designs_and_q(g))
     return g, designs, q
 
@@ -58,31 +66,39 @@ def test_the_strategy_covers_what_it_claims():
 
 
 @FAST
-@given(case())
+@given(case(wrapping=None))
 def test_tangent_points_on_their_circles_and_segments_tangent(c):
     g, designs, q = c
     r = evaluate(g, designs, q)
-    assert r.valid.all()  # valid by construction (random_grippers docstring)
+    assume(r.valid.all())  # valid by construction under the paper's wrapping (random_grippers docstring)
     radii = np.array([[g.with_design(d).value(f"{e.name}.radius") for e in g.route.elements] for d in designs])
     senses = g.route.senses
     centres, arrival, departure = r.centres, r.arrival, r.departure
-    n = len(g.route.elements)
-    # the entry point and every tangent point lie on their circle
-    np.testing.assert_allclose(np.linalg.norm(arrival - centres, axis=-1), radii, rtol=0, atol=ATOL)
-    np.testing.assert_allclose(np.linalg.norm(departure[:, :-1] - centres[:, :-1], axis=-1), radii[:, :-1], atol=ATOL)
-    for i in range(n - 1):
-        u = arrival[:, i + 1] - departure[:, i]
-        length = np.linalg.norm(u, axis=-1)
-        # a tendon segment between two circles has a length (touching circles aside, not drawn here)
-        assert np.all(length > 1e-6)
-        u = u / length[:, None]
-        for t, k in ((departure[:, i], i), (arrival[:, i + 1], i + 1)):
-            radius = t - centres[:, k]
-            # perpendicular to the radius at the point: tangent to the circle
-            assert np.all(np.abs(np.sum(u * radius, axis=-1)) < ATOL)
-            # circle on the tendon's left for CCW, right for CW: cross(u, c - t) = sense * r
-            cross = u[:, 0] * -radius[:, 1] - u[:, 1] * -radius[:, 0]
-            np.testing.assert_allclose(cross, senses[k] * radii[:, k], rtol=0, atol=ATOL)
+    for row in range(len(designs)):
+        on = np.flatnonzero(r.touched[row])
+        assert on[0] == 0 and on[-1] == len(g.route.elements) - 1  # the ends are always touched
+        assert np.isnan(arrival[row, ~r.touched[row]]).all()  # an untouched element has no points
+        # the entry point and every tangent point lie on their circle
+        np.testing.assert_allclose(
+            np.linalg.norm(arrival[row, on] - centres[row, on], axis=-1), radii[row, on], atol=ATOL
+        )
+        dep = on[:-1]
+        np.testing.assert_allclose(
+            np.linalg.norm(departure[row, dep] - centres[row, dep], axis=-1), radii[row, dep], atol=ATOL
+        )
+        for i, j in zip(on[:-1], on[1:], strict=True):  # each segment joins consecutive touched elements
+            u = arrival[row, j] - departure[row, i]
+            length = np.linalg.norm(u)
+            # a tendon segment between two circles has a length (touching circles aside, not drawn here)
+            assert length > 1e-6
+            u = u / length
+            for t, k in ((departure[row, i], i), (arrival[row, j], j)):
+                radius = t - centres[row, k]
+                # perpendicular to the radius at the point: tangent to the circle
+                assert abs(np.sum(u * radius)) < ATOL
+                # circle on the tendon's left for CCW, right for CW: cross(u, c - t) = sense * r
+                cross = u[0] * -radius[1] - u[1] * -radius[0]
+                assert cross == pytest.approx(senses[k] * radii[row, k], abs=ATOL)
 
 
 @FAST
@@ -117,7 +133,7 @@ def test_model_matches_the_plain_python_oracle(paper_reference, c):
 
 
 @settings(max_examples=25, deadline=None)
-@given(case())
+@given(case(wrapping=None))
 def test_toml_round_trip_gives_identical_results(tmp_path_factory, c):
     g, designs, q = c
     path = tmp_path_factory.mktemp("round-trip") / "gripper.toml"
@@ -125,7 +141,7 @@ def test_toml_round_trip_gives_identical_results(tmp_path_factory, c):
     back = read_gripper(path)
     assert back == g and back.sha256 == g.sha256
     a, b = evaluate(g, designs, q), evaluate(back, designs, q)
-    for name in ("fte", "wrap", "contact", "arrival", "departure"):
+    for name in ("fte", "wrap", "contact", "touched", "arrival", "departure"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)  # bit for bit
 
 
@@ -167,7 +183,7 @@ def moved_designs(g: Gripper, designs: np.ndarray, phi: float, dx: float, dy: fl
 
 
 @FAST
-@given(case(), st.floats(-math.pi, math.pi), st.floats(-100.0, 100.0), st.floats(-100.0, 100.0))
+@given(case(wrapping=None), st.floats(-math.pi, math.pi), st.floats(-100.0, 100.0), st.floats(-100.0, 100.0))
 def test_rigid_motion_of_the_base_changes_no_wrap(c, phi, dx, dy):
     g, designs, q = c
     base_joints = np.array([j.parent == g.base_frame for j in g.joints])
@@ -176,7 +192,9 @@ def test_rigid_motion_of_the_base_changes_no_wrap(c, phi, dx, dy):
     q2 = q + np.where(base_joints, senses * phi, 0.0)
     d2 = moved_designs(g, designs, phi, dx, dy)
     a, b = evaluate(g, designs, q), evaluate(g2, d2, q2)
-    assert a.valid.all() and b.valid.all()
+    assume(a.valid.all())  # under taut wrapping a route may have no fixed point (test_taut.py)
+    assert b.valid.all()
+    np.testing.assert_array_equal(a.touched, b.touched)
     assert np.max(angular_gap(a.wrap, b.wrap)) < ATOL
     np.testing.assert_allclose(a.contact, b.contact, rtol=0, atol=ATOL)
     np.testing.assert_allclose(a.fte, b.fte, rtol=ATOL, atol=0)

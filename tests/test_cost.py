@@ -1,4 +1,7 @@
-"""tendon_model.cost: Eq. 12 and the stroke-contact soft constraints (Sec. III-A)."""
+"""tendon_model.cost: Eq. 12 and the stroke-contact soft constraints (Sec. III-A).
+
+Under the paper's wrapping, the convention of the independent reference (conftest.py) and of the
+paper's numbers; tests/test_taut.py checks the cost under the default, taut wrapping."""
 
 import math
 
@@ -22,7 +25,14 @@ from tendon_model.evaluation import evaluate
 from tendon_model.gripper import stroke_grid
 
 Q = math.pi / 4
-G = paper_gripper("paper")
+G = paper_gripper("paper").replace(wrapping="paper")
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return G
+
+
 FAST = settings(max_examples=150, deadline=None)
 design_st = st.tuples(*(st.floats(lo, hi) for lo, hi in zip(G.lower, G.upper, strict=True))).map(np.array)
 # strictly inside the bounds: at a bound a pin can touch a pulley (test_touching_pin_on_bound_is_valid)

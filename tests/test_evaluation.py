@@ -1,7 +1,10 @@
-"""tendon_model.evaluation: path, wraps (Eq. 8), contact distances (Sec. III-A1), FTE.
+"""tendon_model.evaluation under the paper's wrapping: path, wraps (Eq. 8), contact distances
+(Sec. III-A1), FTE.
 
 Reference values: the paper (Sec. IV, Figs. 7-8 captions, Sec. V-2), model-notes.md,
-closed forms, and the independent scalar implementation in conftest.py.
+closed forms, and the independent scalar implementation in conftest.py. Every gripper here wraps
+every element always (``wrapping = "paper"``), the convention these references are stated in;
+tests/test_taut.py tests the default, lift-off-aware wrapping.
 """
 
 import dataclasses
@@ -12,7 +15,8 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from tendon_model import paper_gripper, stroke_grid
+from tendon_model import paper_gripper as shipped_gripper
+from tendon_model import stroke_grid
 from tendon_model.evaluation import (
     contact_distance,
     element_centres,
@@ -22,6 +26,22 @@ from tendon_model.evaluation import (
     wrap_angle,
 )
 from tendon_model.frames import rotate
+
+
+def paper_gripper(preset):
+    """A shipped paper preset in the paper's wrapping convention."""
+    return shipped_gripper(preset).replace(wrapping="paper")
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return paper_gripper("paper")
+
+
+@pytest.fixture(scope="module")
+def on_axis():
+    return paper_gripper("p1-on-axis")
+
 
 TWO_PI = 2 * math.pi
 Q = math.pi / 4

@@ -59,7 +59,9 @@ def test_whole_stroke_objectives_equal_the_full_grid(case):
     from tendon_model.cost import stroke_contacts
     from tendon_model.stroke import stroke_metrics
 
-    expected = 1 + len(stroke_contacts(g)) + stroke_metrics(g, x[:1], 7).n_configurations_evaluated
+    # (per design, on average: under taut wrapping a design the tendon leaves somewhere is
+    # evaluated over the full grid, so the count depends on the batch)
+    expected = 1 + len(stroke_contacts(g)) + stroke_metrics(g, x, 7).n_configurations_evaluated
     assert vals.n_configurations == expected
 
 
@@ -74,10 +76,16 @@ def test_linear_constraint_is_exact():
 def test_feasibility_and_violation():
     g = paper_gripper()
     spec = ProblemSpec(("fte",), (Constraint("contact_stroke"),))
-    vals = problem_values(g, np.stack([g.initial_design, g.design("paper-optimum")]), spec)
-    # model-notes.md: the initial design keeps contact (4.58 mm), the paper's optimum loses P1 by 2.05 mm
+    designs = np.stack([g.initial_design, g.design("paper-optimum")])
+    # model-notes.md (the paper's wrapping): the initial design keeps contact (4.58 mm), the paper's
+    # optimum loses P1 by 2.05 mm
+    vals = problem_values(g.replace(wrapping="paper"), designs, spec)
     assert vals.violation[0] == 0.0
     assert vals.violation[1] == pytest.approx(2.05, abs=0.005)
+    # taut wrapping: P1 left at theta1 = 0, its contact minus the straight tendon's clearance, which
+    # the brute-force oracle computes independently (tests/test_taut.py); still a violation
+    taut = problem_values(g, designs, spec)
+    assert taut.violation[0] == 0.0 and taut.violation[1] > 1.0
 
 
 @pytest.mark.parametrize(

@@ -43,6 +43,13 @@ design, and the random ones exclude them."""
 TWO_PI = 2 * math.pi
 
 
+@pytest.fixture(scope="module")
+def paper():
+    """The paper's finger, every element wrapped: the factorisation's own plan and numbers (under
+    taut wrapping the same metrics hold, tested below with ``wrapping`` parameters)."""
+    return paper_gripper("paper").replace(wrapping="paper")
+
+
 def full_grid(g: Gripper, designs, n: int):
     """The definition: evaluate over stroke_grid(g, n), then min / mean / max and validity."""
     designs = np.asarray(designs, dtype=float)
@@ -140,7 +147,10 @@ def test_three_phalanx_dependencies():
 
 
 def assert_sufficient(g: Gripper, designs, n: int):
-    """evaluate's wraps (and contacts) over the full grid vary along no joint outside their sets."""
+    """evaluate's wraps (and contacts) over the full grid vary along no joint outside their sets,
+    every element wrapped (the sets describe those terms; under taut wrapping stroke_metrics uses
+    them only where every element wrapped is the taut path, and the full grid elsewhere)."""
+    g = g.replace(wrapping="paper")
     deps = stroke_dependencies(g)
     grid = stroke_grid(g, n)
     ev = evaluate(g, designs[:, *([None] * g.n_joints), :], grid)
@@ -167,9 +177,10 @@ def test_paper_sets_are_sufficient():
 # --- the metrics equal the full grid -----------------------------------------------------------------
 
 
+@pytest.mark.parametrize("wrapping", ["paper", "taut"])
 @pytest.mark.parametrize("preset", ["paper", "p1-on-axis"])
-def test_paper_metrics_equal_the_full_grid(preset):
-    g = paper_gripper(preset)
+def test_paper_metrics_equal_the_full_grid(preset, wrapping):
+    g = paper_gripper(preset).replace(wrapping=wrapping)
     inside = g.initial_design.copy()
     inside[2:4] = 0.0  # RP1 at P1's centre: no tendon path anywhere
     named = [g.initial_design, g.design("paper-optimum"), inside]
@@ -180,7 +191,7 @@ def test_paper_metrics_equal_the_full_grid(preset):
     assert np.any(m.valid & (m.contact_min < 0))
     # model-notes: lowest / highest FTE over the stroke 0.614 / 0.657 for the initial design,
     # 0.760 / 0.820 for the optimum, which loses contact with P1 (-2.05 mm at theta1 = 0)
-    if preset == "paper":
+    if preset == "paper" and wrapping == "paper":
         np.testing.assert_allclose(m.fte_min[-3:-1], [0.614, 0.760], atol=5e-4)
         np.testing.assert_allclose(m.fte_max[-3:-1], [0.657, 0.820], atol=5e-4)
         assert m.contact_min_per_pulley[-2, 0] == pytest.approx(-2.05, abs=5e-3)
@@ -266,17 +277,23 @@ def test_a_factor_on_two_joints_falls_back_to_the_full_grid(paper):
     assert 0 < m.valid.sum() < len(designs)
 
 
-def test_a_factor_on_two_of_three_joints_is_evaluated_on_their_grid():
+@pytest.mark.parametrize("wrapping", ["paper", "taut"])
+def test_a_factor_on_two_of_three_joints_is_evaluated_on_their_grid(wrapping):
     """Three-phalanx with RP1 in frame C right after P1 (frame B): P1 depends on (mcp, pip), RP1 on
     pip; P2, now between two elements of C, is constant. Those factors share pip, so they are
-    combined over the mcp x pip grid; P3 on dip stays a factor of its own."""
-    g = with_element_frame(paper_gripper("three-phalanx"), "RP1", "C")
+    combined over the mcp x pip grid; P3 on dip stays a factor of its own. (Under taut wrapping,
+    designs the tendon leaves somewhere are evaluated over the full grid as well.)"""
+    g = with_element_frame(paper_gripper("three-phalanx").replace(wrapping=wrapping), "RP1", "C")
     deps = stroke_dependencies(g)
     assert deps == (frozenset(), {0, 1}, {1}, frozenset(), frozenset(), {2}, frozenset())
     assert sorted(group.joints for group in stroke_plan(g)) == [(), (0, 1), (1,), (2,)]
     designs = np.concatenate([around_the_bounds(g, 20, 8), [g.initial_design]])
     m, _ = assert_equal_to_full_grid(g, designs, 21)
-    assert m.n_configurations_evaluated == 1 + 441 + 21 + 21
+    factorised = 1 + 441 + 21 + 21
+    if wrapping == "paper":
+        assert m.n_configurations_evaluated == factorised
+    else:
+        assert factorised <= m.n_configurations_evaluated <= factorised + 21**3
     assert_equal_to_full_grid(g, around_the_bounds(g, 200, 9), 6)
 
 
@@ -298,7 +315,9 @@ clearance), so that some pins overlap their neighbours at some configurations: i
 
 @st.composite
 def random_case(draw):
-    g = Gripper.from_dict(draw(gripper_dicts(n_joints=draw(st.sampled_from([3, 2, 1])))), "random")
+    d = draw(gripper_dicts(n_joints=draw(st.sampled_from([3, 2, 1]))))
+    d["wrapping"] = draw(st.sampled_from(["taut", "paper"]))
+    g = Gripper.from_dict(d, "random")
     count = draw(st.integers(1, 4))
     designs = []
     for _ in range(count):
@@ -333,7 +352,10 @@ def test_random_grippers_metrics_equal_the_full_grid(case):
     plan = stroke_plan(g, n)
     event(f"{g.n_joints} joints, {'a saving' if len(plan) > 1 else 'one evaluation'}")
     event("some designs without a path" if not m.valid.all() else "every design has a path")
-    if len(plan) > 1:  # a saving: fewer configurations than the grid
+    event(f"{g.wrapping} wrapping")
+    if g.wrapping == "taut":  # the factorised plan, and the full grid for designs the tendon leaves
+        assert m.n_configurations_evaluated <= sum(n ** len(p.joints) for p in plan) + n**g.n_joints
+    elif len(plan) > 1:  # a saving: fewer configurations than the grid
         assert m.n_configurations_evaluated < n**g.n_joints
     else:
         assert m.n_configurations_evaluated == n ** len(plan[0].joints)

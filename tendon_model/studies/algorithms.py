@@ -642,7 +642,7 @@ def _run_task(task: Task) -> TaskResult:
         "options": json.dumps(task.options, sort_keys=True),
         "budget": int(task.budget),
         "n_evals": int(counter.n_evals),
-        "n_configurations": int(counter.n_configurations),
+        "n_configurations": int(round(counter.n_configurations)),
         **dict(zip(gripper.variable_names, map(float, best_x), strict=True)),
         **summary,
         "polished": n_evals_polish > 0,
