@@ -158,6 +158,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
         stroke_contact,
         valid,
         np.empty((1, plan.n_elements), dtype=bool),  # and which elements are touched
+        np.empty((1, 1)),  # no efficiency factors
     )
     return DesignObjectives(
         fte=out[0].reshape(shape),

@@ -528,6 +528,9 @@ def _taut_route(gripper: Gripper, designs, q, shape):
     return (cx, cy), k, touched, (nx_in, ny_in), nxt, g, converged
 
 
+_NO_FACTORS = np.empty((1, 1))
+"""The kernel's ``eta`` argument when the efficiency factors are not wanted."""
+
 _UNUSED = np.empty((0, 0))
 """The kernel's ``stroke_contact`` argument when it evaluates (it never writes it then)."""
 
@@ -558,6 +561,7 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
         _UNUSED,
         valid,
         touched,
+        _NO_FACTORS,
     )
     fte = out[0]
     return Evaluation(
@@ -569,6 +573,40 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
         names=plan.names,
         pulley_names=plan.pulley_names,
         _inputs=(gripper, designs, q),
+    )
+
+
+def _element_factors(gripper: Gripper, designs: np.ndarray, q: np.ndarray):
+    """Validated ``designs`` (B, n_variables) at every configuration of ``q`` (C, n_joints), by the
+    compiled kernel: ``(eta, contact, touched, valid)`` of shapes (B, C, n_elements),
+    (B, C, n_pulleys), (B, C, n_elements), (B, C); ``eta`` holds each element's efficiency factor
+    (their product is the FTE within rounding), NaN where there is no tendon path."""
+    plan = gripper_plan(gripper)
+    shape, size, bc = broadcast_table((len(designs), 1), (len(q),))
+    eta = np.empty((size, plan.n_elements))
+    wrap = np.empty((size, plan.n_elements))
+    contact = np.empty((size, plan.n_pulleys))
+    valid = np.empty(size, dtype=bool)
+    touched = np.empty((size, plan.n_elements), dtype=bool)
+    kernels().model_kernel(
+        plan.ints,
+        plan.floats,
+        as_rows(designs, plan.n_variables),
+        as_rows(q, plan.n_joints),
+        bc,
+        np.empty((1, size)),
+        wrap,
+        contact,
+        _UNUSED,
+        valid,
+        touched,
+        eta,
+    )
+    return (
+        eta.reshape(shape + (plan.n_elements,)),
+        contact.reshape(shape + (plan.n_pulleys,)),
+        touched.reshape(shape + (plan.n_elements,)),
+        valid.reshape(shape),
     )
 
 
@@ -747,16 +785,11 @@ class ElementTerms:
     efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
     element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
     out of an element is missing, its terms are NaN. These are the terms of the route with every
-    element wrapped; under taut wrapping, ``needed`` says per asked interior element whether the
-    tangent joining its two neighbours passes through it or on its wrong side (or does not
-    exist): where every interior element is needed at a configuration, every element wrapped is
-    the taut path there (:func:`tendon_model.kernels._taut_path` stops at once), and these are its
-    terms."""
+    element wrapped, whatever the gripper's wrapping."""
 
     wrap: dict[int, np.ndarray]
     efficiency: dict[int, np.ndarray]
     contact: dict[int, np.ndarray]
-    needed: dict[int, np.ndarray] = field(default_factory=dict)
 
 
 def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
@@ -787,15 +820,9 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
                 normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
         return normals[i]
 
-    wrap, efficiency, contact, needed = {}, {}, {}, {}
-    taut = gripper.wrapping == "taut"
+    wrap, efficiency, contact = {}, {}, {}
     for i in indices:
         e = elements[i]
-        if taut and i > 0:  # the tangent from i - 1 to i + 1, skipping i: its clearance (kernels._clearance)
-            (xa, ya), (xb, yb), (xi, yi) = centres[i - 1], centres[i + 1], centres[i]
-            nx, ny = tangent_normal(xb - xa, yb - ya, k[i + 1] - k[i - 1])
-            with np.errstate(invalid="ignore"):
-                needed[i] = ~(senses[i] * ((xi - xa) * nx + (yi - ya) * ny + k[i - 1] - k[i]) >= 0.0)
         w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
         if e.kind == "pulley":
             efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
@@ -803,4 +830,4 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
         else:
             efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
         wrap[i] = np.where(w >= TWO_PI, 0.0, w)
-    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact, needed=needed)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)

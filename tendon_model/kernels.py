@@ -186,7 +186,7 @@ def _taut_path(pi, ie, ne, work):
 
 
 @njit(**_OPTIONS)
-def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, valid, touched):
+def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, valid, touched, eta):
     """The model on every configuration of a broadcast, in one compiled loop.
 
     Parameters
@@ -211,6 +211,11 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     touched : ndarray of bool, shape (N, n_elements)
         Written with ``wrap``: which elements the tendon touches (every one under the paper's
         wrapping; under taut wrapping, :func:`_taut_path`).
+    eta : ndarray, shape (N, n_elements) or (1, 1)
+        With one row of ``out`` and shape (N, n_elements): each element's efficiency factor
+        (Eq. 9 for a pin, Eqs. 10-11 for a pulley; 1 untouched and for the attachment), whose
+        product is the FTE within rounding (:func:`tendon_model.stroke.stroke_metrics` combines
+        them). Shape (1, 1): not written.
 
     Notes
     -----
@@ -240,6 +245,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     n_conf = 1 + m if objectives else 1
     one_mu = pi[H_ONE_MU] != 0
     taut = pi[H_TAUT] != 0
+    factors = eta.shape[1] == ne and not objectives
     work = np.empty((W_ROWS, max(nj, ne, 1)))
     v = pf.copy()  # the plan's constants, with the current design's values written in
     counter = np.zeros(max(bc[0], 1), dtype=np.int64)
@@ -338,6 +344,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                         touched[row, i] = work[W_T, i] != 0.0
                         if not touched[row, i]:  # no wrap, efficiency 1; a pulley's contact: -clearance
                             wrap[row, i] = 0.0
+                            if factors:
+                                eta[row, i] = 1.0
                             if pi[b + E_KIND] == PULLEY:
                                 work[W_ETA, p] = 1.0
                                 contact[row, p] = -work[W_G, i]
@@ -363,6 +371,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                         radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
                         radicand = radicand if radicand > 0.0 else 0.0  # 1 + cos_t can round below 0
                         work[W_ETA, p] = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
+                        if factors:
+                            eta[row, i] = work[W_ETA, p]
                         contact[row, p] = _contact(
                             work[W_CX, i],
                             work[W_CY, i],
@@ -377,10 +387,16 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                         p += 1
                     elif one_mu:
                         pin_sum += w
+                        if factors:
+                            eta[row, i] = math.exp(-v[F_MU] * w)
                     else:
                         pin_sum += v[f + E_MU] * w
+                        if factors:
+                            eta[row, i] = math.exp(-v[f + E_MU] * w)
                 wrap[row, ne - 1] = 0.0  # the attachment
                 touched[row, ne - 1] = True
+                if factors:
+                    eta[row, ne - 1] = 1.0
                 # Eq. 9 for all pins, then each pulley's factor in route order, as the numpy path
                 fte = math.exp(-v[F_MU] * pin_sum) if one_mu else math.exp(-pin_sum)
                 for j in range(p):
@@ -391,6 +407,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     for i in range(ne):
                         wrap[row, i] = np.nan
                         touched[row, i] = False
+                        if factors:
+                            eta[row, i] = np.nan
                     for i in range(npul):
                         contact[row, i] = np.nan
             if conf == 0:

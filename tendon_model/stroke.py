@@ -17,11 +17,12 @@ shape ``designs.shape[:-1]`` (per pulley: ``+ (n_pulleys,)``).
 from __future__ import annotations
 
 import itertools
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import _element_terms, check_design_values
+from .evaluation import _element_factors, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .validation import as_designs, grid_points
 
@@ -60,9 +61,10 @@ def _fixed_frames(gripper: Gripper, index: int, targets: set[str]) -> tuple[str,
     return tuple(frames)
 
 
-def stroke_dependencies(gripper: Gripper) -> tuple[frozenset[int], ...]:
+def stroke_dependencies(gripper: Gripper, anchors=None) -> tuple[frozenset[int], ...]:
     """Per route element, the joints (indices into ``q``) its wrap, efficiency factor and, for a
-    pulley, contact distance depend on.
+    pulley, contact distance depend on, every element wrapped (or, with ``anchors``, under taut
+    wrapping where the tendon touches at least the anchors).
 
     The rule (model-notes.md, "Tendon route (topology)": an element's wrap depends only on the
     joints between the frames of that element and of its two neighbours on the route):
@@ -86,6 +88,13 @@ def stroke_dependencies(gripper: Gripper) -> tuple[frozenset[int], ...]:
       are in their frames, not which joints move them, so they change no set, except that a
       centre or joint origin moved by a design variable is not taken to be on an axis.
     * The last element is the attachment: no wrap and no factor, an empty set.
+    * With ``anchors`` (one bool per element, the ends True): elements the taut tendon touches
+      wherever it is evaluated. Then which of the elements between two consecutive anchors the
+      tendon touches, and their terms, depend only on the circles from the one anchor to the
+      other (the taut path between two touched elements is that segment's own problem), and an
+      anchor's terms on the circles from the anchor before it to the one after it: the same rule
+      on those circles gives the set (:func:`stroke_metrics`). Every element an anchor is the
+      rule above: each element's window is itself and its two neighbours.
 
     For the paper's finger this gives ``{}, {0}, {}, {}, {1}, {}``: the pins' wraps are constant
     over the stroke, P1's terms depend on theta1 only and P2's on theta2 only, as measured with
@@ -109,8 +118,14 @@ def stroke_dependencies(gripper: Gripper) -> tuple[frozenset[int], ...]:
     n = len(gripper.route.elements)
     fixed = [_fixed_frames(gripper, i, targets) for i in range(n)]
     out = []
+    on = [True] * n if anchors is None else [bool(t) for t in anchors]
     for i in range(n - 1):
-        options = [(gripper.base_frame,) if i == 0 else fixed[i - 1], fixed[i], fixed[i + 1]]
+        before = max((j for j in range(i) if on[j]), default=None)
+        after = min(j for j in range(i + 1, n) if on[j])
+        # the circles from the anchor before i (the base frame for the first element: the entry)
+        # to the anchor after it
+        window = range(0 if before is None else before, after + 1)
+        options = ([(gripper.base_frame,)] if before is None else []) + [fixed[j] for j in window]
         found = None
         for choice in itertools.product(*options):
             chains = [ancestors[f] for f in choice]
@@ -131,12 +146,13 @@ class StrokeGroup:
     elements: tuple[int, ...]
 
 
-def stroke_plan(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> tuple[StrokeGroup, ...]:
+def stroke_plan(gripper: Gripper, n: int = STROKE_GRID_POINTS, anchors=None) -> tuple[StrokeGroup, ...]:
     """How :func:`stroke_metrics` evaluates the ``n ** N`` grid: one group per distinct dependency
-    set of the elements that have a factor (every element but the attachment), or, where those
-    groups together would take as many configurations as the full grid or more (a route with no
-    saving), one group: every element over the full grid."""
-    deps = stroke_dependencies(gripper)
+    set of the elements that have a factor (every element but the attachment; with ``anchors``,
+    of :func:`stroke_dependencies` for those anchors), or, where those groups together would take
+    as many configurations as the full grid or more (a route with no saving), one group: every
+    element over the full grid."""
+    deps = stroke_dependencies(gripper, anchors)
     groups: dict[frozenset[int], list[int]] = {}
     for i, s in enumerate(deps[:-1]):
         groups.setdefault(s, []).append(i)
@@ -213,6 +229,124 @@ def _sub_grid(gripper: Gripper, joints: tuple[int, ...], n: int) -> np.ndarray:
     return q
 
 
+@dataclass(frozen=True)
+class _Layout:
+    """A plan (:func:`stroke_plan`) with its components (:func:`_components`), cached."""
+
+    plan: tuple[StrokeGroup, ...]
+    components: list
+
+
+_LAYOUTS: dict[tuple, tuple] = {}
+
+
+def _layout(gripper: Gripper, n: int, anchors: tuple[bool, ...]) -> _Layout:
+    """The cached :class:`_Layout` of ``stroke_plan(gripper, n, anchors)`` (all True: None)."""
+    key = (id(gripper), n, anchors)
+    found = _LAYOUTS.get(key)
+    if found is not None and found[0]() is gripper:
+        return found[1]
+    plan = stroke_plan(gripper, n, None if all(anchors) else anchors)
+    layout = _Layout(plan=plan, components=_components(plan))
+    if not any(k[0] == id(gripper) for k in _LAYOUTS):
+        weakref.finalize(gripper, _forget, id(gripper))
+    _LAYOUTS[key] = (weakref.ref(gripper), layout)
+    return layout
+
+
+def _forget(key: int) -> None:
+    for k in [k for k in _LAYOUTS if k[0] == key]:
+        _LAYOUTS.pop(k, None)
+
+
+class _SubGrids:
+    """The compiled model's element factors, pulley contacts, touched flags and validity for a
+    block of designs on the sub-grid of each set of joints asked for (:func:`_sub_grid`),
+    computed once per set and design: plans for different anchors share their sub-grids."""
+
+    def __init__(self, gripper: Gripper, designs: np.ndarray, n: int):
+        self.gripper, self.designs, self.n = gripper, designs, n
+        self.values: dict[tuple[int, ...], tuple] = {}
+        self.configurations = np.zeros(len(designs))  # per design, evaluated so far
+
+    def __call__(self, joints: tuple[int, ...], rows: np.ndarray):
+        found = self.values.get(joints)
+        if found is None:
+            q = _sub_grid(self.gripper, joints, self.n)
+            size = len(self.designs), len(q), len(self.gripper.route.elements)
+            found = (
+                np.empty(size),
+                np.empty(size[:2] + (len(self.gripper.route.pulley_indices),)),
+                np.empty(size, dtype=bool),
+                np.empty(size[:2], dtype=bool),
+                np.zeros(len(self.designs), dtype=bool),
+                q,
+            )
+            self.values[joints] = found
+        *arrays, done, q = found
+        missing = rows[~done[rows]]
+        if len(missing):
+            for target, value in zip(arrays, _element_factors(self.gripper, self.designs[missing], q), strict=True):
+                target[missing] = value
+            done[missing] = True
+            self.configurations[missing] += len(q)
+        return tuple(a[rows] for a in arrays)
+
+
+def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats, contact, valid):
+    """The metrics of the designs ``rows`` of a block from their factors on the plan for
+    ``anchors`` (:func:`_layout`; all True: every element, the paper's plan), by the compiled
+    kernel on the groups' sub-grids (``grids``); written into those rows of ``stats``,
+    ``contact``, ``valid`` for the designs whose tendon touches every anchor at every
+    configuration evaluated.
+
+    Why that is exact: with the anchors touched, the taut path between two consecutive anchors
+    depends on those circles only, so each element's terms, and the conditions that make its
+    being touched or not a fixed point, depend only on the joints of its set
+    (:func:`stroke_dependencies`). At any configuration of the full grid, the path made of each
+    element's state at the configuration of its group's sub-grid that agrees on those joints
+    (found there by the kernel, anchors touched) then meets every condition: a taut path, which
+    the kernel finds there too where the taut path is unique (tests/test_taut.py: brute force).
+    A configuration without a tendon path is one of the full grid's: such a design has none over
+    the stroke, and its row is written invalid.
+
+    Returns ``(exact, anchors_seen)``: per row whether it was written, and the elements its
+    tendon touched at every configuration evaluated (a tuple of bools; None without a path), for
+    the caller's next plan.
+    """
+    layout = _layout(gripper, n, anchors)
+    want = np.array(anchors)
+    b = len(rows)
+    ok = np.ones(b, dtype=bool)
+    always = np.ones((b, len(want)), dtype=bool)  # touched at every configuration evaluated
+    factors, group_contact = [], {}
+    for group in layout.plan:
+        eta, pulley_contact, seen, path = grids(group.joints, rows)
+        ok &= path.all(axis=1)
+        always &= seen.all(axis=1)
+        factors.append(eta[:, :, list(group.elements)].prod(axis=-1))
+        for p, i in enumerate(gripper.route.pulley_indices):
+            if i in group.elements:
+                group_contact[p] = pulley_contact[:, :, p].min(axis=-1)
+    seen_anchors = [tuple(bool(t) for t in always[k]) if ok[k] else None for k in range(b)]
+    write = ~ok | always[:, want].all(axis=-1)
+    low, mean, high = np.ones(b), np.ones(b), np.ones(b)
+    with np.errstate(invalid="ignore"):
+        for joints, members in layout.components:
+            product = np.ones((b,) + (n,) * len(joints))
+            for g in members:
+                axes = tuple(n if j in layout.plan[g].joints else 1 for j in joints)
+                product = product * factors[g].reshape((b,) + axes)
+            product = product.reshape(b, -1)
+            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
+    at = rows[write]
+    stats[:, at] = low[write], mean[write], high[write]
+    for p, values in group_contact.items():
+        contact[at, p] = values[write]
+    valid[at] = ok[write]
+    return write, seen_anchors
+
+
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
     """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
@@ -278,57 +412,38 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     check_design_values(gripper, designs)
     shape = designs.shape[:-1]
     flat = designs.reshape(-1, gripper.n_variables)
-    plan = stroke_plan(gripper, n)
-    components = _components(plan)
-    grids = [_sub_grid(gripper, group.joints, n) for group in plan]
-    pulleys = gripper.route.pulley_indices
-    largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
-    rows = max(1, BLOCK // largest)
     count = len(flat)
-    stats = np.empty((3, count))  # lowest, mean, highest FTE
-    contact = np.empty((count, len(pulleys)))
-    valid = np.empty(count, dtype=bool)
-    taut = gripper.wrapping == "taut"
-    every_wrapped = np.ones(count, dtype=bool)  # taut: every element wrapped is the taut path everywhere
-    for lo in range(0, count, rows):
-        block = flat[lo : lo + rows, None, :]
-        b = len(block)
-        factors, ok = [], np.ones(b, dtype=bool)
-        pulley_values = {}
-        for group, q in zip(plan, grids, strict=True):
-            terms = _element_terms(gripper, block, q, group.elements)
-            for needed in terms.needed.values():
-                every_wrapped[lo : lo + b] &= np.broadcast_to(needed, (b, len(q))).all(axis=-1)
-            factor = np.ones((b, len(q)))
-            for i in group.elements:
-                factor = factor * terms.efficiency[i]
-            # NaN where a tangent is missing: the tangent out of each element but the attachment
-            # enters that element's factor, so this is "a tendon path at every configuration"
-            ok &= np.isfinite(factor).all(axis=-1)
-            factors.append(factor)
-            for i in group.elements:
-                if i in terms.contact:
-                    pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
-        low, mean, high = np.ones(b), np.ones(b), np.ones(b)
-        for joints, members in components:
-            product = np.ones((b,) + (n,) * len(joints))
-            for g in members:
-                axes = tuple(n if j in plan[g].joints else 1 for j in joints)
-                product = product * factors[g].reshape((b,) + axes)
-            product = product.reshape(b, -1)
-            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
-        stats[:, lo : lo + b] = low, mean, high
-        for p, i in enumerate(pulleys):
-            contact[lo : lo + b, p] = pulley_values[i]
-        valid[lo : lo + b] = ok
-    evaluated = sum(len(q) for q in grids)
-    if taut:
-        # where the tendon leaves some element somewhere (or no path has every element wrapped),
-        # the factors above are not the taut path's: those designs over the full grid
-        left = np.flatnonzero(~(every_wrapped & valid))
-        if len(left):
-            evaluated += n**gripper.n_joints * len(left) / max(count, 1)
-            _full_grid(gripper, flat[left], n, stats, contact, valid, left)
+    n_elements, pulleys = len(gripper.route.elements), gripper.route.pulley_indices
+    stats = np.full((3, count), np.nan)  # lowest, mean, highest FTE
+    contact = np.full((count, len(pulleys)), -np.inf)
+    valid = np.zeros(count, dtype=bool)
+    evaluated = 0.0
+    every = (True,) * n_elements
+    full = n**gripper.n_joints
+    step = max(1, (64 * BLOCK) // full)  # designs per block: the sub-grids' values stay bounded
+    for lo in range(0, count, step):
+        rows = np.arange(lo, min(count, lo + step))
+        grids = _SubGrids(gripper, flat[rows], n)
+        local = np.arange(len(rows))
+        block_stats, block_contact = np.full((3, len(rows)), np.nan), np.full((len(rows), len(pulleys)), -np.inf)
+        block_valid = np.zeros(len(rows), dtype=bool)
+        out = (block_stats, block_contact, block_valid)
+        # every element touched: the paper's wrapping always, and the taut path where it leaves none
+        done, seen = _factorised(gripper, grids, n, every, local, *out)
+        if gripper.wrapping == "taut":
+            # the tendon leaves some element somewhere: the plan for the elements it touched at
+            # every configuration evaluated (anchors); where it then leaves an anchor, the full grid
+            for anchors in sorted({seen[k] for k in np.flatnonzero(~done) if seen[k] is not None}):
+                some = np.array([k for k in np.flatnonzero(~done) if seen[k] == anchors])
+                ok, _ = _factorised(gripper, grids, n, anchors, some, *out)
+                done[some[ok]] = True
+            left = np.flatnonzero(~done)
+            if len(left):
+                grids.configurations[left] += full
+                _full_grid(gripper, flat[rows[left]], n, *out, left)
+        stats[:, rows], contact[rows], valid[rows] = out
+        evaluated += grids.configurations.sum()
+    evaluated /= max(count, 1)
     stats[:, ~valid] = np.nan
     contact[~valid] = -np.inf
     if pulleys:
