@@ -94,19 +94,27 @@ def calibrate(preset: str = "paper") -> Calibration:
     Returns
     -------
     Calibration
-        Fitted parameters, model values, residuals (model - paper) and the fitted gripper.
+        Fitted parameters, model values, residuals (model - paper) and the fitted gripper (the
+        preset with the fitted values, its ``wrapping`` unchanged). The fit evaluates under
+        ``wrapping = "paper"``, the convention of the published numbers.
     """
     from scipy.optimize import least_squares  # here: `import tendon_model` should not pay for scipy
 
     if preset not in CALIBRATION_SETUP:
         raise ValueError(f"`preset` must be one of {sorted(CALIBRATION_SETUP)}; got {preset!r}")
     base = paper_gripper(preset)
+    # Fitted under the paper's wrapping convention: the targets are the paper's numbers, computed
+    # with every element wrapped. At theta1 = theta2 = pi/4 the fitted designs touch every element,
+    # so taut wrapping is the same path there and would give the same fit; but on the way to the
+    # fit, least squares tries other parameters at which the taut tendon might leave an element,
+    # and that is no part of the paper's model. The fitted gripper keeps the preset's wrapping.
+    paper_convention = base.replace(wrapping="paper")
     names, start, fitted = CALIBRATION_SETUP[preset]
     designs = np.stack([base.design(name) for name in fitted])
     targets = np.array([PUBLISHED_FTE[name] for name in fitted])
 
     def residual(x):
-        gripper = with_calibrated(base, dict(zip(names, x, strict=True)))
+        gripper = with_calibrated(paper_convention, dict(zip(names, x, strict=True)))
         return evaluate(gripper, designs, gripper.design_q).fte - targets
 
     fit = least_squares(residual, np.array(start), xtol=1e-15, ftol=1e-15, gtol=1e-15)

@@ -402,12 +402,16 @@ def gripper_argument(spec: str, option: str = "--gripper") -> Gripper:
 
 
 def _paper_preset(spec: str, command: str) -> str:
-    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it)."""
+    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it but
+    perhaps for its ``wrapping``: both commands use the paper's convention, and the reproduction
+    shows the taut values beside it, whatever the file says)."""
+    from .reproduction import is_paper_finger
+
     if spec in CALIBRATION_SETUP:
         return spec
     gripper = gripper_argument(spec)
     for name in CALIBRATION_SETUP:
-        if gripper == paper_gripper(name):
+        if is_paper_finger(gripper, name):
             return name
     raise _error(
         f"--gripper {spec!r}: tendon {command} applies to the paper's presets only "

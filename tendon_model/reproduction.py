@@ -6,6 +6,11 @@ writes it. Claims whose paper value was used to calibrate a preset are marked
 
 This is the paper's reproduction, so it names the paper's parts (RP2, P1, P2) and joints
 (theta1, theta2): it applies to the paper presets only (:data:`PAPER_PRESETS`).
+
+Two wrapping conventions (:data:`tendon_model.gripper.WRAPPINGS`): the ``model`` column and
+every verdict are the paper's convention (``wrapping = "paper"``: every element always wrapped),
+which is how the paper's numbers were computed and gives the release's numbers exactly; the
+``taut`` column is the same claim under the default, lift-off-aware ``wrapping = "taut"``.
 """
 
 from __future__ import annotations
@@ -25,6 +30,9 @@ __all__ = [
     "FIGURE_TOLERANCE",
     "PAPER_PRESETS",
     "check_paper_gripper",
+    "is_paper_finger",
+    "TAUT_HEADER",
+    "WRAPPING_HEADING",
 ]
 
 PAPER_PRESETS = ("paper", "p1-on-axis")
@@ -38,10 +46,19 @@ FIGURE_TOLERANCE = 0.01
 captions: agreement within 0.01."""
 
 
+def is_paper_finger(gripper: Gripper, name: str) -> bool:
+    """Whether ``gripper`` is the paper preset ``name``, unchanged but for its ``wrapping``: the
+    wrapping convention is how the finger is modelled, not which finger it is (the reproduction
+    evaluates both conventions whatever the gripper holds)."""
+    reference = paper_gripper(name)
+    return gripper.replace(wrapping=reference.wrapping) == reference
+
+
 def check_paper_gripper(gripper: Gripper) -> None:
-    """ValueError unless ``gripper`` is one of the paper presets, unchanged (the reproduction
-    compares the paper's numbers with the paper's finger, and nothing else)."""
-    if gripper.name not in PAPER_PRESETS or gripper != paper_gripper(gripper.name):
+    """ValueError unless ``gripper`` is one of the paper presets, unchanged but perhaps for its
+    ``wrapping`` (the reproduction compares the paper's numbers with the paper's finger, and
+    nothing else)."""
+    if gripper.name not in PAPER_PRESETS or not is_paper_finger(gripper, gripper.name):
         raise ValueError(
             f"the reproduction applies to the paper's presets only ({', '.join(PAPER_PRESETS)}): it compares the "
             f"paper's published numbers with its finger; got gripper {gripper.name!r}"
@@ -95,12 +112,59 @@ def _fmt(value) -> str:
 
 
 def _claims_for(gripper: Gripper) -> list[dict]:
+    """The claims under the paper's wrapping (``model``, verdicts), each with its value under
+    taut wrapping beside it (``taut``, ``taut_value``, and ``taut_note``: which elements the taut
+    tendon leaves over the stroke, on each design's contact claim)."""
     check_paper_gripper(gripper)
+    rows, _ = _claims_under(gripper.replace(wrapping="paper"))
+    taut_rows, left = _claims_under(gripper.replace(wrapping="taut"))
+    out = []
+    for row, taut in zip(rows, taut_rows, strict=True):
+        if row["claim"] != taut["claim"]:  # both lists come from one function: a bug if they differ
+            raise AssertionError(f"claims out of step: {row['claim']!r} != {taut['claim']!r}")
+        design = next((k for k, name in _LABEL.items() if row["claim"].startswith(f"the {name} keeps contact")), None)
+        note = left[design] if design else ""
+        # column order: each value beside its paper-convention twin
+        out.append(
+            {k: row[k] for k in ("preset", "claim", "source", "paper", "model")}
+            | {"taut": taut["model"]}
+            | {k: row[k] for k in ("paper_value", "model_value")}
+            | {"taut_value": taut["model_value"]}
+            | {k: row[k] for k in ("difference", "tolerance", "unit", "verdict", "note")}
+            | {"taut_note": note}
+        )
+    return out
+
+
+_LABEL = {"initial_design": "initial design", "paper_optimum": "optimised design"}
+
+
+def _left(at_design, over_stroke) -> str:
+    """Which elements the tendon does not touch at the design configuration and over the
+    stroke grid (:class:`~tendon_model.evaluation.Evaluation` of each), as text."""
+
+    def untouched(result):
+        counts = (~result.touched & result.valid[..., None]).reshape(-1, len(result.names)).sum(axis=0)
+        return [(name, int(c)) for name, c in zip(result.names, counts, strict=True) if c]
+
+    here = untouched(at_design)
+    text = "not touched at pi/4: " + ", ".join(n for n, _ in here) if here else "every element touched at pi/4"
+    left = untouched(over_stroke)
+    size = over_stroke.fte.size
+    if left:
+        grid = f"the stroke grid ({size} configurations)"
+        return f"{text}; over {grid}: " + ", ".join(f"{n} not touched at {c}" for n, c in left)
+    return f"{text} and at every configuration of the stroke grid"
+
+
+def _claims_under(gripper: Gripper) -> tuple[list[dict], dict[str, str]]:
+    """The claims' rows for ``gripper`` as its ``wrapping`` has it, and per design which elements
+    the tendon leaves over the stroke grid (text)."""
     preset = gripper.name
     fitted = {key for key, name in _DESIGNS.items() if name in CALIBRATION_SETUP.get(preset, ((), (), ()))[2]}
     designs = {key: gripper.design(name) for key, name in _DESIGNS.items()}
     published = {key: PUBLISHED_FTE[name] for key, name in _DESIGNS.items()}
-    label = {"initial_design": "initial design", "paper_optimum": "optimised design"}
+    label = _LABEL
     at_design = {k: float(evaluate(gripper, d, gripper.design_q).fte) for k, d in designs.items()}
     rows = []
     for key in designs:
@@ -134,6 +198,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
 
     q = stroke_grid(gripper, STROKE_GRID_POINTS)  # (21, 21, 2): axis 0 theta1, axis 1 theta2
     t1, t2 = q[..., 0], q[..., 1]
+    left = {}
     extremes = {
         # design: (figure, lowest (caption), highest (caption), highest (text), text's lowest location)
         "initial_design": ("Fig. 7", 0.61, 0.66, 0.65),
@@ -141,6 +206,7 @@ def _claims_for(gripper: Gripper) -> list[dict]:
     }
     for key, (fig, low, high_caption, high_text) in extremes.items():
         result = evaluate(gripper, designs[key], q)
+        left[key] = _left(evaluate(gripper, designs[key], gripper.design_q), result)
         fte = result.fte
         i_low, i_high = np.unravel_index(np.nanargmin(fte), fte.shape), np.unravel_index(np.nanargmax(fte), fte.shape)
         where_low = configuration_name(t1[i_low], t2[i_low], gripper)
@@ -235,14 +301,17 @@ def _claims_for(gripper: Gripper) -> list[dict]:
     for row in rows:
         if not row["unit"] and row["claim"].startswith(("FTE", "lowest", "highest")):
             row["unit"] = "-"
-    return rows
+    return rows, left
 
 
 def reproduction_table(presets=PAPER_PRESETS) -> pd.DataFrame:
     """One row per published claim and preset (paper presets only: :data:`PAPER_PRESETS`).
 
-    Columns: preset, claim, source, paper, model (as text), paper_value, model_value,
-    difference (model - paper), tolerance, unit, verdict (agrees / disagrees / fitted / n/a), note.
+    Columns: preset, claim, source, paper, model (as text, under ``wrapping = "paper"``), taut
+    (the same under the default ``wrapping = "taut"``), paper_value, model_value, taut_value,
+    difference (model - paper), tolerance, unit, verdict (agrees / disagrees / fitted / n/a: the
+    ``model`` column's), note, taut_note (on each design's contact claim: the elements the taut
+    tendon leaves over the stroke grid).
     """
     rows = []
     for preset in presets:
@@ -252,8 +321,9 @@ def reproduction_table(presets=PAPER_PRESETS) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _markdown_table(frame: pd.DataFrame, columns: list[str]) -> str:
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+def _markdown_table(frame: pd.DataFrame, columns: list[str], headers=None) -> str:
+    headers = headers or {}
+    lines = ["| " + " | ".join(headers.get(c, c) for c in columns) + " |", "|" + "---|" * len(columns)]
     for _, row in frame.iterrows():
         cells = []
         for c in columns:
@@ -265,8 +335,52 @@ def _markdown_table(frame: pd.DataFrame, columns: list[str]) -> str:
     return "\n".join(lines)
 
 
+TAUT_HEADER = "model (taut)"
+"""The markdown report's header of the ``taut`` column."""
+
+WRAPPING_HEADING = "## Two wrapping conventions"
+"""The heading of the report's section on the ``taut`` column."""
+
+
+def _wrapping_section(table: pd.DataFrame) -> list[str]:
+    out = [
+        WRAPPING_HEADING,
+        "",
+        'The `model` column and every verdict use `wrapping = "paper"`, the paper\'s convention: every '
+        "element of the route is always wrapped, its wrap in [0, 2 pi) (Eq. 8). That is how the published "
+        "numbers were computed, and it gives the release's numbers exactly. "
+        f'`{TAUT_HEADER}` is the same claim under the default `wrapping = "taut"`: an element the taut '
+        "tendon does not press against is not touched (wrap 0, efficiency 1, its neighbours joined by one "
+        "tangent), where the paper's convention counts a wrap near 2 pi on it. "
+        "Where a design touches every element (listed below), the two "
+        "conventions are the same path: its FTE there, and the calibration fitted to it, do not change. "
+        "Over the stroke they differ where a design leaves an element; a pulley the tendon leaves has a "
+        "negative contact distance under both (under `taut` it is minus the distance by which the straight "
+        "tendon misses the pulley).",
+        "",
+    ]
+    for preset, part in table.groupby("preset", sort=False):
+        for _, row in part[part["taut_note"] != ""].iterrows():
+            design = row["claim"].removeprefix("the ").partition(" keeps contact")[0]
+            out.append(f"- Preset `{preset}`, {design}, `taut`: {row['taut_note']}.")
+        differ = part[part["model"] != part["taut"]]
+        if len(differ):
+            for _, row in differ.iterrows():
+                published = "" if row["paper"] == "n/a" else f" (the paper: {row['paper']})"
+                out.append(
+                    f"- Preset `{preset}`, {row['claim']}: {row['model']} under `paper`, {row['taut']} under "
+                    f"`taut`{published}."
+                )
+        else:
+            out.append(f"- Preset `{preset}`: every claim the same under both.")
+    out.append("")
+    return out
+
+
 def reproduction_markdown(table: pd.DataFrame, calibrations=()) -> str:
-    """The reproduction report as markdown: one table per preset, the discrepancy spelt out."""
+    """The reproduction report as markdown: one table per preset, the discrepancy spelt out, and
+    each claim's value under taut wrapping beside the paper-convention one (column
+    :data:`TAUT_HEADER`, section :data:`WRAPPING_HEADING`)."""
     out = [
         "# Reproduction of the paper's published numbers",
         "",
@@ -283,12 +397,12 @@ def reproduction_markdown(table: pd.DataFrame, calibrations=()) -> str:
         res = ", ".join(f"{report_name.get(k, k)}: {format_residual(v)}" for k, v in cal.residuals.items())
         out.append(f"- Preset `{cal.preset}`: {params} (least squares; residuals {res}).")
     out.append("")
+    out += _wrapping_section(table)
     for preset, part in table.groupby("preset", sort=False):
         n_dis = int((part["verdict"] == "disagrees").sum())
         out += [f"## Preset `{preset}`", "", f"{len(part)} claims, {n_dis} disagree.", ""]
-        out.append(
-            _markdown_table(part, ["claim", "source", "paper", "model", "difference", "tolerance", "verdict", "note"])
-        )
+        columns = ["claim", "source", "paper", "model", "taut", "difference", "tolerance", "verdict", "note"]
+        out.append(_markdown_table(part, columns, {"taut": TAUT_HEADER}))
         out.append("")
     cal = table[(table["preset"] == "paper") & table["claim"].str.contains("optimised design keeps contact")]
     alt = table[(table["preset"] == "p1-on-axis") & table["claim"].str.startswith("FTE of the optimised")]

@@ -1,13 +1,22 @@
 """The reproduction table: every claim present, verdicts computed from values, not asserted."""
 
+import re
+from pathlib import Path
+
 import numpy as np
+import pandas as pd
 import pytest
 from text_numbers import assert_same_text
 
 from tendon_model import paper_gripper
 from tendon_model.calibration import RESIDUAL_FLOOR, calibrate, format_residual
+from tendon_model.evaluation import evaluate
+from tendon_model.gripper import STROKE_GRID_POINTS, WRAPPINGS, stroke_grid
 from tendon_model.reproduction import (
+    FIGURE_TOLERANCE,
     PAPER_PRESETS,
+    TAUT_HEADER,
+    WRAPPING_HEADING,
     check_paper_gripper,
     configuration_name,
     reproduction_markdown,
@@ -131,7 +140,135 @@ def test_report_is_the_releases(table):
     from pathlib import Path
 
     stored = (Path(__file__).parent / "data" / "release_reproduction.md").read_text(encoding="utf-8")
-    assert_same_text(reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS]), stored)
+    report = reproduction_markdown(table, [calibrate(p) for p in PAPER_PRESETS])
+    # the release's report is the paper-convention part: the report less its taut column and
+    # the section on it (both added with taut wrapping)
+    assert_same_text(_without_taut(report), stored)
+
+
+_CELL = re.compile(r"(?<!\\)\|")  # a cell boundary: a pipe not escaped as \|
+
+
+def _without_taut(report: str) -> str:
+    """``report`` without the section :data:`WRAPPING_HEADING` and without the column
+    :data:`TAUT_HEADER` of each table (every other word and number as they are)."""
+    lines, column, skipping = [], None, False
+    for line in report.split("\n"):
+        if line.startswith("## "):
+            skipping = line == WRAPPING_HEADING
+        if skipping:
+            continue
+        if not line.startswith("|"):
+            column = None
+        else:
+            cells = _CELL.split(line)
+            if column is None:  # a table's header
+                column = [c.strip() for c in cells].index(TAUT_HEADER)
+            line = "|".join(cells[:column] + cells[column + 1 :])
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def test_without_taut_strips_only_the_taut_column_and_section():
+    """The helper the release comparison relies on removes that column and that section, and
+    nothing else (escaped pipes inside a cell stay)."""
+    text = f"intro\n\n{WRAPPING_HEADING}\n\ngone\n\n## Next\n\n"
+    text += f"| a | {TAUT_HEADER} | b |\n|---|---|---|\n| x\\|y | 1 | 2 |\n"
+    assert _without_taut(text) == "intro\n\n## Next\n\n| a | b |\n|---|---|\n| x\\|y | 2 |\n"
+
+
+def test_report_with_other_paper_numbers_is_not_the_releases(table):
+    """The release comparison can fail: one model value changed by more than a unit of its
+    last printed digit is caught, though the taut column is stripped."""
+    changed = table.copy()
+    row = changed.index[changed["claim"].str.startswith("highest FTE of the optimised")][0]
+    changed.loc[row, "model"] = changed.loc[row, "taut"]  # the taut value in the paper column
+    stored = (Path(__file__).parent / "data" / "release_reproduction.md").read_text(encoding="utf-8")
+    with pytest.raises(AssertionError):
+        assert_same_text(_without_taut(reproduction_markdown(changed, [calibrate(p) for p in PAPER_PRESETS])), stored)
+
+
+def _row(table, preset, start):
+    return table[(table["preset"] == preset) & table["claim"].str.startswith(start)].iloc[0]
+
+
+def test_model_column_is_the_paper_convention(table):
+    """The model column and its verdicts are computed with wrapping = "paper", whatever the
+    preset's default: the highest FTE of the paper's optimum over the stroke is the paper
+    convention's (model-notes: 0.820)."""
+    g = paper_gripper("paper").replace(wrapping="paper")
+    fte = evaluate(g, g.design("paper-optimum"), stroke_grid(g, STROKE_GRID_POINTS)).fte
+    row = _row(table, "paper", "highest FTE of the optimised design over the stroke")
+    assert row["model_value"] == pytest.approx(np.nanmax(fte), abs=1e-12)
+    assert row["model_value"] == pytest.approx(0.820, abs=5e-4)  # model-notes' table: 0.820
+
+
+@pytest.mark.parametrize("preset", PAPER_PRESETS)
+def test_taut_column_holds_the_default_grippers_values(table, preset):
+    """Each claim's taut value is the shipped (default, taut-wrapping) gripper's, computed here
+    independently of the reproduction's code."""
+    g = paper_gripper(preset)
+    assert g.wrapping == "taut"  # the default the column shows
+    q = stroke_grid(g, STROKE_GRID_POINTS)
+    for design, name in (("initial", "initial design"), ("paper-optimum", "optimised design")):
+        at = float(evaluate(g, g.design(design), g.design_q).fte)
+        stroke = evaluate(g, g.design(design), q)
+        expected = {
+            f"FTE of the {name} at theta1": at,
+            f"lowest FTE of the {name} over the stroke": np.nanmin(stroke.fte),
+            f"highest FTE of the {name} over the stroke": np.nanmax(stroke.fte),
+        }
+        for start, value in expected.items():
+            row = _row(table, preset, start)
+            assert row["taut_value"] == pytest.approx(value, abs=1e-12), start
+            assert row["taut"] == f"{value:.4f}"
+        contact = _row(table, preset, f"smallest contact distance of the {name}")
+        assert contact["taut"].startswith(f"{np.nanmin(stroke.contact):.3f} mm")
+
+
+def test_taut_values_where_the_paper_optimum_leaves_p1(table):
+    """Under taut wrapping the paper's optimum leaves P1 near the folded end: its highest FTE over
+    the stroke is higher than the paper convention's, nearer the Fig. 8 caption's 0.83, and its
+    contact with P1 at theta1 = 0 is negative under both (under taut: minus the distance by which
+    the straight tendon misses P1)."""
+    high = _row(table, "paper", "highest FTE of the optimised design over the stroke")
+    assert high["taut_value"] > high["model_value"] + 0.01
+    assert abs(high["taut_value"] - 0.83) <= FIGURE_TOLERANCE  # Fig. 8 caption: 0.83
+    g = paper_gripper("paper")
+    q = stroke_grid(g, STROKE_GRID_POINTS)[0]  # theta1 = 0
+    for wrapping in WRAPPINGS:
+        r = evaluate(g.replace(wrapping=wrapping), g.design("paper-optimum"), q)
+        assert (r.contact[..., r.pulley_names.index("P1")] < 0).all(), wrapping
+    r = evaluate(g, g.design("paper-optimum"), q)
+    assert not r.touched[..., r.names.index("P1")].any()  # taut: P1 not touched at theta1 = 0
+    # at pi/4 both designs touch every element: the same FTE under both (and so the same calibration)
+    for design in ("initial", "paper-optimum"):
+        assert evaluate(g, g.design(design), g.design_q).touched.all()
+        row = _row(table, "paper", "FTE of the " + ("initial" if design == "initial" else "optimised"))
+        assert row["taut"] == row["model"]
+
+
+def test_report_shows_the_taut_column_and_says_why(table):
+    md = reproduction_markdown(table)
+    assert f"| claim | source | paper | model | {TAUT_HEADER} | difference |" in md
+    high = _row(table, "paper", "highest FTE of the optimised design over the stroke")
+    assert f"| {high['model']} | {high['taut']} |" in md
+    section = md.partition(WRAPPING_HEADING)[2].partition("\n## ")[0]
+    assert 'wrapping = "paper"' in section and 'wrapping = "taut"' in section
+    assert "P1 not touched at" in section  # the paper optimum leaves P1 somewhere over the stroke
+    assert f"{high['model']} under `paper`, {high['taut']} under `taut`" in section
+
+
+def test_a_paper_file_with_paper_wrapping_is_the_papers_finger(table):
+    """The wrapping convention is how the finger is modelled, not which finger: a paper preset
+    with wrapping = "paper" is accepted, and its claims are the preset's (both conventions are
+    computed whatever the gripper holds)."""
+    from tendon_model.reproduction import _claims_for
+
+    g = paper_gripper("p1-on-axis").replace(wrapping="paper")
+    check_paper_gripper(g)
+    one = pd.DataFrame(_claims_for(g))
+    assert one.equals(table[table["preset"] == "p1-on-axis"].reset_index(drop=True))
 
 
 # Another machine, simulated: OpenBLAS's kernels of an older CPU and numpy's SIMD dispatch cut
