@@ -101,7 +101,31 @@ def test_defaults_of_optional_keys(tmp_path):
     )
 
 
+@pytest.mark.parametrize("wrapping", ["taut", "paper"])
+def test_wrapping_round_trips(tmp_path, wrapping):
+    """The top-level key ``wrapping`` is written and read back (a file without it is "taut")."""
+    g = paper_gripper().replace(wrapping=wrapping)
+    path = write_gripper(g, tmp_path / "finger.toml")
+    assert f'wrapping = "{wrapping}"' in path.read_text(encoding="utf-8")
+    back = read_gripper(path)
+    assert back.wrapping == wrapping and back == g
+    assert paper_gripper().replace(wrapping="paper") != paper_gripper()  # the key is part of the gripper
+
+
+def test_a_file_without_wrapping_is_taut(tmp_path):
+    data = {k: v for k, v in copy.deepcopy(PAPER).items() if k != "wrapping"}
+    assert read_gripper(write(tmp_path, data)).wrapping == "taut"
+
+
 # --- bad input --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("value", ["sideways", "Paper", 1, True])
+def test_an_unknown_wrapping(tmp_path, value):
+    def edit(d):
+        d["wrapping"] = value
+
+    assert problems(tmp_path, edit) == [f"wrapping must be one of 'taut', 'paper'; got {value!r}"]
 
 
 def test_unknown_keys(tmp_path):
@@ -113,7 +137,7 @@ def test_unknown_keys(tmp_path):
 
     assert problems(tmp_path, edit) == [
         "colour is not a known key; expected one of base_frame, base_outline, cost, description, design_q, designs, "
-        "joints, name, route, variables",
+        "joints, name, route, variables, wrapping",
         "joints[1].length is not a known key; expected one of frame, name, outline, parent, range, sense, x, y",
         "route.elements[1].mu is not a parameter of a pulley; expected x, y, radius, journal_radius, mu_bushing",
         "variables[0].step is not a known key; expected one of initial, lower, name, targets, upper",

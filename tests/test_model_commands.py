@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+import tomli_w
 
 from tendon_model import evaluate, paper_gripper, write_gripper
 from tendon_model.cli import main
@@ -65,14 +66,28 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
     path = tmp_path / "designs.csv"
     designs.to_csv(path, index=False)
     out_file = tmp_path / "grid.csv"
-    code, _, _ = run(capsys, "evaluate", "--design", str(path), "--grid", "3", "--output", str(out_file))
-    assert code == 0
-    table = pd.read_csv(out_file)
-    assert len(table) == 2 * 9
-    row = table[(table["label"] == "b") & np.isclose(table["theta1"], 0) & np.isclose(table["theta2"], 0)]
-    # model-notes.md: the paper's optimum loses contact with P1 at theta1 = 0 (about -2.05 mm)
+    # the same finger under the paper's wrapping convention, as a gripper file says it
+    paper_wrapping = write_gripper(g.replace(wrapping="paper"), tmp_path / "paper-wrapping.toml")
+    rows = {}
+    for gripper in ("paper", str(paper_wrapping)):
+        args = ("evaluate", "--gripper", gripper, "--design", str(path), "--grid", "3", "--output", str(out_file))
+        code, _, _ = run(capsys, *args)
+        assert code == 0
+        table = pd.read_csv(out_file)
+        assert len(table) == 2 * 9
+        rows[gripper] = table[(table["label"] == "b") & np.isclose(table["theta1"], 0) & np.isclose(table["theta2"], 0)]
+    # model-notes.md: under the paper's convention the paper's optimum loses contact with P1 at
+    # theta1 = 0 (about -2.05 mm)
+    row = rows[str(paper_wrapping)]
     assert row["contact_P1"].item() == pytest.approx(-2.05, abs=0.01)
     assert not row["in_contact"].item()
+    # the default (taut) leaves P1 there: still out of contact, the contact distance minus the
+    # distance by which the straight tendon misses P1, as the model gives it
+    row = rows["paper"]
+    taut = evaluate(g, OPTIMUM, (0.0, 0.0))
+    assert not taut.touched[taut.names.index("P1")]
+    assert row["contact_P1"].item() == pytest.approx(float(taut.contact[taut.pulley_names.index("P1")]), abs=1e-9)
+    assert row["contact_P1"].item() < 0 and not row["in_contact"].item()
 
 
 @pytest.mark.parametrize(
@@ -198,6 +213,15 @@ ROW = "-10.99,-10,4.75,16.5,5.97,25.27,-5.61,9.01"
 def write_lines(path, lines):
     path.write_text("".join(line + "\n" for line in lines))
     return path
+
+
+def test_a_gripper_file_with_an_unknown_wrapping_is_refused(capsys, tmp_path):
+    """House rules: one line naming the file and the key, exit 2, before anything runs."""
+    data = paper_gripper().to_dict() | {"wrapping": "sideways"}
+    path = tmp_path / "bad.toml"
+    path.write_text(tomli_w.dumps(data), encoding="utf-8")
+    err = one_line_error(capsys, "evaluate", "--gripper", str(path))
+    assert str(path) in err and "wrapping" in err and "'sideways'" in err
 
 
 def one_line_error(capsys, *args):

@@ -80,12 +80,28 @@ def test_each_pulley_wrap_grows_as_its_joint_flexes():
 
 
 def test_every_design_in_the_bounds_has_a_tendon_path():
-    """The file: consecutive elements share a rigid body and the bounds keep pins clear of pulleys."""
+    """The file: consecutive elements share a rigid body and the bounds keep pins clear of
+    pulleys, so every tangent between consecutive elements exists: a tendon path with every
+    element wrapped, i.e. under ``wrapping = "paper"``, for every design and configuration.
+
+    That argument says nothing of the tangents the default taut wrapping draws past an element
+    it leaves, nor of whether some set of touched elements agrees with the route's wrap senses.
+    Where the taut model has no path, the brute-force oracle confirms that no set does (no fixed
+    point: the tendon would have to pass some element on the wrong side); the file says so."""
+    from oracle import taut_fixed_points
+
     rng = np.random.default_rng(3)
     corners = np.array(np.meshgrid(*zip(G.lower, G.upper, strict=True), indexing="ij")).reshape(G.n_variables, -1).T
     designs = np.concatenate([corners, rng.uniform(G.lower, G.upper, size=(2000, G.n_variables))])
-    ev = evaluate(G, designs[:, None, :], stroke_grid(G, 3).reshape(-1, 3))
-    assert ev.valid.all()
+    q = stroke_grid(G, 3).reshape(-1, 3)
+    assert evaluate(G.replace(wrapping="paper"), designs[:, None, :], q).valid.all()
+    ev = evaluate(G, designs[:, None, :], q)
+    assert G.wrapping == "taut"
+    none = np.argwhere(~ev.valid)
+    for d, k in none:
+        assert taut_fixed_points(G, designs[d], q[k]) == [], (designs[d], q[k])
+    # the file: only at full PIP flexion
+    np.testing.assert_array_equal(q[none[:, 1], 1], G.joints[1].upper)
 
 
 def test_matches_the_oracle_over_the_stroke(paper_reference):

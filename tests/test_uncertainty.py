@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from oracle import scalar_evaluate
+from oracle import scalar_evaluate, taut_fixed_points
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_metrics
 from tendon_model.cost import _design_objectives_numpy
@@ -40,9 +40,25 @@ def spec():
     )
 
 
-def test_samples_change_exactly_the_named_parameters():
-    g = paper_gripper()
+def _reference_fte(gripper, design, q):
+    """The oracle's FTE under ``gripper.wrapping``: the scalar oracle with every element wrapped
+    ("paper"), or the brute-force taut path, which must be unique ("taut")."""
+    if gripper.wrapping == "paper":
+        return scalar_evaluate(gripper, design, q).fte
+    paths = taut_fixed_points(gripper, design, q)
+    assert len(paths) == 1, paths
+    return paths[0].fte
+
+
+@pytest.mark.parametrize("wrapping", ["taut", "paper"])
+def test_samples_change_exactly_the_named_parameters(wrapping):
+    """A general property of the extended gripper, under either convention: its FTE is the
+    reference's with the named parameters changed. (The paper's optimum has RP2 at its lift-off
+    edge, model-notes: moving x_RP1 by the tolerance leaves RP2 in some samples, so the two
+    conventions give different numbers there, and each is compared with its own oracle.)"""
+    g = paper_gripper().replace(wrapping=wrapping)
     ug = uncertain_gripper(g, spec())
+    assert ug.gripper.wrapping == wrapping
     designs = np.stack([g.initial_design, g.design("paper-optimum")])
     samples = sobol_samples(spec(), 8, seed=3)[:5]
     ext = ug.designs(designs, samples)
@@ -54,7 +70,7 @@ def test_samples_change_exactly_the_named_parameters():
             values = {f"RP{i}.mu": row[0] for i in range(4)}
             values |= {"P1.mu_bushing": row[1], "P2.journal_radius": row[2], "theta1.y": row[3]}
             ref = g.with_values(values)
-            expected = scalar_evaluate(ref, moved, np.array(ref.design_q)).fte
+            expected = _reference_fte(ref, moved, np.array(ref.design_q))
             assert abs(fte[d, s] - expected) <= TOLERANCE
             # and the other parameters stay the gripper's own
             assert ug.gripper.with_design(ext[d, s]).value("P2.mu_bushing") == g.value("P2.mu_bushing")
