@@ -129,7 +129,14 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     >>> o.fte.round(4), o.valid
     (array([0.6314, 0.7906]), array([ True,  True]))
     >>> stroke_contact_names(g)[0], round(float(o.stroke_contact[1, 0]), 2)   # the optimum loses P1
-    ('P1 at theta1=lower', -2.05)
+    ('P1 at theta1=lower', -1.31)
+
+    Under the default taut wrapping P1 is not touched there, and its contact distance is minus the
+    distance by which the straight tendon misses it; the paper's convention gives model-notes' value:
+
+    >>> p = g.replace(wrapping="paper")
+    >>> round(float(tm.design_objectives(p, g.design("paper-optimum")).stroke_contact[0]), 2)
+    -2.05
     """
     plan = gripper_plan(gripper)
     designs = as_designs(designs, plan.n_variables)

@@ -32,11 +32,13 @@ def test_segments_join_the_model_tangent_points(ax, gripper, which, q):
     design = gripper.design(which)
     drawing = draw_routing(ax, gripper, design, q)
     ev = evaluate(gripper, design, q)
-    n = len(ev.names)
-    assert len(drawing.segments) == n - 1
-    for i, seg in enumerate(drawing.segments):
-        np.testing.assert_allclose(seg[0], ev.departure[i], atol=1e-9)
-        np.testing.assert_allclose(seg[1], ev.arrival[i + 1], atol=1e-9)
+    # between consecutive touched elements (taut wrapping skips an untouched one: the paper's
+    # optimum leaves P1 at theta1 = 0)
+    on = [int(i) for i in np.flatnonzero(ev.touched)]
+    assert drawing.joins == list(zip(on[:-1], on[1:], strict=True))
+    for (a, b), seg in zip(drawing.joins, drawing.segments, strict=True):
+        np.testing.assert_allclose(seg[0], ev.departure[a], atol=1e-9)
+        np.testing.assert_allclose(seg[1], ev.arrival[b], atol=1e-9)
     # The drawn lines carry the same coordinates as the returned segments.
     lines = drawing.artists["tendon"] + drawing.artists["lost"]
     ends = [np.column_stack(line.get_data()) for line in lines]
@@ -71,9 +73,9 @@ def test_segments_are_tangent(ax, gripper):
     drawing = draw_routing(ax, gripper, gripper.initial_design, gripper.design_q)
     ev = drawing.evaluation
     elements = gripper.route.elements
-    for i, seg in enumerate(drawing.segments):
+    for (a, b), seg in zip(drawing.joins, drawing.segments, strict=True):
         direction = seg[1] - seg[0]
-        for k, point in ((i, seg[0]), (i + 1, seg[1])):
+        for k, point in ((a, seg[0]), (b, seg[1])):
             if elements[k].radius > 0:
                 radial = point - ev.centres[k]
                 assert abs(np.dot(radial, direction)) < 1e-6 * np.linalg.norm(direction) * elements[k].radius
@@ -88,6 +90,23 @@ def test_lost_contact_is_marked(ax, gripper):
     assert any("contact lost" in t for t in texts)
     kept = draw_routing(ax, gripper, gripper.initial_design, (0.0, np.pi / 2))
     assert kept.lost_contact == () and not kept.artists["lost"]
+
+
+def test_an_untouched_pin_is_drawn_hollow_and_named(ax, gripper):
+    """The paper's optimum has RP2 at its lift-off edge (model-notes); 0.05 mm further out in x the
+    taut tendon runs from RP1 straight to P2: RP2 is drawn hollow and grey, without an arc,
+    labelled "RP2 not touched", in no segment."""
+    design = gripper.design("paper-optimum").copy()
+    design[gripper.variable_names.index("x_RP2")] += 0.05
+    names = gripper.route.names
+    rp1, rp2, p2 = (names.index(n) for n in ("RP1", "RP2", "P2"))
+    drawing = draw_routing(ax, gripper, design, gripper.design_q)
+    assert drawing.untouched == ("RP2",) and drawing.lost_contact == ()
+    assert (rp1, p2) in drawing.joins and not any(rp2 in join for join in drawing.joins)
+    assert "RP2" not in drawing.arcs
+    assert drawing.artists["circles"][rp2].get_facecolor()[3] == 0.0  # hollow
+    texts = [t.get_text() for t in drawing.artists["labels"] if hasattr(t, "get_text")]
+    assert "RP2 not touched" in texts
 
 
 def test_outlines_follow_the_frames(gripper):

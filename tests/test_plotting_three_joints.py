@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from matplotlib.colors import to_rgb
 
 from tendon_model import Gripper, evaluate, paper_gripper
 from tendon_model.plotting import routing, surfaces
@@ -113,21 +114,55 @@ def test_tendon_segments_join_tangent_points(ax, gripper, q):
     drawing = routing.draw_routing(ax, gripper, design, q)
     ev = evaluate(gripper, design, q)
     elements = gripper.route.elements
-    assert bool(ev.valid) and len(drawing.segments) == len(elements) - 1
+    assert bool(ev.valid)
+    # the tangents join consecutive touched elements: under the default taut wrapping an element
+    # the tendon does not touch has no tangent points (NaN) and is skipped (at q2, RP3)
+    on = [int(i) for i in np.flatnonzero(ev.touched)]
+    assert drawing.joins == list(zip(on[:-1], on[1:], strict=True))
+    assert len(drawing.segments) == len(on) - 1
     centres = [c.center for c in drawing.artists["circles"]]
-    for i, seg in enumerate(drawing.segments):
-        np.testing.assert_allclose(seg, [ev.departure[i], ev.arrival[i + 1]], atol=1e-9)
+    for (a, b), seg in zip(drawing.joins, drawing.segments, strict=True):
+        np.testing.assert_allclose(seg, [ev.departure[a], ev.arrival[b]], atol=1e-9)
         direction = (seg[1] - seg[0]) / np.linalg.norm(seg[1] - seg[0])
-        for k, point in ((i, seg[0]), (i + 1, seg[1])):
+        for k, point in ((a, seg[0]), (b, seg[1])):
             radial = point - np.asarray(centres[k])
             # on the circle, and the segment is perpendicular to the radius there: a tangent
             assert np.linalg.norm(radial) == pytest.approx(elements[k].radius, abs=1e-9)
             assert abs(np.dot(radial, direction)) < 1e-9 * max(elements[k].radius, 1.0)
-    # segments and arcs chain into one tendon: arc i ends where segment i starts
-    for i, element in enumerate(elements[:-1]):
-        if element.name in drawing.arcs:
-            np.testing.assert_allclose(drawing.arcs[element.name][-1], drawing.segments[i][0], atol=1e-9)
-            np.testing.assert_allclose(drawing.arcs[element.name][0], ev.arrival[i], atol=1e-9)
+    # segments and arcs chain into one tendon: the arc on a ends where the segment from a starts
+    for (a, _), seg in zip(drawing.joins, drawing.segments, strict=True):
+        if elements[a].name in drawing.arcs:
+            np.testing.assert_allclose(drawing.arcs[elements[a].name][-1], seg[0], atol=1e-9)
+            np.testing.assert_allclose(drawing.arcs[elements[a].name][0], ev.arrival[a], atol=1e-9)
+    # an untouched element: named, no arc, no tangent points
+    untouched = [i for i in range(len(elements)) if not ev.touched[i]]
+    assert drawing.untouched == tuple(elements[i].name for i in untouched)
+    for i in untouched:
+        assert elements[i].name not in drawing.arcs and np.isnan(ev.arrival[i]).all()
+
+
+def test_an_untouched_pulley_is_drawn_hollow_and_named(ax, gripper):
+    """Every joint at its upper end, the taut tendon leaves P3 (between RP3 and RP4): P3 is drawn
+    hollow and grey without an arc, its warning names it "not touched", and the tangent runs
+    from RP3 straight to RP4, in the warning colour (it runs past a lost pulley). Under the
+    paper's convention the same configuration wraps every element."""
+    q = (math.pi / 2,) * 3
+    names = gripper.route.names
+    rp3, p3, rp4 = (names.index(n) for n in ("RP3", "P3", "RP4"))
+    drawing = routing.draw_routing(ax, gripper, gripper.initial_design, q)
+    assert drawing.untouched == ("P3",) and drawing.lost_contact == ("P3",)
+    assert (rp3, rp4) in drawing.joins and not any(p3 in join for join in drawing.joins)
+    assert "P3" not in drawing.arcs
+    circle = drawing.artists["circles"][p3]
+    assert circle.get_facecolor()[3] == 0.0  # hollow
+    assert circle.get_edgecolor()[:3] == pytest.approx(to_rgb(routing.UNTOUCHED_COLOURS["edge"]))
+    texts = [t.get_text() for t in drawing.artists["labels"] if hasattr(t, "get_text")]
+    assert any(t.startswith("P3: contact lost") and t.endswith("not touched)") for t in texts)
+    skip = drawing.segments[drawing.joins.index((rp3, rp4))]
+    lost = [np.column_stack(line.get_data()) for line in drawing.artists["lost"]]
+    assert any(len(e) == 2 and np.allclose(e, skip) for e in lost)
+    paper = routing.draw_routing(ax, gripper.replace(wrapping="paper"), gripper.initial_design, q)
+    assert paper.untouched == () and paper.joins == [(i, i + 1) for i in range(len(names) - 1)]
 
 
 def test_lost_contact_on_the_third_pulley_is_marked(ax, gripper):

@@ -8,11 +8,15 @@ route element is drawn by its kind: pulleys as large blue circles, pins as small
 radii, joint origins) written into the gripper first.
 
 The tendon is the model's own path (:func:`tendon_model.evaluate`): a straight tangent from
-each element's departure point to the next one's arrival point, and an arc on each element
-from its arrival to its departure point, swept in the element's wrap sense
-(counter-clockwise for CCW, clockwise for CW). A pulley whose contact distance is negative
-has lost the tendon: its arc is drawn the short way back (the model's wrap minus 2 pi, a
-negative wrap) and both of its tangents in the warning colour, labelled "contact lost".
+each touched element's departure point to the next touched one's arrival point, and an arc on
+each touched element from its arrival to its departure point, swept in the element's wrap sense
+(counter-clockwise for CCW, clockwise for CW). Under the gripper's default taut wrapping an
+element the tendon does not press against is not touched (``Evaluation.touched``): it has no
+tangent points and no arc, is drawn hollow and grey, labelled "not touched", and the tangent
+joins its touched neighbours. A pulley whose contact distance is negative has lost the tendon:
+it and its tangents are drawn in the warning colour, labelled "contact lost"; under the paper's
+convention (``wrapping = "paper"``: every element wrapped) its arc is drawn the short way back
+(the model's wrap minus 2 pi, a negative wrap).
 
 The figure's rows are three configurations that exist for any finger: every joint at the
 lower end of its range, the design configuration (``gripper.design_q``), every joint at the
@@ -47,6 +51,8 @@ TENDON_COLOUR = "#111111"
 LINK_COLOURS = {"face": "#e8e8e8", "edge": "#555555"}
 PULLEY_COLOURS = {"face": "#cfe0f3", "edge": "#2f4f6f"}
 PIN_COLOURS = {"face": "#f3e3c3", "edge": "#7a5a1a"}
+UNTOUCHED_COLOURS = {"face": "none", "edge": "#9a9a9a"}
+"""An element the taut tendon does not touch: hollow, grey, dashed edge."""
 TWO_PI = 2 * np.pi
 
 
@@ -82,11 +88,17 @@ class RoutingDrawing:
         The link polygons drawn, keyed by frame (the base frame, then each joint's), in the
         base frame (mm).
     segments : list of ndarray (2, 2)
-        Straight tangents in route order, ``[departure[i], arrival[i + 1]]`` (base frame, mm).
+        Straight tangents in route order, between consecutive touched elements ``a < b``:
+        ``[departure[a], arrival[b]]`` (base frame, mm).
+    joins : list of (int, int)
+        The element indices ``(a, b)`` each segment joins (``b = a + 1`` unless the elements
+        between are not touched).
     arcs : dict of str to ndarray (n, 2)
         The arc drawn on each wrapped element, from its arrival to its departure point.
     lost_contact : tuple of str
         Pulleys whose contact distance is negative.
+    untouched : tuple of str
+        Elements the tendon does not touch (taut wrapping), drawn hollow without an arc.
     artists : dict of str to list
         Matplotlib artists by role (``"tendon"``, ``"lost"``, ``"links"``, ``"circles"``, ``"labels"``).
     """
@@ -95,8 +107,10 @@ class RoutingDrawing:
     q: np.ndarray = field(default_factory=lambda: np.zeros(0))
     outlines: dict[str, np.ndarray] = field(default_factory=dict)
     segments: list[np.ndarray] = field(default_factory=list)
+    joins: list[tuple[int, int]] = field(default_factory=list)
     arcs: dict[str, np.ndarray] = field(default_factory=dict)
     lost_contact: tuple[str, ...] = ()
+    untouched: tuple[str, ...] = ()
     artists: dict[str, list] = field(default_factory=dict)
 
 
@@ -215,11 +229,22 @@ def draw_routing(
         drawing.artists["links"].append(patch)
 
     centres = element_centres(gripper, design, q)
-    for element, centre in zip(elements, centres, strict=True):
+    # Evaluation.touched is False everywhere without a tendon path: nothing to call untouched then
+    touched = np.asarray(ev.touched, dtype=bool) | (not bool(ev.valid))
+    drawing.untouched = tuple(e.name for e, on in zip(elements, touched, strict=True) if not on)
+    for element, centre, on in zip(elements, centres, touched, strict=True):
         colours = PULLEY_COLOURS if element.kind == "pulley" else PIN_COLOURS
+        if not on:
+            colours = UNTOUCHED_COLOURS
         if element.radius > 0:
             artist = Circle(
-                centre, element.radius, facecolor=colours["face"], edgecolor=colours["edge"], lw=0.8, zorder=2
+                centre,
+                element.radius,
+                facecolor=colours["face"],
+                edgecolor=colours["edge"],
+                lw=0.8,
+                ls="-" if on else (0, (3, 2)),
+                zorder=2,
             )
             ax.add_patch(artist)
         else:
@@ -257,15 +282,19 @@ def draw_routing(
     drawing.artists["tendon"].append(line)
 
     n = len(elements)
+    on = [i for i in range(n) if touched[i]]
+    after = dict(zip(on[:-1], on[1:], strict=True))  # the next touched element after each touched one
+    # Under the paper's convention a lost pulley's wrap is just below 2 pi: the tendon really runs
+    # the short way back (wrap - 2 pi) off the pulley. Under taut wrapping the wrap is the path's.
+    short_way_back = gripper.wrapping == "paper"
     n_lost_labels = 0
     for i, element in enumerate(elements):
         centre, radius = centres[i], element.radius
         wrap = float(ev.wrap[i])
         is_lost = i in lost
-        if i < n - 1:
-            # Arc on element i: arrival -> departure in the element's sense. A lost pulley's wrap is
-            # just below 2 pi; the tendon really runs the short way back (wrap - 2 pi) off the pulley.
-            sweep = element.sense * (wrap - TWO_PI if is_lost else wrap)
+        if i < n - 1 and touched[i]:
+            # Arc on element i: arrival -> departure in the element's sense.
+            sweep = element.sense * (wrap - TWO_PI if is_lost and short_way_back else wrap)
             if radius > 0 and abs(sweep) > 1e-9:
                 pts = _arc(centre, radius, ev.arrival[i], sweep)
                 drawing.arcs[element.name] = pts
@@ -278,9 +307,12 @@ def draw_routing(
                     zorder=5,
                 )
                 drawing.artists["lost" if is_lost else "tendon"].append(line)
-            seg = np.array([ev.departure[i], ev.arrival[i + 1]])
+            b = after[i]
+            seg = np.array([ev.departure[i], ev.arrival[b]])
             drawing.segments.append(seg)
-            seg_lost = is_lost or (i + 1) in lost
+            drawing.joins.append((i, b))
+            # lost at either end, or running past a lost pulley it does not touch
+            seg_lost = any(j in lost for j in range(i, b + 1))
             (line,) = ax.plot(
                 seg[:, 0], seg[:, 1], color=WARNING_COLOUR if seg_lost else TENDON_COLOUR, lw=1.6, zorder=4
             )
@@ -298,10 +330,12 @@ def draw_routing(
         if element.kind == "pin" and pulleys:
             nearest = min((centres[j] for j in pulleys), key=lambda p: np.hypot(*(p - centre)))
             away = _unit(away + _unit(centre - nearest))
-        shown = wrap - TWO_PI if is_lost else wrap
+        shown = wrap - TWO_PI if is_lost and short_way_back else wrap
         text = element.name
         if i == n - 1:
             text += " (end)"
+        elif not touched[i]:
+            text += " not touched"
         elif label_wraps and not is_lost:
             text += f" {shown:.2f}" + (" rad" if element.kind == "pulley" else "")
         if not is_lost:  # a lost pulley's name goes with its warning below
@@ -320,9 +354,10 @@ def draw_routing(
             )
         if is_lost:
             k = pulleys.index(i)
+            wrap_text = f"wrap {shown:.2f} rad" if touched[i] else "not touched"
             drawing.artists["labels"].append(
                 ax.annotate(
-                    f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\nwrap {shown:.2f} rad)",
+                    f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\n{wrap_text})",
                     xy=centre + np.array([radius, 0.0]),
                     # In the lower-right corner, stacked if several pulleys lost the tendon.
                     xytext=(0.97, 0.03 + 0.2 * n_lost_labels),
@@ -431,13 +466,14 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         Line2D([], [], color=WARNING_COLOUR, lw=2.0, ls=(0, (2, 1)), label="contact lost (D < 0)"),
         Line2D([], [], marker="o", ls="", mfc=pulley["face"], mec=pulley["edge"], ms=9, label="pulley (wrap in rad)"),
         Line2D([], [], marker="o", ls="", mfc=pin["face"], mec=pin["edge"], ms=5, label="routing pin (wrap in rad)"),
+        Line2D([], [], marker="o", ls="", mfc="none", mec=UNTOUCHED_COLOURS["edge"], ms=7, label="not touched (taut)"),
         Line2D([], [], color="#c44e52", lw=1, label="frame x axis"),
         Line2D([], [], color="#55a868", lw=1, label="frame y axis"),
     ]
-    fig.legend(handles=handles, loc="outside lower center", ncols=6, frameon=False)
+    fig.legend(handles=handles, loc="outside lower center", ncols=4, frameon=False)
     fig.suptitle(
         f"Tendon routing of gripper '{gripper.name}' drawn to scale (base frame {gripper.base_frame}, mm; "
-        f"one scale per row) at {nrows} joint configurations"
+        f"one scale per row) at {nrows} joint configurations\nwrapping '{gripper.wrapping}'"
     )
     files = save_figure(fig, Path(path_stem))
     return files, drawings
