@@ -594,8 +594,9 @@ def register(sub) -> None:
         "reproduce",
         help="every number the paper publishes, next to the model's: results/reproduction.{md,parquet}",
         description="Write reproduction.md and reproduction.parquet: one row per published claim and preset, "
-        "with the paper's value, the model's, the difference and a verdict. For the paper's presets only "
-        "(both by default).",
+        "with the paper's value, the model's under the paper's wrapping convention (wrapping = \"paper\"), "
+        "the difference and a verdict, and the model's under the default taut wrapping beside it. For the "
+        "paper's presets only (both by default).",
     )
     p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
     p.add_argument(

@@ -163,6 +163,19 @@ def test_calibrate_all_and_other_grippers(capsys, tmp_path):
     assert "paper's presets only" in err
 
 
+def test_a_paper_file_with_paper_wrapping_is_a_paper_preset(capsys, tmp_path):
+    """The wrapping convention is how the finger is modelled, not which finger: calibrate and
+    reproduce take the paper's file with wrapping = "paper" as that preset (both evaluate the
+    paper's convention, and the reproduction shows the taut values beside it, whatever the file)."""
+    path = write_gripper(paper_gripper("p1-on-axis").replace(wrapping="paper"), tmp_path / "paper-wrapping.toml")
+    code, out, _ = run(capsys, "calibrate", "--gripper", str(path))
+    assert code == 0 and "preset 'p1-on-axis'" in out
+    code, _, _ = run(capsys, "reproduce", "--results", str(tmp_path), "--gripper", str(path))
+    assert code == 0
+    table = pd.read_parquet(tmp_path / "reproduction.parquet")
+    assert set(table["preset"]) == {"p1-on-axis"} and {"taut", "taut_value"} <= set(table.columns)
+
+
 def test_reproduce_is_for_the_paper_presets(capsys, tmp_path):
     err = one_line_error(capsys, "reproduce", "--results", str(tmp_path), "--gripper", "grippers/three-phalanx.toml")
     assert "paper's presets only" in err
