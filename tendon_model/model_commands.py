@@ -402,12 +402,16 @@ def gripper_argument(spec: str, option: str = "--gripper") -> Gripper:
 
 
 def _paper_preset(spec: str, command: str) -> str:
-    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it)."""
+    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it but
+    perhaps for its ``wrapping``: both commands use the paper's convention, and the reproduction
+    shows the taut values beside it, whatever the file says)."""
+    from .reproduction import is_paper_finger
+
     if spec in CALIBRATION_SETUP:
         return spec
     gripper = gripper_argument(spec)
     for name in CALIBRATION_SETUP:
-        if gripper == paper_gripper(name):
+        if is_paper_finger(gripper, name):
             return name
     raise _error(
         f"--gripper {spec!r}: tendon {command} applies to the paper's presets only "
@@ -590,8 +594,9 @@ def register(sub) -> None:
         "reproduce",
         help="every number the paper publishes, next to the model's: results/reproduction.{md,parquet}",
         description="Write reproduction.md and reproduction.parquet: one row per published claim and preset, "
-        "with the paper's value, the model's, the difference and a verdict. For the paper's presets only "
-        "(both by default).",
+        "with the paper's value, the model's under the paper's wrapping convention (wrapping = \"paper\"), "
+        "the difference and a verdict, and the model's under the default taut wrapping beside it. For the "
+        "paper's presets only (both by default).",
     )
     p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
     p.add_argument(
