@@ -405,15 +405,15 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     >>> m.fte_min.round(3), m.fte_max.round(3)
     (array([0.614, 0.76 ]), array([0.657, 0.837]))
     >>> m.contact_min.round(2), m.n_configurations_evaluated, m.n_grid   # the optimum loses P1
-    (array([ 4.58, -1.31]), 263.5, 441)
+    (array([ 4.58, -1.31]), 43.0, 441)
 
-    Under the default taut wrapping the optimum leaves P1 near theta1 = 0, so it is evaluated on
-    the full grid (43 + 441 configurations, 263.5 on average over the two designs). The paper's
+    Under the default taut wrapping the optimum leaves P1 near theta1 = 0: its plan is that of
+    the elements the tendon touches everywhere, on the same 43 configurations. The paper's
     convention gives model-notes' numbers (0.614/0.657 and 0.760/0.820; P1's contact -2.05 mm):
 
     >>> p = tm.stroke_metrics(g.replace(wrapping="paper"), designs)
     >>> p.fte_max.round(3), p.contact_min.round(2), p.n_configurations_evaluated
-    (array([0.657, 0.82 ]), array([ 4.58, -2.05]), 43)
+    (array([0.657, 0.82 ]), array([ 4.58, -2.05]), 43.0)
     """
     check_gripper(gripper)
     n = grid_points(n, gripper.n_joints)
@@ -452,7 +452,7 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
                 _full_grid(gripper, flat[rows[left]], n, *out, left)
         stats[:, rows], contact[rows], valid[rows] = out
         evaluated += grids.configurations.sum()
-    evaluated /= max(count, 1)
+    evaluated = float(evaluated / max(count, 1))
     stats[:, ~valid] = np.nan
     contact[~valid] = -np.inf
     if pulleys:
