@@ -12,7 +12,14 @@
    process, end to end; with ``--baseline COMMIT``, the same study file of that commit run by that
    commit's code (``git archive``, same interpreter and packages) and by today's, in this run.
 
-Usage: ``python benchmarks/bench_studies.py [--seeds 10] [--reps 1] [--baseline 336eadf]``.
+4. **Whole stroke** (issue 16). ``stroke_metrics`` throughput (designs per second, 21 x 21 grid)
+   at population-sized batches of designs near the shipped optima and uniform in the bounds, and
+   ``tendon study run studies/stroke.toml --jobs 2``, today's code against the commit
+   ``--stroke-baseline`` (default 1524a2a, the last before lift-off-aware wrapping), in this run.
+   Target: the whole-stroke study at least 1.5x faster than the baseline's.
+
+Usage: ``python benchmarks/bench_studies.py [--seeds 10] [--reps 1] [--baseline 336eadf]
+[--stroke-baseline 1524a2a]``.
 """
 
 from __future__ import annotations
@@ -123,12 +130,81 @@ def run_cli(study: Path, jobs: int, code: Path | None = None) -> float:
         return time.perf_counter() - start
 
 
+STROKE_SCRIPT = """
+import sys, time, numpy as np, tendon_model as tm
+g = tm.paper_gripper()
+rng = np.random.default_rng(16)
+best = np.array([-11.0, -10.0, 5.006582, 9.0, 7.957953, 37.105488, -8.491563, 9.931431])
+for label, X in (("near the optimum", best + rng.normal(0, 0.05, (400, 8))),
+                 ("uniform in the bounds", rng.uniform(g.lower, g.upper, (400, 8)))):
+    for batch in (40, 400):
+        Y = X[:batch]
+        tm.stroke_metrics(g, Y)
+        t, k = time.perf_counter(), 0
+        while time.perf_counter() - t < 1.0:
+            tm.stroke_metrics(g, Y)
+            k += 1
+        print(label, batch, k * batch / (time.perf_counter() - t))
+"""
+
+
+def stroke_throughput(code: Path | None = None) -> dict:
+    """Designs per second of ``stroke_metrics`` (``code``'s package if given), per (label, batch)."""
+    env = dict(os.environ)
+    if code is not None:
+        env["PYTHONPATH"] = str(code)
+    out = subprocess.run(
+        [sys.executable, "-c", STROKE_SCRIPT],
+        capture_output=True,
+        text=True,
+        check=True,
+        env=env,
+        cwd=str(code or ROOT),
+    ).stdout
+    rows = {}
+    for line in out.splitlines():
+        *label, batch, rate = line.split()
+        rows[(" ".join(label), int(batch))] = float(rate)
+    return rows
+
+
+def checkout(commit: str, into: Path) -> Path:
+    into.mkdir()
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit], capture_output=True, check=True)
+    subprocess.run(["tar", "-x", "-C", str(into)], input=archive.stdout, check=True)
+    return into
+
+
+def whole_stroke(baseline: str, reps: int) -> None:
+    print(f"4. whole stroke, one core per process: today's code against {baseline}'s, in this run")
+    with tempfile.TemporaryDirectory() as tmp:
+        old = checkout(baseline, Path(tmp) / "baseline")
+        base, now = stroke_throughput(old), stroke_throughput()
+        for key in now:
+            print(
+                f"   stroke_metrics, {key[0]:22s} batch {key[1]:4d}: {now[key]:9.0f} designs/s today, "
+                f"{base[key]:9.0f} at {baseline}  ->  {now[key] / base[key]:.2f}x"
+            )
+        study = ROOT / "studies" / "stroke.toml"
+        then = statistics.median(run_cli(old / "studies" / "stroke.toml", 2, code=old) for _ in range(reps))
+        today = statistics.median(run_cli(study, 2) for _ in range(reps))
+        print(f"   tendon study run studies/stroke.toml --jobs 2: {then:7.2f} s at {baseline}, {today:7.2f} s today")
+        print(f"   ->  {then / today:.2f}x faster (target: 1.5x)")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=10, help="seeds of all.toml in the race (default 10)")
     parser.add_argument("--reps", type=int, default=1, help="repetitions of the whole-study timing (default 1)")
     parser.add_argument("--baseline", default="", help="a commit whose all.toml and code to time beside today's")
+    parser.add_argument(
+        "--stroke-baseline", default="1524a2a", help="a commit whose whole-stroke speed to measure beside today's"
+    )
+    parser.add_argument("--only-stroke", action="store_true", help="only section 4")
     args = parser.parse_args(argv)
+    if args.only_stroke:
+        whole_stroke(args.stroke_baseline, args.reps)
+        return 0
 
     print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
     print(f"   {'method':48s} {'FTE>=0.748+contact':>18s} {'median FTE':>10s} {'wall/run':>9s} {'vs scipy':>8s}")
@@ -171,6 +247,8 @@ def main(argv=None) -> int:
             n_runs = len(re.findall(r"^\[\[run\]\]", study.read_text(), flags=re.M))
             print(f"   {args.baseline}'s all.toml ({n_runs} algorithms), {args.baseline}'s code: {base:7.2f} s")
             print(f"   {args.baseline}'s all.toml, today's code: {today:7.2f} s  ->  {base / today:.2f}x faster")
+    if args.stroke_baseline:
+        whole_stroke(args.stroke_baseline, args.reps)
     return 0
 
 
