@@ -259,6 +259,28 @@ def _forget(key: int) -> None:
         _LAYOUTS.pop(k, None)
 
 
+_GRIDS: dict[tuple, tuple] = {}
+
+
+def _cached_sub_grid(gripper: Gripper, joints: tuple[int, ...], n: int) -> np.ndarray:
+    """:func:`_sub_grid`, cached per gripper (read-only)."""
+    key = (id(gripper), n, joints)
+    found = _GRIDS.get(key)
+    if found is not None and found[0]() is gripper:
+        return found[1]
+    q = _sub_grid(gripper, joints, n)
+    q.setflags(write=False)
+    if not any(k[0] == id(gripper) for k in _GRIDS):
+        weakref.finalize(gripper, _forget_grids, id(gripper))
+    _GRIDS[key] = (weakref.ref(gripper), q)
+    return q
+
+
+def _forget_grids(key: int) -> None:
+    for k in [k for k in _GRIDS if k[0] == key]:
+        _GRIDS.pop(k, None)
+
+
 class _SubGrids:
     """The compiled model's element factors, pulley contacts, touched flags and validity for a
     block of designs on the sub-grid of each set of joints asked for (:func:`_sub_grid`),
@@ -272,7 +294,7 @@ class _SubGrids:
     def __call__(self, joints: tuple[int, ...], rows: np.ndarray):
         found = self.values.get(joints)
         if found is None:
-            q = _sub_grid(self.gripper, joints, self.n)
+            q = _cached_sub_grid(self.gripper, joints, self.n)
             size = len(self.designs), len(q), len(self.gripper.route.elements)
             found = (
                 np.empty(size),
@@ -311,8 +333,8 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     the stroke, and its row is written invalid.
 
     Returns ``(exact, anchors_seen)``: per row whether it was written, and the elements its
-    tendon touched at every configuration evaluated (a tuple of bools; None without a path), for
-    the caller's next plan.
+    tendon touched at every configuration evaluated (a bit mask, element i as bit i; -1 without
+    a path), for the caller's next plan.
     """
     layout = _layout(gripper, n, anchors)
     want = np.array(anchors)
@@ -320,15 +342,16 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     ok = np.ones(b, dtype=bool)
     always = np.ones((b, len(want)), dtype=bool)  # touched at every configuration evaluated
     factors, group_contact = [], {}
+    pulleys = gripper.route.pulley_indices
     for group in layout.plan:
         eta, pulley_contact, seen, path = grids(group.joints, rows)
         ok &= path.all(axis=1)
         always &= seen.all(axis=1)
         factors.append(eta[:, :, list(group.elements)].prod(axis=-1))
-        for p, i in enumerate(gripper.route.pulley_indices):
+        for p, i in enumerate(pulleys):
             if i in group.elements:
                 group_contact[p] = pulley_contact[:, :, p].min(axis=-1)
-    seen_anchors = [tuple(bool(t) for t in always[k]) if ok[k] else None for k in range(b)]
+    seen_anchors = np.where(ok, always @ (1 << np.arange(len(want), dtype=np.int64)), -1)
     write = ~ok | always[:, want].all(axis=-1)
     low, mean, high = np.ones(b), np.ones(b), np.ones(b)
     with np.errstate(invalid="ignore"):
@@ -442,8 +465,10 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
         if gripper.wrapping == "taut":
             # the tendon leaves some element somewhere: the plan for the elements it touched at
             # every configuration evaluated (anchors); where it then leaves an anchor, the full grid
-            for anchors in sorted({seen[k] for k in np.flatnonzero(~done) if seen[k] is not None}):
-                some = np.array([k for k in np.flatnonzero(~done) if seen[k] == anchors])
+            codes = seen[~done]
+            for code in np.unique(codes[codes >= 0]):
+                some = np.flatnonzero(~done & (seen == code))
+                anchors = tuple(bool(code >> i & 1) for i in range(n_elements))
                 ok, _ = _factorised(gripper, grids, n, anchors, some, *out)
                 done[some[ok]] = True
             left = np.flatnonzero(~done)
