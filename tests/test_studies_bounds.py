@@ -44,7 +44,8 @@ def test_linear_objective_has_its_coefficients_as_multipliers(paper):
 
 
 def test_paper_best_design_bounds(paper):
-    r = bound_costs(paper, PAPER_BEST)
+    # the paper's wrapping: the signed-wrap workaround applies (the wrap would jump to 2 pi at lift-off)
+    r = bound_costs(paper.replace(wrapping="paper"), PAPER_BEST)
     t = r.table.set_index("variable")
     # the active set the studies report: x_RP0, y_RP0 and y_RP1 on their lower bounds
     assert list(t.index) == ["x_RP0", "y_RP0", "y_RP1"] and set(t["side"]) == {"lower"}
@@ -77,3 +78,22 @@ def test_bad_arguments_are_named(paper, kwargs, message):
     args = {"design": PAPER_BEST, **kwargs}
     with pytest.raises(ValueError, match=message):
         bound_costs(paper, args.pop("design"), **args)
+
+
+def test_taut_wrapping_needs_no_wrap_constraint(paper):
+    # Under taut wrapping (the default) a pin the tendon leaves has wrap 0 and efficiency 1: the FTE
+    # has no cliff at RP2's lift-off edge, so no `wrap >= 0` constraint is added (none is active) and
+    # the bounds the design sits on are the same three as under the paper's wrapping.
+    assert paper.wrapping == "taut"
+    r = bound_costs(paper, PAPER_BEST)
+    t = r.table.set_index("variable")
+    assert r.active_constraints == () and r.constraint_multipliers == {}
+    assert list(t.index) == ["x_RP0", "y_RP0", "y_RP1"] and set(t["side"]) == {"lower"}
+    # the same optimum value: the lift-off makes the edge a plateau, it does not move its value
+    # (model-notes.md "Lift-off"); 1e-4 as in the paper-wrapping test
+    assert abs(r.figure_value - 0.7490) < 1e-4
+    assert (t["reoptimised_gain"] > 0).all()
+    # RP2 sits at its lift-off edge, where the FTE's slope is one-sided: not a smooth KKT point, and
+    # the note says why
+    if r.kkt_residual > KKT_RESIDUAL_LIMIT:
+        assert any("lift-off edge" in n for n in r.notes)

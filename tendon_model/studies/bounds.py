@@ -60,8 +60,9 @@ RELAXATION_MM = 1.0
 KKT_RESIDUAL_LIMIT = 1e-3
 """Largest relative KKT residual at which the multipliers are trusted. Above it the point is not a
 smooth KKT point: typically a minimum over the stroke grid (``fte_min_stroke``, ``contact_stroke``)
-whose active configuration switches there, where one-sided slopes differ and no multiplier exists;
-only the re-optimised gain then answers the question."""
+whose active configuration switches there, or (taut wrapping) a pin at its lift-off edge, where the FTE
+is continuous but its slope is not; one-sided slopes differ and no multiplier exists; only the
+re-optimised gain then answers the question."""
 
 SOFT_SHARE_LIMIT = 1e-6
 """Largest share of F(p) the soft terms may have for ``d FTE = -FTE^2 dF`` to be exact enough: the
@@ -154,16 +155,19 @@ class _Problem:
     """Batched evaluation ``X -> (m, G, figure, soft_share)``, counted.
 
     ``m``: the minimised objective; ``G``: constraints, feasible where ``<= 0``: the spec's, then
-    (model objectives) one ``-wrap`` column per pin at the design configuration; ``figure``: the
-    designer's figure, larger is better.
+    (model objectives, ``wrapping = "paper"`` only) one ``-wrap`` column per pin at the design
+    configuration; ``figure``: the designer's figure, larger is better.
 
-    A pin's wrap angle is taken in [0, 2 pi) by the model, so where the tendon is about to leave a
-    pin (wrap -> 0+) the wrap jumps to ~2 pi and the FTE drops by ``exp(-2 pi mu)``: the best
-    designs of the paper's problem sit on such an edge (the tendon just touching RP2). Here a pin's
-    wrap is read as signed, ``theta - 2 pi`` above pi, and for the FTE at the design configuration
-    (paper cost, ``fte``) the efficiency is continued smoothly across the edge (the FTE times
-    ``exp(2 pi mu)`` where the signed wrap is negative); ``signed wrap >= 0`` is then a constraint,
-    active at such designs. Where the wrap is >= 0 the values equal the model's.
+    Under the paper's wrapping a pin's wrap angle is taken in [0, 2 pi), so where the tendon is
+    about to leave a pin (wrap -> 0+) the wrap jumps to ~2 pi and the FTE drops by
+    ``exp(-2 pi mu)``: the best designs of the paper's problem sit on such an edge (the tendon just
+    touching RP2). For such a gripper a pin's wrap is read as signed, ``theta - 2 pi`` above pi, and
+    for the FTE at the design configuration (paper cost, ``fte``) the efficiency is continued
+    smoothly across the edge (the FTE times ``exp(2 pi mu)`` where the signed wrap is negative);
+    ``signed wrap >= 0`` is then a constraint, active at such designs. Where the wrap is >= 0 the
+    values equal the model's. Under taut wrapping (the default) there is no such cliff: a pin the
+    tendon leaves has wrap 0 and efficiency 1, the FTE is continuous across the edge, so the
+    model's values are used as they are and no wrap constraint is added.
     """
 
     def __init__(self, gripper: Gripper, spec: ProblemSpec, objective):
@@ -172,12 +176,14 @@ class _Problem:
         self.n_custom = 0
         self.labels = [label for c in spec.constraints for label in c.labels(gripper)]
         elements = gripper.route.elements
-        # the attachment (last element) contributes no efficiency: its wrap is no constraint
-        self.pins = [k for k, e in enumerate(elements[:-1]) if e.kind == "pin"] if objective is None else []
+        # the attachment (last element) contributes no efficiency: its wrap is no constraint; the
+        # signed wrap is a workaround for the paper's wrapping only (the class docstring)
+        signed = objective is None and gripper.wrapping == "paper"
+        self.pins = [k for k, e in enumerate(elements[:-1]) if e.kind == "pin"] if signed else []
         self.mu = np.array([elements[k].mu for k in self.pins], dtype=float)
         self.labels += [f"wrap[{elements[k].name}] >= 0 at q*" for k in self.pins]
         name = spec.objectives[0]
-        self.continued = objective is None and name in ("paper_cost", "fte")
+        self.continued = signed and name in ("paper_cost", "fte")
         if objective is not None:
             self.objective, self.figure = "the given objective", "decrease of the given objective"
         elif name == "paper_cost":
@@ -362,7 +368,8 @@ def bound_costs(
     if kkt_residual > KKT_RESIDUAL_LIMIT:
         notes.append(
             f"not a smooth KKT point (relative residual {kkt_residual:.2g} > {KKT_RESIDUAL_LIMIT:g}; a minimum over "
-            "the stroke grid switching configuration there): the multipliers do not hold, the re-optimised gains do"
+            "the stroke grid switching configuration there, or a pin at its lift-off edge): the multipliers do not "
+            "hold, the re-optimised gains do"
         )
     factor = 1.0
     if objective is None and spec.objectives[0] == "paper_cost":

@@ -673,9 +673,11 @@ def _bounds_markdown(b) -> list[str]:
         "estimate). A multiplier is a slope at the optimum: the 1 mm check differs from it by the curvature of "
         "the optimum's value along the bound, so agreement near 1 says the linear figure can be trusted for "
         "moves of about a millimetre, and a large multiplier says that bound is the one worth moving in the CAD "
-        "model. A pin whose tendon is about to leave it (wrap angle 0 at the design configuration) counts as "
-        "an active constraint: the model's wrap jumps to 2 pi there. *n/a*: the design is no smooth KKT point "
-        f"(relative residual > {KKT_RESIDUAL_LIMIT:g}, a minimum over the stroke grid), so no multiplier exists; "
+        'model. Under the paper\'s wrapping (`wrapping = "paper"`) a pin whose tendon is about to leave it '
+        "(wrap angle 0 at the design configuration) counts as an active constraint: the wrap jumps to 2 pi there; "
+        "under taut wrapping (the default) the FTE is continuous there and no such constraint is added. *n/a*: the "
+        f"design is no smooth KKT point (relative residual > {KKT_RESIDUAL_LIMIT:g}: a minimum over the stroke grid, "
+        "or a pin at its lift-off edge), so no multiplier exists; "
         "the re-optimised gain still answers.",
         "",
         "| problem | design (study, algorithm, seed) | figure at the design | active constraints "
