@@ -22,6 +22,7 @@ __all__ = ["main", "CommandError", "build_parser", "int_at_least", "TendonParser
 # Modules that add subcommands: each has register(subparsers).
 COMMAND_MODULES = (
     "tendon_model.model_commands",
+    "tendon_model.check_command",
     "tendon_model.studies.commands",
     "tendon_model.plotting.commands",
     "tendon_model.clean",
