@@ -106,6 +106,35 @@ def _add_gripper_option(parser) -> None:
     )
 
 
+def _gripper_source(study, args) -> str:
+    """The file the study's gripper came from, for warnings: ``--gripper``, the study's ``gripper``
+    key (a shipped name is its file in grippers/) or, for an inline table, the study file."""
+    import tomllib
+
+    from ..gripper_files import preset_names
+    from ..paths import GRIPPERS_DIR
+
+    spec = getattr(args, "gripper", None)
+    if spec is None:
+        spec = tomllib.loads(study.source).get("gripper", "paper") if study.source else study.gripper.name
+        if isinstance(spec, dict):
+            return f"{study.path} [gripper]"
+        if spec.endswith(".toml") and not Path(spec).is_absolute():
+            return str(study.path.parent / spec)
+    if spec in preset_names() and not spec.endswith(".toml"):
+        return str(GRIPPERS_DIR / f"{spec}.toml")
+    return spec
+
+
+def warn_gripper(study, args, command: str) -> None:
+    """``tendon check``'s findings for the study's gripper at its initial design, as warnings on
+    stderr, one line each, prefixed with the gripper's file; never an error."""
+    from ..check_command import finding_lines
+
+    for line in finding_lines(_gripper_source(study, args), study.gripper):
+        print(f"tendon study {command}: warning: {line}", file=sys.stderr)
+
+
 def cmd_study_run(args) -> int:
     """Run a study file; print a one-line summary. Exit 0; 1 if some task failed; 3 if no run is feasible."""
     from ..paths import ensure_results_dir, results_dir
@@ -113,6 +142,7 @@ def cmd_study_run(args) -> int:
     from .runner import run_study
 
     study = load_study(args.study, _gripper_override(args))
+    warn_gripper(study, args, "run")
     summary = run_study(
         study,
         ensure_results_dir(results_dir(args.results)),
@@ -193,6 +223,7 @@ def cmd_study_show(args) -> int:
     from .config import load_study
 
     s = load_study(args.study, _gripper_override(args))
+    warn_gripper(s, args, "show")
     info = {
         "name": s.name,
         "file": str(s.path),
