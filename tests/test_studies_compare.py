@@ -56,7 +56,10 @@ def test_comparison_rows(results):
         assert 0 <= de[f"reached_{key}_share"] <= 1
     po = algos.loc["paper-optimum"]
     assert math.isclose(po.fte_best, 0.7906, abs_tol=1e-3) and po.share_in_contact == 0
-    assert po.contact_min_stroke_median < -2
+    # it loses contact with P1 at the folded end: under taut wrapping (the default) the tendon runs
+    # straight past P1 and the contact is minus that clearance (1.31 mm); -2.05 mm under the paper's
+    # wrapping (README), tests/test_lint.py::test_paper_optimum_loses_contact_with_p1 checks both
+    assert po.contact_min_stroke_median < 0
 
 
 def test_success_rates_with_and_without_polish(results):
@@ -209,3 +212,44 @@ def test_results_without_a_stored_gripper_are_named(results, tmp_path, capsys):
     pd.read_parquet(path).to_parquet(path)  # pandas drops our metadata
     assert main(["compare", "--results", str(copy)]) == 2
     assert "carries no gripper" in capsys.readouterr().err
+
+
+def test_compare_names_pins_the_best_design_never_touches(tmp_path):
+    # a stored study whose best design is the GA's (analyses/sensitivity.toml [[design]] ga-best, RP2 at
+    # its lift-off edge): written over the stored design, as compare rebuilds the gripper from storage
+    import tomllib
+
+    from tendon_model.paths import PROJECT_ROOT
+
+    ga_best = next(
+        d["values"]
+        for d in tomllib.loads((PROJECT_ROOT / "analyses" / "sensitivity.toml").read_text())["design"]
+        if d["name"] == "ga-best"
+    )
+    (tmp_path / "edge.toml").write_text('budget = 30\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "slsqp"\n')
+    run_study(load_study(tmp_path / "edge.toml"), tmp_path / "results", jobs=1, progress=False)
+    path = tmp_path / "results" / "edge" / "runs.parquet"
+    runs = pd.read_parquet(path)
+    names = ["x_RP0", "y_RP0", "x_RP1", "y_RP1", "x_RP2", "y_RP2", "x_RP3", "y_RP3"]
+    runs.loc[:, names] = [ga_best] * len(runs)
+    write_parquet_atomic(path, runs, read_metadata(path))
+    frame = comparison_table(tmp_path / "results")
+    assert frame.set_index("algorithm").loc["slsqp", "untouched_pins"] == "RP2"
+    assert main(["compare", "--results", str(tmp_path / "results")]) == 0
+    md = (tmp_path / "results" / "compare.md").read_text()
+    lines = [x for x in md.splitlines() if "not touched anywhere" in x]
+    assert lines == [
+        "- edge, slsqp: RP2 is not touched anywhere on the stroke by the best design: it can be left out of the design."
+    ]
+
+
+def test_compare_says_nothing_where_every_pin_is_touched(results):
+    # one line per study and method whose best design leaves a pin, none for the others
+    frame = comparison_table(results)
+    rows = frame[frame["kind"] == "algorithm"]
+    assert main(["compare", "--results", str(results)]) == 0
+    md = (results / "compare.md").read_text()
+    named = [x for x in md.splitlines() if "not touched anywhere on the stroke by the best design" in x]
+    assert len(named) == sum(bool(p) for p in rows["untouched_pins"])
+    for _, r in rows.iterrows():
+        assert (f"- {r.study}, {r.algorithm}: " in md) == bool(r.untouched_pins)

@@ -150,6 +150,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
             )
+            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(ok), variables)
             rows.append(row)
     clipped, _ = initial_point(gripper)
     refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
@@ -472,6 +473,33 @@ def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
     return out
 
 
+def _summarised_run(ok: pd.DataFrame):
+    """The run whose best design the tables summarise: the best by the first objective among
+    feasible runs (as :func:`_objective_summary`), else the feasible run of highest FTE; None if
+    no run is feasible."""
+    feasible = ok[ok["feasible"].astype(bool)]
+    if not len(feasible):
+        return None
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or len(spec["objectives"]) > 1:
+        return feasible.loc[feasible["fte_design"].idxmax()]
+    values = feasible[column]
+    return feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+
+
+def _untouched_pins(gripper, run, variables) -> str:
+    """The intermediate pins the stored best design of ``run`` never touches over the stroke grid
+    (:func:`tendon_model.lint.untouched_pins`, with the stored gripper), comma-separated."""
+    from ..lint import untouched_pins
+
+    if run is None:
+        return ""
+    design = np.array([float(run[v]) for v in variables])
+    return ", ".join(untouched_pins(gripper, design)) if np.all(np.isfinite(design)) else ""
+
+
 def _fmt(x, digits=4) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
@@ -562,6 +590,16 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
             f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
             f"| {_fmt(r.best_fte_mean_stroke)} |"
+        )
+    untouched = [r for _, r in a.iterrows() if isinstance(r.get("untouched_pins"), str) and r.untouched_pins]
+    if untouched:
+        lines.append("")
+    for r in untouched:
+        pins = r.untouched_pins.split(", ")
+        verb, it = ("is", "it") if len(pins) == 1 else ("are", "they")
+        lines.append(
+            f"- {r.study}, {r.algorithm}: {r.untouched_pins} {verb} not touched anywhere on the stroke by the best "
+            f"design: {it} can be left out of the design."
         )
     lines += [
         "",
