@@ -150,6 +150,7 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
             )
+            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(ok), variables)
             rows.append(row)
     clipped, _ = initial_point(gripper)
     refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
@@ -472,6 +473,33 @@ def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
     return out
 
 
+def _summarised_run(ok: pd.DataFrame):
+    """The run whose best design the tables summarise: the best by the first objective among
+    feasible runs (as :func:`_objective_summary`), else the feasible run of highest FTE; None if
+    no run is feasible."""
+    feasible = ok[ok["feasible"].astype(bool)]
+    if not len(feasible):
+        return None
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or len(spec["objectives"]) > 1:
+        return feasible.loc[feasible["fte_design"].idxmax()]
+    values = feasible[column]
+    return feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+
+
+def _untouched_pins(gripper, run, variables) -> str:
+    """The intermediate pins the stored best design of ``run`` never touches over the stroke grid
+    (:func:`tendon_model.lint.untouched_pins`, with the stored gripper), comma-separated."""
+    from ..lint import untouched_pins
+
+    if run is None:
+        return ""
+    design = np.array([float(run[v]) for v in variables])
+    return ", ".join(untouched_pins(gripper, design)) if np.all(np.isfinite(design)) else ""
+
+
 def _fmt(x, digits=4) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
@@ -562,6 +590,16 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
             f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
             f"| {_fmt(r.best_fte_mean_stroke)} |"
+        )
+    untouched = [r for _, r in a.iterrows() if isinstance(r.get("untouched_pins"), str) and r.untouched_pins]
+    if untouched:
+        lines.append("")
+    for r in untouched:
+        pins = r.untouched_pins.split(", ")
+        verb, it = ("is", "it") if len(pins) == 1 else ("are", "they")
+        lines.append(
+            f"- {r.study}, {r.algorithm}: {r.untouched_pins} {verb} not touched anywhere on the stroke by the best "
+            f"design: {it} can be left out of the design."
         )
     lines += [
         "",
@@ -673,9 +711,11 @@ def _bounds_markdown(b) -> list[str]:
         "estimate). A multiplier is a slope at the optimum: the 1 mm check differs from it by the curvature of "
         "the optimum's value along the bound, so agreement near 1 says the linear figure can be trusted for "
         "moves of about a millimetre, and a large multiplier says that bound is the one worth moving in the CAD "
-        "model. A pin whose tendon is about to leave it (wrap angle 0 at the design configuration) counts as "
-        "an active constraint: the model's wrap jumps to 2 pi there. *n/a*: the design is no smooth KKT point "
-        f"(relative residual > {KKT_RESIDUAL_LIMIT:g}, a minimum over the stroke grid), so no multiplier exists; "
+        'model. Under the paper\'s wrapping (`wrapping = "paper"`) a pin whose tendon is about to leave it '
+        "(wrap angle 0 at the design configuration) counts as an active constraint: the wrap jumps to 2 pi there; "
+        "under taut wrapping (the default) the FTE is continuous there and no such constraint is added. *n/a*: the "
+        f"design is no smooth KKT point (relative residual > {KKT_RESIDUAL_LIMIT:g}: a minimum over the stroke grid, "
+        "or a pin at its lift-off edge), so no multiplier exists; "
         "the re-optimised gain still answers.",
         "",
         "| problem | design (study, algorithm, seed) | figure at the design | active constraints "
