@@ -106,9 +106,14 @@ def test_problems_one_call_per_population():
 
 def test_stroke_extremes_of_paper_optimum_loses_contact():
     g = paper_gripper()
-    fte_min, contact_min = stroke_extremes(g, g.design("paper-optimum"))
-    # model-notes.md: contact distance -2.05 mm at theta1 = 0; lowest FTE 0.760 (Fig. 8: 0.76)
+    fte_min, contact_min = stroke_extremes(g.replace(wrapping="paper"), g.design("paper-optimum"))
+    # model-notes.md (the paper's wrapping): contact distance -2.05 mm at theta1 = 0; lowest FTE
+    # 0.760 (Fig. 8: 0.76)
     assert contact_min == pytest.approx(-2.05, abs=0.005) and fte_min == pytest.approx(0.760, abs=0.0005)
+    # taut wrapping: P1 left there, its contact minus the straight tendon's clearance (1.307 mm, the
+    # brute-force oracle of tests/test_taut.py); the lowest FTE, at the stretched end, unchanged
+    fte_min, contact_min = stroke_extremes(g, g.design("paper-optimum"))
+    assert contact_min == pytest.approx(-1.307, abs=0.005) and fte_min == pytest.approx(0.760, abs=0.0005)
 
 
 def test_vectorised_finite_differences_change_no_slsqp_number():
@@ -157,9 +162,11 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     x = np.array([run[v] for v in paper_gripper().variable_names])
     fte_min, contact_min = stroke_extremes(paper_gripper(), x)
     assert run["fte_min_stroke"] == pytest.approx(float(fte_min), abs=1e-12)
-    # per design: q*, the four soft-constraint end points, and the factorised 21 x 21 grid (43 configurations)
-    per_design = 1 + 4 + stroke_metrics(paper_gripper(), x).n_configurations_evaluated
-    assert run["n_configurations"] == run["n_evals"] * per_design
+    # per design: q*, the four soft-constraint end points, and the factorised 21 x 21 grid (43
+    # configurations), to which taut wrapping adds a second plan (at most the grid, 441) where the
+    # tendon leaves an element somewhere, and the full grid where it leaves an anchor
+    assert stroke_metrics(paper_gripper(), x).n_configurations_evaluated >= 43
+    assert run["n_evals"] * (1 + 4 + 43) <= run["n_configurations"] <= run["n_evals"] * (1 + 4 + 43 + 2 * 441)
     if algorithm in ("cmaes", "scipy-de"):
         assert "constraints as a penalty" in run["message"]
     if algorithm.startswith("slsqp"):
