@@ -140,40 +140,23 @@ def _taut_path(pi, ie, ne, work):
             while work[W_T, b] == 0.0:
                 b += 1
             sense = pi[ie + i * E_INTS + E_SENSE]
-            if work[W_T, i] != 0.0:  # clearance of the tangent that would skip it
+            on = work[W_T, i] != 0.0
+            if on:  # the tangent that would skip it, from its touched neighbours
                 ok, nx, ny = _normal(
                     work[W_CX, a], work[W_CY, a], work[W_K, a], work[W_CX, b], work[W_CY, b], work[W_K, b]
                 )
-                g = _clearance(
-                    sense,
-                    work[W_CX, i],
-                    work[W_CY, i],
-                    work[W_K, i],
-                    work[W_CX, a],
-                    work[W_CY, a],
-                    work[W_K, a],
-                    nx,
-                    ny,
-                )
-                work[W_G, i] = g
+            else:  # the path's own tangent past it
+                ok, nx, ny = True, work[W_NX, b], work[W_NY, b]
+            g = _clearance(
+                sense, work[W_CX, i], work[W_CY, i], work[W_K, i], work[W_CX, a], work[W_CY, a], work[W_K, a], nx, ny
+            )
+            work[W_G, i] = g
+            if on:
                 if ok and g >= 0.0 and g > remove_g:
                     remove, remove_g = i, g
                 a = i
-            else:  # clearance of the tangent that skips it
-                g = _clearance(
-                    sense,
-                    work[W_CX, i],
-                    work[W_CY, i],
-                    work[W_K, i],
-                    work[W_CX, a],
-                    work[W_CY, a],
-                    work[W_K, a],
-                    work[W_NX, b],
-                    work[W_NY, b],
-                )
-                work[W_G, i] = g
-                if g < add_g:
-                    add, add_g = i, g
+            elif g < add_g:
+                add, add_g = i, g
         if add < 0 and remove < 0:
             return exists  # a fixed point
         if step == steps - 1:

@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+from study_tables import TABLES, assert_same, tables
 
 from tendon_model.cli import main
 from tendon_model.studies.config import load_study
@@ -49,25 +50,11 @@ options = { pop_size = 20 }
 algorithm = "cmaes"
 """
 
-TABLES = ("runs", "generations", "pareto")
-
 
 def write_study(folder: Path, text: str = STUDY, name: str = "mini") -> Path:
     path = folder / f"{name}.toml"
     path.write_text(text)
     return path
-
-
-def tables(out: Path) -> dict[str, pd.DataFrame]:
-    frames = {t: pd.read_parquet(out / f"{t}.parquet") for t in TABLES}
-    frames["runs"] = frames["runs"].drop(columns="wall_time_s")
-    return frames
-
-
-def assert_same(a: dict, b: dict) -> None:
-    """Bit-identical tables (wall times aside)."""
-    for t in TABLES:
-        pd.testing.assert_frame_equal(a[t], b[t], check_exact=True)
 
 
 @pytest.fixture(scope="module")

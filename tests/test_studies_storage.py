@@ -7,11 +7,10 @@ import shutil
 import struct
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
+from study_tables import TABLES, assert_same, tables
 
 from tendon_model.cli import main
 from tendon_model.studies.config import StudyError, load_study
@@ -38,19 +37,7 @@ algorithm = "slsqp"
 algorithm = "nsga2"
 options = { pop_size = 20 }
 """
-TABLES = ("runs", "generations", "pareto")
 FLIP_SEED = 20240917  # seeds the choice of part files, offsets and bits to flip
-
-
-def tables(out: Path) -> dict[str, pd.DataFrame]:
-    frames = {t: pd.read_parquet(out / f"{t}.parquet") for t in TABLES}
-    frames["runs"] = frames["runs"].drop(columns="wall_time_s")
-    return frames
-
-
-def assert_same(a: dict, b: dict) -> None:
-    for t in TABLES:
-        pd.testing.assert_frame_equal(a[t], b[t], check_exact=True)
 
 
 @pytest.fixture(scope="module")
