@@ -17,6 +17,12 @@
    than the loop; 16 designs <= 1/3 of the loop's time for one. Also ``evaluate`` for one
    configuration, and the numba kernel's first-call compile time (a fresh cache directory, in a
    subprocess) and its load time from the cache, both kept out of the timed figures.
+4. Continuity across lift-off (issue 16): 10,000 random lines through each shipped optimum (the
+   paper's, and the GA's best before issue 16, whose RP2 sits at its lift-off edge), 101 points
+   1e-6 mm apart on each: the largest jump of the FTE at the design configuration between
+   neighbouring points, against the step's first-order change (the largest slope along the line,
+   from points 1e-3 mm apart, times the step), under the default taut wrapping and under the
+   paper's. Target: no jump above its first-order change under taut wrapping.
 """
 
 from __future__ import annotations
@@ -208,7 +214,34 @@ def bench_compile():
     print(f"  empty cache (compiles): {times[0]:6.2f} s;  from the cache: {times[1] * 1e3:6.0f} ms")
 
 
+GA_BEST = np.array([-11.0, -10.0, 5.006582, 9.0, 7.957953, 37.105488, -8.491563, 9.931431])
+"""The best design of `make study-ga` before issue 16 (analyses/sensitivity.toml)."""
+
+
+def bench_continuity(lines: int = 10_000, points: int = 101, step_mm: float = 1e-6) -> None:
+    g = paper_gripper("paper")
+    rng = np.random.default_rng(16)
+    print(f"continuity: {lines:,} random lines through each optimum, {points} points {step_mm:g} mm apart")
+    for name, x in (("paper-optimum", g.design("paper-optimum")), ("GA best before issue 16", GA_BEST)):
+        d = rng.normal(size=(lines, g.n_variables))
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        t = (np.arange(points) - points // 2) * step_mm
+        for wrapping in ("taut", "paper"):
+            h = g.replace(wrapping=wrapping)
+            fte = evaluate(h, x + t[:, None, None] * d, h.design_q).fte  # (points, lines)
+            jump = np.abs(np.diff(fte, axis=0)).max(axis=0)
+            wide = evaluate(h, x + np.array([-1e-3, 0.0, 1e-3])[:, None, None] * d, h.design_q).fte
+            slope = np.abs(np.diff(wide, axis=0)).max(axis=0) / 1e-3
+            ratio = jump / np.maximum(slope * step_mm, 1e-15)
+            worst = int(np.nanargmax(jump))
+            print(
+                f"  {name:24s} {wrapping:5s}: largest jump {jump[worst]:.2e} "
+                f"({ratio[worst]:.2f} x its first-order change); lines jumping above 2 x: {(ratio > 2).sum()}"
+            )
+
+
 def main():
+    bench_continuity()
     bench_compile()
     ratio_loop, ratio_batch = bench_latency(paper_gripper("paper"))
     print(
