@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import _element_factors, check_design_values
+from .evaluation import _element_factors, _element_terms, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .validation import as_designs, grid_points
 
@@ -370,6 +370,63 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     return write, seen_anchors
 
 
+def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> np.ndarray:
+    """The metrics with every element wrapped, from each element's factor on the sub-grid of its
+    joints (numpy, :func:`tendon_model.evaluation._element_terms`; the release's path): written
+    for every design under the paper's wrapping, and under taut wrapping where every interior
+    element is needed at every configuration of its sub-grid (the tangent joining its neighbours
+    passes through it or on its wrong side), which makes every element wrapped the taut path at
+    every configuration of the full grid (each such test depends only on its element's joints).
+    Returns which designs were written."""
+    layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
+    plan, components = layout.plan, layout.components
+    grids = [_cached_sub_grid(gripper, group.joints, n) for group in plan]
+    pulleys = gripper.route.pulley_indices
+    largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
+    rows = max(1, BLOCK // largest)
+    count = len(flat)
+    done = np.ones(count, dtype=bool)
+    taut = gripper.wrapping == "taut"
+    for lo in range(0, count, rows):
+        block = flat[lo : lo + rows, None, :]
+        b = len(block)
+        factors, ok = [], np.ones(b, dtype=bool)
+        every = np.ones(b, dtype=bool)
+        pulley_values = {}
+        for group, q in zip(plan, grids, strict=True):
+            terms = _element_terms(gripper, block, q, group.elements)
+            for needed in terms.needed.values():
+                every &= np.broadcast_to(needed, (b, len(q))).all(axis=-1)
+            factor = np.ones((b, len(q)))
+            for i in group.elements:
+                factor = factor * terms.efficiency[i]
+            # NaN where a tangent is missing: the tangent out of each element but the attachment
+            # enters that element's factor, so this is "a tendon path at every configuration"
+            ok &= np.isfinite(factor).all(axis=-1)
+            factors.append(factor)
+            for i in group.elements:
+                if i in terms.contact:
+                    pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
+        low, mean, high = np.ones(b), np.ones(b), np.ones(b)
+        for joints, members in components:
+            product = np.ones((b,) + (n,) * len(joints))
+            for g in members:
+                axes = tuple(n if j in plan[g].joints else 1 for j in joints)
+                product = product * factors[g].reshape((b,) + axes)
+            product = product.reshape(b, -1)
+            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
+        # under taut wrapping a design with no path with every element wrapped may have one that
+        # leaves an element: not written here
+        write = every & ok if taut else np.ones(b, dtype=bool)
+        at = np.arange(lo, lo + b)[write]
+        stats[:, at] = low[write], mean[write], high[write]
+        for p, i in enumerate(pulleys):
+            contact[at, p] = pulley_values[i][write]
+        valid[at] = ok[write]
+        done[lo : lo + b] = write
+    return done
+
+
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
     """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
@@ -428,10 +485,11 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     >>> m.fte_min.round(3), m.fte_max.round(3)
     (array([0.614, 0.76 ]), array([0.657, 0.837]))
     >>> m.contact_min.round(2), m.n_configurations_evaluated, m.n_grid   # the optimum loses P1
-    (array([ 4.58, -1.31]), 43.0, 441)
+    (array([ 4.58, -1.31]), 64.5, 441)
 
-    Under the default taut wrapping the optimum leaves P1 near theta1 = 0: its plan is that of
-    the elements the tendon touches everywhere, on the same 43 configurations. The paper's
+    Under the default taut wrapping the optimum leaves P1 near theta1 = 0: the compiled model
+    evaluates its 43 configurations again, and the plan of the elements the tendon touches
+    everywhere needs no others (43 + 43 for it, 43 for the initial design). The paper's
     convention gives model-notes' numbers (0.614/0.657 and 0.760/0.820; P1's contact -2.05 mm):
 
     >>> p = tm.stroke_metrics(g.replace(wrapping="paper"), designs)
@@ -449,32 +507,38 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     stats = np.full((3, count), np.nan)  # lowest, mean, highest FTE
     contact = np.full((count, len(pulleys)), -np.inf)
     valid = np.zeros(count, dtype=bool)
-    evaluated = 0.0
+    # every element wrapped, the release's numpy path: the paper's wrapping always, and the taut
+    # path where it leaves no element anywhere
+    done = _every_wrapped(gripper, flat, n, stats, contact, valid)
+    evaluated = (
+        float(sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, (True,) * n_elements).plan))
+        * count
+    )
+    rest = np.flatnonzero(~done)
     every = (True,) * n_elements
     full = n**gripper.n_joints
     step = max(1, (64 * BLOCK) // full)  # designs per block: the sub-grids' values stay bounded
-    for lo in range(0, count, step):
-        rows = np.arange(lo, min(count, lo + step))
+    for lo in range(0, len(rest), step):
+        # the tendon leaves some element somewhere: the compiled model on the same sub-grids gives
+        # the elements it touches at every configuration (anchors), and the plan for those; where
+        # it then leaves an anchor, the full grid
+        rows = rest[lo : lo + step]
         grids = _SubGrids(gripper, flat[rows], n)
         local = np.arange(len(rows))
         block_stats, block_contact = np.full((3, len(rows)), np.nan), np.full((len(rows), len(pulleys)), -np.inf)
         block_valid = np.zeros(len(rows), dtype=bool)
         out = (block_stats, block_contact, block_valid)
-        # every element touched: the paper's wrapping always, and the taut path where it leaves none
-        done, seen = _factorised(gripper, grids, n, every, local, *out)
-        if gripper.wrapping == "taut":
-            # the tendon leaves some element somewhere: the plan for the elements it touched at
-            # every configuration evaluated (anchors); where it then leaves an anchor, the full grid
-            codes = seen[~done]
-            for code in np.unique(codes[codes >= 0]):
-                some = np.flatnonzero(~done & (seen == code))
-                anchors = tuple(bool(code >> i & 1) for i in range(n_elements))
-                ok, _ = _factorised(gripper, grids, n, anchors, some, *out)
-                done[some[ok]] = True
-            left = np.flatnonzero(~done)
-            if len(left):
-                grids.configurations[left] += full
-                _full_grid(gripper, flat[rows[left]], n, *out, left)
+        written, seen = _factorised(gripper, grids, n, every, local, *out)
+        codes = seen[~written]
+        for code in np.unique(codes[codes >= 0]):
+            some = np.flatnonzero(~written & (seen == code))
+            anchors = tuple(bool(code >> i & 1) for i in range(n_elements))
+            ok, _ = _factorised(gripper, grids, n, anchors, some, *out)
+            written[some[ok]] = True
+        left = np.flatnonzero(~written)
+        if len(left):
+            grids.configurations[left] += full
+            _full_grid(gripper, flat[rows[left]], n, *out, left)
         stats[:, rows], contact[rows], valid[rows] = out
         evaluated += grids.configurations.sum()
     evaluated = float(evaluated / max(count, 1))
