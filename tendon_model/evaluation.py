@@ -785,16 +785,11 @@ class ElementTerms:
     efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
     element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
     out of an element is missing, its terms are NaN. These are the terms of the route with every
-    element wrapped, whatever the gripper's wrapping; under taut wrapping, ``needed`` says per
-    asked interior element whether the tangent joining its two neighbours passes through it or on
-    its wrong side (or does not exist): where every interior element is needed at a
-    configuration, every element wrapped is the taut path there
-    (:func:`tendon_model.kernels._taut_path` stops at once), and these are its terms."""
+    element wrapped, whatever the gripper's wrapping."""
 
     wrap: dict[int, np.ndarray]
     efficiency: dict[int, np.ndarray]
     contact: dict[int, np.ndarray]
-    needed: dict[int, np.ndarray] = field(default_factory=dict)
 
 
 def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
@@ -825,15 +820,9 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
                 normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
         return normals[i]
 
-    wrap, efficiency, contact, needed = {}, {}, {}, {}
-    taut = gripper.wrapping == "taut"
+    wrap, efficiency, contact = {}, {}, {}
     for i in indices:
         e = elements[i]
-        if taut and i > 0:  # the tangent from i - 1 to i + 1, skipping i: its clearance (kernels._clearance)
-            (xa, ya), (xb, yb), (xi, yi) = centres[i - 1], centres[i + 1], centres[i]
-            nx, ny = tangent_normal(xb - xa, yb - ya, k[i + 1] - k[i - 1])
-            with np.errstate(invalid="ignore"):
-                needed[i] = ~(senses[i] * ((xi - xa) * nx + (yi - ya) * ny + k[i - 1] - k[i]) >= 0.0)
         w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
         if e.kind == "pulley":
             efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
@@ -841,4 +830,4 @@ def _element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
         else:
             efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
         wrap[i] = np.where(w >= TWO_PI, 0.0, w)
-    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact, needed=needed)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)

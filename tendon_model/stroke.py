@@ -370,14 +370,10 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     return write, seen_anchors
 
 
-def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> np.ndarray:
-    """The metrics with every element wrapped, from each element's factor on the sub-grid of its
-    joints (numpy, :func:`tendon_model.evaluation._element_terms`; the release's path): written
-    for every design under the paper's wrapping, and under taut wrapping where every interior
-    element is needed at every configuration of its sub-grid (the tangent joining its neighbours
-    passes through it or on its wrong side), which makes every element wrapped the taut path at
-    every configuration of the full grid (each such test depends only on its element's joints).
-    Returns which designs were written."""
+def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> None:
+    """The metrics under the paper's wrapping, from each element's factor on the sub-grid of its
+    joints (numpy, :func:`tendon_model.evaluation._element_terms`): the release's path, bit for
+    bit its numbers (the compiled path's product of factors differs from it by rounding)."""
     layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
     plan, components = layout.plan, layout.components
     grids = [_cached_sub_grid(gripper, group.joints, n) for group in plan]
@@ -385,18 +381,13 @@ def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, v
     largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
     rows = max(1, BLOCK // largest)
     count = len(flat)
-    done = np.ones(count, dtype=bool)
-    taut = gripper.wrapping == "taut"
     for lo in range(0, count, rows):
         block = flat[lo : lo + rows, None, :]
         b = len(block)
         factors, ok = [], np.ones(b, dtype=bool)
-        every = np.ones(b, dtype=bool)
         pulley_values = {}
         for group, q in zip(plan, grids, strict=True):
             terms = _element_terms(gripper, block, q, group.elements)
-            for needed in terms.needed.values():
-                every &= np.broadcast_to(needed, (b, len(q))).all(axis=-1)
             factor = np.ones((b, len(q)))
             for i in group.elements:
                 factor = factor * terms.efficiency[i]
@@ -415,16 +406,10 @@ def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, v
                 product = product * factors[g].reshape((b,) + axes)
             product = product.reshape(b, -1)
             low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
-        # under taut wrapping a design with no path with every element wrapped may have one that
-        # leaves an element: not written here
-        write = every & ok if taut else np.ones(b, dtype=bool)
-        at = np.arange(lo, lo + b)[write]
-        stats[:, at] = low[write], mean[write], high[write]
+        stats[:, lo : lo + b] = low, mean, high
         for p, i in enumerate(pulleys):
-            contact[at, p] = pulley_values[i][write]
-        valid[at] = ok[write]
-        done[lo : lo + b] = write
-    return done
+            contact[lo : lo + b, p] = pulley_values[i]
+        valid[lo : lo + b] = ok
 
 
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
@@ -485,11 +470,10 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     >>> m.fte_min.round(3), m.fte_max.round(3)
     (array([0.614, 0.76 ]), array([0.657, 0.837]))
     >>> m.contact_min.round(2), m.n_configurations_evaluated, m.n_grid   # the optimum loses P1
-    (array([ 4.58, -1.31]), 64.5, 441)
+    (array([ 4.58, -1.31]), 43.0, 441)
 
-    Under the default taut wrapping the optimum leaves P1 near theta1 = 0: the compiled model
-    evaluates its 43 configurations again, and the plan of the elements the tendon touches
-    everywhere needs no others (43 + 43 for it, 43 for the initial design). The paper's
+    Under the default taut wrapping the optimum leaves P1 near theta1 = 0: the plan of the
+    elements the tendon touches everywhere needs no configurations but the same 43. The paper's
     convention gives model-notes' numbers (0.614/0.657 and 0.760/0.820; P1's contact -2.05 mm):
 
     >>> p = tm.stroke_metrics(g.replace(wrapping="paper"), designs)
@@ -507,21 +491,19 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     stats = np.full((3, count), np.nan)  # lowest, mean, highest FTE
     contact = np.full((count, len(pulleys)), -np.inf)
     valid = np.zeros(count, dtype=bool)
-    # every element wrapped, the release's numpy path: the paper's wrapping always, and the taut
-    # path where it leaves no element anywhere
-    done = _every_wrapped(gripper, flat, n, stats, contact, valid)
-    evaluated = (
-        float(sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, (True,) * n_elements).plan))
-        * count
-    )
-    rest = np.flatnonzero(~done)
     every = (True,) * n_elements
+    if gripper.wrapping == "paper":  # every element wrapped: the release's numpy path
+        _every_wrapped(gripper, flat, n, stats, contact, valid)
+        per_design = sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, every).plan)
+        evaluated, rest = float(per_design * count), np.arange(0)
+    else:
+        evaluated, rest = 0.0, np.arange(count)
     full = n**gripper.n_joints
     step = max(1, (64 * BLOCK) // full)  # designs per block: the sub-grids' values stay bounded
     for lo in range(0, len(rest), step):
-        # the tendon leaves some element somewhere: the compiled model on the same sub-grids gives
-        # the elements it touches at every configuration (anchors), and the plan for those; where
-        # it then leaves an anchor, the full grid
+        # taut wrapping: the compiled model on every element's sub-grid; where the tendon leaves
+        # some element somewhere, the plan for the elements it touches at every configuration
+        # (anchors), on sub-grids shared with the first; where it leaves an anchor, the full grid
         rows = rest[lo : lo + step]
         grids = _SubGrids(gripper, flat[rows], n)
         local = np.arange(len(rows))
