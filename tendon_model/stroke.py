@@ -237,48 +237,63 @@ class _Layout:
     components: list
 
 
-_LAYOUTS: dict[tuple, tuple] = {}
+_CACHE: dict[tuple, tuple] = {}
+"""Per gripper (by id, checked against a weak reference) the plans and sub-grids computed so far."""
+
+
+def _cached(gripper: Gripper, key: tuple, make):
+    """``make()`` once per gripper and ``key``: dropped with the gripper."""
+    found = _CACHE.get((id(gripper), *key))
+    if found is not None and found[0]() is gripper:
+        return found[1]
+    value = make()
+    if not any(k[0] == id(gripper) for k in _CACHE):
+        weakref.finalize(gripper, _forget, id(gripper))
+    _CACHE[(id(gripper), *key)] = (weakref.ref(gripper), value)
+    return value
+
+
+def _forget(gripper_id: int) -> None:
+    for k in [k for k in _CACHE if k[0] == gripper_id]:
+        _CACHE.pop(k, None)
 
 
 def _layout(gripper: Gripper, n: int, anchors: tuple[bool, ...]) -> _Layout:
     """The cached :class:`_Layout` of ``stroke_plan(gripper, n, anchors)`` (all True: None)."""
-    key = (id(gripper), n, anchors)
-    found = _LAYOUTS.get(key)
-    if found is not None and found[0]() is gripper:
-        return found[1]
-    plan = stroke_plan(gripper, n, None if all(anchors) else anchors)
-    layout = _Layout(plan=plan, components=_components(plan))
-    if not any(k[0] == id(gripper) for k in _LAYOUTS):
-        weakref.finalize(gripper, _forget, id(gripper))
-    _LAYOUTS[key] = (weakref.ref(gripper), layout)
-    return layout
 
+    def make():
+        plan = stroke_plan(gripper, n, None if all(anchors) else anchors)
+        return _Layout(plan=plan, components=_components(plan))
 
-def _forget(key: int) -> None:
-    for k in [k for k in _LAYOUTS if k[0] == key]:
-        _LAYOUTS.pop(k, None)
-
-
-_GRIDS: dict[tuple, tuple] = {}
+    return _cached(gripper, ("layout", n, anchors), make)
 
 
 def _cached_sub_grid(gripper: Gripper, joints: tuple[int, ...], n: int) -> np.ndarray:
     """:func:`_sub_grid`, cached per gripper (read-only)."""
-    key = (id(gripper), n, joints)
-    found = _GRIDS.get(key)
-    if found is not None and found[0]() is gripper:
-        return found[1]
-    q = _sub_grid(gripper, joints, n)
-    q.setflags(write=False)
-    if not any(k[0] == id(gripper) for k in _GRIDS):
-        weakref.finalize(gripper, _forget_grids, id(gripper))
-    _GRIDS[key] = (weakref.ref(gripper), q)
-    return q
+
+    def make():
+        q = _sub_grid(gripper, joints, n)
+        q.setflags(write=False)
+        return q
+
+    return _cached(gripper, ("grid", n, joints), make)
 
 
-def _forget_grids(key: int) -> None:
-    for k in [k for k in _GRIDS if k[0] == key]:
-        _GRIDS.pop(k, None)
+def _combine(layout: _Layout, factors: list, n: int, b: int):
+    """Lowest, mean and highest FTE over the full grid of ``b`` designs, from each group's factors
+    (``(b, n ** len(group.joints))``): within a component, its groups' factors broadcast onto the
+    grid of its joints and multiplied; over components, extremes and means multiply (every factor
+    is positive and the grid is a product of the joints' axes)."""
+    low, mean, high = np.ones(b), np.ones(b), np.ones(b)
+    with np.errstate(invalid="ignore"):
+        for joints, members in layout.components:
+            product = np.ones((b,) + (n,) * len(joints))
+            for g in members:
+                axes = tuple(n if j in layout.plan[g].joints else 1 for j in joints)
+                product = product * factors[g].reshape((b,) + axes)
+            product = product.reshape(b, -1)
+            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
+    return low, mean, high
 
 
 class _SubGrids:
@@ -353,15 +368,7 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
                 group_contact[p] = pulley_contact[:, :, p].min(axis=-1)
     seen_anchors = np.where(ok, always @ (1 << np.arange(len(want), dtype=np.int64)), -1)
     write = ~ok | always[:, want].all(axis=-1)
-    low, mean, high = np.ones(b), np.ones(b), np.ones(b)
-    with np.errstate(invalid="ignore"):
-        for joints, members in layout.components:
-            product = np.ones((b,) + (n,) * len(joints))
-            for g in members:
-                axes = tuple(n if j in layout.plan[g].joints else 1 for j in joints)
-                product = product * factors[g].reshape((b,) + axes)
-            product = product.reshape(b, -1)
-            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
+    low, mean, high = _combine(layout, factors, n, b)
     at = rows[write]
     stats[:, at] = low[write], mean[write], high[write]
     for p, values in group_contact.items():
@@ -398,15 +405,7 @@ def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, v
             for i in group.elements:
                 if i in terms.contact:
                     pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
-        low, mean, high = np.ones(b), np.ones(b), np.ones(b)
-        for joints, members in components:
-            product = np.ones((b,) + (n,) * len(joints))
-            for g in members:
-                axes = tuple(n if j in plan[g].joints else 1 for j in joints)
-                product = product * factors[g].reshape((b,) + axes)
-            product = product.reshape(b, -1)
-            low, mean, high = low * product.min(axis=-1), mean * product.mean(axis=-1), high * product.max(axis=-1)
-        stats[:, lo : lo + b] = low, mean, high
+        stats[:, lo : lo + b] = _combine(layout, factors, n, b)
         for p, i in enumerate(pulleys):
             contact[lo : lo + b, p] = pulley_values[i]
         valid[lo : lo + b] = ok
