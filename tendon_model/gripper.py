@@ -65,7 +65,7 @@ A variable name may also be ``~`` and any text: the uncertain parameters' variab
 :func:`tendon_model.uncertainty.uncertain_gripper`."""
 _NAME = re.compile(NAME_PATTERN + r"\Z")
 
-EVALUATION_COLUMNS = ("label", "fte", "in_contact", "valid")
+EVALUATION_COLUMNS = ("label", "fte", "in_contact", "valid", "untouched")
 """Columns of ``tendon evaluate``'s table besides one per joint (and ``wrap_<element>``,
 ``contact_<pulley>``): no joint may be named like one of them."""
 

@@ -306,7 +306,8 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
 
     ``q`` has shape ``(configurations, n_joints)`` (rad). Columns: ``label``, one per joint (named
     after the joint, rad), ``fte``, ``wrap_<element>`` (rad), ``contact_<pulley>`` (mm),
-    ``in_contact``, ``valid``.
+    ``in_contact``, ``valid``, ``untouched`` (the elements the taut tendon does not touch, by name,
+    comma-separated; empty where it touches every one).
     """
     q = np.asarray(q, dtype=float).reshape(-1, gripper.n_joints)
     x = designs[list(gripper.variable_names)].to_numpy(float)
@@ -322,11 +323,16 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
         columns[f"contact_{name}"] = result.contact[..., k].ravel()
     columns["in_contact"] = result.in_contact.ravel()
     columns["valid"] = result.valid.ravel()
-    expected = 1 + gripper.n_joints + 1 + len(result.names) + len(result.pulley_names) + 2
+    # one label per pattern of untouched elements, not per row (tables of millions of rows)
+    left = (~result.touched & result.valid[..., None]).reshape(-1, len(result.names))
+    codes, rows = np.unique(left @ (1 << np.arange(len(result.names), dtype=np.int64)), return_inverse=True)
+    labels = [",".join(n for k, n in enumerate(result.names) if code >> k & 1) for code in codes]
+    columns["untouched"] = np.array(labels, dtype=object)[rows.ravel()]
+    expected = 1 + gripper.n_joints + 1 + len(result.names) + len(result.pulley_names) + 3
     if len(columns) != expected:
         raise _error(
             f"gripper {gripper.name!r}: a joint name is also a column of the table "
-            f"(label, fte, wrap_<element>, contact_<pulley>, in_contact, valid): rename the joint"
+            f"(label, fte, wrap_<element>, contact_<pulley>, in_contact, valid, untouched): rename the joint"
         )
     return pd.DataFrame(columns)
 
@@ -527,7 +533,8 @@ def register(sub) -> None:
             f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
             "per call. --output must not be one of the design files.\n"
             "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
-            "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid.\n\n"
+            "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
+            "untouched (the elements the taut tendon runs straight past, comma-separated).\n\n"
             "examples:\n"
             "  tendon evaluate --design initial --design paper-optimum\n"
             "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import tomli_w
 
-from tendon_model import evaluate, paper_gripper, write_gripper
+from tendon_model import evaluate, paper_gripper, stroke_grid, write_gripper
 from tendon_model.cli import main
 
 G = paper_gripper()
@@ -56,6 +56,7 @@ def test_evaluate_eight_numbers_with_negative_values_and_pi_angles(capsys, tmp_p
         "contact_P2",
         "in_contact",
         "valid",
+        "untouched",
     ]
     assert (table["theta1"].item(), table["theta2"].item()) == (np.pi / 2, 0.0)
 
@@ -88,6 +89,21 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
     assert not taut.touched[taut.names.index("P1")]
     assert row["contact_P1"].item() == pytest.approx(float(taut.contact[taut.pulley_names.index("P1")]), abs=1e-9)
     assert row["contact_P1"].item() < 0 and not row["in_contact"].item()
+    # and says so: the untouched column names the elements the taut tendon runs straight past
+    assert row["untouched"].item() == "P1"
+    assert rows[str(paper_wrapping)]["untouched"].isna().all()  # (CSV reads an empty label as NaN)
+
+
+def test_the_untouched_column_is_the_models_touched_flags(tmp_path):
+    from tendon_model.model_commands import evaluation_table
+
+    g = paper_gripper()
+    designs = pd.DataFrame([g.initial_design, OPTIMUM], columns=list(VARIABLES)).assign(label=["a", "b"])
+    q = stroke_grid(g, 5).reshape(-1, 2)
+    table = evaluation_table(g, designs, q)
+    r = evaluate(g, designs[list(VARIABLES)].to_numpy(float)[:, None, :], q)
+    expected = [",".join(n for n, t in zip(r.names, row, strict=True) if not t) for row in r.touched.reshape(-1, 6)]
+    assert list(table["untouched"]) == expected and "P1" in expected
 
 
 @pytest.mark.parametrize(
