@@ -543,27 +543,10 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
     as :func:`tendon_model.plan.as_rows` gives them, when the caller has them.
     """
     plan = gripper_plan(gripper)
-    shape, size, bc = broadcast_table(designs.shape[:-1], q.shape[:-1])
-    out = np.empty((1, size))
-    wrap = np.empty((size, plan.n_elements))
-    contact = np.empty((size, plan.n_pulleys))
-    valid = np.empty(size, dtype=bool)
-    touched = np.empty((size, plan.n_elements), dtype=bool)
-    kernels().model_kernel(
-        plan.ints,
-        plan.floats,
-        as_rows(designs, plan.n_variables) if rows is None else rows,
-        as_rows(q, plan.n_joints),
-        bc,
-        out,
-        wrap,
-        contact,
-        _UNUSED,
-        valid,
-        touched,
-        _NO_FACTORS,
+    design_rows = as_rows(designs, plan.n_variables) if rows is None else rows
+    shape, fte, wrap, contact, valid, touched, _ = _kernel(
+        plan, design_rows, as_rows(q, plan.n_joints), designs.shape[:-1], q.shape[:-1]
     )
-    fte = out[0]
     return Evaluation(
         fte=fte.reshape(shape),
         wrap=wrap.reshape(shape + (plan.n_elements,)),
@@ -576,31 +559,31 @@ def _evaluate(gripper: Gripper, designs: np.ndarray, q: np.ndarray, rows=None) -
     )
 
 
+def _kernel(plan, design_rows, q_rows, design_lead: tuple, q_lead: tuple, factors: bool = False):
+    """One call of :func:`tendon_model.kernels.model_kernel` over the broadcast of the two leading
+    shapes: ``(shape, fte, wrap, contact, valid, touched, eta)``, flat (``eta`` only with
+    ``factors``, else None)."""
+    shape, size, bc = broadcast_table(design_lead, q_lead)
+    out = np.empty((1, size))
+    wrap = np.empty((size, plan.n_elements))
+    contact = np.empty((size, plan.n_pulleys))
+    valid = np.empty(size, dtype=bool)
+    touched = np.empty((size, plan.n_elements), dtype=bool)
+    eta = np.empty((size, plan.n_elements)) if factors else _NO_FACTORS
+    kernels().model_kernel(
+        plan.ints, plan.floats, design_rows, q_rows, bc, out, wrap, contact, _UNUSED, valid, touched, eta
+    )
+    return shape, out[0], wrap, contact, valid, touched, eta if factors else None
+
+
 def _element_factors(gripper: Gripper, designs: np.ndarray, q: np.ndarray):
     """Validated ``designs`` (B, n_variables) at every configuration of ``q`` (C, n_joints), by the
     compiled kernel: ``(eta, contact, touched, valid)`` of shapes (B, C, n_elements),
     (B, C, n_pulleys), (B, C, n_elements), (B, C); ``eta`` holds each element's efficiency factor
     (their product is the FTE within rounding), NaN where there is no tendon path."""
     plan = gripper_plan(gripper)
-    shape, size, bc = broadcast_table((len(designs), 1), (len(q),))
-    eta = np.empty((size, plan.n_elements))
-    wrap = np.empty((size, plan.n_elements))
-    contact = np.empty((size, plan.n_pulleys))
-    valid = np.empty(size, dtype=bool)
-    touched = np.empty((size, plan.n_elements), dtype=bool)
-    kernels().model_kernel(
-        plan.ints,
-        plan.floats,
-        as_rows(designs, plan.n_variables),
-        as_rows(q, plan.n_joints),
-        bc,
-        np.empty((1, size)),
-        wrap,
-        contact,
-        _UNUSED,
-        valid,
-        touched,
-        eta,
+    shape, _, _, contact, valid, touched, eta = _kernel(
+        plan, as_rows(designs, plan.n_variables), as_rows(q, plan.n_joints), (len(designs), 1), (len(q),), True
     )
     return (
         eta.reshape(shape + (plan.n_elements,)),
