@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import _element_factors, _element_terms, check_design_values
+from .evaluation import _element_factors, _element_terms, _evaluate, check_design_values
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .validation import as_designs, grid_points
 
@@ -416,10 +416,7 @@ def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, va
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
     the compiled model (:func:`tendon_model.evaluation._evaluate`) at every configuration, in
     blocks of about :data:`BLOCK` configurations."""
-    from .evaluation import _evaluate
-    from .gripper import stroke_grid
-
-    q = stroke_grid(gripper, n).reshape(-1, gripper.n_joints)
+    q = _cached_sub_grid(gripper, tuple(range(gripper.n_joints)), n)  # stroke_grid's, in its order
     step = max(1, BLOCK // len(q))
     for lo in range(0, len(designs), step):
         r = _evaluate(gripper, designs[lo : lo + step, None, :], q)
