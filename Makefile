@@ -149,7 +149,7 @@ report: $(R)/report.md ## Write results/report.md, making reproduction, studies,
 
 # Standard library only, so it needs no venv (-I: isolated, -B: leaves no __pycache__ behind);
 # it refuses an empty path, /, the checkout or a folder holding it, and any folder the tool did
-# not create (see tendon_model/clean.py).
+# not create (see tendon_model/cli/clean.py).
 clean: ## Remove generated results from RESULTS (only a folder tendon made; keeps README.md) and caches
-	$(call q,$(PYTHON)) -I -B tendon_model/clean.py -- $(RES)
+	$(call q,$(PYTHON)) -I -B tendon_model/cli/clean.py -- $(RES)
 	rm -rf .pytest_cache .ruff_cache .hypothesis

@@ -40,7 +40,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: numpy's ufuncs are si
 import numpy as np  # noqa: E402
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
-from tendon_model.gripper_files import preset_names  # noqa: E402
+from tendon_model.specs.grippers import preset_names  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from oracle import plain_objectives  # noqa: E402

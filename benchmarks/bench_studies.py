@@ -46,8 +46,8 @@ def race(n_seeds: int):
     from scipy.optimize import differential_evolution
 
     from tendon_model import paper_cost
-    from tendon_model.studies.algorithms import run_task
-    from tendon_model.studies.config import load_study
+    from tendon_model.specs.study import load_study
+    from tendon_model.studies.task import run_task
 
     study = load_study(ROOT / "studies" / "all.toml")
     seeds = study.seeds[:n_seeds]

@@ -1,22 +1,21 @@
 """Static friction model of a tendon-driven finger and tendon-routing optimisation.
 
 The model layer (frames, tangents, route, friction, gripper, evaluation, stroke, cost, calibration)
-is pure numpy and knows no files; :mod:`tendon_model.gripper_files` reads and writes gripper
+is pure numpy and knows no files; :mod:`tendon_model.specs.grippers` reads and writes gripper
 files (TOML); the study layer (:mod:`tendon_model.studies`) wraps the model for pymoo and
 scipy; :mod:`tendon_model.plotting` draws stored results.
 """
 
-from .calibration import Calibration, calibrate
-from .cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
-from .evaluation import Evaluation, contact_distance, evaluate, wrap_angle
-from .friction import pin_efficiency, pulley_efficiency
-from .gripper import Gripper, GripperError, Joint, Variable, stroke_grid
-from .gripper_files import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper
-from .route import CCW, CW, Element, Route
-from .stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
-from .tangents import tangent_points
-
-__version__ = "0.2.0"
+from ._version import __version__
+from .model.cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
+from .model.evaluation import Evaluation, contact_distance, evaluate, wrap_angle
+from .model.friction import pin_efficiency, pulley_efficiency
+from .model.gripper import Gripper, GripperError, Joint, Variable, stroke_grid
+from .model.route import CCW, CW, Element, Route
+from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
+from .model.tangents import tangent_points
+from .paper.calibration import Calibration, calibrate
+from .specs.grippers import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper
 
 __all__ = [
     "CCW",

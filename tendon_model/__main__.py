@@ -2,6 +2,6 @@
 
 import sys
 
-from tendon_model.cli import main
+from tendon_model.cli.app import main
 
 sys.exit(main())

@@ -22,7 +22,7 @@ RESULTS_DIR = Path(os.environ.get("TENDON_RESULTS", PROJECT_ROOT / "results"))
 FIGURES_DIR = RESULTS_DIR / "figures"
 RESULTS_MARKER = ".tendon-results"
 """File that marks a folder as one the tool created for its results: ``make clean`` cleans only such folders
-(and the checkout's own ``results/``); see :mod:`tendon_model.clean`."""
+(and the checkout's own ``results/``); see :mod:`tendon_model.cli.clean`."""
 
 _MARKER_TEXT = """\
 This folder was created by tendon-model for its results (tendon_model.paths.ensure_results_dir).

@@ -29,8 +29,8 @@ from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, evaluate, read_gripper, stroke_grid, write_gripper
-from tendon_model.frames import rotate
-from tendon_model.gripper import WRAPPINGS
+from tendon_model.model.frames import rotate
+from tendon_model.model.gripper import WRAPPINGS
 
 FAST = settings(max_examples=60, deadline=None)
 ATOL = 1e-9

@@ -1,18 +1,18 @@
-"""tendon_model.calibration: the two parameters the paper does not give, fitted to Sec. IV."""
+"""tendon_model.paper.calibration: the two parameters the paper does not give, fitted to Sec. IV."""
 
 import math
 
 import pytest
 
 from tendon_model import paper_gripper
-from tendon_model.calibration import (
+from tendon_model.model.evaluation import evaluate
+from tendon_model.paper.calibration import (
     CALIBRATED_PARAMETERS,
     PUBLISHED_FTE,
     calibrate,
     calibrated_values,
     with_calibrated,
 )
-from tendon_model.evaluation import evaluate
 
 Q = (math.pi / 4, math.pi / 4)
 

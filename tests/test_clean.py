@@ -10,8 +10,8 @@ import sys
 
 import pytest
 
-from tendon_model import clean as clean_module
-from tendon_model.cli import main
+from tendon_model.cli import clean as clean_module
+from tendon_model.cli.app import main
 from tendon_model.paths import PROJECT_ROOT, RESULTS_MARKER, ensure_results_dir
 
 
@@ -74,7 +74,7 @@ def test_the_helper_runs_as_a_file_without_the_package(tmp_path):
         "import runpy, sys\n"
         f"sys.argv = ['clean.py', '--dry-run', '--', {str(folder)!r}]\n"
         "try:\n"
-        f"    runpy.run_path({str(PROJECT_ROOT / 'tendon_model' / 'clean.py')!r}, run_name='__main__')\n"
+        f"    runpy.run_path({str(PROJECT_ROOT / 'tendon_model' / 'cli' / 'clean.py')!r}, run_name='__main__')\n"
         "except SystemExit as exc:\n"
         "    assert exc.code == 0, exc.code\n"
         "print(sorted(m for m in sys.modules if m.split('.')[0] in ('numpy', 'tendon_model')))\n"

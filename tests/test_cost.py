@@ -1,4 +1,4 @@
-"""tendon_model.cost: Eq. 12 and the stroke-contact soft constraints (Sec. III-A).
+"""tendon_model.model.cost: Eq. 12 and the stroke-contact soft constraints (Sec. III-A).
 
 Under the paper's wrapping, the convention of the independent reference (conftest.py) and of the
 paper's numbers; tests/test_taut.py checks the cost under the default, taut wrapping."""
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from tendon_model import paper_gripper
-from tendon_model.cost import (
+from tendon_model.model.cost import (
     INVALID_COST,
     SOFT_LIMIT,
     design_objectives,
@@ -21,8 +21,8 @@ from tendon_model.cost import (
     stroke_contacts,
     stroke_extremes,
 )
-from tendon_model.evaluation import evaluate
-from tendon_model.gripper import stroke_grid
+from tendon_model.model.evaluation import evaluate
+from tendon_model.model.gripper import stroke_grid
 
 Q = math.pi / 4
 G = paper_gripper("paper").replace(wrapping="paper")

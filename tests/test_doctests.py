@@ -6,12 +6,12 @@ import importlib
 import pytest
 
 MODULES = [
-    "tendon_model.evaluation",
-    "tendon_model.cost",
-    "tendon_model.gripper",
-    "tendon_model.gripper_files",
-    "tendon_model.route",
-    "tendon_model.stroke",
+    "tendon_model.model.evaluation",
+    "tendon_model.model.cost",
+    "tendon_model.model.gripper",
+    "tendon_model.specs.grippers",
+    "tendon_model.model.route",
+    "tendon_model.model.stroke",
 ]
 
 

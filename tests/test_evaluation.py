@@ -1,4 +1,4 @@
-"""tendon_model.evaluation under the paper's wrapping: path, wraps (Eq. 8), contact distances
+"""tendon_model.model.evaluation under the paper's wrapping: path, wraps (Eq. 8), contact distances
 (Sec. III-A1), FTE.
 
 Reference values: the paper (Sec. IV, Figs. 7-8 captions, Sec. V-2), model-notes.md,
@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from tendon_model import paper_gripper as shipped_gripper
 from tendon_model import stroke_grid
-from tendon_model.evaluation import (
+from tendon_model.model.evaluation import (
     contact_distance,
     element_centres,
     evaluate,
@@ -25,7 +25,7 @@ from tendon_model.evaluation import (
     tendon_path_problems,
     wrap_angle,
 )
-from tendon_model.frames import rotate
+from tendon_model.model.frames import rotate
 
 
 def paper_gripper(preset):

@@ -1,4 +1,4 @@
-"""tendon_model.friction: capstan pins (Eq. 9) and bushing-supported pulleys (Eqs. 10-11)."""
+"""tendon_model.model.friction: capstan pins (Eq. 9) and bushing-supported pulleys (Eqs. 10-11)."""
 
 import math
 
@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
-from tendon_model.friction import bushing_alpha, pin_efficiency, pulley_efficiency
+from tendon_model.model.friction import bushing_alpha, pin_efficiency, pulley_efficiency
 
 FAST = settings(max_examples=150, deadline=None)
 wraps = st.floats(0.0, 2 * math.pi, exclude_max=True)

@@ -1,4 +1,4 @@
-"""tendon_model.gripper: the paper's finger as data (Appendix A geometry, Sec. III-B bounds,
+"""tendon_model.model.gripper: the paper's finger as data (Appendix A geometry, Sec. III-B bounds,
 Appendix B designs, model-notes conventions), and the Gripper value's own behaviour."""
 
 import dataclasses
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tendon_model import PRESETS, Gripper, paper_gripper, stroke_grid
-from tendon_model.evaluation import evaluate
+from tendon_model.model.evaluation import evaluate
 
 # Appendix A
 W, R_P, R_RP, L0, L1, L2 = 10.0, 7.5, 1.5, 40.0, 47.5, 47.5

@@ -15,11 +15,11 @@ from hypothesis import strategies as st
 from random_grippers import gripper_dicts
 
 import tendon_model as tm
-from tendon_model.cli import main
-from tendon_model.gripper import Gripper, GripperError
-from tendon_model.gripper_files import read_gripper, write_gripper
-from tendon_model.studies.config import StudyError, parse_study
-from tendon_model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, sobol_analysis
+from tendon_model.cli.app import main
+from tendon_model.model.gripper import Gripper, GripperError
+from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, sobol_analysis
+from tendon_model.specs.grippers import read_gripper, write_gripper
+from tendon_model.specs.study import StudyError, parse_study
 
 PAPER = tm.paper_gripper()
 
@@ -291,7 +291,7 @@ def test_sobol_messages_name_the_design_not_a_numpy_index():
 def test_the_cost_is_finite_at_the_largest_weight_and_sharpness_allowed():
     """README: F(p) finite everywhere, and below INVALID_COST wherever a tendon path exists, at
     the caps of cost.alpha and cost.gamma, for designs out to DESIGN_LIMIT_MM."""
-    from tendon_model.gripper import COST_ALPHA_MAX, COST_GAMMA_MAX
+    from tendon_model.model.gripper import COST_ALPHA_MAX, COST_GAMMA_MAX
 
     g = PAPER.replace(cost_alpha=COST_ALPHA_MAX, cost_gamma=COST_GAMMA_MAX)
     designs = np.random.default_rng(15).uniform(-1e4, 1e4, (5000, g.n_variables))

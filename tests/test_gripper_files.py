@@ -14,8 +14,8 @@ import pytest
 import tomli_w
 
 from tendon_model import Gripper, GripperError, evaluate, load_gripper, paper_gripper, read_gripper, write_gripper
-from tendon_model.gripper_files import check_initial_design, gripper_toml, preset_names
 from tendon_model.paths import GRIPPERS_DIR
+from tendon_model.specs.grippers import check_initial_design, gripper_toml, preset_names
 
 PAPER = paper_gripper().to_dict()
 

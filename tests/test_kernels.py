@@ -1,4 +1,4 @@
-"""The compiled kernel (tendon_model/kernels.py) against the numpy path it replaced (issue 10).
+"""The compiled kernel (tendon_model/model/kernels.py) against the numpy path it replaced (issue 10).
 
 ``evaluate`` and ``design_objectives`` run the numba kernel for every call; the numpy path
 (``_evaluate_numpy``, ``_design_objectives_numpy``) is kept as the independent check: the same
@@ -18,10 +18,10 @@ from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, design_objectives, evaluate, paper_gripper, stroke_grid
-from tendon_model.cost import _design_objectives_numpy
-from tendon_model.evaluation import _evaluate_numpy
-from tendon_model.gripper_files import preset_names
-from tendon_model.plan import _PLANS, gripper_plan, kernels
+from tendon_model.model.cost import _design_objectives_numpy
+from tendon_model.model.evaluation import _evaluate_numpy
+from tendon_model.model.plan import _PLANS, gripper_plan, kernels
+from tendon_model.specs.grippers import preset_names
 
 TOLERANCE = 1e-12
 """Issue 10: "results must agree with the existing numpy path within 1e-12 (abs)"."""

@@ -1,4 +1,4 @@
-"""`tendon check` and tendon_model.lint: each check fires on a gripper crafted for it, and the shipped
+"""`tendon check` and tendon_model.model.lint: each check fires on a gripper crafted for it, and the shipped
 grippers give none (issue 16, item 1)."""
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
-from tendon_model.cli import main
-from tendon_model.gripper_files import preset_names, write_gripper
-from tendon_model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper, untouched_pins
+from tendon_model.cli.app import main
+from tendon_model.model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper, untouched_pins
 from tendon_model.paths import PROJECT_ROOT
+from tendon_model.specs.grippers import preset_names, write_gripper
 
 GA_BEST = next(
     d["values"]

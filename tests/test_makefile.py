@@ -207,7 +207,7 @@ def test_clean_refuses_the_checkout_and_its_ancestors(repo, tmp_path, results):
 
 def test_clean_refuses_root(repo, tmp_path):
     # Safety first: the helper must refuse `/` in this process before make is asked to clean it ...
-    from tendon_model.clean import CleanRefused, check_results_dir
+    from tendon_model.cli.clean import CleanRefused, check_results_dir
 
     with pytest.raises(CleanRefused, match="contains the checkout"):
         check_results_dir("/")

@@ -10,7 +10,7 @@ import pytest
 import tomli_w
 
 from tendon_model import evaluate, paper_gripper, stroke_grid, write_gripper
-from tendon_model.cli import main
+from tendon_model.cli.app import main
 
 G = paper_gripper()
 VARIABLES = G.variable_names
@@ -95,7 +95,7 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
 
 
 def test_the_untouched_column_is_the_models_touched_flags(tmp_path):
-    from tendon_model.model_commands import evaluation_table
+    from tendon_model.cli.model import evaluation_table
 
     g = paper_gripper()
     designs = pd.DataFrame([g.initial_design, OPTIMUM], columns=list(VARIABLES)).assign(label=["a", "b"])
@@ -394,7 +394,7 @@ def test_grid_beyond_the_row_limit_is_refused_before_allocating(capsys):
 
 
 def test_row_limit_counts_designs_times_configurations(capsys, tmp_path, monkeypatch):
-    import tendon_model.model_commands as mc
+    import tendon_model.cli.model as mc
 
     monkeypatch.setattr(mc, "MAX_EVALUATION_ROWS", 18)
     out_file = tmp_path / "t.csv"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid
-from tendon_model.objectives import (
+from tendon_model.model.objectives import (
     INVALID_OBJECTIVE,
     INVALID_VIOLATION,
     OBJECTIVES,
@@ -15,7 +15,7 @@ from tendon_model.objectives import (
     parse_problem,
     problem_values,
 )
-from tendon_model.robust import ROBUST_OBJECTIVES
+from tendon_model.model.robust import ROBUST_OBJECTIVES
 
 
 @pytest.fixture(scope="module", params=["paper", "three-phalanx"])
@@ -56,8 +56,8 @@ def test_whole_stroke_objectives_equal_the_full_grid(case):
     np.testing.assert_array_equal(vals.G[obj.valid, n_p:], -obj.stroke_contact[obj.valid])
     assert np.all(vals.G[~v, :n_p] == INVALID_VIOLATION)
     # the design configuration, the soft constraints' end points, and the factorised stroke grid
-    from tendon_model.cost import stroke_contacts
-    from tendon_model.stroke import stroke_metrics
+    from tendon_model.model.cost import stroke_contacts
+    from tendon_model.model.stroke import stroke_metrics
 
     # (per design, on average: under taut wrapping a design the tendon leaves somewhere is
     # evaluated over the full grid, so the count depends on the batch)

@@ -1,6 +1,6 @@
 """``tendon plot`` and ``tendon report`` end to end on small stored results, and their failures.
 
-The stored results are written by :func:`tendon_model.plotting.sample.write_sample_results`
+The stored results are written by :func:`tendon_model.results.sample.write_sample_results`
 (the real model, a fake optimiser), so these tests do not depend on the optimisers.
 """
 
@@ -13,16 +13,16 @@ import shutil
 import pandas as pd
 import pytest
 
-from tendon_model import cli
+from tendon_model.cli import app as cli
+from tendon_model.cli.plot import FIGURES
 from tendon_model.io import write_parquet_atomic
-from tendon_model.plotting.commands import FIGURES
-from tendon_model.plotting.sample import write_sample_results
-from tendon_model.plotting.stored import read_metadata
+from tendon_model.results.read import read_metadata
+from tendon_model.results.sample import write_sample_results
 
 
 def study_layer_imports() -> bool:
     try:
-        import tendon_model.studies.commands  # noqa: F401
+        import tendon_model.cli.study  # noqa: F401
     except ImportError:
         return False
     return True
@@ -35,7 +35,7 @@ def plotting_commands_only_mid_migration(monkeypatch):
     try:
         cli.build_parser()
     except ImportError:
-        monkeypatch.setattr(cli, "COMMAND_MODULES", ("tendon_model.plotting.commands",))
+        monkeypatch.setattr(cli, "COMMAND_MODULES", ("tendon_model.cli.plot",))
 
 
 def main(argv):

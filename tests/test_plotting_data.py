@@ -9,11 +9,11 @@ import pytest
 from tendon_model import paper_gripper
 from tendon_model.io import write_parquet_atomic
 from tendon_model.plotting.convergence import cost_limits, evaluation_grid, step_on_grid
-from tendon_model.plotting.data import ResultsError, configuration_text, default_studies, load_results
 from tendon_model.plotting.pareto import non_dominated
 from tendon_model.plotting.runtime import runtimes
-from tendon_model.plotting.sample import write_sample_results
-from tendon_model.plotting.stored import read_metadata
+from tendon_model.results.data import ResultsError, configuration_text, default_studies, load_results
+from tendon_model.results.read import read_metadata
+from tendon_model.results.sample import write_sample_results
 
 
 def test_step_on_grid_holds_the_previous_value():

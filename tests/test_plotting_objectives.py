@@ -15,13 +15,13 @@ import pandas as pd
 import pytest
 
 from tendon_model import paper_gripper
+from tendon_model.cli.plot import make_figures
 from tendon_model.io import write_parquet_atomic
-from tendon_model.objectives import Constraint, ProblemSpec
+from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.plotting import convergence, pareto
-from tendon_model.plotting.commands import make_figures
-from tendon_model.plotting.report import render_report
-from tendon_model.plotting.sample import write_sample_results
-from tendon_model.plotting.stored import gripper_metadata, result_columns
+from tendon_model.reports.report import render_report
+from tendon_model.results.read import gripper_metadata, result_columns
+from tendon_model.results.sample import write_sample_results
 
 PROBLEMS = {
     "ga": ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),)),

@@ -4,7 +4,7 @@ tied to the paper's two joints.
 The three-joint gripper is built here from the paper's (a third joint, frame D on frame C at
 (0, 47.5) mm, a pulley P3 on it and an attachment pin RP4 after it), so these tests do not wait
 for a shipped three-phalanx file. Frames are recomputed by hand (rotation matrices composed
-along the chain), independently of :func:`tendon_model.evaluation.frame_poses`.
+along the chain), independently of :func:`tendon_model.model.evaluation.frame_poses`.
 """
 
 from __future__ import annotations
@@ -17,11 +17,11 @@ import pytest
 from matplotlib.colors import to_rgb
 
 from tendon_model import Gripper, evaluate, paper_gripper
+from tendon_model.cli.plot import make_figures
 from tendon_model.plotting import routing, surfaces
-from tendon_model.plotting.commands import make_figures
-from tendon_model.plotting.report import render_report
-from tendon_model.plotting.sample import write_sample_results
 from tendon_model.plotting.style import new_figure
+from tendon_model.reports.report import render_report
+from tendon_model.results.sample import write_sample_results
 
 
 def three_joint_gripper() -> Gripper:

@@ -9,10 +9,10 @@ import pytest
 from text_numbers import assert_same_text
 
 from tendon_model import paper_gripper
-from tendon_model.calibration import RESIDUAL_FLOOR, calibrate, format_residual
-from tendon_model.evaluation import evaluate
-from tendon_model.gripper import STROKE_GRID_POINTS, WRAPPINGS, stroke_grid
-from tendon_model.reproduction import (
+from tendon_model.model.evaluation import evaluate
+from tendon_model.model.gripper import STROKE_GRID_POINTS, WRAPPINGS, stroke_grid
+from tendon_model.paper.calibration import RESIDUAL_FLOOR, calibrate, format_residual
+from tendon_model.paper.reproduction import (
     FIGURE_TOLERANCE,
     PAPER_PRESETS,
     TAUT_HEADER,
@@ -263,7 +263,7 @@ def test_a_paper_file_with_paper_wrapping_is_the_papers_finger(table):
     """The wrapping convention is how the finger is modelled, not which finger: a paper preset
     with wrapping = "paper" is accepted, and its claims are the preset's (both conventions are
     computed whatever the gripper holds)."""
-    from tendon_model.reproduction import _claims_for
+    from tendon_model.paper.reproduction import _claims_for
 
     g = paper_gripper("p1-on-axis").replace(wrapping="paper")
     check_paper_gripper(g)
@@ -284,8 +284,8 @@ def test_the_report_reads_the_same_on_another_cpu(table):
     import sys
 
     script = (
-        "import sys; from tendon_model.calibration import calibrate; "
-        "from tendon_model.reproduction import PAPER_PRESETS, reproduction_markdown, reproduction_table; "
+        "import sys; from tendon_model.paper.calibration import calibrate; "
+        "from tendon_model.paper.reproduction import PAPER_PRESETS, reproduction_markdown, reproduction_table; "
         "sys.stdout.write(reproduction_markdown(reproduction_table(), [calibrate(p) for p in PAPER_PRESETS]))"
     )
     env = {k: v for k, v in os.environ.items() if k not in OTHER_CPU} | OTHER_CPU

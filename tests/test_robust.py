@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
-from tendon_model.objectives import ProblemSpec, problem_values
-from tendon_model.robust import RobustSpec, robust_values
-from tendon_model.studies.config import StudyError, parse_study
+from tendon_model.model.cost import stroke_contacts
+from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values
+from tendon_model.model.robust import RobustSpec, robust_values
+from tendon_model.model.uncertainty import UncertainParameter, UncertaintySpec
+from tendon_model.specs.study import StudyError, parse_study
 from tendon_model.studies.problems import EvaluationCounter
-from tendon_model.uncertainty import UncertainParameter, UncertaintySpec
 
 
 @pytest.fixture(scope="module")
@@ -64,9 +65,7 @@ def test_zero_spread_equals_the_nominal_objectives(gripper, designs):
 
 def test_robust_problem_in_minimisation_form(gripper, designs):
     robust = RobustSpec(_point_masses(gripper), n_samples=3, seed=1)
-    spec = ProblemSpec(
-        ("fte_min_stroke_q10_robust",), (tm.objectives.Constraint("contact_probability", minimum=1.0),), robust
-    )
+    spec = ProblemSpec(("fte_min_stroke_q10_robust",), (Constraint("contact_probability", minimum=1.0),), robust)
     vals = problem_values(gripper, designs, spec)
     nominal = problem_values(gripper, designs, ProblemSpec(("fte_min_stroke",)))
     ok = nominal.valid
@@ -92,7 +91,7 @@ def test_counting_one_design_one_evaluation(gripper, designs):
     vals, n = counter.evaluate(designs)
     assert n == counter.n_evals == len(designs)
     # the nominal design configurations, and every sample's
-    assert vals.n_configurations == (1 + 8) * (1 + len(tm.cost.stroke_contacts(gripper)))
+    assert vals.n_configurations == (1 + 8) * (1 + len(stroke_contacts(gripper)))
 
 
 @pytest.mark.parametrize(
@@ -170,9 +169,9 @@ high = 0.10
 def test_nominal_versus_robust_section(tmp_path):
     """A tiny robust study: the compare section holds both runs, with the figures of
     robust_summary at the stored best designs, and the robust run meets its constraint."""
-    from tendon_model.robust import robust_summary
-    from tendon_model.studies.compare import compare, comparison_table
-    from tendon_model.studies.config import load_study
+    from tendon_model.model.robust import robust_summary
+    from tendon_model.reports.compare import compare, comparison_table
+    from tendon_model.specs.study import load_study
     from tendon_model.studies.runner import run_study
 
     text = (

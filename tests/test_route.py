@@ -1,4 +1,4 @@
-"""tendon_model.route: elements and routes as data; the paper's route (model-notes topology)."""
+"""tendon_model.model.route: elements and routes as data; the paper's route (model-notes topology)."""
 
 import dataclasses
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tendon_model import paper_gripper
-from tendon_model.route import (
+from tendon_model.model.route import (
     CCW,
     CW,
     ELEMENT_PARAMETERS,

@@ -26,9 +26,9 @@ from hypothesis import strategies as st
 from random_grippers import gripper_dicts
 
 from tendon_model import Gripper, evaluate, paper_gripper, stroke_dependencies, stroke_grid, stroke_metrics
-from tendon_model.cost import stroke_extremes
-from tendon_model.evaluation import _element_terms
-from tendon_model.stroke import stroke_plan
+from tendon_model.model.cost import stroke_extremes
+from tendon_model.model.evaluation import _element_terms
+from tendon_model.model.stroke import stroke_plan
 
 TOLERANCE = 1e-12
 """Issue 9: "Whole-stroke metrics must equal those of the full-grid evaluate within 1e-12".
@@ -230,7 +230,7 @@ def test_shapes(paper):
 
 def test_many_designs_in_blocks_give_the_same_numbers(paper, monkeypatch):
     """The designs are taken in blocks: the block size changes no number."""
-    import tendon_model.stroke as stroke
+    import tendon_model.model.stroke as stroke
 
     designs = around_the_bounds(paper, 500, 9)
     whole = stroke_metrics(paper, designs, 6)

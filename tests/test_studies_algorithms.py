@@ -7,12 +7,12 @@ import pandas as pd
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
-from tendon_model.cost import stroke_extremes
-from tendon_model.objectives import Constraint, ProblemSpec
-from tendon_model.stroke import stroke_metrics
-from tendon_model.studies.algorithms import TaskResult, initial_point, polish, polish_budget, run_task
-from tendon_model.studies.config import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
+from tendon_model.model.cost import stroke_extremes
+from tendon_model.model.objectives import Constraint, ProblemSpec
+from tendon_model.model.stroke import stroke_metrics
+from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
+from tendon_model.studies.task import TaskResult, initial_point, polish, polish_budget, run_task
 
 SMALL = {
     "ga": {"pop_size": 20},
@@ -121,7 +121,7 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
     from scipy.optimize import minimize
 
     from tendon_model import paper_cost, paper_gripper
-    from tendon_model.studies.algorithms import forward_difference_steps
+    from tendon_model.studies.task import forward_difference_steps
 
     g = paper_gripper()
     lo, hi = np.asarray(g.lower), np.asarray(g.upper)

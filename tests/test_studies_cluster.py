@@ -285,7 +285,7 @@ def scheduler(tmp_path):
 
 @pytest.fixture(scope="module")
 def losable_reference(tmp_path_factory):
-    from tendon_model.studies.config import load_study
+    from tendon_model.specs.study import load_study
     from tendon_model.studies.runner import run_study
 
     folder = tmp_path_factory.mktemp("losable")
@@ -328,7 +328,7 @@ def lose_cluster_mid_run(tmp_path, scheduler, what: str) -> tuple[subprocess.Com
 
 
 def resume_equals_reference(tmp_path, losable_reference, n_kept: int) -> None:
-    from tendon_model.studies.config import load_study
+    from tendon_model.specs.study import load_study
     from tendon_model.studies.runner import run_study
 
     _, ref = losable_reference

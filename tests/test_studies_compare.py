@@ -8,12 +8,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tendon_model.cli import main
+from tendon_model.cli.app import main
 from tendon_model.io import write_parquet_atomic
-from tendon_model.studies.compare import DEFAULT_TARGETS, comparison_table, default_studies
-from tendon_model.studies.config import load_study
+from tendon_model.reports.compare import DEFAULT_TARGETS, comparison_table, default_studies
+from tendon_model.specs.study import load_study
+from tendon_model.studies.parts import read_metadata
 from tendon_model.studies.runner import Progress, run_study
-from tendon_model.studies.storage import read_metadata
 
 STUDY = """
 budget = 400

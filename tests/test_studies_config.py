@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from tendon_model import paper_gripper
-from tendon_model.cli import main
-from tendon_model.studies.config import (
+from tendon_model.cli.app import main
+from tendon_model.specs.study import (
     ALGORITHMS,
     DE_VARIANTS,
     StudyError,
@@ -131,7 +131,7 @@ def test_sizes_beyond_the_documented_limits_are_refused(tmp_path, change, expect
 
 
 def test_too_many_tasks_are_refused(monkeypatch):
-    import tendon_model.studies.config as config
+    import tendon_model.specs.study as config
 
     monkeypatch.setattr(config, "MAX_TASKS", 5)  # 6 tasks below; the real limit needs 100,001 seeds x runs
     text = GOOD + '\n[[run]]\nalgorithm = "de"\n'

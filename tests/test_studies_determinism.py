@@ -109,7 +109,7 @@ def test_every_blas_is_single_threaded_during_a_task():
     """The guard itself: inside a task every loaded BLAS runs one thread, in a fresh process."""
     code = (
         "from threadpoolctl import threadpool_info\n"
-        "from tendon_model.studies.algorithms import single_threaded_blas\n"
+        "from tendon_model.studies.task import single_threaded_blas\n"
         "with single_threaded_blas():\n"
         "    import scipy.optimize, scipy.linalg\n"
         "    bad = [i for i in threadpool_info() if i['user_api'] == 'blas' and i['num_threads'] != 1]\n"

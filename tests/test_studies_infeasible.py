@@ -8,9 +8,9 @@ import re
 import pandas as pd
 import pytest
 
-from tendon_model.cli import main
-from tendon_model.studies.commands import EXIT_INFEASIBLE
-from tendon_model.studies.config import ALGORITHMS
+from tendon_model.cli.app import main
+from tendon_model.cli.study import EXIT_INFEASIBLE
+from tendon_model.specs.study import ALGORITHMS
 
 # x_RP1 <= -5 and x_RP1 >= 6: no design satisfies both; every design violates their sum by
 # (x + 5) + (6 - x) >= 11 mm, 11 exactly for -5 <= x <= 6.
@@ -93,7 +93,7 @@ def test_some_feasible_runs_succeed_and_the_summary_counts_the_others(tmp_path, 
 
 
 def test_failed_runs_are_named_failed_in_the_comparison(tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.algorithms as algorithms
+    import tendon_model.studies.task as algorithms
 
     path = tmp_path / "broken.toml"
     path.write_text(

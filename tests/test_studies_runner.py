@@ -14,16 +14,16 @@ import pyarrow.parquet as pq
 import pytest
 from study_tables import TABLES, assert_same, tables
 
-from tendon_model.cli import main
-from tendon_model.studies.config import load_study
-from tendon_model.studies.runner import run_study
-from tendon_model.studies.storage import (
+from tendon_model.cli.app import main
+from tendon_model.specs.study import load_study
+from tendon_model.studies.parts import (
     GENERATION_COLUMNS,
     pareto_columns,
     read_metadata,
     run_columns,
     stored_gripper,
 )
+from tendon_model.studies.runner import run_study
 
 TENDON = [sys.executable, "-m", "tendon_model"]
 STUDY = """
@@ -291,7 +291,7 @@ def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
 
 # issue 7, item 11: a failed task says why, and the next run retries it
 def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.algorithms as algorithms
+    import tendon_model.studies.task as algorithms
 
     study, _, ref = reference
     path = write_study(tmp_path)

@@ -12,16 +12,16 @@ import numpy as np
 import pytest
 from study_tables import TABLES, assert_same, tables
 
-from tendon_model.cli import main
-from tendon_model.studies.config import StudyError, load_study
-from tendon_model.studies.runner import run_study
-from tendon_model.studies.storage import (
+from tendon_model.cli.app import main
+from tendon_model.specs.study import StudyError, load_study
+from tendon_model.studies.parts import (
     ResultsError,
     checksum_path,
     read_metadata,
     read_results_table,
     stored_gripper,
 )
+from tendon_model.studies.runner import run_study
 
 TENDON = [sys.executable, "-m", "tendon_model"]
 # four quick tasks (about 1 s in all with one job); NSGA-II also writes pareto rows

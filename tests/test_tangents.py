@@ -1,4 +1,4 @@
-"""tendon_model.tangents: the signed-radius construction against the paper's Eqs. 4-7.
+"""tendon_model.model.tangents: the signed-radius construction against the paper's Eqs. 4-7.
 
 The paper's closed forms live in conftest.py (``paper_reference``): Eq. 4
 (inner crossing point), Eq. 7 (outer external centre), Eqs. 5-6 with the typo
@@ -14,7 +14,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from tendon_model.tangents import tangent_points
+from tendon_model.model.tangents import tangent_points
 
 FAST = settings(max_examples=200, deadline=None)
 SENSE_PAIRS = [(+1, +1), (-1, -1), (+1, -1), (-1, +1)]

@@ -3,7 +3,7 @@ without it would pass through it or on the side opposite to its wrap sense (issu
 
 What is checked, and against what:
 
-* the compiled kernel against the numpy path (tendon_model.evaluation._evaluate_numpy, the
+* the compiled kernel against the numpy path (tendon_model.model.evaluation._evaluate_numpy, the
   independent vectorised implementation), within 1e-12, on the paper's finger, the three-phalanx
   finger and random grippers: FTE, wraps, contacts, touched flags, validity; the cost likewise;
 * the model against a brute-force search over every subset of the interior elements
@@ -32,8 +32,8 @@ from oracle import taut_fixed_points
 from random_grippers import gripper_dicts
 
 import tendon_model as tm
-from tendon_model.cost import _design_objectives_numpy
-from tendon_model.evaluation import _evaluate_numpy
+from tendon_model.model.cost import _design_objectives_numpy
+from tendon_model.model.evaluation import _evaluate_numpy
 
 KERNEL_TOLERANCE = 1e-12
 ORACLE_TOLERANCE = 1e-9

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from tendon_model import design_objectives, evaluate, paper_gripper, read_gripper, stroke_grid
-from tendon_model.cli import main
-from tendon_model.cost import stroke_contact_names, stroke_extremes
-from tendon_model.evaluation import tendon_path_problems
+from tendon_model.cli.app import main
+from tendon_model.model.cost import stroke_contact_names, stroke_extremes
+from tendon_model.model.evaluation import tendon_path_problems
 from tendon_model.paths import GRIPPERS_DIR
 
 FILE = GRIPPERS_DIR / "three-phalanx.toml"

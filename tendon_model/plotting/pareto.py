@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..cost import design_objectives
-from ..gripper import Gripper
-from ..objectives import OBJECTIVES, ProblemSpec, problem_values
-from .data import configuration_text, design_title
+from ..model.cost import design_objectives
+from ..model.gripper import Gripper
+from ..model.objectives import OBJECTIVES, ProblemSpec, problem_values
+from ..results.data import configuration_text, design_title
 from .style import WARNING_COLOUR, algorithm_colour, design_colour, new_figure, save_figure, styled
 
 __all__ = [
@@ -79,7 +79,7 @@ def single_objective_optima(gripper: Gripper, runs: pd.DataFrame) -> pd.DataFram
     """The lowest-cost ``ok`` run of each single-objective algorithm with its FTE and contact margin.
 
     The margin is not stored in ``runs.parquet``; it is recomputed from the stored
-    design with :func:`tendon_model.cost.design_objectives`.
+    design with :func:`tendon_model.model.cost.design_objectives`.
     """
     ok = runs[(runs["status"] == "ok") & (runs["problem"] == "single")].dropna(subset=["best_cost"])
     if ok.empty:

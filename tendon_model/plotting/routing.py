@@ -2,7 +2,7 @@
 
 The links are the gripper's own outlines: ``base_outline`` (a polygon in the base frame) and
 each joint's ``outline`` (a polygon in the frame that joint moves), placed by the chain
-(:func:`tendon_model.evaluation.frame_poses`); a link without an outline is not drawn. Every
+(:func:`tendon_model.model.evaluation.frame_poses`); a link without an outline is not drawn. Every
 route element is drawn by its kind: pulleys as large blue circles, pins as small brown ones
 (a pin of radius 0 as a dot), with the design's values of any design variable (positions,
 radii, joint origins) written into the gripper first.
@@ -32,10 +32,10 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..evaluation import Evaluation, element_centres, evaluate, frame_poses
-from ..frames import rotate
-from ..gripper import Gripper
-from .data import configuration_text
+from ..model.evaluation import Evaluation, element_centres, evaluate, frame_poses
+from ..model.frames import rotate
+from ..model.gripper import Gripper
+from ..results.data import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
 __all__ = [

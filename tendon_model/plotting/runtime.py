@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..results.read import first_hits
 from .convergence import evaluation_grid
-from .stored import first_hits
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
 __all__ = ["runtimes", "runtime_figure"]

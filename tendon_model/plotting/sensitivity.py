@@ -25,7 +25,7 @@ OUTPUT_LABELS = {
 
 @styled
 def sensitivity_figure(parquet, stem) -> list[Path]:
-    """Draw ``parquet`` (rows of :func:`tendon_model.sensitivity.result_frame`) to ``stem``.png/.svg.
+    """Draw ``parquet`` (rows of :func:`tendon_model.specs.analysis.result_frame`) to ``stem``.png/.svg.
 
     ``stem``.sources.json records the sha256 of ``parquet`` (as a path relative to the results
     folder, the parent of ``stem``'s folder): the report embeds the figure only while the parquet
@@ -37,7 +37,7 @@ def sensitivity_figure(parquet, stem) -> list[Path]:
     list of Path
         The files written.
     """
-    from .report import data_sources, write_sources
+    from ..reports.report import data_sources, write_sources
 
     stem = Path(stem)
     stem.with_name(stem.name + ".sources.json").unlink(missing_ok=True)

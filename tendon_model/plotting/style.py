@@ -20,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from ..io import atomic_path  # noqa: E402
-from .stored import LOCAL_ALGORITHMS  # noqa: E402
+from ..specs.algorithms import LOCAL_ALGORITHMS  # noqa: E402
 
 __all__ = [
     "DPI",
@@ -53,7 +53,7 @@ ALGORITHM_COLOURS = {
 }
 """One colour per algorithm across every figure, so a reader can follow one algorithm."""
 
-# LOCAL_ALGORITHMS (the study layer's one definition, tendon_model.studies.config): the local
+# LOCAL_ALGORITHMS (the study layer's one definition, tendon_model.specs.study): the local
 # baseline is drawn dashed to set it apart from the global methods (multistart SLSQP among them).
 
 WARNING_COLOUR = "#d62728"

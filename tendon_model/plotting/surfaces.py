@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..evaluation import evaluate
-from ..gripper import Gripper
-from .data import configuration_text
+from ..model.evaluation import evaluate
+from ..model.gripper import Gripper
+from ..results.data import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
 __all__ = ["SurfacePanel", "joint_pairs", "fte_surface", "fte_surface_figure", "surface_extremes"]

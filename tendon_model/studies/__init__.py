@@ -11,7 +11,7 @@
 The study layer knows nothing of plotting.
 """
 
-from .config import ALGORITHMS, Study, StudyError, Task, load_study, parse_study
+from ..specs.study import ALGORITHMS, Study, StudyError, Task, load_study, parse_study
 from .runner import StudySummary, run_study
 
 __all__ = ["ALGORITHMS", "Study", "StudyError", "StudySummary", "Task", "load_study", "parse_study", "run_study"]

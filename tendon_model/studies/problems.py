@@ -14,8 +14,15 @@ import time
 import numpy as np
 from pymoo.core.problem import Problem
 
-from ..gripper import Gripper
-from ..objectives import INVALID_OBJECTIVE, INVALID_VIOLATION, OBJECTIVES, ProblemSpec, ProblemValues, problem_values
+from ..model.gripper import Gripper
+from ..model.objectives import (
+    INVALID_OBJECTIVE,
+    INVALID_VIOLATION,
+    OBJECTIVES,
+    ProblemSpec,
+    ProblemValues,
+    problem_values,
+)
 
 __all__ = ["EvaluationCounter", "BudgetExhausted", "CountedProblem", "PenaltyProblem", "make_problem"]
 
@@ -25,7 +32,7 @@ class BudgetExhausted(Exception):
 
 
 class EvaluationCounter:
-    """Evaluate designs through :func:`tendon_model.objectives.problem_values`, counting each one.
+    """Evaluate designs through :func:`tendon_model.model.objectives.problem_values`, counting each one.
 
     Parameters
     ----------

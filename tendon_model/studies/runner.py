@@ -29,9 +29,8 @@ import numpy as np
 
 from ..io import write_text_atomic
 from ..paths import RESULTS_MARKER
-from .algorithms import run_task
-from .config import Study, StudyError
-from .storage import (
+from ..specs.study import Study, StudyError
+from .parts import (
     ASSEMBLED_TABLES,
     assemble,
     existing_parts,
@@ -41,6 +40,7 @@ from .storage import (
     verified_bytes,
     write_part,
 )
+from .task import run_task
 
 __all__ = [
     "run_study",
@@ -450,7 +450,7 @@ def run_study(
     Parameters
     ----------
     study : Study
-        From :func:`tendon_model.studies.config.load_study`.
+        From :func:`tendon_model.specs.study.load_study`.
     results : path
         The results folder; the study writes ``results/<study.name>/``.
     jobs : int
@@ -567,7 +567,7 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
 
 def _violation(task, row) -> float:
     """Total constraint violation of a stored run's best design under its task's problem."""
-    from ..objectives import problem_values
+    from ..model.objectives import problem_values
 
     x = row[list(task.gripper.variable_names)].to_numpy(dtype=float)
     return float(problem_values(task.gripper, x[None], task.problem).violation[0])

@@ -1,0 +1,5 @@
+"""The ``tendon`` command line: one module per group of subcommands, :func:`main` in :mod:`.app`."""
+
+from .app import main
+
+__all__ = ["main"]

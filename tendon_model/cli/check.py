@@ -1,0 +1,94 @@
+"""``tendon check FILE...``: what is worth a second look in gripper files (:mod:`tendon_model.model.lint`)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..model.gripper import STROKE_GRID_POINTS, GripperError
+from ..model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper
+from .app import CommandError
+
+__all__ = ["register", "EXIT_FINDINGS", "EXIT_BAD_FILE", "finding_lines"]
+
+EXIT_FINDINGS = 1
+"""Exit status of ``tendon check`` when a file has findings (0: none; 2: a file cannot be read)."""
+
+EXIT_BAD_FILE = 2
+
+
+def finding_lines(source: str, gripper) -> list[str]:
+    """One line per finding of ``gripper``, ``"<source>: <message> [<code>]"``."""
+    return [f"{source}: {f.message} [{f.code}]" for f in lint_gripper(gripper)]
+
+
+def _cmd_check(args) -> int:
+    from .model import gripper_argument
+
+    status = 0
+    for spec in args.files:
+        try:
+            gripper = gripper_argument(spec, "FILE")
+        except (GripperError, CommandError, ValueError, OSError) as exc:
+            if len(args.files) == 1:
+                raise
+            # several files: name this one's problem and go on with the others
+            print(f"tendon check: error: {exc}", file=sys.stderr)
+            status = EXIT_BAD_FILE
+            continue
+        lines = finding_lines(spec, gripper)
+        for line in lines or [f"{spec}: no findings"]:
+            print(line)
+        if lines and status == 0:
+            status = EXIT_FINDINGS
+    return status
+
+
+def _help() -> str:
+    codes = "\n".join(f"  {code:<17} {what}" for code, what in FINDING_CODES.items())
+    return (
+        "Check gripper files for what is not an error but probably not what was meant, at each file's\n"
+        f"initial design over the stroke grid ({STROKE_GRID_POINTS} points per joint):\n\n"
+        "  * pins the tendon never touches (never wrapped by more than "
+        f"{NEGLIGIBLE_WRAP_RAD:g} rad: left by the taut\n"
+        "    tendon, or touched only at the lift-off edge); if no intermediate pin is touched, one line\n"
+        "    says so (valid: the tendon runs straight between the pulleys);\n"
+        "  * pins wrapped by more than pi somewhere on the stroke: a sense that is probably wrong (under\n"
+        "    taut wrapping a pin the tendon must go round the wrong way is wrapped by a lot; a pin whose\n"
+        "    sense puts it on the side the tendon passes anyway is never touched, the first check);\n"
+        "  * pulleys out of contact (contact distance < 0, or not touched) somewhere on the stroke, with\n"
+        "    the configuration where the contact is worst;\n"
+        "  * pulleys not at the origin of their frame but on another joint's axis (within their radius):\n"
+        "    a pulley turns with its frame, so it is probably given the wrong frame;\n"
+        "  * variables whose initial value differs from the coordinate or radius the file writes for the\n"
+        "    element or joint they set (the initial design uses the variable's): both keys are named;\n"
+        "  * configurations of the stroke where the initial design has no tendon path, and which pair of\n"
+        "    elements has no tangent there.\n\n"
+        "Pin touching is judged under taut wrapping whatever the file's `wrapping`; the other checks use the\n"
+        "file's own. Each finding is one line on stdout, '<file>: <message> [<code>]'; a file with none\n"
+        "prints '<file>: no findings'. Codes:\n"
+        f"{codes}\n\n"
+        "Exit status (a linter's): 0 no findings, 1 findings, 2 a file that cannot be read (one line on\n"
+        "stderr; with several files the others are still checked).\n\n"
+        "examples:\n"
+        "  tendon check grippers/paper.toml\n"
+        "  tendon check grippers/*.toml\n"
+        "  tendon check my-finger.toml || echo 'look at the findings'"
+    )
+
+
+def register(sub) -> None:
+    """Add ``check`` to the ``tendon`` subparsers."""
+    p = sub.add_parser(
+        "check",
+        help="lint gripper files: untouched pins, wrong senses, lost contact, pulleys on the wrong frame, ...",
+        description=_help(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "files",
+        nargs="+",
+        metavar="FILE",
+        help="gripper files (.toml) or shipped gripper names (paper, p1-on-axis, ...)",
+    )
+    p.set_defaults(func=_cmd_check)

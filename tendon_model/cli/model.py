@@ -1,0 +1,614 @@
+"""Model subcommands of the ``tendon`` command line: evaluate, calibrate, reproduce."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import operator
+import os
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._version import __version__
+from ..io import git_commit, write_parquet_atomic, write_text_atomic
+from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
+from ..model.evaluation import evaluate, first_design_value_problem
+from ..model.gripper import Gripper, GripperError, stroke_grid
+from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
+from ..paths import ensure_results_dir, results_dir
+from ..specs.grippers import PRESETS, load_gripper, paper_gripper
+from .app import CommandError, int_at_least
+
+__all__ = ["register", "read_designs", "evaluation_table", "gripper_argument", "MAX_EVALUATION_ROWS"]
+
+MAX_EVALUATION_ROWS = 10_000_000
+"""Most (design, configuration) rows one ``tendon evaluate`` computes, checked before anything
+is allocated. A row takes about 0.43 kB while the table is built: one design on a 3162 x 3162
+grid (1e7 rows) written to parquet peaked at 4.3 GB and took 22 s on the 2-core machine."""
+
+
+def _error(message: str) -> CommandError:
+    return CommandError(message)
+
+
+_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?"
+_PI_ANGLE = re.compile(rf"([+-]?(?:{_NUMBER})?)\*?pi(?:/({_NUMBER}))?")
+_ANGLE_HINT = "an angle in rad such as 0.785, pi/4, 3pi/8 or -pi/2"
+
+
+def _parse_angle(text: str, name: str) -> float:
+    """A joint angle in rad: a number, or a multiple of pi such as 'pi/4', '3pi/8', '-0.5*pi'.
+
+    Within [-2 pi, 2 pi] (``validation.ANGLE_LIMIT``); anything else is a CommandError naming ``--name``.
+    """
+    if not isinstance(text, str):  # Python 3.11's argparse turns `--q=--` into []
+        text = " ".join(text)
+    cleaned = text.strip().lower().replace(" ", "")
+    match = _PI_ANGLE.fullmatch(cleaned)
+    try:
+        if match:
+            factor = {"": 1.0, "+": 1.0, "-": -1.0}.get(match.group(1))
+            factor = float(match.group(1)) if factor is None else factor
+            value = factor * math.pi / float(match.group(2) or 1.0)
+        else:
+            value = float(cleaned)
+    except ValueError:
+        raise _error(f"--{name} must be {_ANGLE_HINT}; got {text!r}") from None
+    except ZeroDivisionError:
+        raise _error(f"--{name} {text!r} divides by zero; expected {_ANGLE_HINT}") from None
+    if not math.isfinite(value):
+        raise _error(f"--{name} must be a finite angle in rad ({_ANGLE_HINT}); got {text!r}")
+    if abs(value) > ANGLE_LIMIT:
+        raise _error(f"--{name} must be in rad within [-2 pi, 2 pi]; got {text!r} (degrees given by mistake?)")
+    return value
+
+
+def _shown(names) -> str:
+    names = list(names)
+    return ", ".join(names) if len(names) <= 4 else f"{names[0]}, ..., {names[-1]}"
+
+
+def read_designs(specs: list[list[str]], gripper: Gripper) -> pd.DataFrame:
+    """Designs from ``--design`` arguments: ``n_variables`` numbers, a design name, or a CSV /
+    parquet file whose columns are the gripper's variable names.
+
+    Returns a frame with a ``label`` column and one column per design variable. Every value is
+    finite and within ``validation.DESIGN_LIMIT_MM``; a file holds at most ``MAX_EVALUATION_ROWS``
+    designs. Bad input raises CommandError naming the argument, or the file, line (row) and column.
+    """
+    names = list(gripper.variable_names)
+    n = len(names)
+    frames = []
+    for spec in specs:
+        if len(spec) == 1 and spec[0] in gripper.design_names:
+            values = gripper.design(spec[0])
+            frames.append(pd.DataFrame([values], columns=names).assign(label=spec[0]))
+        elif len(spec) == n and (n > 1 or _is_number(spec[0])):
+            try:
+                values = [float(v) for v in spec]
+            except ValueError:
+                raise _error(
+                    f"--design with {n} values needs {n} numbers ({_shown(names)}); got {' '.join(spec)!r}"
+                ) from None
+            for name, value, text in zip(names, values, spec, strict=True):
+                problem = coordinate_problem(value)
+                if problem:
+                    raise _error(f"--design {name} {problem}; got {text!r}")
+            frames.append(pd.DataFrame([values], columns=names).assign(label="design"))
+        elif len(spec) == 1:
+            frames.append(_read_design_file(Path(spec[0]), gripper))
+        else:
+            raise _error(
+                f"--design takes {n} numbers (gripper {gripper.name!r}: {', '.join(names)}), a design name "
+                f"({', '.join(repr(d) for d in gripper.design_names)}) or a .csv/.parquet file; "
+                f"got {len(spec)} values: {' '.join(spec)!r}"
+            )
+    table = pd.concat(frames, ignore_index=True)
+    table = table[["label", *names]]
+    found = first_design_value_problem(gripper, table[names].to_numpy(float))
+    if found:
+        (row,), problem = found
+        raise _error(f"--design {table['label'].iloc[row]!r}: {problem}")
+    return table
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def _design_files(specs: list[list[str]], gripper: Gripper) -> list[str]:
+    """The ``--design`` arguments that name files."""
+    return [
+        spec[0]
+        for spec in specs
+        if len(spec) == 1
+        and spec[0] not in gripper.design_names
+        and not (gripper.n_variables == 1 and _is_number(spec[0]))
+    ]
+
+
+def _read_design_file(path: Path, gripper: Gripper) -> pd.DataFrame:
+    names = gripper.variable_names
+    if not path.exists():
+        raise _error(
+            f"design file {str(path)!r} does not exist (or give {len(names)} numbers or a design name: "
+            f"{', '.join(repr(d) for d in gripper.design_names)})"
+        )
+    suffix = path.suffix.lower()
+    if suffix == ".csv":
+        frame = _read_design_csv(path, names)
+    elif suffix in (".parquet", ".pq"):
+        frame = _read_design_parquet(path, names)
+    else:
+        raise _error(f"design file {str(path)!r}: expected a .csv or .parquet file")
+    if "label" not in frame.columns:
+        frame["label"] = [f"{path.stem}[{i}]" for i in range(len(frame))]
+    return frame
+
+
+def _check_header(path: Path, names: list[str], variables, where: str) -> None:
+    """Column names of a design file: each variable once, optionally 'label', nothing else."""
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise _error(f"{path}: {where}column {repeated[0]!r} appears more than once")
+    unknown = [c for c in names if c not in (*variables, "label")]
+    missing = [c for c in variables if c not in names]
+    if unknown or missing:
+        parts = []
+        if missing:
+            parts.append(f"missing columns {missing}")
+        if unknown:
+            parts.append(f"unknown columns {unknown}")
+        hint = " (an unnamed first column is an index: write the file with index=False)" if "" in unknown else ""
+        raise _error(
+            f"{path}: {where}{'; '.join(parts)}; expected the gripper's variables {list(variables)} "
+            f"and optionally 'label'{hint}"
+        )
+
+
+def _too_many_rows(path: Path):
+    limit = MAX_EVALUATION_ROWS
+    return _error(f"{path}: more than {limit:,} design row{'s' * (limit != 1)} (MAX_EVALUATION_ROWS)")
+
+
+_CSV_BLOCK = 65_536
+"""Rows a design CSV is converted in at once (numpy parses a block ~3x faster than a loop)."""
+
+
+def _read_design_csv(path: Path, variables) -> pd.DataFrame:
+    """A design CSV, strictly: every row has exactly the header's fields, every value is a
+    finite number within DESIGN_LIMIT_MM; errors give the line (1-based, as in an editor) and column.
+
+    Read with the csv module rather than pandas, which takes the first value of a row with one
+    field too many for an index and shifts the rest (a different design, silently).
+    """
+    variables = list(variables)
+    try:
+        with path.open(newline="", encoding="utf-8-sig") as file:
+            reader = csv.reader(file, strict=True)
+            header = next(reader, None)
+            if header is None:
+                raise _error(f"{path}: no header line; expected {', '.join(variables)} (and optionally label)")
+            names = [name.strip() for name in header]
+            _check_header(path, names, variables, "line 1: ")
+            indices = [names.index(name) for name in variables]
+            pick = (lambda fields: tuple(fields[i] for i in indices)) if len(indices) == 1 else None
+            pick = pick or operator.itemgetter(*indices)
+            label_at = names.index("label") if "label" in names else None
+            shown = f"{names[0]}, ..., {names[-1]}" if len(names) > 1 else names[0]
+            blocks, labels, block, lines, n_rows = [], [], [], [], 0
+            for fields in reader:
+                if not fields:
+                    continue  # a blank line
+                if len(fields) != len(names):
+                    raise _error(
+                        f"{path}: line {reader.line_num}: expected {len(names)} fields ({shown}), got {len(fields)}"
+                    )
+                n_rows += 1
+                if n_rows > MAX_EVALUATION_ROWS:
+                    raise _too_many_rows(path)
+                block.append(pick(fields))
+                lines.append(reader.line_num)
+                if label_at is not None:
+                    labels.append(fields[label_at])
+                if len(block) == _CSV_BLOCK:
+                    blocks.append(_csv_values(path, block, lines, variables))
+                    block, lines = [], []
+    except csv.Error as exc:
+        raise _error(f"{path}: line {reader.line_num}: not a valid CSV line: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise _error(f"{path}: not a UTF-8 text file: {exc}") from None
+    if block:
+        blocks.append(_csv_values(path, block, lines, variables))
+    if not blocks:
+        raise _error(f"{path}: no design rows under the header")
+    frame = pd.DataFrame(np.concatenate(blocks), columns=variables)
+    if label_at is not None:
+        frame["label"] = labels
+    return frame
+
+
+def _csv_values(path: Path, cells: list[tuple[str, ...]], lines: list[int], variables) -> np.ndarray:
+    """Rows of value texts (in the variables' order) as floats, each checked like ``float()``
+    and ``validation.coordinate_problem``; the first bad cell is named by line and column."""
+    try:
+        x = np.array(cells, dtype=float)  # the same syntax as float(), in C
+        if (np.abs(x) <= DESIGN_LIMIT_MM).all():
+            return x
+    except ValueError:
+        pass
+    for row, line in zip(cells, lines, strict=True):
+        for name, text in zip(variables, row, strict=True):
+            try:
+                value = float(text)
+            except ValueError:
+                raise _error(f"{path}: line {line}, column {name}: expected a number (mm); got {text!r}") from None
+            problem = coordinate_problem(value)
+            if problem:
+                raise _error(f"{path}: line {line}, column {name}: {problem}; got {text!r}")
+    return np.array([[float(text) for text in row] for row in cells])  # numpy refused what float() takes
+
+
+def _read_design_parquet(path: Path, variables) -> pd.DataFrame:
+    """A design parquet file: the CSV's column rules, numeric columns, finite values within
+    DESIGN_LIMIT_MM; errors give the row (1-based) and column."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    variables = list(variables)
+    try:
+        n_rows = pq.ParquetFile(path).metadata.num_rows
+        if n_rows > MAX_EVALUATION_ROWS:
+            raise _too_many_rows(path)
+        table = pq.read_table(path)
+        names = [n for n in table.column_names if n not in _pandas_index_columns(table)]
+        _check_header(path, names, variables, "")
+        frame = table.to_pandas()
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        raise _error(f"{path}: could not be read as parquet: {exc}") from None
+    if frame.empty:
+        raise _error(f"{path}: no design rows")
+    for name in variables:
+        column = frame[name]
+        if not pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
+            raise _error(f"{path}: column {name}: expected numbers (mm); got {column.dtype} values")
+    x = frame[variables].to_numpy(dtype=float, na_value=np.nan)
+    ok = np.abs(x) <= DESIGN_LIMIT_MM  # NaN (a missing value) fails too
+    if not ok.all():
+        i, j = (int(k) for k in np.argwhere(~ok)[0])
+        value = float(x[i, j])
+        raise _error(f"{path}: row {i + 1}, column {variables[j]}: {coordinate_problem(value)}; got {value!r}")
+    out = pd.DataFrame(x, columns=variables)
+    if "label" in frame.columns:
+        out["label"] = frame["label"].astype(str).to_numpy()
+    return out
+
+
+def _pandas_index_columns(table) -> set[str]:
+    """Columns pandas stored as the frame's index (its own metadata says so: not a guess)."""
+    meta = table.schema.pandas_metadata or {}
+    return {c for c in meta.get("index_columns", []) if isinstance(c, str)}
+
+
+def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
+    """One row per (design, configuration): the joint angles, FTE, wraps, contact distances,
+    contact and validity flags.
+
+    ``q`` has shape ``(configurations, n_joints)`` (rad). Columns: ``label``, one per joint (named
+    after the joint, rad), ``fte``, ``wrap_<element>`` (rad), ``contact_<pulley>`` (mm),
+    ``in_contact``, ``valid``, ``untouched`` (the elements the taut tendon does not touch, by name,
+    comma-separated; empty where it touches every one).
+    """
+    q = np.asarray(q, dtype=float).reshape(-1, gripper.n_joints)
+    x = designs[list(gripper.variable_names)].to_numpy(float)
+    result = evaluate(gripper, x[:, None, :], q[None, :, :])
+    n_d, n_c = result.fte.shape
+    columns = {"label": np.repeat(designs["label"].to_numpy(), n_c)}
+    for k, name in enumerate(gripper.joint_names):
+        columns[name] = np.tile(q[:, k], n_d)
+    columns["fte"] = result.fte.ravel()
+    for k, name in enumerate(result.names):
+        columns[f"wrap_{name}"] = result.wrap[..., k].ravel()
+    for k, name in enumerate(result.pulley_names):
+        columns[f"contact_{name}"] = result.contact[..., k].ravel()
+    columns["in_contact"] = result.in_contact.ravel()
+    columns["valid"] = result.valid.ravel()
+    # one label per pattern of untouched elements, not per row (tables of millions of rows)
+    left = (~result.touched & result.valid[..., None]).reshape(-1, len(result.names))
+    codes, rows = np.unique(left @ (1 << np.arange(len(result.names), dtype=np.int64)), return_inverse=True)
+    labels = [",".join(n for k, n in enumerate(result.names) if code >> k & 1) for code in codes]
+    columns["untouched"] = np.array(labels, dtype=object)[rows.ravel()]
+    expected = 1 + gripper.n_joints + 1 + len(result.names) + len(result.pulley_names) + 3
+    if len(columns) != expected:
+        raise _error(
+            f"gripper {gripper.name!r}: a joint name is also a column of the table "
+            f"(label, fte, wrap_<element>, contact_<pulley>, in_contact, valid, untouched): rename the joint"
+        )
+    return pd.DataFrame(columns)
+
+
+def _check_output(output: str | None, design_files: list[str]) -> None:
+    """``--output``: a .csv or .parquet name that is none of the design files read."""
+    if output is None:
+        return
+    if Path(output).suffix.lower() not in (".csv", ".parquet"):
+        raise _error(f"--output {output!r}: expected a .csv or .parquet file name")
+    for source in design_files:
+        if _same_file(Path(output), Path(source)):
+            raise _error(
+                f"--output {output!r} is the design file {source!r} given to --design: "
+                "refusing to overwrite an input; choose another --output"
+            )
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    """True if ``a`` and ``b`` are one file: the same path, a symlink to it, or a hard link."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # one of them does not exist (yet): only equal paths can be the same
+        return a.resolve() == b.resolve()
+
+
+def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
+    """Refuse more than MAX_EVALUATION_ROWS (design, configuration) rows, before allocating them."""
+    rows = n_designs * (1 if grid is None else grid**n_joints)  # Python integers: no overflow
+    if rows <= MAX_EVALUATION_ROWS:
+        return
+    designs = f"{n_designs:,} design{'s' * (n_designs != 1)}"
+    if grid is None:
+        source = f"{designs} give{'s' * (n_designs == 1)}"
+    else:
+        power = f" ({grid}^{n_joints} configurations)" if n_joints != 2 else ""
+        source = f"--grid {grid}{power} with {designs} gives"
+    raise _error(
+        f"{source} {rows:,} rows (designs x configurations); the limit is {MAX_EVALUATION_ROWS:,} "
+        "(MAX_EVALUATION_ROWS): use a smaller --grid or fewer designs"
+    )
+
+
+def _write_table(table: pd.DataFrame, output: str | None) -> None:
+    if output is None:
+        with pd.option_context("display.width", 200, "display.max_columns", None, "display.max_rows", 500):
+            print(table.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+        return
+    path = Path(output)
+    if path.suffix.lower() == ".csv":
+        write_text_atomic(path, table.to_csv(index=False))
+    else:
+        write_parquet_atomic(path, table)
+    print(f"wrote {path} ({len(table)} rows)")
+
+
+def gripper_argument(spec: str, option: str = "--gripper") -> Gripper:
+    """The gripper a ``--gripper`` argument names: a shipped name or a .toml file.
+
+    A file's own errors (GripperError: one line per problem, each naming the file and key) pass
+    as they are; anything else becomes a CommandError naming the option.
+    """
+    if not isinstance(spec, str):  # Python 3.11's argparse turns `--gripper=--` into []
+        spec = " ".join(spec)
+    try:
+        return load_gripper(spec)
+    except GripperError:
+        raise
+    except ValueError:
+        raise _error(
+            f"{option} {spec!r}: expected a shipped gripper ({', '.join(PRESETS)}) or a gripper file (.toml)"
+        ) from None
+
+
+def _paper_preset(spec: str, command: str) -> str:
+    """The paper preset a ``--gripper`` argument names (its name, or a file equal to it but
+    perhaps for its ``wrapping``: both commands use the paper's convention, and the reproduction
+    shows the taut values beside it, whatever the file says)."""
+    from ..paper.reproduction import is_paper_finger
+
+    if spec in CALIBRATION_SETUP:
+        return spec
+    gripper = gripper_argument(spec)
+    for name in CALIBRATION_SETUP:
+        if is_paper_finger(gripper, name):
+            return name
+    raise _error(
+        f"--gripper {spec!r}: tendon {command} applies to the paper's presets only "
+        f"({', '.join(sorted(CALIBRATION_SETUP))}): it fits or compares against the paper's published "
+        f"numbers, which are about the paper's finger; gripper {gripper.name!r} is not one of them"
+    )
+
+
+def _configurations(args, gripper: Gripper) -> np.ndarray:
+    """``--q`` (one angle per joint; default the gripper's design_q) or the ``--grid``, shape (c, n_joints)."""
+    if args.grid is not None:
+        return stroke_grid(gripper, args.grid).reshape(-1, gripper.n_joints)
+    if args.q is None:
+        return np.array([gripper.design_q])
+    texts = [args.q] if isinstance(args.q, str) else list(args.q)
+    texts = [t for text in texts for t in text.split(",")]  # --q=-pi/2,0 as well as --q -pi/2 0
+    if len(texts) != gripper.n_joints:
+        raise _error(
+            f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
+            f"got {len(texts)}" + (f": {' '.join(texts)!r}" if texts else "")
+        )
+    return np.array([[_parse_angle(t, "q") for t in texts]])
+
+
+def _cmd_evaluate(args) -> int:
+    gripper = gripper_argument(args.gripper)
+    specs = args.design or [["initial"]]
+    q = None if args.grid is not None else _configurations(args, gripper)
+    _check_output(args.output, [f for f in _design_files(specs, gripper) if Path(f).exists()])
+    designs = read_designs(specs, gripper)
+    _check_rows(len(designs), args.grid, gripper.n_joints)
+    if q is None:
+        q = _configurations(args, gripper)
+    table = evaluation_table(gripper, designs, q)
+    if not table["valid"].all():
+        bad = sorted(set(table.loc[~table["valid"], "label"]))
+        print(
+            f"tendon evaluate: warning: no tendon path (a pin inside or overlapping the next circle) "
+            f"for {bad}: FTE and wraps are NaN there",
+            file=sys.stderr,
+        )
+    _write_table(table, args.output)
+    return 0
+
+
+def _cmd_calibrate(args) -> int:
+    presets = sorted(CALIBRATION_SETUP) if args.gripper == "all" else [_paper_preset(args.gripper, "calibrate")]
+    for preset in presets:
+        cal = calibrate(preset)
+        held = calibrated_values(paper_gripper(preset))
+        print(f"preset {preset!r}: least-squares fit to the paper's FTE at theta1 = theta2 = pi/4")
+        for name, value in cal.parameters.items():
+            print(f"  {name:<15} = {value:.8f} mm   (preset holds {held[name]:.8f})")
+        alphas = {e.name: e.alpha for e in cal.gripper.route.elements if e.kind == "pulley"}
+        if len(set(alphas.values())) == 1:
+            print(f"  alpha           = {next(iter(alphas.values())):.5f}   ({', '.join(alphas)})")
+        else:
+            for name, alpha in alphas.items():
+                print(f"  alpha {name:<9} = {alpha:.5f}")
+        for name in cal.targets:
+            print(
+                f"  FTE {name:<15} paper {cal.targets[name]:.4f}  model {cal.model[name]:.10f}  "
+                f"residual {format_residual(cal.residuals[name])}"
+            )
+    return 0
+
+
+def _cmd_reproduce(args) -> int:
+    from ..paper.reproduction import PAPER_PRESETS, reproduction_markdown, reproduction_table
+
+    presets = PAPER_PRESETS if args.gripper is None else (_paper_preset(args.gripper, "reproduce"),)
+    out = ensure_results_dir(results_dir(args.results))
+    table = reproduction_table(presets)
+    calibrations = [calibrate(p) for p in presets]
+    grippers = {p: paper_gripper(p) for p in presets}
+    meta = {
+        "tendon.version": __version__,
+        "tendon.git_commit": git_commit(),
+        "tendon.grippers": json.dumps({p: g.to_dict() for p, g in grippers.items()}, sort_keys=True),
+        "tendon.gripper_sha256": json.dumps({p: g.sha256 for p, g in grippers.items()}, sort_keys=True),
+        "tendon.calibration": json.dumps({c.preset: c.parameters for c in calibrations}, sort_keys=True),
+    }
+    write_parquet_atomic(out / "reproduction.parquet", table, meta)
+    write_text_atomic(out / "reproduction.md", reproduction_markdown(table, calibrations))
+    counts = table["verdict"].value_counts().to_dict()
+    print(
+        f"wrote {out / 'reproduction.md'} and {out / 'reproduction.parquet'}: {len(table)} claims, "
+        + ", ".join(f"{v} {k}" for k, v in counts.items())
+    )
+    return 0
+
+
+def register(sub) -> None:
+    """Add evaluate, calibrate and reproduce to the ``tendon`` subparsers."""
+    shipped = ", ".join(PRESETS)
+    p = sub.add_parser(
+        "evaluate",
+        help="FTE, wrap angles and contact distances of designs at joint angles, for any gripper",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Evaluate designs of a gripper at one joint configuration or over a grid of its stroke.\n"
+            f"--gripper names a shipped gripper ({shipped}; default paper)\n"
+            "or a gripper file (.toml, see grippers/paper.toml and grippers/three-phalanx.toml).\n"
+            "A design is one number per design variable of the gripper, in\n"
+            "its order (the paper's: x_RP0, y_RP0, x_RP1, y_RP1, x_RP2, y_RP2, x_RP3, y_RP3, mm), each\n"
+            f"finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a design name of the gripper\n"
+            "('initial', and for the paper 'paper-optimum'); or a design file (.csv or .parquet) with the\n"
+            "gripper's variables as columns, optionally 'label', and nothing else; every CSV line has\n"
+            "exactly the header's fields.\n"
+            "--q gives one angle per joint (rad: a number or a multiple of pi; default: the gripper's\n"
+            "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
+            "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
+            f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
+            "per call. --output must not be one of the design files.\n"
+            "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
+            "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
+            "untouched (the elements the taut tendon runs straight past, comma-separated).\n\n"
+            "examples:\n"
+            "  tendon evaluate --design initial --design paper-optimum\n"
+            "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"
+            "  tendon evaluate --design initial --q -pi/2 3pi/8\n"
+            "  tendon evaluate --design designs.csv --grid 21 --output table.parquet\n"
+            "  tendon evaluate --gripper grippers/three-phalanx.toml --design initial --q pi/4 pi/3 0.2"
+        ),
+    )
+    p.add_argument(
+        "--gripper",
+        default="paper",
+        metavar="FILE_OR_PRESET",
+        help=f"a shipped gripper ({shipped}) or a gripper .toml file (default: paper)",
+    )
+    p.add_argument("--preset", dest="gripper", help=argparse.SUPPRESS)  # the old name, kept as an alias
+    p.add_argument(
+        "--design",
+        nargs="+",
+        action="append",
+        metavar="VALUE",
+        help="one number per design variable, a design name ('initial', 'paper-optimum', ...), or a "
+        ".csv/.parquet file with columns named after the design variables (and optionally 'label'); "
+        "repeatable (default: initial)",
+    )
+    where = p.add_mutually_exclusive_group()
+    where.add_argument(
+        "--q",
+        nargs="+",
+        metavar="ANGLE",
+        help="one joint angle per joint, rad, e.g. pi/4 pi/4 for the paper, -pi/2 3pi/8, or as one "
+        "argument --q=pi/4,pi/4 (default: the gripper's design configuration, pi/4 pi/4 for the paper)",
+    )
+    where.add_argument(
+        "--grid",
+        type=int_at_least(2),
+        metavar="N",
+        help="instead of one configuration, N points per joint over the whole stroke (N^joints "
+        f"configurations); N >= 2, and designs x N^joints at most {MAX_EVALUATION_ROWS:,}",
+    )
+    p.add_argument("--output", metavar="FILE", help="write a .csv or .parquet table instead of printing")
+    p.set_defaults(func=_cmd_evaluate)
+
+    p = sub.add_parser(
+        "calibrate",
+        help="fit the paper's two undisclosed parameters to its published efficiencies",
+        description=(
+            "Least-squares fit of P1's y in frame A (mm) and the bushing journal radius r_j (mm) to the "
+            "paper's FTE of the initial (0.6314) and optimised (0.7906) designs at theta1 = theta2 = pi/4 "
+            "('paper' preset); the 'p1-on-axis' preset holds P1 at y = 0 and fits r_j to 0.6314 alone. "
+            "Prints the fit, its residuals and the values the preset holds. Only for the paper's presets: "
+            "another gripper has no published efficiencies to fit."
+        ),
+    )
+    p.add_argument(
+        "--gripper",
+        default="paper",
+        metavar="PRESET",
+        help="which paper preset's free parameters to fit: paper (default), p1-on-axis, their files, or all (both)",
+    )
+    p.add_argument("--preset", dest="gripper", help=argparse.SUPPRESS)  # the old name, kept as an alias
+    p.set_defaults(func=_cmd_calibrate)
+
+    p = sub.add_parser(
+        "reproduce",
+        help="every number the paper publishes, next to the model's: results/reproduction.{md,parquet}",
+        description="Write reproduction.md and reproduction.parquet: one row per published claim and preset, "
+        "with the paper's value, the model's under the paper's wrapping convention (wrapping = \"paper\"), "
+        "the difference and a verdict, and the model's under the default taut wrapping beside it. For the "
+        "paper's presets only (both by default).",
+    )
+    p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
+    p.add_argument(
+        "--gripper",
+        metavar="PRESET",
+        help="one paper preset (paper or p1-on-axis, or its file) instead of both",
+    )
+    p.set_defaults(func=_cmd_reproduce)

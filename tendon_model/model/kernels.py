@@ -1,0 +1,458 @@
+"""Compiled (numba) kernels of the model: one configuration at a time, in plain loops.
+
+The formulas are those of :func:`tendon_model.model.evaluation._evaluate_block` (the numpy path,
+kept as the independent check), operation for operation, on scalars: frames (Eqs. 1-3, for a
+chain), tangent normals (the signed-radius construction of Eqs. 4-7,
+:func:`tendon_model.model.tangents.tangent_normal`), wraps (Eq. 8, from the normals), pins
+(``exp(-mu wrap)``, Eq. 9, one exponential for all pins when they share one coefficient),
+pulleys (Eqs. 10-11 from ``cos(theta_t)``), contact distances (Sec. III-A1) and, for
+:func:`objectives_kernel`, the cost of Eq. 12.
+
+The gripper reaches a kernel as a flat numeric plan (:mod:`tendon_model.model.plan`): an int64
+array ``pi`` and a float64 array ``pf`` whose layout the constants below name. Every numeric
+parameter of a joint or element is a pair (variable index in ``pi``, constant in ``pf``): the
+design's value where the index is >= 0, the constant otherwise.
+
+Every kernel takes float64 C-contiguous 2-D ``designs`` ``(rows, n_variables)`` and ``q``
+``(rows, n_joints)``, the read-only plan and an int64 broadcast table ``bc`` (see
+:func:`tendon_model.model.plan.broadcast_table`), and writes flat outputs, so each has one
+signature: compiled once (``cache=True``: later interpreters load it from ``__pycache__``).
+No fastmath, no parallelism: each configuration's result is the same whatever the batch.
+
+This module imports numba; :mod:`tendon_model.model.plan` imports it on first use only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# --- plan layout (tendon_model.model.plan writes it) -------------------------------------------------
+# pi header: counts and the pins' one-mu flag
+# and the wrapping convention (H_TAUT: 1 for "taut", 0 for "paper")
+H_JOINTS, H_ELEMENTS, H_PULLEYS, H_ONE_MU, H_CONSTRAINTS, H_VARIABLE_SLOTS, H_TAUT = 0, 1, 2, 3, 4, 5, 6
+I_HEADER = 7
+# per joint in pi: parent joint (-1: the base frame), sense
+J_PARENT, J_SENSE = 0, 1
+J_INTS = 2
+# per element in pi: frame (index of the joint that makes it, -1: the base frame), kind, sense
+E_FRAME, E_KIND, E_SENSE = 0, 1, 2
+E_INTS = 3
+PIN, PULLEY = 0, 1
+# per soft constraint in pi: its pulley (index among the pulleys, and in the route), its joint
+C_PULLEY, C_ELEMENT, C_JOINT = 0, 1, 2
+C_INTS = 3
+# then per design-variable target in pi: (slot in pf, variable index)
+# pf header: the entry tangent's left normal (x, y), the pins' one mu, cost alpha and gamma
+F_ENTRY_X, F_ENTRY_Y, F_MU, F_ALPHA, F_GAMMA = 0, 1, 2, 3, 4
+F_HEADER = 5
+# per joint in pf: x, y; per element: x, y, radius, mu, journal_radius, mu_bushing;
+# per constraint: the angle of its joint at that end of the joint's range
+J_X, J_Y = 0, 1
+J_FLOATS = 2
+E_X, E_Y, E_R, E_MU, E_RJ, E_MUB = 0, 1, 2, 3, 4, 5
+E_FLOATS = 6
+# rows of the scratch array `work` (columns: joints or elements)
+# (W_T: 1.0 where the element is touched; W_G: its clearance, taut wrapping only)
+W_OX, W_OY, W_ANGLE, W_COS, W_SIN, W_CX, W_CY, W_K, W_NX, W_NY, W_ETA, W_Q, W_T, W_G = range(14)
+W_ROWS = 14
+
+TWO_PI = 2.0 * math.pi
+TOUCH_TOLERANCE = 1e-12  # tendon_model.model.tangents.TOUCH_TOLERANCE
+SOFT_LIMIT = 500.0  # tendon_model.model.cost.SOFT_LIMIT
+TAUT_STEPS = 4  # tendon_model.model.evaluation.TAUT_STEPS
+INVALID_COST = 1e250  # tendon_model.model.cost.INVALID_COST
+
+_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+"""numpy's error model: 1 / 0 is inf and sqrt(-1) NaN, as in the numpy path, instead of raising."""
+
+
+@njit(**_OPTIONS)
+def _contact(cx, cy, k, ax, ay, bx, by, next_x, next_y):
+    """Contact distance (Sec. III-A1) of the circle at ``(cx, cy)`` with signed radius ``k``: its
+    tangent points are ``c - k n`` for the left normals ``a`` (in) and ``b`` (out); scalars only."""
+    ex, ey = next_x - (cx - k * ax), next_y - (cy - k * ay)
+    gx, gy = next_x - (cx - k * bx), next_y - (cy - k * by)
+    return math.sqrt(ex * ex + ey * ey) - math.sqrt(gx * gx + gy * gy)
+
+
+@njit(**_OPTIONS)
+def _normal(x1, y1, k1, x2, y2, k2):
+    """Left normal of the tangent from the circle (x1, y1) to (x2, y2), signed radii k1, k2
+    (:func:`tendon_model.model.tangents.tangent_normal`): ``(exists, nx, ny)``; scalars only."""
+    dx, dy = x2 - x1, y2 - y1
+    inv = 1.0 / math.sqrt(dx * dx + dy * dy)
+    cos_part = (k2 - k1) * inv
+    qq = 1.0 - cos_part * cos_part
+    if not qq >= -TOUCH_TOLERANCE:
+        return False, np.nan, np.nan
+    sin_part = math.sqrt(qq) if qq > 0.0 else 0.0
+    ex, ey = dx * inv, dy * inv
+    return True, cos_part * ex - sin_part * ey, cos_part * ey + sin_part * ex
+
+
+@njit(**_OPTIONS)
+def _clearance(sense, cx, cy, k, ax, ay, ka, nx, ny):
+    """How far (mm) the tangent line through the circle (ax, ay), signed radius ka, with left
+    normal (nx, ny) passes from the circle (cx, cy), signed radius k, on that circle's side
+    (its wrap sense ``sense``): >= 0 where the line clears it, < 0 where it passes through it or
+    on the wrong side. ``sense ((c - a) . n + ka - k)``: the line is ``{p: (p - a) . n = -ka}``."""
+    return sense * ((cx - ax) * nx + (cy - ay) * ny + ka - k)
+
+
+@njit(**_OPTIONS)
+def _taut_path(pi, ie, ne, work):
+    """The taut tendon's touched elements (W_T), the left normals of its tangents (W_NX, W_NY:
+    into each touched element from the previous touched one; the entry's at 0) and each
+    interior element's clearance (W_G), by an active-set iteration from every element touched.
+
+    The first element (the entry is on it) and the last (the attachment) are always touched.
+    An interior element is touched iff the path without it passes through it or on its wrong
+    side (clearance < 0). Each step adds the untouched element the path violates most or, if
+    none, removes the touched element whose neighbours' tangent clears it most; it stops when
+    neither exists (a fixed point). Returns whether a fixed point was reached within
+    ``TAUT_STEPS (n + 1)`` steps and every tangent of its path exists: where the route's senses
+    contradict each other no subset is a fixed point (the tests find none by brute force there),
+    and the configuration has no tendon path, as where a tangent is missing.
+    """
+    for i in range(ne):
+        work[W_T, i] = 1.0
+        work[W_G, i] = -np.inf
+    exists = True
+    steps = TAUT_STEPS * (ne + 1)
+    for step in range(steps):
+        # the path's tangents, between consecutive touched elements
+        exists = True
+        a = 0
+        for i in range(1, ne):
+            if work[W_T, i] == 0.0:
+                continue
+            ok, nx, ny = _normal(work[W_CX, a], work[W_CY, a], work[W_K, a], work[W_CX, i], work[W_CY, i], work[W_K, i])
+            exists = exists and ok
+            work[W_NX, i], work[W_NY, i] = nx, ny
+            a = i
+        add, add_g, remove, remove_g = -1, 0.0, -1, -1.0
+        a = 0
+        for i in range(1, ne - 1):
+            b = i + 1
+            while work[W_T, b] == 0.0:
+                b += 1
+            sense = pi[ie + i * E_INTS + E_SENSE]
+            on = work[W_T, i] != 0.0
+            if on:  # the tangent that would skip it, from its touched neighbours
+                ok, nx, ny = _normal(
+                    work[W_CX, a], work[W_CY, a], work[W_K, a], work[W_CX, b], work[W_CY, b], work[W_K, b]
+                )
+            else:  # the path's own tangent past it
+                ok, nx, ny = True, work[W_NX, b], work[W_NY, b]
+            g = _clearance(
+                sense, work[W_CX, i], work[W_CY, i], work[W_K, i], work[W_CX, a], work[W_CY, a], work[W_K, a], nx, ny
+            )
+            work[W_G, i] = g
+            if on:
+                if ok and g >= 0.0 and g > remove_g:
+                    remove, remove_g = i, g
+                a = i
+            elif g < add_g:
+                add, add_g = i, g
+        if add < 0 and remove < 0:
+            return exists  # a fixed point
+        if step == steps - 1:
+            break
+        if add >= 0:
+            work[W_T, add] = 1.0
+        else:
+            work[W_T, remove] = 0.0
+    return False
+
+
+@njit(**_OPTIONS)
+def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, valid, touched, eta):
+    """The model on every configuration of a broadcast, in one compiled loop.
+
+    Parameters
+    ----------
+    pi, pf : ndarray (int64, float64)
+        The gripper's plan (layout above).
+    designs : ndarray, shape (rows, n_variables)
+    q : ndarray, shape (rows, n_joints)
+        Joint angles (rad).
+    bc : ndarray of int64
+        The broadcast of the two (:func:`tendon_model.model.plan.broadcast_table`): N configurations,
+        taken in C order of the broadcast shape.
+    out : ndarray, shape (1, N) or (3, N)
+        One row: :func:`tendon_model.evaluate` (FTE per configuration). Three rows:
+        :func:`tendon_model.design_objectives` (FTE, contact margin, cost per design).
+    wrap, contact : ndarray, shapes (N, n_elements), (N, n_pulleys)
+        Written per configuration with one row of ``out``; with three, scratch of one row.
+    stroke_contact : ndarray, shape (N, n_constraints)
+        Three rows of ``out`` only (otherwise unused, any shape).
+    valid : ndarray of bool, shape (N)
+        A tendon path at the configuration (three rows: at every configuration of the design).
+    touched : ndarray of bool, shape (N, n_elements)
+        Written with ``wrap``: which elements the tendon touches (every one under the paper's
+        wrapping; under taut wrapping, :func:`_taut_path`).
+    eta : ndarray, shape (N, n_elements) or (1, 1)
+        With one row of ``out`` and shape (N, n_elements): each element's efficiency factor
+        (Eq. 9 for a pin, Eqs. 10-11 for a pulley; 1 untouched and for the attachment), whose
+        product is the FTE within rounding (:func:`tendon_model.model.stroke.stroke_metrics` combines
+        them). Shape (1, 1): not written.
+
+    Notes
+    -----
+    Per configuration, the numpy path's operations in its order: frames (Eqs. 1-3), centres,
+    tangent normals (Eqs. 4-7 by signed radii, :func:`tendon_model.model.tangents.tangent_normal`),
+    wraps (Eq. 8) and ``cos(theta_t) = -n_in . n_out`` (Eq. 10), pins (Eq. 9: one exponential of
+    the summed wraps when all pins share one constant mu), pulleys (Eq. 11, each with its own
+    alpha), contact distances (Sec. III-A1); NaN in FTE, wraps and contacts where a tangent does
+    not exist. Under taut wrapping (``H_TAUT``) the tangents join touched elements only
+    (:func:`_taut_path`); an untouched element has wrap 0 and efficiency 1, and an untouched
+    pulley's contact distance is minus its clearance (continuous across lift-off: both are 0
+    there). With three rows, each design is evaluated at ``q`` and, for each soft constraint
+    ``(pulley, joint)``, at ``q`` with that joint at one end of its range; the cost is Eq. 12,
+    ``1 / fte + sum alpha exp(-gamma D)`` continued linearly past an exponent of ``SOFT_LIMIT``;
+    invalid designs get NaN, NaN, -inf, ``INVALID_COST``.
+
+    The whole loop is one function on purpose: numba counts references of arrays at every
+    function boundary (atomic operations), which a call per configuration would pay.
+    """
+    nj, ne, npul, m = pi[H_JOINTS], pi[H_ELEMENTS], pi[H_PULLEYS], pi[H_CONSTRAINTS]
+    ie = I_HEADER + nj * J_INTS
+    ic = ie + ne * E_INTS
+    iv = ic + m * C_INTS
+    fe = F_HEADER + nj * J_FLOATS
+    fc = fe + ne * E_FLOATS
+    objectives = out.shape[0] == 3
+    n_conf = 1 + m if objectives else 1
+    one_mu = pi[H_ONE_MU] != 0
+    taut = pi[H_TAUT] != 0
+    factors = eta.shape[1] == ne and not objectives
+    work = np.empty((W_ROWS, max(nj, ne, 1)))
+    v = pf.copy()  # the plan's constants, with the current design's values written in
+    counter = np.zeros(max(bc[0], 1), dtype=np.int64)
+    ndim = bc[0]
+    d_row, q_row, last = 0, 0, -1
+    for n in range(out.shape[1]):
+        if d_row != last:  # a design's values are written once for its run of configurations
+            for t in range(pi[H_VARIABLE_SLOTS]):
+                v[pi[iv + 2 * t]] = designs[d_row, pi[iv + 2 * t + 1]]
+            last = d_row
+        row = 0 if objectives else n  # the row of wrap and contact
+        ok = True
+        fte0 = np.nan
+        for conf in range(n_conf):
+            for j in range(nj):
+                work[W_Q, j] = q[q_row, j]
+            if conf > 0:  # soft constraint conf - 1: its joint at one end of its range
+                work[W_Q, pi[ic + (conf - 1) * C_INTS + C_JOINT]] = pf[fc + conf - 1]
+            # frames: a joint's frame sits at its origin in its parent, turned by sense * q_j
+            for j in range(nj):
+                b, f = I_HEADER + j * J_INTS, F_HEADER + j * J_FLOATS
+                jx, jy = v[f + J_X], v[f + J_Y]
+                parent = pi[b + J_PARENT]
+                if parent < 0:  # the base does not turn: no rotation, and exact
+                    work[W_OX, j], work[W_OY, j], pa = jx, jy, 0.0
+                else:
+                    c, s = work[W_COS, parent], work[W_SIN, parent]
+                    work[W_OX, j] = work[W_OX, parent] + c * jx - s * jy
+                    work[W_OY, j] = work[W_OY, parent] + s * jx + c * jy
+                    pa = work[W_ANGLE, parent]
+                a = pa + pi[b + J_SENSE] * work[W_Q, j]
+                work[W_ANGLE, j], work[W_COS, j], work[W_SIN, j] = a, math.cos(a), math.sin(a)
+            # centres in the base frame and signed radii
+            for i in range(ne):
+                b, f = ie + i * E_INTS, fe + i * E_FLOATS
+                lx, ly = v[f + E_X], v[f + E_Y]
+                frame = pi[b + E_FRAME]
+                if frame < 0:
+                    work[W_CX, i], work[W_CY, i] = lx, ly
+                else:
+                    c, s = work[W_COS, frame], work[W_SIN, frame]
+                    work[W_CX, i] = work[W_OX, frame] + c * lx - s * ly
+                    work[W_CY, i] = work[W_OY, frame] + s * lx + c * ly
+                work[W_K, i] = pi[b + E_SENSE] * v[f + E_R]
+            # left normals of the tangents (tangent_normal): W_NX[i] into element i, 0 the entry
+            work[W_NX, 0], work[W_NY, 0] = v[F_ENTRY_X], v[F_ENTRY_Y]
+            exists = True
+            if taut:
+                exists = _taut_path(pi, ie, ne, work)
+            for i in range(1 if not taut else ne, ne):
+                dx = work[W_CX, i] - work[W_CX, i - 1]
+                dy = work[W_CY, i] - work[W_CY, i - 1]
+                offset = work[W_K, i] - work[W_K, i - 1]
+                inv = 1.0 / math.sqrt(dx * dx + dy * dy)
+                cos_part = offset * inv
+                qq = 1.0 - cos_part * cos_part
+                # touching circles round either way: within TOUCH_TOLERANCE they have the one
+                # tangent; beyond it, or NaN (coinciding centres), there is none
+                if not qq >= -TOUCH_TOLERANCE:
+                    exists = False
+                    break
+                sin_part = math.sqrt(qq) if qq > 0.0 else 0.0
+                ex, ey = dx * inv, dy * inv
+                work[W_NX, i] = cos_part * ex - sin_part * ey
+                work[W_NY, i] = cos_part * ey + sin_part * ex
+            fte = np.nan
+            if exists and conf > 0:
+                # a soft constraint needs its pulley's contact and that the path exists: with
+                # every tangent there, the FTE is finite (alpha > 1), so it is not computed
+                i = pi[ic + (conf - 1) * C_INTS + C_ELEMENT]
+                b = i + 1
+                while taut and work[W_T, b] == 0.0:
+                    b += 1
+                if taut and work[W_T, i] == 0.0:  # left: by how far the straight tendon misses it
+                    stroke_contact[n, conf - 1] = -work[W_G, i]
+                else:
+                    stroke_contact[n, conf - 1] = _contact(
+                        work[W_CX, i],
+                        work[W_CY, i],
+                        work[W_K, i],
+                        work[W_NX, i],
+                        work[W_NY, i],
+                        work[W_NX, b],
+                        work[W_NY, b],
+                        work[W_CX, b],
+                        work[W_CY, b],
+                    )
+                fte = 1.0
+            elif exists:
+                pin_sum = 0.0
+                p = 0
+                for i in range(ne - 1):
+                    b, f = ie + i * E_INTS, fe + i * E_FLOATS
+                    nxt = i + 1  # the next touched element: the next one unless the tendon leaves some
+                    if taut:
+                        touched[row, i] = work[W_T, i] != 0.0
+                        if not touched[row, i]:  # no wrap, efficiency 1; a pulley's contact: -clearance
+                            wrap[row, i] = 0.0
+                            if factors:
+                                eta[row, i] = 1.0
+                            if pi[b + E_KIND] == PULLEY:
+                                work[W_ETA, p] = 1.0
+                                contact[row, p] = -work[W_G, i]
+                                p += 1
+                            continue
+                        while work[W_T, nxt] == 0.0:
+                            nxt += 1
+                    else:
+                        touched[row, i] = True
+                    ax, ay = work[W_NX, i], work[W_NY, i]
+                    bx, by = work[W_NX, nxt], work[W_NY, nxt]
+                    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+                    # tendon_model.model.evaluation._angle: arctan(y / x) plus the quadrant
+                    angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
+                    signed = pi[b + E_SENSE] * angle
+                    w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)  # Eq. 8, in [0, 2 pi]
+                    # -1e-17 + 2 pi rounds to exactly 2 pi: a zero wrap (the efficiency keeps w)
+                    wrap[row, i] = 0.0 if w >= TWO_PI else w
+                    if pi[b + E_KIND] == PULLEY:
+                        cos_t = -dot
+                        alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])  # the line under Eq. 10
+                        a2 = alpha * alpha
+                        radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
+                        radicand = radicand if radicand > 0.0 else 0.0  # 1 + cos_t can round below 0
+                        work[W_ETA, p] = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
+                        if factors:
+                            eta[row, i] = work[W_ETA, p]
+                        contact[row, p] = _contact(
+                            work[W_CX, i],
+                            work[W_CY, i],
+                            work[W_K, i],
+                            ax,
+                            ay,
+                            bx,
+                            by,
+                            work[W_CX, nxt],
+                            work[W_CY, nxt],
+                        )
+                        p += 1
+                    elif one_mu:
+                        pin_sum += w
+                        if factors:
+                            eta[row, i] = math.exp(-v[F_MU] * w)
+                    else:
+                        pin_sum += v[f + E_MU] * w
+                        if factors:
+                            eta[row, i] = math.exp(-v[f + E_MU] * w)
+                wrap[row, ne - 1] = 0.0  # the attachment
+                touched[row, ne - 1] = True
+                if factors:
+                    eta[row, ne - 1] = 1.0
+                # Eq. 9 for all pins, then each pulley's factor in route order, as the numpy path
+                fte = math.exp(-v[F_MU] * pin_sum) if one_mu else math.exp(-pin_sum)
+                for j in range(p):
+                    fte = fte * work[W_ETA, j]
+            if not math.isfinite(fte):
+                fte = np.nan
+                if not objectives:
+                    for i in range(ne):
+                        wrap[row, i] = np.nan
+                        touched[row, i] = False
+                        if factors:
+                            eta[row, i] = np.nan
+                    for i in range(npul):
+                        contact[row, i] = np.nan
+            if conf == 0:
+                fte0 = fte
+            ok = fte == fte
+            if not ok:
+                break
+        valid[n] = ok
+        if not objectives:
+            out[0, n] = fte0
+        elif ok:
+            out[0, n] = fte0
+            soft = 0.0
+            low = np.inf
+            for c in range(m):
+                d = stroke_contact[n, c]
+                low = min(low, d)
+                x = -pf[F_GAMMA] * d
+                exact = math.exp(min(x, SOFT_LIMIT))
+                soft += pf[F_ALPHA] * (exact * (1.0 + (x - SOFT_LIMIT)) if x > SOFT_LIMIT else exact)
+            out[1, n] = low
+            out[2, n] = 1.0 / fte0 + soft
+        else:
+            out[0, n] = np.nan
+            for c in range(m):
+                stroke_contact[n, c] = np.nan
+            out[1, n] = -np.inf
+            out[2, n] = INVALID_COST
+        # the broadcast odometer: next configuration's design and q rows
+        for axis in range(ndim - 1, -1, -1):
+            counter[axis] += 1
+            d_row += bc[1 + ndim + axis]
+            q_row += bc[1 + 2 * ndim + axis]
+            if counter[axis] < bc[1 + axis]:
+                break
+            d_row -= counter[axis] * bc[1 + ndim + axis]
+            q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
+            counter[axis] = 0
+
+
+@njit(**_OPTIONS)
+def first_bad_design(ci, cf, designs):
+    """The first row of ``designs`` that sets a parameter out of its range, or -1.
+
+    One check per row of ``ci`` (int64, (checks, 4)) and ``cf`` (float64, (checks, 3)), as
+    :func:`tendon_model.model.evaluation.first_design_value_problem` makes them (which then names the
+    problem): ``(0, variable, inclusive, -)`` with ``(low, -, -)``, the variable's value must be
+    >= low (inclusive) or > low; ``(1, v_r, v_rj, v_mu)`` with the constants ``(r, rj, mu)``, a
+    pulley's alpha = r / (rj mu) (under Eq. 10) must be > 1, each of the three the design's
+    value where its variable is >= 0.
+    """
+    for n in range(designs.shape[0]):
+        for c in range(ci.shape[0]):
+            if ci[c, 0] == 0:
+                x, low = designs[n, ci[c, 1]], cf[c, 0]
+                if not (x >= low if ci[c, 2] != 0 else x > low):
+                    return n
+            else:
+                r = designs[n, ci[c, 1]] if ci[c, 1] >= 0 else cf[c, 0]
+                rj = designs[n, ci[c, 2]] if ci[c, 2] >= 0 else cf[c, 1]
+                mu = designs[n, ci[c, 3]] if ci[c, 3] >= 0 else cf[c, 2]
+                if not r / (rj * mu) > 1:
+                    return n
+    return -1

@@ -1,0 +1,339 @@
+"""Checks of a gripper that are not errors: what a designer should look at before optimising it.
+
+A gripper that passes :class:`~tendon_model.Gripper`'s checks can be built and evaluated, but may
+still not be the finger its author meant: a pin the tendon never touches, a pin whose wrap sense
+is probably wrong, a pulley that loses contact, a pulley mounted on the wrong joint's frame, a
+variable whose initial value silently replaces a coordinate written in the file, or a stroke
+along which the tendon has no path. :func:`lint_gripper` lists them as :class:`Finding` values,
+one per element (or key) and kind; the command ``tendon check`` prints them. Model layer: no files.
+
+Every check is at the gripper's initial design (the design space's initial values) over the
+stroke grid (:data:`~tendon_model.model.gripper.STROKE_GRID_POINTS` points per joint).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .evaluation import evaluate, frame_poses, tendon_path_problems
+from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+
+__all__ = [
+    "Finding",
+    "lint_gripper",
+    "untouched_pins",
+    "FINDING_CODES",
+    "NEGLIGIBLE_WRAP_RAD",
+    "CENTRE_TOLERANCE_MM",
+    "MAX_LINT_CONFIGURATIONS",
+]
+
+NEGLIGIBLE_WRAP_RAD = 1e-6
+"""A pin never wrapped by more than this (rad) anywhere on the stroke counts as not touched: it is
+either left by the taut tendon or touched exactly at its lift-off edge (the optimised designs put
+RP2 there, wrapped by ~6e-8 rad), and leaving it out changes the FTE by less than
+``1 - exp(-mu 1e-6)``, 2e-7 for the paper's mu = 0.2: below the 4 digits results are quoted to."""
+
+CENTRE_TOLERANCE_MM = 1e-9
+"""A pulley whose centre is farther than this (mm) from its frame's origin is not on that frame's
+joint axis (the tolerance of concentric pulleys, ``gripper.CONCENTRIC_TOLERANCE_MM``); the same
+tolerance tells a variable's initial value from the coordinate it replaces."""
+
+MAX_LINT_CONFIGURATIONS = 1_000_000
+"""Most stroke configurations the checks evaluate: a gripper with more joints than 21 points per
+joint allows (21^4 = 194,481 is still within) gets fewer points per joint (0.3 s per million)."""
+
+FINDING_CODES = {
+    "untouched-pin": "a pin the tendon does not touch anywhere on the stroke",
+    "no-pin-touched": "no intermediate pin is touched anywhere on the stroke (valid: the tendon runs straight)",
+    "pin-wrap": "a pin wrapped by more than pi somewhere on the stroke: probably a wrong sense",
+    "pulley-contact": "a pulley out of contact somewhere on the stroke",
+    "pulley-frame": "a pulley on another joint's axis than its frame's",
+    "initial-override": "a variable's initial value differs from the element or joint value it sets",
+    "no-path": "no tendon path somewhere on the stroke",
+}
+"""Every finding's code and what it means (``tendon check --help`` lists them)."""
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One thing to check in a gripper.
+
+    Attributes
+    ----------
+    code : str
+        Its kind, a key of :data:`FINDING_CODES`.
+    subject : str
+        The element (``"RP2"``) or key path (``"variables[2].initial"``) it is about.
+    message : str
+        One line: what was found and what to check.
+    """
+
+    code: str
+    subject: str
+    message: str
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def _grid(gripper: Gripper, n: int) -> np.ndarray:
+    n = min(n, max(2, int(math.floor(MAX_LINT_CONFIGURATIONS ** (1.0 / gripper.n_joints) + 1e-9))))
+    return stroke_grid(gripper, n).reshape(-1, gripper.n_joints)
+
+
+def _where(gripper: Gripper, q) -> str:
+    return ", ".join(f"{name} = {value:.4g}" for name, value in zip(gripper.joint_names, q, strict=True)) + " rad"
+
+
+def _interior_pins(gripper: Gripper) -> list[int]:
+    elements = gripper.route.elements
+    return [k for k in range(1, len(elements) - 1) if elements[k].kind == "pin"]
+
+
+def _max_wrap_where_valid(result) -> np.ndarray:
+    """Per element the largest wrap over the valid configurations (rad; -inf if none is valid)."""
+    wrap = np.where(result.valid[:, None] & result.touched, result.wrap, -np.inf)
+    return wrap.max(axis=0)
+
+
+def untouched_pins(gripper: Gripper, design=None, n: int = STROKE_GRID_POINTS) -> tuple[str, ...]:
+    """The intermediate pins the taut tendon does not touch anywhere on the stroke.
+
+    Parameters
+    ----------
+    gripper : Gripper
+        Evaluated under taut wrapping whatever its own ``wrapping`` (touching is a fact of the
+        geometry: under the paper's convention every element counts as touched).
+    design : array_like, shape (n_variables,), optional
+        Default: the initial design.
+    n : int
+        Stroke grid points per joint.
+
+    Returns
+    -------
+    tuple of str
+        Names, in route order, of the pins between the first and the last element that are never
+        wrapped by more than :data:`NEGLIGIBLE_WRAP_RAD` over the configurations with a tendon path
+        (empty if there is none).
+    """
+    names, _ = _untouched(gripper, design, n)
+    return names
+
+
+def _untouched(gripper: Gripper, design, n: int):
+    design = gripper.initial_design if design is None else np.asarray(design, dtype=float)
+    taut = gripper if gripper.wrapping == "taut" else gripper.replace(wrapping="taut")
+    result = evaluate(taut, design, _grid(gripper, n))
+    if not result.valid.any():
+        return (), {}
+    largest = _max_wrap_where_valid(result)
+    pins = [k for k in _interior_pins(gripper) if largest[k] <= NEGLIGIBLE_WRAP_RAD]
+    elements = gripper.route.elements
+    return tuple(elements[k].name for k in pins), {elements[k].name: max(float(largest[k]), 0.0) for k in pins}
+
+
+def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]:
+    """Everything worth a second look in ``gripper`` at its initial design (the module docstring).
+
+    Parameters
+    ----------
+    gripper : Gripper
+    n : int
+        Stroke grid points per joint (fewer where ``n^joints`` would pass
+        :data:`MAX_LINT_CONFIGURATIONS`).
+
+    Returns
+    -------
+    list of Finding
+        In this order: variables overriding the file's values, pulleys on another joint's axis,
+        configurations with no tendon path, pins never touched, pins wrapped by more than pi,
+        pulleys out of contact. Empty for a gripper with nothing to check.
+    """
+    if not isinstance(gripper, Gripper):
+        raise TypeError(f"`gripper` must be a Gripper (tm.load_gripper makes one); got {type(gripper).__name__}")
+    findings = _overrides(gripper) + _pulley_frames(gripper)
+    q = _grid(gripper, n)
+    design = gripper.initial_design
+    result = evaluate(gripper, design, q)
+    findings += _paths(gripper, q, result)
+    if result.valid.any():
+        findings += _untouched_findings(gripper, n)
+        findings += _wraps(gripper, q, result)
+        findings += _contacts(gripper, q, result)
+    return findings
+
+
+def _overrides(gripper: Gripper) -> list[Finding]:
+    """Variables whose initial value is not the value written for the parameter they set."""
+    keys = {
+        f"{e.name}.{p}": f"route.elements[{k}].{p}" for k, e in enumerate(gripper.route.elements) for p in e.parameters
+    }
+    keys.update({f"{j.name}.{p}": f"joints[{k}].{p}" for k, j in enumerate(gripper.joints) for p in ("x", "y")})
+    out = []
+    for i, v in enumerate(gripper.variables):
+        for target in v.targets:
+            value = gripper.value(target)
+            if abs(value - v.initial) > CENTRE_TOLERANCE_MM:
+                key = keys.get(target, target)
+                out.append(
+                    Finding(
+                        "initial-override",
+                        f"variables[{i}].initial",
+                        f"variables[{i}].initial = {v.initial:g} (variable {v.name!r}) overrides {key} = {value:g} "
+                        f"({target}): the initial design uses {v.initial:g}; make the two equal, or check which "
+                        "one you meant",
+                    )
+                )
+    return out
+
+
+def _pulley_frames(gripper: Gripper) -> list[Finding]:
+    """Pulleys centred on another joint's axis than the origin of their own frame."""
+    design = gripper.initial_design
+    q = np.asarray(gripper.design_q, dtype=float)
+    poses = frame_poses(gripper, design, q)
+    params = {t: float(design[i]) for i, v in enumerate(gripper.variables) for t in v.targets}
+    out = []
+    for k, e in enumerate(gripper.route.elements):
+        if e.kind != "pulley":
+            continue
+        ox, oy, angle = (float(np.asarray(v)) for v in poses[e.frame])
+        x, y = params.get(f"{e.name}.x", e.x), params.get(f"{e.name}.y", e.y)
+        radius = params.get(f"{e.name}.radius", e.radius)
+        c, s = math.cos(angle), math.sin(angle)
+        cx, cy = ox + c * x - s * y, oy + s * x + c * y
+        own = math.hypot(cx - ox, cy - oy)
+        if own <= CENTRE_TOLERANCE_MM:
+            continue
+        others = [
+            (math.hypot(cx - float(np.asarray(poses[j.frame][0])), cy - float(np.asarray(poses[j.frame][1]))), j)
+            for j in gripper.joints
+            if j.frame != e.frame
+        ]
+        if not others:
+            continue
+        distance, joint = min(others, key=lambda t: t[0])
+        if distance < own and distance <= radius:
+            index = gripper.joint_of_frame(e.frame)
+            mine = f"joint {gripper.joints[index].name!r}" if index is not None else "the base frame"
+            out.append(
+                Finding(
+                    "pulley-frame",
+                    e.name,
+                    f"{e.name} (route.elements[{k}], frame {e.frame!r}) sits {own:.4g} mm from the origin of its "
+                    f"frame ({mine}) but {distance:.3g} mm from the axis of joint {joint.name!r}: it turns with frame "
+                    f"{e.frame!r}, not with {joint.name!r}; did you mean frame = {joint.frame!r} with x = y = 0?",
+                )
+            )
+    return out
+
+
+def _paths(gripper: Gripper, q, result) -> list[Finding]:
+    """Where the initial design has no tendon path, and which pair of elements has no tangent there."""
+    bad = np.flatnonzero(~result.valid)
+    if not len(bad):
+        return []
+    first = q[bad[0]]
+    problems = tendon_path_problems(gripper, gripper.initial_design, first) or [
+        "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
+    ]
+    count = f"{len(bad)} of {len(q)} stroke configurations"
+    return [
+        Finding(
+            "no-path",
+            problem.split(":")[0].removeprefix("no tangent from "),
+            f"the initial design has no tendon path at {_where(gripper, first)} ({count}): {problem}; check the "
+            "positions, radii and senses of these elements",
+        )
+        for problem in problems
+    ]
+
+
+def _untouched_findings(gripper: Gripper, n: int) -> list[Finding]:
+    names, largest = _untouched(gripper, None, n)
+    if not names:
+        return []
+    elements = gripper.route.elements
+    interior = [elements[k].name for k in _interior_pins(gripper)]
+
+    def edge(name):
+        w = largest[name]
+        return f" (wrapped by at most {w:.2g} rad: touched only at its lift-off edge)" if w > 0 else ""
+
+    if len(names) == len(interior) and len(interior) > 1:
+        return [
+            Finding(
+                "no-pin-touched",
+                ", ".join(names),
+                f"no intermediate pin ({', '.join(names)}) is touched anywhere on the stroke at the initial design: "
+                "the tendon runs straight between the other elements; valid (those pins add no friction), but "
+                "check their positions and senses, or leave them out",
+            )
+        ]
+    return [
+        Finding(
+            "untouched-pin",
+            name,
+            f"{name} is not touched anywhere on the stroke at the initial design{edge(name)}: check its position "
+            "and sense, or leave it out",
+        )
+        for name in names
+    ]
+
+
+def _wraps(gripper: Gripper, q, result) -> list[Finding]:
+    """Pins (not the attachment) wrapped by more than pi somewhere on the stroke."""
+    elements = gripper.route.elements
+    wrap = np.where(result.valid[:, None] & result.touched, result.wrap, -np.inf)
+    out = []
+    for k, e in enumerate(elements[:-1]):
+        if e.kind != "pin" or not wrap[:, k].max() > math.pi:
+            continue
+        at = int(np.argmax(wrap[:, k]))
+        sense = "ccw" if e.sense > 0 else "cw"
+        paper = (
+            " (under wrapping = 'paper' a pin the tendon leaves also counts a wrap near 2 pi)"
+            if gripper.wrapping == "paper"
+            else ""
+        )
+        out.append(
+            Finding(
+                "pin-wrap",
+                e.name,
+                f"{e.name} is wrapped up to {wrap[at, k]:.1f} rad (more than pi) at {_where(gripper, q[at])}: is its "
+                f"sense {sense!r} right?{paper}",
+            )
+        )
+    return out
+
+
+def _contacts(gripper: Gripper, q, result) -> list[Finding]:
+    """Pulleys out of contact (contact distance < 0, or not touched) somewhere on the stroke."""
+    route = gripper.route
+    out = []
+    for p, k in enumerate(route.pulley_indices):
+        e = route.elements[k]
+        contact = np.where(result.valid, result.contact[:, p], np.inf)
+        lost = result.valid & ((result.contact[:, p] < 0) | ~result.touched[:, k])
+        if not lost.any():
+            continue
+        at = int(np.argmin(contact))
+        how = (
+            f"the straight tendon misses it by {-contact[at]:.3g} mm"
+            if not result.touched[at, k]
+            else f"contact distance {contact[at]:.3g} mm"
+        )
+        out.append(
+            Finding(
+                "pulley-contact",
+                e.name,
+                f"{e.name} is out of contact at the initial design at {_where(gripper, q[at])} ({how}; "
+                f"{int(lost.sum())} of {len(q)} stroke configurations): check its position and radius and the pins "
+                "next to it",
+            )
+        )
+    return out

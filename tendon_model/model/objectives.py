@@ -1,0 +1,432 @@
+"""Objectives and constraints as data: what a study optimises, and under which constraints.
+
+An :class:`ProblemSpec` names objectives (one: single-objective; two or three:
+multi-objective) and inequality constraints; :func:`problem_values` evaluates designs once and
+returns them in minimisation form, ``F`` (``(..., n_obj)``) and ``G`` (``(..., n_constr)``,
+feasible where every column is ``<= 0``), as pymoo takes them. Model code: no pymoo, no files.
+
+Objectives (each maximised or minimised as its name says):
+
+=========================  ====  ===============================================================
+name                       goal  formula
+=========================  ====  ===============================================================
+``paper_cost``             min   F(p) of Eq. 12: ``1/FTE(q*) + alpha sum exp(-gamma D)`` over the
+                                 soft constraints (each pulley at both ends of its joint's range)
+``fte``                    max   FTE at the design configuration q*
+``fte_min_stroke``         max   lowest FTE over the stroke grid (21 points per joint)
+``fte_mean_stroke``        max   mean FTE over the stroke grid
+``contact_margin_stroke``  max   smallest contact distance (mm) over every pulley and the grid
+``contact_margin_ends``    max   smallest of the soft constraints' contact distances (mm)
+=========================  ====  ===============================================================
+
+Robust objectives (a study's ``[uncertainty]`` table, :class:`~tendon_model.model.robust.RobustSpec`:
+estimated on the same fixed samples at every call, so deterministic; ``q10`` is the table's
+``quantile``, 0.1 by default; a sample with no tendon path counts as FTE 0 and no contact):
+
+==============================  ====  ==========================================================
+``fte_mean_robust``             max   mean FTE at the design configuration over the samples
+``fte_q10_robust``              max   its low quantile over the samples
+``fte_min_stroke_mean_robust``  max   mean over the samples of the lowest FTE over the stroke
+``fte_min_stroke_q10_robust``   max   its low quantile over the samples
+``contact_probability_robust``  max   share of samples keeping every pulley in contact over the
+                                      whole stroke grid
+==============================  ====  ==========================================================
+
+Constraints (``G <= 0``):
+
+* ``contact_stroke`` (``margin_mm`` >= 0): every pulley keeps contact over the whole stroke grid,
+  ``margin_mm - min_q D_p(q) <= 0``, one column per pulley;
+* ``contact_ends`` (``margin_mm`` >= 0): the paper's end points as hard constraints,
+  ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12;
+* ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
+  ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``;
+* ``contact_probability`` (``minimum`` in (0, 1], needs ``[uncertainty]``): the share of samples
+  keeping contact over the whole stroke is at least ``minimum``, ``minimum - p <= 0``.
+
+A design with no tendon path gets the worst value of every objective (``INVALID_OBJECTIVE``)
+and violates every model constraint by ``INVALID_VIOLATION``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .checks import as_designs
+from .cost import INVALID_COST, design_objectives, stroke_contacts
+from .gripper import STROKE_GRID_POINTS, Gripper
+from .robust import ROBUST_OBJECTIVES, ROBUST_STROKE_OBJECTIVES, RobustSpec, robust_values
+from .stroke import stroke_metrics
+
+__all__ = [
+    "OBJECTIVES",
+    "CONSTRAINT_KINDS",
+    "Constraint",
+    "ProblemSpec",
+    "ProblemValues",
+    "problem_values",
+    "INVALID_OBJECTIVE",
+    "INVALID_VIOLATION",
+    "STROKE_SPEC",
+]
+
+OBJECTIVES = {
+    # name: (goal, unit, what)
+    "paper_cost": ("min", "", "F(p) of Eq. 12 at the design configuration"),
+    "fte": ("max", "", "FTE at the design configuration"),
+    "fte_min_stroke": ("max", "", "lowest FTE over the stroke grid"),
+    "fte_mean_stroke": ("max", "", "mean FTE over the stroke grid"),
+    "contact_margin_stroke": ("max", "mm", "smallest contact distance over every pulley and the stroke grid"),
+    "contact_margin_ends": ("max", "mm", "smallest contact distance of Eq. 12's soft constraints"),
+    "fte_mean_robust": ("max", "", "mean FTE over the uncertainty samples"),
+    "fte_q10_robust": ("max", "", "low quantile of the FTE over the uncertainty samples"),
+    "fte_min_stroke_mean_robust": ("max", "", "mean over the uncertainty samples of the lowest stroke FTE"),
+    "fte_min_stroke_q10_robust": ("max", "", "low quantile over the uncertainty samples of the lowest stroke FTE"),
+    "contact_probability_robust": ("max", "", "share of uncertainty samples keeping contact over the stroke"),
+}
+"""Every objective: whether it is maximised or minimised, its unit and what it is."""
+
+CONSTRAINT_KINDS = ("contact_stroke", "contact_ends", "linear", "contact_probability")
+
+INVALID_OBJECTIVE = {
+    "paper_cost": INVALID_COST,
+    "fte": 1.0,
+    "fte_min_stroke": 1.0,
+    "fte_mean_stroke": 1.0,
+    "contact_margin_stroke": 1e6,
+    "contact_margin_ends": 1e6,
+    **{name: 1.0 for name in ROBUST_OBJECTIVES},
+}
+"""Minimisation-form value of each objective for a design with no tendon path (and for rows past
+the budget): worse than any real value (-FTE is in [-1, 0]; -margin below 1e4 mm; F(p) of a
+valid design below ~1e223)."""
+
+INVALID_VIOLATION = 1e6
+"""Violation (mm) of every model constraint for a design with no tendon path."""
+
+_STROKE_OBJECTIVES = {"fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"}
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One constraint: its kind and parameters (see the module docstring)."""
+
+    kind: str
+    margin_mm: float = 0.0
+    coefficients: tuple[tuple[str, float], ...] = ()
+    upper: float = 0.0
+    minimum: float = 1.0
+
+    def to_dict(self) -> dict:
+        if self.kind == "contact_probability":
+            return {"kind": self.kind, "minimum": self.minimum}
+        if self.kind == "linear":
+            return {"kind": "linear", "coefficients": dict(self.coefficients), "upper": self.upper}
+        return {"kind": self.kind, "margin_mm": self.margin_mm}
+
+    def n_columns(self, gripper: Gripper) -> int:
+        if self.kind == "contact_stroke":
+            return len(gripper.route.pulley_indices)
+        if self.kind == "contact_ends":
+            return len(stroke_contacts(gripper))
+        return 1
+
+    def labels(self, gripper: Gripper) -> list[str]:
+        if self.kind == "contact_stroke":
+            return [f"contact_stroke[{p}]" for p in gripper.route.pulley_names]
+        if self.kind == "contact_ends":
+            from .cost import stroke_contact_names
+
+            return [f"contact_ends[{n}]" for n in stroke_contact_names(gripper)]
+        if self.kind == "contact_probability":
+            return [f"contact_probability >= {self.minimum:g}"]
+        terms = " + ".join(f"{a:g} {v}" for v, a in self.coefficients)
+        return [f"{terms} <= {self.upper:g}"]
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """What is optimised: objectives (names of ``OBJECTIVES``) and constraints.
+
+    ``robust``: the uncertainty (and its fixed samples) of the robust objectives and of a
+    ``contact_probability`` constraint (required by them; evaluated only for them).
+    """
+
+    objectives: tuple[str, ...] = ("paper_cost",)
+    constraints: tuple[Constraint, ...] = field(default_factory=tuple)
+    robust: RobustSpec | None = None
+
+    def __post_init__(self):
+        if self.needs_robust and self.robust is None:
+            raise ValueError(
+                "robust objectives and the contact_probability constraint need an uncertainty spec (`robust`)"
+            )
+
+    @property
+    def n_obj(self) -> int:
+        return len(self.objectives)
+
+    @property
+    def label(self) -> str:
+        """``"single"`` or ``"multi-2"`` / ``"multi-3"``: the number of objectives decides."""
+        return "single" if self.n_obj == 1 else f"multi-{self.n_obj}"
+
+    def n_constraints(self, gripper: Gripper) -> int:
+        return sum(c.n_columns(gripper) for c in self.constraints)
+
+    def to_json(self) -> str:
+        data = {"objectives": list(self.objectives), "constraints": [c.to_dict() for c in self.constraints]}
+        if self.robust is not None:
+            data["uncertainty"] = self.robust.to_dict()
+        return json.dumps(data)
+
+    @property
+    def needs_robust(self) -> bool:
+        """Some objective or constraint is over the uncertainty samples."""
+        return bool(set(ROBUST_OBJECTIVES) & set(self.objectives)) or any(
+            c.kind == "contact_probability" for c in self.constraints
+        )
+
+    @property
+    def needs_robust_stroke(self) -> bool:
+        """Some robust objective or constraint needs the whole stroke of every sample."""
+        return bool(ROBUST_STROKE_OBJECTIVES & set(self.objectives)) or any(
+            c.kind == "contact_probability" for c in self.constraints
+        )
+
+    @property
+    def needs_stroke(self) -> bool:
+        return bool(_STROKE_OBJECTIVES & set(self.objectives)) or any(
+            c.kind == "contact_stroke" for c in self.constraints
+        )
+
+
+STROKE_SPEC = ProblemSpec(("fte_min_stroke", "fte_mean_stroke", "contact_margin_stroke"))
+"""Whole-stroke summaries recorded for every best design and front member, whatever was optimised."""
+
+
+@dataclass(frozen=True)
+class ProblemValues:
+    """What :func:`problem_values` returns for designs of leading shape ``S``.
+
+    Attributes
+    ----------
+    F : ndarray, S + (n_obj,)
+        Objectives in minimisation form (maximised ones negated).
+    G : ndarray, S + (n_constr,)
+        Constraints, feasible where ``<= 0``.
+    values : dict of str to ndarray, S
+        Every objective in its natural form (FTE, mm, F(p)), NaN for designs with no tendon path.
+    cost, fte : ndarray, S
+        F(p) (Eq. 12) and the FTE at the design configuration, for bookkeeping.
+    valid : ndarray of bool, S
+        A tendon path exists wherever the problem looks.
+    n_configurations : float
+        Joint configurations evaluated per design, on average over the designs (robust problems:
+        every sample's included): whole-stroke metrics evaluate some designs on the full grid.
+    """
+
+    F: np.ndarray
+    G: np.ndarray
+    values: dict
+    cost: np.ndarray
+    fte: np.ndarray
+    valid: np.ndarray
+    n_configurations: float
+
+    @property
+    def violation(self) -> np.ndarray:
+        """Total constraint violation ``sum max(G, 0)`` (0 where feasible)."""
+        if self.G.shape[-1] == 0:
+            return np.zeros(self.F.shape[:-1])
+        return np.maximum(self.G, 0.0).sum(axis=-1)
+
+
+def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
+    """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid (factorised:
+    :func:`tendon_model.model.stroke.stroke_metrics`, equal to the full grid within 1e-12)."""
+    m = stroke_metrics(gripper, designs, n)
+    return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, m.n_configurations_evaluated
+
+
+def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE_GRID_POINTS) -> ProblemValues:
+    """Objectives (minimisation form) and constraints of ``designs`` for ``spec``, in one pass.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    designs : array_like, shape (..., n_variables)
+    spec : ProblemSpec
+    n : int
+        Stroke grid points per joint, for the whole-stroke objectives and constraints.
+
+    Returns
+    -------
+    ProblemValues
+    """
+    designs = as_designs(designs, gripper.n_variables)
+    obj = design_objectives(gripper, designs)
+    n_configs = 1 + len(stroke_contacts(gripper))
+    valid = obj.valid
+    values = {
+        "paper_cost": obj.cost,
+        "fte": obj.fte,
+        "contact_margin_ends": np.where(valid, obj.contact_margin, np.nan),
+    }
+    contact_per_pulley = None
+    if spec.needs_stroke:
+        fte_min, fte_mean, contact_per_pulley, stroke_valid, n_stroke = _stroke(gripper, designs, n)
+        n_configs += n_stroke
+        valid = valid & stroke_valid
+        with np.errstate(invalid="ignore"):
+            margin = (
+                np.min(contact_per_pulley, axis=-1) if contact_per_pulley.shape[-1] else np.full(valid.shape, np.inf)
+            )
+        values.update(fte_min_stroke=fte_min, fte_mean_stroke=fte_mean, contact_margin_stroke=margin)
+    if spec.needs_robust:
+        robust, robust_valid, n_robust = robust_values(gripper, designs, spec.robust, spec.needs_robust_stroke, n)
+        n_configs += n_robust
+        valid = valid & robust_valid
+        values.update(robust)
+    columns = []
+    for name in spec.objectives:
+        goal = OBJECTIVES[name][0]
+        v = values[name]
+        if name == "paper_cost":
+            f = np.where(obj.valid, v, INVALID_COST)  # finite everywhere already (Eq. 12 continued linearly)
+        else:
+            with np.errstate(invalid="ignore"):
+                f = np.where(valid, -v if goal == "max" else v, INVALID_OBJECTIVE[name])
+        columns.append(f)
+    F = np.stack(columns, axis=-1)
+    g_columns = []
+    for c in spec.constraints:
+        if c.kind == "contact_stroke":
+            g = c.margin_mm - contact_per_pulley
+            g_columns.append(np.where(valid[..., None], g, INVALID_VIOLATION))
+        elif c.kind == "contact_ends":
+            g = c.margin_mm - obj.stroke_contact
+            g_columns.append(np.where(obj.valid[..., None], g, INVALID_VIOLATION))
+        elif c.kind == "contact_probability":
+            g = c.minimum - values["contact_probability_robust"]
+            g_columns.append(np.where(valid, g, INVALID_VIOLATION)[..., None])
+        else:
+            index = {v: i for i, v in enumerate(gripper.variable_names)}
+            total = sum(a * designs[..., index[v]] for v, a in c.coefficients)
+            g_columns.append((total - c.upper)[..., None])
+    G = np.concatenate(g_columns, axis=-1) if g_columns else np.zeros(designs.shape[:-1] + (0,))
+    return ProblemValues(
+        F=F,
+        G=G,
+        values={k: np.where(valid, v, np.nan) if k != "paper_cost" else v for k, v in values.items()},
+        cost=obj.cost,
+        fte=obj.fte,
+        valid=valid,
+        n_configurations=n_configs,
+    )
+
+
+def parse_problem(
+    objectives, constraints, gripper: Gripper, where: str, robust: RobustSpec | None = None
+) -> ProblemSpec:
+    """A :class:`ProblemSpec` from a study file's ``objectives`` and ``constraints`` keys.
+
+    ``robust`` is the file's ``[uncertainty]`` table, parsed; every problem of the file carries it
+    (so that a nominal run's best design is judged over the same samples), and it is evaluated
+    only where a robust objective or a ``contact_probability`` constraint needs it.
+
+    Raises
+    ------
+    ValueError
+        ``"<where>: key `...` ..."``: an unknown objective or constraint kind, a constraint naming
+        an unknown variable, a negative margin, a wrong type, a robust objective or constraint in
+        a file without an ``[uncertainty]`` table.
+    """
+    if isinstance(objectives, str):
+        objectives = [objectives]
+    if not (isinstance(objectives, list) and objectives and all(isinstance(o, str) for o in objectives)):
+        raise ValueError(f"{where}: key `objectives` must be a list of 1 to 3 objective names; got {objectives!r}")
+    for i, name in enumerate(objectives):
+        if name not in OBJECTIVES:
+            raise ValueError(f"{where}: key `objectives[{i}]` must be one of {', '.join(OBJECTIVES)}; got {name!r}")
+    for i, name in enumerate(objectives):
+        if name in ROBUST_OBJECTIVES and robust is None:
+            raise ValueError(
+                f"{where}: key `objectives[{i}]` = {name!r} is over parameter uncertainty: it needs an "
+                "[uncertainty] table (samples, seed, [[uncertainty.parameter]]), which the file lacks"
+            )
+    if len(set(objectives)) != len(objectives) or not 1 <= len(objectives) <= 3:
+        raise ValueError(f"{where}: key `objectives` must name 1 to 3 different objectives; got {objectives!r}")
+    if constraints is None:
+        constraints = []
+    if not isinstance(constraints, list):
+        raise ValueError(f"{where}: key `constraints` must be a list of tables; got {constraints!r}")
+    parsed = []
+    for i, raw in enumerate(constraints):
+        key = f"constraints[{i}]"
+        if not isinstance(raw, dict):
+            raise ValueError(f"{where}: key `{key}` must be a table such as {{ kind = 'contact_stroke' }}; got {raw!r}")
+        kind = raw.get("kind")
+        if kind not in CONSTRAINT_KINDS:
+            raise ValueError(f"{where}: key `{key}.kind` must be one of {', '.join(CONSTRAINT_KINDS)}; got {kind!r}")
+        allowed = {
+            "linear": {"kind", "coefficients", "upper"},
+            "contact_probability": {"kind", "minimum"},
+        }.get(kind, {"kind", "margin_mm"})
+        extra = sorted(set(raw) - allowed)
+        if extra:
+            raise ValueError(
+                f"{where}: unknown key `{key}.{extra[0]}` for a {kind} constraint; "
+                f"expected {', '.join(sorted(allowed))}"
+            )
+        if kind == "contact_probability":
+            if robust is None:
+                raise ValueError(
+                    f"{where}: key `{key}` (contact_probability) is over parameter uncertainty: it needs an "
+                    "[uncertainty] table (samples, seed, [[uncertainty.parameter]]), which the file lacks"
+                )
+            minimum = raw.get("minimum", 1.0)
+            if isinstance(minimum, bool) or not isinstance(minimum, int | float) or not 0 < minimum <= 1:
+                raise ValueError(f"{where}: key `{key}.minimum` must be a share in (0, 1]; got {minimum!r}")
+            parsed.append(Constraint(kind, minimum=float(minimum)))
+        elif kind == "linear":
+            coefficients = raw.get("coefficients")
+            if not isinstance(coefficients, dict) or not coefficients:
+                raise ValueError(
+                    f"{where}: key `{key}.coefficients` must be a table {{ variable = coefficient }}; "
+                    f"got {coefficients!r}"
+                )
+            for var, a in coefficients.items():
+                if var not in gripper.variable_names:
+                    raise ValueError(
+                        f"{where}: key `{key}.coefficients.{var}` names no design variable of gripper "
+                        f"{gripper.name!r}; expected one of {', '.join(gripper.variable_names)}"
+                    )
+                if isinstance(a, bool) or not isinstance(a, int | float) or not math.isfinite(a):
+                    raise ValueError(f"{where}: key `{key}.coefficients.{var}` must be a finite number; got {a!r}")
+            upper = raw.get("upper", 0.0)
+            if isinstance(upper, bool) or not isinstance(upper, int | float) or not math.isfinite(upper):
+                raise ValueError(f"{where}: key `{key}.upper` must be a finite number; got {upper!r}")
+            parsed.append(
+                Constraint(
+                    "linear", coefficients=tuple((v, float(a)) for v, a in coefficients.items()), upper=float(upper)
+                )
+            )
+        else:
+            margin = raw.get("margin_mm", 0.0)
+            if (
+                isinstance(margin, bool)
+                or not isinstance(margin, int | float)
+                or not math.isfinite(margin)
+                or margin < 0
+            ):
+                raise ValueError(
+                    f"{where}: key `{key}.margin_mm` must be a distance >= 0 mm (a required clearance); got {margin!r}"
+                )
+            if kind == "contact_stroke" and not gripper.route.pulley_indices:
+                raise ValueError(f"{where}: key `{key}`: gripper {gripper.name!r} has no pulley to keep in contact")
+            parsed.append(Constraint(kind, margin_mm=float(margin)))
+    return ProblemSpec(tuple(objectives), tuple(parsed), robust)

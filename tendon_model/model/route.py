@@ -1,0 +1,223 @@
+"""The tendon route as data: an ordered list of pins and pulleys.
+
+A route is a tuple of :class:`Element` in the order the tendon meets them,
+from the actuator side to the attachment. A different route is a different
+list, not different code: :func:`tendon_model.evaluate` walks any route,
+joining consecutive elements by the tangent their wrap senses imply.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import DESIGN_LIMIT_MM
+
+__all__ = [
+    "Element",
+    "Route",
+    "CCW",
+    "CW",
+    "KINDS",
+    "ELEMENT_PARAMETERS",
+    "PARAMETER_LIMITS",
+    "parameter_problem",
+    "alpha_problem",
+    "journal_problem",
+    "element_problems",
+]
+
+CCW = +1
+"""Wrap sense: the element lies on the tendon's left (counter-clockwise)."""
+CW = -1
+"""Wrap sense: the element lies on the tendon's right (clockwise)."""
+KINDS = ("pin", "pulley")
+
+ELEMENT_PARAMETERS = {
+    "pin": ("x", "y", "radius", "mu"),
+    "pulley": ("x", "y", "radius", "journal_radius", "mu_bushing"),
+}
+"""The numeric parameters of each kind of element (``<element>.<parameter>`` in a design space)."""
+
+
+@dataclass(frozen=True)
+class Element:
+    """One pin or pulley on the route.
+
+    Attributes
+    ----------
+    name : str
+        Label used in tables and drawings, e.g. ``"RP0"``.
+    kind : {"pin", "pulley"}
+        Pins cost capstan friction (Eq. 9), pulleys bushing friction (Eqs. 10-11).
+    frame : str
+        The frame the centre is given in: the gripper's base frame or a joint's frame.
+    x, y : float
+        Centre in that frame (mm).
+    radius : float
+        Radius (mm), >= 0.
+    sense : {+1, -1}
+        Wrap sense seen in the base frame, travelling towards the tip (``CCW`` or ``CW``).
+    mu : float
+        Pins: tendon-pin friction coefficient (Eq. 9). Unused for pulleys.
+    journal_radius, mu_bushing : float
+        Pulleys: the bushing's journal radius r_j (mm) and friction coefficient, so that
+        ``alpha = radius / (journal_radius * mu_bushing)`` (under Eq. 10). Unused for pins.
+    """
+
+    name: str
+    kind: str
+    frame: str
+    x: float
+    y: float
+    radius: float
+    sense: int
+    mu: float = 0.0
+    journal_radius: float = 0.0
+    mu_bushing: float = 0.0
+
+    def __post_init__(self):
+        problems = element_problems(self.kind, self.sense, {p: getattr(self, p) for p in self.parameters})
+        if problems:
+            raise ValueError(f"Element {self.name!r}: `{problems[0][0]}` {problems[0][1]}")
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """Names of this element's numeric parameters."""
+        return ELEMENT_PARAMETERS.get(self.kind, ())
+
+    @property
+    def alpha(self) -> float:
+        """Bushing parameter ``alpha = r_P / (r_j mu_bushing)`` (pulleys; under Eq. 10)."""
+        return self.radius / (self.journal_radius * self.mu_bushing)
+
+    def to_dict(self) -> dict:
+        out = {"name": self.name, "kind": self.kind, "frame": self.frame, "sense": "ccw" if self.sense > 0 else "cw"}
+        out.update({p: float(getattr(self, p)) for p in self.parameters})
+        return out
+
+
+PARAMETER_LIMITS = {
+    # (kind, parameter): (lowest value, True if the lowest value itself is allowed, unit)
+    ("pin", "radius"): (0.0, True, "mm"),
+    ("pin", "mu"): (0.0, True, ""),
+    ("pulley", "radius"): (0.0, False, "mm"),
+    ("pulley", "journal_radius"): (0.0, False, "mm"),
+    ("pulley", "mu_bushing"): (0.0, False, ""),
+}
+"""Lower limits of the element parameters that have one (positions may be anything)."""
+
+
+def parameter_problem(kind: str, parameter: str, value) -> str | None:
+    """Why ``value`` cannot be parameter ``parameter`` of a ``kind`` element, or None.
+
+    >>> parameter_problem("pulley", "journal_radius", -1.5)
+    'must be > 0 mm; got -1.5'
+    >>> parameter_problem("pin", "x", -1.5) is None
+    True
+    """
+    if not isinstance(value, int | float) or isinstance(value, bool) or not math.isfinite(value):
+        return f"must be a finite number; got {value!r}"
+    if abs(value) > DESIGN_LIMIT_MM:
+        # every parameter can be a design variable, and the model refuses design values beyond it
+        unit = " mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
+        return f"must be within +-{DESIGN_LIMIT_MM:,.0f}{unit} (DESIGN_LIMIT_MM); got {value!r}"
+    limit = PARAMETER_LIMITS.get((kind, parameter))
+    if limit is None:
+        return None
+    low, inclusive, unit = limit
+    if value > low or (inclusive and value == low):
+        return None
+    unit = f" {unit}" if unit else ""
+    what = " for a pulley" if (kind, parameter) == ("pulley", "radius") else ""
+    return f"must be {'>=' if inclusive else '>'} {low:g}{unit}{what}; got {value!r}"
+
+
+def alpha_problem(radius: float, journal_radius: float, mu_bushing: float) -> str | None:
+    """Why a pulley's ``alpha = radius / (journal_radius * mu_bushing)`` is unusable (Eq. 11 needs
+    alpha > 1: a bushing that cannot turn), or None."""
+    alpha = radius / (journal_radius * mu_bushing)
+    if alpha > 1:
+        return None
+    return f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"
+
+
+def journal_problem(radius: float, journal_radius: float) -> str | None:
+    """Why a pulley's journal (the shaft its bushing turns on, inside the pulley) cannot have
+    ``journal_radius`` for a pulley of ``radius``, or None: it must be smaller than the pulley.
+    (alpha > 1 alone allows a journal up to 1 / mu_bushing times the pulley, 12 times for the
+    paper's bushings: such a pulley cannot be built, so it is refused rather than warned about.)"""
+    if journal_radius < radius:
+        return None
+    return f"must be < the pulley's radius ({radius:g} mm: the journal turns inside the pulley); got {journal_radius!r}"
+
+
+def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
+    """What is wrong with an element's fields, as ``(field, message)`` pairs, or ``[]``."""
+    if kind not in KINDS:
+        return [("kind", f"must be 'pin' or 'pulley'; got {kind!r}")]
+    out = []
+    if sense not in (CCW, CW):
+        out.append(("sense", f"must be +1 (ccw) or -1 (cw); got {sense!r}"))
+    for name in ELEMENT_PARAMETERS[kind]:
+        problem = parameter_problem(kind, name, values.get(name))
+        if problem:
+            out.append((name, problem))
+    if not out and kind == "pulley":
+        problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
+        if problem:
+            out.append(("radius", problem))
+        elif journal_problem(values["radius"], values["journal_radius"]):
+            out.append(("journal_radius", journal_problem(values["radius"], values["journal_radius"])))
+    return out
+
+
+@dataclass(frozen=True)
+class Route:
+    """An ordered tendon route.
+
+    The tendon enters the first element at ``entry_angle`` (rad, polar angle
+    in the base frame about that element's centre) and ends at the last element,
+    where it is attached: the last element's wrap is 0 by definition, as the
+    tendon does not slide there (Sec. II-B: pins beyond the last pulley do not
+    affect the efficiency, they only set where the tendon leaves the pulley).
+    """
+
+    elements: tuple[Element, ...]
+    entry_angle: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "elements", tuple(self.elements))
+        if len(self.elements) < 2:
+            raise ValueError("a Route needs at least two elements")
+        names = [e.name for e in self.elements]
+        if len(set(names)) != len(names):
+            raise ValueError(f"Route element names must be unique; got {names}")
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(e.name for e in self.elements)
+
+    @property
+    def radii(self) -> np.ndarray:
+        return np.array([e.radius for e in self.elements])
+
+    @property
+    def senses(self) -> np.ndarray:
+        return np.array([e.sense for e in self.elements], dtype=float)
+
+    @property
+    def pulley_indices(self) -> tuple[int, ...]:
+        return tuple(i for i, e in enumerate(self.elements) if e.kind == "pulley")
+
+    @property
+    def pulley_names(self) -> tuple[str, ...]:
+        return tuple(self.elements[i].name for i in self.pulley_indices)
+
+    def element(self, name: str) -> Element:
+        for e in self.elements:
+            if e.name == name:
+                return e
+        raise KeyError(name)

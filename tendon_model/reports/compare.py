@@ -1,0 +1,897 @@
+"""Compare algorithms from stored study results only: ``results/compare.{md,parquet}``.
+
+One row per (study, algorithm): best / median / worst FTE at the design configuration across
+seeds, the share of runs whose best design keeps contact over the whole stroke, runtime to
+FTE targets (COCO style: per target, the median evaluations to first reach it among the runs
+that reach it, and the share of runs that do), median evaluations and wall time. Two
+reference rows re-evaluate the paper's reported optimum and its initial design (as published
+and clipped into the bounds) in our model.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .._version import __version__
+from ..io import git_commit, write_parquet_atomic, write_text_atomic
+from ..model.cost import design_objectives
+from ..model.gripper import STROKE_GRID_POINTS
+from ..model.objectives import OBJECTIVES, parse_problem, problem_values
+from ..model.stroke import stroke_metrics
+from ..specs.algorithms import LOCAL_ALGORITHMS, PROBLEMS
+from ..studies.bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM, bound_costs
+from ..studies.parts import (
+    UNPOLISHED_COLUMNS,
+    ResultsError,
+    check_one_version,
+    common_gripper,
+    default_studies,
+    gripper_metadata,
+    read_metadata,
+    read_results_table,
+    stored_gripper,
+)
+from ..studies.task import initial_point
+
+__all__ = [
+    "DEFAULT_TARGETS",
+    "first_hits",
+    "stored_targets",
+    "compare",
+    "default_studies",
+    "comparison_table",
+]
+
+DEFAULT_TARGETS = (0.70, 0.72, 0.74, 0.748)
+"""FTE targets for runtime-to-target, chosen from the spread observed in ``studies/all.toml``
+(paper's gripper): the clipped initial design has FTE 0.576, single-start SLSQP stops at 0.704,
+the runs' best designs spread from 0.69 to 0.749 (the best seen: 0.7490). 0.70 ~ the local
+optimum, 0.72 and 0.74 separate the global methods, 0.748 = within 0.001 of the best seen."""
+
+_ALGO_ORDER = ("ga", "cmaes", "de", "vector-de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
+
+
+def _target_key(t: float) -> str:
+    return f"{t:.3f}".rstrip("0").rstrip(".").replace(".", "_")
+
+
+def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, object]:
+    folder = results / name
+    check_one_version(folder, name)
+    runs = read_results_table(folder / "runs.parquet", "runs", name)
+    gens = read_results_table(folder / "generations.parquet", "generations", name)
+    return runs, gens, read_metadata(folder / "runs.parquet"), stored_gripper(folder / "runs.parquet")
+
+
+def first_hits(gens: pd.DataFrame, target: float) -> pd.Series:
+    """Per task: the cumulative evaluations at which ``best_fte`` first reaches ``target``."""
+    hit = gens[gens["best_fte"] >= target]
+    return hit.groupby("task_id")["n_evals"].min()
+
+
+def stored_targets(results) -> tuple[float, ...]:
+    """The targets the stored ``compare.parquet`` used, else ``DEFAULT_TARGETS``: figures match the table."""
+    path = Path(results) / "compare.parquet"
+    if path.is_file():
+        try:
+            stored = read_metadata(path).get("tendon.compare.targets")
+            targets = tuple(float(t) for t in json.loads(stored)) if stored else DEFAULT_TARGETS
+        except Exception as exc:  # pyarrow's and json's errors do not name the file
+            raise ResultsError(
+                f"{path}: unreadable ({type(exc).__name__}: {exc}); run `tendon compare` again or pass --targets"
+            ) from None
+        return targets
+    return DEFAULT_TARGETS
+
+
+def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: bool = False) -> pd.DataFrame:
+    """The comparison as a frame (see the module docstring); reads stored results only.
+
+    With ``bounds``, ``frame.attrs["bound_costs"]`` holds :func:`bound_cost_table` of these studies.
+    """
+    results = Path(results)
+    names = list(studies) if studies else default_studies(results)
+    loaded = {name: _load(results, name) for name in names}
+    gripper = common_gripper({name: g for name, (_, _, _, g) in loaded.items()})
+    variables = gripper.variable_names
+    rows, hashes = [], []
+    for name, (runs, gens, meta, _) in loaded.items():
+        hashes.append(meta.get("tendon.study_sha256", "unknown"))
+        runs, gens = _with_labels(runs), _with_labels(gens)
+        labels = runs.drop_duplicates("label")[["label", "algorithm"]]
+        order = sorted(labels.itertuples(index=False), key=lambda t: (_order(t.algorithm), t.label))
+        for algo, method in ((t.label, t.algorithm) for t in order):
+            r = runs[runs["label"] == algo]
+            g = gens[gens["label"] == algo]
+            ok = r[r["status"] == "ok"]
+            # best-of-method figures are of feasible designs only: an infeasible design's FTE
+            # answers no question the study asked
+            feas = ok[ok["feasible"].astype(bool)]
+            fte = feas["fte_design"]
+            inc = feas[feas["in_contact_stroke"].astype(bool)]
+            row = {
+                "kind": "algorithm",
+                "study": name,
+                "algorithm": algo,
+                "method": method,
+                "n_runs": len(r),
+                "n_failed": int((r["status"] != "ok").sum()),
+                "n_feasible": len(feas),
+                "n_infeasible": len(ok) - len(feas),
+                "least_violation": _least_violation(gripper, ok) if len(ok) and not len(feas) else math.nan,
+                "budget": int(r["budget"].max()),
+                "fte_best": float(fte.max()) if len(fte) else math.nan,
+                "fte_median": float(fte.median()) if len(fte) else math.nan,
+                "fte_worst": float(fte.min()) if len(fte) else math.nan,
+                "fte_best_in_contact": float(inc["fte_design"].max()) if len(inc) else math.nan,
+                "share_in_contact": float(ok["in_contact_stroke"].mean()) if len(ok) else math.nan,
+                "contact_min_stroke_median": float(ok["contact_min_stroke"].median()) if len(ok) else math.nan,
+                "best_cost_best": float(feas["best_cost"].min()) if len(feas) else math.nan,
+                "n_evals_median": float(r["n_evals"].median()),
+                "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
+            }
+            g_feasible = _feasible_generations(g, r)
+            for t in targets:
+                hits = first_hits(g_feasible, t).reindex(r["task_id"])
+                k = _target_key(t)
+                row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
+                row[f"reached_{k}_share"] = float(hits.notna().mean())
+            row["wall_time_median_s"] = float(r["wall_time_s"].median())
+            row.update(_objective_summary(r, ok))
+            row["_quality"] = _quality(ok)
+            row["_quality_unpolished"] = _quality(ok, unpolished=True)
+            row["n_polished"] = int(ok["polished"].sum()) if "polished" in ok else 0
+            design = r.loc[feas["fte_design"].idxmax()] if len(feas) else None
+            row["best_design"] = (
+                json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
+            )
+            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(ok), variables)
+            rows.append(row)
+    clipped, _ = initial_point(gripper)
+    refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
+    refs += [("initial-design", np.asarray(gripper.initial_design, dtype=float)), ("initial-design-clipped", clipped)]
+    for label, x in refs:
+        obj = design_objectives(gripper, x)
+        stroke = stroke_metrics(gripper, x)
+        fte_min, contact_min = float(stroke.fte_min), float(stroke.contact_min)
+        rows.append(
+            {
+                "kind": "reference",
+                "study": "",
+                "algorithm": label,
+                "n_runs": 0,
+                "fte_best": float(obj.fte),
+                "fte_median": float(obj.fte),
+                "fte_worst": float(obj.fte),
+                "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
+                "share_in_contact": float(contact_min >= 0),
+                "contact_min_stroke_median": contact_min,
+                "best_cost_best": float(obj.cost),
+                "best_fte_design": float(obj.fte),
+                "best_fte_min_stroke": fte_min,
+                "best_fte_mean_stroke": float(stroke.fte_mean),
+                "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(variables)}),
+            }
+        )
+    frame = pd.DataFrame(rows)
+    frame = _success_rates(frame)
+    frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
+    frame.attrs["robust"] = robust_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+    if bounds:
+        frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+    return frame
+
+
+def _least_violation(gripper, ok: pd.DataFrame) -> float:
+    """The smallest total constraint violation ``sum max(G, 0)`` of these runs' best designs,
+    each under its own problem (NaN where none stored a design)."""
+    spec_dict = json.loads(ok["objectives"].iloc[0])
+    robust = None
+    if "uncertainty" in spec_dict:
+        from ..model.robust import RobustSpec
+
+        robust = RobustSpec.from_dict(spec_dict["uncertainty"])
+    spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
+    X = ok[list(gripper.variable_names)].to_numpy(dtype=float)
+    X = X[np.all(np.isfinite(X), axis=1)]
+    if not len(X):
+        return math.nan
+    return float(problem_values(gripper, X, spec).violation.min())
+
+
+def _feasible_generations(g: pd.DataFrame, r: pd.DataFrame) -> pd.DataFrame:
+    """The generations of single-objective runs from the first one whose best design is feasible
+    (``best_objective`` is NaN before): a target reached by an infeasible design does not count.
+    Multi-objective runs record no feasibility per generation: kept as they are."""
+    if not len(r) or len(json.loads(r["objectives"].iloc[0])["objectives"]) != 1 or "best_objective" not in g:
+        return g
+    return g[g["best_objective"].notna()]
+
+
+def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
+    """Per single-objective problem (objectives and constraints) of these studies: the run with the
+    best stored design by the problem's own objective (feasible runs only), and its spec."""
+    best: dict[str, tuple[float, pd.Series, object]] = {}
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        for key, r in ok.groupby("objectives", sort=False):
+            spec_dict = json.loads(key)
+            if len(spec_dict["objectives"]) != 1:
+                continue
+            name = spec_dict["objectives"][0]
+            column = _OBJECTIVE_COLUMN.get(name)
+            if column is None:
+                continue
+            r = r[r["feasible"].astype(bool)]
+            if not len(r):
+                continue
+            sign = 1.0 if OBJECTIVES[name][0] == "min" else -1.0
+            i = (sign * r[column]).idxmin()
+            value = float(sign * r.loc[i, column])
+            canon = json.dumps(spec_dict, sort_keys=True)
+            if canon not in best or value < best[canon][0]:
+                spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
+                best[canon] = (value, r.loc[i], spec)
+    return [(row, spec) for _, row, spec in best.values()]
+
+
+def robust_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """Nominal versus robust: per run (label) of a study with an ``[uncertainty]`` table and both
+    nominal and robust runs, its best design and that design's nominal and robust figures.
+
+    The best design of a run is its seeds' best by the run's own problem (least violation, then
+    the first objective), re-evaluated on the study's fixed samples
+    (:func:`tendon_model.model.robust.robust_summary`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run: study, algorithm (label), seed, robust (whether the run optimised over
+        the uncertainty), objectives, constraints, samples, quantile and the summary's figures.
+    """
+    from ..model.robust import RobustSpec, robust_summary
+
+    rows = []
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        found = []
+        for label, r in ok.groupby("label", sort=False):
+            data = json.loads(r["objectives"].iloc[0])
+            if "uncertainty" not in data:
+                continue
+            robust = RobustSpec.from_dict(data["uncertainty"])
+            spec = parse_problem(data["objectives"], data["constraints"], gripper, f"study {study}", robust)
+            X = r[list(gripper.variable_names)].to_numpy(dtype=float)
+            vals = problem_values(gripper, X, spec)
+            i = int(np.lexsort((vals.F[:, 0], vals.violation))[0])
+            found.append(
+                {
+                    "study": study,
+                    "algorithm": label,
+                    "seed": int(r["seed"].iloc[i]),
+                    "robust": spec.needs_robust,
+                    "objectives": ", ".join(spec.objectives),
+                    "constraints": ", ".join(c.labels(gripper)[0].split("[")[0] for c in spec.constraints),
+                    "samples": robust.n_samples,
+                    "quantile": robust.quantile,
+                    **robust_summary(gripper, X[i], robust),
+                }
+            )
+        if len({f["robust"] for f in found}) == 2:
+            rows += found
+    return pd.DataFrame(rows)
+
+
+def _robust_markdown(t) -> list[str]:
+    """The section "Nominal versus robust" from :func:`robust_table`'s frame."""
+    if t is None or not len(t):
+        return []
+    q = f"{100 * t['quantile'].iloc[0]:g} %"
+    lines = [
+        "",
+        "## Nominal versus robust",
+        "",
+        f"Each run's best design, nominally and over the study's {int(t['samples'].iloc[0])} uncertainty samples "
+        f"(fixed, seeded: the same for every design): the FTE at the design configuration, the worst FTE over the "
+        f"stroke, its mean and {q} quantile over the samples, and the share of samples that keep every pulley "
+        "in contact over the whole stroke (a sample with no tendon path counts as FTE 0, no contact).",
+        "",
+        f"| study | run | problem | seed | FTE | worst FTE | contact | mean worst FTE | {q} worst FTE "
+        "| contact probability |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in t.iterrows():
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {problem} | {int(r.seed)} | {_fmt(r.fte)} | {_fmt(r.fte_min_stroke)} "
+            f"| {'yes' if r.contact_stroke else 'no'} | {_fmt(r.fte_min_stroke_mean_robust)} "
+            f"| {_fmt(r.fte_min_stroke_q10_robust)} | {_fmt(r.contact_probability_robust, 3)} |"
+        )
+    for study, g in t.groupby("study", sort=False):
+        nominal, robust = g[~g["robust"]], g[g["robust"]]
+        if len(nominal) == 1 and len(robust) == 1:
+            a, b = nominal.iloc[0], robust.iloc[0]
+            lines += [
+                "",
+                f"{study}: the robust design ({b.algorithm}) gives up {a.fte_min_stroke - b.fte_min_stroke:+.4f} "
+                f"of nominal worst FTE ({_fmt(a.fte_min_stroke)} -> {_fmt(b.fte_min_stroke)}) and changes the {q} "
+                f"quantile of the worst FTE by {b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust:+.4f} and "
+                f"the contact probability from {_fmt(a.contact_probability_robust, 3)} to "
+                f"{_fmt(b.contact_probability_robust, 3)}.",
+            ]
+    return lines
+
+
+def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """What the bounds cost (:func:`~tendon_model.studies.bounds.bound_costs`) at the best stored
+    design of each single-objective problem of these studies: one row per active bound."""
+    rows = []
+    for run, spec in _best_runs(gripper, runs_by_study):
+        x = np.array([float(run[v]) for v in gripper.variable_names])
+        r = bound_costs(gripper, x, spec)
+        base = {
+            "study": run["study"],
+            "algorithm": run["label"],
+            "seed": int(run["seed"]),
+            "objectives": ", ".join(spec.objectives),
+            "constraints": ", ".join(c.kind for c in spec.constraints),
+            "figure": r.figure,
+            "figure_value": r.figure_value,
+            "start_figure_value": r.start_figure_value,
+            "active_constraints": "; ".join(f"{k} (multiplier {v:.3g})" for k, v in r.constraint_multipliers.items()),
+            "kkt_residual": r.kkt_residual,
+            "soft_share": r.soft_share,
+            "n_evals": r.n_evals,
+            "notes": "; ".join(r.notes),
+        }
+        table = r.table.to_dict("records") or [{"variable": ""}]  # no active bound: one row saying so
+        rows += [{**base, **t} for t in table]
+    frame = pd.DataFrame(rows)
+    return frame
+
+
+def _order(algorithm: str) -> int:
+    return _ALGO_ORDER.index(algorithm) if algorithm in _ALGO_ORDER else 99
+
+
+def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
+    """Results from before run labels (one run per algorithm) get their algorithm as label."""
+    if "label" not in frame:
+        return frame.assign(label=frame["algorithm"])
+    return frame.assign(label=frame["label"].where(frame["label"].notna(), frame["algorithm"]))
+
+
+SUCCESS_TOLERANCE = 0.001
+"""A run succeeds when its best design is within 0.1 % of the best any run of the same problem
+(objectives and constraints) found, for the same gripper (issue 10)."""
+
+
+def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[float]]:
+    """Per run, the figure success is judged on, larger is better, NaN where the run does not count.
+
+    Paper cost: the FTE at the design configuration, for designs that keep contact over the whole
+    stroke (the paper's aim; its soft constraints do not guarantee that). Any other single objective:
+    its value (natural form, negated if minimised) for designs that satisfy every hard constraint.
+    Multi-objective runs of the ``bi`` problem (FTE against the soft-constraint margin, the paper's
+    trade-off): the FTE of their best paper-cost design, as for the paper cost; other fronts: none.
+    """
+    if not len(ok):
+        return "", []
+
+    def col(c):  # results from before the polish have no *_unpolished columns: nothing was polished
+        return UNPOLISHED_COLUMNS[c] if unpolished and UNPOLISHED_COLUMNS[c] in ok else c
+
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    key = json.dumps(spec, sort_keys=True)
+    if len(spec["objectives"]) > 1 and list(spec["objectives"]) != list(PROBLEMS["bi"]):
+        return "", []  # a front over other objectives has no one figure to succeed on
+    if name == "paper_cost" or len(spec["objectives"]) > 1:
+        keep = ok[col("in_contact_stroke")].astype(bool).to_numpy() & ok[col("feasible")].astype(bool).to_numpy()
+        values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
+        return json.dumps({"objectives": ["paper_cost"], "constraints": []}, sort_keys=True), list(values)
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None:
+        return key, [math.nan] * len(ok)
+    sign = -1.0 if OBJECTIVES[name][0] == "min" else 1.0
+    keep = ok[col("feasible")].astype(bool).to_numpy()
+    return key, list(np.where(keep, sign * ok[col(column)].to_numpy(dtype=float), np.nan))
+
+
+def _success_rates(frame: pd.DataFrame) -> pd.DataFrame:
+    """Fill ``success_ref``, ``n_success`` and ``n_success_unpolished`` of the algorithm rows: the
+    runs within :data:`SUCCESS_TOLERANCE` of the best figure any run of the same problem reached."""
+    if "_quality" not in frame:
+        return frame
+    algos = frame["kind"] == "algorithm"
+    best: dict[str, float] = {}
+    for q in list(frame.loc[algos, "_quality"]) + list(frame.loc[algos, "_quality_unpolished"]):
+        key, values = q
+        finite = [v for v in values if math.isfinite(v)]
+        if finite:
+            best[key] = max(best.get(key, -math.inf), max(finite))
+    for column in ("success_ref", "success_threshold", "n_success", "n_success_unpolished"):
+        frame[column] = math.nan
+    for i in frame.index[algos]:
+        for column, (key, values) in (
+            ("n_success", frame.at[i, "_quality"]),
+            ("n_success_unpolished", frame.at[i, "_quality_unpolished"]),
+        ):
+            if key not in best:
+                continue
+            ref = best[key]
+            threshold = ref - SUCCESS_TOLERANCE * abs(ref)
+            frame.at[i, column] = float(sum(v >= threshold for v in values if math.isfinite(v)))
+            frame.at[i, "success_ref"] = ref
+            frame.at[i, "success_threshold"] = threshold
+    return frame.drop(columns=["_quality", "_quality_unpolished"])
+
+
+# objective -> the runs column holding the best design's value of it (natural form)
+_OBJECTIVE_COLUMN = {
+    "paper_cost": "best_cost",
+    "fte": "fte_design",
+    "fte_min_stroke": "fte_min_stroke",
+    "fte_mean_stroke": "fte_mean_stroke",
+    "contact_margin_stroke": "contact_min_stroke",
+}
+
+
+def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
+    """The runs' first objective, its best value among feasible runs, the feasible share, and the
+    whole-stroke figures of the run with that best value."""
+    spec = json.loads(r["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    feasible = ok[ok["feasible"].astype(bool)]
+    out = {
+        "objectives": ", ".join(spec["objectives"]),
+        "constraints": ", ".join(c["kind"] for c in spec["constraints"]),
+        "share_feasible": float(ok["feasible"].astype(bool).mean()) if len(ok) else math.nan,
+        "objective_best": math.nan,
+        "best_fte_design": math.nan,
+        "best_fte_min_stroke": math.nan,
+        "best_fte_mean_stroke": math.nan,
+    }
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or not len(feasible) or len(spec["objectives"]) > 1:
+        return out
+    values = feasible[column]
+    best = feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+    out.update(
+        objective_best=float(best[column]),
+        best_fte_design=float(best["fte_design"]),
+        best_fte_min_stroke=float(best["fte_min_stroke"]),
+        best_fte_mean_stroke=float(best["fte_mean_stroke"]),
+    )
+    return out
+
+
+def _summarised_run(ok: pd.DataFrame):
+    """The run whose best design the tables summarise: the best by the first objective among
+    feasible runs (as :func:`_objective_summary`), else the feasible run of highest FTE; None if
+    no run is feasible."""
+    feasible = ok[ok["feasible"].astype(bool)]
+    if not len(feasible):
+        return None
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or len(spec["objectives"]) > 1:
+        return feasible.loc[feasible["fte_design"].idxmax()]
+    values = feasible[column]
+    return feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+
+
+def _untouched_pins(gripper, run, variables) -> str:
+    """The intermediate pins the stored best design of ``run`` never touches over the stroke grid
+    (:func:`tendon_model.model.lint.untouched_pins`, with the stored gripper), comma-separated."""
+    from ..model.lint import untouched_pins
+
+    if run is None:
+        return ""
+    design = np.array([float(run[v]) for v in variables])
+    return ", ".join(untouched_pins(gripper, design)) if np.all(np.isfinite(design)) else ""
+
+
+def _fmt(x, digits=4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    if isinstance(x, float) and (abs(x) >= 1e6):
+        return f"{x:.3g}"
+    return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+
+
+def _pct(x) -> str:
+    """A share as a percentage; ``-`` where there is none (every run failed)."""
+    return f"{x:.0%}" if isinstance(x, float) and math.isfinite(x) else "-"
+
+
+def _none_word(r) -> str:
+    """What a best-of-method cell says where the row has no feasible run: ``""`` if it has one."""
+    if r.n_runs and r.n_failed >= r.n_runs:
+        return "all failed"
+    if not r.n_feasible:
+        return "none feasible"
+    return ""
+
+
+def _stat(r, x, digits=4) -> str:
+    """A best-of-method statistic of row ``r``: its value, or why there is none."""
+    return _none_word(r) or _fmt(x, digits)
+
+
+def _runs_cell(r) -> str:
+    """``"3"``, ``"3 (1 failed, 2 infeasible)"``, ``"2 runs failed"``."""
+    n_runs, n_failed, n_infeasible = int(r.n_runs), int(r.n_failed), int(r.n_infeasible)
+    if n_runs and n_failed >= n_runs:
+        return f"{n_runs} runs failed"
+    notes = [f"{n_failed} failed"] * bool(n_failed) + [f"{n_infeasible} infeasible"] * bool(n_infeasible)
+    return f"{n_runs} ({', '.join(notes)})" if notes else str(n_runs)
+
+
+def _markdown(frame: pd.DataFrame, targets) -> str:
+    a = frame[frame["kind"] == "algorithm"]
+    refs = frame[frame["kind"] == "reference"].set_index("algorithm")
+    gripper = frame.attrs["gripper"]
+    configuration = ", ".join(f"{n} = {v:.4f}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True))
+    lines = [
+        "# Comparison of optimisers",
+        "",
+        f"Studies: {', '.join(frame.attrs['studies'])}. Gripper `{gripper.name}` (sha256 {gripper.sha256[:12]}), "
+        f"design configuration {configuration} rad. Read from stored results only (`tendon compare`).",
+        "",
+        "FTE is at the design configuration, for each run's best design (lowest paper cost; NSGA-II: the front "
+        "member with the lowest paper cost). *In contact* = the design keeps contact with every pulley over a "
+        f"grid of the stroke ({STROKE_GRID_POINTS} points per joint).",
+        "",
+        "## Algorithms",
+        "",
+        "| study | algorithm | runs | budget | FTE best | FTE median | FTE worst | best FTE in contact "
+        "| in contact | median evals | median wall time (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {int(r.budget)} | {_stat(r, r.fte_best)} "
+            f"| {_stat(r, r.fte_median)} | {_stat(r, r.fte_worst)} | {_stat(r, r.fte_best_in_contact)} "
+            f"| {_pct(r.share_in_contact)} | {_fmt(r.n_evals_median, 0)} | {_fmt(r.wall_time_median_s, 2)} |"
+        )
+    if (a["n_infeasible"] > 0).any():
+        lines += [
+            "",
+            "*Infeasible* runs ended on a design that violates a hard constraint of their study: the FTE columns "
+            "are over the feasible runs only (*none feasible* where there is none).",
+        ]
+    lines += _success_markdown(a)
+    lines += [
+        "",
+        "## What each study optimised, over the whole stroke",
+        "",
+        "Per algorithm: the objectives and hard constraints of its runs, the share of runs whose best design "
+        "satisfies every constraint, the best value of the (first) objective among those, and for that run "
+        "the FTE at the design configuration, the worst and the mean FTE over the stroke grid.",
+        "",
+        "| study | algorithm | objectives | constraints | feasible | best objective | FTE at q* | worst FTE "
+        "over the stroke | mean FTE over the stroke |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        best = _stat(r, r.objective_best)
+        if math.isfinite(r.least_violation):
+            best += f" (least violation {r.least_violation:.3g})"
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
+            f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {_fmt(r.best_fte_mean_stroke)} |"
+        )
+    untouched = [r for _, r in a.iterrows() if isinstance(r.get("untouched_pins"), str) and r.untouched_pins]
+    if untouched:
+        lines.append("")
+    for r in untouched:
+        pins = r.untouched_pins.split(", ")
+        verb, it = ("is", "it") if len(pins) == 1 else ("are", "they")
+        lines.append(
+            f"- {r.study}, {r.algorithm}: {r.untouched_pins} {verb} not touched anywhere on the stroke by the best "
+            f"design: {it} can be left out of the design."
+        )
+    lines += [
+        "",
+        "## Evaluations to reach an FTE target",
+        "",
+        "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
+        "best-so-far design first reaches it (among the runs that reach it), and the share of runs that reach it "
+        "within the budget. Targets: " + ", ".join(f"{t:g}" for t in targets) + " (the clipped initial design "
+        "has FTE " + _fmt(refs.loc["initial-design-clipped", "fte_best"]) + ").",
+        "",
+        "| study | algorithm | " + " | ".join(f"FTE >= {t:g}" for t in targets) + " |",
+        "|---|---|" + "---|" * len(targets),
+    ]
+    for _, r in a.iterrows():
+        cells = []
+        for t in targets:
+            k = _target_key(t)
+            med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
+            if _none_word(r):
+                cells.append(_none_word(r))
+            else:
+                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+        lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "## Reference designs, re-evaluated in our model",
+        "",
+        "| design | FTE | paper cost F(p) | worst FTE over the stroke | mean FTE over the stroke "
+        "| smallest contact over the stroke (mm) | keeps contact |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for label, r in refs.iterrows():
+        keeps = "yes" if r.share_in_contact >= 1 else "no"
+        lines.append(
+            f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {_fmt(r.best_fte_mean_stroke)} | {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |"
+        )
+    # plain answers
+    lines += ["", "## Answers", ""]
+    glob = a[~a["method"].isin(LOCAL_ALGORITHMS)]
+    local = a[a["method"].isin(LOCAL_ALGORITHMS)]
+    g_best = glob["fte_best_in_contact"].max() if len(glob) else math.nan
+    l_best = local["fte_best_in_contact"].max() if len(local) else math.nan
+    if math.isfinite(g_best) and math.isfinite(l_best):
+        who = glob.loc[glob["fte_best_in_contact"].idxmax()]
+        diff = g_best - l_best
+        verdict = "better" if diff > 5e-5 else ("no better" if diff > -5e-5 else "worse")
+        lines.append(
+            f"- **Global vs local optimum.** The best global optimum that keeps contact over the stroke "
+            f"({who.algorithm}, study {who.study}) has FTE {g_best:.4f}; the local optimum (single-start SLSQP from "
+            f"the clipped initial design) has FTE {l_best:.4f}. The global optimum is {verdict}: "
+            f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
+        )
+    else:
+        lines.append(
+            "- **Global vs local optimum.** Not answerable from these studies: they need both a global "
+            "algorithm and single-start `slsqp` runs that keep contact (run `make studies`)."
+        )
+    for name in gripper.designs:
+        po = refs.loc[name]
+        if po.share_in_contact >= 1:
+            lines.append(
+                f"- **Design `{name}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
+                f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
+            )
+        else:
+            lines.append(
+                f"- **Design `{name}`.** Not feasible with gripper `{gripper.name}`: it loses contact during the "
+                f"stroke (smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
+                f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+            )
+    sneaky = a[a["n_mid_stroke_loss"] > 0]
+    if len(sneaky):
+        total = int(sneaky["n_mid_stroke_loss"].sum())
+        which = ", ".join(f"{r.algorithm} {int(r.n_mid_stroke_loss)}/{r.n_runs}" for _, r in sneaky.iterrows())
+        lines.append(
+            f"- **Contact between the stroke's ends.** {total} runs ({which}) ended on designs that satisfy the "
+            "paper's soft constraints (F(p) < 10: each pulley in contact at both ends of its joint's range) yet "
+            "lose contact inside the stroke: the end-point constraints of Eq. 12 do not guarantee contact over "
+            "the whole stroke. Such runs do not count as 'in contact' above."
+        )
+    for name in gripper.designs:
+        if math.isfinite(g_best):
+            lines.append(
+                f"- Best global FTE in contact vs design `{name}`: {100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
+                "FTE points."
+            )
+    lines += _stroke_answers(a, refs, gripper)
+    lines += _settings_answers(a)
+    lines += _bounds_markdown(frame.attrs.get("bound_costs"))
+    lines += _robust_markdown(frame.attrs.get("robust"))
+    return "\n".join(lines) + "\n"
+
+
+def _bounds_markdown(b) -> list[str]:
+    """The section "What the bounds cost" from :func:`bound_cost_table`'s frame."""
+    if b is None or not len(b):
+        return []
+    lines = [
+        "",
+        "## What the bounds cost",
+        "",
+        f"For the best stored design of each single-objective problem: SLSQP re-run from it on the study's own "
+        f"objective (log F(p) for the paper cost), the bounds it sits on (within {ACTIVE_TOLERANCE:g} of the "
+        "bound's width), and for each the gain per mm of moving that bound outward, from the KKT multiplier "
+        "(first-order optimality, central differences; for the paper cost converted to FTE at the design "
+        "configuration as FTE x multiplier of log F(p), exact while Eq. 12's soft terms are negligible), next to "
+        f"what SLSQP actually gains with the bound moved {RELAXATION_MM:g} mm (*agreement* = re-optimised gain / "
+        "estimate). A multiplier is a slope at the optimum: the 1 mm check differs from it by the curvature of "
+        "the optimum's value along the bound, so agreement near 1 says the linear figure can be trusted for "
+        "moves of about a millimetre, and a large multiplier says that bound is the one worth moving in the CAD "
+        'model. Under the paper\'s wrapping (`wrapping = "paper"`) a pin whose tendon is about to leave it '
+        "(wrap angle 0 at the design configuration) counts as an active constraint: the wrap jumps to 2 pi there; "
+        "under taut wrapping (the default) the FTE is continuous there and no such constraint is added. *n/a*: the "
+        f"design is no smooth KKT point (relative residual > {KKT_RESIDUAL_LIMIT:g}: a minimum over the stroke grid, "
+        "or a pin at its lift-off edge), so no multiplier exists; "
+        "the re-optimised gain still answers.",
+        "",
+        "| problem | design (study, algorithm, seed) | figure at the design | active constraints "
+        "| variable | bound | value | gain per mm (multiplier) | gain for 1 mm (re-optimised) | agreement "
+        "| evals |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in b.iterrows():
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        who = f"{r.study}, {r.algorithm}, {int(r.seed)}"
+        figure = f"{r.figure} {_fmt(r.figure_value)}"
+        if not r.variable:
+            lines.append(
+                f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | no active bound "
+                f"| | | | | | {int(r.n_evals)} |"
+            )
+            continue
+        smooth = r.kkt_residual <= KKT_RESIDUAL_LIMIT
+        estimate, agreement = (_fmt(r.gain_per_mm, 5), _fmt(r.agreement, 2)) if smooth else ("n/a", "n/a")
+        lines.append(
+            f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | {r.variable} "
+            f"| {r.side} {r.bound:g} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
+            f"| {agreement} | {int(r.n_evals_reoptimised)} |"
+        )
+    notes = {(r.objectives, r.notes) for _, r in b.iterrows() if isinstance(r.notes, str) and r.notes}
+    for objectives, note in sorted(notes):
+        lines.append(f"\n- {objectives}: {note}.")
+    total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
+    lines += ["", f"Model evaluations for this section's bound costs: {total}."]
+    return lines
+
+
+def _settings_answers(a: pd.DataFrame) -> list[str]:
+    """Where a study runs one method under several labels (a tuning study): per problem and method,
+    the settings ranked by successes after the polish, then before it, then median wall time."""
+    if "n_success" not in a:
+        return []
+    out = []
+    for (study, method, objectives), rows in a.groupby(["study", "method", "objectives"], sort=False):
+        if len(rows) < 2 or rows["n_success"].isna().any():
+            continue  # a setting with no feasible or no finished run has no success count to rank
+        ranked = rows.sort_values(
+            ["n_success", "n_success_unpolished", "wall_time_median_s"], ascending=[False, False, True]
+        )
+        cells = ", ".join(
+            f"`{r.algorithm}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
+            f"{r.wall_time_median_s:.2f} s)"
+            for r in ranked.itertuples()
+        )
+        out.append(f"- **Settings of {method} on {objectives}** (study {study}), best first: {cells}.")
+    return out
+
+
+def _success_markdown(a: pd.DataFrame) -> list[str]:
+    if "n_success" not in a or (a["n_success"].isna().all() and not any(_none_word(r) for _, r in a.iterrows())):
+        return []
+    lines = [
+        "",
+        "## Success rates, with and without the polish",
+        "",
+        f"A run succeeds when its best design is within {100 * SUCCESS_TOLERANCE:g} % of the best design any run "
+        "of the same problem found in these studies (the reference): for the paper cost, the FTE at the design "
+        "configuration of a design that keeps contact over the whole stroke; for other objectives, the objective "
+        "of a design that satisfies every hard constraint. *Before polish*: the run's best design when its global "
+        "phase ended (with the polish on, that phase had the budget less the polish's share); runs without a polish "
+        "count the same design twice.",
+        "",
+        "| study | algorithm | runs | success | before polish | polished runs | reference | threshold |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for _, r in a.iterrows():
+        if not math.isfinite(r.n_success):
+            if _none_word(r):
+                lines.append(f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {_none_word(r)} | | | | |")
+            continue
+        lines.append(
+            f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.n_success)}/{r.n_runs} "
+            f"| {int(r.n_success_unpolished)}/{r.n_runs} | {int(r.n_polished)} | {_fmt(abs(r.success_ref))} "
+            f"| {_fmt(abs(r.success_threshold))} |"
+        )
+    return lines
+
+
+def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
+    """Whole stroke against one configuration: the best design for the worst FTE over the stroke
+    (with contact as a hard constraint) against the best paper-cost design and the reference designs."""
+    stroke = a[(a["objectives"] == "fte_min_stroke") & a["constraints"].str.contains("contact_stroke")]
+    paper = a[(a["objectives"] == "paper_cost") & (a["share_in_contact"] > 0)]
+    if not len(stroke) or stroke["objective_best"].isna().all():
+        return []
+    s = stroke.loc[stroke["objective_best"].idxmax()]
+    out = [
+        f"- **Whole stroke.** Maximising the worst FTE over the stroke with contact over the whole stroke as a "
+        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {s.best_fte_min_stroke:.4f}, mean "
+        f"{s.best_fte_mean_stroke:.4f} and FTE {s.best_fte_design:.4f} at the design configuration."
+    ]
+    p_rows = a[a["objectives"] == "paper_cost"].dropna(subset=["objective_best"])
+    p_rows = p_rows[p_rows["share_in_contact"] > 0] if len(paper) else p_rows
+    if len(p_rows):
+        p = p_rows.loc[p_rows["best_fte_design"].idxmax()]
+        gap = s.best_fte_min_stroke - p.best_fte_min_stroke
+        holds = "holds" if gap <= 0.001 else "does not hold"
+        out.append(
+            f"- **One configuration for the whole stroke?** The best paper-cost design ({p.algorithm}, study "
+            f"{p.study}; optimised at one configuration with soft end-point penalties) has worst FTE "
+            f"{p.best_fte_min_stroke:.4f}, mean {p.best_fte_mean_stroke:.4f}, FTE {p.best_fte_design:.4f} at the "
+            f"design configuration: the whole-stroke optimum's worst FTE is {100 * gap:+.2f} FTE points from it, so "
+            f"the claim that optimising at one configuration covers the whole stroke {holds} (threshold 0.1 point)."
+        )
+    for name in gripper.designs:
+        r = refs.loc[name]
+        out.append(
+            f"- Design `{name}` over the stroke: worst FTE {_fmt(r.best_fte_min_stroke)}, mean "
+            f"{_fmt(r.best_fte_mean_stroke)}{'' if r.share_in_contact >= 1 else ', and it loses contact'}."
+        )
+    return out
+
+
+def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]:
+    """Write ``results/compare.md``, ``results/compare.parquet`` and (where a single-objective study
+    has results) ``results/bound_costs.parquet`` from stored study results.
+
+    Studies are grouped by gripper (design configuration included): FTEs of different fingers are
+    never put in one table; each group gets its own section, with its own reference designs.
+
+    Parameters
+    ----------
+    results : path
+        The results folder.
+    studies : list of str, optional
+        Study folder names; default: every study folder with results.
+    targets : sequence of float
+        FTE targets for runtime-to-target.
+
+    Returns
+    -------
+    (Path, Path)
+        The markdown and parquet files written.
+    """
+    results = Path(results)
+    names = list(studies) if studies else sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    if not names:
+        names = default_studies(results)  # raises the usual "no study results" error
+    groups: dict[str, list[str]] = {}
+    for name in names:
+        path = results / name / "runs.parquet"
+        sha = stored_gripper(path).sha256 if path.is_file() else name  # a missing study fails in its group
+        groups.setdefault(sha, []).append(name)
+    frames, sections, grippers, hashes = [], [], {}, []
+    bound_frames = []
+    for members in groups.values():
+        frame = comparison_table(results, members, targets, bounds=True)
+        costs = frame.attrs.get("bound_costs")
+        if costs is not None and len(costs):
+            g = frame.attrs["gripper"]
+            bound_frames.append(costs.assign(gripper=g.name, gripper_sha256=g.sha256))
+        gripper = frame.attrs["gripper"]
+        grippers[gripper.sha256] = gripper.to_dict()
+        hashes += frame.attrs["hashes"]
+        sections.append(_markdown(frame, targets))
+        table = frame.reset_index(drop=True)
+        table.attrs = {}  # the gripper travels in the metadata, not in pandas' attrs
+        frames.append(table.assign(gripper=gripper.name, gripper_sha256=gripper.sha256))
+    md = sections[0] if len(sections) == 1 else "\n---\n\n".join(sections)
+    meta = {
+        "tendon.version": __version__,
+        "tendon.git_commit": git_commit(),
+        "tendon.grippers": json.dumps(grippers, sort_keys=True),
+        "tendon.study": ",".join(names),
+        "tendon.study_sha256": ",".join(hashes),
+        "tendon.compare.targets": json.dumps(list(targets)),
+    }
+    if len(grippers) == 1:
+        meta.update(gripper_metadata(frame.attrs["gripper"]))
+    pq_path = write_parquet_atomic(results / "compare.parquet", pd.concat(frames, ignore_index=True), meta)
+    if bound_frames:
+        write_parquet_atomic(results / "bound_costs.parquet", pd.concat(bound_frames, ignore_index=True), meta)
+    md_path = write_text_atomic(results / "compare.md", md)
+    return md_path, pq_path

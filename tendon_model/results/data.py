@@ -1,0 +1,189 @@
+"""Loading stored study results, checking them, and the gripper they were computed with.
+
+Every check happens before anything is drawn: a study without results, a file missing a
+column a figure needs, or studies of different grippers stop the command with a message
+naming the study, the file and the column, and no figure is written. The gripper (geometry,
+route, design space, reference designs, design configuration) comes from the results files'
+metadata (:func:`tendon_model.results.read.stored_gripper`), never from a preset name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..model.gripper import Gripper
+from .read import (
+    ResultsError,
+    check_one_version,
+    common_gripper,
+    default_studies,
+    read_results_table,
+    result_columns,
+    stored_gripper,
+)
+
+__all__ = [
+    "ResultsError",
+    "StudyResults",
+    "configuration_text",
+    "design_title",
+    "default_studies",
+    "load_results",
+    "result_columns",
+]
+
+
+def design_title(name: str) -> str:
+    """How a figure names one of the gripper's designs: ``"initial design"`` or the design's name."""
+    return "initial design" if name == "initial" else name
+
+
+def configuration_text(gripper: Gripper, q=None, joints=None) -> str:
+    """Joint angles as text with the gripper's joint names, in degrees:
+    ``"(joint1, joint2) = (45, 45) deg"``.
+
+    ``q`` (rad, one per joint) defaults to the design configuration; ``joints`` (indices)
+    restricts the text to some joints (``"joint3 = 45 deg"`` for one).
+    """
+    q = np.asarray(gripper.design_q if q is None else q, dtype=float)
+    joints = range(gripper.n_joints) if joints is None else list(joints)
+    names = [gripper.joint_names[k] for k in joints]
+    values = [f"{np.degrees(q[k]) + 0.0:.1f}".removesuffix(".0") for k in joints]
+    if len(names) == 1:
+        return f"{names[0]} = {values[0]} deg"
+    return f"({', '.join(names)}) = ({', '.join(values)}) deg"
+
+
+@dataclass
+class StudyResults:
+    """The stored results of one or more studies, concatenated.
+
+    Attributes
+    ----------
+    studies : tuple of str
+        Study names (folder names under the results folder).
+    gripper : Gripper
+        The gripper every study's results were computed with (from the files' metadata).
+    runs : DataFrame
+        ``runs.parquet`` rows of every study; one design column per ``gripper.variable_names``.
+    generations, pareto : DataFrame or None
+        None where no study has the file (the figures that need it are skipped).
+    notes : list of str
+        What was skipped or assumed while loading, for the command's output.
+    """
+
+    studies: tuple[str, ...]
+    gripper: Gripper
+    runs: pd.DataFrame
+    generations: pd.DataFrame | None = None
+    pareto: pd.DataFrame | None = None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def ok_runs(self) -> pd.DataFrame:
+        """Runs whose status is ``ok``."""
+        return self.runs[self.runs["status"] == "ok"]
+
+    def best_run(self) -> pd.Series:
+        """Our best optimum: the highest ``fte_design`` among runs that keep contact over the stroke.
+
+        Falls back to the highest ``fte_design`` of all ``ok`` runs (with a note) when
+        no run keeps contact, so the figures still show what was found.
+
+        Raises
+        ------
+        ResultsError
+            No run has status ``ok``.
+        """
+        ok = self.ok_runs.dropna(subset=["fte_design"])
+        if ok.empty:
+            raise ResultsError(f"study {', '.join(self.studies)}: no run with status 'ok' in runs.parquet")
+        feasible = ok[ok["feasible"].astype(bool)] if "feasible" in ok else ok
+        if feasible.empty:
+            note = "no run satisfies its study's hard constraints: 'our best' is an infeasible design"
+            if note not in self.notes:
+                self.notes.append(note)
+        else:
+            ok = feasible  # an infeasible design is never preferred to a feasible one
+        contact = ok[ok["in_contact_stroke"].astype(bool)]
+        if contact.empty:
+            note = "no run keeps contact over the stroke: 'our best' is the best FTE regardless"
+            if note not in self.notes:
+                self.notes.append(note)
+            contact = ok
+        return contact.loc[contact["fte_design"].idxmax()]
+
+    def best_design(self) -> np.ndarray:
+        """Design vector ``(n_variables,)`` of :meth:`best_run`, in the order of ``gripper.variable_names``."""
+        return self.best_run()[list(self.gripper.variable_names)].to_numpy(dtype=float)
+
+    def best_label(self) -> str:
+        """``"our best (<task_id>)"`` for legends and titles."""
+        return f"our best ({self.best_run()['task_id']})"
+
+    def reference_designs(self) -> dict[str, np.ndarray]:
+        """Title -> design of every design the figures show side by side: the gripper's initial
+        design, each of its named designs (``gripper.design_names``), and our best optimum."""
+        g = self.gripper
+        designs = {
+            ("initial design" if name == "initial" else name): np.asarray(g.design(name)) for name in g.design_names
+        }
+        designs[f"our best: {self.best_run()['task_id']}"] = self.best_design()
+        return designs
+
+
+def _concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    return pd.concat(frames, ignore_index=True) if len(frames) > 1 else frames[0]
+
+
+def load_results(results: Path, studies: list[str] | None = None) -> StudyResults:
+    """Load and check the stored results of ``studies`` (default: :func:`default_studies`).
+
+    Parameters
+    ----------
+    results : Path
+        The results folder (``results/``).
+    studies : list of str, optional
+        Study names; their rows are concatenated.
+
+    Returns
+    -------
+    StudyResults
+        With the gripper rebuilt from ``runs.parquet``'s metadata.
+
+    Raises
+    ------
+    ResultsError
+        A study has no ``runs.parquet`` or no rows, a file misses a column or carries no gripper,
+        or the studies' grippers differ.
+    """
+    results = Path(results)
+    studies = list(studies) if studies else default_studies(results)
+    runs, generations, pareto, grippers, notes = [], [], [], {}, []
+    for study in studies:
+        folder = results / study
+        check_one_version(folder, study)
+        runs.append(read_results_table(folder / "runs.parquet", "runs", study))
+        grippers[study] = stored_gripper(folder / "runs.parquet")
+        for kind, bucket in (("generations", generations), ("pareto", pareto)):
+            path = folder / f"{kind}.parquet"
+            if path.is_file():
+                # an empty front is possible (no valid design); an empty history is not
+                bucket.append(read_results_table(path, kind, study, allow_empty=kind == "pareto"))
+                if stored_gripper(path) != grippers[study]:
+                    raise ResultsError(f"study {study!r}: {path} and runs.parquet carry different grippers")
+            else:
+                notes.append(f"study {study!r}: no {kind}.parquet")
+    gripper = common_gripper(grippers)
+    return StudyResults(
+        studies=tuple(studies),
+        gripper=gripper,
+        runs=_concat(runs),
+        generations=_concat(generations) if generations else None,
+        pareto=_concat(pareto) if pareto else None,
+        notes=notes,
+    )

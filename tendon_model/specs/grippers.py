@@ -1,0 +1,149 @@
+"""Gripper files (TOML): reading, writing, and the shipped presets in ``grippers/``.
+
+A gripper file is :meth:`tendon_model.Gripper.to_dict` written as TOML; ``grippers/paper.toml``
+is the paper's finger and documents every key. The model itself knows no files: this module
+turns files into :class:`~tendon_model.Gripper` values and back.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from functools import lru_cache
+from pathlib import Path
+
+from ..model.gripper import Gripper, GripperError
+from ..paths import GRIPPERS_DIR
+
+__all__ = [
+    "load_gripper",
+    "read_gripper",
+    "write_gripper",
+    "paper_gripper",
+    "preset_names",
+    "PRESETS",
+    "gripper_toml",
+    "check_initial_design",
+]
+
+
+def preset_names() -> tuple[str, ...]:
+    """The shipped grippers: the stems of ``grippers/*.toml``."""
+    return tuple(sorted(p.stem for p in GRIPPERS_DIR.glob("*.toml")))
+
+
+def read_gripper(path) -> Gripper:
+    """Read and validate a gripper file.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    GripperError
+        Not TOML, or not a valid gripper: every problem, one per line, with the file and key path;
+        or an initial design with no tendon path at ``design_q`` (:func:`check_initial_design`).
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: gripper file not found")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise GripperError(f"{path}: not a valid TOML file: {exc}") from None
+    return check_initial_design(Gripper.from_dict(data, source=str(path)), source=str(path))
+
+
+def check_initial_design(gripper: Gripper, source: str | None = None) -> Gripper:
+    """``gripper`` itself if its initial design has a tendon path at its ``design_q``; else a
+    GripperError naming ``source`` and each pair of consecutive elements with no tangent.
+
+    A file whose own initial design cannot be evaluated is a mistake in the file (a pin inside a
+    pulley, a wrong sense), so it is refused when read rather than at the first evaluation.
+    """
+    from ..model.evaluation import tendon_path_problems  # the model imports this module's package
+
+    problems = tendon_path_problems(gripper)
+    if problems:
+        source = source or f"gripper {gripper.name!r}"
+        q = ", ".join(f"{v:g}" for v in gripper.design_q)
+        raise GripperError(
+            "\n".join(
+                f"{source}: variables: the initial design has no tendon path at design_q = [{q}] rad: {p}"
+                for p in problems
+            )
+        )
+    return gripper
+
+
+@lru_cache(maxsize=16)
+def _shipped(name: str) -> Gripper:
+    return read_gripper(GRIPPERS_DIR / f"{name}.toml")
+
+
+def paper_gripper(name: str = "paper") -> Gripper:
+    """A shipped gripper by name (``grippers/<name>.toml``): ``"paper"`` (default), ``"p1-on-axis"``
+    (the paper's finger under its two readings) or ``"three-phalanx"``.
+
+    Raises
+    ------
+    ValueError
+        No shipped gripper of that name.
+
+    Examples
+    --------
+    >>> g = paper_gripper()
+    >>> g.joint_names, g.route.names
+    (('theta1', 'theta2'), ('RP0', 'P1', 'RP1', 'RP2', 'P2', 'RP3'))
+    >>> g.variable_names[:3], g.design_names
+    (('x_RP0', 'y_RP0', 'x_RP1'), ('initial', 'paper-optimum'))
+    """
+    if not isinstance(name, str) or name not in preset_names():
+        raise ValueError(f"no shipped gripper {name!r} (grippers/*.toml); expected one of {list(preset_names())}")
+    return _shipped(name)
+
+
+def load_gripper(spec) -> Gripper:
+    """A gripper from what a user wrote: a :class:`Gripper`, a dict, a shipped name or a ``.toml`` path.
+
+    Files and dicts are validated (:meth:`Gripper.from_dict`) and must have a tendon path for
+    their initial design (:func:`check_initial_design`); a :class:`Gripper` is returned as it is.
+
+    Raises
+    ------
+    GripperError
+        An invalid file or dict: every problem, one per line, with the source and key path.
+    FileNotFoundError
+        A ``.toml`` path that does not exist.
+    ValueError
+        Neither a shipped name nor a ``.toml`` file.
+    """
+    if isinstance(spec, Gripper):
+        return spec
+    if isinstance(spec, dict):
+        return check_initial_design(Gripper.from_dict(spec, source="inline gripper"), source="inline gripper")
+    spec = str(spec)
+    if spec in preset_names() and not spec.endswith(".toml"):
+        return paper_gripper(spec)
+    path = Path(spec)
+    if path.suffix.lower() != ".toml" and not path.exists():
+        raise ValueError(
+            f"`gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml file; got {spec!r}"
+        )
+    return read_gripper(path)
+
+
+def gripper_toml(gripper: Gripper) -> str:
+    """The gripper as TOML text (tomli-w)."""
+    import tomli_w
+
+    return tomli_w.dumps(gripper.to_dict())
+
+
+def write_gripper(gripper: Gripper, path) -> Path:
+    """Write ``gripper`` as a TOML file, atomically; :func:`read_gripper` reads back the same gripper."""
+    from ..io import write_text_atomic
+
+    return write_text_atomic(path, gripper_toml(gripper))
+
+
+PRESETS: dict[str, str] = {name: _shipped(name).description for name in preset_names()}
+"""Shipped grippers and their descriptions (the assumptions each one makes)."""

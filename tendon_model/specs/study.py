@@ -1,0 +1,564 @@
+"""Declarative study files (TOML): parsing, validation and the task list.
+
+A study file names the gripper, the problem, the seeds, the evaluation budget, and one
+``[[run]]`` table per algorithm::
+
+    name = "ga"                 # optional; must be the file's stem (results go to results/<stem>/)
+    description = "..."         # optional
+    gripper = "paper"           # a shipped gripper (grippers/<name>.toml), a .toml path (relative
+                                # to this file's folder), or an inline [gripper] table; default "paper"
+    q = [0.785, 0.785]          # optional: the design configuration (rad), one angle per joint;
+                                # default the gripper's design_q
+    problem = "single"          # "single" (F(p)) or "bi" (FTE vs contact margin); optional
+    budget = 6000               # model evaluations per task
+
+    [seeds]                     # either root + count ...
+    root = 20240601
+    count = 10
+    # list = [1, 2, 3]          # ... or an explicit list of seeds
+
+    [[run]]
+    algorithm = "ga"            # ga, cmaes, de, scipy-de, nsga2, nsga3, slsqp, slsqp-multistart
+    # label = "ga-pop60"        # optional, default the algorithm: names the run's tasks and rows, so
+                                # that one study can run an algorithm under several settings
+    options = { pop_size = 60 } # algorithm options (see ALGORITHM_OPTIONS)
+    # problem = "single"        # per-run override
+    # budget = 3000             # per-run override
+
+A study may add an ``[uncertainty]`` table (``samples``, ``seed``, ``quantile`` and
+``[[uncertainty.parameter]]`` tables as in analysis files) for the robust objectives of
+:mod:`tendon_model.model.objectives`; every run's problem carries its fixed samples.
+
+Seeds from ``root`` + ``count`` are ``numpy.random.SeedSequence(root).spawn(count)``,
+each turned into a 31-bit integer, so they never depend on the number of jobs or the
+backend. Every error names the file, the key and what was expected.
+
+The study carries the complete :class:`~tendon_model.Gripper` (with the design configuration
+written into it), never a name: tasks get the object, and the stored results its dict and
+hash. The study's version (``Study.sha256``, checked on resume) covers the file's bytes and
+the gripper, so editing a gripper file a study names is an edit of the study.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import tomllib
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import StudyError
+from ..model.gripper import Gripper, GripperError
+from ..model.objectives import ProblemSpec, parse_problem
+from ..model.robust import MAX_SAMPLES, RobustSpec
+from ..model.uncertainty import UncertaintyError, sample_problem
+from .algorithms import (
+    _OPEN_HIGH,
+    _OPEN_LOW,
+    ALGORITHM_OPTIONS,
+    ALGORITHMS,
+    DE_VARIANTS,
+    LOCAL_ALGORITHMS,
+    MAX_BUDGET,
+    MAX_POP_SIZE,
+    MAX_SEED,
+    MAX_SEEDS,
+    MAX_TASKS,
+    MULTI_OBJECTIVE_ALGORITHMS,
+    OPTION_RANGES,
+    POLISHED_ALGORITHMS,
+    PROBLEMS,
+)
+from .grippers import load_gripper, preset_names
+
+__all__ = [
+    "ALGORITHMS",
+    "ALGORITHM_OPTIONS",
+    "PROBLEMS",
+    "StudyError",
+    "Study",
+    "RunSpec",
+    "Task",
+    "load_study",
+    "parse_study",
+    "algorithm_seed",
+    "DE_VARIANTS",
+    "OPTION_RANGES",
+    "MAX_BUDGET",
+    "MAX_SEEDS",
+    "MAX_SEED",
+    "MAX_TASKS",
+    "MAX_POP_SIZE",
+    "LOCAL_ALGORITHMS",
+    "MULTI_OBJECTIVE_ALGORITHMS",
+    "POLISHED_ALGORITHMS",
+]
+
+_DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "gripper",
+    "q",
+    "problem",
+    "objectives",
+    "constraints",
+    "budget",
+    "seeds",
+    "run",
+    "uncertainty",
+}
+_RUN_KEYS = {"algorithm", "label", "options", "problem", "objectives", "constraints", "budget"}
+_LABEL_CHARS = set("abcdefghijklmnopqrstuvwxyz0123456789_.-")
+_SEED_KEYS = {"root", "count", "list"}
+_UNCERTAINTY_KEYS = {"samples", "seed", "quantile", "parameter"}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One ``[[run]]`` table: an algorithm with its options (defaults filled in), under its label."""
+
+    algorithm: str
+    options: dict
+    problem: ProblemSpec
+    budget: int
+    label: str = ""
+
+    def __post_init__(self):
+        if not self.label:
+            object.__setattr__(self, "label", self.algorithm)
+
+    @property
+    def options_json(self) -> str:
+        return json.dumps(self.options, sort_keys=True)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One (run, seed) of a study: the unit of work and of storage.
+
+    ``label`` names the ``[[run]]`` (default: its algorithm); the random streams depend on the
+    algorithm and the seed only, so runs of one algorithm under several labels (a tuning study)
+    share their random numbers (common random numbers)."""
+
+    study: str
+    algorithm: str
+    seed: int
+    options: dict
+    problem: ProblemSpec
+    gripper: Gripper
+    budget: int
+    label: str = ""
+
+    def __post_init__(self):
+        if not self.label:
+            object.__setattr__(self, "label", self.algorithm)
+
+    @property
+    def task_id(self) -> str:
+        return f"{self.label}-{self.seed}"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed, validated study file."""
+
+    path: Path
+    name: str
+    description: str
+    gripper: Gripper
+    seeds: tuple[int, ...]
+    runs: tuple[RunSpec, ...]
+    sha256: str
+    """The study's version: the file's bytes and the gripper's hash (checked on resume)."""
+    source: str = field(repr=False, default="")
+
+    def tasks(self) -> list[Task]:
+        """Every (algorithm, seed) task, in file order: runs, then seeds."""
+        return [
+            Task(self.name, r.algorithm, s, r.options, r.problem, self.gripper, r.budget, r.label)
+            for r in self.runs
+            for s in self.seeds
+        ]
+
+
+def algorithm_seed(algorithm: str, seed: int) -> int:
+    """The integer seed an algorithm's random generator gets for a task (31 bits).
+
+    ``SeedSequence([seed, crc32(algorithm)])``: independent streams per algorithm, and the same
+    numbers whatever the number of jobs or the backend.
+    """
+    ss = np.random.SeedSequence([int(seed), zlib.crc32(algorithm.encode())])
+    return int(ss.generate_state(1, dtype=np.uint32)[0] >> 1)
+
+
+def _type_name(expected) -> str:
+    if isinstance(expected, tuple):
+        return "one of " + ", ".join(f"'{v}'" for v in expected)
+    return {int: "an integer", float: "a number", bool: "true or false", str: "a string"}[expected]
+
+
+def _check(where: str, key: str, value, expected):
+    """Validate ``value`` against ``expected`` (a type or a tuple of allowed strings)."""
+    ok = True
+    if isinstance(expected, tuple):
+        ok = isinstance(value, str) and value in expected
+    elif expected is bool:
+        ok = isinstance(value, bool)
+    elif expected is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    elif expected is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
+        value = float(value) if ok else value
+    elif expected is str:
+        ok = isinstance(value, str)
+    if not ok:
+        raise StudyError(f"{where}: key `{key}` must be {_type_name(expected)}; got {value!r}")
+    return value
+
+
+def _positive(where, key, value, minimum=1, maximum=None):
+    value = _check(where, key, value, int)
+    if value < minimum or (maximum is not None and value > maximum):
+        bound = f"in [{minimum}, {maximum}]" if maximum is not None else f">= {minimum}"
+        raise StudyError(f"{where}: key `{key}` must be an integer {bound}; got {value!r}")
+    return value
+
+
+def _unknown(where, prefix, keys, allowed):
+    extra = sorted(set(keys) - set(allowed))
+    if extra:
+        raise StudyError(f"{where}: unknown key `{prefix}{extra[0]}`; expected one of {', '.join(sorted(allowed))}")
+
+
+def _seeds(where: str, table) -> tuple[int, ...]:
+    if not isinstance(table, dict):
+        raise StudyError(f"{where}: key `seeds` must be a table (root + count, or list); got {table!r}")
+    _unknown(where, "seeds.", table, _SEED_KEYS)
+    if "list" in table:
+        if set(table) - {"list"}:
+            raise StudyError(f"{where}: key `seeds` takes either `list` or `root` + `count`, not both")
+        values = table["list"]
+        if not isinstance(values, list) or not values:
+            raise StudyError(f"{where}: key `seeds.list` must be a non-empty list of integers; got {values!r}")
+        if len(values) > MAX_SEEDS:
+            raise StudyError(f"{where}: key `seeds.list` may hold at most {MAX_SEEDS} seeds; got {len(values)}")
+        seeds = tuple(_positive(where, f"seeds.list[{i}]", v, 0, MAX_SEED) for i, v in enumerate(values))
+        if len(set(seeds)) != len(seeds):
+            raise StudyError(f"{where}: key `seeds.list` has repeated seeds: {list(seeds)!r}")
+        return seeds
+    for key in ("root", "count"):
+        if key not in table:
+            raise StudyError(f"{where}: key `seeds.{key}` is missing (or give `seeds.list`)")
+    root = _positive(where, "seeds.root", table["root"], 0)
+    count = _positive(where, "seeds.count", table["count"], 1, MAX_SEEDS)
+    children = np.random.SeedSequence(root).spawn(count)
+    return tuple(int(c.generate_state(1, dtype=np.uint32)[0] >> 1) for c in children)
+
+
+def _gripper(where: str, path: Path, spec) -> Gripper:
+    """The study's ``gripper`` key: a shipped name, a .toml path (relative to the study file's
+    folder) or an inline table."""
+    if isinstance(spec, dict):
+        try:
+            return Gripper.from_dict(spec, source=f"{where}: [gripper]")
+        except GripperError as exc:
+            raise StudyError(str(exc)) from None
+    if not isinstance(spec, str) or not spec:
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}), a .toml path "
+            f"or a [gripper] table; got {spec!r}"
+        )
+    if spec.endswith(".toml"):
+        file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
+        if not file.is_file():
+            raise StudyError(f"{where}: key `gripper`: gripper file {str(file)!r} not found")
+        spec = str(file)
+    elif spec not in preset_names():
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml path; "
+            f"got {spec!r}"
+        )
+    try:
+        return load_gripper(spec)
+    except (GripperError, OSError) as exc:
+        raise StudyError(f"{where}: key `gripper`: {exc}") from None
+
+
+def _design_q(where: str, gripper: Gripper, values) -> Gripper:
+    if not isinstance(values, list) or len(values) != gripper.n_joints:
+        raise StudyError(
+            f"{where}: key `q` must be a list of {gripper.n_joints} joint angles (rad, "
+            f"{', '.join(gripper.joint_names)}); got {values!r}"
+        )
+    q = [_check(where, f"q[{i}]", v, float) for i, v in enumerate(values)]
+    for i, (joint, value) in enumerate(zip(gripper.joints, q, strict=True)):
+        if not joint.lower <= value <= joint.upper:
+            raise StudyError(
+                f"{where}: key `q[{i}]` must be in joint {joint.name!r}'s range [{joint.lower:g}, {joint.upper:g}] "
+                f"(rad); got {value!r}"
+            )
+    return gripper.replace(design_q=tuple(q))
+
+
+def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
+    """The study's ``[uncertainty]`` table: the samples of its robust objectives.
+
+    ``samples`` (per design, >= 1), ``seed``, ``quantile`` (default 0.1) and
+    ``[[uncertainty.parameter]]`` tables in the analysis files' format
+    (:func:`tendon_model.specs.analysis.parse_parameters`).
+    """
+    from .analysis import parse_parameters
+
+    if not isinstance(table, dict):
+        raise StudyError(f"{where}: key `uncertainty` must be a table (samples, seed, [[uncertainty.parameter]])")
+    _unknown(where, "uncertainty.", table, _UNCERTAINTY_KEYS)
+    for key in ("samples", "seed"):
+        if key not in table:
+            raise StudyError(f"{where}: key `uncertainty.{key}` is missing")
+    samples = _positive(where, "uncertainty.samples", table["samples"], 1, MAX_SAMPLES)
+    seed = _positive(where, "uncertainty.seed", table["seed"], 0, MAX_SEED)
+    quantile = _check(where, "uncertainty.quantile", table.get("quantile", 0.1), float)
+    if not 0 < quantile < 1:
+        raise StudyError(f"{where}: key `uncertainty.quantile` must be in (0, 1); got {quantile!r}")
+    try:
+        spec = parse_parameters(table.get("parameter"), gripper, where, "uncertainty.parameter")
+    except UncertaintyError as exc:
+        head, _, tail = str(exc).partition(": ")
+        key, _, reason = tail.partition(" ")
+        raise StudyError(f"{head}: key `{key}` {reason}") from None
+    robust = RobustSpec(spec, samples, seed, quantile)
+    # the samples are drawn once, seeded: one outside the model's limits would fail every task
+    # the same way (and again on a rerun), so it is refused here, at the design space's bounds
+    # and initial design (the extremes a tolerance is added to)
+    extremes = np.stack([gripper.lower, gripper.upper, gripper.initial_design])
+    found = sample_problem(
+        robust.extended(gripper), extremes, robust.samples, ("lower bounds", "upper bounds", "initial")
+    )
+    if found:
+        k, field_, why = found
+        raise StudyError(f"{where}: key `uncertainty.parameter[{k}]{'.' + field_ if field_ else ''}` {why}")
+    return robust
+
+
+def _result_column_names(where: str, gripper: Gripper) -> None:
+    """A design variable is a column of the study's results: none may be named like another column."""
+    from ..studies.parts import GENERATION_COLUMNS, pareto_columns, run_columns  # storage imports this module
+
+    runs, pareto = run_columns(gripper), pareto_columns(gripper)
+    for i, name in enumerate(gripper.variable_names):
+        if runs.count(name) > 1 or pareto.count(name) > 1 or name in GENERATION_COLUMNS:
+            raise StudyError(
+                f"{where}: gripper {gripper.name!r}: key `variables[{i}].name` {name!r} is also a column of the "
+                "study's results (study, task_id, seed, budget, fte_design, ...: studies/storage.py): rename the "
+                "variable"
+            )
+
+
+def _problem_keys(
+    where: str, prefix: str, table: dict, gripper: Gripper, robust: RobustSpec | None = None
+) -> ProblemSpec | None:
+    """``problem`` (a shorthand) or ``objectives`` + ``constraints`` of a study or a run, or None."""
+    has = [k for k in ("problem", "objectives", "constraints") if k in table]
+    if not has:
+        return None
+    if "problem" in table and "objectives" in table:
+        raise StudyError(f"{where}: keys `{prefix}problem` and `{prefix}objectives`: give one of them, not both")
+    if "problem" in table:
+        shorthand = _check(where, f"{prefix}problem", table["problem"], tuple(PROBLEMS))
+        objectives = list(PROBLEMS[shorthand])
+    else:
+        objectives = table.get("objectives", ["paper_cost"])
+    try:
+        spec = parse_problem(objectives, table.get("constraints"), gripper, where, robust)
+    except ValueError as exc:
+        message = str(exc).replace("key `", f"key `{prefix}", 1) if prefix else str(exc)
+        raise StudyError(message) from None
+    return spec
+
+
+def _check_algorithm_takes(where: str, index: int, algorithm: str, problem: ProblemSpec) -> None:
+    """Every algorithm takes every problem it can handle, and says clearly when it cannot."""
+    if algorithm in MULTI_OBJECTIVE_ALGORITHMS:
+        if problem.n_obj < 2:
+            raise StudyError(
+                f"{where}: run[{index}] `{algorithm}` is a multi-objective method: give it 2 or 3 objectives "
+                f"(`objectives = [...]`); got {list(problem.objectives)}"
+            )
+    elif problem.n_obj != 1:
+        raise StudyError(
+            f"{where}: run[{index}] `{algorithm}` optimises one objective; got {problem.n_obj} "
+            f"({', '.join(problem.objectives)}): use {' or '.join(MULTI_OBJECTIVE_ALGORITHMS)} for several"
+        )
+
+
+def _label(where: str, index: int, label) -> str:
+    key = f"run[{index}].label"
+    if not isinstance(label, str) or not label or not set(label) <= _LABEL_CHARS or label[0] in ".-":
+        raise StudyError(
+            f"{where}: key `{key}` must be a name of lowercase letters, digits, '_', '.' and '-' (not starting "
+            f"with '.' or '-'; it names the run's result files); got {label!r}"
+        )
+    if len(label) > 64:
+        raise StudyError(f"{where}: key `{key}` may have at most 64 characters; got {len(label)}")
+    return label
+
+
+def _options(where: str, index: int, algorithm: str, options) -> dict:
+    key = f"run[{index}].options"
+    if not isinstance(options, dict):
+        raise StudyError(f"{where}: key `{key}` must be a table; got {options!r}")
+    schema = ALGORITHM_OPTIONS[algorithm]
+    extra = sorted(set(options) - set(schema))
+    if extra:
+        raise StudyError(
+            f"{where}: unknown key `{key}.{extra[0]}` for algorithm `{algorithm}`; expected one of {', '.join(schema)}"
+        )
+    out = {}
+    for name, (expected, default) in schema.items():
+        if name not in options:
+            out[name] = default
+            continue
+        value = _check(where, f"{key}.{name}", options[name], expected)
+        if name in OPTION_RANGES and not (algorithm == "cmaes" and name == "pop_size" and value == 0):
+            low, high, allowed = OPTION_RANGES[name]
+            if algorithm == "cmaes" and name == "pop_size":
+                allowed += " or 0 (cma's default)"
+            too_low = value <= low if name in _OPEN_LOW else value < low
+            too_high = value >= high if name in _OPEN_HIGH else value > high
+            if too_low or too_high:
+                raise StudyError(f"{where}: key `{key}.{name}` must be {allowed}; got {value!r}")
+        if algorithm == "vector-de" and name == "pop_size" and value < 4:
+            raise StudyError(
+                f"{where}: key `{key}.pop_size` must be an integer in [4, {MAX_POP_SIZE}] (DE/rand/1 draws three "
+                f"members besides the target); got {value!r}"
+            )
+        out[name] = value
+    return out
+
+
+def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | None = None) -> Study:
+    """Parse and validate a study from TOML text.
+
+    Parameters
+    ----------
+    text : str
+        The TOML source.
+    path : str or Path
+        Where it came from, for error messages and the default name.
+    gripper : Gripper, optional
+        Replaces the file's ``gripper`` key (``tendon study run --gripper``); ``q`` still applies.
+
+    Returns
+    -------
+    Study
+
+    Raises
+    ------
+    StudyError
+        Unknown key, unknown algorithm, wrong type or value; the message names the file and key.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise StudyError(f"{where}: not valid TOML: {exc}") from None
+    _unknown(where, "", data, _TOP_KEYS)
+    name = _check(where, "name", data.get("name", path.stem), str)
+    if name != path.stem:
+        raise StudyError(
+            f"{where}: key `name` must be the file's stem {path.stem!r} (results/<stem>/ holds its results); "
+            f"got {name!r}"
+        )
+    if not name or name.startswith("."):
+        raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
+    description = _check(where, "description", data.get("description", ""), str)
+    gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
+    _result_column_names(where, gripper)
+    if "q" in data:
+        gripper = _design_q(where, gripper, data["q"])
+    robust = _uncertainty(where, data["uncertainty"], gripper) if "uncertainty" in data else None
+    top_problem = _problem_keys(where, "", data, gripper, robust)
+    if "budget" not in data:
+        raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
+    budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
+    if "seeds" not in data:
+        raise StudyError(f"{where}: key `seeds` is missing (a table with root + count, or list)")
+    seeds = _seeds(where, data["seeds"])
+    runs_data = data.get("run")
+    if not isinstance(runs_data, list) or not runs_data or not all(isinstance(r, dict) for r in runs_data):
+        raise StudyError(f"{where}: key `run` must be one or more [[run]] tables; got {runs_data!r}")
+    runs, seen = [], set()
+    for i, run in enumerate(runs_data):
+        _unknown(where, f"run[{i}].", run, _RUN_KEYS)
+        if "algorithm" not in run:
+            raise StudyError(f"{where}: key `run[{i}].algorithm` is missing; expected one of {', '.join(ALGORITHMS)}")
+        algorithm = run["algorithm"]
+        if not isinstance(algorithm, str) or algorithm not in ALGORITHM_OPTIONS:
+            raise StudyError(
+                f"{where}: key `run[{i}].algorithm` must be one of {', '.join(ALGORITHMS)}; got {algorithm!r}"
+            )
+        label = _label(where, i, run.get("label", algorithm))
+        if label in seen:
+            raise StudyError(
+                f"{where}: run[{i}] label `{label}` appears twice (task ids would clash): give each run of one "
+                "algorithm its own `label`"
+            )
+        seen.add(label)
+        options = _options(where, i, algorithm, run.get("options", {}))
+        problem = _problem_keys(where, f"run[{i}].", run, gripper, robust)
+        if problem is None:
+            problem = top_problem
+        if problem is None:
+            problem = ProblemSpec(PROBLEMS[_DEFAULT_PROBLEM.get(algorithm, "single")])
+        _check_algorithm_takes(where, i, algorithm, problem)
+        run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
+        runs.append(RunSpec(algorithm, options, problem, run_budget, label))
+    if len(runs) * len(seeds) > MAX_TASKS:
+        raise StudyError(
+            f"{where}: {len(runs)} runs x {len(seeds)} seeds = {len(runs) * len(seeds)} tasks; the limit is {MAX_TASKS}"
+        )
+    return Study(
+        path=path,
+        name=name,
+        description=description,
+        gripper=gripper,
+        seeds=seeds,
+        runs=tuple(runs),
+        sha256=study_version(text.encode("utf-8"), gripper),
+        source=text,
+    )
+
+
+def load_study(path: str | Path, gripper: Gripper | None = None) -> Study:
+    """Read and validate a study file (see the module docstring for the format).
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist.
+    StudyError
+        The file is not a valid study.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: study file not found")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise StudyError(f"{path}: not a UTF-8 text file") from None
+    study = parse_study(text, path, gripper)
+    # hash the exact bytes
+    object.__setattr__(study, "sha256", study_version(raw, study.gripper))
+    return study
+
+
+def study_version(raw: bytes, gripper: Gripper) -> str:
+    """sha256 of the study file's bytes and its gripper's hash."""
+    return hashlib.sha256(raw + b"\0" + gripper.sha256.encode()).hexdigest()

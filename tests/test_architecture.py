@@ -1,0 +1,151 @@
+"""The package's import graph: no circles, and no import that runs up the layers.
+
+Each module's imports are read from its source (``ast``), including imports inside functions
+and modules named in strings (for ``importlib.import_module``), so a lazy import cannot hide a circle.
+The layers, lowest first, are the folders of the package (README, "Code layout"); a module may
+import its own layer and the layers below it, never one above.
+"""
+
+import ast
+import pathlib
+
+import pytest
+
+import tendon_model
+
+ROOT = pathlib.Path(tendon_model.__file__).parent
+PACKAGE = "tendon_model"
+
+LAYERS = (
+    ("_version", "errors", "paths", "io"),  # the base: standard library only
+    ("model",),  # the numerical engine: numpy and numba; no files, no optimiser, no plot
+    ("specs",),  # everything read from files: grippers, studies, analyses, design tables
+    ("results",),  # reading stored results: schema, readers, dominance
+    ("studies",),  # optimisers and runs; write results
+    ("paper",),  # calibration and the reproduction of the paper's numbers
+    ("reports",),  # tables and markdown from stored results
+    ("plotting",),  # figures only
+    ("cli",),  # the command line
+    ("__init__", "__main__"),  # the public API and ``python -m tendon_model``
+)
+
+
+def _modules() -> dict[str, pathlib.Path]:
+    out = {}
+    for path in ROOT.rglob("*.py"):
+        parts = list(path.relative_to(ROOT.parent).with_suffix("").parts)
+        if parts[-1] == "__init__" and len(parts) > 1:
+            parts = parts[:-1]
+        out[".".join(parts)] = path
+    return out
+
+
+MODULES = _modules()
+
+
+def _owner(name: str) -> str | None:
+    while name and name not in MODULES:
+        name = name.rpartition(".")[0]
+    return name or None
+
+
+def _imports(module: str, path: pathlib.Path) -> set[str]:
+    """Modules of the package that ``module`` imports, anywhere in its source."""
+    package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package[: len(package) - node.level + 1] + ([node.module] if node.module else []))
+            # `from . import kernels` imports the module kernels, not the package
+            names = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in node.names]
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and node.value in MODULES:
+            names = [node.value]  # a module named in a string, for importlib.import_module
+        for name in names:
+            if name.split(".")[0] == PACKAGE:
+                owner = _owner(name)
+                if owner and owner != module:
+                    found.add(owner)
+    return found
+
+
+GRAPH = {module: _imports(module, path) for module, path in MODULES.items()}
+
+
+def _layer(module: str) -> int:
+    rest = module.split(".")[1:] or ["__init__"]
+    for rank, names in enumerate(LAYERS):
+        if rest[0] in names:
+            return rank
+    raise AssertionError(f"{module} is in no layer: add its folder to LAYERS")
+
+
+def _circles() -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(GRAPH[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(GRAPH):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_walk_sees_the_package():
+    # guards the test itself: a walk that finds nothing would pass everything
+    assert len(MODULES) > 40
+    assert f"{PACKAGE}.model.gripper" in GRAPH[f"{PACKAGE}.model.plan"]
+    assert f"{PACKAGE}.cli.study" in GRAPH[f"{PACKAGE}.cli.app"]  # through importlib
+
+
+def test_every_module_is_in_a_layer():
+    for module in MODULES:
+        _layer(module)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 17: the circles are being cut")
+def test_no_import_circles():
+    assert _circles() == []
+
+
+@pytest.mark.xfail(strict=True, reason="issue 17: being cut")
+def test_no_import_runs_up_a_layer():
+    upward = sorted(
+        f"{module} ({LAYERS[_layer(module)][0]}) imports {target} ({LAYERS[_layer(target)][0]})"
+        for module, targets in GRAPH.items()
+        for target in targets
+        if _layer(target) > _layer(module)
+    )
+    assert upward == []
+
+
+def test_every_module_says_its_job_in_one_line():
+    for module, path in MODULES.items():
+        doc = ast.get_docstring(ast.parse(path.read_text()))
+        assert doc, f"{module} has no docstring"
+        assert len(doc.splitlines()[0]) <= 120, module
