@@ -19,8 +19,8 @@ PACKAGE = "tendon_model"
 LAYERS = (
     ("_version", "errors", "paths", "io"),  # the base: standard library only
     ("model",),  # the numerical engine: numpy and numba; no files, no optimiser, no plot
-    ("specs",),  # everything read from files: grippers, studies, analyses, design tables
-    ("results",),  # reading stored results: schema, readers, dominance
+    ("results",),  # stored results: their schema, readers and dominance (read-only)
+    ("specs",),  # everything else read from files: grippers, studies, analyses, design tables
     ("studies",),  # optimisers and runs; write results
     ("paper",),  # calibration and the reproduction of the paper's numbers
     ("reports",),  # tables and markdown from stored results

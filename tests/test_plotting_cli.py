@@ -1,6 +1,6 @@
 """``tendon plot`` and ``tendon report`` end to end on small stored results, and their failures.
 
-The stored results are written by :func:`tendon_model.results.sample.write_sample_results`
+The stored results are written by :func:`tendon_model.studies.sample.write_sample_results`
 (the real model, a fake optimiser), so these tests do not depend on the optimisers.
 """
 
@@ -17,7 +17,7 @@ from tendon_model.cli import app as cli
 from tendon_model.cli.plot import FIGURES
 from tendon_model.io import write_parquet_atomic
 from tendon_model.results.read import read_metadata
-from tendon_model.results.sample import write_sample_results
+from tendon_model.studies.sample import write_sample_results
 
 
 def study_layer_imports() -> bool:

@@ -13,7 +13,7 @@ from tendon_model.plotting.pareto import non_dominated
 from tendon_model.plotting.runtime import runtimes
 from tendon_model.results.data import ResultsError, configuration_text, default_studies, load_results
 from tendon_model.results.read import read_metadata
-from tendon_model.results.sample import write_sample_results
+from tendon_model.studies.sample import write_sample_results
 
 
 def test_step_on_grid_holds_the_previous_value():

@@ -10,7 +10,7 @@ from matplotlib.image import imread
 from tendon_model import paper_gripper
 from tendon_model.plotting import convergence, pareto, routing, runtime, surfaces
 from tendon_model.plotting.style import DPI
-from tendon_model.results.sample import write_sample_results
+from tendon_model.studies.sample import write_sample_results
 
 
 @pytest.fixture(scope="module")

@@ -21,7 +21,7 @@ from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.plotting import convergence, pareto
 from tendon_model.reports.report import render_report
 from tendon_model.results.read import gripper_metadata, result_columns
-from tendon_model.results.sample import write_sample_results
+from tendon_model.studies.sample import write_sample_results
 
 PROBLEMS = {
     "ga": ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),)),

@@ -21,7 +21,7 @@ from tendon_model.cli.plot import make_figures
 from tendon_model.plotting import routing, surfaces
 from tendon_model.plotting.style import new_figure
 from tendon_model.reports.report import render_report
-from tendon_model.results.sample import write_sample_results
+from tendon_model.studies.sample import write_sample_results
 
 
 def three_joint_gripper() -> Gripper:

@@ -16,8 +16,8 @@ import pandas as pd
 
 from ..io import write_parquet_atomic
 from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
+from ..results.read import gripper_metadata, result_columns
 from ..specs.grippers import load_gripper
-from .read import gripper_metadata, result_columns
 
 FRONT_SPEC = ProblemSpec(("fte", "contact_margin_ends", "fte_min_stroke", "contact_margin_stroke"))
 
