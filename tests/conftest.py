@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+import matplotlib
 import pytest
 from hypothesis import settings
 from oracle import (
@@ -28,6 +29,10 @@ from oracle import (
 )
 
 from tendon_model import paper_gripper
+
+# Headless: the figure modules choose no backend (the command line does, before it draws), and
+# the tests call them directly, on machines without a display.
+matplotlib.use("Agg")
 
 # The same examples on every run and machine (the house rule: every random choice takes a seed),
 # so that CI cannot fail on an example no earlier run tried; failures print their reproduction blob.

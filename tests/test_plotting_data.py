@@ -7,12 +7,14 @@ import pandas as pd
 import pytest
 
 from tendon_model import paper_gripper
+from tendon_model.errors import ResultsError
 from tendon_model.io import write_parquet_atomic
 from tendon_model.plotting.convergence import cost_limits, evaluation_grid, step_on_grid
-from tendon_model.plotting.pareto import non_dominated
+from tendon_model.plotting.labels import configuration_text
 from tendon_model.plotting.runtime import runtimes
-from tendon_model.results.data import ResultsError, configuration_text, default_studies, load_results
-from tendon_model.results.read import read_metadata
+from tendon_model.results.data import load_results
+from tendon_model.results.pareto import non_dominated
+from tendon_model.results.read import default_studies, read_metadata
 from tendon_model.studies.sample import write_sample_results
 
 

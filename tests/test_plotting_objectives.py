@@ -20,7 +20,7 @@ from tendon_model.io import write_parquet_atomic
 from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.plotting import convergence, pareto
 from tendon_model.reports.report import render_report
-from tendon_model.results.read import gripper_metadata, result_columns
+from tendon_model.results.schema import gripper_metadata, result_columns
 from tendon_model.studies.sample import write_sample_results
 
 PROBLEMS = {

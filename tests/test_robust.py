@@ -170,7 +170,8 @@ def test_nominal_versus_robust_section(tmp_path):
     """A tiny robust study: the compare section holds both runs, with the figures of
     robust_summary at the stored best designs, and the robust run meets its constraint."""
     from tendon_model.model.robust import robust_summary
-    from tendon_model.reports.compare import compare, comparison_table
+    from tendon_model.reports.compare import compare
+    from tendon_model.reports.tables import comparison_table
     from tendon_model.specs.study import load_study
     from tendon_model.studies.runner import run_study
 

@@ -10,9 +10,10 @@ import pytest
 
 from tendon_model.cli.app import main
 from tendon_model.io import write_parquet_atomic
-from tendon_model.reports.compare import DEFAULT_TARGETS, comparison_table, default_studies
+from tendon_model.reports.tables import comparison_table
+from tendon_model.results.read import default_studies, read_metadata
+from tendon_model.results.targets import DEFAULT_TARGETS
 from tendon_model.specs.study import load_study
-from tendon_model.studies.parts import read_metadata
 from tendon_model.studies.runner import Progress, run_study
 
 STUDY = """

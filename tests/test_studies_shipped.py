@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from tendon_model.reports.compare import comparison_table
+from tendon_model.reports.tables import comparison_table
 from tendon_model.specs.study import load_study
 from tendon_model.studies.runner import run_study
 
@@ -40,7 +40,7 @@ def test_a_study_runs_on_the_three_phalanx_finger(tmp_path):
     """Issue 8: a study on a finger from a file, without touching the package; results name its
     nine variables and carry the gripper."""
     from tendon_model import paper_gripper
-    from tendon_model.studies.parts import stored_gripper
+    from tendon_model.results.read import stored_gripper
 
     text = (STUDIES / "three-phalanx.toml").read_text()
     text = text.replace("budget = 10000", "budget = 300").replace("count = 10", "count = 1")

@@ -13,14 +13,10 @@ import pytest
 from study_tables import TABLES, assert_same, tables
 
 from tendon_model.cli.app import main
+from tendon_model.errors import ResultsError
+from tendon_model.results.read import read_metadata, read_results_table, stored_gripper
 from tendon_model.specs.study import StudyError, load_study
-from tendon_model.studies.parts import (
-    ResultsError,
-    checksum_path,
-    read_metadata,
-    read_results_table,
-    stored_gripper,
-)
+from tendon_model.studies.parts import checksum_path
 from tendon_model.studies.runner import run_study
 
 TENDON = [sys.executable, "-m", "tendon_model"]

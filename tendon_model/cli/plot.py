@@ -109,7 +109,7 @@ def _parse_pairs(items: list[str] | None) -> list[tuple[str, str]] | None:
 
 def gripper_summary(gripper) -> dict:
     """What the report says about the gripper: names, kinds, design space, design configuration."""
-    from ..results.data import configuration_text
+    from ..plotting.labels import configuration_text
 
     return {
         "name": gripper.name,
@@ -133,7 +133,7 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
     results : path
         Results folder.
     studies : list of str, optional
-        Default: :func:`tendon_model.results.data.default_studies`.
+        Default: :func:`tendon_model.results.read.default_studies`.
     only : list of str, optional
         Subset of ``FIGURES``.
     targets : list of float, optional
@@ -157,13 +157,15 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         A surface joint pair the stored gripper does not have.
     """
     from ..plotting.convergence import convergence_figure, feasibility_summary, has_constraints
+    from ..plotting.labels import configuration_text
     from ..plotting.pareto import LEGACY_OBJECTIVES, objective_sets, pareto_figure
     from ..plotting.routing import routing_configurations, routing_figure
     from ..plotting.runtime import runtime_figure
     from ..plotting.surfaces import fte_surface_figure, joint_pairs, surface_extremes
     from ..reports.report import data_sources
-    from ..results.data import configuration_text, default_studies, load_results
-    from ..results.read import stored_targets
+    from ..results.data import load_results
+    from ..results.read import default_studies
+    from ..results.targets import stored_targets
 
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
@@ -281,6 +283,12 @@ def _update_manifest(figures_dir: Path, entries: dict, notes: list[str], gripper
 
 def plot_command(args) -> int:
     """Handler of ``tendon plot``."""
+    import matplotlib
+
+    # Headless, chosen here where the command line starts drawing (not on importing the figure
+    # modules, which a notebook may use with its own backend): the CLI runs on machines without a
+    # display, and the figures are only saved.
+    matplotlib.use("Agg")
     results = results_dir(args.results)
     # ResultsError is a ValueError: the dispatcher prints it as one line and exits 2.
     make_figures(

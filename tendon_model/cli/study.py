@@ -254,7 +254,8 @@ def cmd_study_show(args) -> int:
 def cmd_compare(args) -> int:
     """Write results/compare.md and compare.parquet; print the markdown's path."""
     from ..paths import results_dir
-    from ..reports.compare import DEFAULT_TARGETS, compare
+    from ..reports.compare import compare
+    from ..results.targets import DEFAULT_TARGETS
 
     studies = [name for arg in args.study or [] for name in arg.split(",") if name.strip()] or None
     md, pq = compare(results_dir(args.results), studies, args.targets or DEFAULT_TARGETS)

@@ -1,47 +1,49 @@
-"""Figures and the report, drawn from stored results only.
+"""Figures, drawn from stored results only.
 
 Every figure function reads the parquet files a study wrote (see
 ``results/README.md``) and, where it needs geometry or a surface, re-evaluates
 the model on the stored designs with the gripper stored in those files; no
-optimisation is re-run here.
+optimisation is re-run here. The stored results are read by :mod:`tendon_model.results`
+and the report is written by :mod:`tendon_model.reports.report` (both below this package);
+the ``tendon plot`` and ``tendon report`` commands are :mod:`tendon_model.cli.plot`. No
+backend is chosen here: the command line chooses ``Agg`` before it draws.
 
 Modules
 -------
-stored : the study layer's readers of stored results (the one seam with it).
 style : colours, sizes, atomic saving of PNG + SVG.
-data : loading and checking stored results, and the gripper they carry.
+labels : how the figures name designs and joint configurations.
 routing : the finger and its tendon drawn to scale, any number of phalanges (paper Figs. 1 and 5).
 convergence : best cost / FTE against model evaluations (Fig. 6).
 surfaces : FTE over two joints at a time as heat maps (Figs. 7 and 8).
-pareto : FTE against stroke-contact margin (NSGA-II).
+pareto : Pareto fronts on the objectives the runs name; FTE against stroke-contact margin (NSGA-II).
 runtime : share of runs reaching FTE targets against evaluations (ECDF).
-report : ``results/report.md``.
-commands : the ``tendon plot`` and ``tendon report`` subcommands.
+sensitivity : Sobol indices of an analysis (``tendon sensitivity``).
 """
 
 import importlib
 
-# Loaded on first use (PEP 562), so that the command line starts without matplotlib.
+# Loaded on first use (PEP 562), so that the command line starts without matplotlib. Besides the
+# figures, the names this package has always offered: the readers and the report writer, at their homes.
 _WHERE = {
-    "convergence_figure": "convergence",
-    "result_columns": "data",
-    "ResultsError": "data",
-    "StudyResults": "data",
-    "default_studies": "data",
-    "load_results": "data",
-    "pareto_figure": "pareto",
-    "write_report": "report",
-    "RoutingDrawing": "routing",
-    "draw_routing": "routing",
-    "routing_figure": "routing",
-    "runtime_figure": "runtime",
-    "fte_surface_figure": "surfaces",
+    "convergence_figure": "tendon_model.plotting.convergence",
+    "result_columns": "tendon_model.results.schema",
+    "ResultsError": "tendon_model.errors",
+    "StudyResults": "tendon_model.results.data",
+    "default_studies": "tendon_model.results.read",
+    "load_results": "tendon_model.results.data",
+    "pareto_figure": "tendon_model.plotting.pareto",
+    "write_report": "tendon_model.reports.report",
+    "RoutingDrawing": "tendon_model.plotting.routing",
+    "draw_routing": "tendon_model.plotting.routing",
+    "routing_figure": "tendon_model.plotting.routing",
+    "runtime_figure": "tendon_model.plotting.runtime",
+    "fte_surface_figure": "tendon_model.plotting.surfaces",
 }
 
 
 def __getattr__(name):
     if name in _WHERE:
-        return getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+        return getattr(importlib.import_module(_WHERE[name]), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

@@ -22,7 +22,7 @@ import pandas as pd
 from matplotlib.ticker import FormatStrFormatter
 
 from ..model.objectives import OBJECTIVES
-from .pareto import run_problem
+from ..results.schema import run_problem
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 
 __all__ = [
@@ -324,7 +324,7 @@ def convergence_figure(
         Appended to the title (e.g. the study name).
     configuration : str
         The design configuration the FTE is taken at, as text
-        (:func:`tendon_model.results.data.configuration_text`), for the FTE panel's title.
+        (:func:`tendon_model.plotting.labels.configuration_text`), for the FTE panel's title.
     runs : DataFrame, optional
         ``runs.parquet`` rows: each run's objectives and constraints (``objectives``).
 

@@ -8,12 +8,11 @@ data, keeps its figure, FTE against the stroke-contact margin. There both object
 maximised: FTE at the design configuration and the contact margin (mm, the smallest of the
 soft-constraint contact distances, each pulley at both ends of its joint's range; negative means
 the tendon leaves a pulley somewhere in the stroke). Designs are read from the variable-name
-columns of the stored gripper's design space.
+columns of the stored gripper's design space. Dominance is :mod:`tendon_model.results.pareto`'s.
 """
 
 from __future__ import annotations
 
-import json
 import textwrap
 from dataclasses import dataclass, field
 from itertools import combinations
@@ -25,19 +24,18 @@ import pandas as pd
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
 from ..model.objectives import OBJECTIVES, ProblemSpec, problem_values
-from ..results.data import configuration_text, design_title
+from ..results.pareto import non_dominated, non_dominated_set
+from ..results.schema import run_problem
+from .labels import configuration_text, design_title
 from .style import WARNING_COLOUR, algorithm_colour, design_colour, new_figure, save_figure, styled
 
 __all__ = [
     "LEGACY_OBJECTIVES",
     "PARETO_COLUMNS",
     "ObjectiveSet",
-    "non_dominated",
-    "non_dominated_set",
     "objective_label",
     "objective_sets",
     "pareto_figure",
-    "run_problem",
     "single_objective_optima",
     "stored_optima",
 ]
@@ -57,22 +55,6 @@ def _mark_optima(ax, optima, x_column: str, y_column: str) -> None:
             mew=0.5,
             label=f"best {row['algorithm']} run ({row['task_id']})",
         )
-
-
-def non_dominated(fte, margin) -> np.ndarray:
-    """Boolean mask of points no other point beats in both FTE and margin (both maximised)."""
-    fte = np.asarray(fte, dtype=float)
-    margin = np.asarray(margin, dtype=float)
-    ok = np.isfinite(fte) & np.isfinite(margin)
-    keep = np.zeros(fte.shape, dtype=bool)
-    # Sweep in order of decreasing FTE: a point is kept if its margin beats every point seen before.
-    order = np.lexsort((-margin, -fte))
-    best = -np.inf
-    for i in order:
-        if ok[i] and margin[i] > best:
-            keep[i] = True
-            best = margin[i]
-    return keep
 
 
 def single_objective_optima(gripper: Gripper, runs: pd.DataFrame) -> pd.DataFrame:
@@ -194,20 +176,6 @@ LEGACY_OBJECTIVES = ("fte", "contact_margin_ends")
 _ARROWS = {("max", "x"): "\u2192", ("max", "y"): "\u2191", ("min", "x"): "\u2190", ("min", "y"): "\u2193"}
 
 
-def run_problem(text) -> tuple[tuple[str, ...], tuple[dict, ...]]:
-    """Objective names and constraint tables of a ``runs.parquet`` ``objectives`` entry (JSON).
-
-    ``((), ())`` for an empty or unreadable entry.
-    """
-    try:
-        problem = json.loads(text) if isinstance(text, str) and text else {}
-    except json.JSONDecodeError:
-        problem = {}
-    if not isinstance(problem, dict):
-        problem = {}
-    return tuple(problem.get("objectives") or ()), tuple(problem.get("constraints") or ())
-
-
 @dataclass
 class ObjectiveSet:
     """One row of the Pareto figure: the front members of every run on one set of objectives.
@@ -243,25 +211,6 @@ class ObjectiveSet:
     def front_mask(self) -> np.ndarray:
         """Members no other member (of any seed) beats in every drawable objective."""
         return non_dominated_set(self.values(), [OBJECTIVES[n][0] for n in self.drawable])
-
-
-def non_dominated_set(values, goals) -> np.ndarray:
-    """Boolean mask of the rows of ``values`` (n, k) that no other row dominates.
-
-    ``goals`` gives ``"max"`` or ``"min"`` per column. Rows with a non-finite value are never kept;
-    of identical rows, all are kept.
-    """
-    values = np.asarray(values, dtype=float)
-    sign = np.array([-1.0 if g == "max" else 1.0 for g in goals])
-    f = values * sign  # minimisation form
-    ok = np.all(np.isfinite(f), axis=1)
-    keep = ok.copy()
-    idx = np.flatnonzero(ok)
-    g = f[idx]
-    for i, row in zip(idx, g, strict=True):
-        dominated = np.all(g <= row, axis=1) & np.any(g < row, axis=1)
-        keep[i] = not dominated.any()
-    return keep
 
 
 def objective_sets(pareto: pd.DataFrame, runs: pd.DataFrame) -> list[ObjectiveSet]:

@@ -35,7 +35,7 @@ from matplotlib.patches import Circle, Polygon
 from ..model.evaluation import Evaluation, element_centres, evaluate, frame_poses
 from ..model.frames import rotate
 from ..model.gripper import Gripper
-from ..results.data import configuration_text
+from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
 __all__ = [

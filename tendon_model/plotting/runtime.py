@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..results.read import first_hits
+from ..results.targets import first_hits
 from .convergence import evaluation_grid
 from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
 

@@ -3,7 +3,8 @@
 Figures are saved at a fixed size and resolution (no ``bbox_inches="tight"``),
 so a figure of ``figsize`` inches is exactly ``figsize * DPI`` pixels: the tests
 rely on that, and the report can count on every figure of one kind having the
-same shape.
+same shape. No backend is chosen here: the figures are only saved, never shown, so any backend
+draws them alike; the command line picks the headless one (``Agg``) before it draws.
 """
 
 from __future__ import annotations
@@ -12,15 +13,10 @@ import functools
 import os
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
 
-# Headless: the CLI runs on machines without a display.
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-
-from ..io import atomic_path  # noqa: E402
-from ..specs.algorithms import LOCAL_ALGORITHMS  # noqa: E402
+from ..io import atomic_path
+from ..specs.algorithms import LOCAL_ALGORITHMS
 
 __all__ = [
     "DPI",

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper
-from ..results.data import configuration_text
+from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
 __all__ = ["SurfacePanel", "joint_pairs", "fte_surface", "fte_surface_figure", "surface_extremes"]

@@ -1,8 +1,8 @@
 """Loading stored study results, checking them, and the gripper they were computed with.
 
-Every check happens before anything is drawn: a study without results, a file missing a
-column a figure needs, or studies of different grippers stop the command with a message
-naming the study, the file and the column, and no figure is written. The gripper (geometry,
+Every check happens before anything is drawn or tabulated: a study without results, a file
+missing a column a figure needs, or studies of different grippers stop the command with a
+message naming the study, the file and the column, and no figure is written. The gripper (geometry,
 route, design space, reference designs, design configuration) comes from the results files'
 metadata (:func:`tendon_model.results.read.stored_gripper`), never from a preset name.
 """
@@ -15,47 +15,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..errors import ResultsError
 from ..model.gripper import Gripper
-from .read import (
-    ResultsError,
-    check_one_version,
-    common_gripper,
-    default_studies,
-    read_results_table,
-    result_columns,
-    stored_gripper,
-)
+from .read import check_one_version, common_gripper, default_studies, read_results_table, stored_gripper
 
-__all__ = [
-    "ResultsError",
-    "StudyResults",
-    "configuration_text",
-    "design_title",
-    "default_studies",
-    "load_results",
-    "result_columns",
-]
-
-
-def design_title(name: str) -> str:
-    """How a figure names one of the gripper's designs: ``"initial design"`` or the design's name."""
-    return "initial design" if name == "initial" else name
-
-
-def configuration_text(gripper: Gripper, q=None, joints=None) -> str:
-    """Joint angles as text with the gripper's joint names, in degrees:
-    ``"(joint1, joint2) = (45, 45) deg"``.
-
-    ``q`` (rad, one per joint) defaults to the design configuration; ``joints`` (indices)
-    restricts the text to some joints (``"joint3 = 45 deg"`` for one).
-    """
-    q = np.asarray(gripper.design_q if q is None else q, dtype=float)
-    joints = range(gripper.n_joints) if joints is None else list(joints)
-    names = [gripper.joint_names[k] for k in joints]
-    values = [f"{np.degrees(q[k]) + 0.0:.1f}".removesuffix(".0") for k in joints]
-    if len(names) == 1:
-        return f"{names[0]} = {values[0]} deg"
-    return f"({', '.join(names)}) = ({', '.join(values)}) deg"
+__all__ = ["StudyResults", "load_results"]
 
 
 @dataclass

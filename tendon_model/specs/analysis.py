@@ -342,6 +342,9 @@ def _command(args) -> int:
         f"(model {t['model']:.1f} s, SALib's sampling {t['sampling']:.1f} s, the indices {t['analysis']:.1f} s)"
     )
     if not args.no_figure:
+        import matplotlib
+
+        matplotlib.use("Agg")  # headless: the command line draws on machines without a display
         from ..plotting.sensitivity import sensitivity_figure
 
         for path in sensitivity_figure(target, out / "figures" / analysis.name):

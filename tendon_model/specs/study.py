@@ -347,7 +347,7 @@ def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
 
 def _result_column_names(where: str, gripper: Gripper) -> None:
     """A design variable is a column of the study's results: none may be named like another column."""
-    from ..studies.parts import GENERATION_COLUMNS, pareto_columns, run_columns  # storage imports this module
+    from ..results.schema import GENERATION_COLUMNS, pareto_columns, run_columns
 
     runs, pareto = run_columns(gripper), pareto_columns(gripper)
     for i, name in enumerate(gripper.variable_names):

@@ -29,9 +29,9 @@ import numpy as np
 
 from ..io import write_text_atomic
 from ..paths import RESULTS_MARKER
+from ..results.schema import ASSEMBLED_TABLES
 from ..specs.study import Study, StudyError
 from .parts import (
-    ASSEMBLED_TABLES,
     assemble,
     existing_parts,
     part_path,

@@ -16,7 +16,8 @@ import pandas as pd
 
 from ..io import write_parquet_atomic
 from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
-from ..results.read import gripper_metadata, result_columns
+from ..results.pareto import non_dominated_set
+from ..results.schema import gripper_metadata, result_columns
 from ..specs.grippers import load_gripper
 
 FRONT_SPEC = ProblemSpec(("fte", "contact_margin_ends", "fte_min_stroke", "contact_margin_stroke"))
@@ -151,8 +152,6 @@ def write_sample_results(
                 }
             )
             if multi:
-                from ..plotting.pareto import non_dominated_set
-
                 designs = np.concatenate([d for d, _ in pool])
                 F = np.concatenate([v.F for _, v in pool])
                 G = np.concatenate([v.violation for _, v in pool])

@@ -1,0 +1,430 @@
+"""The comparison tables of ``tendon compare``, from stored study results: algorithms, success, robustness, bounds.
+
+One row per (study, algorithm): best / median / worst FTE at the design configuration across
+seeds, the share of runs whose best design keeps contact over the whole stroke, runtime to
+FTE targets (COCO style: per target, the median evaluations to first reach it among the runs
+that reach it, and the share of runs that do), median evaluations and wall time. Two
+reference rows re-evaluate the paper's reported optimum and its initial design (as published
+and clipped into the bounds) in our model.
+
+The tables read stored results; the model re-evaluates stored designs where a figure is not
+stored (reference designs, robust figures, least violation, untouched pins). One table is more
+than a reading: the bound costs (:func:`bound_cost_table`) are computed from the stored optima by
+:func:`tendon_model.studies.bounds.bound_costs`, which runs SLSQP again from each of them.
+The markdown made of these tables is :mod:`tendon_model.reports.compare`'s.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..model.cost import design_objectives
+from ..model.objectives import OBJECTIVES, parse_problem, problem_values
+from ..model.stroke import stroke_metrics
+from ..results.read import (
+    check_one_version,
+    common_gripper,
+    default_studies,
+    read_metadata,
+    read_results_table,
+    stored_gripper,
+)
+from ..results.schema import UNPOLISHED_COLUMNS
+from ..results.targets import DEFAULT_TARGETS, first_hits, target_key
+from ..specs.algorithms import PROBLEMS
+from ..studies.bounds import bound_costs
+from ..studies.task import initial_point
+
+__all__ = ["SUCCESS_TOLERANCE", "bound_cost_table", "comparison_table", "robust_table"]
+
+_ALGO_ORDER = ("ga", "cmaes", "de", "vector-de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
+
+
+def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, object]:
+    folder = results / name
+    check_one_version(folder, name)
+    runs = read_results_table(folder / "runs.parquet", "runs", name)
+    gens = read_results_table(folder / "generations.parquet", "generations", name)
+    return runs, gens, read_metadata(folder / "runs.parquet"), stored_gripper(folder / "runs.parquet")
+
+
+def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: bool = False) -> pd.DataFrame:
+    """The comparison as a frame (see the module docstring).
+
+    Reads the stored results of ``studies`` and re-evaluates the stored designs and the reference
+    designs in the model; nothing is optimised unless ``bounds`` is set (see :func:`bound_cost_table`).
+
+    With ``bounds``, ``frame.attrs["bound_costs"]`` holds :func:`bound_cost_table` of these studies.
+    """
+    results = Path(results)
+    names = list(studies) if studies else default_studies(results)
+    loaded = {name: _load(results, name) for name in names}
+    gripper = common_gripper({name: g for name, (_, _, _, g) in loaded.items()})
+    variables = gripper.variable_names
+    rows, hashes = [], []
+    for name, (runs, gens, meta, _) in loaded.items():
+        hashes.append(meta.get("tendon.study_sha256", "unknown"))
+        runs, gens = _with_labels(runs), _with_labels(gens)
+        labels = runs.drop_duplicates("label")[["label", "algorithm"]]
+        order = sorted(labels.itertuples(index=False), key=lambda t: (_order(t.algorithm), t.label))
+        for algo, method in ((t.label, t.algorithm) for t in order):
+            r = runs[runs["label"] == algo]
+            g = gens[gens["label"] == algo]
+            ok = r[r["status"] == "ok"]
+            # best-of-method figures are of feasible designs only: an infeasible design's FTE
+            # answers no question the study asked
+            feas = ok[ok["feasible"].astype(bool)]
+            fte = feas["fte_design"]
+            inc = feas[feas["in_contact_stroke"].astype(bool)]
+            row = {
+                "kind": "algorithm",
+                "study": name,
+                "algorithm": algo,
+                "method": method,
+                "n_runs": len(r),
+                "n_failed": int((r["status"] != "ok").sum()),
+                "n_feasible": len(feas),
+                "n_infeasible": len(ok) - len(feas),
+                "least_violation": _least_violation(gripper, ok) if len(ok) and not len(feas) else math.nan,
+                "budget": int(r["budget"].max()),
+                "fte_best": float(fte.max()) if len(fte) else math.nan,
+                "fte_median": float(fte.median()) if len(fte) else math.nan,
+                "fte_worst": float(fte.min()) if len(fte) else math.nan,
+                "fte_best_in_contact": float(inc["fte_design"].max()) if len(inc) else math.nan,
+                "share_in_contact": float(ok["in_contact_stroke"].mean()) if len(ok) else math.nan,
+                "contact_min_stroke_median": float(ok["contact_min_stroke"].median()) if len(ok) else math.nan,
+                "best_cost_best": float(feas["best_cost"].min()) if len(feas) else math.nan,
+                "n_evals_median": float(r["n_evals"].median()),
+                "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
+            }
+            g_feasible = _feasible_generations(g, r)
+            for t in targets:
+                hits = first_hits(g_feasible, t).reindex(r["task_id"])
+                k = target_key(t)
+                row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
+                row[f"reached_{k}_share"] = float(hits.notna().mean())
+            row["wall_time_median_s"] = float(r["wall_time_s"].median())
+            row.update(_objective_summary(r, ok))
+            row["_quality"] = _quality(ok)
+            row["_quality_unpolished"] = _quality(ok, unpolished=True)
+            row["n_polished"] = int(ok["polished"].sum()) if "polished" in ok else 0
+            design = r.loc[feas["fte_design"].idxmax()] if len(feas) else None
+            row["best_design"] = (
+                json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
+            )
+            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(ok), variables)
+            rows.append(row)
+    clipped, _ = initial_point(gripper)
+    refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
+    refs += [("initial-design", np.asarray(gripper.initial_design, dtype=float)), ("initial-design-clipped", clipped)]
+    for label, x in refs:
+        obj = design_objectives(gripper, x)
+        stroke = stroke_metrics(gripper, x)
+        fte_min, contact_min = float(stroke.fte_min), float(stroke.contact_min)
+        rows.append(
+            {
+                "kind": "reference",
+                "study": "",
+                "algorithm": label,
+                "n_runs": 0,
+                "fte_best": float(obj.fte),
+                "fte_median": float(obj.fte),
+                "fte_worst": float(obj.fte),
+                "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
+                "share_in_contact": float(contact_min >= 0),
+                "contact_min_stroke_median": contact_min,
+                "best_cost_best": float(obj.cost),
+                "best_fte_design": float(obj.fte),
+                "best_fte_min_stroke": fte_min,
+                "best_fte_mean_stroke": float(stroke.fte_mean),
+                "best_design": json.dumps({v: round(float(x[i]), 4) for i, v in enumerate(variables)}),
+            }
+        )
+    frame = pd.DataFrame(rows)
+    frame = _success_rates(frame)
+    frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
+    frame.attrs["robust"] = robust_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+    if bounds:
+        frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+    return frame
+
+
+def _least_violation(gripper, ok: pd.DataFrame) -> float:
+    """The smallest total constraint violation ``sum max(G, 0)`` of these runs' best designs,
+    each under its own problem (NaN where none stored a design)."""
+    spec_dict = json.loads(ok["objectives"].iloc[0])
+    robust = None
+    if "uncertainty" in spec_dict:
+        from ..model.robust import RobustSpec
+
+        robust = RobustSpec.from_dict(spec_dict["uncertainty"])
+    spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
+    X = ok[list(gripper.variable_names)].to_numpy(dtype=float)
+    X = X[np.all(np.isfinite(X), axis=1)]
+    if not len(X):
+        return math.nan
+    return float(problem_values(gripper, X, spec).violation.min())
+
+
+def _feasible_generations(g: pd.DataFrame, r: pd.DataFrame) -> pd.DataFrame:
+    """The generations of single-objective runs from the first one whose best design is feasible
+    (``best_objective`` is NaN before): a target reached by an infeasible design does not count.
+    Multi-objective runs record no feasibility per generation: kept as they are."""
+    if not len(r) or len(json.loads(r["objectives"].iloc[0])["objectives"]) != 1 or "best_objective" not in g:
+        return g
+    return g[g["best_objective"].notna()]
+
+
+def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
+    """Per single-objective problem (objectives and constraints) of these studies: the run with the
+    best stored design by the problem's own objective (feasible runs only), and its spec."""
+    best: dict[str, tuple[float, pd.Series, object]] = {}
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        for key, r in ok.groupby("objectives", sort=False):
+            spec_dict = json.loads(key)
+            if len(spec_dict["objectives"]) != 1:
+                continue
+            name = spec_dict["objectives"][0]
+            column = _OBJECTIVE_COLUMN.get(name)
+            if column is None:
+                continue
+            r = r[r["feasible"].astype(bool)]
+            if not len(r):
+                continue
+            sign = 1.0 if OBJECTIVES[name][0] == "min" else -1.0
+            i = (sign * r[column]).idxmin()
+            value = float(sign * r.loc[i, column])
+            canon = json.dumps(spec_dict, sort_keys=True)
+            if canon not in best or value < best[canon][0]:
+                spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
+                best[canon] = (value, r.loc[i], spec)
+    return [(row, spec) for _, row, spec in best.values()]
+
+
+def robust_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """Nominal versus robust: per run (label) of a study with an ``[uncertainty]`` table and both
+    nominal and robust runs, its best design and that design's nominal and robust figures.
+
+    The best design of a run is its seeds' best by the run's own problem (least violation, then
+    the first objective), re-evaluated on the study's fixed samples
+    (:func:`tendon_model.model.robust.robust_summary`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run: study, algorithm (label), seed, robust (whether the run optimised over
+        the uncertainty), objectives, constraints, samples, quantile and the summary's figures.
+    """
+    from ..model.robust import RobustSpec, robust_summary
+
+    rows = []
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        found = []
+        for label, r in ok.groupby("label", sort=False):
+            data = json.loads(r["objectives"].iloc[0])
+            if "uncertainty" not in data:
+                continue
+            robust = RobustSpec.from_dict(data["uncertainty"])
+            spec = parse_problem(data["objectives"], data["constraints"], gripper, f"study {study}", robust)
+            X = r[list(gripper.variable_names)].to_numpy(dtype=float)
+            vals = problem_values(gripper, X, spec)
+            i = int(np.lexsort((vals.F[:, 0], vals.violation))[0])
+            found.append(
+                {
+                    "study": study,
+                    "algorithm": label,
+                    "seed": int(r["seed"].iloc[i]),
+                    "robust": spec.needs_robust,
+                    "objectives": ", ".join(spec.objectives),
+                    "constraints": ", ".join(c.labels(gripper)[0].split("[")[0] for c in spec.constraints),
+                    "samples": robust.n_samples,
+                    "quantile": robust.quantile,
+                    **robust_summary(gripper, X[i], robust),
+                }
+            )
+        if len({f["robust"] for f in found}) == 2:
+            rows += found
+    return pd.DataFrame(rows)
+
+
+def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """What the bounds cost (:func:`~tendon_model.studies.bounds.bound_costs`) at the best stored
+    design of each single-objective problem of these studies: one row per active bound.
+
+    Computed, not read: :func:`~tendon_model.studies.bounds.bound_costs` runs SLSQP again from each
+    stored optimum (with each active bound moved, for the re-optimised gain)."""
+    rows = []
+    for run, spec in _best_runs(gripper, runs_by_study):
+        x = np.array([float(run[v]) for v in gripper.variable_names])
+        r = bound_costs(gripper, x, spec)
+        base = {
+            "study": run["study"],
+            "algorithm": run["label"],
+            "seed": int(run["seed"]),
+            "objectives": ", ".join(spec.objectives),
+            "constraints": ", ".join(c.kind for c in spec.constraints),
+            "figure": r.figure,
+            "figure_value": r.figure_value,
+            "start_figure_value": r.start_figure_value,
+            "active_constraints": "; ".join(f"{k} (multiplier {v:.3g})" for k, v in r.constraint_multipliers.items()),
+            "kkt_residual": r.kkt_residual,
+            "soft_share": r.soft_share,
+            "n_evals": r.n_evals,
+            "notes": "; ".join(r.notes),
+        }
+        table = r.table.to_dict("records") or [{"variable": ""}]  # no active bound: one row saying so
+        rows += [{**base, **t} for t in table]
+    frame = pd.DataFrame(rows)
+    return frame
+
+
+def _order(algorithm: str) -> int:
+    return _ALGO_ORDER.index(algorithm) if algorithm in _ALGO_ORDER else 99
+
+
+def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
+    """Results from before run labels (one run per algorithm) get their algorithm as label."""
+    if "label" not in frame:
+        return frame.assign(label=frame["algorithm"])
+    return frame.assign(label=frame["label"].where(frame["label"].notna(), frame["algorithm"]))
+
+
+SUCCESS_TOLERANCE = 0.001
+"""A run succeeds when its best design is within 0.1 % of the best any run of the same problem
+(objectives and constraints) found, for the same gripper (issue 10)."""
+
+
+def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[float]]:
+    """Per run, the figure success is judged on, larger is better, NaN where the run does not count.
+
+    Paper cost: the FTE at the design configuration, for designs that keep contact over the whole
+    stroke (the paper's aim; its soft constraints do not guarantee that). Any other single objective:
+    its value (natural form, negated if minimised) for designs that satisfy every hard constraint.
+    Multi-objective runs of the ``bi`` problem (FTE against the soft-constraint margin, the paper's
+    trade-off): the FTE of their best paper-cost design, as for the paper cost; other fronts: none.
+    """
+    if not len(ok):
+        return "", []
+
+    def col(c):  # results from before the polish have no *_unpolished columns: nothing was polished
+        return UNPOLISHED_COLUMNS[c] if unpolished and UNPOLISHED_COLUMNS[c] in ok else c
+
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    key = json.dumps(spec, sort_keys=True)
+    if len(spec["objectives"]) > 1 and list(spec["objectives"]) != list(PROBLEMS["bi"]):
+        return "", []  # a front over other objectives has no one figure to succeed on
+    if name == "paper_cost" or len(spec["objectives"]) > 1:
+        keep = ok[col("in_contact_stroke")].astype(bool).to_numpy() & ok[col("feasible")].astype(bool).to_numpy()
+        values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
+        return json.dumps({"objectives": ["paper_cost"], "constraints": []}, sort_keys=True), list(values)
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None:
+        return key, [math.nan] * len(ok)
+    sign = -1.0 if OBJECTIVES[name][0] == "min" else 1.0
+    keep = ok[col("feasible")].astype(bool).to_numpy()
+    return key, list(np.where(keep, sign * ok[col(column)].to_numpy(dtype=float), np.nan))
+
+
+def _success_rates(frame: pd.DataFrame) -> pd.DataFrame:
+    """Fill ``success_ref``, ``n_success`` and ``n_success_unpolished`` of the algorithm rows: the
+    runs within :data:`SUCCESS_TOLERANCE` of the best figure any run of the same problem reached."""
+    if "_quality" not in frame:
+        return frame
+    algos = frame["kind"] == "algorithm"
+    best: dict[str, float] = {}
+    for q in list(frame.loc[algos, "_quality"]) + list(frame.loc[algos, "_quality_unpolished"]):
+        key, values = q
+        finite = [v for v in values if math.isfinite(v)]
+        if finite:
+            best[key] = max(best.get(key, -math.inf), max(finite))
+    for column in ("success_ref", "success_threshold", "n_success", "n_success_unpolished"):
+        frame[column] = math.nan
+    for i in frame.index[algos]:
+        for column, (key, values) in (
+            ("n_success", frame.at[i, "_quality"]),
+            ("n_success_unpolished", frame.at[i, "_quality_unpolished"]),
+        ):
+            if key not in best:
+                continue
+            ref = best[key]
+            threshold = ref - SUCCESS_TOLERANCE * abs(ref)
+            frame.at[i, column] = float(sum(v >= threshold for v in values if math.isfinite(v)))
+            frame.at[i, "success_ref"] = ref
+            frame.at[i, "success_threshold"] = threshold
+    return frame.drop(columns=["_quality", "_quality_unpolished"])
+
+
+# objective -> the runs column holding the best design's value of it (natural form)
+_OBJECTIVE_COLUMN = {
+    "paper_cost": "best_cost",
+    "fte": "fte_design",
+    "fte_min_stroke": "fte_min_stroke",
+    "fte_mean_stroke": "fte_mean_stroke",
+    "contact_margin_stroke": "contact_min_stroke",
+}
+
+
+def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
+    """The runs' first objective, its best value among feasible runs, the feasible share, and the
+    whole-stroke figures of the run with that best value."""
+    spec = json.loads(r["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    feasible = ok[ok["feasible"].astype(bool)]
+    out = {
+        "objectives": ", ".join(spec["objectives"]),
+        "constraints": ", ".join(c["kind"] for c in spec["constraints"]),
+        "share_feasible": float(ok["feasible"].astype(bool).mean()) if len(ok) else math.nan,
+        "objective_best": math.nan,
+        "best_fte_design": math.nan,
+        "best_fte_min_stroke": math.nan,
+        "best_fte_mean_stroke": math.nan,
+    }
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or not len(feasible) or len(spec["objectives"]) > 1:
+        return out
+    values = feasible[column]
+    best = feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+    out.update(
+        objective_best=float(best[column]),
+        best_fte_design=float(best["fte_design"]),
+        best_fte_min_stroke=float(best["fte_min_stroke"]),
+        best_fte_mean_stroke=float(best["fte_mean_stroke"]),
+    )
+    return out
+
+
+def _summarised_run(ok: pd.DataFrame):
+    """The run whose best design the tables summarise: the best by the first objective among
+    feasible runs (as :func:`_objective_summary`), else the feasible run of highest FTE; None if
+    no run is feasible."""
+    feasible = ok[ok["feasible"].astype(bool)]
+    if not len(feasible):
+        return None
+    spec = json.loads(ok["objectives"].iloc[0])
+    name = spec["objectives"][0]
+    column = _OBJECTIVE_COLUMN.get(name)
+    if column is None or len(spec["objectives"]) > 1:
+        return feasible.loc[feasible["fte_design"].idxmax()]
+    values = feasible[column]
+    return feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+
+
+def _untouched_pins(gripper, run, variables) -> str:
+    """The intermediate pins the stored best design of ``run`` never touches over the stroke grid
+    (:func:`tendon_model.model.lint.untouched_pins`, with the stored gripper), comma-separated."""
+    from ..model.lint import untouched_pins
+
+    if run is None:
+        return ""
+    design = np.array([float(run[v]) for v in variables])
+    return ", ".join(untouched_pins(gripper, design)) if np.all(np.isfinite(design)) else ""
