@@ -7,9 +7,9 @@ that reach it, and the share of runs that do), median evaluations and wall time.
 reference rows re-evaluate the paper's reported optimum and its initial design (as published
 and clipped into the bounds) in our model.
 
-The tables read stored results; the model re-evaluates stored designs where a figure is not
-stored (reference designs, robust figures, least violation, untouched pins). One table is more
-than a reading: the bound costs (:func:`bound_cost_table`) are computed from the stored optima by
+The tables read stored results; the model evaluates designs where their figures are not stored
+(the reference designs, the robust figures, the least violation, untouched pins). One table is
+more than a reading: the bound costs (:func:`bound_cost_table`) are computed from the stored optima by
 :func:`tendon_model.studies.bounds.bound_costs`, which runs SLSQP again from each of them.
 The markdown made of these tables is :mod:`tendon_model.reports.compare`'s.
 """
