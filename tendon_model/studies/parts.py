@@ -27,19 +27,16 @@ from .._version import __version__
 from ..errors import ResultsError
 from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import Gripper, GripperError
+from ..results.schema import _KEY, GENERATION_COLUMNS, UNPOLISHED_COLUMNS, pareto_columns, result_columns, run_columns
 from ..specs.study import Study, StudyError
 from .task import TaskResult
 
 __all__ = [
-    "result_columns",
-    "run_columns",
     "stored_gripper",
     "gripper_metadata",
     "ResultsError",
     "default_studies",
     "read_results_table",
-    "GENERATION_COLUMNS",
-    "pareto_columns",
     "study_metadata",
     "part_path",
     "checksum_path",
@@ -53,40 +50,7 @@ __all__ = [
     "ASSEMBLED_TABLES",
     "check_one_version",
     "common_gripper",
-    "UNPOLISHED_COLUMNS",
 ]
-
-_KEY = ["study", "task_id", "algorithm", "label", "seed"]
-_RUN_HEAD = _KEY + ["problem", "objectives", "gripper", "options", "budget", "n_evals", "n_configurations"]
-_RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
-_RUN_TAIL += ["in_contact_stroke", "feasible"]
-# the best design before the polish (the same as the final one where no polish ran)
-_UNPOLISHED = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
-_UNPOLISHED += ["in_contact_stroke", "feasible"]
-UNPOLISHED_COLUMNS = {c: f"{c}_unpolished" for c in _UNPOLISHED}
-"""Run column -> the column holding the same figure for the best design before the polish."""
-_RUN_TAIL += ["polished", "n_evals_polish", *UNPOLISHED_COLUMNS.values()]
-_RUN_TAIL += ["wall_time_s", "status", "message"]
-GENERATION_COLUMNS = _KEY + ["generation", "n_evals", "best_cost", "best_fte", "best_objective", "n_feasible"]
-
-
-def run_columns(gripper: Gripper) -> list[str]:
-    """The columns of ``runs.parquet`` for a study of ``gripper``: one per design variable."""
-    return _RUN_HEAD + list(gripper.variable_names) + _RUN_TAIL
-
-
-def pareto_columns(gripper: Gripper) -> list[str]:
-    return (
-        _KEY
-        + list(gripper.variable_names)
-        + ["fte_design", "contact_margin", "fte_min_stroke", "contact_margin_stroke"]
-    )
-
-
-def result_columns(kind: str, gripper: Gripper) -> list[str]:
-    """The columns of an assembled results file (``results/README.md``)."""
-    return {"runs": run_columns, "pareto": pareto_columns}.get(kind, lambda g: GENERATION_COLUMNS)(gripper)
-
 
 _INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible", "n_evals_polish"}
 _BOOL_COLUMNS = {"in_contact_stroke", "feasible", "polished", "in_contact_stroke_unpolished", "feasible_unpolished"}
