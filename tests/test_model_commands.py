@@ -394,7 +394,7 @@ def test_grid_beyond_the_row_limit_is_refused_before_allocating(capsys):
 
 
 def test_row_limit_counts_designs_times_configurations(capsys, tmp_path, monkeypatch):
-    import tendon_model.cli.model as mc
+    import tendon_model.specs.designs as mc
 
     monkeypatch.setattr(mc, "MAX_EVALUATION_ROWS", 18)
     out_file = tmp_path / "t.csv"

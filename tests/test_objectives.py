@@ -12,10 +12,10 @@ from tendon_model.model.objectives import (
     OBJECTIVES,
     Constraint,
     ProblemSpec,
-    parse_problem,
     problem_values,
 )
 from tendon_model.model.robust import ROBUST_OBJECTIVES
+from tendon_model.specs.problems import parse_problem
 
 
 @pytest.fixture(scope="module", params=["paper", "three-phalanx"])

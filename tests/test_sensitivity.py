@@ -117,7 +117,8 @@ def test_the_memory_estimate_bounds_what_an_analysis_takes(tmp_path):
 import resource, tomllib
 from pathlib import Path
 from tendon_model import stroke_metrics
-from tendon_model.specs.analysis import parse_analysis, run_analysis
+from tendon_model.specs.analysis import parse_analysis
+from tendon_model.studies.sensitivity import run_analysis
 from tendon_model.model.uncertainty import sobol_memory_bytes
 data = tomllib.loads({ANALYSIS!r}); data["n_base"] = 16384
 a = parse_analysis(data, Path("small.toml"))

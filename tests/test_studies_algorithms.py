@@ -10,7 +10,7 @@ from tendon_model import design_objectives, paper_gripper
 from tendon_model.model.cost import stroke_extremes
 from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.model.stroke import stroke_metrics
-from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
+from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, RunSpec, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
 from tendon_model.studies.task import TaskResult, initial_point, polish, polish_budget, run_task
 
@@ -33,7 +33,7 @@ def make_task(algorithm, seed=7, budget=1200, **options):
     problem = ProblemSpec(PROBLEMS["bi" if algorithm == "nsga2" else "single"])
     if algorithm == "nsga3":
         problem = ProblemSpec(("fte", "fte_min_stroke", "contact_margin_stroke"))
-    return Task("t", algorithm, seed, opts, problem, paper_gripper(), budget)
+    return Task("t", RunSpec(algorithm, opts, problem, budget), seed, paper_gripper())
 
 
 @pytest.fixture(scope="module")
@@ -151,7 +151,7 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     opts.update(SMALL[algorithm])
     if algorithm == "slsqp":
         opts["objective"] = "cost"
-    task = Task("t", algorithm, 7, opts, STROKE_PROBLEM, paper_gripper(), 1500)
+    task = Task("t", RunSpec(algorithm, opts, STROKE_PROBLEM, 1500), 7, paper_gripper())
     result = run_task(task)
     run = result.run
     assert run["status"] == "ok", run["message"]
@@ -228,7 +228,7 @@ def test_polish_from_a_near_optimum_reaches_slsqp_s_own_optimum():
 
 def test_polish_keeps_hard_constraints():
     opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS["de"].items()} | {"pop_size": 20}
-    run = run_task(Task("t", "de", 7, opts, STROKE_PROBLEM, paper_gripper(), 1500)).run
+    run = run_task(Task("t", RunSpec("de", opts, STROKE_PROBLEM, 1500), 7, paper_gripper())).run
     assert run["status"] == "ok" and run["polished"], run["message"]
     assert run["feasible"] and run["feasible_unpolished"]
     assert run["fte_min_stroke"] >= run["fte_min_stroke_unpolished"]

@@ -15,8 +15,8 @@ import pytest
 from study_tables import TABLES, assert_same, tables
 
 from tendon_model.cli.app import main
-from tendon_model.specs.study import load_study
 from tendon_model.results.schema import GENERATION_COLUMNS, pareto_columns, run_columns
+from tendon_model.specs.study import load_study
 from tendon_model.studies.parts import read_metadata, stored_gripper
 from tendon_model.studies.runner import run_study
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from ..errors import CommandError
 from ..model.gripper import STROKE_GRID_POINTS, GripperError
 from ..model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper
-from .app import CommandError
 
 __all__ = ["register", "EXIT_FINDINGS", "EXIT_BAD_FILE", "finding_lines"]
 

@@ -3,10 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import math
-import operator
 import os
 import re
 import sys
@@ -16,29 +14,25 @@ import numpy as np
 import pandas as pd
 
 from .._version import __version__
+from ..errors import CommandError
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
-from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
-from ..model.evaluation import evaluate, first_design_value_problem
+from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM
+from ..model.evaluation import evaluate
 from ..model.gripper import Gripper, GripperError, stroke_grid
 from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
 from ..paths import ensure_results_dir, results_dir
+from ..specs import designs as _designs
 from ..specs.grippers import PRESETS, load_gripper, paper_gripper
-from .app import CommandError, int_at_least
+from .args import NUMBER, int_at_least
 
-__all__ = ["register", "read_designs", "evaluation_table", "gripper_argument", "MAX_EVALUATION_ROWS"]
-
-MAX_EVALUATION_ROWS = 10_000_000
-"""Most (design, configuration) rows one ``tendon evaluate`` computes, checked before anything
-is allocated. A row takes about 0.43 kB while the table is built: one design on a 3162 x 3162
-grid (1e7 rows) written to parquet peaked at 4.3 GB and took 22 s on the 2-core machine."""
+__all__ = ["register", "evaluation_table", "gripper_argument"]
 
 
 def _error(message: str) -> CommandError:
     return CommandError(message)
 
 
-_NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?"
-_PI_ANGLE = re.compile(rf"([+-]?(?:{_NUMBER})?)\*?pi(?:/({_NUMBER}))?")
+_PI_ANGLE = re.compile(rf"([+-]?(?:{NUMBER})?)\*?pi(?:/({NUMBER}))?")
 _ANGLE_HINT = "an angle in rad such as 0.785, pi/4, 3pi/8 or -pi/2"
 
 
@@ -67,237 +61,6 @@ def _parse_angle(text: str, name: str) -> float:
     if abs(value) > ANGLE_LIMIT:
         raise _error(f"--{name} must be in rad within [-2 pi, 2 pi]; got {text!r} (degrees given by mistake?)")
     return value
-
-
-def _shown(names) -> str:
-    names = list(names)
-    return ", ".join(names) if len(names) <= 4 else f"{names[0]}, ..., {names[-1]}"
-
-
-def read_designs(specs: list[list[str]], gripper: Gripper) -> pd.DataFrame:
-    """Designs from ``--design`` arguments: ``n_variables`` numbers, a design name, or a CSV /
-    parquet file whose columns are the gripper's variable names.
-
-    Returns a frame with a ``label`` column and one column per design variable. Every value is
-    finite and within ``validation.DESIGN_LIMIT_MM``; a file holds at most ``MAX_EVALUATION_ROWS``
-    designs. Bad input raises CommandError naming the argument, or the file, line (row) and column.
-    """
-    names = list(gripper.variable_names)
-    n = len(names)
-    frames = []
-    for spec in specs:
-        if len(spec) == 1 and spec[0] in gripper.design_names:
-            values = gripper.design(spec[0])
-            frames.append(pd.DataFrame([values], columns=names).assign(label=spec[0]))
-        elif len(spec) == n and (n > 1 or _is_number(spec[0])):
-            try:
-                values = [float(v) for v in spec]
-            except ValueError:
-                raise _error(
-                    f"--design with {n} values needs {n} numbers ({_shown(names)}); got {' '.join(spec)!r}"
-                ) from None
-            for name, value, text in zip(names, values, spec, strict=True):
-                problem = coordinate_problem(value)
-                if problem:
-                    raise _error(f"--design {name} {problem}; got {text!r}")
-            frames.append(pd.DataFrame([values], columns=names).assign(label="design"))
-        elif len(spec) == 1:
-            frames.append(_read_design_file(Path(spec[0]), gripper))
-        else:
-            raise _error(
-                f"--design takes {n} numbers (gripper {gripper.name!r}: {', '.join(names)}), a design name "
-                f"({', '.join(repr(d) for d in gripper.design_names)}) or a .csv/.parquet file; "
-                f"got {len(spec)} values: {' '.join(spec)!r}"
-            )
-    table = pd.concat(frames, ignore_index=True)
-    table = table[["label", *names]]
-    found = first_design_value_problem(gripper, table[names].to_numpy(float))
-    if found:
-        (row,), problem = found
-        raise _error(f"--design {table['label'].iloc[row]!r}: {problem}")
-    return table
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
-def _design_files(specs: list[list[str]], gripper: Gripper) -> list[str]:
-    """The ``--design`` arguments that name files."""
-    return [
-        spec[0]
-        for spec in specs
-        if len(spec) == 1
-        and spec[0] not in gripper.design_names
-        and not (gripper.n_variables == 1 and _is_number(spec[0]))
-    ]
-
-
-def _read_design_file(path: Path, gripper: Gripper) -> pd.DataFrame:
-    names = gripper.variable_names
-    if not path.exists():
-        raise _error(
-            f"design file {str(path)!r} does not exist (or give {len(names)} numbers or a design name: "
-            f"{', '.join(repr(d) for d in gripper.design_names)})"
-        )
-    suffix = path.suffix.lower()
-    if suffix == ".csv":
-        frame = _read_design_csv(path, names)
-    elif suffix in (".parquet", ".pq"):
-        frame = _read_design_parquet(path, names)
-    else:
-        raise _error(f"design file {str(path)!r}: expected a .csv or .parquet file")
-    if "label" not in frame.columns:
-        frame["label"] = [f"{path.stem}[{i}]" for i in range(len(frame))]
-    return frame
-
-
-def _check_header(path: Path, names: list[str], variables, where: str) -> None:
-    """Column names of a design file: each variable once, optionally 'label', nothing else."""
-    repeated = sorted({n for n in names if names.count(n) > 1})
-    if repeated:
-        raise _error(f"{path}: {where}column {repeated[0]!r} appears more than once")
-    unknown = [c for c in names if c not in (*variables, "label")]
-    missing = [c for c in variables if c not in names]
-    if unknown or missing:
-        parts = []
-        if missing:
-            parts.append(f"missing columns {missing}")
-        if unknown:
-            parts.append(f"unknown columns {unknown}")
-        hint = " (an unnamed first column is an index: write the file with index=False)" if "" in unknown else ""
-        raise _error(
-            f"{path}: {where}{'; '.join(parts)}; expected the gripper's variables {list(variables)} "
-            f"and optionally 'label'{hint}"
-        )
-
-
-def _too_many_rows(path: Path):
-    limit = MAX_EVALUATION_ROWS
-    return _error(f"{path}: more than {limit:,} design row{'s' * (limit != 1)} (MAX_EVALUATION_ROWS)")
-
-
-_CSV_BLOCK = 65_536
-"""Rows a design CSV is converted in at once (numpy parses a block ~3x faster than a loop)."""
-
-
-def _read_design_csv(path: Path, variables) -> pd.DataFrame:
-    """A design CSV, strictly: every row has exactly the header's fields, every value is a
-    finite number within DESIGN_LIMIT_MM; errors give the line (1-based, as in an editor) and column.
-
-    Read with the csv module rather than pandas, which takes the first value of a row with one
-    field too many for an index and shifts the rest (a different design, silently).
-    """
-    variables = list(variables)
-    try:
-        with path.open(newline="", encoding="utf-8-sig") as file:
-            reader = csv.reader(file, strict=True)
-            header = next(reader, None)
-            if header is None:
-                raise _error(f"{path}: no header line; expected {', '.join(variables)} (and optionally label)")
-            names = [name.strip() for name in header]
-            _check_header(path, names, variables, "line 1: ")
-            indices = [names.index(name) for name in variables]
-            pick = (lambda fields: tuple(fields[i] for i in indices)) if len(indices) == 1 else None
-            pick = pick or operator.itemgetter(*indices)
-            label_at = names.index("label") if "label" in names else None
-            shown = f"{names[0]}, ..., {names[-1]}" if len(names) > 1 else names[0]
-            blocks, labels, block, lines, n_rows = [], [], [], [], 0
-            for fields in reader:
-                if not fields:
-                    continue  # a blank line
-                if len(fields) != len(names):
-                    raise _error(
-                        f"{path}: line {reader.line_num}: expected {len(names)} fields ({shown}), got {len(fields)}"
-                    )
-                n_rows += 1
-                if n_rows > MAX_EVALUATION_ROWS:
-                    raise _too_many_rows(path)
-                block.append(pick(fields))
-                lines.append(reader.line_num)
-                if label_at is not None:
-                    labels.append(fields[label_at])
-                if len(block) == _CSV_BLOCK:
-                    blocks.append(_csv_values(path, block, lines, variables))
-                    block, lines = [], []
-    except csv.Error as exc:
-        raise _error(f"{path}: line {reader.line_num}: not a valid CSV line: {exc}") from None
-    except UnicodeDecodeError as exc:
-        raise _error(f"{path}: not a UTF-8 text file: {exc}") from None
-    if block:
-        blocks.append(_csv_values(path, block, lines, variables))
-    if not blocks:
-        raise _error(f"{path}: no design rows under the header")
-    frame = pd.DataFrame(np.concatenate(blocks), columns=variables)
-    if label_at is not None:
-        frame["label"] = labels
-    return frame
-
-
-def _csv_values(path: Path, cells: list[tuple[str, ...]], lines: list[int], variables) -> np.ndarray:
-    """Rows of value texts (in the variables' order) as floats, each checked like ``float()``
-    and ``validation.coordinate_problem``; the first bad cell is named by line and column."""
-    try:
-        x = np.array(cells, dtype=float)  # the same syntax as float(), in C
-        if (np.abs(x) <= DESIGN_LIMIT_MM).all():
-            return x
-    except ValueError:
-        pass
-    for row, line in zip(cells, lines, strict=True):
-        for name, text in zip(variables, row, strict=True):
-            try:
-                value = float(text)
-            except ValueError:
-                raise _error(f"{path}: line {line}, column {name}: expected a number (mm); got {text!r}") from None
-            problem = coordinate_problem(value)
-            if problem:
-                raise _error(f"{path}: line {line}, column {name}: {problem}; got {text!r}")
-    return np.array([[float(text) for text in row] for row in cells])  # numpy refused what float() takes
-
-
-def _read_design_parquet(path: Path, variables) -> pd.DataFrame:
-    """A design parquet file: the CSV's column rules, numeric columns, finite values within
-    DESIGN_LIMIT_MM; errors give the row (1-based) and column."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    variables = list(variables)
-    try:
-        n_rows = pq.ParquetFile(path).metadata.num_rows
-        if n_rows > MAX_EVALUATION_ROWS:
-            raise _too_many_rows(path)
-        table = pq.read_table(path)
-        names = [n for n in table.column_names if n not in _pandas_index_columns(table)]
-        _check_header(path, names, variables, "")
-        frame = table.to_pandas()
-    except (OSError, ValueError, pa.ArrowException) as exc:
-        raise _error(f"{path}: could not be read as parquet: {exc}") from None
-    if frame.empty:
-        raise _error(f"{path}: no design rows")
-    for name in variables:
-        column = frame[name]
-        if not pd.api.types.is_numeric_dtype(column) or pd.api.types.is_bool_dtype(column):
-            raise _error(f"{path}: column {name}: expected numbers (mm); got {column.dtype} values")
-    x = frame[variables].to_numpy(dtype=float, na_value=np.nan)
-    ok = np.abs(x) <= DESIGN_LIMIT_MM  # NaN (a missing value) fails too
-    if not ok.all():
-        i, j = (int(k) for k in np.argwhere(~ok)[0])
-        value = float(x[i, j])
-        raise _error(f"{path}: row {i + 1}, column {variables[j]}: {coordinate_problem(value)}; got {value!r}")
-    out = pd.DataFrame(x, columns=variables)
-    if "label" in frame.columns:
-        out["label"] = frame["label"].astype(str).to_numpy()
-    return out
-
-
-def _pandas_index_columns(table) -> set[str]:
-    """Columns pandas stored as the frame's index (its own metadata says so: not a guess)."""
-    meta = table.schema.pandas_metadata or {}
-    return {c for c in meta.get("index_columns", []) if isinstance(c, str)}
 
 
 def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
@@ -362,7 +125,7 @@ def _same_file(a: Path, b: Path) -> bool:
 def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
     """Refuse more than MAX_EVALUATION_ROWS (design, configuration) rows, before allocating them."""
     rows = n_designs * (1 if grid is None else grid**n_joints)  # Python integers: no overflow
-    if rows <= MAX_EVALUATION_ROWS:
+    if rows <= _designs.MAX_EVALUATION_ROWS:
         return
     designs = f"{n_designs:,} design{'s' * (n_designs != 1)}"
     if grid is None:
@@ -371,7 +134,7 @@ def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
         power = f" ({grid}^{n_joints} configurations)" if n_joints != 2 else ""
         source = f"--grid {grid}{power} with {designs} gives"
     raise _error(
-        f"{source} {rows:,} rows (designs x configurations); the limit is {MAX_EVALUATION_ROWS:,} "
+        f"{source} {rows:,} rows (designs x configurations); the limit is {_designs.MAX_EVALUATION_ROWS:,} "
         "(MAX_EVALUATION_ROWS): use a smaller --grid or fewer designs"
     )
 
@@ -446,8 +209,8 @@ def _cmd_evaluate(args) -> int:
     gripper = gripper_argument(args.gripper)
     specs = args.design or [["initial"]]
     q = None if args.grid is not None else _configurations(args, gripper)
-    _check_output(args.output, [f for f in _design_files(specs, gripper) if Path(f).exists()])
-    designs = read_designs(specs, gripper)
+    _check_output(args.output, [f for f in _designs.design_files(specs, gripper) if Path(f).exists()])
+    designs = _designs.read_designs(specs, gripper)
     _check_rows(len(designs), args.grid, gripper.n_joints)
     if q is None:
         q = _configurations(args, gripper)
@@ -530,7 +293,7 @@ def register(sub) -> None:
             "--q gives one angle per joint (rad: a number or a multiple of pi; default: the gripper's\n"
             "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
             "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
-            f"At most {MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
+            f"At most {_designs.MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
             "per call. --output must not be one of the design files.\n"
             "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
             "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
@@ -572,7 +335,7 @@ def register(sub) -> None:
         type=int_at_least(2),
         metavar="N",
         help="instead of one configuration, N points per joint over the whole stroke (N^joints "
-        f"configurations); N >= 2, and designs x N^joints at most {MAX_EVALUATION_ROWS:,}",
+        f"configurations); N >= 2, and designs x N^joints at most {_designs.MAX_EVALUATION_ROWS:,}",
     )
     p.add_argument("--output", metavar="FILE", help="write a .csv or .parquet table instead of printing")
     p.set_defaults(func=_cmd_evaluate)

@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from .app import int_at_least
+from .args import int_at_least
 
 __all__ = ["register", "cmd_study_run", "cmd_study_list", "cmd_study_show", "cmd_compare"]
 

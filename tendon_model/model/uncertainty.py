@@ -313,7 +313,8 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
     Raises
     ------
     UncertaintyError
-        A path the gripper does not have; a parameter a design variable sets without ``offset``.
+        A path the gripper does not have; a parameter a design variable sets without ``offset``
+        (the error's ``key`` is the parameter's name).
     """
     if not isinstance(gripper, Gripper):
         raise UncertaintyError(f"`gripper` must be a Gripper; got {type(gripper).__name__}")
@@ -331,19 +332,22 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
             except ValueError:
                 raise UncertaintyError(
                     f"uncertain parameter {p.name!r}: gripper {gripper.name!r} has no parameter {path!r}; "
-                    f"expected one of {', '.join(names)}"
+                    f"expected one of {', '.join(names)}",
+                    key=p.name,
                 ) from None
         setters = {setter.get(path) for path in p.paths}
         v = setter.get(p.paths[0])
         if v is not None and not p.offset:
             raise UncertaintyError(
                 f"uncertain parameter {p.name!r} is set by design variable {gripper.variables[v].name!r}: give its "
-                "uncertainty as a tolerance around the design's value (offset = true)"
+                "uncertainty as a tolerance around the design's value (offset = true)",
+                key=p.name,
             )
         if len(p.paths) > 1 and (setters != {None} or (p.offset and len(set(values)) > 1)):
             raise UncertaintyError(
                 f"uncertain parameter {p.name!r}: a shared value needs parameters no design variable sets"
-                + (" and, with offset, of equal nominal values" if p.offset else "")
+                + (" and, with offset, of equal nominal values" if p.offset else ""),
+                key=p.name,
             )
         nominal.append(values[0])
         base_variable.append(v)

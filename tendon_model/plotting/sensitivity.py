@@ -25,7 +25,7 @@ OUTPUT_LABELS = {
 
 @styled
 def sensitivity_figure(parquet, stem) -> list[Path]:
-    """Draw ``parquet`` (rows of :func:`tendon_model.specs.analysis.result_frame`) to ``stem``.png/.svg.
+    """Draw ``parquet`` (rows of :func:`tendon_model.studies.sensitivity.result_frame`) to ``stem``.png/.svg.
 
     ``stem``.sources.json records the sha256 of ``parquet`` (as a path relative to the results
     folder, the parent of ``stem``'s folder): the report embeds the figure only while the parquet

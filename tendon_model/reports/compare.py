@@ -21,12 +21,13 @@ from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.cost import design_objectives
 from ..model.gripper import STROKE_GRID_POINTS
-from ..model.objectives import OBJECTIVES, parse_problem, problem_values
+from ..model.objectives import OBJECTIVES, problem_values
 from ..model.stroke import stroke_metrics
+from ..results.schema import UNPOLISHED_COLUMNS
 from ..specs.algorithms import LOCAL_ALGORITHMS, PROBLEMS
+from ..specs.problems import parse_problem
 from ..studies.bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM, bound_costs
 from ..studies.parts import (
-    UNPOLISHED_COLUMNS,
     ResultsError,
     check_one_version,
     common_gripper,

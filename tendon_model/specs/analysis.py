@@ -1,4 +1,4 @@
-"""Sensitivity analysis files (TOML) and ``tendon sensitivity``: Sobol indices of the gripper's outputs.
+"""Sensitivity analysis files (TOML) for ``tendon sensitivity``: parsing and validation, one message per bad key.
 
 An analysis file (``analyses/sensitivity.toml``)::
 
@@ -21,45 +21,34 @@ An analysis file (``analyses/sensitivity.toml``)::
     # offset = true: a tolerance around the design's value (required for a design variable's target)
 
 Every problem is reported as one line with the file and the key (``analysis.toml: parameter[2].sd
-must be >= 0; got -0.1``); the command exits 2.
+must be >= 0; got -0.1``); the command exits 2. :mod:`tendon_model.studies.sensitivity` runs a
+parsed analysis and builds its table.
 """
 
 from __future__ import annotations
 
-import argparse
-import time
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import StudyError, UncertaintyError
 from ..model.gripper import Gripper
 from ..model.uncertainty import (
     OUTPUTS,
-    SobolResult,
-    UncertainParameter,
-    UncertaintyError,
     UncertaintySpec,
     check_n_base,
     check_sobol_memory,
-    gripper_model,
     sample_problem,
-    sobol_analysis,
     sobol_samples,
     uncertain_gripper,
 )
+from .fields import known_keys
+from .grippers import resolve_gripper
+from .problems import parse_parameters
 
-__all__ = [
-    "MIN_N_BASE",
-    "Analysis",
-    "load_analysis",
-    "parse_analysis",
-    "parse_parameters",
-    "run_analysis",
-    "result_frame",
-    "register",
-]
+__all__ = ["MIN_N_BASE", "Analysis", "load_analysis", "parse_analysis"]
 
 MIN_N_BASE = 64
 """Smallest ``n_base`` of an analysis file. Saltelli's estimators converge as 1/sqrt(n_base): at
@@ -68,7 +57,6 @@ confidence half-widths are still ~0.2 (the shipped analysis uses 4096). :func:`s
 itself takes any power of two, for tests."""
 
 _TOP = {"description", "gripper", "designs", "design", "n_base", "seed", "outputs", "parameter"}
-_PARAMETER = {"path", "name", "kind", "low", "high", "mean", "sd", "offset"}
 _DESIGN = {"name", "values"}
 
 
@@ -100,13 +88,6 @@ class Analysis:
     description: str = ""
 
 
-def _known_keys(fail, prefix: str, table: dict, allowed) -> None:
-    """``fail(key, message)`` on the first key of ``table`` not in ``allowed``, named with ``prefix``."""
-    for k in table:
-        if k not in allowed:
-            fail(f"{prefix}{k}", f"is not a known key; expected one of {', '.join(sorted(allowed))}")
-
-
 def load_analysis(path) -> Analysis:
     """Read and validate an analysis file; UncertaintyError (a ValueError) names the file and the key."""
     path = Path(path)
@@ -121,16 +102,14 @@ def load_analysis(path) -> Analysis:
 
 def parse_analysis(data: dict, path: Path) -> Analysis:
     """Validate an analysis file's table (see the module docstring)."""
-    from .study import StudyError, _gripper  # how studies resolve `gripper`: one rule
-
     where = str(path)
 
     def fail(key, message):
-        raise UncertaintyError(f"{where}: {key} {message}")
+        raise UncertaintyError(f"{where}: {key} {message}", where=where, key=key, reason=message)
 
-    _known_keys(fail, "", data, _TOP)
+    known_keys(fail, "", data, _TOP)
     try:
-        gripper = _gripper(where, path, data.get("gripper", "paper"))
+        gripper = resolve_gripper(where, path, data.get("gripper", "paper"))  # as studies resolve it
     except StudyError as exc:
         raise UncertaintyError(str(exc)) from None
     description = data.get("description", "")
@@ -175,7 +154,7 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         key = f"design[{i}]"
         if not isinstance(table, dict):
             fail(key, "must be a table with name and values")
-        _known_keys(fail, f"{key}.", table, _DESIGN)
+        known_keys(fail, f"{key}.", table, _DESIGN)
         n, values = table.get("name"), table.get("values")
         if not isinstance(n, str) or not n:
             fail(f"{key}.name", f"must be a non-empty string; got {n!r}")
@@ -214,155 +193,3 @@ def parse_analysis(data: dict, path: Path) -> Analysis:
         outputs=tuple(outputs),
         description=description,
     )
-
-
-def parse_parameters(raw, gripper: Gripper, where: str, key: str = "parameter") -> UncertaintySpec:
-    """The ``[[parameter]]`` tables of an analysis file (or ``[[uncertainty.parameter]]`` of a
-    study file) as an :class:`UncertaintySpec`, checked against ``gripper``.
-
-    Parameters
-    ----------
-    raw : list of dict
-        The tables as TOML gives them.
-    gripper : Gripper
-        The gripper whose parameters they name.
-    where : str
-        The file, for messages.
-    key : str
-        The tables' key, for messages (``parameter[2].sd``).
-
-    Raises
-    ------
-    UncertaintyError
-        ``"<where>: <key>[i].<field> <reason>"``: not tables, an unknown field, a bad distribution,
-        a path the gripper does not have.
-    """
-
-    def fail(k, message):
-        raise UncertaintyError(f"{where}: {k} {message}")
-
-    if not isinstance(raw, list) or not raw:
-        fail(key, f"must be one or more [[{key}]] tables (path, kind, low/high or mean/sd)")
-    parameters = []
-    for i, table in enumerate(raw):
-        item = f"{key}[{i}]"
-        if not isinstance(table, dict):
-            fail(item, "must be a table")
-        _known_keys(fail, f"{item}.", table, _PARAMETER)
-        for k in ("path", "kind"):
-            if k not in table:
-                fail(f"{item}.{k}", "is missing")
-        try:
-            parameters.append(
-                UncertainParameter(
-                    **{k: tuple(v) if k == "path" and isinstance(v, list) else v for k, v in table.items()}
-                )
-            )
-        except UncertaintyError as exc:
-            fail(item, _reason(str(exc)))
-    try:
-        spec = UncertaintySpec(parameters)
-    except UncertaintyError as exc:
-        fail(key, str(exc))
-    try:
-        uncertain_gripper(gripper, spec)
-    except UncertaintyError as exc:
-        index = next((i for i, p in enumerate(parameters) if repr(p.name) in str(exc)), None)
-        fail(key if index is None else f"{key}[{index}].path", str(exc))
-    return spec
-
-
-def _reason(message: str) -> str:
-    """``uncertain parameter 'X': <reason>`` -> ``(X) <reason>``, to follow a key path."""
-    head, sep, tail = message.partition(": ")
-    return f"({head.removeprefix('uncertain parameter ')}) {tail}" if sep else message
-
-
-def run_analysis(analysis: Analysis, n_grid: int | None = None) -> SobolResult:
-    """Sobol indices of every output for every design of ``analysis``: one model call for all
-    designs x samples (:func:`tendon_model.model.uncertainty.gripper_model`)."""
-    check_sobol_memory(len(analysis.spec), analysis.n_base, len(analysis.designs), len(analysis.outputs))
-    ug = uncertain_gripper(analysis.gripper, analysis.spec)
-    model = gripper_model(ug, analysis.designs, analysis.outputs, n_grid)
-    return sobol_analysis(analysis.spec, model, analysis.n_base, analysis.seed, design_names=analysis.design_names)
-
-
-def result_frame(analysis: Analysis, result: SobolResult):
-    """One row per design x output x parameter: S1, S1_conf, ST, ST_conf, and each output's
-    mean and standard deviation over the samples (pandas DataFrame)."""
-    import pandas as pd
-
-    rows = []
-    for o in result.outputs:
-        for d, design in enumerate(analysis.design_names):
-            for k, name in enumerate(result.names):
-                p = analysis.spec.parameters[k]
-                rows.append(
-                    {
-                        "design": design,
-                        "output": o,
-                        "parameter": name,
-                        "kind": p.kind,
-                        "S1": result.S1[o][d, k],
-                        "S1_conf": result.S1_conf[o][d, k],
-                        "ST": result.ST[o][d, k],
-                        "ST_conf": result.ST_conf[o][d, k],
-                        "output_mean": result.mean[o][d],
-                        "output_std": result.std[o][d],
-                    }
-                )
-    return pd.DataFrame(rows)
-
-
-def _command(args) -> int:
-    from ..io import git_commit, write_parquet_atomic
-    from ..paths import ensure_results_dir, results_dir
-
-    analysis = load_analysis(args.file)
-    start = time.perf_counter()
-    result = run_analysis(analysis)
-    frame = result_frame(analysis, result)
-    out = ensure_results_dir(results_dir(args.results))
-    target = out / "sensitivity" / f"{analysis.name}.parquet"
-    metadata = {
-        "analysis": analysis.name,
-        "gripper": analysis.gripper.name,
-        "gripper_sha256": analysis.gripper.sha256,
-        "n_base": str(result.n_base),
-        "n_samples": str(result.n_samples),
-        "seed": str(result.seed),
-        "conf_level": str(result.conf_level),
-        "commit": git_commit(),
-    }
-    write_parquet_atomic(target, frame, metadata)
-    t = result.timings
-    print(
-        f"{target}: {len(analysis.design_names)} designs x {result.n_samples} samples "
-        f"({len(analysis.spec)} parameters, n_base {result.n_base}) in {time.perf_counter() - start:.1f} s "
-        f"(model {t['model']:.1f} s, SALib's sampling {t['sampling']:.1f} s, the indices {t['analysis']:.1f} s)"
-    )
-    if not args.no_figure:
-        from ..plotting.sensitivity import sensitivity_figure
-
-        for path in sensitivity_figure(target, out / "figures" / analysis.name):
-            print(path)
-    return 0
-
-
-def register(sub) -> None:
-    """Add ``tendon sensitivity`` to the ``tendon`` subparsers."""
-    p = sub.add_parser(
-        "sensitivity",
-        help="Sobol indices (first order, total) of FTE, worst stroke FTE and contact margin to uncertain parameters",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-        description=(
-            "Global sensitivity analysis of an analysis file (see analyses/sensitivity.toml): Saltelli's\n"
-            "sampling on a scrambled Sobol sequence and SALib's Sobol estimators, seeded. Writes\n"
-            "RESULTS/sensitivity/<name>.parquet (one row per design x output x parameter: S1, S1_conf,\n"
-            "ST, ST_conf) and RESULTS/figures/<name>.png/.svg."
-        ),
-    )
-    p.add_argument("file", metavar="FILE.toml", help="the analysis file")
-    p.add_argument("--results", metavar="DIR", help="results folder (default: ./results or $TENDON_RESULTS)")
-    p.add_argument("--no-figure", action="store_true", help="write the parquet only")
-    p.set_defaults(func=_command)

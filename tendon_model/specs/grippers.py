@@ -11,6 +11,7 @@ import tomllib
 from functools import lru_cache
 from pathlib import Path
 
+from ..errors import StudyError
 from ..model.gripper import Gripper, GripperError
 from ..paths import GRIPPERS_DIR
 
@@ -23,6 +24,7 @@ __all__ = [
     "PRESETS",
     "gripper_toml",
     "check_initial_design",
+    "resolve_gripper",
 ]
 
 
@@ -136,6 +138,41 @@ def gripper_toml(gripper: Gripper) -> str:
     import tomli_w
 
     return tomli_w.dumps(gripper.to_dict())
+
+
+def resolve_gripper(where: str, path: Path, spec) -> Gripper:
+    """The ``gripper`` key of a study or analysis file: a shipped name, a .toml path (relative to the
+    folder of ``path``, the file read) or an inline table.
+
+    Raises
+    ------
+    StudyError
+        Naming ``where`` (the file) and the key: not one of the three, a missing file, an invalid gripper.
+    """
+    if isinstance(spec, dict):
+        try:
+            return Gripper.from_dict(spec, source=f"{where}: [gripper]")
+        except GripperError as exc:
+            raise StudyError(str(exc)) from None
+    if not isinstance(spec, str) or not spec:
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}), a .toml path "
+            f"or a [gripper] table; got {spec!r}"
+        )
+    if spec.endswith(".toml"):
+        file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
+        if not file.is_file():
+            raise StudyError(f"{where}: key `gripper`: gripper file {str(file)!r} not found")
+        spec = str(file)
+    elif spec not in preset_names():
+        raise StudyError(
+            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml path; "
+            f"got {spec!r}"
+        )
+    try:
+        return load_gripper(spec)
+    except (GripperError, OSError) as exc:
+        raise StudyError(f"{where}: key `gripper`: {exc}") from None
 
 
 def write_gripper(gripper: Gripper, path) -> Path:

@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import tomllib
 import zlib
 from dataclasses import dataclass, field
@@ -51,11 +50,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import StudyError
-from ..model.gripper import Gripper, GripperError
-from ..model.objectives import ProblemSpec, parse_problem
+from ..errors import SpecError, StudyError, UncertaintyError
+from ..model.gripper import Gripper
+from ..model.objectives import ProblemSpec
 from ..model.robust import MAX_SAMPLES, RobustSpec
-from ..model.uncertainty import UncertaintyError, sample_problem
+from ..model.uncertainty import sample_problem
+from ..results.schema import GENERATION_COLUMNS, pareto_columns, run_columns
+from . import fields
 from .algorithms import (
     _OPEN_HIGH,
     _OPEN_LOW,
@@ -73,7 +74,8 @@ from .algorithms import (
     POLISHED_ALGORITHMS,
     PROBLEMS,
 )
-from .grippers import load_gripper, preset_names
+from .grippers import resolve_gripper
+from .problems import parse_parameters, parse_problem
 
 __all__ = [
     "ALGORITHMS",
@@ -143,20 +145,33 @@ class Task:
 
     ``label`` names the ``[[run]]`` (default: its algorithm); the random streams depend on the
     algorithm and the seed only, so runs of one algorithm under several labels (a tuning study)
-    share their random numbers (common random numbers)."""
+    share their random numbers (common random numbers). The run's fields (``algorithm``,
+    ``options``, ``problem``, ``budget``, ``label``) read through to ``run``."""
 
     study: str
-    algorithm: str
+    run: RunSpec
     seed: int
-    options: dict
-    problem: ProblemSpec
     gripper: Gripper
-    budget: int
-    label: str = ""
 
-    def __post_init__(self):
-        if not self.label:
-            object.__setattr__(self, "label", self.algorithm)
+    @property
+    def algorithm(self) -> str:
+        return self.run.algorithm
+
+    @property
+    def options(self) -> dict:
+        return self.run.options
+
+    @property
+    def problem(self) -> ProblemSpec:
+        return self.run.problem
+
+    @property
+    def budget(self) -> int:
+        return self.run.budget
+
+    @property
+    def label(self) -> str:
+        return self.run.label
 
     @property
     def task_id(self) -> str:
@@ -179,11 +194,7 @@ class Study:
 
     def tasks(self) -> list[Task]:
         """Every (algorithm, seed) task, in file order: runs, then seeds."""
-        return [
-            Task(self.name, r.algorithm, s, r.options, r.problem, self.gripper, r.budget, r.label)
-            for r in self.runs
-            for s in self.seeds
-        ]
+        return [Task(self.name, r, s, self.gripper) for r in self.runs for s in self.seeds]
 
 
 def algorithm_seed(algorithm: str, seed: int) -> int:
@@ -196,49 +207,10 @@ def algorithm_seed(algorithm: str, seed: int) -> int:
     return int(ss.generate_state(1, dtype=np.uint32)[0] >> 1)
 
 
-def _type_name(expected) -> str:
-    if isinstance(expected, tuple):
-        return "one of " + ", ".join(f"'{v}'" for v in expected)
-    return {int: "an integer", float: "a number", bool: "true or false", str: "a string"}[expected]
-
-
-def _check(where: str, key: str, value, expected):
-    """Validate ``value`` against ``expected`` (a type or a tuple of allowed strings)."""
-    ok = True
-    if isinstance(expected, tuple):
-        ok = isinstance(value, str) and value in expected
-    elif expected is bool:
-        ok = isinstance(value, bool)
-    elif expected is int:
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    elif expected is float:
-        ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-        value = float(value) if ok else value
-    elif expected is str:
-        ok = isinstance(value, str)
-    if not ok:
-        raise StudyError(f"{where}: key `{key}` must be {_type_name(expected)}; got {value!r}")
-    return value
-
-
-def _positive(where, key, value, minimum=1, maximum=None):
-    value = _check(where, key, value, int)
-    if value < minimum or (maximum is not None and value > maximum):
-        bound = f"in [{minimum}, {maximum}]" if maximum is not None else f">= {minimum}"
-        raise StudyError(f"{where}: key `{key}` must be an integer {bound}; got {value!r}")
-    return value
-
-
-def _unknown(where, prefix, keys, allowed):
-    extra = sorted(set(keys) - set(allowed))
-    if extra:
-        raise StudyError(f"{where}: unknown key `{prefix}{extra[0]}`; expected one of {', '.join(sorted(allowed))}")
-
-
 def _seeds(where: str, table) -> tuple[int, ...]:
     if not isinstance(table, dict):
         raise StudyError(f"{where}: key `seeds` must be a table (root + count, or list); got {table!r}")
-    _unknown(where, "seeds.", table, _SEED_KEYS)
+    fields.unknown(where, "seeds.", table, _SEED_KEYS)
     if "list" in table:
         if set(table) - {"list"}:
             raise StudyError(f"{where}: key `seeds` takes either `list` or `root` + `count`, not both")
@@ -247,46 +219,17 @@ def _seeds(where: str, table) -> tuple[int, ...]:
             raise StudyError(f"{where}: key `seeds.list` must be a non-empty list of integers; got {values!r}")
         if len(values) > MAX_SEEDS:
             raise StudyError(f"{where}: key `seeds.list` may hold at most {MAX_SEEDS} seeds; got {len(values)}")
-        seeds = tuple(_positive(where, f"seeds.list[{i}]", v, 0, MAX_SEED) for i, v in enumerate(values))
+        seeds = tuple(fields.positive(where, f"seeds.list[{i}]", v, 0, MAX_SEED) for i, v in enumerate(values))
         if len(set(seeds)) != len(seeds):
             raise StudyError(f"{where}: key `seeds.list` has repeated seeds: {list(seeds)!r}")
         return seeds
     for key in ("root", "count"):
         if key not in table:
             raise StudyError(f"{where}: key `seeds.{key}` is missing (or give `seeds.list`)")
-    root = _positive(where, "seeds.root", table["root"], 0)
-    count = _positive(where, "seeds.count", table["count"], 1, MAX_SEEDS)
+    root = fields.positive(where, "seeds.root", table["root"], 0)
+    count = fields.positive(where, "seeds.count", table["count"], 1, MAX_SEEDS)
     children = np.random.SeedSequence(root).spawn(count)
     return tuple(int(c.generate_state(1, dtype=np.uint32)[0] >> 1) for c in children)
-
-
-def _gripper(where: str, path: Path, spec) -> Gripper:
-    """The study's ``gripper`` key: a shipped name, a .toml path (relative to the study file's
-    folder) or an inline table."""
-    if isinstance(spec, dict):
-        try:
-            return Gripper.from_dict(spec, source=f"{where}: [gripper]")
-        except GripperError as exc:
-            raise StudyError(str(exc)) from None
-    if not isinstance(spec, str) or not spec:
-        raise StudyError(
-            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}), a .toml path "
-            f"or a [gripper] table; got {spec!r}"
-        )
-    if spec.endswith(".toml"):
-        file = Path(spec) if Path(spec).is_absolute() else path.parent / spec
-        if not file.is_file():
-            raise StudyError(f"{where}: key `gripper`: gripper file {str(file)!r} not found")
-        spec = str(file)
-    elif spec not in preset_names():
-        raise StudyError(
-            f"{where}: key `gripper` must be a shipped gripper ({', '.join(preset_names())}) or a .toml path; "
-            f"got {spec!r}"
-        )
-    try:
-        return load_gripper(spec)
-    except (GripperError, OSError) as exc:
-        raise StudyError(f"{where}: key `gripper`: {exc}") from None
 
 
 def _design_q(where: str, gripper: Gripper, values) -> Gripper:
@@ -295,7 +238,7 @@ def _design_q(where: str, gripper: Gripper, values) -> Gripper:
             f"{where}: key `q` must be a list of {gripper.n_joints} joint angles (rad, "
             f"{', '.join(gripper.joint_names)}); got {values!r}"
         )
-    q = [_check(where, f"q[{i}]", v, float) for i, v in enumerate(values)]
+    q = [fields.check(where, f"q[{i}]", v, float) for i, v in enumerate(values)]
     for i, (joint, value) in enumerate(zip(gripper.joints, q, strict=True)):
         if not joint.lower <= value <= joint.upper:
             raise StudyError(
@@ -310,27 +253,25 @@ def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
 
     ``samples`` (per design, >= 1), ``seed``, ``quantile`` (default 0.1) and
     ``[[uncertainty.parameter]]`` tables in the analysis files' format
-    (:func:`tendon_model.specs.analysis.parse_parameters`).
+    (:func:`tendon_model.specs.problems.parse_parameters`).
     """
-    from .analysis import parse_parameters
-
     if not isinstance(table, dict):
         raise StudyError(f"{where}: key `uncertainty` must be a table (samples, seed, [[uncertainty.parameter]])")
-    _unknown(where, "uncertainty.", table, _UNCERTAINTY_KEYS)
+    fields.unknown(where, "uncertainty.", table, _UNCERTAINTY_KEYS)
     for key in ("samples", "seed"):
         if key not in table:
             raise StudyError(f"{where}: key `uncertainty.{key}` is missing")
-    samples = _positive(where, "uncertainty.samples", table["samples"], 1, MAX_SAMPLES)
-    seed = _positive(where, "uncertainty.seed", table["seed"], 0, MAX_SEED)
-    quantile = _check(where, "uncertainty.quantile", table.get("quantile", 0.1), float)
+    samples = fields.positive(where, "uncertainty.samples", table["samples"], 1, MAX_SAMPLES)
+    seed = fields.positive(where, "uncertainty.seed", table["seed"], 0, MAX_SEED)
+    quantile = fields.check(where, "uncertainty.quantile", table.get("quantile", 0.1), float)
     if not 0 < quantile < 1:
         raise StudyError(f"{where}: key `uncertainty.quantile` must be in (0, 1); got {quantile!r}")
     try:
         spec = parse_parameters(table.get("parameter"), gripper, where, "uncertainty.parameter")
     except UncertaintyError as exc:
-        head, _, tail = str(exc).partition(": ")
-        key, _, reason = tail.partition(" ")
-        raise StudyError(f"{head}: key `{key}` {reason}") from None
+        raise StudyError(
+            f"{exc.where}: key `{exc.key}` {exc.reason}", where=exc.where, key=exc.key, reason=exc.reason
+        ) from None
     robust = RobustSpec(spec, samples, seed, quantile)
     # the samples are drawn once, seeded: one outside the model's limits would fail every task
     # the same way (and again on a rerun), so it is refused here, at the design space's bounds
@@ -347,8 +288,6 @@ def _uncertainty(where: str, table, gripper: Gripper) -> RobustSpec:
 
 def _result_column_names(where: str, gripper: Gripper) -> None:
     """A design variable is a column of the study's results: none may be named like another column."""
-    from ..studies.parts import GENERATION_COLUMNS, pareto_columns, run_columns  # storage imports this module
-
     runs, pareto = run_columns(gripper), pareto_columns(gripper)
     for i, name in enumerate(gripper.variable_names):
         if runs.count(name) > 1 or pareto.count(name) > 1 or name in GENERATION_COLUMNS:
@@ -369,16 +308,14 @@ def _problem_keys(
     if "problem" in table and "objectives" in table:
         raise StudyError(f"{where}: keys `{prefix}problem` and `{prefix}objectives`: give one of them, not both")
     if "problem" in table:
-        shorthand = _check(where, f"{prefix}problem", table["problem"], tuple(PROBLEMS))
+        shorthand = fields.check(where, f"{prefix}problem", table["problem"], tuple(PROBLEMS))
         objectives = list(PROBLEMS[shorthand])
     else:
         objectives = table.get("objectives", ["paper_cost"])
     try:
-        spec = parse_problem(objectives, table.get("constraints"), gripper, where, robust)
-    except ValueError as exc:
-        message = str(exc).replace("key `", f"key `{prefix}", 1) if prefix else str(exc)
-        raise StudyError(message) from None
-    return spec
+        return parse_problem(objectives, table.get("constraints"), gripper, where, robust, prefix)
+    except SpecError as exc:
+        raise StudyError(str(exc), where=exc.where, key=exc.key, reason=exc.reason) from None
 
 
 def _check_algorithm_takes(where: str, index: int, algorithm: str, problem: ProblemSpec) -> None:
@@ -423,7 +360,7 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
         if name not in options:
             out[name] = default
             continue
-        value = _check(where, f"{key}.{name}", options[name], expected)
+        value = fields.check(where, f"{key}.{name}", options[name], expected)
         if name in OPTION_RANGES and not (algorithm == "cmaes" and name == "pop_size" and value == 0):
             low, high, allowed = OPTION_RANGES[name]
             if algorithm == "cmaes" and name == "pop_size":
@@ -468,8 +405,8 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise StudyError(f"{where}: not valid TOML: {exc}") from None
-    _unknown(where, "", data, _TOP_KEYS)
-    name = _check(where, "name", data.get("name", path.stem), str)
+    fields.unknown(where, "", data, _TOP_KEYS)
+    name = fields.check(where, "name", data.get("name", path.stem), str)
     if name != path.stem:
         raise StudyError(
             f"{where}: key `name` must be the file's stem {path.stem!r} (results/<stem>/ holds its results); "
@@ -477,8 +414,8 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         )
     if not name or name.startswith("."):
         raise StudyError(f"{where}: the study name (the file's stem) must be a plain folder name; got {name!r}")
-    description = _check(where, "description", data.get("description", ""), str)
-    gripper = gripper if gripper is not None else _gripper(where, path, data.get("gripper", "paper"))
+    description = fields.check(where, "description", data.get("description", ""), str)
+    gripper = gripper if gripper is not None else resolve_gripper(where, path, data.get("gripper", "paper"))
     _result_column_names(where, gripper)
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
@@ -486,7 +423,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
     top_problem = _problem_keys(where, "", data, gripper, robust)
     if "budget" not in data:
         raise StudyError(f"{where}: key `budget` is missing (model evaluations per task, an integer)")
-    budget = _positive(where, "budget", data["budget"], 1, MAX_BUDGET)
+    budget = fields.positive(where, "budget", data["budget"], 1, MAX_BUDGET)
     if "seeds" not in data:
         raise StudyError(f"{where}: key `seeds` is missing (a table with root + count, or list)")
     seeds = _seeds(where, data["seeds"])
@@ -495,7 +432,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         raise StudyError(f"{where}: key `run` must be one or more [[run]] tables; got {runs_data!r}")
     runs, seen = [], set()
     for i, run in enumerate(runs_data):
-        _unknown(where, f"run[{i}].", run, _RUN_KEYS)
+        fields.unknown(where, f"run[{i}].", run, _RUN_KEYS)
         if "algorithm" not in run:
             raise StudyError(f"{where}: key `run[{i}].algorithm` is missing; expected one of {', '.join(ALGORITHMS)}")
         algorithm = run["algorithm"]
@@ -517,7 +454,9 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         if problem is None:
             problem = ProblemSpec(PROBLEMS[_DEFAULT_PROBLEM.get(algorithm, "single")])
         _check_algorithm_takes(where, i, algorithm, problem)
-        run_budget = _positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
+        run_budget = (
+            fields.positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget
+        )
         runs.append(RunSpec(algorithm, options, problem, run_budget, label))
     if len(runs) * len(seeds) > MAX_TASKS:
         raise StudyError(

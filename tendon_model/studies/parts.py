@@ -27,7 +27,7 @@ from .._version import __version__
 from ..errors import ResultsError
 from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import Gripper, GripperError
-from ..results.schema import _KEY, GENERATION_COLUMNS, UNPOLISHED_COLUMNS, pareto_columns, result_columns, run_columns
+from ..results.schema import _KEY, GENERATION_COLUMNS, pareto_columns, result_columns, run_columns
 from ..specs.study import Study, StudyError
 from .task import TaskResult
 
