@@ -1,4 +1,4 @@
-"""The ``tendon`` command line.
+"""The ``tendon`` command line: the parser its command modules fill, and one line and exit status 2 for bad input.
 
 Each subcommand has its module in this folder (:data:`COMMAND_MODULES`): model commands in
 :mod:`tendon_model.cli.model`, study commands in :mod:`tendon_model.cli.study`, figures and the
