@@ -133,7 +133,6 @@ def test_no_import_circles():
     assert _circles() == []
 
 
-@pytest.mark.xfail(strict=True, reason="issue 17: being cut")
 def test_no_import_runs_up_a_layer():
     upward = sorted(
         f"{module} ({LAYERS[_layer(module)][0]}) imports {target} ({LAYERS[_layer(target)][0]})"

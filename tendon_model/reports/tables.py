@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..model.cost import design_objectives
-from ..model.objectives import OBJECTIVES, parse_problem, problem_values
+from ..model.objectives import OBJECTIVES, problem_values
 from ..model.stroke import stroke_metrics
 from ..results.read import (
     check_one_version,
@@ -37,6 +37,7 @@ from ..results.read import (
 from ..results.schema import UNPOLISHED_COLUMNS
 from ..results.targets import DEFAULT_TARGETS, first_hits, target_key
 from ..specs.algorithms import PROBLEMS
+from ..specs.problems import parse_problem
 from ..studies.bounds import bound_costs
 from ..studies.task import initial_point
 
