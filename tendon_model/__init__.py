@@ -8,12 +8,12 @@ scipy; :mod:`tendon_model.plotting` draws stored results.
 
 from ._version import __version__
 from .model.cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
-from .model.evaluation import Evaluation, contact_distance, evaluate, wrap_angle
+from .model.evaluation import Evaluation, evaluate
 from .model.friction import pin_efficiency, pulley_efficiency
 from .model.gripper import Gripper, GripperError, Joint, Variable, stroke_grid
 from .model.route import CCW, CW, Element, Route
+from .model.geometry import contact_distance, tangent_points, wrap_angle
 from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
-from .model.tangents import tangent_points
 from .paper.calibration import Calibration, calibrate
 from .specs.grippers import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper
 

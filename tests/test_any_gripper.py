@@ -2,7 +2,7 @@
 do not depend on the paper's finger (issue 8, "Checks of correctness").
 
 * the tangent points lie on their circles and each segment is tangent to both, with the circle
-  on the side its wrap sense says (tangents.py docstring);
+  on the side its wrap sense says (geometry.py docstring);
 * the wraps recomputed from those points by Eq. 8, and the FTE recomputed from those wraps by
   Eqs. 9-11, agree with the model's; so does the plain-Python oracle of conftest.py;
 * a gripper written to TOML and read back gives identical results;
@@ -29,7 +29,7 @@ from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, evaluate, read_gripper, stroke_grid, write_gripper
-from tendon_model.model.frames import rotate
+from tendon_model.model.geometry import rotate
 from tendon_model.model.gripper import WRAPPINGS
 
 FAST = settings(max_examples=60, deadline=None)

@@ -17,12 +17,10 @@ from tendon_model.model.cost import (
     design_objectives,
     paper_cost,
     soft_constraint,
-    stroke_contact_names,
-    stroke_contacts,
-    stroke_extremes,
 )
 from tendon_model.model.evaluation import evaluate
-from tendon_model.model.gripper import stroke_grid
+from tendon_model.model.gripper import stroke_contact_names, stroke_contacts, stroke_grid
+from tendon_model.model.stroke import stroke_extremes
 
 Q = math.pi / 4
 G = paper_gripper("paper").replace(wrapping="paper")

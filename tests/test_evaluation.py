@@ -17,15 +17,8 @@ from hypothesis import strategies as st
 
 from tendon_model import paper_gripper as shipped_gripper
 from tendon_model import stroke_grid
-from tendon_model.model.evaluation import (
-    contact_distance,
-    element_centres,
-    evaluate,
-    route_path,
-    tendon_path_problems,
-    wrap_angle,
-)
-from tendon_model.model.frames import rotate
+from tendon_model.model.evaluation import evaluate, tendon_path_problems
+from tendon_model.model.geometry import contact_distance, element_centres, rotate, route_path, wrap_angle
 
 
 def paper_gripper(preset):

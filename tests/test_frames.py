@@ -1,4 +1,4 @@
-"""tendon_model.model.frames: rotations and homogeneous transforms (paper Eqs. 1-3)."""
+"""tendon_model.model.geometry: rotations and homogeneous transforms (paper Eqs. 1-3)."""
 
 import math
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tendon_model.model.frames import homogeneous, rotate, rotation, transform_point
+from tendon_model.model.geometry import homogeneous, rotate, rotation, transform_point
 
 angles = st.floats(-2 * math.pi, 2 * math.pi, allow_nan=False)
 coords = st.floats(-100.0, 100.0, allow_nan=False)
@@ -105,7 +105,7 @@ def test_chain_poses_are_eq3_products(name):
     """Every frame of a serial chain is H_A^F = H_A^B H_B^C ... (Eq. 3), each factor a joint's
     origin in its parent and its rotation sense * q (Eq. 2); evaluation.frame_poses gives the same."""
     from tendon_model import paper_gripper, stroke_grid
-    from tendon_model.model.evaluation import frame_poses
+    from tendon_model.model.geometry import frame_poses
 
     g = paper_gripper(name)
     q = stroke_grid(g, 3).reshape(-1, g.n_joints)

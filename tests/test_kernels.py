@@ -1,7 +1,7 @@
 """The compiled kernel (tendon_model/model/kernels.py) against the numpy path it replaced (issue 10).
 
 ``evaluate`` and ``design_objectives`` run the numba kernel for every call; the numpy path
-(``_evaluate_numpy``, ``_design_objectives_numpy``) is kept as the independent check: the same
+(``evaluate_numpy``, ``design_objectives_numpy``) is kept as the independent check: the same
 equations as array operations. They must agree within 1e-12 (issue 10), with NaN in the same
 places (designs with no tendon path), on every shipped gripper and on random grippers.
 No timing here: the speed is measured by ``make bench``.
@@ -18,8 +18,7 @@ from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, design_objectives, evaluate, paper_gripper, stroke_grid
-from tendon_model.model.cost import _design_objectives_numpy
-from tendon_model.model.evaluation import _evaluate_numpy
+from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.model.plan import _PLANS, gripper_plan, kernels
 from tendon_model.specs.grippers import preset_names
 
@@ -37,7 +36,7 @@ def assert_same(got, expected, what, rtol=0.0):
 
 
 def assert_evaluations_agree(g, designs, q):
-    a, b = evaluate(g, designs, q), _evaluate_numpy(g, np.asarray(designs, dtype=float), np.asarray(q, dtype=float))
+    a, b = evaluate(g, designs, q), evaluate_numpy(g, np.asarray(designs, dtype=float), np.asarray(q, dtype=float))
     np.testing.assert_array_equal(a.valid, b.valid)
     for field in ("fte", "wrap", "contact"):
         assert_same(getattr(a, field), getattr(b, field), field)
@@ -46,7 +45,7 @@ def assert_evaluations_agree(g, designs, q):
 
 
 def assert_objectives_agree(g, designs, q=None):
-    a, b = design_objectives(g, designs, q), _design_objectives_numpy(g, designs, q)
+    a, b = design_objectives(g, designs, q), design_objectives_numpy(g, designs, q)
     np.testing.assert_array_equal(a.valid, b.valid)
     for field in ("fte", "stroke_contact", "contact_margin"):
         assert_same(getattr(a, field), getattr(b, field), field)

@@ -56,7 +56,7 @@ def test_whole_stroke_objectives_equal_the_full_grid(case):
     np.testing.assert_array_equal(vals.G[obj.valid, n_p:], -obj.stroke_contact[obj.valid])
     assert np.all(vals.G[~v, :n_p] == INVALID_VIOLATION)
     # the design configuration, the soft constraints' end points, and the factorised stroke grid
-    from tendon_model.model.cost import stroke_contacts
+    from tendon_model.model.gripper import stroke_contacts
     from tendon_model.model.stroke import stroke_metrics
 
     # (per design, on average: under taut wrapping a design the tendon leaves somewhere is

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
-from tendon_model.model.cost import stroke_contacts
+from tendon_model.model.gripper import stroke_contacts
 from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values
 from tendon_model.model.robust import RobustSpec, robust_values
 from tendon_model.model.uncertainty import UncertainParameter, UncertaintySpec

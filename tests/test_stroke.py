@@ -26,9 +26,8 @@ from hypothesis import strategies as st
 from random_grippers import gripper_dicts
 
 from tendon_model import Gripper, evaluate, paper_gripper, stroke_dependencies, stroke_grid, stroke_metrics
-from tendon_model.model.cost import stroke_extremes
-from tendon_model.model.evaluation import _element_terms
-from tendon_model.model.stroke import stroke_plan
+from tendon_model.model.reference import element_terms
+from tendon_model.model.stroke import stroke_extremes, stroke_plan
 
 TOLERANCE = 1e-12
 """Issue 9: "Whole-stroke metrics must equal those of the full-grid evaluate within 1e-12".
@@ -383,7 +382,7 @@ def test_where_a_pulley_wrap_nearly_vanishes_evaluate_itself_is_less_accurate(pa
     1e-12, and the whole-stroke metrics agree with the full grid to within that, not to 1e-12."""
     x = np.array(NEARLY_STRAIGHT)
     grid = stroke_grid(paper, 21)
-    terms = _element_terms(paper, x, grid, [4])
+    terms = element_terms(paper, x, grid, [4])
     assert 1e-7 < terms.wrap[4].min() < 1e-6
     own_spread = np.ptp(terms.efficiency[4], axis=0).max()  # along theta1: rounding only
     assert own_spread > 1e-11

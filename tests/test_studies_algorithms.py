@@ -7,9 +7,8 @@ import pandas as pd
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
-from tendon_model.model.cost import stroke_extremes
 from tendon_model.model.objectives import Constraint, ProblemSpec
-from tendon_model.model.stroke import stroke_metrics
+from tendon_model.model.stroke import stroke_extremes, stroke_metrics
 from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
 from tendon_model.studies.task import TaskResult, initial_point, polish, polish_budget, run_task

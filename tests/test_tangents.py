@@ -1,9 +1,9 @@
-"""tendon_model.model.tangents: the signed-radius construction against the paper's Eqs. 4-7.
+"""tendon_model.model.geometry: the signed-radius construction against the paper's Eqs. 4-7.
 
 The paper's closed forms live in conftest.py (``paper_reference``): Eq. 4
 (inner crossing point), Eq. 7 (outer external centre), Eqs. 5-6 with the typo
 corrected (model-notes), the perpendicular construction for equal radii, and
-the tangent from a point. Sense convention (tangents.py docstring): +1 CCW, the
+the tangent from a point. Sense convention (geometry.py docstring): +1 CCW, the
 circle on the tendon's left; -1 CW, on its right.
 """
 
@@ -14,7 +14,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from tendon_model.model.tangents import tangent_points
+from tendon_model.model.geometry import tangent_points
 
 FAST = settings(max_examples=200, deadline=None)
 SENSE_PAIRS = [(+1, +1), (-1, -1), (+1, -1), (-1, +1)]

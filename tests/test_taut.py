@@ -3,7 +3,7 @@ without it would pass through it or on the side opposite to its wrap sense (issu
 
 What is checked, and against what:
 
-* the compiled kernel against the numpy path (tendon_model.model.evaluation._evaluate_numpy, the
+* the compiled kernel against the numpy path (tendon_model.model.reference.evaluate_numpy, the
   independent vectorised implementation), within 1e-12, on the paper's finger, the three-phalanx
   finger and random grippers: FTE, wraps, contacts, touched flags, validity; the cost likewise;
 * the model against a brute-force search over every subset of the interior elements
@@ -32,8 +32,7 @@ from oracle import taut_fixed_points
 from random_grippers import gripper_dicts
 
 import tendon_model as tm
-from tendon_model.model.cost import _design_objectives_numpy
-from tendon_model.model.evaluation import _evaluate_numpy
+from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 
 KERNEL_TOLERANCE = 1e-12
 ORACLE_TOLERANCE = 1e-9
@@ -49,7 +48,7 @@ def positional(v, widen_mm):
 
 
 def assert_kernel_is_numpy(g, designs, q):
-    a, b = tm.evaluate(g, designs, q), _evaluate_numpy(g, designs, q)
+    a, b = tm.evaluate(g, designs, q), evaluate_numpy(g, designs, q)
     np.testing.assert_array_equal(a.valid, b.valid)
     np.testing.assert_array_equal(a.touched, b.touched)
     for name in ("fte", "wrap", "contact"):
@@ -68,7 +67,7 @@ def test_kernel_equals_the_numpy_path(preset):
     # the sample covers what it claims: elements left, and configurations without a path
     assert 0.2 < (~r.touched[r.valid]).any(axis=-1).mean() < 0.95
     assert 0 < (~r.valid).sum()
-    o, p = tm.design_objectives(g, designs), _design_objectives_numpy(g, designs)
+    o, p = tm.design_objectives(g, designs), design_objectives_numpy(g, designs)
     np.testing.assert_array_equal(o.valid, p.valid)
     for name in ("fte", "stroke_contact", "contact_margin"):
         np.testing.assert_allclose(getattr(o, name), getattr(p, name), rtol=0, atol=KERNEL_TOLERANCE, err_msg=name)

@@ -13,8 +13,7 @@ import pytest
 from oracle import scalar_evaluate, taut_fixed_points
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_metrics
-from tendon_model.model.cost import _design_objectives_numpy
-from tendon_model.model.evaluation import _evaluate_numpy
+from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.model.uncertainty import (
     UncertainParameter,
     UncertaintyError,
@@ -82,10 +81,10 @@ def test_uncertain_friction_targets_agree_with_the_numpy_path():
     ug = uncertain_gripper(g, spec())
     ext = ug.designs(g.initial_design[None], sobol_samples(spec(), 16, seed=1))
     q = np.array(g.design_q)
-    a, b = evaluate(ug.gripper, ext, q), _evaluate_numpy(ug.gripper, ext, q)
+    a, b = evaluate(ug.gripper, ext, q), evaluate_numpy(ug.gripper, ext, q)
     np.testing.assert_allclose(a.fte, b.fte, atol=TOLERANCE, rtol=0)
     np.testing.assert_allclose(a.wrap, b.wrap, atol=TOLERANCE, rtol=0)
-    oa, ob = design_objectives(ug.gripper, ext), _design_objectives_numpy(ug.gripper, ext)
+    oa, ob = design_objectives(ug.gripper, ext), design_objectives_numpy(ug.gripper, ext)
     np.testing.assert_allclose(oa.stroke_contact, ob.stroke_contact, atol=TOLERANCE, rtol=0)
     # the whole stroke on the extended gripper: its nominal sample is the original gripper's
     nominal = ug.designs(

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from tendon_model import design_objectives, evaluate, paper_cost, paper_gripper, stroke_grid
 from tendon_model.model.checks import DESIGN_LIMIT_MM, as_designs, as_q
-from tendon_model.model.cost import stroke_extremes
+from tendon_model.model.stroke import stroke_extremes
 
 G = paper_gripper()
 Q = G.design_q

@@ -18,8 +18,9 @@ import pandas as pd
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
-from ..model.evaluation import evaluate, first_design_value_problem
+from ..model.evaluation import evaluate
 from ..model.gripper import Gripper, GripperError, stroke_grid
+from ..model.limits import first_design_value_problem
 from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
 from ..paths import ensure_results_dir, results_dir
 from ..specs.grippers import PRESETS, load_gripper, paper_gripper

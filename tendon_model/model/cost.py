@@ -17,20 +17,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import as_designs, as_q
-from .evaluation import _evaluate_numpy, check_broadcast, check_design_values
-from .gripper import STROKE_GRID_POINTS, Gripper
-from .plan import as_rows, broadcast_table, check_values, gripper_plan, kernels
-from .stroke import stroke_metrics
+from .gripper import Gripper
+from .plan import as_rows, broadcast_table, check_broadcast, check_values, gripper_plan, kernels
 
 __all__ = [
     "soft_constraint",
     "design_objectives",
+    "design_objectives_rows",
     "DesignObjectives",
     "paper_cost",
     "INVALID_COST",
-    "stroke_contacts",
-    "stroke_contact_names",
-    "stroke_extremes",
     "SOFT_LIMIT",
 ]
 
@@ -41,26 +37,6 @@ cost stays finite and strictly increasing in -D, with a continuous slope."""
 INVALID_COST = 1e250
 """Cost of a design with no tendon path (a pin inside or overlapping a pulley). Above any
 finite cost of a valid design: the soft term stays below ~1e223 for |D| < 1 m."""
-
-
-def stroke_contacts(gripper: Gripper) -> tuple[tuple[int, int, int], ...]:
-    """The soft constraints of Eq. 12: ``(pulley index among the pulleys, joint index, 0 or 1)``
-    for each pulley in a joint's frame, at that joint's lower (0) and upper (1) end."""
-    out = []
-    for p, i in enumerate(gripper.route.pulley_indices):
-        joint = gripper.joint_of_frame(gripper.route.elements[i].frame)
-        if joint is not None:
-            out += [(p, joint, 0), (p, joint, 1)]
-    return tuple(out)
-
-
-def stroke_contact_names(gripper: Gripper) -> tuple[str, ...]:
-    """Labels of :func:`stroke_contacts`, e.g. ``"P1 at theta1=lower"``."""
-    names = gripper.route.pulley_names
-    return tuple(
-        f"{names[p]} at {gripper.joints[j].name}={'lower' if end == 0 else 'upper'}"
-        for p, j, end in stroke_contacts(gripper)
-    )
 
 
 def soft_constraint(contact, alpha: float, gamma: float):
@@ -82,7 +58,7 @@ class DesignObjectives:
     -----------------------------------------
     fte : FTE at the design configuration, NaN for invalid designs.
     stroke_contact : the contact distances of the soft constraints (mm), in the order of
-        :func:`stroke_contacts`; NaN for invalid designs.
+        :func:`tendon_model.model.gripper.stroke_contacts`; NaN for invalid designs.
     contact_margin : the smallest of them (mm); ``-inf`` for invalid designs.
     cost : F(p) of Eq. 12; ``INVALID_COST`` for invalid designs.
     valid : False where no tendon path exists at one of the configurations.
@@ -93,17 +69,6 @@ class DesignObjectives:
     contact_margin: np.ndarray
     cost: np.ndarray
     valid: np.ndarray
-
-
-def _stroke_configurations(gripper: Gripper, q: np.ndarray) -> np.ndarray:
-    """``q`` with a new axis before the joints: the design configuration, then each soft
-    constraint's (its joint at one end of its range), shape ``q.shape[:-1] + (1 + m, n_joints)``."""
-    rows = [q]
-    for _, joint, end in stroke_contacts(gripper):
-        row = q.copy()
-        row[..., joint] = gripper.joints[joint].lower if end == 0 else gripper.joints[joint].upper
-        rows.append(row)
-    return np.stack(rows, axis=-2)
 
 
 def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
@@ -118,7 +83,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
 
     Notes
     -----
-    The soft constraints are those of :func:`stroke_contacts`. With the paper's route the
+    The soft constraints are those of :func:`tendon_model.model.gripper.stroke_contacts`. With the paper's route the
     other joints do not change these distances (model-notes.md).
 
     Examples
@@ -128,6 +93,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     >>> o = tm.design_objectives(g, np.stack([g.initial_design, g.design("paper-optimum")]))
     >>> o.fte.round(4), o.valid
     (array([0.6314, 0.7906]), array([ True,  True]))
+    >>> from tendon_model.model.gripper import stroke_contact_names
     >>> stroke_contact_names(g)[0], round(float(o.stroke_contact[1, 0]), 2)   # the optimum loses P1
     ('P1 at theta1=lower', -1.31)
 
@@ -148,7 +114,24 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
         q = as_q(q, plan.n_joints)
         check_broadcast(designs, q)
         q_rows = as_rows(q, plan.n_joints)
-    shape, size, bc = broadcast_table(designs.shape[:-1], q.shape[:-1])
+    return _objectives(plan, designs.shape[:-1], rows, q.shape[:-1], q_rows)
+
+
+def design_objectives_rows(gripper: Gripper, designs: np.ndarray, rows: np.ndarray | None = None) -> DesignObjectives:
+    """:func:`design_objectives` at the gripper's ``design_q``, of checked input: ``designs`` a float
+    array of shape ``(..., n_variables)`` that :func:`tendon_model.model.checks.as_designs` and
+    :func:`tendon_model.model.limits.check_design_values` accept (``rows``: it as
+    :func:`tendon_model.model.plan.as_rows` gives it, when the caller has it). For callers that
+    checked the designs once at their own boundary (:func:`tendon_model.model.objectives.problem_values`)."""
+    plan = gripper_plan(gripper)
+    if rows is None:
+        rows = as_rows(designs, plan.n_variables)
+    return _objectives(plan, designs.shape[:-1], rows, plan.design_q.shape[:-1], plan.design_q_rows)
+
+
+def _objectives(plan, design_lead: tuple, rows: np.ndarray, q_lead: tuple, q_rows: np.ndarray) -> DesignObjectives:
+    """One call of the compiled kernel in its objectives mode over the broadcast of the two leading shapes."""
+    shape, size, bc = broadcast_table(design_lead, q_lead)
     m = len(plan.constraints)
     out = np.empty((3, size))  # FTE, contact margin, cost
     stroke_contact = np.empty((size, m))
@@ -176,36 +159,6 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     )
 
 
-def _design_objectives_numpy(gripper: Gripper, designs, q=None) -> DesignObjectives:
-    """:func:`design_objectives` by the numpy path (:func:`tendon_model.model.evaluation._evaluate_numpy`
-    on the design configuration and the soft constraints' configurations, then Eq. 12 in numpy).
-    Not used in production; the tests check the compiled kernel against it."""
-    designs = as_designs(designs, gripper.n_variables)
-    check_design_values(gripper, designs)
-    q = as_q(gripper.design_q if q is None else q, gripper.n_joints)
-    configurations = _stroke_configurations(gripper, np.array(q, dtype=float))
-    result = _evaluate_numpy(gripper, designs[..., None, :], configurations)
-    constraints = stroke_contacts(gripper)
-    contact = result.contact  # (..., 1 + m, pulleys)
-    stroke_contact = np.stack([contact[..., 1 + c, p] for c, (p, _, _) in enumerate(constraints)], axis=-1)
-    valid = np.all(result.valid, axis=-1)
-    fte = np.where(valid, result.fte[..., 0], np.nan)
-    with np.errstate(invalid="ignore"):
-        soft = soft_constraint(stroke_contact, gripper.cost_alpha, gripper.cost_gamma).sum(axis=-1)
-        cost = np.where(valid, 1.0 / fte + soft, INVALID_COST)
-    if constraints:
-        margin = np.where(valid, np.min(np.where(valid[..., None], stroke_contact, 0.0), axis=-1), -np.inf)
-    else:
-        margin = np.where(valid, np.inf, -np.inf)
-    return DesignObjectives(
-        fte=fte,
-        stroke_contact=np.where(valid[..., None], stroke_contact, np.nan),
-        contact_margin=margin,
-        cost=cost,
-        valid=valid,
-    )
-
-
 def paper_cost(gripper: Gripper, designs, q=None) -> np.ndarray:
     """The paper's cost ``F(p) = 1/eta_tendon(q*) + alpha sum exp(-gamma D_contact)`` (Eq. 12).
 
@@ -226,26 +179,3 @@ def paper_cost(gripper: Gripper, designs, q=None) -> np.ndarray:
     return design_objectives(gripper, designs, q).cost
 
 
-def stroke_extremes(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest FTE and smallest contact distance (mm, every pulley) over the stroke grid.
-
-    Parameters
-    ----------
-    gripper : Gripper
-    designs : array_like, shape (..., n_variables)
-    n : int
-        Points per joint (:func:`tendon_model.stroke_grid`): ``n ** n_joints`` configurations.
-
-    Returns
-    -------
-    fte_min, contact_min : ndarray, shape ``designs.shape[:-1]``
-        Designs with no tendon path somewhere on the grid give NaN and ``-inf``.
-
-    Notes
-    -----
-    :func:`tendon_model.stroke_metrics`' ``fte_min`` and ``contact_min``: each element's factor
-    is evaluated only over the joints it depends on, which equals the minima of
-    :func:`tendon_model.evaluate` over ``stroke_grid(gripper, n)`` within rounding (tests: 1e-12).
-    """
-    m = stroke_metrics(gripper, designs, n)
-    return m.fte_min, m.contact_min

@@ -19,6 +19,7 @@ import json
 import math
 import re
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from numbers import Real
 from types import MappingProxyType, SimpleNamespace
 
@@ -49,6 +50,8 @@ __all__ = [
     "STROKE_GRID_POINTS",
     "WRAPPINGS",
     "stroke_grid",
+    "stroke_contacts",
+    "stroke_contact_names",
 ]
 
 STROKE_GRID_POINTS = 21
@@ -269,6 +272,16 @@ class Gripper:
             if j.frame == frame:
                 return i
         return None
+
+    @cached_property
+    def _stroke_contacts(self) -> tuple[tuple[int, int, int], ...]:
+        # :func:`stroke_contacts`, once per gripper (the gripper is immutable)
+        out = []
+        for p, i in enumerate(self.route.pulley_indices):
+            joint = self.joint_of_frame(self.route.elements[i].frame)
+            if joint is not None:
+                out += [(p, joint, 0), (p, joint, 1)]
+        return tuple(out)
 
     # -- the design space -----------------------------------------------------------------
     @property
@@ -801,6 +814,22 @@ def stroke_grid(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> np.ndarray:
     n = grid_points(n, gripper.n_joints)
     axes = [np.linspace(j.lower, j.upper, n) for j in gripper.joints]
     return np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1)
+
+
+def stroke_contacts(gripper: Gripper) -> tuple[tuple[int, int, int], ...]:
+    """The soft constraints of Eq. 12: ``(pulley index among the pulleys, joint index, 0 or 1)``
+    for each pulley in a joint's frame, at that joint's lower (0) and upper (1) end: a fact of the
+    gripper, computed once per gripper."""
+    return gripper._stroke_contacts
+
+
+def stroke_contact_names(gripper: Gripper) -> tuple[str, ...]:
+    """Labels of :func:`stroke_contacts`, e.g. ``"P1 at theta1=lower"``."""
+    names = gripper.route.pulley_names
+    return tuple(
+        f"{names[p]} at {gripper.joints[j].name}={'lower' if end == 0 else 'upper'}"
+        for p, j, end in stroke_contacts(gripper)
+    )
 
 
 # -- from_dict ------------------------------------------------------------------------------

@@ -1,9 +1,9 @@
 """Compiled (numba) kernels of the model: one configuration at a time, in plain loops.
 
-The formulas are those of :func:`tendon_model.model.evaluation._evaluate_block` (the numpy path,
+The formulas are those of :func:`tendon_model.model.reference.evaluate_numpy` (the numpy path,
 kept as the independent check), operation for operation, on scalars: frames (Eqs. 1-3, for a
 chain), tangent normals (the signed-radius construction of Eqs. 4-7,
-:func:`tendon_model.model.tangents.tangent_normal`), wraps (Eq. 8, from the normals), pins
+:func:`tendon_model.model.geometry.tangent_normal`), wraps (Eq. 8, from the normals), pins
 (``exp(-mu wrap)``, Eq. 9, one exponential for all pins when they share one coefficient),
 pulleys (Eqs. 10-11 from ``cos(theta_t)``), contact distances (Sec. III-A1) and, for
 :func:`objectives_kernel`, the cost of Eq. 12.
@@ -60,7 +60,7 @@ W_OX, W_OY, W_ANGLE, W_COS, W_SIN, W_CX, W_CY, W_K, W_NX, W_NY, W_ETA, W_Q, W_T,
 W_ROWS = 14
 
 TWO_PI = 2.0 * math.pi
-TOUCH_TOLERANCE = 1e-12  # tendon_model.model.tangents.TOUCH_TOLERANCE
+TOUCH_TOLERANCE = 1e-12  # tendon_model.model.geometry.TOUCH_TOLERANCE
 SOFT_LIMIT = 500.0  # tendon_model.model.cost.SOFT_LIMIT
 TAUT_STEPS = 4  # tendon_model.model.evaluation.TAUT_STEPS
 INVALID_COST = 1e250  # tendon_model.model.cost.INVALID_COST
@@ -81,7 +81,7 @@ def _contact(cx, cy, k, ax, ay, bx, by, next_x, next_y):
 @njit(**_OPTIONS)
 def _normal(x1, y1, k1, x2, y2, k2):
     """Left normal of the tangent from the circle (x1, y1) to (x2, y2), signed radii k1, k2
-    (:func:`tendon_model.model.tangents.tangent_normal`): ``(exists, nx, ny)``; scalars only."""
+    (:func:`tendon_model.model.geometry.tangent_normal`): ``(exists, nx, ny)``; scalars only."""
     dx, dy = x2 - x1, y2 - y1
     inv = 1.0 / math.sqrt(dx * dx + dy * dy)
     cos_part = (k2 - k1) * inv
@@ -203,7 +203,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
     Notes
     -----
     Per configuration, the numpy path's operations in its order: frames (Eqs. 1-3), centres,
-    tangent normals (Eqs. 4-7 by signed radii, :func:`tendon_model.model.tangents.tangent_normal`),
+    tangent normals (Eqs. 4-7 by signed radii, :func:`tendon_model.model.geometry.tangent_normal`),
     wraps (Eq. 8) and ``cos(theta_t) = -n_in . n_out`` (Eq. 10), pins (Eq. 9: one exponential of
     the summed wraps when all pins share one constant mu), pulleys (Eq. 11, each with its own
     alpha), contact distances (Sec. III-A1); NaN in FTE, wraps and contacts where a tangent does
@@ -341,7 +341,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     ax, ay = work[W_NX, i], work[W_NY, i]
                     bx, by = work[W_NX, nxt], work[W_NY, nxt]
                     cross, dot = ax * by - ay * bx, ax * bx + ay * by
-                    # tendon_model.model.evaluation._angle: arctan(y / x) plus the quadrant
+                    # tendon_model.model.geometry.fast_arctan2: arctan(y / x) plus the quadrant
                     angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
                     signed = pi[b + E_SENSE] * angle
                     w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)  # Eq. 8, in [0, 2 pi]

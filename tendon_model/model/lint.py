@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import evaluate, frame_poses, tendon_path_problems
+from .evaluation import evaluate, tendon_path_problems
+from .geometry import frame_poses
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 
 __all__ = [

@@ -55,11 +55,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import as_designs
-from .cost import INVALID_COST, design_objectives, stroke_contacts
-from .gripper import STROKE_GRID_POINTS, Gripper
+from .checks import as_designs, grid_points
+from .cost import INVALID_COST, design_objectives_rows
+from .gripper import STROKE_GRID_POINTS, Gripper, stroke_contact_names, stroke_contacts
+from .plan import as_rows, check_values, gripper_plan
 from .robust import ROBUST_OBJECTIVES, ROBUST_STROKE_OBJECTIVES, RobustSpec, robust_values
-from .stroke import stroke_metrics
+from .stroke import stroke_metrics_rows
 
 __all__ = [
     "OBJECTIVES",
@@ -138,8 +139,6 @@ class Constraint:
         if self.kind == "contact_stroke":
             return [f"contact_stroke[{p}]" for p in gripper.route.pulley_names]
         if self.kind == "contact_ends":
-            from .cost import stroke_contact_names
-
             return [f"contact_ends[{n}]" for n in stroke_contact_names(gripper)]
         if self.kind == "contact_probability":
             return [f"contact_probability >= {self.minimum:g}"]
@@ -247,8 +246,9 @@ class ProblemValues:
 
 def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
     """Lowest and mean FTE, and each pulley's smallest contact, over the stroke grid (factorised:
-    :func:`tendon_model.model.stroke.stroke_metrics`, equal to the full grid within 1e-12)."""
-    m = stroke_metrics(gripper, designs, n)
+    :func:`tendon_model.model.stroke.stroke_metrics`, equal to the full grid within 1e-12), of
+    checked designs."""
+    m = stroke_metrics_rows(gripper, designs, grid_points(n, gripper.n_joints))
     return m.fte_min, m.fte_mean, m.contact_min_per_pulley, m.valid, m.n_configurations_evaluated
 
 
@@ -267,9 +267,13 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
     -------
     ProblemValues
     """
+    # the one check of the designs: the model functions below take them as checked
     designs = as_designs(designs, gripper.n_variables)
-    obj = design_objectives(gripper, designs)
-    n_configs = 1 + len(stroke_contacts(gripper))
+    plan = gripper_plan(gripper)
+    rows = as_rows(designs, plan.n_variables)
+    check_values(plan, gripper, designs, rows)
+    obj = design_objectives_rows(gripper, designs, rows)
+    n_configs = 1 + len(plan.constraints)
     valid = obj.valid
     values = {
         "paper_cost": obj.cost,

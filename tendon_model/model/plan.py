@@ -4,7 +4,7 @@ A :class:`Gripper` is an immutable value, so its plan is built on first use and 
 object (a dict keyed by ``id`` whose entry a ``weakref.finalize`` removes when the gripper goes):
 a lookup costs a dict access and a weak-reference check, not a hash of the gripper. The plan
 also holds what the public functions would otherwise rebuild on every call: the validated
-design configuration, the soft constraints (:func:`tendon_model.model.cost.stroke_contacts`), the
+design configuration, the soft constraints (:func:`tendon_model.model.gripper.stroke_contacts`), the
 route's names and whether any design variable sets a parameter with limits.
 
 numba (and the compiled kernels) is imported on the first call of :func:`kernels`, not with
@@ -19,10 +19,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .gripper import Gripper, check_gripper
+from .checks import as_q
+from .gripper import Gripper, check_gripper, stroke_contacts
+from .limits import check_design_values, limited_targets
 from .route import PARAMETER_LIMITS
 
-__all__ = ["Plan", "gripper_plan", "broadcast_table", "kernels", "as_rows", "check_values"]
+__all__ = ["Plan", "gripper_plan", "broadcast_table", "check_broadcast", "kernels", "as_rows", "check_values"]
 
 _ELEMENT_PARAMETERS = ("x", "y", "radius", "mu", "journal_radius", "mu_bushing")
 """The order of an element's parameters in the plan (kernels.E_X ... E_MUB)."""
@@ -38,7 +40,7 @@ class Plan:
         The flat plan; layout in :mod:`tendon_model.model.kernels`.
     n_variables, n_joints, n_elements, n_pulleys : int
     constraints : tuple of (int, int, int)
-        :func:`tendon_model.model.cost.stroke_contacts`.
+        :func:`tendon_model.model.gripper.stroke_contacts`.
     design_q : ndarray, shape (n_joints,), read-only
         The gripper's design configuration, validated.
     design_q_rows : ndarray, shape (1, n_joints)
@@ -95,9 +97,6 @@ def _frozen(array) -> np.ndarray:
 
 def _build(gripper: Gripper) -> Plan:
     from . import kernels as K  # the layout constants (imports numba)
-    from .checks import as_q
-    from .cost import stroke_contacts
-    from .evaluation import _limited_targets
 
     route = gripper.route
     elements = route.elements
@@ -111,13 +110,13 @@ def _build(gripper: Gripper) -> Plan:
     pulley_indices = route.pulley_indices
 
     pins = [e for e in elements[:-1] if e.kind != "pulley"]
-    # _evaluate_block's shortcut: one exp(-mu sum(wraps)) when every pin has the same constant mu
+    # the numpy engine's shortcut (tendon_model.model.reference): one exp(-mu sum(wraps)) when every pin has the same constant mu
     mus = [None if f"{e.name}.mu" in variable else float(e.mu) for e in pins]
     one_mu = all(m is not None and m == mus[0] for m in mus)
     senses = route.senses
     entry = route.entry_angle
     floats = [
-        -senses[0] * np.cos(entry),  # the entry tangent's left normal, as _route_geometry has it
+        -senses[0] * np.cos(entry),  # the entry tangent's left normal, as geometry.route_geometry has it
         -senses[0] * np.sin(entry),
         mus[0] if (one_mu and mus) else 0.0,
         gripper.cost_alpha,
@@ -151,7 +150,7 @@ def _build(gripper: Gripper) -> Plan:
         ints += [slot, index]
 
     # the only variables first_design_value_problem looks at (positions have no limits)
-    limited = _limited_targets(gripper)
+    limited = limited_targets(gripper)
     check_ints, check_floats = [], []
     for index, _, kind, parameter in limited:
         low, inclusive, _ = PARAMETER_LIMITS[(kind, parameter)]
@@ -232,11 +231,9 @@ _KERNELS = None
 
 def check_values(plan: Plan, gripper: Gripper, designs: np.ndarray, rows: np.ndarray) -> None:
     """Raise ValueError naming the first design that sets a parameter out of its range (the
-    message of :func:`tendon_model.model.evaluation.check_design_values`); a compiled scan finds
+    message of :func:`tendon_model.model.limits.check_design_values`); a compiled scan finds
     whether there is one, so a valid call costs microseconds."""
     if plan.checks_values and kernels().first_bad_design(plan.check_ints, plan.check_floats, rows) >= 0:
-        from .evaluation import check_design_values
-
         check_design_values(gripper, designs)
 
 
@@ -248,3 +245,14 @@ def kernels():
 
         _KERNELS = module
     return _KERNELS
+
+
+def check_broadcast(designs: np.ndarray, q: np.ndarray) -> None:
+    """Raise ValueError unless the leading shapes of ``designs`` and ``q`` broadcast together."""
+    try:
+        broadcast_table(designs.shape[:-1], q.shape[:-1])
+    except ValueError:
+        raise ValueError(
+            f"`designs` (leading shape {designs.shape[:-1]}) and `q` (leading shape {q.shape[:-1]}) "
+            "must broadcast together"
+        ) from None

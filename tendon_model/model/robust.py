@@ -197,8 +197,10 @@ def robust_values(
     UncertaintyError
         A sample the model rejects (a parameter out of its range).
     """
-    from .cost import design_objectives, stroke_contacts
-    from .stroke import stroke_metrics
+    from .checks import as_designs, grid_points
+    from .cost import design_objectives_rows
+    from .plan import as_rows, check_values, gripper_plan
+    from .stroke import stroke_metrics_rows
 
     if not isinstance(robust, RobustSpec):
         raise UncertaintyError(f"`robust` must be a RobustSpec; got {type(robust).__name__}")
@@ -206,13 +208,19 @@ def robust_values(
     ext = ug.designs(designs, robust.samples)
     q = robust.quantile
     try:
-        obj = design_objectives(ug.gripper, ext)
+        # the extended designs, checked once (as design_objectives and stroke_metrics would each check them)
+        extended = ug.gripper
+        plan = gripper_plan(extended)
+        ext = as_designs(ext, plan.n_variables)
+        rows = as_rows(ext, plan.n_variables)
+        check_values(plan, extended, ext, rows)
+        obj = design_objectives_rows(extended, ext, rows)
         fte = np.where(obj.valid, obj.fte, 0.0)
         values = {"fte_mean_robust": fte.mean(axis=-1), "fte_q10_robust": np.quantile(fte, q, axis=-1)}
-        per_sample = 1 + len(stroke_contacts(ug.gripper))
+        per_sample = 1 + len(plan.constraints)
         valid = obj.valid.any(axis=-1)
         if stroke:
-            m = stroke_metrics(ug.gripper, ext, n)
+            m = stroke_metrics_rows(extended, ext, grid_points(n, extended.n_joints))
             fte_min = np.where(m.valid, m.fte_min, 0.0)
             contact = m.valid & np.all(m.contact_min_per_pulley >= 0.0, axis=-1)
             values.update(

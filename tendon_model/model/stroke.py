@@ -23,15 +23,25 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import as_designs, grid_points
-from .evaluation import _element_factors, _element_terms, _evaluate, check_design_values
+from .evaluation import element_factors, evaluate_rows
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
+from .limits import check_design_values
+from .reference import element_terms
 
-__all__ = ["StrokeMetrics", "stroke_dependencies", "stroke_metrics", "stroke_plan", "StrokeGroup"]
+__all__ = [
+    "StrokeMetrics",
+    "stroke_dependencies",
+    "stroke_metrics",
+    "stroke_metrics_rows",
+    "stroke_extremes",
+    "stroke_plan",
+    "StrokeGroup",
+]
 
 BLOCK = 16_384
 """(design, configuration) pairs per block in :func:`stroke_metrics`: the designs are taken in
 blocks so that every temporary array of the largest sub-grid stays about this size (in cache,
-as :data:`tendon_model.model.evaluation.CHUNK`), and memory stays bounded for any number of designs."""
+as :data:`tendon_model.model.reference.CHUNK`), and memory stays bounded for any number of designs."""
 
 
 def _ancestors(gripper: Gripper) -> dict[str, frozenset[int]]:
@@ -323,7 +333,7 @@ class _SubGrids:
         *arrays, done, q = found
         missing = rows[~done[rows]]
         if len(missing):
-            for target, value in zip(arrays, _element_factors(self.gripper, self.designs[missing], q), strict=True):
+            for target, value in zip(arrays, element_factors(self.gripper, self.designs[missing], q), strict=True):
                 target[missing] = value
             done[missing] = True
             self.configurations[missing] += len(q)
@@ -379,7 +389,7 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
 
 def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> None:
     """The metrics under the paper's wrapping, from each element's factor on the sub-grid of its
-    joints (numpy, :func:`tendon_model.model.evaluation._element_terms`): the release's path, bit for
+    joints (numpy, :func:`tendon_model.model.reference.element_terms`): the release's path, bit for
     bit its numbers (the compiled path's product of factors differs from it by rounding)."""
     layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
     plan, components = layout.plan, layout.components
@@ -394,7 +404,7 @@ def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, v
         factors, ok = [], np.ones(b, dtype=bool)
         pulley_values = {}
         for group, q in zip(plan, grids, strict=True):
-            terms = _element_terms(gripper, block, q, group.elements)
+            terms = element_terms(gripper, block, q, group.elements)
             factor = np.ones((b, len(q)))
             for i in group.elements:
                 factor = factor * terms.efficiency[i]
@@ -414,12 +424,12 @@ def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, v
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
     """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
-    the compiled model (:func:`tendon_model.model.evaluation._evaluate`) at every configuration, in
+    the compiled model (:func:`tendon_model.model.evaluation.evaluate_rows`) at every configuration, in
     blocks of about :data:`BLOCK` configurations."""
     q = _cached_sub_grid(gripper, tuple(range(gripper.n_joints)), n)  # stroke_grid's, in its order
     step = max(1, BLOCK // len(q))
     for lo in range(0, len(designs), step):
-        r = _evaluate(gripper, designs[lo : lo + step, None, :], q)
+        r = evaluate_rows(gripper, designs[lo : lo + step, None, :], q)
         at = rows[lo : lo + step]
         ok = r.valid.all(axis=-1)
         with np.errstate(invalid="ignore"):
@@ -480,6 +490,15 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
     n = grid_points(n, gripper.n_joints)
     designs = as_designs(designs, gripper.n_variables)
     check_design_values(gripper, designs)
+    return stroke_metrics_rows(gripper, designs, n)
+
+
+def stroke_metrics_rows(gripper: Gripper, designs: np.ndarray, n: int) -> StrokeMetrics:
+    """:func:`stroke_metrics` of checked input: a :class:`Gripper`, ``designs`` a float array of shape
+    ``(..., n_variables)`` that :func:`tendon_model.model.checks.as_designs` and
+    :func:`tendon_model.model.limits.check_design_values` accept, ``n`` an int that
+    :func:`tendon_model.model.checks.grid_points` accepts. For callers that checked them once at
+    their own boundary (:func:`tendon_model.model.objectives.problem_values`)."""
     shape = designs.shape[:-1]
     flat = designs.reshape(-1, gripper.n_variables)
     count = len(flat)
@@ -536,3 +555,28 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
         n_configurations_evaluated=evaluated,
         n_grid=n**gripper.n_joints,
     )
+
+
+def stroke_extremes(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest FTE and smallest contact distance (mm, every pulley) over the stroke grid.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    designs : array_like, shape (..., n_variables)
+    n : int
+        Points per joint (:func:`tendon_model.stroke_grid`): ``n ** n_joints`` configurations.
+
+    Returns
+    -------
+    fte_min, contact_min : ndarray, shape ``designs.shape[:-1]``
+        Designs with no tendon path somewhere on the grid give NaN and ``-inf``.
+
+    Notes
+    -----
+    :func:`tendon_model.stroke_metrics`' ``fte_min`` and ``contact_min``: each element's factor
+    is evaluated only over the joints it depends on, which equals the minima of
+    :func:`tendon_model.evaluate` over ``stroke_grid(gripper, n)`` within rounding (tests: 1e-12).
+    """
+    m = stroke_metrics(gripper, designs, n)
+    return m.fte_min, m.contact_min

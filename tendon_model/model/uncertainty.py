@@ -392,7 +392,7 @@ def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) ->
         (:func:`tendon_model.model.route.parameter_problem`: radii, mu, coordinates within
         DESIGN_LIMIT_MM) and every pulley with alpha > 1 and its journal inside it.
     """
-    from .evaluation import design_parameters
+    from .geometry import design_parameters
     from .route import PARAMETER_LIMITS, alpha_problem, journal_problem, parameter_problem
 
     samples = np.asarray(samples, dtype=float)

@@ -32,8 +32,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..model.evaluation import Evaluation, element_centres, evaluate, frame_poses
-from ..model.frames import rotate
+from ..model.evaluation import Evaluation, evaluate
+from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
 from ..results.data import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled

@@ -1,0 +1,301 @@
+"""The numpy engine: the model term by term in numpy, the compiled kernel's oracle and the paper-wrapping stroke terms.
+
+:func:`evaluate_numpy` and :func:`design_objectives_numpy` compute what :func:`tendon_model.evaluate`
+and :func:`tendon_model.design_objectives` compute, in numpy instead of the compiled kernel
+(:mod:`tendon_model.model.kernels`): not used in production, the tests check the kernel against
+them. :func:`element_terms` gives a few route elements' terms, every element wrapped; the
+whole-stroke metrics under the paper's wrapping run on it (:mod:`tendon_model.model.stroke`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import as_designs, as_q
+from .cost import INVALID_COST, DesignObjectives, soft_constraint
+from .evaluation import Evaluation
+from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
+from .geometry import (
+    TWO_PI,
+    centre_components,
+    design_parameters,
+    fast_arctan2,
+    route_geometry,
+    taut_route,
+    tangent_normal,
+)
+from .gripper import Gripper, stroke_contacts
+from .limits import check_design_values
+
+__all__ = ["evaluate_numpy", "design_objectives_numpy", "stroke_configurations", "element_terms", "ElementTerms", "CHUNK"]
+
+
+CHUNK = 16_384
+"""Configurations per block in :func:`evaluate_numpy`: blocks this size keep every temporary
+array in cache, which is ~20 % faster than one call on 250,000 configurations."""
+
+
+def evaluate_numpy(gripper: Gripper, designs, q) -> Evaluation:
+    """The numpy path: validated inputs -> Evaluation, in blocks of about ``CHUNK``
+    configurations along axis 0. Not used in production; the tests check the compiled kernel
+    against it (within 1e-12, NaN where it has NaN)."""
+    shape = np.broadcast_shapes(designs.shape[:-1], np.shape(q)[:-1])
+    per_row = int(np.prod(shape[1:], dtype=np.int64)) if shape else 1
+    rows = max(1, CHUNK // max(per_row, 1))
+    n = len(gripper.route.elements)
+
+    def _block(gripper, designs, q, shape):
+        if gripper.wrapping == "taut":
+            return _evaluate_block_taut(gripper, designs, q, shape)
+        return (*_evaluate_block(gripper, designs, q, shape), np.ones(shape + (n,), dtype=bool))
+
+    if not shape or shape[0] <= rows:
+        fte, wrap, contact, touched = _block(gripper, designs, q, shape)
+    else:
+        ndim = len(shape)
+
+        def block(a, lo, hi):
+            # slice arrays that run along the broadcast's first axis; others broadcast as they are
+            a = np.asarray(a)
+            aligned = a.ndim - 1
+            return a[lo:hi] if aligned == ndim and a.shape[0] > 1 else a
+
+        parts = [
+            _block(
+                gripper, block(designs, lo, lo + rows), block(q, lo, lo + rows), (min(rows, shape[0] - lo), *shape[1:])
+            )
+            for lo in range(0, shape[0], rows)
+        ]
+        fte, wrap, contact, touched = (np.concatenate(p, axis=0) for p in zip(*parts, strict=True))
+    valid = np.isfinite(fte)
+    if not valid.all():
+        wrap[~valid] = np.nan
+        contact[~valid] = np.nan
+        touched[~valid] = False
+    return Evaluation(
+        fte=fte,
+        wrap=wrap,
+        contact=contact,
+        valid=valid,
+        touched=touched,
+        names=gripper.route.names,
+        pulley_names=gripper.route.pulley_names,
+        _inputs=(gripper, designs, q),
+    )
+
+
+def _wrap_and_cos(n_in, n_out, sense):
+    """Wrap (Eq. 8, in [0, 2 pi]) of an element from the left normals of its tangents in and out,
+    and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out`` (Eq. 10)."""
+    (ax, ay), (bx, by) = n_in, n_out
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    signed = sense * fast_arctan2(cross, dot)  # in [-pi, pi]
+    return signed + TWO_PI * (signed < 0), -dot  # into [0, 2 pi], cheaper than np.mod
+
+
+def _pulley_alpha(params, e):
+    """Eq. 10's alpha of pulley ``e``, with the design's values of its parameters where it has them."""
+    return bushing_alpha(
+        params.get(f"{e.name}.radius", e.radius),
+        params.get(f"{e.name}.journal_radius", e.journal_radius),
+        params.get(f"{e.name}.mu_bushing", e.mu_bushing),
+    )
+
+
+def _contact(centre, next_centre, k, n_in, n_out):
+    """Contact distance (Sec. III-A1) of the element at ``centre`` with signed radius ``k``."""
+    (cx, cy), (nx, ny) = centre, next_centre
+    ax, ay = cx - k * n_in[0], cy - k * n_in[1]
+    dx, dy = cx - k * n_out[0], cy - k * n_out[1]
+    ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
+    return np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+
+
+def _evaluate_block_taut(gripper: Gripper, designs, q, shape):
+    """:func:`_evaluate_block` under taut wrapping: the path of :func:`taut_route`, then the
+    same formulas on the touched elements (an untouched one: wrap 0, efficiency 1, and a
+    pulley's contact distance minus its clearance). Returns ``fte, wrap, contact, touched``."""
+    route = gripper.route
+    senses = route.senses
+    params = design_parameters(gripper, designs)
+    (cx, cy), k, touched, (nx, ny), nxt, g, converged = taut_route(gripper, designs, q, shape)
+    n = cx.shape[-1]
+    exists = np.all(np.isfinite(nx[..., 1:]) | ~touched[..., 1:], axis=-1) & converged
+
+    def at(a, i):
+        return a[..., i]
+
+    def after(a, i):
+        return np.take_along_axis(a, nxt[..., i : i + 1], axis=-1)[..., 0]
+
+    pulleys = route.pulley_indices
+    wraps, etas = [], []
+    contact = np.empty(shape + (len(pulleys),))
+    pin_terms = []
+    for i in range(n - 1):
+        e = route.elements[i]
+        w, cos = _wrap_and_cos((at(nx, i), at(ny, i)), (after(nx, i), after(ny, i)), senses[i])
+        on = at(touched, i)
+        w = np.where(on, w, 0.0)
+        wraps.append(w)
+        if e.kind == "pulley":
+            eta = np.where(on, pulley_efficiency_from_cos(cos, _pulley_alpha(params, e)), 1.0)
+            etas.append(eta)
+            touching = _contact(
+                (at(cx, i), at(cy, i)),
+                (after(cx, i), after(cy, i)),
+                at(k, i),
+                (at(nx, i), at(ny, i)),
+                (after(nx, i), after(ny, i)),
+            )
+            contact[..., pulleys.index(i)] = np.where(on, touching, -at(g, i))
+        else:
+            pin_terms.append((params.get(f"{e.name}.mu", e.mu), w))
+    mus = [m for m, _ in pin_terms]
+    if all(isinstance(m, float) and m == mus[0] for m in mus):
+        fte = pin_efficiency(sum(w for _, w in pin_terms), mus[0] if mus else 0.0)
+    else:
+        fte = np.exp(-sum(m * w for m, w in pin_terms))
+    for eta in etas:
+        fte = fte * eta
+    fte = np.where(exists, np.broadcast_to(fte, shape), np.nan)
+    wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
+    wrap[wrap >= TWO_PI] = 0.0
+    return fte, wrap, contact, touched
+
+
+def _evaluate_block(gripper: Gripper, designs, q, shape):
+    """The hot path. Works on (x, y) components and tangent normals, never on stacked points.
+
+    With ``n_in`` and ``n_out`` the left normals of the tangents into and out of an element,
+    the tangent points are ``c - s r n``, so the wrap (Eq. 8) is the angle from ``n_in`` to
+    ``n_out`` in the element's sense, and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out``.
+    Returns ``fte``, ``wrap``, ``contact`` of shapes ``shape``, ``shape + (n,)``, ``shape + (pulleys,)``.
+    """
+    route = gripper.route
+    senses = route.senses
+    params = design_parameters(gripper, designs)
+    centres, normals, k = route_geometry(gripper, designs, q)
+    n = len(centres)
+    wraps, cos_t = [], []
+    for i in range(n - 1):
+        wrap, cos = _wrap_and_cos(normals[i], normals[i + 1], senses[i])
+        wraps.append(wrap)
+        cos_t.append(cos)
+    pulleys = route.pulley_indices
+    pins = [i for i in range(n - 1) if i not in pulleys]
+    mus = [params.get(f"{route.elements[i].name}.mu", route.elements[i].mu) for i in pins]
+    if all(isinstance(m, float) and m == mus[0] for m in mus):
+        # one friction coefficient for every pin: exp(-mu sum(wraps)), one product fewer per pin
+        fte = pin_efficiency(sum(wraps[i] for i in pins), mus[0] if mus else 0.0)
+    else:
+        fte = np.exp(-sum(m * wraps[i] for m, i in zip(mus, pins, strict=True)))
+    contact = np.empty(shape + (len(pulleys),))
+    for j, i in enumerate(pulleys):
+        alpha = _pulley_alpha(params, route.elements[i])
+        fte = fte * pulley_efficiency_from_cos(cos_t[i], alpha)
+        contact[..., j] = _contact(centres[i], centres[i + 1], k[i], normals[i], normals[i + 1])
+    fte = np.broadcast_to(fte, shape).copy()
+    # the last element is the attachment: no wrap
+    wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
+    # -1e-17 + 2 pi rounds to exactly 2 pi: that is a zero wrap.
+    wrap[wrap >= TWO_PI] = 0.0
+    return fte, wrap, contact
+
+
+@dataclass(frozen=True)
+class ElementTerms:
+    """What :func:`element_terms` returns: per asked element (route index -> array broadcasting
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`evaluate` reports it), its
+    efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
+    element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
+    out of an element is missing, its terms are NaN. These are the terms of the route with every
+    element wrapped, whatever the gripper's wrapping."""
+
+    wrap: dict[int, np.ndarray]
+    efficiency: dict[int, np.ndarray]
+    contact: dict[int, np.ndarray]
+
+
+def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
+    """The terms of a few route elements (``indices``, none of them the attachment) at joint
+    angles ``q``, for validated inputs, computing only the centres and tangents they need.
+
+    The formulas are :func:`_evaluate_block`'s, term by term: the FTE as their product differs
+    from :func:`evaluate`'s only by rounding (it sums the pins' wraps before one exponential).
+    """
+    route = gripper.route
+    elements = route.elements
+    if any(not 0 <= i < len(elements) - 1 for i in indices):
+        raise ValueError(f"element indices must be in [0, {len(elements) - 2}] (not the attachment); got {indices}")
+    params = design_parameters(gripper, designs)
+    around = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
+    centres = dict(zip(around, centre_components(gripper, designs, q, around), strict=True))
+    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in around}
+    senses = route.senses
+    normals = {}
+
+    def normal(i):  # left normal of the tangent into element i (i = 0: the entry)
+        if i not in normals:
+            if i == 0:
+                a = route.entry_angle
+                normals[i] = (-senses[0] * np.cos(a), -senses[0] * np.sin(a))
+            else:
+                (x1, y1), (x2, y2) = centres[i - 1], centres[i]
+                normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
+        return normals[i]
+
+    wrap, efficiency, contact = {}, {}, {}
+    for i in indices:
+        e = elements[i]
+        w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
+        if e.kind == "pulley":
+            efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
+            contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
+        else:
+            efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
+        wrap[i] = np.where(w >= TWO_PI, 0.0, w)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
+
+
+def stroke_configurations(gripper: Gripper, q: np.ndarray) -> np.ndarray:
+    """``q`` with a new axis before the joints: the design configuration, then each soft
+    constraint's (its joint at one end of its range), shape ``q.shape[:-1] + (1 + m, n_joints)``."""
+    rows = [q]
+    for _, joint, end in stroke_contacts(gripper):
+        row = q.copy()
+        row[..., joint] = gripper.joints[joint].lower if end == 0 else gripper.joints[joint].upper
+        rows.append(row)
+    return np.stack(rows, axis=-2)
+
+
+def design_objectives_numpy(gripper: Gripper, designs, q=None) -> DesignObjectives:
+    """:func:`design_objectives` by the numpy path (:func:`evaluate_numpy`
+    on the design configuration and the soft constraints' configurations, then Eq. 12 in numpy).
+    Not used in production; the tests check the compiled kernel against it."""
+    designs = as_designs(designs, gripper.n_variables)
+    check_design_values(gripper, designs)
+    q = as_q(gripper.design_q if q is None else q, gripper.n_joints)
+    configurations = stroke_configurations(gripper, np.array(q, dtype=float))
+    result = evaluate_numpy(gripper, designs[..., None, :], configurations)
+    constraints = stroke_contacts(gripper)
+    contact = result.contact  # (..., 1 + m, pulleys)
+    stroke_contact = np.stack([contact[..., 1 + c, p] for c, (p, _, _) in enumerate(constraints)], axis=-1)
+    valid = np.all(result.valid, axis=-1)
+    fte = np.where(valid, result.fte[..., 0], np.nan)
+    with np.errstate(invalid="ignore"):
+        soft = soft_constraint(stroke_contact, gripper.cost_alpha, gripper.cost_gamma).sum(axis=-1)
+        cost = np.where(valid, 1.0 / fte + soft, INVALID_COST)
+    if constraints:
+        margin = np.where(valid, np.min(np.where(valid[..., None], stroke_contact, 0.0), axis=-1), -np.inf)
+    else:
+        margin = np.where(valid, np.inf, -np.inf)
+    return DesignObjectives(
+        fte=fte,
+        stroke_contact=np.where(valid[..., None], stroke_contact, np.nan),
+        contact_margin=margin,
+        cost=cost,
+        valid=valid,
+    )
