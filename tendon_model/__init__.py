@@ -10,9 +10,9 @@ from ._version import __version__
 from .model.cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
 from .model.evaluation import Evaluation, evaluate
 from .model.friction import pin_efficiency, pulley_efficiency
+from .model.geometry import contact_distance, tangent_points, wrap_angle
 from .model.gripper import Gripper, GripperError, Joint, Variable, stroke_grid
 from .model.route import CCW, CW, Element, Route
-from .model.geometry import contact_distance, tangent_points, wrap_angle
 from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
 from .paper.calibration import Calibration, calibrate
 from .specs.grippers import PRESETS, load_gripper, paper_gripper, read_gripper, write_gripper

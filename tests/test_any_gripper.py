@@ -30,7 +30,7 @@ from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, evaluate, read_gripper, stroke_grid, write_gripper
 from tendon_model.model.geometry import rotate
-from tendon_model.model.gripper import WRAPPINGS
+from tendon_model.model.gripper_schema import WRAPPINGS
 
 FAST = settings(max_examples=60, deadline=None)
 ATOL = 1e-9

@@ -291,7 +291,7 @@ def test_sobol_messages_name_the_design_not_a_numpy_index():
 def test_the_cost_is_finite_at_the_largest_weight_and_sharpness_allowed():
     """README: F(p) finite everywhere, and below INVALID_COST wherever a tendon path exists, at
     the caps of cost.alpha and cost.gamma, for designs out to DESIGN_LIMIT_MM."""
-    from tendon_model.model.gripper import COST_ALPHA_MAX, COST_GAMMA_MAX
+    from tendon_model.model.gripper_schema import COST_ALPHA_MAX, COST_GAMMA_MAX
 
     g = PAPER.replace(cost_alpha=COST_ALPHA_MAX, cost_gamma=COST_GAMMA_MAX)
     designs = np.random.default_rng(15).uniform(-1e4, 1e4, (5000, g.n_variables))

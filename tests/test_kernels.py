@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from random_grippers import designs_and_q, gripper_dicts
 
 from tendon_model import Gripper, design_objectives, evaluate, paper_gripper, stroke_grid
-from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.model.plan import _PLANS, gripper_plan, kernels
+from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.specs.grippers import preset_names
 
 TOLERANCE = 1e-12

@@ -10,7 +10,8 @@ from text_numbers import assert_same_text
 
 from tendon_model import paper_gripper
 from tendon_model.model.evaluation import evaluate
-from tendon_model.model.gripper import STROKE_GRID_POINTS, WRAPPINGS, stroke_grid
+from tendon_model.model.gripper import STROKE_GRID_POINTS, stroke_grid
+from tendon_model.model.gripper_schema import WRAPPINGS
 from tendon_model.paper.calibration import RESIDUAL_FLOOR, calibrate, format_residual
 from tendon_model.paper.reproduction import (
     FIGURE_TOLERANCE,

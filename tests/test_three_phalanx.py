@@ -15,9 +15,9 @@ import pytest
 
 from tendon_model import design_objectives, evaluate, paper_gripper, read_gripper, stroke_grid
 from tendon_model.cli.app import main
+from tendon_model.model.evaluation import tendon_path_problems
 from tendon_model.model.gripper import stroke_contact_names
 from tendon_model.model.stroke import stroke_extremes
-from tendon_model.model.evaluation import tendon_path_problems
 from tendon_model.paths import GRIPPERS_DIR
 
 FILE = GRIPPERS_DIR / "three-phalanx.toml"

@@ -177,5 +177,3 @@ def paper_cost(gripper: Gripper, designs, q=None) -> np.ndarray:
         overflow, and designs with no tendon path cost ``INVALID_COST``.
     """
     return design_objectives(gripper, designs, q).cost
-
-

@@ -285,5 +285,3 @@ def element_factors(gripper: Gripper, designs: np.ndarray, q: np.ndarray):
         touched.reshape(shape + (plan.n_elements,)),
         valid.reshape(shape),
     )
-
-

@@ -40,7 +40,7 @@ RP2 there, wrapped by ~6e-8 rad), and leaving it out changes the FTE by less tha
 
 CENTRE_TOLERANCE_MM = 1e-9
 """A pulley whose centre is farther than this (mm) from its frame's origin is not on that frame's
-joint axis (the tolerance of concentric pulleys, ``gripper.CONCENTRIC_TOLERANCE_MM``); the same
+joint axis (the tolerance of concentric pulleys, ``gripper_schema.CONCENTRIC_TOLERANCE_MM``); the same
 tolerance tells a variable's initial value from the coordinate it replaces."""
 
 MAX_LINT_CONFIGURATIONS = 1_000_000

@@ -110,7 +110,8 @@ def _build(gripper: Gripper) -> Plan:
     pulley_indices = route.pulley_indices
 
     pins = [e for e in elements[:-1] if e.kind != "pulley"]
-    # the numpy engine's shortcut (tendon_model.model.reference): one exp(-mu sum(wraps)) when every pin has the same constant mu
+    # the numpy engine's shortcut (tendon_model.model.reference): one exp(-mu sum(wraps)) when
+    # every pin has the same constant mu
     mus = [None if f"{e.name}.mu" in variable else float(e.mu) for e in pins]
     one_mu = all(m is not None and m == mus[0] for m in mus)
     senses = route.senses

@@ -23,13 +23,20 @@ from .geometry import (
     design_parameters,
     fast_arctan2,
     route_geometry,
-    taut_route,
     tangent_normal,
+    taut_route,
 )
 from .gripper import Gripper, stroke_contacts
 from .limits import check_design_values
 
-__all__ = ["evaluate_numpy", "design_objectives_numpy", "stroke_configurations", "element_terms", "ElementTerms", "CHUNK"]
+__all__ = [
+    "evaluate_numpy",
+    "design_objectives_numpy",
+    "stroke_configurations",
+    "element_terms",
+    "ElementTerms",
+    "CHUNK",
+]
 
 
 CHUNK = 16_384

@@ -1,0 +1,658 @@
+"""A gripper's dict form, read and checked: the schema of gripper files, and every consistency check of a gripper.
+
+:func:`gripper_fields` reads :meth:`tendon_model.Gripper.to_dict`'s form into plain records
+(``SimpleNamespace`` joints, elements and variables with the fields of
+:class:`~tendon_model.model.gripper.Joint`, :class:`~tendon_model.model.route.Element` and
+:class:`~tendon_model.model.gripper.Variable`) and reports every problem at once, each with its key
+path; :func:`consistency_problems` is the one set of checks of every way of making a gripper
+(the value types in :mod:`tendon_model.model.gripper` build from these records, and run these
+checks on themselves). This module imports no gripper: the value types import it.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from numbers import Real
+from types import SimpleNamespace
+
+from ..errors import GripperError
+from .checks import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
+from .route import CCW, CW, ELEMENT_PARAMETERS, alpha_problem, journal_problem, parameter_problem
+
+__all__ = [
+    "gripper_fields",
+    "consistency_problems",
+    "as_float",
+    "is_real",
+    "JOINT_PARAMETERS",
+    "NAME_PATTERN",
+    "EVALUATION_COLUMNS",
+    "CONCENTRIC_TOLERANCE_MM",
+    "WRAPPINGS",
+    "COST_ALPHA_MAX",
+    "COST_GAMMA_MAX",
+]
+
+
+JOINT_PARAMETERS = ("x", "y")
+"""A joint's numeric parameters: its origin in the parent frame (mm)."""
+
+
+_SENSES = {"ccw": CCW, "cw": CW}
+
+
+NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_-]*"
+"""What a frame, joint, element or variable name must match: names are parts of parameter paths
+(``"RP1.x"``: a ``.`` would split them), of column names (``wrap_RP1``) and of figure labels.
+A variable name may also be ``~`` and any text: the uncertain parameters' variables of
+:func:`tendon_model.model.uncertainty.uncertain_gripper`."""
+
+
+_NAME = re.compile(NAME_PATTERN + r"\Z")
+
+
+EVALUATION_COLUMNS = ("label", "fte", "in_contact", "valid", "untouched")
+"""Columns of ``tendon evaluate``'s table besides one per joint (and ``wrap_<element>``,
+``contact_<pulley>``): no joint may be named like one of them."""
+
+
+CONCENTRIC_TOLERANCE_MM = 1e-9
+"""Two pulley centres closer than this (mm) at ``design_q`` count as concentric: far below any
+manufacturing tolerance, far above the rounding of the frame transforms."""
+
+
+WRAPPINGS = ("taut", "paper")
+"""The wrapping conventions (a gripper's ``wrapping``). ``"taut"``: an element between the
+first and the last of the route is touched if and only if the tendon's path without it would
+pass through it or on the side opposite to its wrap sense; an untouched element has wrap 0,
+efficiency 1, and its neighbours are joined by one tangent (as MuJoCo's spatial tendons and
+OpenSim's wrap objects do). ``"paper"``: every element is always wrapped, its wrap in [0, 2 pi)
+(Eq. 8), so a pin the tendon leaves counts a wrap near 2 pi."""
+
+
+COST_ALPHA_MAX = 1e3
+"""Largest soft-constraint weight alpha of Eq. 12 (the paper's: 0.01)."""
+
+
+COST_GAMMA_MAX = 1e6
+"""Largest soft-constraint sharpness gamma of Eq. 12, 1/mm (the paper's: 1000)."""
+
+
+def is_real(value) -> bool:
+    # float and int first: the ABC check of numbers.Real costs ~1 us, and a gripper has ~100 numbers
+    kind = type(value)
+    return kind is float or kind is int or (kind is not bool and isinstance(value, Real))
+
+
+def as_float(value):
+    return float(value) if is_real(value) else value
+
+
+def _finite(value) -> bool:
+    return is_real(value) and math.isfinite(value)
+
+
+def _value_problem(value, unit: str) -> str | None:
+    """Why a number of a gripper is refused, or None: not a finite number, or beyond its limit
+    (``"rad"``: +-2 pi, as joint angles ``q``; ``"mm"`` and ``"design"``: DESIGN_LIMIT_MM, as
+    design coordinates; ``""``: none)."""
+    if not _finite(value):
+        return f"must be a finite number{f' ({unit})' if unit in ('mm', 'rad') else ''}; got {value!r}"
+    if unit == "rad" and abs(value) > ANGLE_LIMIT:
+        return f"must be in radians within [-2 pi, 2 pi]; got {value:g} (degrees given by mistake?)"
+    if unit in ("mm", "design") and abs(value) > DESIGN_LIMIT_MM:
+        return f"{coordinate_problem(value)}; got {value!r}"
+    return None
+
+
+def _name_problem(value, what: str = "name") -> str | None:
+    """Why ``value`` cannot be a frame, joint, element or variable name (:data:`NAME_PATTERN`), or None."""
+    if isinstance(value, str) and _NAME.match(value):
+        return None
+    return (
+        f"must be a {what} of letters, digits, '_' and '-', not starting with a digit or '-' "
+        f"({NAME_PATTERN}: it is part of parameter paths and column names); got {value!r}"
+    )
+
+
+def _frame_centres(base_frame, joints, elements, design_q) -> list | None:
+    """Each element's centre in the base frame at ``design_q`` (mm), or None if a field is missing."""
+    poses = {base_frame: (0.0, 0.0, 0.0)}  # frame -> (angle, x, y) in the base frame
+    for j, q in zip(joints, design_q, strict=True):
+        if j.parent not in poses or not all(_finite(v) for v in (j.x, j.y, q)) or j.sense not in (CCW, CW):
+            return None
+        a, x, y = poses[j.parent]
+        c, s = math.cos(a), math.sin(a)
+        poses[j.frame] = (a + j.sense * q, x + c * j.x - s * j.y, y + s * j.x + c * j.y)
+    out = []
+    for e in elements:
+        if e.frame not in poses or not (_finite(e.x) and _finite(e.y)):
+            return None
+        a, x, y = poses[e.frame]
+        c, s = math.cos(a), math.sin(a)
+        out.append((x + c * e.x - s * e.y, y + s * e.x + c * e.y))
+    return out
+
+
+def _unknown_path(path: str, paths: dict, kinds: dict) -> str:
+    owner, _, parameter = path.partition(".")
+    if owner not in kinds:
+        return (
+            f"{path!r}: {owner!r} names no element or joint; expected '<element or joint>.<parameter>' "
+            f"with one of {list(kinds)}"
+        )
+    kind = kinds[owner]
+    allowed = JOINT_PARAMETERS if kind == "joint" else ELEMENT_PARAMETERS[kind]
+    return f"{path!r}: {parameter!r} is not a parameter of {kind} {owner!r}; expected one of {list(allowed)}"
+
+
+def consistency_problems(
+    base_frame,
+    joints,
+    elements,
+    variables,
+    design_q,
+    designs,
+    cost_alpha,
+    cost_gamma,
+    entry_angle=None,
+    name=None,
+    description=None,
+    outlines=None,
+    wrapping="taut",
+):
+    """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
+
+    The one set of checks of every way of making a :class:`Gripper` (its constructor and so
+    ``replace``, ``with_values``, ``with_design``, :meth:`Gripper.from_dict` and gripper files).
+
+    The parts are :class:`Joint`, :class:`~tendon_model.model.route.Element` and :class:`Variable`
+    values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
+    that could not be read is None; checks that need such a field are skipped, so that one
+    reading of a file reports every problem once.
+    """
+    out = []
+    if wrapping is not None and wrapping not in WRAPPINGS:
+        out.append(("wrapping", f"must be one of {', '.join(map(repr, WRAPPINGS))}; got {wrapping!r}"))
+    if name is not None and not (isinstance(name, str) and name):
+        out.append(("name", f"must be a non-empty string; got {name!r}"))
+    if description is not None and not isinstance(description, str):
+        out.append(("description", f"must be a string; got {description!r}"))
+    if base_frame is not None and _name_problem(base_frame):
+        out.append(("base_frame", _name_problem(base_frame, "frame name")))
+        base_frame = None
+    if entry_angle is not None and _value_problem(entry_angle, "rad"):
+        out.append(("route.entry_angle", _value_problem(entry_angle, "rad")))
+    for key, points in (outlines or {}).items():
+        for k, point in enumerate(points):
+            bad = [v for v in point if _value_problem(v, "mm")] if isinstance(point, tuple | list) else [point]
+            if bad or len(point) != 2:
+                out.append((f"{key}[{k}]", f"must be a pair (x, y) of finite numbers within +-{DESIGN_LIMIT_MM:g} mm"))
+    if cost_alpha is not None and not _finite(cost_alpha):
+        out.append(("cost.alpha", _value_problem(cost_alpha, "")))
+    if cost_gamma is not None and not _finite(cost_gamma):
+        out.append(("cost.gamma", _value_problem(cost_gamma, "1/mm")))
+    frames = [base_frame] if base_frame else []
+    # a frame whose name could not be read: references to frames are not checked, so that one
+    # bad name is reported once
+    frames_known = bool(base_frame) and all(j.frame is not None for j in joints)
+    owners = {}  # name -> key path of its first use
+    if not joints:
+        out.append(("joints", "must list at least one joint (the serial chain, base first)"))
+    for i, j in enumerate(joints):
+        where = f"joints[{i}]"
+        for key in ("name", "frame", "parent"):
+            value = getattr(j, key)
+            if value is not None and _name_problem(value):
+                out.append((f"{where}.{key}", _name_problem(value, "frame name" if key != "name" else "name")))
+        if isinstance(j.name, str) and (j.name in EVALUATION_COLUMNS or j.name.startswith(("wrap_", "contact_"))):
+            out.append(
+                (
+                    f"{where}.name",
+                    f"{j.name!r} is also a column of `tendon evaluate`'s table ({', '.join(EVALUATION_COLUMNS)}, "
+                    "wrap_<element>, contact_<pulley>): rename the joint",
+                )
+            )
+        for key in ("lower", "upper"):
+            value = getattr(j, key)
+            if value is not None and _value_problem(value, "rad"):
+                out.append((f"{where}.range", _value_problem(value, "rad")))
+        if j.parent is not None and frames_known and j.parent not in frames:
+            out.append(
+                (
+                    f"{where}.parent",
+                    f"{j.parent!r} is not the base frame or an earlier joint's frame; expected one of {frames}",
+                )
+            )
+        if j.frame is not None:
+            if j.frame in frames:
+                out.append(
+                    (f"{where}.frame", f"{j.frame!r} is used twice (frame names are unique, the base's included)")
+                )
+            frames.append(j.frame)
+        if j.sense is not None and j.sense not in (CCW, CW):
+            out.append((f"{where}.sense", "must be 'ccw' or 'cw'"))
+        if _finite(j.lower) and _finite(j.upper) and not j.lower < j.upper:
+            out.append((f"{where}.range", f"must be [low, high] (rad) with low < high; got [{j.lower}, {j.upper}]"))
+        for p in JOINT_PARAMETERS:
+            value = getattr(j, p)
+            if value is not None and _value_problem(value, "mm"):
+                out.append((f"{where}.{p}", _value_problem(value, "mm")))
+        if j.name is not None:
+            if j.name in owners:
+                out.append((f"{where}.name", f"{j.name!r} is used twice (first at {owners[j.name]}); names are unique"))
+            owners.setdefault(j.name, f"{where}.name")
+    if len(elements) < 2:
+        out.append(("route.elements", "must list at least two elements (pins and pulleys in tendon order)"))
+    for i, e in enumerate(elements):
+        where = f"route.elements[{i}]"
+        if e.name is not None and _name_problem(e.name):
+            out.append((f"{where}.name", _name_problem(e.name)))
+        if e.frame is not None and frames_known and e.frame not in frames:
+            out.append((f"{where}.frame", f"{e.frame!r} names no frame; expected one of {frames}"))
+        if e.name is not None:
+            if e.name in owners:
+                out.append((f"{where}.name", f"{e.name!r} is used twice (first at {owners[e.name]}); names are unique"))
+            owners.setdefault(e.name, f"{where}.name")
+    if len(elements) >= 2 and elements[-1].kind == "pulley":
+        out.append(
+            (
+                f"route.elements[{len(elements) - 1}].kind",
+                "the last element is the tendon's attachment and must be a pin (radius 0 for a point)",
+            )
+        )
+    if design_q is None:
+        pass  # could not be read: reported where it was read
+    elif len(design_q) != len(joints):
+        out.append(("design_q", f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
+    else:
+        for i, q in enumerate(design_q):
+            if q is not None and _value_problem(q, "rad"):
+                out.append((f"design_q[{i}]", _value_problem(q, "rad")))
+        for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
+            if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
+                out.append((f"design_q[{i}]", f"must lie in joint {j.name!r}'s range [{j.lower}, {j.upper}]; got {q}"))
+    # parameter path -> (kind, parameter) of what it sets ("" for a joint's origin)
+    paths = {}
+    kinds = {j.name: "joint" for j in joints if j.name is not None}
+    kinds |= {e.name: e.kind for e in elements if e.name is not None and e.kind in ELEMENT_PARAMETERS}
+    # a part whose name (or kind) could not be read: its parameter paths are unknown, so that
+    # targets naming it are not reported as well
+    names_known = all(j.name is not None for j in joints) and all(
+        e.name is not None and e.kind in ELEMENT_PARAMETERS for e in elements
+    )
+    for e in elements:
+        if e.name is not None and e.kind in ELEMENT_PARAMETERS:
+            paths.update({f"{e.name}.{p}": (e.kind, p) for p in ELEMENT_PARAMETERS[e.kind]})
+    for j in joints:
+        if j.name is not None:
+            paths.update({f"{j.name}.{p}": ("", p) for p in JOINT_PARAMETERS})
+    seen_vars, seen_targets = {}, {}
+    ranges = {}  # parameter path -> (lowest, highest) value the design space gives it
+    for i, v in enumerate(variables):
+        where = f"variables[{i}]"
+        if v.name is not None and _name_problem(v.name) and not (isinstance(v.name, str) and v.name[:1] == "~"):
+            out.append((f"{where}.name", _name_problem(v.name)))
+        if v.targets is not None and not (
+            isinstance(v.targets, tuple | list) and all(isinstance(t, str) for t in v.targets)
+        ):
+            out.append((f"{where}.targets", f"must be a tuple of parameter paths ('RP1.x'); got {v.targets!r}"))
+            continue
+        for bound in ("lower", "upper", "initial"):
+            value = getattr(v, bound)
+            if value is not None and _value_problem(value, "design"):
+                out.append((f"{where}.{bound}", _value_problem(value, "design")))
+        if v.name is not None:
+            if v.name in seen_vars:
+                out.append((f"{where}.name", f"{v.name!r} is used twice (first at {seen_vars[v.name]})"))
+            if v.name == "label":
+                out.append((f"{where}.name", "'label' is reserved for the label column of design files"))
+            seen_vars.setdefault(v.name, f"{where}.name")
+        if v.targets is not None and not v.targets:
+            out.append((f"{where}.targets", "must name at least one parameter"))
+        bounded = not _value_problem(v.lower, "design") and not _value_problem(v.upper, "design")
+        if bounded and not v.lower < v.upper:
+            out.append((where, f"bounds must satisfy lower < upper; got lower = {v.lower}, upper = {v.upper}"))
+        for t in v.targets or ():
+            if t not in paths:
+                if names_known:
+                    out.append((f"{where}.targets", _unknown_path(t, paths, kinds)))
+                continue
+            if t in seen_targets:
+                out.append((f"{where}.targets", f"{t!r} is already set by {seen_targets[t]}"))
+            seen_targets.setdefault(t, where)
+            kind, parameter = paths[t]
+            for bound in ("lower", "upper", "initial"):
+                value = getattr(v, bound)
+                usable = kind and not _value_problem(value, "design")
+                problem = parameter_problem(kind, parameter, value) if usable else None
+                if problem:
+                    out.append((f"{where}.{bound}", f"sets {t}, which {problem}"))
+            if bounded and kind:
+                ranges[t] = (v.lower, v.upper)
+    for i, e in enumerate(elements):
+        # alpha > 1 over the whole design space: it falls with the radius, rises with the others
+        if e.kind != "pulley" or e.name is None:
+            continue
+        names = ("radius", "journal_radius", "mu_bushing")
+        if not any(f"{e.name}.{p}" in ranges for p in names):
+            continue
+        fixed = [getattr(e, p, None) for p in names]
+        low = [
+            ranges.get(f"{e.name}.{p}", (f, f))[0 if k == 0 else 1]
+            for k, (p, f) in enumerate(zip(names, fixed, strict=True))
+        ]
+        if all(_finite(x) and x > 0 for x in low):
+            problem = alpha_problem(*low)
+            if problem:
+                out.append(
+                    (
+                        "variables",
+                        f"let route.elements[{i}] ({e.name!r}) reach radius {low[0]:g}, journal_radius {low[1]:g}, "
+                        f"mu_bushing {low[2]:g}, which {problem}",
+                    )
+                )
+            problem = None if problem else journal_problem(low[0], low[1])
+            if problem:
+                out.append(
+                    (
+                        "variables",
+                        f"let route.elements[{i}] ({e.name!r}) reach radius {low[0]:g} and journal_radius "
+                        f"{low[1]:g}: journal_radius {problem}",
+                    )
+                )
+    for name, values in designs.items():
+        if name == "initial":
+            out.append(("designs.initial", "is reserved for the design space's initial values"))
+        if values is not None and len(values) != len(variables):
+            out.append((f"designs.{name}", f"must have {len(variables)} values (one per variable); got {len(values)}"))
+        for k, value in enumerate(values or ()):
+            if _value_problem(value, "design"):
+                out.append((f"designs.{name}[{k}]", _value_problem(value, "design")))
+    if _finite(cost_alpha) and _finite(cost_gamma) and not (cost_alpha >= 0 and cost_gamma > 0):
+        out.append(("cost", f"must have alpha >= 0 and gamma > 0 (1/mm); got {cost_alpha}, {cost_gamma}"))
+    # Eq. 12's soft term is continued linearly past an exponent of 500 (alpha e^500 ~ 1e217 at the
+    # paper's alpha); these caps keep every cost finite and below INVALID_COST = 1e250 for any design
+    # within DESIGN_LIMIT_MM (alpha 1e3, gamma 1e6 /mm, D = -2e4 mm: about 3e230)
+    if _finite(cost_alpha) and cost_alpha > COST_ALPHA_MAX:
+        out.append(("cost.alpha", f"must be at most {COST_ALPHA_MAX:g} (the paper's is 0.01); got {cost_alpha:g}"))
+    if _finite(cost_gamma) and cost_gamma > COST_GAMMA_MAX:
+        out.append(("cost.gamma", f"must be at most {COST_GAMMA_MAX:g} 1/mm (the paper's is 1000); got {cost_gamma:g}"))
+    # two pulleys with one centre (P2 on P1's axis: a joint at its parent's origin with a pulley
+    # on both links) overlap whatever the angles: refused, as such a finger cannot be built and
+    # the model would still give it an FTE
+    pulleys = [k for k, e in enumerate(elements) if e.kind == "pulley"]
+    if len(pulleys) >= 2 and design_q is not None and len(design_q) == len(joints) and frames_known:
+        centres = _frame_centres(base_frame, joints, elements, design_q)
+        for n, a in enumerate(pulleys):
+            for b in pulleys[n + 1 :] if centres else ():
+                (xa, ya), (xb, yb) = centres[a], centres[b]
+                if math.hypot(xb - xa, yb - ya) < CONCENTRIC_TOLERANCE_MM:
+                    out.append(
+                        (
+                            f"route.elements[{b}]",
+                            f"({elements[b].name!r}) is concentric with route.elements[{a}] ({elements[a].name!r}) "
+                            "at design_q: two pulleys on one axis overlap (is a joint's origin at its parent's "
+                            "origin?)",
+                        )
+                    )
+    return out
+
+
+class _Errors:
+    def __init__(self, source: str):
+        self.source, self.lines = source, []
+
+    def add(self, key: str, message: str):
+        self.lines.append(f"{self.source}: {key} {message}")
+
+    def raise_if_any(self):
+        if self.lines:
+            raise GripperError("\n".join(self.lines))
+
+
+def _number(errors, key, value, unit="", default=None, required=True):
+    if value is None:
+        if default is not None or not required:
+            return default
+        errors.add(key, "is missing")
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        errors.add(key, f"must be a finite number{' (' + unit + ')' if unit else ''}; got {value!r}")
+        return None
+    return float(value)
+
+
+def _string(errors, key, value, required=True, default=None):
+    if value is None:
+        if not required:
+            return default
+        errors.add(key, "is missing")
+        return None
+    if not isinstance(value, str) or not value:
+        errors.add(key, f"must be a non-empty string; got {value!r}")
+        return None
+    return value
+
+
+def _table(errors, key, value, allowed) -> dict:
+    if not isinstance(value, dict):
+        errors.add(key or "the whole", f"must be a table; got {value!r}")
+        return {}
+    for k in value:
+        if k not in allowed:
+            errors.add(f"{key}.{k}" if key else k, f"is not a known key; expected one of {', '.join(sorted(allowed))}")
+    return value
+
+
+def _list(errors, key, value) -> list:
+    if not isinstance(value, list):
+        errors.add(key, f"must be a list; got {value!r}")
+        return []
+    return value
+
+
+def _sense(errors, key, value):
+    if not isinstance(value, str) or value not in _SENSES:
+        errors.add(key, f"must be 'ccw' or 'cw'; got {value!r}")
+        return None
+    return _SENSES[value]
+
+
+def _points(errors, key, value):
+    if value is None:
+        return ()
+    pts = []
+    for i, p in enumerate(_list(errors, key, value)):
+        if not (isinstance(p, list) and len(p) == 2):
+            errors.add(f"{key}[{i}]", f"must be a pair [x, y] (mm); got {p!r}")
+            continue
+        a, b = (_number(errors, f"{key}[{i}]", c, "mm") for c in p)
+        if a is not None and b is not None:
+            pts.append((a, b))
+    return tuple(pts)
+
+
+_TOP = {
+    "name",
+    "description",
+    "base_frame",
+    "design_q",
+    "cost",
+    "joints",
+    "route",
+    "variables",
+    "designs",
+    "base_outline",
+    "wrapping",
+}
+
+
+_JOINT = {"name", "frame", "parent", "x", "y", "sense", "range", "outline"}
+
+
+_ELEMENT = {"name", "kind", "frame", "sense", "x", "y", "radius", "mu", "journal_radius", "mu_bushing"}
+
+
+_VARIABLE = {"name", "targets", "lower", "upper", "initial"}
+
+
+def gripper_fields(data, source: str) -> dict:
+    """:meth:`tendon_model.Gripper.to_dict`'s form, read and checked: the gripper's fields as keyword
+    arguments, its joints, route elements and variables as records (``SimpleNamespace``), the route
+    as ``elements`` and ``entry_angle``.
+
+    Raises
+    ------
+    GripperError
+        Every problem found, one per line, each with ``source`` and its key path.
+    """
+    errors = _Errors(source)
+    data = _table(errors, "", data, _TOP)
+    name = _string(errors, "name", data.get("name"))
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        errors.add("description", f"must be a string; got {description!r}")
+    base_frame = _string(errors, "base_frame", data.get("base_frame"), required=False, default="A")
+    # records hold what could be read (None where a field could not): the consistency checks
+    # below run on them too, so one reading reports every problem
+    joints = []
+    for i, raw in enumerate(_list(errors, "joints", data.get("joints", []))):
+        key = f"joints[{i}]"
+        raw = _table(errors, key, raw, _JOINT)
+        rng = raw.get("range")
+        lower = upper = None
+        if not (isinstance(rng, list) and len(rng) == 2):
+            errors.add(f"{key}.range", f"must be [low, high] (rad); got {rng!r}")
+        else:
+            lower, upper = (_number(errors, f"{key}.range", v, "rad") for v in rng)
+        joints.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                frame=_string(errors, f"{key}.frame", raw.get("frame")),
+                parent=_string(errors, f"{key}.parent", raw.get("parent")),
+                x=_number(errors, f"{key}.x", raw.get("x"), "mm"),
+                y=_number(errors, f"{key}.y", raw.get("y"), "mm"),
+                sense=_sense(errors, f"{key}.sense", raw.get("sense")),
+                lower=lower,
+                upper=upper,
+                outline=_points(errors, f"{key}.outline", raw.get("outline")),
+            )
+        )
+    route_raw = _table(errors, "route", data.get("route", {}), {"entry_angle", "elements"})
+    entry = _number(errors, "route.entry_angle", route_raw.get("entry_angle"), "rad", default=0.0)
+    elements = []
+    for i, raw in enumerate(_list(errors, "route.elements", route_raw.get("elements", []))):
+        key = f"route.elements[{i}]"
+        raw = _table(errors, key, raw, _ELEMENT)
+        kind = raw.get("kind")
+        if not isinstance(kind, str) or kind not in ELEMENT_PARAMETERS:
+            errors.add(f"{key}.kind", f"must be 'pin' or 'pulley'; got {kind!r}")
+            kind = None
+        for k in raw:
+            if (
+                kind
+                and k in _ELEMENT
+                and k not in ("name", "kind", "frame", "sense")
+                and k not in ELEMENT_PARAMETERS[kind]
+            ):
+                errors.add(
+                    f"{key}.{k}", f"is not a parameter of a {kind}; expected {', '.join(ELEMENT_PARAMETERS[kind])}"
+                )
+        values = {}
+        for parameter in ELEMENT_PARAMETERS.get(kind, ()):
+            unit = "mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
+            value = _number(errors, f"{key}.{parameter}", raw.get(parameter), unit)
+            problem = None if value is None else parameter_problem(kind, parameter, value)
+            if problem:
+                errors.add(f"{key}.{parameter}", problem)
+                value = None
+            values[parameter] = value
+        if kind == "pulley" and None not in values.values():
+            problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
+            if problem:
+                errors.add(f"{key}.radius", problem)
+            elif journal_problem(values["radius"], values["journal_radius"]):
+                errors.add(f"{key}.journal_radius", journal_problem(values["radius"], values["journal_radius"]))
+        elements.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                kind=kind,
+                frame=_string(errors, f"{key}.frame", raw.get("frame")),
+                sense=_sense(errors, f"{key}.sense", raw.get("sense")),
+                **values,
+            )
+        )
+    variables = []
+    for i, raw in enumerate(_list(errors, "variables", data.get("variables", []))):
+        key = f"variables[{i}]"
+        raw = _table(errors, key, raw, _VARIABLE)
+        targets = raw.get("targets")
+        if isinstance(targets, str):
+            targets = [targets]
+        if targets is None:
+            errors.add(f"{key}.targets", "is missing")
+        elif not (isinstance(targets, list) and targets and all(isinstance(t, str) for t in targets)):
+            errors.add(f"{key}.targets", f"must be a parameter path or a list of them ('RP1.x'); got {targets!r}")
+            targets = None
+        variables.append(
+            SimpleNamespace(
+                name=_string(errors, f"{key}.name", raw.get("name")),
+                targets=tuple(targets) if targets else None,
+                lower=_number(errors, f"{key}.lower", raw.get("lower")),
+                upper=_number(errors, f"{key}.upper", raw.get("upper")),
+                initial=_number(errors, f"{key}.initial", raw.get("initial")),
+            )
+        )
+    design_q = data.get("design_q")
+    if isinstance(design_q, list) and design_q:
+        design_q = [_number(errors, f"design_q[{i}]", v, "rad") for i, v in enumerate(design_q)]
+    else:
+        errors.add("design_q", f"must be a list of joint angles (rad), one per joint; got {design_q!r}")
+        design_q = None
+    cost = _table(errors, "cost", data.get("cost", {}), {"alpha", "gamma"})
+    alpha = _number(errors, "cost.alpha", cost.get("alpha"), default=0.01)
+    gamma = _number(errors, "cost.gamma", cost.get("gamma"), "1/mm", default=1000.0)
+    designs = {}
+    raw_designs = data.get("designs", {})
+    for dname, vals in _table(
+        errors, "designs", raw_designs, set(raw_designs) if isinstance(raw_designs, dict) else set()
+    ).items():
+        vals = [
+            _number(errors, f"designs.{dname}[{i}]", v) for i, v in enumerate(_list(errors, f"designs.{dname}", vals))
+        ]
+        designs[dname] = None if None in vals else tuple(vals)
+    base_outline = _points(errors, "base_outline", data.get("base_outline"))
+    outlines = {f"joints[{i}].outline": j.outline for i, j in enumerate(joints)} | {"base_outline": base_outline}
+    wrapping = data.get("wrapping", "taut")
+    for key, message in consistency_problems(
+        base_frame,
+        joints,
+        elements,
+        variables,
+        design_q,
+        designs,
+        alpha,
+        gamma,
+        entry,
+        outlines=outlines,
+        wrapping=wrapping,
+    ):
+        errors.add(key, message)
+    errors.raise_if_any()
+    return dict(
+        name=name,
+        joints=joints,
+        elements=elements,
+        entry_angle=entry,
+        variables=variables,
+        design_q=tuple(design_q),
+        base_frame=base_frame,
+        cost_alpha=alpha,
+        cost_gamma=gamma,
+        description=description,
+        designs=designs,
+        base_outline=base_outline,
+        wrapping=wrapping,
+    )
