@@ -4,7 +4,7 @@ tied to the paper's two joints.
 The three-joint gripper is built here from the paper's (a third joint, frame D on frame C at
 (0, 47.5) mm, a pulley P3 on it and an attachment pin RP4 after it), so these tests do not wait
 for a shipped three-phalanx file. Frames are recomputed by hand (rotation matrices composed
-along the chain), independently of :func:`tendon_model.model.evaluation.frame_poses`.
+along the chain), independently of :func:`tendon_model.model.geometry.frame_poses`.
 """
 
 from __future__ import annotations

@@ -14,14 +14,8 @@ from oracle import scalar_evaluate, taut_fixed_points
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_metrics
 from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
-from tendon_model.model.uncertainty import (
-    UncertainParameter,
-    UncertaintyError,
-    UncertaintySpec,
-    check_n_base,
-    sobol_samples,
-    uncertain_gripper,
-)
+from tendon_model.model.sobol import check_n_base, sobol_samples
+from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, uncertain_gripper
 
 P = UncertainParameter
 TOLERANCE = 1e-12  # rounding only: the same equations (tests/test_kernels.py's tolerance)
@@ -141,7 +135,7 @@ def test_our_sobol_estimates_equal_salib_s_own():
 
     from SALib.analyze import sobol as salib_sobol
 
-    from tendon_model.model.uncertainty import bootstrap_counts, sobol_indices
+    from tendon_model.model.sobol import bootstrap_counts, sobol_indices
 
     rng = np.random.default_rng(7)
     d, n = 5, 256

@@ -437,7 +437,7 @@ def first_bad_design(ci, cf, designs):
     """The first row of ``designs`` that sets a parameter out of its range, or -1.
 
     One check per row of ``ci`` (int64, (checks, 4)) and ``cf`` (float64, (checks, 3)), as
-    :func:`tendon_model.model.evaluation.first_design_value_problem` makes them (which then names the
+    :func:`tendon_model.model.limits.first_design_value_problem` makes them (which then names the
     problem): ``(0, variable, inclusive, -)`` with ``(low, -, -)``, the variable's value must be
     >= low (inclusive) or > low; ``(1, v_r, v_rj, v_mu)`` with the constants ``(r, rj, mu)``, a
     pulley's alpha = r / (rj mu) (under Eq. 10) must be > 1, each of the three the design's

@@ -2,7 +2,7 @@
 
 The links are the gripper's own outlines: ``base_outline`` (a polygon in the base frame) and
 each joint's ``outline`` (a polygon in the frame that joint moves), placed by the chain
-(:func:`tendon_model.model.evaluation.frame_poses`); a link without an outline is not drawn. Every
+(:func:`tendon_model.model.geometry.frame_poses`); a link without an outline is not drawn. Every
 route element is drawn by its kind: pulleys as large blue circles, pins as small brown ones
 (a pin of radius 0 as a dot), with the design's values of any design variable (positions,
 radii, joint origins) written into the gripper first.

@@ -35,18 +35,14 @@ from pathlib import Path
 import numpy as np
 
 from ..model.gripper import Gripper
+from ..model.sobol import SobolResult, check_n_base, check_sobol_memory, sobol_analysis, sobol_samples
 from ..model.uncertainty import (
     OUTPUTS,
-    SobolResult,
     UncertainParameter,
     UncertaintyError,
     UncertaintySpec,
-    check_n_base,
-    check_sobol_memory,
     gripper_model,
     sample_problem,
-    sobol_analysis,
-    sobol_samples,
     uncertain_gripper,
 )
 
