@@ -23,6 +23,12 @@
    neighbouring points, against the step's first-order change (the largest slope along the line,
    from points 1e-3 mm apart, times the step), under the default taut wrapping and under the
    paper's. Target: no jump above its first-order change under taut wrapping.
+5. One study evaluation (issue 17): ``problem_values`` (the designs checked once at its boundary,
+   then the model's entry points for checked input) for batches of 1, 10, 40 and 1,000 designs,
+   for the paper's cost and for a whole-stroke problem, against the same values from the public
+   functions (``design_objectives`` and ``stroke_metrics``, each checking the designs again, as
+   ``problem_values`` did before), interleaved in the same run: microseconds per call, designs
+   per second and the ratio. A throughput print, no target.
 """
 
 from __future__ import annotations
@@ -40,6 +46,11 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: numpy's ufuncs are si
 import numpy as np  # noqa: E402
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
+from tendon_model.model.checks import as_designs  # noqa: E402
+from tendon_model.model.cost import design_objectives_rows  # noqa: E402
+from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values  # noqa: E402
+from tendon_model.model.plan import as_rows, check_values, gripper_plan  # noqa: E402
+from tendon_model.model.stroke import stroke_metrics_rows  # noqa: E402
 from tendon_model.specs.grippers import preset_names  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -240,7 +251,56 @@ def bench_continuity(lines: int = 10_000, points: int = 101, step_mm: float = 1e
             )
 
 
+PROBLEM_BATCHES = (1, 10, 40, 1000)
+
+
+def bench_problem_values(gripper):
+    """``problem_values``' throughput, and its model calls with the designs checked once against
+    the public functions that check every batch again, interleaved in one run."""
+    rng = np.random.default_rng(20261217)
+    problems = {
+        "paper_cost": ProblemSpec(),
+        "fte_min_stroke, contact_stroke": ProblemSpec(
+            ("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),)
+        ),
+    }
+    print(
+        f"one study evaluation, gripper {gripper.name!r}: problem_values; its model calls checked once / at each step"
+    )
+    for label, spec in problems.items():
+        stroke = spec.needs_stroke
+
+        def checked_once(x, stroke=stroke):
+            x = as_designs(x, gripper.n_variables)
+            plan = gripper_plan(gripper)
+            rows = as_rows(x, plan.n_variables)
+            check_values(plan, gripper, x, rows)
+            design_objectives_rows(gripper, x, rows)
+            if stroke:
+                stroke_metrics_rows(gripper, x, STROKE_POINTS)
+
+        def checked_each_step(x, stroke=stroke):  # problem_values' model calls before issue 17
+            x = as_designs(x, gripper.n_variables)
+            design_objectives(gripper, x)
+            if stroke:
+                stroke_metrics(gripper, x)
+
+        for b in PROBLEM_BATCHES:
+            x = rng.uniform(gripper.lower, gripper.upper, size=(b, gripper.n_variables))
+            problem_values(gripper, x, spec)  # compiled (or loaded) before timing
+            number = max(3, (300 if stroke else 3000) // b)
+            whole = per_call(lambda x=x, spec=spec: problem_values(gripper, x, spec), number=number)
+            once = per_call(lambda x=x: checked_once(x), number=number)
+            again = per_call(lambda x=x: checked_each_step(x), number=number)
+            print(
+                f"  {label:30s} {b:5d} designs: problem_values {whole * 1e6:9.1f} us ({b / whole:9.0f} designs/s); "
+                f"model calls {once * 1e6:9.1f} us checked once, {again * 1e6:9.1f} us at each step"
+            )
+
+
 def main():
+    bench_problem_values(paper_gripper("paper"))
+    bench_problem_values(paper_gripper("paper-radii"))
     bench_continuity()
     bench_compile()
     ratio_loop, ratio_batch = bench_latency(paper_gripper("paper"))
