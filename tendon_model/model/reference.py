@@ -121,7 +121,7 @@ def _contact(centre, next_centre, k, n_in, n_out):
 
 
 def _evaluate_block_taut(gripper: Gripper, designs, q, shape):
-    """:func:`_evaluate_block` under taut wrapping: the path of :func:`taut_route`, then the
+    """:func:`_evaluate_block` under taut wrapping: the path of :func:`tendon_model.model.geometry.taut_route`, then the
     same formulas on the touched elements (an untouched one: wrap 0, efficiency 1, and a
     pulley's contact distance minus its clearance). Returns ``fte, wrap, contact, touched``."""
     route = gripper.route
@@ -215,7 +215,7 @@ def _evaluate_block(gripper: Gripper, designs, q, shape):
 @dataclass(frozen=True)
 class ElementTerms:
     """What :func:`element_terms` returns: per asked element (route index -> array broadcasting
-    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`evaluate` reports it), its
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`tendon_model.evaluate` reports it), its
     efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
     element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
     out of an element is missing, its terms are NaN. These are the terms of the route with every
@@ -231,7 +231,7 @@ def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
     angles ``q``, for validated inputs, computing only the centres and tangents they need.
 
     The formulas are :func:`_evaluate_block`'s, term by term: the FTE as their product differs
-    from :func:`evaluate`'s only by rounding (it sums the pins' wraps before one exponential).
+    from :func:`tendon_model.evaluate`'s only by rounding (it sums the pins' wraps before one exponential).
     """
     route = gripper.route
     elements = route.elements
@@ -279,7 +279,7 @@ def stroke_configurations(gripper: Gripper, q: np.ndarray) -> np.ndarray:
 
 
 def design_objectives_numpy(gripper: Gripper, designs, q=None) -> DesignObjectives:
-    """:func:`design_objectives` by the numpy path (:func:`evaluate_numpy`
+    """:func:`tendon_model.design_objectives` by the numpy path (:func:`evaluate_numpy`
     on the design configuration and the soft constraints' configurations, then Eq. 12 in numpy).
     Not used in production; the tests check the compiled kernel against it."""
     designs = as_designs(designs, gripper.n_variables)
