@@ -17,7 +17,8 @@ from random_grippers import gripper_dicts
 import tendon_model as tm
 from tendon_model.cli.app import main
 from tendon_model.model.gripper import Gripper, GripperError
-from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, sobol_analysis
+from tendon_model.model.sobol import sobol_analysis
+from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec
 from tendon_model.specs.grippers import read_gripper, write_gripper
 from tendon_model.specs.study import StudyError, parse_study
 
@@ -291,7 +292,7 @@ def test_sobol_messages_name_the_design_not_a_numpy_index():
 def test_the_cost_is_finite_at_the_largest_weight_and_sharpness_allowed():
     """README: F(p) finite everywhere, and below INVALID_COST wherever a tendon path exists, at
     the caps of cost.alpha and cost.gamma, for designs out to DESIGN_LIMIT_MM."""
-    from tendon_model.model.gripper import COST_ALPHA_MAX, COST_GAMMA_MAX
+    from tendon_model.model.gripper_schema import COST_ALPHA_MAX, COST_GAMMA_MAX
 
     g = PAPER.replace(cost_alpha=COST_ALPHA_MAX, cost_gamma=COST_GAMMA_MAX)
     designs = np.random.default_rng(15).uniform(-1e4, 1e4, (5000, g.n_variables))

@@ -2,7 +2,7 @@
 
 The links are the gripper's own outlines: ``base_outline`` (a polygon in the base frame) and
 each joint's ``outline`` (a polygon in the frame that joint moves), placed by the chain
-(:func:`tendon_model.model.evaluation.frame_poses`); a link without an outline is not drawn. Every
+(:func:`tendon_model.model.geometry.frame_poses`); a link without an outline is not drawn. Every
 route element is drawn by its kind: pulleys as large blue circles, pins as small brown ones
 (a pin of radius 0 as a dot), with the design's values of any design variable (positions,
 radii, joint origins) written into the gripper first.
@@ -32,8 +32,8 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..model.evaluation import Evaluation, element_centres, evaluate, frame_poses
-from ..model.frames import rotate
+from ..model.evaluation import Evaluation, evaluate
+from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
 from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled

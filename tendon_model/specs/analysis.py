@@ -35,13 +35,11 @@ import numpy as np
 
 from ..errors import StudyError, UncertaintyError
 from ..model.gripper import Gripper
+from ..model.sobol import check_n_base, check_sobol_memory, sobol_samples
 from ..model.uncertainty import (
     OUTPUTS,
     UncertaintySpec,
-    check_n_base,
-    check_sobol_memory,
     sample_problem,
-    sobol_samples,
     uncertain_gripper,
 )
 from .fields import known_keys

@@ -11,7 +11,7 @@ import pandas as pd
 
 from ..errors import SpecError
 from ..model.checks import DESIGN_LIMIT_MM, coordinate_problem
-from ..model.evaluation import first_design_value_problem
+from ..model.limits import first_design_value_problem
 from ..model.gripper import Gripper
 
 __all__ = ["read_designs", "design_files", "MAX_EVALUATION_ROWS"]

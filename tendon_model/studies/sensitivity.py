@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..io import git_commit, write_parquet_atomic
-from ..model.uncertainty import SobolResult, check_sobol_memory, gripper_model, sobol_analysis, uncertain_gripper
+from ..model.sobol import SobolResult, check_sobol_memory, sobol_analysis
+from ..model.uncertainty import gripper_model, uncertain_gripper
 from ..specs.analysis import Analysis
 
 __all__ = ["run_analysis", "result_frame", "write_result"]
