@@ -12,7 +12,9 @@ from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.model.stroke import stroke_metrics
 from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
-from tendon_model.studies.task import TaskResult, initial_point, polish, polish_budget, run_task
+from tendon_model.studies.records import TaskResult, initial_point
+from tendon_model.studies.scipy_methods import polish
+from tendon_model.studies.task import polish_budget, run_task
 
 SMALL = {
     "ga": {"pop_size": 20},
@@ -121,7 +123,7 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
     from scipy.optimize import minimize
 
     from tendon_model import paper_cost, paper_gripper
-    from tendon_model.studies.task import forward_difference_steps
+    from tendon_model.studies.scipy_methods import forward_difference_steps
 
     g = paper_gripper()
     lo, hi = np.asarray(g.lower), np.asarray(g.upper)
@@ -245,3 +247,45 @@ def test_vector_de_selection_by_feasibility_then_objective():
     costs = [r["best_cost"] for r in gens]
     assert all(b <= a for a, b in zip(costs, costs[1:], strict=False))
     assert run["best_cost"] == pytest.approx(costs[-1], rel=1e-12)
+
+
+def _dex_offspring(crossover, low: float, high: float, seed: int = 11) -> np.ndarray:
+    """Offspring of ``crossover`` on 40 matings of a 3-variable population in [low, high]^3, bounds [0, 1]."""
+    from pymoo.core.population import Population
+    from pymoo.core.problem import Problem
+
+    problem = Problem(n_var=3, xl=0.0, xu=1.0)
+    rng = np.random.default_rng(3)
+    pop = Population.new("X", rng.uniform(low, high, (60, 3)))
+    parents = np.array([rng.choice(60, 3, replace=False) for _ in range(40)])
+    return crossover.do(problem, pop, parents, random_state=np.random.default_rng(seed)).get("X")
+
+
+@pytest.mark.parametrize("F", [None, 0.5])
+def test_seeded_dex_is_pymoos_dex_where_nothing_leaves_the_bounds(F):
+    """SeededDEX is pymoo's DEX.do copied but for the seeded bound repair: from one seed, on a
+    population whose offspring stay inside the bounds (x1 + F (x2 - x3) in [0.2, 0.8]), the two give
+    the same offspring. A pymoo release that changes DEX fails here: copy its DEX.do again."""
+    from pymoo.operators.crossover.dex import DEX
+
+    from tendon_model.studies.pymoo_methods import SeededDEX
+
+    ours = _dex_offspring(SeededDEX(F=F, CR=0.7), 0.4, 0.6)
+    theirs = _dex_offspring(DEX(F=F, CR=0.7), 0.4, 0.6)
+    assert ours.shape == (40, 3) and np.all((ours > 0.0) & (ours < 1.0))
+    np.testing.assert_array_equal(ours, theirs)
+
+
+def test_seeded_dex_repairs_reproducibly_and_pymoos_dex_does_not():
+    """Offspring beyond the bounds: SeededDEX's repair draws from the run's generator (same seed, same
+    offspring); pymoo 0.6.2's DEX draws it from the OS's entropy. When the second assertion fails,
+    pymoo passes ``random_state`` to ``repair_random_init``: drop SeededDEX for pymoo's DEX."""
+    from pymoo.operators.crossover.dex import DEX
+
+    from tendon_model.studies.pymoo_methods import SeededDEX
+
+    first = _dex_offspring(SeededDEX(F=0.9, CR=0.9), 0.0, 1.0)
+    assert np.all((first >= 0.0) & (first <= 1.0))
+    np.testing.assert_array_equal(first, _dex_offspring(SeededDEX(F=0.9, CR=0.9), 0.0, 1.0))
+    a, b = _dex_offspring(DEX(F=0.9, CR=0.9), 0.0, 1.0), _dex_offspring(DEX(F=0.9, CR=0.9), 0.0, 1.0)
+    assert not np.array_equal(a, b), "pymoo's DEX repair is seeded now: use it instead of SeededDEX"

@@ -93,7 +93,7 @@ def test_some_feasible_runs_succeed_and_the_summary_counts_the_others(tmp_path, 
 
 
 def test_failed_runs_are_named_failed_in_the_comparison(tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.task as algorithms
+    import tendon_model.studies.task as task_module
 
     path = tmp_path / "broken.toml"
     path.write_text(
@@ -104,7 +104,7 @@ def test_failed_runs_are_named_failed_in_the_comparison(tmp_path, capsys, monkey
     def broken(*args, **kwargs):
         raise RuntimeError("injected failure")
 
-    monkeypatch.setattr(algorithms, "_run_vector_de", broken)
+    monkeypatch.setattr(task_module, "run_vector_de", broken)
     results = tmp_path / "results"
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1", "--quiet"]) == 1
     capsys.readouterr()

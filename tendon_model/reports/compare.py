@@ -36,7 +36,7 @@ from ..studies.parts import (
     read_results_table,
     stored_gripper,
 )
-from ..studies.task import initial_point
+from ..studies.records import initial_point
 
 __all__ = [
     "DEFAULT_TARGETS",

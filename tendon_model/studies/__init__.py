@@ -1,12 +1,13 @@
 """Optimisation studies: pymoo and scipy optimisers on the tendon model, run from TOML files.
 
-- :mod:`.config`: study files (TOML), validation, seeds and tasks;
+- :mod:`tendon_model.specs.study`: study files (TOML), validation, seeds and tasks;
 - :mod:`.problems`: the pymoo problems and the evaluation counter;
-- :mod:`.algorithms`: the optimisers and one task's run;
-- :mod:`.storage`: part files and the assembled ``runs`` / ``generations`` / ``pareto`` tables;
-- :mod:`.runner`: parallel, resumable execution (joblib loky or dask);
-- :mod:`.compare`: the comparison across algorithms (``results/compare.{md,parquet}``);
-- :mod:`.commands`: ``tendon study`` and ``tendon compare``.
+- :mod:`.task`: one task's run (the method dispatch), on single-threaded BLAS;
+- :mod:`.pymoo_methods` and :mod:`.scipy_methods`: the optimisers;
+- :mod:`.records`: what a task records (its result, its generation rows);
+- :mod:`.parts`: part files and the assembled ``runs`` / ``generations`` / ``pareto`` tables;
+- :mod:`.runner`: parallel, resumable execution (joblib loky or dask), :mod:`.cluster` the Dask connection;
+- :mod:`.bounds`: what the active bounds of an optimum cost; :mod:`.sample`: small synthetic stored results.
 
 The study layer knows nothing of plotting.
 """

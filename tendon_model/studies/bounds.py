@@ -39,7 +39,7 @@ from ..model.evaluation import evaluate
 from ..model.gripper import Gripper
 from ..model.objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
 from .problems import EvaluationCounter
-from .task import slsqp_batched
+from .scipy_methods import slsqp_batched
 
 __all__ = [
     "ACTIVE_TOLERANCE",
@@ -238,7 +238,7 @@ class _Problem:
 
 
 def _minimise(problem: _Problem, x0, lower, upper):
-    """SLSQP (:func:`~tendon_model.studies.task.slsqp_batched`) from ``x0`` within
+    """SLSQP (:func:`~tendon_model.studies.scipy_methods.slsqp_batched`) from ``x0`` within
     ``[lower, upper]``, constraints ``G <= 0`` as SLSQP constraints. Returns the better of ``x0``
     and SLSQP's end point (feasible first, then lower ``m``) and SLSQP's message.
     """

@@ -28,7 +28,7 @@ from ..errors import ResultsError
 from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import Gripper, GripperError
 from ..specs.study import Study, StudyError
-from .task import TaskResult
+from .records import TaskResult
 
 __all__ = [
     "result_columns",
