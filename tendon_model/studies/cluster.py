@@ -14,11 +14,20 @@ traceback. :func:`connect` therefore
    ``distributed/comm/core.py``, called from ``TCPListener._handle_stream`` in
    ``distributed/comm/tcp.py``); an HTTP server or a silent port sends nothing until it
    gets a request, so silence means "not a Dask scheduler";
-3. creates the ``Client`` under a hard deadline, in a daemon thread, and turns any
-   exception it raises into the same one-line :class:`ValueError`.
+3. creates the ``Client`` (``set_as_default=False``: the run hands it around itself) under a
+   hard deadline, in a daemon thread, and turns any exception it raises into the same
+   one-line :class:`ValueError`.
 
 Every failure is ``ValueError("--scheduler 'ADDRESS': REASON")``, which the CLI prints as
 ``tendon study run: error: ...`` (exit 2).
+
+Why step 2 reads Dask's frame header rather than only checking that the port accepts a TCP
+connection: ``tests/test_studies_cluster.py`` requires a port that accepts connections but is
+not a scheduler (a silent port, an HTTP server, an SSH server) to fail within seconds, saying
+"not a Dask scheduler"; after a bare TCP connect ``Client`` would wait out its whole timeout
+on a silent port (15 s by default) and read an HTTP reply as a frame length. The check reads
+the first 16 bytes and the frame lengths only, never a message body, and needs nothing from
+``distributed`` itself.
 """
 
 from __future__ import annotations
@@ -79,15 +88,48 @@ def connect(address: str, timeout_s: float = 15.0) -> Client:
         raise _error(address, f"no answer within {2 * wait + 1:.0f} s (host name resolution or connect)") from None
     url = f"{scheme}://{host if ':' not in host else f'[{host}]'}:{port}"
     client_timeout = max(timeout_s - (time.monotonic() - start), 1.0)
+    made: list[Client] = []
     try:
         # the +1 s lets Client's own timeout report first; the deadline is for when it does not
-        return _within(client_timeout + 1, lambda: Client(url, timeout=client_timeout), on_late=_close_quietly)
+        client = _within(
+            client_timeout + 1,
+            lambda: _StartedClient(url, timeout=client_timeout, set_as_default=False, made=made),
+            on_late=_close_quietly,
+        )
     except TimeoutError:
-        _dispose_failed_client()
+        _dispose_failed(made)
         raise _error(address, f"the Dask client did not connect within {client_timeout:.0f} s") from None
     except Exception as exc:  # MemoryError, TypeError, OSError, CommClosedError, ...
-        _dispose_failed_client()
+        _dispose_failed(made)
         raise _error(address, f"the Dask client failed: {_one_line(exc)}") from None
+    made.clear()
+    return client
+
+
+class _StartedClient(Client):
+    """A ``Client`` that appends itself to ``made`` when it starts (``Client.start``, called by its
+    constructor before it connects), so that one whose constructor fails or hangs can still be closed."""
+
+    def __init__(self, *args, made: list, **kwargs):
+        self._made = made
+        super().__init__(*args, **kwargs)
+
+    def start(self, **kwargs):
+        self._made.append(self)
+        return super().start(**kwargs)
+
+
+def _dispose_failed(made: list[Client]) -> None:
+    """Close the Client that failed to start, now, while its event loop still runs.
+
+    If it fails or hangs, the half-made object lingers (the exception's traceback and its own
+    callbacks hold it), and at interpreter exit its ``__del__`` closes it through a loop that no
+    longer runs: a wait of twice its timeout and an "Exception ignored" traceback.
+    """
+    for client in made:
+        if client.status != "running":
+            _close_quietly(client)
+    made.clear()
 
 
 class _Unfit(Exception):
@@ -200,23 +242,6 @@ def _close_quietly(client: Client) -> None:
         client.close(timeout=2)
     except Exception:  # nothing to report to: the caller has given up
         pass
-
-
-def _dispose_failed_client() -> None:
-    """Close the Client that failed to start, now, while its event loop still runs.
-
-    ``Client`` registers itself as the default client before it connects. If it fails or
-    hangs, the half-made object lingers (the exception's traceback holds it), and at
-    interpreter exit its ``__del__`` closes it through a loop that no longer runs: a wait
-    of twice its timeout and an "Exception ignored" traceback.
-    """
-    from distributed.client import _global_clients
-
-    for key, client in list(_global_clients.items()):
-        if client.status == "running":
-            continue
-        _close_quietly(client)
-        _global_clients.pop(key, None)
 
 
 def _one_line(exc: BaseException) -> str:

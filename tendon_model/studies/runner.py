@@ -20,10 +20,12 @@ import sys
 import threading
 import time
 import uuid
-from concurrent.futures import as_completed
+from concurrent.futures import FIRST_COMPLETED
+from concurrent.futures import wait as wait_futures
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from queue import Empty, SimpleQueue
 
 import numpy as np
 
@@ -173,27 +175,61 @@ def _quiet_resource_tracker() -> None:
 
 
 def _local_results(tasks, jobs: int):
-    """Yield TaskResults from ``jobs`` loky worker processes, killed on any exit of ours."""
+    """Yield TaskResults from ``jobs`` loky worker processes, killed on any exit of ours.
+
+    At most ``jobs`` tasks are submitted at a time (the next one as soon as one finishes, before
+    its result is handed on), as on the Dask path: so no task waits in the executor's queue of
+    work ids when the workers are killed (see :func:`_shutdown`).
+    """
     from joblib.externals.loky import ProcessPoolExecutor
 
     _quiet_resource_tracker()
     executor = ProcessPoolExecutor(
         max_workers=jobs, initializer=_watch_parent, initargs=(os.getpid(),), env=_WORKER_ENV
     )
+    queue = list(reversed(tasks))
+    running: set = set()
     clean = False
     try:
-        futures = [executor.submit(run_task, t) for t in tasks]
-        for future in as_completed(futures):
-            yield future.result()
+        while queue or running:
+            while queue and len(running) < jobs:
+                running.add(executor.submit(run_task, queue.pop()))
+            done, running = wait_futures(running, return_when=FIRST_COMPLETED)
+            while queue and len(running) < jobs:
+                running.add(executor.submit(run_task, queue.pop()))
+            for future in done:
+                yield future.result()
         clean = True
     finally:
-        if not clean:
-            # an interruption, an error or a closed generator: do not leave workers running.
-            # Killing them makes loky's manager thread trip over the lost tasks (a KeyError
-            # traceback on stderr as we exit); that thread's complaints are expected here.
-            previous = threading.excepthook
-            threading.excepthook = lambda a: None if a.thread.name == "ExecutorManagerThread" else previous(a)
-        executor.shutdown(wait=clean, kill_workers=not clean)
+        # an interruption, an error or a closed generator: do not leave workers running
+        _shutdown(executor, kill=not clean)
+
+
+def _shutdown(executor, kill: bool) -> None:
+    """Shut ``executor`` down and wait for it; with ``kill``, kill its workers first.
+
+    loky's kill (``kill_workers=True``) drops the executor's pending work items while work ids
+    may still wait in its queue, and its manager thread then dies on a ``KeyError`` for the
+    first such id (a traceback on stderr). Submitting at most ``jobs`` tasks at a time leaves
+    only a moment after a submission for that; for that moment, and only while the shutdown
+    runs (``wait=True`` joins the manager thread), that one exception of that thread is
+    dropped, and the previous ``threading.excepthook`` is put back afterwards.
+    """
+    if not kill:
+        executor.shutdown(wait=True)
+        return
+    previous = threading.excepthook
+
+    def hook(args):
+        if not (args.exc_type is KeyError and args.thread is not None and args.thread.name == "ExecutorManagerThread"):
+            previous(args)
+
+    threading.excepthook = hook
+    try:
+        executor.shutdown(wait=True, kill_workers=True)
+    finally:
+        if threading.excepthook is hook:
+            threading.excepthook = previous
 
 
 def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None, no_workers_s: float, note):
@@ -250,13 +286,14 @@ def _cluster_results(tasks, jobs: int, scheduler: str, no_workers_s: float, note
     with :class:`ClusterLost`: the scheduler is gone, or there has been no worker for
     ``no_workers_s`` seconds (``note`` says so when the cluster first has none).
     """
-    from distributed import CancelledError, KilledWorker, wait
+    from distributed import CancelledError, KilledWorker
 
     from .cluster import connect
 
-    client = connect(scheduler)
+    client = connect(scheduler)  # not the default client: everything below goes through it or its futures
     queue = list(reversed(tasks))
     running: dict = {}
+    finished: SimpleQueue = SimpleQueue()  # futures that finished, failed or were cancelled, as they do
     idle_since = None  # monotonic time the cluster was first seen without workers
     lost = f"--scheduler {scheduler!r}: lost the connection to the Dask scheduler"
     try:
@@ -264,15 +301,14 @@ def _cluster_results(tasks, jobs: int, scheduler: str, no_workers_s: float, note
             while queue and len(running) < jobs and client.status == "running":
                 task = queue.pop()
                 key = f"tendon-{task.task_id}-{uuid.uuid4().hex}"  # unique: never a result of another run
-                running[client.submit(run_task, task, pure=False, key=key)] = task
-            try:
-                done = wait(list(running), timeout=_POLL_S, return_when="FIRST_COMPLETED").done
-            except TimeoutError:
-                done = ()
-            except CancelledError:  # the client cancels every future when the scheduler goes
-                raise ClusterLost(lost) from None
+                future = client.submit(run_task, task, pure=False, key=key)
+                running[future] = task
+                future.add_done_callback(finished.put)
+            done = _finished_within(finished, _POLL_S)
             for future in done:
-                task = running.pop(future)
+                task = running.pop(future, None)
+                if task is None:
+                    continue
                 try:
                     yield future.result()
                 except CancelledError:
@@ -302,6 +338,17 @@ def _cluster_results(tasks, jobs: int, scheduler: str, no_workers_s: float, note
                 )
     finally:
         _close_client(client, list(running))
+
+
+def _finished_within(finished: SimpleQueue, seconds: float) -> list:
+    """The futures put in ``finished`` so far, waiting up to ``seconds`` for the first one."""
+    try:
+        done = [finished.get(timeout=seconds)]
+    except Empty:
+        return []
+    while not finished.empty():
+        done.append(finished.get())
+    return done
 
 
 def _n_workers(client) -> int | None:
