@@ -197,6 +197,55 @@ def test_real_scheduler_connects(tmp_path):
         client.close()
 
 
+def test_connect_leaves_no_default_client():
+    """connect() makes its Client with set_as_default=False: nothing else in the process picks it up."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(
+        n_workers=1, processes=False, dashboard_address=None, protocol="tcp", host="127.0.0.1"
+    ) as cluster:
+        client = connect(cluster.scheduler_address)
+        try:
+            with pytest.raises(ValueError, match="No clients found"):
+                distributed.default_client()
+            assert client.submit(sum, [1, 2]).result(timeout=10) == 3
+        finally:
+            client.close()
+
+
+# Client alone on a silent port, in a fresh interpreter: "SECONDS EXCEPTION-TYPE" when it gives up
+BARE_CLIENT = """
+import sys, time
+from distributed import Client
+start = time.monotonic()
+try:
+    Client(sys.argv[1], timeout=float(sys.argv[2]), set_as_default=False)
+except Exception as exc:
+    print(f"{time.monotonic() - start:.2f} {type(exc).__name__}", flush=True)
+"""
+
+
+def test_the_handshake_probe_is_still_needed(silent_port):
+    """Why connect() reads the peer's first bytes instead of only checking that the port accepts TCP:
+    distributed's Client does not tell a silent non-scheduler from a slow scheduler: it waits out its
+    whole timeout, or (this version) hangs past it. If this fails (Client gives up early on its own),
+    the frame-header check in cluster._probe may be reduced to a TCP connect, keeping the messages
+    tested above."""
+    proc = subprocess.Popen(
+        [sys.executable, "-c", BARE_CLIENT, f"tcp://127.0.0.1:{silent_port}", "2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
+    try:
+        out, _ = proc.communicate(timeout=6)
+    except subprocess.TimeoutExpired:  # still waiting 3 times its timeout after it was started
+        proc.kill()
+        proc.communicate()
+        return
+    seconds = float(out.split()[0])
+    assert seconds >= 1.9, f"Client alone gave up on a silent port after {seconds} s: {out}"
+
+
 def test_cli_silent_scheduler_exits_2_with_one_line(tmp_path, silent_port):
     study = tmp_path / "tiny.toml"
     study.write_text(STUDY)

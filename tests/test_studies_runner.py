@@ -271,6 +271,27 @@ def test_workers_do_not_outlive_a_killed_run(tmp_path, sig):
         assert proc.returncode == 143 and "terminated" in err and "Traceback" not in err
 
 
+def test_local_backend_leaves_the_thread_excepthook_as_it_found_it(tmp_path):
+    """The loky path kills its workers on an interrupted run with loky's manager thread's KeyError
+    silenced only during the kill: the process-wide hook is the same object after a finished run,
+    an interrupted one, and a failed one."""
+    import threading
+
+    from tendon_model.studies import runner
+
+    tasks = load_study(write_study(tmp_path)).tasks()[:4]
+    before = threading.excepthook
+    assert len(list(runner._local_results(tasks, 2))) == 4
+    assert threading.excepthook is before
+    results = runner._local_results(tasks, 2)
+    next(results)
+    results.close()  # an interruption: the remaining workers are killed
+    assert threading.excepthook is before
+    with pytest.raises(AttributeError):
+        list(runner._local_results([None, *tasks[:1]], 2))  # a task that fails in its worker
+    assert threading.excepthook is before
+
+
 def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
     from tendon_model.studies.runner import effective_jobs
 
