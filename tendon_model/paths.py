@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from importlib.resources import files
 from pathlib import Path
 
 __all__ = [
@@ -11,13 +12,20 @@ __all__ = [
     "RESULTS_MARKER",
     "STUDIES_DIR",
     "FIGURES_DIR",
+    "GRIPPERS",
+    "GRIPPERS_DIR",
     "ensure_results_dir",
     "results_dir",
 ]
 
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 STUDIES_DIR = PROJECT_ROOT / "studies"
-GRIPPERS_DIR = PROJECT_ROOT / "grippers"
+GRIPPERS = files(__package__) / "data" / "grippers" if __package__ else Path(__file__).parent / "data" / "grippers"
+"""The shipped gripper files (package data, ``tendon_model/data/grippers/*.toml``), as an
+:mod:`importlib.resources` traversable: found wherever the package is installed. (Without a
+package, this file run alone by ``make clean``: the folder beside it.)"""
+GRIPPERS_DIR = Path(str(GRIPPERS))
+"""The folder of the shipped gripper files (:data:`GRIPPERS` as a path, for messages and commands)."""
 RESULTS_DIR = Path(os.environ.get("TENDON_RESULTS", PROJECT_ROOT / "results"))
 FIGURES_DIR = RESULTS_DIR / "figures"
 RESULTS_MARKER = ".tendon-results"

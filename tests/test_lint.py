@@ -55,7 +55,7 @@ def test_shipped_grippers_have_no_findings(name, capsys):
     # at its initial design, its pulleys on their joints' axes, its variables' initial values equal
     # to the file's coordinates
     assert lint_gripper(tm.paper_gripper(name)) == []
-    path = PROJECT_ROOT / "grippers" / f"{name}.toml"
+    path = PROJECT_ROOT / "tendon_model" / "data" / "grippers" / f"{name}.toml"
     assert main(["check", str(path)]) == 0
     assert capsys.readouterr().out == f"{path}: no findings\n"
 
@@ -167,7 +167,7 @@ def test_cli_bad_file_one_line_exit_2(tmp_path, capsys):
     assert main(["check", str(tmp_path / "missing.toml")]) == 2
     assert "missing.toml" in capsys.readouterr().err
     # several files: the bad one named, the good one still checked
-    good = PROJECT_ROOT / "grippers" / "paper.toml"
+    good = PROJECT_ROOT / "tendon_model" / "data" / "grippers" / "paper.toml"
     assert main(["check", str(bad), str(good)]) == 2
     captured = capsys.readouterr()
     assert captured.out == f"{good}: no findings\n" and captured.err.count("\n") == 1

@@ -19,7 +19,7 @@ OPTIMUM = G.design("paper-optimum")
 
 @pytest.fixture(autouse=True)
 def in_the_checkout(monkeypatch):
-    """Relative gripper paths (grippers/paper.toml) as a user in the checkout types them."""
+    """Relative gripper paths (tendon_model/data/grippers/paper.toml) as a user in the checkout types them."""
     from tendon_model.paths import PROJECT_ROOT
 
     monkeypatch.chdir(PROJECT_ROOT)
@@ -151,7 +151,7 @@ def test_evaluate_invalid_design_warns_and_keeps_the_rest(capsys):
 
 
 @pytest.mark.parametrize(
-    "args", [[], ["--gripper", "paper"], ["--gripper", "grippers/paper.toml"], ["--preset", "paper"]]
+    "args", [[], ["--gripper", "paper"], ["--gripper", "tendon_model/data/grippers/paper.toml"], ["--preset", "paper"]]
 )
 def test_calibrate_prints_fit_and_residuals(capsys, args):
     code, out, _ = run(capsys, "calibrate", *args)
@@ -193,7 +193,9 @@ def test_a_paper_file_with_paper_wrapping_is_a_paper_preset(capsys, tmp_path):
 
 
 def test_reproduce_is_for_the_paper_presets(capsys, tmp_path):
-    err = one_line_error(capsys, "reproduce", "--results", str(tmp_path), "--gripper", "grippers/three-phalanx.toml")
+    err = one_line_error(
+        capsys, "reproduce", "--results", str(tmp_path), "--gripper", "tendon_model/data/grippers/three-phalanx.toml"
+    )
     assert "paper's presets only" in err
     assert not list(tmp_path.glob("reproduction.*"))
     code, out, _ = run(capsys, "reproduce", "--results", str(tmp_path), "--gripper", "p1-on-axis")
@@ -530,7 +532,14 @@ def test_evaluate_a_gripper_file_on_its_whole_stroke(capsys, tmp_path):
     g = paper_gripper("three-phalanx")
     out_file = tmp_path / "grid.parquet"
     code, _, err = run(
-        capsys, "evaluate", "--gripper", "grippers/three-phalanx.toml", "--grid", "3", "--output", str(out_file)
+        capsys,
+        "evaluate",
+        "--gripper",
+        "tendon_model/data/grippers/three-phalanx.toml",
+        "--grid",
+        "3",
+        "--output",
+        str(out_file),
     )
     assert code == 0, err
     table = pd.read_parquet(out_file)

@@ -1,4 +1,4 @@
-"""grippers/three-phalanx.toml: the second shipped finger loads, evaluates over its stroke, and
+"""tendon_model/data/grippers/three-phalanx.toml: the second shipped finger loads, evaluates over its stroke, and
 its initial design has the tendon path and contact the file's comments document.
 
 The reference numbers are the ones written in the file's header comment (the file documents
@@ -17,7 +17,7 @@ from tendon_model import design_objectives, evaluate, paper_gripper, read_grippe
 from tendon_model.cli.app import main
 from tendon_model.model.cost import stroke_contact_names, stroke_extremes
 from tendon_model.model.evaluation import tendon_path_problems
-from tendon_model.paths import GRIPPERS_DIR
+from tendon_model.paths import GRIPPERS_DIR, PROJECT_ROOT
 
 FILE = GRIPPERS_DIR / "three-phalanx.toml"
 G = read_gripper(FILE)
@@ -129,8 +129,8 @@ def test_soft_constraints_and_cost():
 
 
 def test_evaluate_command_with_the_file(capsys, monkeypatch):
-    monkeypatch.chdir(GRIPPERS_DIR.parent)  # the README's command, from the checkout
-    assert main(["evaluate", "--gripper", "grippers/three-phalanx.toml", "--design", "initial"]) == 0
+    monkeypatch.chdir(PROJECT_ROOT)  # the README's command, from the checkout
+    assert main(["evaluate", "--gripper", "tendon_model/data/grippers/three-phalanx.toml", "--design", "initial"]) == 0
     out, err = capsys.readouterr()
     header, row = out.strip().splitlines()
     assert header.split()[:5] == ["label", "mcp", "pip", "dip", "fte"]

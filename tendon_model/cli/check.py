@@ -71,8 +71,8 @@ def _help() -> str:
         "Exit status (a linter's): 0 no findings, 1 findings, 2 a file that cannot be read (one line on\n"
         "stderr; with several files the others are still checked).\n\n"
         "examples:\n"
-        "  tendon check grippers/paper.toml\n"
-        "  tendon check grippers/*.toml\n"
+        "  tendon check tendon_model/data/grippers/paper.toml\n"
+        "  tendon check tendon_model/data/grippers/*.toml\n"
         "  tendon check my-finger.toml || echo 'look at the findings'"
     )
 

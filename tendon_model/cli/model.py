@@ -520,7 +520,7 @@ def register(sub) -> None:
         description=(
             "Evaluate designs of a gripper at one joint configuration or over a grid of its stroke.\n"
             f"--gripper names a shipped gripper ({shipped}; default paper)\n"
-            "or a gripper file (.toml, see grippers/paper.toml and grippers/three-phalanx.toml).\n"
+            "or a gripper file (.toml, see paper.toml and three-phalanx.toml in tendon_model/data/grippers/).\n"
             "A design is one number per design variable of the gripper, in\n"
             "its order (the paper's: x_RP0, y_RP0, x_RP1, y_RP1, x_RP2, y_RP2, x_RP3, y_RP3, mm), each\n"
             f"finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a design name of the gripper\n"
@@ -540,7 +540,8 @@ def register(sub) -> None:
             "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"
             "  tendon evaluate --design initial --q -pi/2 3pi/8\n"
             "  tendon evaluate --design designs.csv --grid 21 --output table.parquet\n"
-            "  tendon evaluate --gripper grippers/three-phalanx.toml --design initial --q pi/4 pi/3 0.2"
+            "  tendon evaluate --gripper tendon_model/data/grippers/three-phalanx.toml --design initial \\\n"
+            "    --q pi/4 pi/3 0.2"
         ),
     )
     p.add_argument(

@@ -108,7 +108,7 @@ def _add_gripper_option(parser) -> None:
 
 def _gripper_source(study, args) -> str:
     """The file the study's gripper came from, for warnings: ``--gripper``, the study's ``gripper``
-    key (a shipped name is its file in grippers/) or, for an inline table, the study file."""
+    key (a shipped name is its file in tendon_model/data/grippers/) or, for an inline table, the study file."""
     import tomllib
 
     from ..paths import GRIPPERS_DIR

@@ -7,7 +7,7 @@ their own friction parameters), the named design space (which numbers of the gri
 optimiser moves, with bounds and an initial value), the design configuration and named
 reference designs. :meth:`Gripper.to_dict` / :meth:`Gripper.from_dict` round-trip it; the
 file format (TOML) lives in :mod:`tendon_model.specs.grippers`, the paper's finger in
-``grippers/paper.toml``.
+``tendon_model/data/grippers/paper.toml``.
 
 Joint angles are an array ``q`` whose last axis has one entry per joint, in chain order.
 """

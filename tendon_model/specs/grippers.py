@@ -1,7 +1,9 @@
-"""Gripper files (TOML): reading, writing, and the shipped presets in ``grippers/``.
+"""Gripper files (TOML): reading, writing, and the shipped presets in ``tendon_model/data/grippers/``.
 
-A gripper file is :meth:`tendon_model.Gripper.to_dict` written as TOML; ``grippers/paper.toml``
-is the paper's finger and documents every key. The model itself knows no files: this module
+A gripper file is :meth:`tendon_model.Gripper.to_dict` written as TOML;
+``tendon_model/data/grippers/paper.toml`` is the paper's finger and documents every key. The
+presets are package data, read through :mod:`importlib.resources` (:data:`tendon_model.paths.GRIPPERS`),
+so that they load from an installed wheel too. The model itself knows no files: this module
 turns files into :class:`~tendon_model.Gripper` values and back.
 """
 
@@ -9,10 +11,11 @@ from __future__ import annotations
 
 import tomllib
 from functools import lru_cache
+from importlib.resources import as_file
 from pathlib import Path
 
 from ..model.gripper import Gripper, GripperError
-from ..paths import GRIPPERS_DIR
+from ..paths import GRIPPERS
 
 __all__ = [
     "load_gripper",
@@ -27,8 +30,8 @@ __all__ = [
 
 
 def preset_names() -> tuple[str, ...]:
-    """The shipped grippers: the stems of ``grippers/*.toml``."""
-    return tuple(sorted(p.stem for p in GRIPPERS_DIR.glob("*.toml")))
+    """The shipped grippers: the stems of ``tendon_model/data/grippers/*.toml``."""
+    return tuple(sorted(p.name.removesuffix(".toml") for p in GRIPPERS.iterdir() if p.name.endswith(".toml")))
 
 
 def read_gripper(path) -> Gripper:
@@ -76,11 +79,12 @@ def check_initial_design(gripper: Gripper, source: str | None = None) -> Gripper
 
 @lru_cache(maxsize=16)
 def _shipped(name: str) -> Gripper:
-    return read_gripper(GRIPPERS_DIR / f"{name}.toml")
+    with as_file(GRIPPERS / f"{name}.toml") as path:  # the file itself where the package is a folder
+        return read_gripper(path)
 
 
 def paper_gripper(name: str = "paper") -> Gripper:
-    """A shipped gripper by name (``grippers/<name>.toml``): ``"paper"`` (default), ``"p1-on-axis"``
+    """A shipped gripper by name (``tendon_model/data/grippers/<name>.toml``): ``"paper"`` (default), ``"p1-on-axis"``
     (the paper's finger under its two readings) or ``"three-phalanx"``.
 
     Raises
@@ -97,7 +101,9 @@ def paper_gripper(name: str = "paper") -> Gripper:
     (('x_RP0', 'y_RP0', 'x_RP1'), ('initial', 'paper-optimum'))
     """
     if not isinstance(name, str) or name not in preset_names():
-        raise ValueError(f"no shipped gripper {name!r} (grippers/*.toml); expected one of {list(preset_names())}")
+        raise ValueError(
+            f"no shipped gripper {name!r} (tendon_model/data/grippers/*.toml); expected one of {list(preset_names())}"
+        )
     return _shipped(name)
 
 

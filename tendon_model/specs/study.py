@@ -5,7 +5,7 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
 
     name = "ga"                 # optional; must be the file's stem (results go to results/<stem>/)
     description = "..."         # optional
-    gripper = "paper"           # a shipped gripper (grippers/<name>.toml), a .toml path (relative
+    gripper = "paper"           # a shipped gripper (tendon_model/data/grippers/<name>.toml), a .toml path (relative
                                 # to this file's folder), or an inline [gripper] table; default "paper"
     q = [0.785, 0.785]          # optional: the design configuration (rad), one angle per joint;
                                 # default the gripper's design_q
