@@ -9,8 +9,6 @@ import its own layer and the layers below it, never one above.
 import ast
 import pathlib
 
-import pytest
-
 import tendon_model
 
 ROOT = pathlib.Path(tendon_model.__file__).parent
@@ -128,7 +126,6 @@ def test_every_module_is_in_a_layer():
         _layer(module)
 
 
-@pytest.mark.xfail(strict=True, reason="issue 17: the circles are being cut")
 def test_no_import_circles():
     assert _circles() == []
 

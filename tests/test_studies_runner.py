@@ -266,6 +266,27 @@ def test_workers_do_not_outlive_a_killed_run(tmp_path, sig):
         assert proc.returncode == 143 and "terminated" in err and "Traceback" not in err
 
 
+def test_local_backend_leaves_the_thread_excepthook_as_it_found_it(tmp_path):
+    """The loky path kills its workers on an interrupted run with loky's manager thread's KeyError
+    silenced only during the kill: the process-wide hook is the same object after a finished run,
+    an interrupted one, and a failed one."""
+    import threading
+
+    from tendon_model.studies import runner
+
+    tasks = load_study(write_study(tmp_path)).tasks()[:4]
+    before = threading.excepthook
+    assert len(list(runner._local_results(tasks, 2))) == 4
+    assert threading.excepthook is before
+    results = runner._local_results(tasks, 2)
+    next(results)
+    results.close()  # an interruption: the remaining workers are killed
+    assert threading.excepthook is before
+    with pytest.raises(AttributeError):
+        list(runner._local_results([None, *tasks[:1]], 2))  # a task that fails in its worker
+    assert threading.excepthook is before
+
+
 def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
     from tendon_model.studies.runner import effective_jobs
 
@@ -286,23 +307,23 @@ def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
 
 # issue 7, item 11: a failed task says why, and the next run retries it
 def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.task as algorithms
+    import tendon_model.studies.task as task_module
 
     study, _, ref = reference
     path = write_study(tmp_path)
-    real = algorithms._run_pymoo
+    real = task_module.run_pymoo
 
     def broken(task, *args):
         if task.algorithm == "de":
             raise RuntimeError("injected failure")
         return real(task, *args)
 
-    monkeypatch.setattr(algorithms, "_run_pymoo", broken)
+    monkeypatch.setattr(task_module, "run_pymoo", broken)
     assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 1
     err = capsys.readouterr().err
     for seed in study.seeds:
         assert f"task de-{seed} failed: RuntimeError: injected failure" in err
-    monkeypatch.setattr(algorithms, "_run_pymoo", real)
+    monkeypatch.setattr(task_module, "run_pymoo", real)
     assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 0
     assert "2 run, 10 already done, 0 failed" in capsys.readouterr().out
     assert_same(tables(tmp_path / "r" / "mini"), ref)

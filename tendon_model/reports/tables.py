@@ -39,7 +39,7 @@ from ..results.targets import DEFAULT_TARGETS, first_hits, target_key
 from ..specs.algorithms import PROBLEMS
 from ..specs.problems import parse_problem
 from ..studies.bounds import bound_costs
-from ..studies.task import initial_point
+from ..studies.records import initial_point
 
 __all__ = ["SUCCESS_TOLERANCE", "bound_cost_table", "comparison_table", "robust_table"]
 

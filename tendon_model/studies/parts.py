@@ -34,7 +34,7 @@ from ..results.schema import (
     typed,
 )
 from ..specs.study import Study, StudyError
-from .task import TaskResult
+from .records import TaskResult
 
 __all__ = [
     "study_metadata",
