@@ -1,17 +1,19 @@
 """Static friction model of a tendon-driven finger and tendon-routing optimisation.
 
-The model layer (frames, tangents, route, friction, gripper, evaluation, stroke, cost, calibration)
-is pure numpy and knows no files; :mod:`tendon_model.specs.grippers` reads and writes gripper
-files (TOML); the study layer (:mod:`tendon_model.studies`) wraps the model for pymoo and
-scipy; :mod:`tendon_model.plotting` draws stored results.
+The public API re-exported from the layers below (README, "Code layout"): the numerical engine
+:mod:`tendon_model.model` (pure arrays, no files), gripper files :mod:`tendon_model.specs.grippers`,
+and the paper's calibration :mod:`tendon_model.paper.calibration`. The study layer
+(:mod:`tendon_model.studies`) wraps the model for pymoo and scipy; :mod:`tendon_model.plotting`
+draws stored results; :mod:`tendon_model.errors` holds every error class.
 """
 
 from ._version import __version__
+from .errors import GripperError
 from .model.cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
 from .model.evaluation import Evaluation, evaluate
 from .model.friction import pin_efficiency, pulley_efficiency
 from .model.geometry import contact_distance, tangent_points, wrap_angle
-from .model.gripper import Gripper, GripperError, Joint, Variable, stroke_grid
+from .model.gripper import Gripper, Joint, Variable, stroke_grid
 from .model.route import CCW, CW, Element, Route
 from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
 from .paper.calibration import Calibration, calibrate

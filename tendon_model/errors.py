@@ -2,7 +2,17 @@
 
 from __future__ import annotations
 
-__all__ = ["TendonError", "GripperError", "SpecError", "StudyError", "UncertaintyError", "ResultsError", "CommandError"]
+__all__ = [
+    "TendonError",
+    "GripperError",
+    "SpecError",
+    "StudyError",
+    "UncertaintyError",
+    "ResultsError",
+    "PartDamaged",
+    "ForeignPart",
+    "CommandError",
+]
 
 
 class TendonError(ValueError):
@@ -50,6 +60,14 @@ class UncertaintyError(SpecError):
 
 class ResultsError(TendonError):
     """Stored results are missing or do not follow the schema."""
+
+
+class PartDamaged(StudyError):
+    """A part file's bytes are not vouched for by its checksum file: its task must run again."""
+
+
+class ForeignPart(StudyError):
+    """A part file of another study, or of another version of the study file."""
 
 
 class CommandError(TendonError):

@@ -1,1 +1,14 @@
-"""model"""
+"""The numerical engine: pure array functions of a gripper value, with no files, optimiser or plot.
+
+Lowest first (a module imports only those above it in this list):
+
+- ``checks``: argument checks of arrays and angles, applied once at the public boundary;
+- ``route``: pins and pulleys as data; ``friction``: Eqs. 9-11; ``kernels``: the numba kernels;
+- ``geometry``: frames (Eqs. 1-3), tangents, centres, wrap angles (Eq. 8), contact, the taut path;
+- ``gripper_schema``: a gripper's dict form read and checked; ``gripper``: the immutable value;
+- ``limits``: physical limits of design values; ``plan``: a gripper compiled into flat arrays;
+- ``evaluation``: :func:`evaluate` on the compiled kernel; ``reference``: the numpy engine (oracle);
+- ``stroke``: whole-stroke metrics; ``cost``: Eq. 12 and the soft constraints;
+- ``uncertainty``, ``sobol``, ``robust``: uncertain parameters, Sobol indices, robust objectives;
+- ``objectives``: what a study optimises, as data; ``lint``: what is worth a second look.
+"""

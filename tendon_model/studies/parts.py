@@ -24,6 +24,7 @@ from pathlib import Path
 import pandas as pd
 
 from .._version import __version__
+from ..errors import ForeignPart, PartDamaged, StudyError
 from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomic
 from ..results.schema import (
     GENERATION_COLUMNS,
@@ -33,7 +34,7 @@ from ..results.schema import (
     run_columns,
     typed,
 )
-from ..specs.study import Study, StudyError
+from ..specs.study import Study
 from .records import TaskResult
 
 __all__ = [
@@ -103,14 +104,6 @@ def restore_part(path: Path, data: bytes) -> Path:
         Path(tmp).write_bytes(data)
     _write_checksum(path, data)
     return Path(path)
-
-
-class PartDamaged(StudyError):
-    """A part file's bytes are not vouched for by its checksum file: its task must run again."""
-
-
-class ForeignPart(StudyError):
-    """A part file of another study, or of another version of the study file."""
 
 
 def verified_bytes(path: Path) -> bytes:
