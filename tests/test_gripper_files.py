@@ -74,6 +74,7 @@ def test_load_gripper_forms(tmp_path):
 def test_negative_positions_are_fine(tmp_path):
     data = copy.deepcopy(PAPER)
     data["route"]["elements"][0]["y"] = -12.0  # RP0 below the base's axis
+    del data["variables"][1]["initial"]  # y_RP0's initial value: the coordinate it sets (one source)
     data["joints"][0]["x"] = -25.0
     assert read_gripper(write(tmp_path, data)).value("RP0.y") == -12.0
 
@@ -85,6 +86,7 @@ def test_an_initial_design_outside_its_bounds_is_allowed(tmp_path):
     assert g.initial_design[0] == -13.9 < g.lower[0]
     data = copy.deepcopy(PAPER)
     data["variables"][2]["initial"] = 9.0  # x_RP1 beyond its upper bound 8.5, still a tendon path
+    data["route"]["elements"][2]["x"] = 9.0  # and the coordinate it sets (one source of truth)
     assert read_gripper(write(tmp_path, data)).initial_design[2] == 9.0
 
 
@@ -136,9 +138,9 @@ def test_unknown_keys(tmp_path):
         d["variables"][0]["step"] = 0.1
 
     assert problems(tmp_path, edit) == [
-        "colour is not a known key; expected one of base_frame, base_outline, cost, description, design_q, designs, "
+        "colour is not a known key; expected one of base_frame, base_outline, cost, description, design_q, design_q_deg, designs, "
         "joints, name, route, variables, wrapping",
-        "joints[1].length is not a known key; expected one of frame, name, outline, parent, range, sense, x, y",
+        "joints[1].length is not a known key; expected one of frame, name, outline, parent, range, range_deg, sense, x, y",
         "route.elements[1].mu is not a parameter of a pulley; expected x, y, radius, journal_radius, mu_bushing",
         "variables[0].step is not a known key; expected one of initial, lower, name, targets, upper",
     ]
@@ -245,6 +247,7 @@ def test_variables_naming_unknown_parameters(tmp_path):
         d["variables"][1]["targets"] = ["P1.mu"]
         d["variables"][2]["targets"] = ["theta2.length"]
         d["variables"][3]["targets"] = ["RP1.x"]  # already set by variables[2]... now by none: fine
+        d["variables"][3]["initial"] = -4.8  # RP1.x as the file writes it
 
     assert problems(tmp_path, edit) == [
         "variables[0].targets 'RP9.x': 'RP9' names no element or joint; expected '<element or joint>.<parameter>' "
@@ -279,8 +282,8 @@ def test_design_space_that_reaches_an_invalid_radius(tmp_path):
     def edit(d):
         d["variables"].append({"name": "r_P", "targets": ["P1.radius", "P2.radius"], "lower": -1.0, "upper": 9.0})
         d["variables"][-1]["initial"] = 7.5
+        # no initial: it is the journal radius the file writes (2.81391 mm)
         d["variables"].append({"name": "r_j", "targets": ["P1.journal_radius"], "lower": 1.0, "upper": 200.0})
-        d["variables"][-1]["initial"] = 2.8
         d["designs"]["paper-optimum"] += [7.5, 2.8]
 
     assert problems(tmp_path, edit) == [
@@ -382,6 +385,7 @@ def test_an_initial_design_with_no_tendon_path_names_the_elements(tmp_path):
     def edit(d):
         # RP1 at (0, 1) in frame B: inside P1 (radius 7.5), so P1 -> RP1 has no (inner) tangent
         d["variables"][2]["initial"], d["variables"][3]["initial"] = 0.0, 1.0
+        d["route"]["elements"][2]["x"], d["route"]["elements"][2]["y"] = 0.0, 1.0
 
     (line,) = problems(tmp_path, edit)
     assert line.startswith(
@@ -403,6 +407,8 @@ def test_two_pairs_without_a_tangent_are_both_named(tmp_path):
     def edit(d):
         d["variables"][4]["initial"], d["variables"][5]["initial"] = -4.8, 20.66  # RP2 on RP1
         d["variables"][6]["initial"], d["variables"][7]["initial"] = 0.0, 0.5  # RP3 inside P2
+        for k, (x, y) in ((3, (-4.8, 20.66)), (5, (0.0, 0.5))):  # and the coordinates they set
+            d["route"]["elements"][k]["x"], d["route"]["elements"][k]["y"] = x, y
 
     lines = problems(tmp_path, edit)
     assert len(lines) == 2

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
+from tendon_model import GripperError
 from tendon_model.cli.app import main
 from tendon_model.model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper, untouched_pins
 from tendon_model.paths import PROJECT_ROOT
@@ -83,12 +84,15 @@ def test_negligible_wrap_is_what_untouched_means(paper):
 
 
 def test_variables_overriding_the_file_name_both_keys(paper):
-    g = _initial(paper, dict(zip(paper.variable_names, GA_BEST, strict=True)), write=False)
-    overrides = [f for f in lint_gripper(g) if f.code == "initial-override"]
+    # issue 19: one source of truth. An initial value other than the coordinate it sets, once a
+    # finding of `tendon check`, is refused wherever a gripper is made, naming both key paths
+    with pytest.raises(GripperError) as info:
+        _initial(paper, dict(zip(paper.variable_names, GA_BEST, strict=True)), write=False)
+    lines = str(info.value).splitlines()
     # every variable but y_RP0 (-10 in both) has a GA-best value other than the file's
-    assert [f.subject for f in overrides] == [f"variables[{i}].initial" for i in (0, 2, 3, 4, 5, 6, 7)]
-    assert overrides[1].message.startswith(
-        "variables[2].initial = 5.00658 (variable 'x_RP1') overrides route.elements[2].x = -4.8 (RP1.x)"
+    assert [line.split()[2] for line in lines] == [f"variables[{i}].initial" for i in (0, 2, 3, 4, 5, 6, 7)]
+    assert lines[1].startswith(
+        "gripper 'paper': variables[2].initial = 5.00658 (variable 'x_RP1') differs from route.elements[2].x = -4.8"
     )
 
 

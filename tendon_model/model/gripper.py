@@ -288,6 +288,10 @@ class Gripper:
     def with_values(self, values: dict[str, float]) -> Gripper:
         """A copy with parameters replaced by path (``{"P1.radius": 8.0}``); bounds stay as they are.
 
+        A design variable that sets a replaced parameter takes its new value as ``initial``: a
+        variable's value is the value of what it sets (one source of truth), so a variable with
+        several targets needs them all given one value.
+
         Raises
         ------
         ValueError
@@ -317,7 +321,16 @@ class Gripper:
             replace(j, **{p: float(values[f"{j.name}.{p}"]) for p in JOINT_PARAMETERS if f"{j.name}.{p}" in values})
             for j in self.joints
         )
-        return replace(self, joints=joints, route=replace(self.route, elements=elements))
+        # one source of truth: a variable's initial value is the value of what it sets, so a
+        # variable whose targets move moves with them (and with_design's result, written to a
+        # file, evaluates at its initial design to that design)
+        variables = tuple(
+            replace(v, initial=float(values[next(t for t in v.targets if t in values)]))
+            if any(t in values for t in v.targets)
+            else v
+            for v in self.variables
+        )
+        return replace(self, joints=joints, route=replace(self.route, elements=elements), variables=variables)
 
     def with_design(self, design) -> Gripper:
         """The gripper with one design's values written into its parameters (for drawings and files).

@@ -32,6 +32,8 @@ __all__ = [
     "WRAPPINGS",
     "COST_ALPHA_MAX",
     "COST_GAMMA_MAX",
+    "ONE_SOURCE_TOLERANCE",
+    "ANGLE_KEYS",
 ]
 
 
@@ -69,6 +71,12 @@ pass through it or on the side opposite to its wrap sense; an untouched element 
 efficiency 1, and its neighbours are joined by one tangent (as MuJoCo's spatial tendons and
 OpenSim's wrap objects do). ``"paper"``: every element is always wrapped, its wrap in [0, 2 pi)
 (Eq. 8), so a pin the tendon leaves counts a wrap near 2 pi."""
+
+
+ONE_SOURCE_TOLERANCE = 1e-12
+"""Relative tolerance (of the larger magnitude, at least 1 mm) within which a variable's ``initial`` and
+the coordinate it sets count as one value: far below any manufacturing tolerance, far above the
+rounding of a value written and read back."""
 
 
 COST_ALPHA_MAX = 1e3
@@ -288,6 +296,7 @@ def consistency_problems(
     for j in joints:
         if j.name is not None:
             paths.update({f"{j.name}.{p}": ("", p) for p in JOINT_PARAMETERS})
+    written = _written_values(joints, elements)
     seen_vars, seen_targets = {}, {}
     ranges = {}  # parameter path -> (lowest, highest) value the design space gives it
     for i, v in enumerate(variables):
@@ -314,6 +323,7 @@ def consistency_problems(
         bounded = not _value_problem(v.lower, "design") and not _value_problem(v.upper, "design")
         if bounded and not v.lower < v.upper:
             out.append((where, f"bounds must satisfy lower < upper; got lower = {v.lower}, upper = {v.upper}"))
+        own = []  # its targets that no earlier variable sets (a second setter is reported once)
         for t in v.targets or ():
             if t not in paths:
                 if names_known:
@@ -321,6 +331,8 @@ def consistency_problems(
                 continue
             if t in seen_targets:
                 out.append((f"{where}.targets", f"{t!r} is already set by {seen_targets[t]}"))
+            else:
+                own.append(t)
             seen_targets.setdefault(t, where)
             kind, parameter = paths[t]
             for bound in ("lower", "upper", "initial"):
@@ -331,6 +343,7 @@ def consistency_problems(
                     out.append((f"{where}.{bound}", f"sets {t}, which {problem}"))
             if bounded and kind:
                 ranges[t] = (v.lower, v.upper)
+        out += _one_source_problems(where, v, own, written)
     for i, e in enumerate(elements):
         # alpha > 1 over the whole design space: it falls with the radius, rises with the others
         if e.kind != "pulley" or e.name is None:
@@ -397,6 +410,59 @@ def consistency_problems(
                             "origin?)",
                         )
                     )
+    return out
+
+
+def _written_values(joints, elements) -> dict:
+    """Each parameter path's value as the gripper writes it, with its key path:
+    ``{"RP1.x": (-4.8, "route.elements[2].x")}`` (values that could not be read are left out)."""
+    out = {}
+    for i, e in enumerate(elements):
+        for p in ELEMENT_PARAMETERS.get(e.kind, ()):
+            value = getattr(e, p, None)
+            if e.name is not None and _finite(value):
+                out.setdefault(f"{e.name}.{p}", (value, f"route.elements[{i}].{p}"))
+    for i, j in enumerate(joints):
+        for p in JOINT_PARAMETERS:
+            value = getattr(j, p, None)
+            if j.name is not None and _finite(value):
+                out.setdefault(f"{j.name}.{p}", (value, f"joints[{i}].{p}"))
+    return out
+
+
+def _same(a: float, b: float) -> bool:
+    return abs(a - b) <= ONE_SOURCE_TOLERANCE * max(1.0, abs(a), abs(b))
+
+
+def _one_source_problems(where: str, v, targets: list, written: dict) -> list:
+    """One source of truth: a design variable's value is the coordinate (or radius, ...) the
+    gripper writes for each of its targets. Its targets must hold one value, and its ``initial``,
+    where given, must be that value: a differing ``initial`` would silently replace the file's
+    coordinate at the initial design (issue 19)."""
+    targets = [t for t in targets if t in written]
+    if not targets:
+        return []
+    out = []
+    first, first_key = written[targets[0]]
+    for t in targets[1:]:
+        value, key = written[t]
+        if not _same(value, first):
+            out.append(
+                (
+                    f"{where}.targets",
+                    f"set {targets[0]} and {t}, which the gripper writes differently ({first_key} = {first:g}, "
+                    f"{key} = {value:g}): one variable gives its targets one value; make them equal",
+                )
+            )
+    if _finite(v.initial) and not _same(v.initial, first):
+        out.append(
+            (
+                f"{where}.initial",
+                f"= {v.initial:g} (variable {v.name!r}) differs from {first_key} = {first:g}, the value of "
+                f"{targets[0]} it sets: a design variable's value is its element's (or joint's) coordinate, "
+                f"so the file must say it once; drop `initial` (it defaults to {first_key}) or make the two equal",
+            )
+        )
     return out
 
 
@@ -479,6 +545,7 @@ _TOP = {
     "description",
     "base_frame",
     "design_q",
+    "design_q_deg",
     "cost",
     "joints",
     "route",
@@ -489,13 +556,79 @@ _TOP = {
 }
 
 
-_JOINT = {"name", "frame", "parent", "x", "y", "sense", "range", "outline"}
+_JOINT = {"name", "frame", "parent", "x", "y", "sense", "range", "range_deg", "outline"}
 
 
 _ELEMENT = {"name", "kind", "frame", "sense", "x", "y", "radius", "mu", "journal_radius", "mu_bushing"}
 
 
 _VARIABLE = {"name", "targets", "lower", "upper", "initial"}
+
+
+def _initial(errors, key, raw, targets, written):
+    """A variable's ``initial``: as written, or, where the file leaves it out, the value the gripper
+    writes for its first target (the one source of truth; see :func:`_one_source_problems`)."""
+    if "initial" in raw:
+        return _number(errors, f"{key}.initial", raw["initial"])
+    if targets and targets[0] in written:
+        return written[targets[0]][0]
+    return None  # an unknown target or an unreadable value: reported where it is checked
+
+
+_ABSENT = object()
+"""An angle key that could not be read (:func:`_angle` has reported why)."""
+
+
+ANGLE_KEYS = ("range", "design_q", "entry_angle")
+"""The angle keys of a gripper file (joints' ``range``, ``design_q``, ``route.entry_angle``): in
+radians, or in degrees under the same name with ``_deg`` appended (``range_deg = [0, 100]``)."""
+
+
+def _unit(key: str) -> str:
+    return "degrees" if key.endswith("_deg") else "rad"
+
+
+def _to_radians(value):
+    """Degrees to radians, number by number (anything else is kept for the checks to name)."""
+    if isinstance(value, list):
+        return [_to_radians(v) for v in value]
+    return math.radians(value) if _finite(value) else value
+
+
+def _angle(errors, raw: dict, key: str, where: str, default=None):
+    """An angle (or a list of angles) of a gripper file, in rad, and the key path it was read from.
+
+    Radians under ``key``, degrees under ``key + "_deg"``; both is an error, and so is a radian
+    value beyond 2 pi (degrees under the radian key: the message names the degree key) or a degree
+    value beyond 360. Returns ``(_ABSENT, path)`` where that was reported, ``(default, path)``
+    where neither key is given (a missing required key is reported by the caller).
+    """
+    deg = f"{key}_deg"
+    path = (lambda k: f"{where}.{k}" if where else k) if isinstance(raw, dict) else (lambda k: k)
+    if not isinstance(raw, dict):
+        return default, path(key)
+    if key in raw and deg in raw:
+        errors.add(
+            path(deg), f"and {path(key)} are both given: write the angle once, in rad (`{key}`) or degrees (`{deg}`)"
+        )
+        return _ABSENT, path(key)
+    numbers = lambda v: [x for x in (v if isinstance(v, list) else [v]) if _finite(x)]  # noqa: E731
+    if deg in raw:
+        value = raw[deg]
+        if any(abs(x) > 360 for x in numbers(value)):
+            errors.add(path(deg), f"must be in degrees within [-360, 360]; got {value!r}")
+            return _ABSENT, path(deg)
+        return _to_radians(value), path(deg)
+    if key not in raw:
+        return default, path(key)
+    value = raw[key]
+    if any(abs(x) > ANGLE_LIMIT for x in numbers(value)):
+        errors.add(
+            path(key),
+            f"= {value!r} is beyond 2 pi: angles under `{key}` are in radians; for degrees write `{deg} = {value!r}`",
+        )
+        return _ABSENT, path(key)
+    return value, path(key)
 
 
 def gripper_fields(data, source: str) -> dict:
@@ -521,12 +654,14 @@ def gripper_fields(data, source: str) -> dict:
     for i, raw in enumerate(_list(errors, "joints", data.get("joints", []))):
         key = f"joints[{i}]"
         raw = _table(errors, key, raw, _JOINT)
-        rng = raw.get("range")
+        rng, rng_key = _angle(errors, raw, "range", key)
         lower = upper = None
-        if not (isinstance(rng, list) and len(rng) == 2):
-            errors.add(f"{key}.range", f"must be [low, high] (rad); got {rng!r}")
+        if rng is _ABSENT:
+            pass  # reported by _angle
+        elif not (isinstance(rng, list) and len(rng) == 2):
+            errors.add(rng_key, f"must be [low, high] ({_unit(rng_key)}); got {rng!r}")
         else:
-            lower, upper = (_number(errors, f"{key}.range", v, "rad") for v in rng)
+            lower, upper = (_number(errors, rng_key, v, _unit(rng_key)) for v in rng)
         joints.append(
             SimpleNamespace(
                 name=_string(errors, f"{key}.name", raw.get("name")),
@@ -540,8 +675,9 @@ def gripper_fields(data, source: str) -> dict:
                 outline=_points(errors, f"{key}.outline", raw.get("outline")),
             )
         )
-    route_raw = _table(errors, "route", data.get("route", {}), {"entry_angle", "elements"})
-    entry = _number(errors, "route.entry_angle", route_raw.get("entry_angle"), "rad", default=0.0)
+    route_raw = _table(errors, "route", data.get("route", {}), {"entry_angle", "entry_angle_deg", "elements"})
+    entry, entry_key = _angle(errors, route_raw, "entry_angle", "route", default=0.0)
+    entry = None if entry is _ABSENT else _number(errors, entry_key, entry, _unit(entry_key), default=0.0)
     elements = []
     for i, raw in enumerate(_list(errors, "route.elements", route_raw.get("elements", []))):
         key = f"route.elements[{i}]"
@@ -585,6 +721,7 @@ def gripper_fields(data, source: str) -> dict:
             )
         )
     variables = []
+    written = _written_values(joints, elements)
     for i, raw in enumerate(_list(errors, "variables", data.get("variables", []))):
         key = f"variables[{i}]"
         raw = _table(errors, key, raw, _VARIABLE)
@@ -602,14 +739,16 @@ def gripper_fields(data, source: str) -> dict:
                 targets=tuple(targets) if targets else None,
                 lower=_number(errors, f"{key}.lower", raw.get("lower")),
                 upper=_number(errors, f"{key}.upper", raw.get("upper")),
-                initial=_number(errors, f"{key}.initial", raw.get("initial")),
+                initial=_initial(errors, key, raw, targets, written),
             )
         )
-    design_q = data.get("design_q")
-    if isinstance(design_q, list) and design_q:
-        design_q = [_number(errors, f"design_q[{i}]", v, "rad") for i, v in enumerate(design_q)]
+    design_q, q_key = _angle(errors, data, "design_q", "")
+    if design_q is _ABSENT:
+        design_q = None
+    elif isinstance(design_q, list) and design_q:
+        design_q = [_number(errors, f"{q_key}[{i}]", v, _unit(q_key)) for i, v in enumerate(design_q)]
     else:
-        errors.add("design_q", f"must be a list of joint angles (rad), one per joint; got {design_q!r}")
+        errors.add(q_key, f"must be a list of joint angles ({_unit(q_key)}), one per joint; got {design_q!r}")
         design_q = None
     cost = _table(errors, "cost", data.get("cost", {}), {"alpha", "gamma"})
     alpha = _number(errors, "cost.alpha", cost.get("alpha"), default=0.01)

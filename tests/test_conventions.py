@@ -1,0 +1,165 @@
+"""Gripper-file conventions (issue 19): one source of truth for a design variable's value, and
+angles in radians or, under explicit ``_deg`` keys, in degrees."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+import tomli_w
+
+import tendon_model as tm
+from tendon_model import GripperError, read_gripper, write_gripper
+from tendon_model.specs.grippers import preset_names
+
+PAPER = tm.paper_gripper().to_dict()
+
+
+def write(tmp_path, data, name="my-finger.toml"):
+    path = tmp_path / name
+    path.write_text(tomli_w.dumps(data), encoding="utf-8")
+    return path
+
+
+def lines(tmp_path, edit) -> list[str]:
+    """The lines of the GripperError that reading the paper's file, edited by ``edit``, raises
+    (without the file name, which each line starts with)."""
+    data = copy.deepcopy(PAPER)
+    edit(data)
+    path = write(tmp_path, data)
+    with pytest.raises(GripperError) as info:
+        read_gripper(path)
+    out = str(info.value).splitlines()
+    assert all(line.startswith(f"{path}: ") for line in out), out
+    return [line[len(f"{path}: ") :] for line in out]
+
+
+# --- one source of truth ---------------------------------------------------------------------------
+
+
+def test_an_initial_value_other_than_the_coordinate_names_both_keys(tmp_path):
+    # the trial's mistake: RP1 moved in [[route.elements]], its variable's initial left as it was
+    def edit(d):
+        d["route"]["elements"][2]["x"] = 2.0
+
+    (line,) = lines(tmp_path, edit)
+    assert line.startswith(
+        "variables[2].initial = -4.8 (variable 'x_RP1') differs from route.elements[2].x = 2, the value of RP1.x"
+    )
+    assert "drop `initial` (it defaults to route.elements[2].x) or make the two equal" in line
+
+
+def test_initial_may_be_left_out_and_is_the_coordinate(tmp_path):
+    data = copy.deepcopy(PAPER)
+    for v in data["variables"]:
+        del v["initial"]
+    data["route"]["elements"][2]["x"] = -5.0
+    g = read_gripper(write(tmp_path, data))
+    expected = tm.paper_gripper().initial_design.copy()
+    expected[2] = -5.0
+    np.testing.assert_array_equal(g.initial_design, expected)
+    # and written back, the file says the same (initial is written, equal to the coordinate)
+    assert read_gripper(write_gripper(g, tmp_path / "back.toml")) == g
+
+
+def test_a_variable_with_two_targets_needs_one_value(tmp_path):
+    g = tm.paper_gripper("three-phalanx")
+    data = g.to_dict()
+    data["route"]["elements"][5]["radius"] = 5.0  # P3; P2 stays 5.5, both set by r_P23
+    del data["variables"][8]["initial"]
+    path = write(tmp_path, data)
+    with pytest.raises(GripperError, match=r"variables\[8\]\.targets set P2.radius and P3.radius, which the gripper "):
+        read_gripper(path)
+    # in code, the same: with_values on one target of two
+    with pytest.raises(GripperError, match=r"variables\[8\]\.targets set P2.radius and P3.radius"):
+        g.with_values({"P3.radius": 5.0})
+    assert g.with_values({"P2.radius": 5.0, "P3.radius": 5.0}).initial_design[8] == 5.0
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_written_optimum_evaluates_at_its_initial_design_to_the_optimum(tmp_path, name):
+    # issue 19: with_design + write_gripper round-trips; the file's initial design is the design
+    g = tm.paper_gripper(name)
+    rng = np.random.default_rng(19)
+    best = g.lower + rng.uniform(0.3, 0.7, g.n_variables) * (g.upper - g.lower)
+    if name.startswith("paper") or name == "p1-on-axis":
+        best[:8] = g.design("paper-optimum")[:8]
+    path = write_gripper(g.with_design(best), tmp_path / f"{name}-best.toml")
+    back = read_gripper(path)
+    np.testing.assert_array_equal(back.initial_design, best)  # exact: tomli-w writes floats round-trip
+    q = np.stack([back.design_q, back.q_lower, back.q_upper])
+    np.testing.assert_array_equal(tm.evaluate(back, back.initial_design, q).fte, tm.evaluate(g, best, q).fte)
+    assert back.with_design(best) == back
+
+
+# --- angles -------------------------------------------------------------------------------------------
+
+
+def test_degree_keys_give_the_same_gripper(tmp_path):
+    data = copy.deepcopy(PAPER)
+    for j in data["joints"]:
+        del j["range"]
+        j["range_deg"] = [0, 90]
+    del data["design_q"]
+    data["design_q_deg"] = [45, 45]
+    del data["route"]["entry_angle"]
+    data["route"]["entry_angle_deg"] = 0
+    g = read_gripper(write(tmp_path, data))
+    paper = tm.paper_gripper()
+    # math.radians(90) and pi/2 agree to the last bit; compare with a stated tolerance anyway
+    np.testing.assert_allclose(g.q_upper, paper.q_upper, rtol=1e-15, atol=0)
+    np.testing.assert_allclose(g.design_q, paper.design_q, rtol=1e-15, atol=0)
+    assert g.route.entry_angle == 0.0
+
+
+def test_the_issue_s_ranges_in_degrees(tmp_path):
+    data = copy.deepcopy(PAPER)
+    data["joints"][0].pop("range")
+    data["joints"][0]["range_deg"] = [0, 100]
+    g = read_gripper(write(tmp_path, data))
+    assert abs(g.q_upper[0] - 100 * math.pi / 180) < 1e-15
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (
+            lambda d: d["joints"][0].update(range=[0, 100]),
+            "joints[0].range = [0, 100] is beyond 2 pi: angles under `range` are in radians; for degrees write "
+            "`range_deg = [0, 100]`",
+        ),
+        (
+            lambda d: d.update(design_q=[45, 45]),
+            "design_q = [45, 45] is beyond 2 pi: angles under `design_q` are in radians; for degrees write "
+            "`design_q_deg = [45, 45]`",
+        ),
+        (
+            lambda d: d["route"].update(entry_angle=90),
+            "route.entry_angle = 90 is beyond 2 pi: angles under `entry_angle` are in radians; for degrees write "
+            "`entry_angle_deg = 90`",
+        ),
+        (
+            lambda d: d["joints"][1].update(range_deg=[0, 90]),
+            "joints[1].range_deg and joints[1].range are both given: write the angle once, in rad (`range`) or "
+            "degrees (`range_deg`)",
+        ),
+        (
+            lambda d: (d.pop("design_q"), d.update(design_q_deg=[45, 400])),
+            "design_q_deg must be in degrees within [-360, 360]; got [45, 400]",
+        ),
+    ],
+)
+def test_angles_in_the_wrong_unit_name_the_key_and_the_other_key(tmp_path, edit, expected):
+    assert lines(tmp_path, edit) == [expected]
+
+
+def test_degrees_written_back_are_radians(tmp_path):
+    # to_dict (and so a study's gripper hash) keeps one form: radians
+    data = copy.deepcopy(PAPER)
+    data["joints"][0].pop("range")
+    data["joints"][0]["range_deg"] = [0, 90]
+    g = read_gripper(write(tmp_path, data))
+    assert g.to_dict()["joints"][0]["range"] == [0.0, math.radians(90)]
+    assert "range_deg" not in g.to_dict()["joints"][0]
