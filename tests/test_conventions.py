@@ -163,3 +163,47 @@ def test_degrees_written_back_are_radians(tmp_path):
     g = read_gripper(write(tmp_path, data))
     assert g.to_dict()["joints"][0]["range"] == [0.0, math.radians(90)]
     assert "range_deg" not in g.to_dict()["joints"][0]
+
+
+# --- the small messages of point 8 ----------------------------------------------------------------
+
+
+def test_a_one_task_study_reads_1_task_its_name_as_written_and_warns_of_the_clipped_start(tmp_path, capsys):
+    from tendon_model.cli.app import main
+
+    study = tmp_path / "my-stroke.toml"
+    study.write_text(
+        'name = "my-stroke"\ngripper = "paper"\nobjectives = ["paper_cost"]\nbudget = 20\n'
+        '[seeds]\nlist = [1]\n[[run]]\nalgorithm = "slsqp"\n',
+        encoding="utf-8",
+    )
+    assert main(["study", "run", str(study), "--results", str(tmp_path / "results"), "--jobs", "1", "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    # the name exactly as the file writes it (the trial's "My-stroke" was its terminal's display:
+    # the bytes were always lower case), and one task in the singular
+    assert out.startswith("my-stroke: 1 task (1 run, 0 already done, 0 failed), ")
+    # the paper's initial x_RP0 = -13.9 lies outside [-11, 0]: SLSQP starts from it clipped, and says so
+    assert "tendon study run: warning: slsqp: initial design clipped into the bounds: x_RP0 -13.9 -> -11" in err
+    assert main(["study", "list", str(tmp_path)]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("; 1 task")
+
+
+def test_q_outside_a_joint_s_range_is_a_warning(capsys):
+    from tendon_model.cli.app import main
+
+    assert main(["evaluate", "--q", "-pi/2", "pi/4"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith("tendon evaluate: warning: --q -pi/2 (-1.571 rad) for joint 'theta1' lies outside its range")
+    assert len(err.splitlines()) == 1  # pi/4 is within theta2's range
+    # the ends of the range are inside: pi/2 as text is the file's 1.5707963267948966
+    assert main(["evaluate", "--q", "pi/2", "0"]) == 0
+    assert capsys.readouterr().err == ""
+
+
+def test_a_design_q_outside_its_range_reads_the_range_of_joint(tmp_path):
+    def edit(d):
+        d["design_q"] = [1.6, 0.5]
+
+    assert lines(tmp_path, edit) == [
+        "design_q[0] must lie in the range of joint 'theta1', [0.0, 1.5707963267948966]; got 1.6"
+    ]

@@ -274,7 +274,7 @@ def test_bounds_low_above_high(tmp_path):
 
     assert problems(tmp_path, edit) == [
         "joints[0].range must be [low, high] (rad) with low < high; got [1.0, 0.0]",
-        "design_q[0] must lie in joint 'theta1''s range [1.0, 0.0]; got 0.7853981633974483",
+        "design_q[0] must lie in the range of joint 'theta1', [1.0, 0.0]; got 0.7853981633974483",
         "variables[3] bounds must satisfy lower < upper; got lower = 22.25, upper = 9.0",
     ]
 

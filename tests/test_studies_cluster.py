@@ -444,4 +444,4 @@ def test_no_workers_timeout_inf_waits_for_a_worker_with_a_note(tmp_path, schedul
         start_worker()
         out, _ = run.communicate(timeout=60)
     assert run.returncode == 0, err_path.read_text()
-    assert "1 tasks (1 run" in out and "worker(s) again" in err_path.read_text()
+    assert "1 task (1 run" in out and "worker(s) again" in err_path.read_text()

@@ -71,7 +71,10 @@ def test_parse_fills_defaults_and_derives_seeds():
         (("root = 1", "rot = 1"), "unknown key `seeds.rot`"),
         (("budget = 100", 'budget = 100\ngripper = "nope"'), "key `gripper` must be a shipped gripper"),
         (("budget = 100", 'budget = 100\ngripper = "nope.toml"'), "gripper file"),
-        (("budget = 100", "budget = 100\nq = [3.0, 0.5]"), "key `q[0]` must be in joint 'theta1''s range [0, 1.5708]"),
+        (
+            ("budget = 100", "budget = 100\nq = [3.0, 0.5]"),
+            "key `q[0]` must be in the range of joint 'theta1', [0, 1.5708]",
+        ),
         (("budget = 100", "budget = 100\nq = [0.5]"), "key `q` must be a list of 2 joint angles"),
         (("budget = 100", "budget = 100\ntheta1 = 0.5"), "unknown key `theta1`"),
         (("budget = 100", 'budget = 100\nproblem = "bi"'), "`ga` optimises one objective; got 2"),

@@ -202,7 +202,23 @@ def _configurations(args, gripper: Gripper) -> np.ndarray:
             f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
             f"got {len(texts)}" + (f": {' '.join(texts)!r}" if texts else "")
         )
-    return np.array([[_parse_angle(t, "q") for t in texts]])
+    q = np.array([[_parse_angle(t, "q") for t in texts]])
+    _warn_outside_stroke(gripper, q[0], texts)
+    return q
+
+
+def _warn_outside_stroke(gripper: Gripper, q, texts) -> None:
+    """A warning on stderr for each ``--q`` angle outside its joint's range: the model evaluates it
+    (the frames are defined at any angle), but the finger cannot reach it."""
+    for joint, value, text in zip(gripper.joints, q, texts, strict=True):
+        # pi/2 as text and the file's 1.5707963267948966 are one float; 1e-12 rad allows for 3pi/8-type rounding
+        if not joint.lower - 1e-12 <= value <= joint.upper + 1e-12:
+            print(
+                f"tendon evaluate: warning: --q {text} ({value:.4g} rad) for joint {joint.name!r} lies outside its "
+                f"range [{joint.lower:.4g}, {joint.upper:.4g}] rad ({math.degrees(joint.lower):.4g} to "
+                f"{math.degrees(joint.upper):.4g} deg): evaluated anyway, beyond the finger's stroke",
+                file=sys.stderr,
+            )
 
 
 def _cmd_evaluate(args) -> int:

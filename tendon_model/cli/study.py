@@ -143,6 +143,7 @@ def cmd_study_run(args) -> int:
 
     study = load_study(args.study, _gripper_override(args))
     warn_gripper(study, args, "run")
+    warn_clipped_start(study, "run")
     summary = run_study(
         study,
         ensure_results_dir(results_dir(args.results)),
@@ -164,11 +165,12 @@ def cmd_study_run(args) -> int:
         headline = f"best FTE {summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "best FTE -"
     infeasible = f", {summary.n_infeasible} infeasible" if summary.n_infeasible else ""
     print(
-        f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
+        f"{study.name}: {_count(summary.n_tasks, 'task')} ({summary.n_run} run, {summary.n_skipped} already done, "
         f"{summary.n_failed} failed{infeasible}), {headline}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
     )
     if summary.n_failed:
-        print(f"tendon study run: {summary.n_failed} task(s) failed; run again to retry them", file=sys.stderr)
+        failed = _count(summary.n_failed, "task")
+        print(f"tendon study run: {failed} failed; run again to retry them", file=sys.stderr)
         return 1
     if none_feasible:
         print(
@@ -178,6 +180,22 @@ def cmd_study_run(args) -> int:
         )
         return EXIT_INFEASIBLE
     return 0
+
+
+def _count(n: int, noun: str) -> str:
+    """``"1 task"``, ``"2 tasks"``: a count with its noun in the number it needs."""
+    return f"{n} {noun}{'s' * (n != 1)}"
+
+
+def warn_clipped_start(study, command: str) -> None:
+    """A warning on stderr when runs start from the gripper's initial design and it lies outside the
+    bounds: they start from it clipped into them (noted in runs.parquet's message too)."""
+    from ..studies.records import initial_point
+
+    _, note = initial_point(study.gripper)
+    starts = [r.label for r in study.runs if r.algorithm == "slsqp" or r.options.get("x0") == "initial"]
+    if note and starts:
+        print(f"tendon study {command}: warning: {', '.join(starts)}: {note}", file=sys.stderr)
 
 
 EXIT_INFEASIBLE = 3
@@ -213,7 +231,7 @@ def cmd_study_list(args) -> int:
         algos = ", ".join(r.algorithm for r in s.runs)
         print(
             f"{path}: {s.name}: {algos}; {len(s.seeds)} seeds; budget {max(r.budget for r in s.runs)}"
-            f"; {len(s.tasks())} tasks"
+            f"; {_count(len(s.tasks()), 'task')}"
         )
     return 2 if bad else 0
 

@@ -280,7 +280,8 @@ def consistency_problems(
                 out.append((f"design_q[{i}]", _value_problem(q, "rad")))
         for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
             if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
-                out.append((f"design_q[{i}]", f"must lie in joint {j.name!r}'s range [{j.lower}, {j.upper}]; got {q}"))
+                where = f"the range of joint {j.name!r}, [{j.lower}, {j.upper}]"
+                out.append((f"design_q[{i}]", f"must lie in {where}; got {q}"))
     # parameter path -> (kind, parameter) of what it sets ("" for a joint's origin)
     paths = {}
     kinds = {j.name: "joint" for j in joints if j.name is not None}

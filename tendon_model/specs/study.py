@@ -242,8 +242,8 @@ def _design_q(where: str, gripper: Gripper, values) -> Gripper:
     for i, (joint, value) in enumerate(zip(gripper.joints, q, strict=True)):
         if not joint.lower <= value <= joint.upper:
             raise StudyError(
-                f"{where}: key `q[{i}]` must be in joint {joint.name!r}'s range [{joint.lower:g}, {joint.upper:g}] "
-                f"(rad); got {value!r}"
+                f"{where}: key `q[{i}]` must be in the range of joint {joint.name!r}, "
+                f"[{joint.lower:g}, {joint.upper:g}] (rad); got {value!r}"
             )
     return gripper.replace(design_q=tuple(q))
 

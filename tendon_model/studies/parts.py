@@ -234,7 +234,8 @@ def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]
     order = [t.task_id for t in study.tasks()]
     missing = [t for t in order if t not in parts]
     if missing:
-        raise StudyError(f"{out_dir}: cannot assemble, {len(missing)} tasks have no part file: {missing[:3]}")
+        tasks = "1 task has" if len(missing) == 1 else f"{len(missing)} tasks have"
+        raise StudyError(f"{out_dir}: cannot assemble, {tasks} no part file: {missing[:3]}")
     meta = study_metadata(study)
     out_dir = Path(out_dir)
     written = []
