@@ -7,6 +7,7 @@ import copy
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 import tomli_w
 
@@ -168,24 +169,59 @@ def test_degrees_written_back_are_radians(tmp_path):
 # --- the small messages of point 8 ----------------------------------------------------------------
 
 
-def test_a_one_task_study_reads_1_task_its_name_as_written_and_warns_of_the_clipped_start(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def one_task_study(tmp_path_factory):
+    """A study of one SLSQP run (budget 20) on the paper's finger, run once: (folder, stdout, stderr)."""
+    import contextlib
+    import io
+
     from tendon_model.cli.app import main
 
-    study = tmp_path / "my-stroke.toml"
+    folder = tmp_path_factory.mktemp("study")
+    study = folder / "my-stroke.toml"
     study.write_text(
         'name = "my-stroke"\ngripper = "paper"\nobjectives = ["paper_cost"]\nbudget = 20\n'
         '[seeds]\nlist = [1]\n[[run]]\nalgorithm = "slsqp"\n',
         encoding="utf-8",
     )
-    assert main(["study", "run", str(study), "--results", str(tmp_path / "results"), "--jobs", "1", "--quiet"]) == 0
-    out, err = capsys.readouterr()
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["study", "run", str(study), "--results", str(folder / "results"), "--jobs", "1", "--quiet"])
+    assert code == 0, err.getvalue()
+    return folder, out.getvalue(), err.getvalue()
+
+
+def test_a_one_task_study_reads_1_task_its_name_as_written_and_warns_of_the_clipped_start(one_task_study, capsys):
+    from tendon_model.cli.app import main
+
+    folder, out, err = one_task_study
     # the name exactly as the file writes it (the trial's "My-stroke" was its terminal's display:
     # the bytes were always lower case), and one task in the singular
     assert out.startswith("my-stroke: 1 task (1 run, 0 already done, 0 failed), ")
     # the paper's initial x_RP0 = -13.9 lies outside [-11, 0]: SLSQP starts from it clipped, and says so
     assert "tendon study run: warning: slsqp: initial design clipped into the bounds: x_RP0 -13.9 -> -11" in err
-    assert main(["study", "list", str(tmp_path)]) == 0
+    assert main(["study", "list", str(folder)]) == 0
     assert capsys.readouterr().out.rstrip().endswith("; 1 task")
+
+
+def test_evaluate_takes_a_study_s_runs_parquet(one_task_study, capsys, tmp_path):
+    from tendon_model.cli.app import main
+
+    folder, _, _ = one_task_study
+    runs_path = folder / "results" / "my-stroke" / "runs.parquet"
+    out = tmp_path / "table.csv"
+    assert main(["evaluate", "--design", str(runs_path), "--design", "initial", "--output", str(out)]) == 0
+    table = pd.read_csv(out)
+    runs = pd.read_parquet(runs_path)
+    assert table["label"].tolist() == ["slsqp-1", "initial"]  # one row per run, labelled by task id
+    # the run's own design, evaluated at design_q: its FTE is the one the study recorded (same model,
+    # same design; 1e-12 allows for the summation order of the study's compiled path)
+    assert abs(table["fte"].iloc[0] - runs["fte_design"].iloc[0]) < 1e-12
+    # another gripper's runs: the message names the study, its gripper and the columns missing
+    capsys.readouterr()
+    assert main(["evaluate", "--gripper", "three-phalanx", "--design", str(runs_path)]) == 2
+    err = capsys.readouterr().err
+    assert "the runs of study 'my-stroke' (gripper 'paper') have no design columns ['r_P23']" in err
 
 
 def test_q_outside_a_joint_s_range_is_a_warning(capsys):

@@ -28,8 +28,9 @@ def _shown(names) -> str:
 
 
 def read_designs(specs: list[list[str]], gripper: Gripper) -> pd.DataFrame:
-    """Designs from ``--design`` arguments: ``n_variables`` numbers, a design name, or a CSV /
-    parquet file whose columns are the gripper's variable names.
+    """Designs from ``--design`` arguments: ``n_variables`` numbers, a design name, a CSV /
+    parquet file whose columns are the gripper's variable names, or a study's ``runs.parquet``
+    (each finished run's best design, labelled by its task id).
 
     Returns a frame with a ``label`` column and one column per design variable. Every value is
     finite and within ``model.checks.DESIGN_LIMIT_MM``; a file holds at most ``MAX_EVALUATION_ROWS``
@@ -214,7 +215,8 @@ def _csv_values(path: Path, cells: list[tuple[str, ...]], lines: list[int], vari
 
 def _read_design_parquet(path: Path, variables) -> pd.DataFrame:
     """A design parquet file: the CSV's column rules, numeric columns, finite values within
-    DESIGN_LIMIT_MM; errors give the row (1-based) and column."""
+    DESIGN_LIMIT_MM; errors give the row (1-based) and column. A study's ``runs.parquet`` is read
+    as its runs' best designs, one row per run labelled by task id (:func:`_study_runs`)."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -225,10 +227,16 @@ def _read_design_parquet(path: Path, variables) -> pd.DataFrame:
             raise _too_many_rows(path)
         table = pq.read_table(path)
         names = [n for n in table.column_names if n not in _pandas_index_columns(table)]
-        _check_header(path, names, variables, "")
-        frame = table.to_pandas()
+        runs = _is_study_runs(table)
+        if not runs:
+            _check_header(path, names, variables, "")
+            frame = table.to_pandas()
+    except SpecError:
+        raise
     except (OSError, ValueError, pa.ArrowException) as exc:
         raise SpecError(f"{path}: could not be read as parquet: {exc}") from None
+    if runs:
+        return _study_runs(path, table, variables)
     if frame.empty:
         raise SpecError(f"{path}: no design rows")
     for name in variables:
@@ -251,3 +259,46 @@ def _pandas_index_columns(table) -> set[str]:
     """Columns pandas stored as the frame's index (its own metadata says so: not a guess)."""
     meta = table.schema.pandas_metadata or {}
     return {c for c in meta.get("index_columns", []) if isinstance(c, str)}
+
+
+def _is_study_runs(table) -> bool:
+    """A study's ``runs.parquet`` (``tendon study run`` writes it): its metadata names the study."""
+    meta = table.schema.metadata or {}
+    return b"tendon.study" in meta and "task_id" in table.column_names and "status" in table.column_names
+
+
+def _study_runs(path: Path, table, variables) -> pd.DataFrame:
+    """The best design of each run of a study's ``runs.parquet``, labelled by task id: its design
+    columns (one per design variable) and nothing else; runs that failed (status other than
+    ``ok``) have no design and are left out."""
+    import json
+
+    meta = table.schema.metadata
+    study = meta[b"tendon.study"].decode()
+    try:
+        gripper = json.loads(meta.get(b"tendon.gripper", b"{}")).get("name", "?")
+    except (ValueError, AttributeError):
+        gripper = "?"
+    missing = [c for c in variables if c not in table.column_names]
+    if missing:
+        raise SpecError(
+            f"{path}: the runs of study {study!r} (gripper {gripper!r}) have no design columns {missing}: "
+            f"they are designs of another gripper; give --gripper the study's gripper"
+        )
+    frame = table.select(["task_id", "status", *variables]).to_pandas()
+    frame = frame[frame["status"] == "ok"]
+    if frame.empty:
+        raise SpecError(f"{path}: no run of study {study!r} finished (status ok): no design to evaluate")
+    for name in variables:
+        if not pd.api.types.is_numeric_dtype(frame[name]) or pd.api.types.is_bool_dtype(frame[name]):
+            raise SpecError(f"{path}: column {name}: expected numbers (mm); got {frame[name].dtype} values")
+    x = frame[list(variables)].to_numpy(dtype=float, na_value=np.nan)
+    ok = np.abs(x) <= DESIGN_LIMIT_MM
+    if not ok.all():
+        i, j = (int(k) for k in np.argwhere(~ok)[0])
+        value = float(x[i, j])
+        task = frame["task_id"].iloc[i]
+        raise SpecError(f"{path}: run {task}, column {variables[j]}: {coordinate_problem(value)}; got {value!r}")
+    out = pd.DataFrame(x, columns=list(variables))
+    out["label"] = frame["task_id"].astype(str).to_numpy()
+    return out
