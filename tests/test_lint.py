@@ -206,4 +206,5 @@ def test_study_prints_the_findings_as_warnings(paper, tmp_path, capsys):
     assert capsys.readouterr().err.splitlines() == [f"tendon study show: {warning}"]
     assert main(["study", "run", str(tmp_path / "s.toml"), "--results", str(tmp_path / "results"), "--jobs", "1"]) == 0
     err = capsys.readouterr().err.splitlines()
-    assert [line for line in err if "warning" in line] == [f"tendon study run: {warning}"]  # and it ran: exit 0
+    # and it ran: exit 0 (its SLSQP run also says it starts from the clipped initial design, issue 19)
+    assert [line for line in err if "warning" in line and "clipped" not in line] == [f"tendon study run: {warning}"]

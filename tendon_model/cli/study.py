@@ -143,7 +143,6 @@ def cmd_study_run(args) -> int:
 
     study = load_study(args.study, _gripper_override(args))
     warn_gripper(study, args, "run")
-    warn_clipped_start(study, "run")
     summary = run_study(
         study,
         ensure_results_dir(results_dir(args.results)),
@@ -154,6 +153,8 @@ def cmd_study_run(args) -> int:
         wait=args.wait,
         no_workers_timeout_s=args.no_workers_timeout,
     )
+    if summary.n_run:  # after the run: a study that stops on bad input says one line, the error
+        warn_clipped_start(study, "run")
     if summary.jobs < args.jobs:
         print(f"tendon study run: note: --jobs {args.jobs} capped at {summary.jobs}", file=sys.stderr)
     for task_id, reason in summary.failures:
@@ -189,7 +190,7 @@ def _count(n: int, noun: str) -> str:
 
 def warn_clipped_start(study, command: str) -> None:
     """A warning on stderr when runs start from the gripper's initial design and it lies outside the
-    bounds: they start from it clipped into them (noted in runs.parquet's message too)."""
+    bounds: they start from it clipped into them (noted in runs.parquet's message too; issue 19)."""
     from ..studies.records import initial_point
 
     _, note = initial_point(study.gripper)

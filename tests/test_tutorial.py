@@ -1,0 +1,51 @@
+"""The tutorial notebook (issue 19) runs: examples/your-own-finger.ipynb, executed in a temporary
+folder, fails on any error; and the notebook says what its paired percent script says."""
+
+from __future__ import annotations
+
+import shutil
+
+import pytest
+
+from tendon_model.paths import PROJECT_ROOT
+
+EXAMPLES = PROJECT_ROOT / "examples"
+NOTEBOOK = EXAMPLES / "your-own-finger.ipynb"
+SCRIPT = EXAMPLES / "your-own-finger.py"
+
+
+def test_the_notebook_and_its_script_say_the_same():
+    jupytext = pytest.importorskip("jupytext")
+    notebook, script = jupytext.read(NOTEBOOK), jupytext.read(SCRIPT)
+    cells = [(c.cell_type, c.source.strip()) for c in notebook.cells]
+    assert cells == [(c.cell_type, c.source.strip()) for c in script.cells], (
+        "examples/your-own-finger.ipynb and .py differ: run `jupytext --sync examples/your-own-finger.py`"
+    )
+
+
+def test_the_tutorial_runs(tmp_path):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    shutil.copy(NOTEBOOK, tmp_path / NOTEBOOK.name)
+    nb = nbformat.read(tmp_path / NOTEBOOK.name, as_version=4)
+    # any error in a cell raises CellExecutionError, with the cell and its traceback
+    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": tmp_path}})
+    client.execute()
+    # what it promises to leave behind: the conventions drawing, the gripper files, the study, the export
+    files = tmp_path / "your-own-finger-files"
+    for path in (
+        tmp_path / "conventions.png",
+        files / "my-finger.toml",
+        files / "routing-initial.png",
+        files / "routing-initial.svg",
+        files / "results" / "my-stroke" / "runs.parquet",
+        files / "my-finger-best.toml",
+    ):
+        assert path.is_file(), path
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    # its checks said what the notebook says they say
+    assert "my-finger.toml: no findings" in text
+    assert "[pulley-frame]" in text
+    assert "for degrees write `range_deg = [0, 100]`" in text
+    assert "variables[2].initial = 2 (variable 'x_RP1') differs from route.elements[2].x = -5" in text
+    assert "my-stroke: 2 tasks (2 run, 0 already done, 0 failed)" in text
