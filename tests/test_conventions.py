@@ -243,3 +243,25 @@ def test_a_design_q_outside_its_range_reads_the_range_of_joint(tmp_path):
     assert lines(tmp_path, edit) == [
         "design_q[0] must lie in the range of joint 'theta1', [0.0, 1.5707963267948966]; got 1.6"
     ]
+
+
+def test_a_study_s_q_in_degrees(tmp_path):
+    from tendon_model.errors import StudyError
+    from tendon_model.specs.study import load_study
+
+    def study(extra):
+        path = tmp_path / "s.toml"
+        path.write_text(
+            f'gripper = "paper"\nbudget = 10\n{extra}\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "ga"\n',
+            encoding="utf-8",
+        )
+        return path
+
+    g = load_study(study("q_deg = [30, 60]")).gripper
+    np.testing.assert_allclose(g.design_q, np.radians([30, 60]), rtol=1e-15, atol=0)
+    with pytest.raises(StudyError, match=r"key `q` = \[30, 60\] is beyond 2 pi: .* write `q_deg = \[30, 60\]`"):
+        load_study(study("q = [30, 60]"))
+    with pytest.raises(StudyError, match=r"key `q_deg\[0\]` must be in the range of joint 'theta1', \[0, 90\]"):
+        load_study(study("q_deg = [100, 60]"))
+    with pytest.raises(StudyError, match="keys `q` and `q_deg` are both given"):
+        load_study(study("q = [0.5, 0.5]\nq_deg = [30, 30]"))

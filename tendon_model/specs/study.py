@@ -8,7 +8,7 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
     gripper = "paper"           # a shipped gripper (tendon_model/data/grippers/<name>.toml), a .toml path (relative
                                 # to this file's folder), or an inline [gripper] table; default "paper"
     q = [0.785, 0.785]          # optional: the design configuration (rad), one angle per joint;
-                                # default the gripper's design_q
+                                # default the gripper's design_q (or q_deg = [45, 45], in degrees)
     problem = "single"          # "single" (F(p)) or "bi" (FTE vs contact margin); optional
     budget = 6000               # model evaluations per task
 
@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import tomllib
 import zlib
 from dataclasses import dataclass, field
@@ -51,6 +52,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import SpecError, StudyError, UncertaintyError
+from ..model.checks import ANGLE_LIMIT
 from ..model.gripper import Gripper
 from ..model.objectives import ProblemSpec
 from ..model.robust import MAX_SAMPLES, RobustSpec
@@ -106,6 +108,7 @@ _TOP_KEYS = {
     "description",
     "gripper",
     "q",
+    "q_deg",
     "problem",
     "objectives",
     "constraints",
@@ -232,19 +235,31 @@ def _seeds(where: str, table) -> tuple[int, ...]:
     return tuple(int(c.generate_state(1, dtype=np.uint32)[0] >> 1) for c in children)
 
 
-def _design_q(where: str, gripper: Gripper, values) -> Gripper:
+def _design_q(where: str, gripper: Gripper, values, degrees: bool = False) -> Gripper:
+    """The study's ``q`` (rad) or ``q_deg`` (degrees): the design configuration, within each joint's range."""
+    key, unit = ("q_deg", "degrees") if degrees else ("q", "rad")
     if not isinstance(values, list) or len(values) != gripper.n_joints:
         raise StudyError(
-            f"{where}: key `q` must be a list of {gripper.n_joints} joint angles (rad, "
+            f"{where}: key `{key}` must be a list of {gripper.n_joints} joint angles ({unit}, "
             f"{', '.join(gripper.joint_names)}); got {values!r}"
         )
-    q = [fields.check(where, f"q[{i}]", v, float) for i, v in enumerate(values)]
+    q = [fields.check(where, f"{key}[{i}]", v, float) for i, v in enumerate(values)]
+    if not degrees and any(abs(v) > ANGLE_LIMIT for v in q):
+        raise StudyError(
+            f"{where}: key `q` = {values!r} is beyond 2 pi: angles under `q` are in radians; for degrees "
+            f"write `q_deg = {values!r}`"
+        )
     for i, (joint, value) in enumerate(zip(gripper.joints, q, strict=True)):
-        if not joint.lower <= value <= joint.upper:
-            raise StudyError(
-                f"{where}: key `q[{i}]` must be in the range of joint {joint.name!r}, "
-                f"[{joint.lower:g}, {joint.upper:g}] (rad); got {value!r}"
+        rad = math.radians(value) if degrees else value
+        if not joint.lower <= rad <= joint.upper:
+            low, high = (
+                (math.degrees(joint.lower), math.degrees(joint.upper)) if degrees else (joint.lower, joint.upper)
             )
+            raise StudyError(
+                f"{where}: key `{key}[{i}]` must be in the range of joint {joint.name!r}, "
+                f"[{low:g}, {high:g}] ({unit}); got {value!r}"
+            )
+        q[i] = rad
     return gripper.replace(design_q=tuple(q))
 
 
@@ -417,8 +432,14 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
     description = fields.check(where, "description", data.get("description", ""), str)
     gripper = gripper if gripper is not None else resolve_gripper(where, path, data.get("gripper", "paper"))
     _result_column_names(where, gripper)
+    if "q" in data and "q_deg" in data:
+        raise StudyError(
+            f"{where}: keys `q` and `q_deg` are both given: write the configuration once, in rad or degrees"
+        )
     if "q" in data:
         gripper = _design_q(where, gripper, data["q"])
+    elif "q_deg" in data:
+        gripper = _design_q(where, gripper, data["q_deg"], degrees=True)
     robust = _uncertainty(where, data["uncertainty"], gripper) if "uncertainty" in data else None
     top_problem = _problem_keys(where, "", data, gripper, robust)
     if "budget" not in data:
