@@ -305,9 +305,11 @@ def register(sub) -> None:
             f"finite and within +-{DESIGN_LIMIT_MM:,.0f} (DESIGN_LIMIT_MM); or a design name of the gripper\n"
             "('initial', and for the paper 'paper-optimum'); or a design file (.csv or .parquet) with the\n"
             "gripper's variables as columns, optionally 'label', and nothing else; every CSV line has\n"
-            "exactly the header's fields.\n"
+            "exactly the header's fields; or a study's runs.parquet (results/<study>/runs.parquet): each\n"
+            "finished run's best design, labelled by its task id.\n"
             "--q gives one angle per joint (rad: a number or a multiple of pi; default: the gripper's\n"
-            "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options.\n"
+            "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options;\n"
+            "an angle outside its joint's range is evaluated, with a warning on stderr.\n"
             "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
             f"At most {_designs.MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
             "per call. --output must not be one of the design files.\n"
@@ -336,7 +338,8 @@ def register(sub) -> None:
         action="append",
         metavar="VALUE",
         help="one number per design variable, a design name ('initial', 'paper-optimum', ...), or a "
-        ".csv/.parquet file with columns named after the design variables (and optionally 'label'); "
+        ".csv/.parquet file with columns named after the design variables (and optionally 'label'), or a "
+        "study's runs.parquet (one design per run, labelled by task id); "
         "repeatable (default: initial)",
     )
     where = p.add_mutually_exclusive_group()

@@ -105,7 +105,9 @@ class Variable:
         Parameter paths it sets, ``"<element or joint>.<parameter>"`` (``"RP1.x"``,
         ``"P2.radius"``, ``"joint2.y"``); several targets stay equal (one radius for two pulleys).
     lower, upper, initial : float
-        Bounds and initial value, in the targets' unit (mm for positions and radii).
+        Bounds and initial value, in the targets' unit (mm for positions and radii). The initial
+        value is the value the gripper holds for each target (one source of truth: a gripper
+        whose variable's ``initial`` differs from it is refused, naming both key paths).
     """
 
     name: str

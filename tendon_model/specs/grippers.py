@@ -1,7 +1,10 @@
 """Gripper files (TOML): reading, writing, and the shipped presets in ``tendon_model/data/grippers/``.
 
 A gripper file is :meth:`tendon_model.Gripper.to_dict` written as TOML;
-``tendon_model/data/grippers/paper.toml`` is the paper's finger and documents every key. The
+``tendon_model/data/grippers/paper.toml`` is the paper's finger and documents every key. A file may
+also give its angles in degrees (``range_deg``, ``design_q_deg``, ``entry_angle_deg``) and leave a
+variable's ``initial`` out (it is the coordinate the variable sets); files written here hold
+radians and every ``initial``. The
 presets are package data, read through :mod:`importlib.resources` (:data:`tendon_model.paths.GRIPPERS`),
 so that they load from an installed wheel too. The model itself knows no files: this module
 turns files into :class:`~tendon_model.Gripper` values and back.
