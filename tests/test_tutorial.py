@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import shutil
 
-import pytest
+import jupytext  # dev dependencies (pyproject.toml): imported, not skipped, so a missing one fails
+import nbclient
+import nbformat
 
 from tendon_model.paths import PROJECT_ROOT
 
@@ -15,7 +17,6 @@ SCRIPT = EXAMPLES / "your-own-finger.py"
 
 
 def test_the_notebook_and_its_script_say_the_same():
-    jupytext = pytest.importorskip("jupytext")
     notebook, script = jupytext.read(NOTEBOOK), jupytext.read(SCRIPT)
     cells = [(c.cell_type, c.source.strip()) for c in notebook.cells]
     assert cells == [(c.cell_type, c.source.strip()) for c in script.cells], (
@@ -24,8 +25,6 @@ def test_the_notebook_and_its_script_say_the_same():
 
 
 def test_the_tutorial_runs(tmp_path):
-    nbformat = pytest.importorskip("nbformat")
-    nbclient = pytest.importorskip("nbclient")
     shutil.copy(NOTEBOOK, tmp_path / NOTEBOOK.name)
     nb = nbformat.read(tmp_path / NOTEBOOK.name, as_version=4)
     # any error in a cell raises CellExecutionError, with the cell and its traceback
