@@ -37,21 +37,35 @@ _COMPARE_HELP = """\
 Compare optimisers from stored study results only; writes results/compare.md and
 results/compare.parquet: one row per (study, algorithm) with best / median / worst FTE at
 the design configuration across seeds, share of runs that keep contact over the stroke,
-evaluations to reach FTE targets, median wall time; plus the paper's optimum and the
-initial design re-evaluated in the model; for every algorithm its objectives, hard
-constraints, feasible share, best objective, and the FTE at the design configuration, worst
-and mean over the stroke of that best run. By default compares every study folder found;
-studies of different grippers (or design configurations) get separate sections.
+evaluations to reach targets (the paper's FTE levels for the paper's gripper files; 95, 99
+and 99.9 % of the best value found, on each problem's own objective, for any other gripper),
+median wall time; plus the gripper's reference designs and its initial design re-evaluated in
+the model; for every algorithm its objectives, hard constraints, feasible share, best
+objective, and the FTE at the design configuration, worst and mean over the stroke of that
+best run; per study and problem, the best design: the objective it reached, its FTE at the
+design configuration, worst and mean FTE over the stroke, contact margin and a table of its
+design variables. By default compares every study folder found; studies of different
+grippers (or design configurations) get separate sections.
 """
 
 
-def _float_list(text: str) -> list[float]:
+def _float_list(text: str):
+    """``--targets``: FTE values (``0.7,0.75``), or shares of the best value found (``95%,99%``)."""
+    items = [t.strip() for t in text.split(",") if t.strip()]
+    shares = bool(items) and all(t.endswith("%") for t in items)
     try:
-        values = [float(t) for t in text.split(",") if t.strip()]
+        values = [float(t.removesuffix("%")) / (100 if shares else 1) for t in items]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"must be comma-separated numbers; got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"must be comma-separated FTE values or percentages (95%,99%); got {text!r}"
+        ) from None
     if not values or not all(0 < v <= 1 for v in values):
-        raise argparse.ArgumentTypeError(f"must be FTE values in (0, 1]; got {text!r}")
+        what = "percentages in (0, 100]" if shares else "FTE values in (0, 1], or percentages such as 99%"
+        raise argparse.ArgumentTypeError(f"must be {what}; got {text!r}")
+    if shares:
+        from ..results.targets import DerivedTargets
+
+        return DerivedTargets(tuple(values))
     return values
 
 
@@ -255,10 +269,9 @@ def cmd_compare(args) -> int:
     """Write results/compare.md and compare.parquet; print the markdown's path."""
     from ..paths import results_dir
     from ..reports.compare import compare
-    from ..results.targets import DEFAULT_TARGETS
 
     studies = [name for arg in args.study or [] for name in arg.split(",") if name.strip()] or None
-    md, pq = compare(results_dir(args.results), studies, args.targets or DEFAULT_TARGETS)
+    md, pq = compare(results_dir(args.results), studies, args.targets)
     print(f"wrote {md} and {pq}")
     return 0
 
@@ -358,6 +371,8 @@ def register(subparsers) -> None:
         type=_float_list,
         default=None,
         metavar="F1,F2,...",
-        help="FTE targets for evaluations-to-target (default 0.70,0.72,0.74,0.748)",
+        help="targets for evaluations-to-target: FTE values at the design configuration (0.7,0.74), or "
+        "percentages of the best value each problem's runs found, on its own objective (95%%,99%%); default: "
+        "0.70,0.72,0.74,0.748 for the paper's gripper files, 95%%,99%%,99.9%% for any other gripper",
     )
     cmp_.set_defaults(func=cmd_compare)

@@ -21,7 +21,9 @@ from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import STROKE_GRID_POINTS
 from ..results.read import default_studies, stored_gripper
 from ..results.schema import gripper_metadata
-from ..results.targets import DEFAULT_TARGETS, target_key
+from ..model.objectives import OBJECTIVES
+from ..paper.grippers import is_paper_gripper
+from ..results.targets import DerivedTargets, target_key
 from ..specs.algorithms import LOCAL_ALGORITHMS
 from ..studies.bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM
 from .tables import SUCCESS_TOLERANCE, comparison_table
@@ -116,9 +118,10 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         f"Studies: {', '.join(frame.attrs['studies'])}. Gripper `{gripper.name}` (sha256 {gripper.sha256[:12]}), "
         f"design configuration {configuration} rad. Read from stored results only (`tendon compare`).",
         "",
-        "FTE is at the design configuration, for each run's best design (lowest paper cost; NSGA-II: the front "
-        "member with the lowest paper cost). *In contact* = the design keeps contact with every pulley over a "
-        f"grid of the stroke ({STROKE_GRID_POINTS} points per joint).",
+        "FTE is at the design configuration q*, for each run's best design by the run's own objective (for the "
+        "paper cost: the lowest F(p); NSGA-II and NSGA-III: the front member with the lowest paper cost); what each "
+        "study optimised, and the value it reached, is in *Best design of each study*. *In contact* = the design "
+        f"keeps contact with every pulley over a grid of the stroke ({STROKE_GRID_POINTS} points per joint).",
         "",
         "## Algorithms",
         "",
@@ -170,7 +173,22 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             f"- {r.study}, {r.algorithm}: {r.untouched_pins} {verb} not touched anywhere on the stroke by the best "
             f"design: {it} can be left out of the design."
         )
-    lines += [
+    lines += _best_designs_markdown(frame.attrs.get("best_designs"), gripper)
+    if isinstance(targets, DerivedTargets):
+        lines += _derived_targets_markdown(a, targets)
+    else:
+        lines += _fte_targets_markdown(a, refs, targets)
+    lines += _references_markdown(a, refs, gripper)
+    lines += _stroke_answers(a, refs, gripper)
+    lines += _settings_answers(a)
+    lines += _bounds_markdown(frame.attrs.get("bound_costs"))
+    lines += _robust_markdown(frame.attrs.get("robust"))
+    return "\n".join(lines) + "\n"
+
+
+def _fte_targets_markdown(a: pd.DataFrame, refs: pd.DataFrame, targets) -> list[str]:
+    """The section "Evaluations to reach an FTE target" for absolute FTE targets (the paper's)."""
+    lines = [
         "",
         "## Evaluations to reach an FTE target",
         "",
@@ -192,7 +210,12 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
             else:
                 cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
         lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
-    lines += [
+    return lines
+
+
+def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
+    """The sections "Reference designs, re-evaluated in our model" and the first answers."""
+    lines = [
         "",
         "## Reference designs, re-evaluated in our model",
         "",
@@ -225,7 +248,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     else:
         lines.append(
             "- **Global vs local optimum.** Not answerable from these studies: they need both a global "
-            "algorithm and single-start `slsqp` runs that keep contact (run `make studies`)."
+            "algorithm and single-start `slsqp` runs that keep contact ("
+            + ("run `make studies`)." if is_paper_gripper(gripper) else "add both kinds of run to the study).")
         )
     for name in gripper.designs:
         po = refs.loc[name]
@@ -256,11 +280,121 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
                 f"- Best global FTE in contact vs design `{name}`: {100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
                 "FTE points."
             )
-    lines += _stroke_answers(a, refs, gripper)
-    lines += _settings_answers(a)
-    lines += _bounds_markdown(frame.attrs.get("bound_costs"))
-    lines += _robust_markdown(frame.attrs.get("robust"))
-    return "\n".join(lines) + "\n"
+    return lines
+
+
+def _objective_words(name: str) -> str:
+    """``fte_min_stroke`` -> "lowest FTE over the stroke grid, maximised"."""
+    goal, unit, what = OBJECTIVES.get(name, ("", "", ""))
+    words = {"max": "maximised", "min": "minimised"}.get(goal, "")
+    return ", ".join(w for w in (what, f"in {unit}" if unit else "", words) if w)
+
+
+def _problem_text(objectives: str, constraints: str) -> str:
+    return objectives + (f" s.t. {constraints}" if constraints else "")
+
+
+def _best_designs_markdown(b, gripper) -> list[str]:
+    """The section "Best design of each study" from :func:`best_design_table`'s frame."""
+    if b is None or not len(b):
+        return []
+    frames = {e.name: e.frame for e in gripper.route.elements}
+    lines = [
+        "",
+        "## Best design of each study",
+        "",
+        "Per study and problem: the run whose best design is best by the study's own objective among the runs "
+        "that satisfy every hard constraint, the value it reached, its FTE at the design configuration q*, the "
+        "worst and the mean FTE over the stroke grid, and its contact margin (the smallest contact distance over "
+        "every pulley and the stroke grid, mm; below 0 the tendon leaves a pulley somewhere in the stroke). The "
+        "table under it gives that design's variables, to copy into a gripper file or a CAD model: lengths in "
+        "mm, each coordinate in the frame of the element it sets.",
+    ]
+    for _, r in b.iterrows():
+        problem = _problem_text(r.objectives, r.constraints)
+        lines += ["", f"### {r.study}: {problem}", ""]
+        if not r.objective:
+            lines.append(
+                f"- Multi-objective ({r.objectives}): no single best design; its front is in "
+                f"`{r.study}/pareto.parquet` (and the Pareto figure)."
+            )
+            continue
+        if not r.n_feasible:
+            lines.append(
+                f"- Optimised: `{r.objective}` ({_objective_words(r.objective)}); none of its {r.n_runs} finished "
+                "runs found a design that satisfies every hard constraint."
+            )
+            continue
+        contact = "keeps contact over the whole stroke" if r.in_contact_stroke else "loses contact in the stroke"
+        lines += [
+            f"- Optimised: `{r.objective}` ({_objective_words(r.objective)}) = **{_fmt(r.objective_value)}**, "
+            f"run `{r.task_id}` ({r.label}, seed {int(r.seed)}); {int(r.n_feasible)} of {int(r.n_runs)} runs "
+            "feasible.",
+            f"- FTE at q* {_fmt(r.fte_design)}; worst FTE over the stroke {_fmt(r.fte_min_stroke)}; mean FTE over "
+            f"the stroke {_fmt(r.fte_mean_stroke)}; contact margin {_fmt(r.contact_min_stroke, 3)} mm ({contact}).",
+            "",
+            "| variable | sets | value | lower bound | upper bound |",
+            "|---|---|---|---|---|",
+        ]
+        for v in gripper.variables:
+            sets = ", ".join(
+                f"{t} (frame {frames[t.split('.')[0]]})" if t.split(".")[0] in frames else t for t in v.targets
+            )
+            lines.append(f"| {v.name} | {sets} | {float(r[v.name]):.4f} | {v.lower:g} | {v.upper:g} |")
+    return lines
+
+
+def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[str]:
+    """The section "Evaluations to reach a target" for targets derived from the studies' results."""
+    shares = list(targets.shares)
+    keys = [target_key(s, derived=True) for s in shares]
+    heads = [f"{100 * s:g} %" for s in shares]
+    lines = [
+        "",
+        "## Evaluations to reach a target",
+        "",
+        "Targets derived from these studies' own results: for each problem, "
+        + ", ".join(heads)
+        + " of the best value any of its runs found (so within "
+        + ", ".join(f"{100 * (1 - s):.3g} %" for s in shares)
+        + " of it), on the problem's own objective; for the paper cost, on the FTE at the design configuration "
+        "of designs that keep contact, as its success is judged. Per target: the median number of model "
+        "evaluations until a run's best-so-far feasible design first reaches it (among the runs that reach "
+        "it), and the share of runs that reach it within the budget.",
+        "",
+        "| problem | measured on | best found | " + " | ".join(heads) + " |",
+        "|---|---|---|" + "---|" * len(shares),
+    ]
+    seen = set()
+    for _, r in a.iterrows():
+        problem = _problem_text(r.objectives, r.constraints)
+        if problem in seen:
+            continue
+        seen.add(problem)
+        if not isinstance(r.get("target_objective"), str) or not r.target_objective:
+            why = "no single objective" if "," in r.objectives else "no feasible run, or a value not stored per run"
+            lines.append(f"| {problem} | {why} | - | " + " | ".join("-" for _ in shares) + " |")
+            continue
+        name = r.target_objective
+        if name == "paper_cost":
+            on, sign = "FTE at q* (paper cost; in contact)", ">="
+        else:
+            on, sign = f"`{name}` ({_objective_words(name)})", ">=" if OBJECTIVES[name][0] == "max" else "<="
+        levels = " | ".join(f"{sign} {_fmt(r[f'target_{k}'])}" for k in keys)
+        lines.append(f"| {problem} | {on} | {_fmt(r.target_best)} | {levels} |")
+    lines += ["", "| study | algorithm | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(shares)]
+    for _, r in a.iterrows():
+        cells = []
+        for k in keys:
+            med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
+            if _none_word(r):
+                cells.append(_none_word(r))
+            elif not math.isfinite(share):
+                cells.append("-")
+            else:
+                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+        lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def _bounds_markdown(b) -> list[str]:
@@ -403,7 +537,7 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
     return out
 
 
-def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]:
+def compare(results, studies=None, targets=None) -> tuple[Path, Path]:
     """Write ``results/compare.md``, ``results/compare.parquet`` and (where a single-objective study
     has results) ``results/bound_costs.parquet`` from stored study results.
 
@@ -416,8 +550,12 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         The results folder.
     studies : list of str, optional
         Study folder names; default: every study folder with results.
-    targets : sequence of float
-        FTE targets for runtime-to-target.
+    targets : sequence of float or DerivedTargets, optional
+        Targets for runtime-to-target: FTE values at the design configuration, or
+        :class:`~tendon_model.results.targets.DerivedTargets` (shares of the best value each problem's
+        runs found, on its own objective). Default, per gripper: the paper's FTE levels for the paper's
+        gripper files, derived targets (95, 99, 99.9 %) for any other
+        (:func:`~tendon_model.reports.tables.default_targets`).
 
     Returns
     -------
@@ -434,9 +572,15 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         sha = stored_gripper(path).sha256 if path.is_file() else name  # a missing study fails in its group
         groups.setdefault(sha, []).append(name)
     frames, sections, grippers, hashes = [], [], {}, []
-    bound_frames = []
+    bound_frames, fte_targets, derived = [], None, None
     for members in groups.values():
         frame = comparison_table(results, members, targets, bounds=True)
+        used = frame.attrs["targets"]
+        if isinstance(used, DerivedTargets):  # one record of every group's resolved levels
+            levels = {**(derived.levels if derived else {}), **used.levels}
+            derived = DerivedTargets(used.shares, levels)
+        else:
+            fte_targets = list(used)
         costs = frame.attrs.get("bound_costs")
         if costs is not None and len(costs):
             g = frame.attrs["gripper"]
@@ -444,7 +588,7 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         gripper = frame.attrs["gripper"]
         grippers[gripper.sha256] = gripper.to_dict()
         hashes += frame.attrs["hashes"]
-        sections.append(_markdown(frame, targets))
+        sections.append(_markdown(frame, used))
         table = frame.reset_index(drop=True)
         table.attrs = {}  # the gripper travels in the metadata, not in pandas' attrs
         frames.append(table.assign(gripper=gripper.name, gripper_sha256=gripper.sha256))
@@ -455,8 +599,11 @@ def compare(results, studies=None, targets=DEFAULT_TARGETS) -> tuple[Path, Path]
         "tendon.grippers": json.dumps(grippers, sort_keys=True),
         "tendon.study": ",".join(names),
         "tendon.study_sha256": ",".join(hashes),
-        "tendon.compare.targets": json.dumps(list(targets)),
     }
+    if fte_targets is not None:
+        meta["tendon.compare.targets"] = json.dumps(fte_targets)
+    if derived is not None:
+        meta["tendon.compare.derived_targets"] = derived.to_json()
     if len(grippers) == 1:
         meta.update(gripper_metadata(frame.attrs["gripper"]))
     pq_path = write_parquet_atomic(results / "compare.parquet", pd.concat(frames, ignore_index=True), meta)

@@ -34,14 +34,23 @@ from ..results.read import (
     read_results_table,
     stored_gripper,
 )
-from ..results.schema import UNPOLISHED_COLUMNS
-from ..results.targets import DEFAULT_TARGETS, first_hits, target_key
+from ..paper.grippers import is_paper_gripper
+from ..results.schema import OBJECTIVE_COLUMNS, UNPOLISHED_COLUMNS
+from ..results.targets import DEFAULT_TARGETS, DerivedTargets, derived_level, first_hits, target_key
 from ..specs.algorithms import PROBLEMS
 from ..specs.problems import parse_problem
 from ..studies.bounds import bound_costs
 from ..studies.records import initial_point
 
-__all__ = ["SUCCESS_TOLERANCE", "bound_cost_table", "comparison_table", "robust_table"]
+__all__ = [
+    "SUCCESS_TOLERANCE",
+    "best_design_table",
+    "bound_cost_table",
+    "comparison_table",
+    "default_targets",
+    "derived_target_levels",
+    "robust_table",
+]
 
 _ALGO_ORDER = ("ga", "cmaes", "de", "vector-de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
 
@@ -54,19 +63,39 @@ def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, o
     return runs, gens, read_metadata(folder / "runs.parquet"), stored_gripper(folder / "runs.parquet")
 
 
-def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: bool = False) -> pd.DataFrame:
+def default_targets(gripper):
+    """The targets a comparison of ``gripper``'s results uses unless told: the paper's FTE levels
+    (:data:`~tendon_model.results.targets.DEFAULT_TARGETS`) for the paper's gripper files
+    (:func:`~tendon_model.paper.grippers.is_paper_gripper`), else :class:`DerivedTargets` (95, 99 and
+    99.9 % of the best value each problem's runs found, on the problem's own objective)."""
+    return DEFAULT_TARGETS if is_paper_gripper(gripper) else DerivedTargets()
+
+
+def comparison_table(results, studies=None, targets=None, bounds: bool = False) -> pd.DataFrame:
     """The comparison as a frame (see the module docstring).
 
     Reads the stored results of ``studies`` and re-evaluates the stored designs and the reference
     designs in the model; nothing is optimised unless ``bounds`` is set (see :func:`bound_cost_table`).
 
-    With ``bounds``, ``frame.attrs["bound_costs"]`` holds :func:`bound_cost_table` of these studies.
+    ``targets``: FTE values at the design configuration, or :class:`DerivedTargets`; default
+    :func:`default_targets` of the studies' gripper. ``frame.attrs["targets"]`` holds the targets
+    used (derived ones with each task's resolved levels), ``frame.attrs["best_designs"]``
+    :func:`best_design_table` of these studies, and with ``bounds``, ``frame.attrs["bound_costs"]``
+    :func:`bound_cost_table` of them.
     """
     results = Path(results)
     names = list(studies) if studies else default_studies(results)
     loaded = {name: _load(results, name) for name in names}
     gripper = common_gripper({name: g for name, (_, _, _, g) in loaded.items()})
     variables = gripper.variable_names
+    targets = default_targets(gripper) if targets is None else targets
+    derived = isinstance(targets, DerivedTargets)
+    if derived:
+        targets = derived_target_levels(
+            pd.concat([_with_labels(runs) for runs, _, _, _ in loaded.values()], ignore_index=True),
+            pd.concat([gens for _, gens, _, _ in loaded.values()], ignore_index=True),
+            targets.shares,
+        )
     rows, hashes = [], []
     for name, (runs, gens, meta, _) in loaded.items():
         hashes.append(meta.get("tendon.study_sha256", "unknown"))
@@ -104,7 +133,9 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
                 "n_mid_stroke_loss": int(((ok["best_cost"] < 10) & ~ok["in_contact_stroke"]).sum()),
             }
             g_feasible = _feasible_generations(g, r)
-            for t in targets:
+            if derived:
+                row.update(_derived_target_cells(targets, name, r, g_feasible))
+            for t in () if derived else targets:
                 hits = first_hits(g_feasible, t).reindex(r["task_id"])
                 k = target_key(t)
                 row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
@@ -148,7 +179,8 @@ def comparison_table(results, studies=None, targets=DEFAULT_TARGETS, bounds: boo
         )
     frame = pd.DataFrame(rows)
     frame = _success_rates(frame)
-    frame.attrs.update(gripper=gripper, studies=names, hashes=hashes)
+    frame.attrs.update(gripper=gripper, studies=names, hashes=hashes, targets=targets)
+    frame.attrs["best_designs"] = best_design_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     frame.attrs["robust"] = robust_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     if bounds:
         frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
@@ -365,14 +397,7 @@ def _success_rates(frame: pd.DataFrame) -> pd.DataFrame:
     return frame.drop(columns=["_quality", "_quality_unpolished"])
 
 
-# objective -> the runs column holding the best design's value of it (natural form)
-_OBJECTIVE_COLUMN = {
-    "paper_cost": "best_cost",
-    "fte": "fte_design",
-    "fte_min_stroke": "fte_min_stroke",
-    "fte_mean_stroke": "fte_mean_stroke",
-    "contact_margin_stroke": "contact_min_stroke",
-}
+_OBJECTIVE_COLUMN = OBJECTIVE_COLUMNS  # objective -> the runs column of its best design's value
 
 
 def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
@@ -429,3 +454,150 @@ def _untouched_pins(gripper, run, variables) -> str:
         return ""
     design = np.array([float(run[v]) for v in variables])
     return ", ".join(untouched_pins(gripper, design)) if np.all(np.isfinite(design)) else ""
+
+
+def _target_figure(key: str) -> tuple[str, str, str]:
+    """What the derived targets of a success key (see :func:`_quality`) are measured on: the
+    objective's name, the generations column and the goal. The paper cost (and the ``bi`` front,
+    judged as the paper cost) on the FTE at the design configuration, as its success is."""
+    name = json.loads(key)["objectives"][0]
+    if name == "paper_cost":
+        return name, "best_fte", "max"
+    return name, "best_objective", OBJECTIVES[name][0]
+
+
+def derived_target_levels(runs: pd.DataFrame, gens: pd.DataFrame, shares) -> DerivedTargets:
+    """Derived targets resolved for these runs: per task, the level of each share of the best
+    value any run of the same problem found (the success reference of :func:`_success_rates`,
+    polished or not), on the problem's own objective (:func:`_target_figure`).
+
+    Tasks whose problem has no single figure (a front over other objectives than the paper's
+    trade-off; an objective whose value is not stored per run) or no feasible run get no levels.
+    """
+    runs = _with_labels(runs)
+    groups = []
+    best: dict[str, float] = {}
+    for _, r in runs.groupby(["study", "label"], sort=False):
+        ok = r[r["status"] == "ok"]
+        key = ""
+        for q in (_quality(ok), _quality(ok, unpolished=True)):
+            key, values = q
+            finite = [v for v in values if math.isfinite(v)]
+            if key and finite:
+                best[key] = max(best.get(key, -math.inf), max(finite))
+        groups.append((key, r))
+    levels = {}
+    for key, r in groups:
+        entry = None
+        if key in best:
+            name, column, goal = _target_figure(key)
+            ref = best[key] if goal == "max" else -best[key]  # natural form
+            entry = {
+                "objective": name,
+                "column": column,
+                "goal": goal,
+                "best": ref,
+                "levels": [derived_level(ref, s, goal) for s in shares],
+            }
+        for study, task in zip(r["study"], r["task_id"], strict=True):
+            levels[f"{study}/{task}"] = entry
+    return DerivedTargets(tuple(shares), levels)
+
+
+def _derived_target_cells(targets: DerivedTargets, study: str, r: pd.DataFrame, g: pd.DataFrame) -> dict:
+    """The runtime-to-target cells of one row (runs ``r``, their generations ``g``) for derived
+    targets: per share, the level, the median evaluations to first reach it and the share of runs
+    that do (NaN where the row's problem has no level)."""
+    from ..results.targets import derived_hits
+
+    entry = next((targets.levels.get(f"{study}/{t}") for t in r["task_id"]), None)
+    out = {
+        "target_objective": entry["objective"] if entry else "",
+        "target_best": entry["best"] if entry else math.nan,
+    }
+    for i, share in enumerate(targets.shares):
+        k = target_key(share, derived=True)
+        if entry is None:
+            out.update({f"target_{k}": math.nan, f"evals_to_{k}_median": math.nan, f"reached_{k}_share": math.nan})
+            continue
+        hits = derived_hits(g, targets, i).reindex(r["task_id"])
+        out[f"target_{k}"] = entry["levels"][i]
+        out[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
+        out[f"reached_{k}_share"] = float(hits.notna().mean())
+    return out
+
+
+def best_design_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """The best design of each study and problem: a designer's summary.
+
+    Per study and problem (objectives and constraints) of its finished runs: the run whose best
+    design is best by the problem's own (first) objective among the runs that satisfy every hard
+    constraint, that objective's value (natural form: as stored, or evaluated in the model for an
+    objective not stored per run), the run's FTE at the design configuration, worst and mean FTE
+    over the stroke grid, smallest contact margin over the stroke (mm) and every design variable.
+    A multi-objective problem has no single best design: its row names the objectives only.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (study, problem): study, objective, goal, objectives, constraints, n_runs,
+        n_feasible, objective_value, task_id, label, algorithm, seed, fte_design, fte_min_stroke,
+        fte_mean_stroke, contact_min_stroke, in_contact_stroke and one column per variable.
+    """
+    variables = list(gripper.variable_names)
+    rows = []
+    for study, runs in runs_by_study.items():
+        runs = _with_labels(runs)
+        ok = runs[runs["status"] == "ok"]
+        for key, r in ok.groupby("objectives", sort=False):
+            spec_dict = json.loads(key)
+            objectives = list(spec_dict["objectives"])
+            feasible = r[r["feasible"].astype(bool)]
+            row = {
+                "study": study,
+                "objective": objectives[0] if len(objectives) == 1 else "",
+                "goal": OBJECTIVES[objectives[0]][0] if len(objectives) == 1 else "",
+                "objectives": ", ".join(objectives),
+                "constraints": ", ".join(c["kind"] for c in spec_dict["constraints"]),
+                "n_runs": len(r),
+                "n_feasible": len(feasible),
+                "objective_value": math.nan,
+            }
+            if len(objectives) == 1 and len(feasible):
+                values = _objective_values(gripper, feasible, spec_dict)  # minimisation form
+                i = int(np.argmin(values))
+                best = feasible.iloc[i]
+                goal = OBJECTIVES[objectives[0]][0]
+                row.update(
+                    objective_value=float(values[i] if goal == "min" else -values[i]),
+                    task_id=str(best["task_id"]),
+                    label=str(best["label"]),
+                    algorithm=str(best["algorithm"]),
+                    seed=int(best["seed"]),
+                    **{c: float(best[c]) for c in _STROKE_FIGURES},
+                    in_contact_stroke=bool(best["in_contact_stroke"]),
+                    **{v: float(best[v]) for v in variables},
+                )
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+_STROKE_FIGURES = ("fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke")
+
+
+def _objective_values(gripper, runs: pd.DataFrame, spec_dict: dict) -> np.ndarray:
+    """The (single) objective of ``spec_dict`` at each run's best design, minimisation form: from
+    the stored column where runs.parquet has one, else evaluated in the model."""
+    name = spec_dict["objectives"][0]
+    column = OBJECTIVE_COLUMNS.get(name)
+    if column is not None:
+        values = runs[column].to_numpy(dtype=float)
+        return values if OBJECTIVES[name][0] == "min" else -values
+    robust = None
+    if "uncertainty" in spec_dict:
+        from ..model.robust import RobustSpec
+
+        robust = RobustSpec.from_dict(spec_dict["uncertainty"])
+    spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
+    X = runs[list(gripper.variable_names)].to_numpy(dtype=float)
+    return problem_values(gripper, X, spec).F[:, 0]

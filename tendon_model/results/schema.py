@@ -18,6 +18,7 @@ __all__ = [
     "ASSEMBLED_TABLES",
     "GENERATION_COLUMNS",
     "KEY_COLUMNS",
+    "OBJECTIVE_COLUMNS",
     "UNPOLISHED_COLUMNS",
     "gripper_metadata",
     "pareto_columns",
@@ -40,6 +41,15 @@ UNPOLISHED_COLUMNS = {c: f"{c}_unpolished" for c in _UNPOLISHED}
 """Run column -> the column holding the same figure for the best design before the polish."""
 _RUN_TAIL += ["polished", "n_evals_polish", *UNPOLISHED_COLUMNS.values()]
 _RUN_TAIL += ["wall_time_s", "status", "message"]
+OBJECTIVE_COLUMNS = {
+    "paper_cost": "best_cost",
+    "fte": "fte_design",
+    "fte_min_stroke": "fte_min_stroke",
+    "fte_mean_stroke": "fte_mean_stroke",
+    "contact_margin_stroke": "contact_min_stroke",
+}
+"""Objective -> the ``runs.parquet`` column holding the run's best design's value of it (natural
+form); objectives not listed (the robust ones, ``contact_margin_ends``) are not stored per run."""
 GENERATION_COLUMNS = KEY_COLUMNS + ["generation", "n_evals", "best_cost", "best_fte", "best_objective", "n_feasible"]
 """The columns of ``generations.parquet``: one row per generation of each task."""
 
