@@ -11,6 +11,9 @@
 #   RESULTS/figures/figures.json   <- RESULTS/all/runs.parquet, compare.md        tendon plot
 #   RESULTS/report.md              <- reproduction.md, compare.md, figures/       tendon report
 #
+# With STUDIES=a,b (your own study folders in RESULTS) compare and figures are of RESULTS/a and
+# RESULTS/b, and the report needs only compare.md and figures/: nothing shipped is run.
+#
 # (compare, figures and report also depend on the package sources; figures on compare.md
 # because `tendon plot` takes its runtime targets from compare.parquet.) The phony names
 # (study-ga, studies, reproduce, compare, plots, report) are aliases of these files. A study
@@ -56,7 +59,8 @@ SOURCES := $(shell find tendon_model -name '*.py')
 help: ## Show this help
 	@awk 'BEGIN {FS = ":.*## "} /^[a-zA-Z0-9_-]+:.*## / {printf "  \033[36m%-20s\033[0m %s\n", $$1, $$2}' $(MAKEFILE_LIST)
 	@echo "  Results are files: a target rebuilds only what is missing or out of date."
-	@echo "  Variables: RESULTS=DIR (default results), JOBS=N (default 2), PYTHON (default python3)."
+	@echo "  Variables: RESULTS=DIR (default results), JOBS=N (default 2), PYTHON (default python3),"
+	@echo "  STUDIES=NAME,... (compare, plots, report of your own study folders in RESULTS; default: the shipped ones)."
 
 $(VENV_STAMP): pyproject.toml
 	$(call q,$(PYTHON)) -m venv $(call q,$(VENV))
@@ -99,14 +103,35 @@ $(R)/reproduction.md: $(SOURCES) | $(VENV_STAMP)
 SHIPPED_STUDIES := all stroke radii pareto-stroke three-phalanx tuning robust
 SHIPPED_RUNS := $(foreach s,$(SHIPPED_STUDIES),$(R)/$(s)/runs.parquet)
 
-$(R)/compare.md: $(SHIPPED_RUNS) $(SOURCES) | $(VENV_STAMP)
-	$(TENDON) compare --results $(RES) --study $(subst $(space),$(comma),$(SHIPPED_STUDIES))
+# STUDIES=NAME[,NAME...]: compare, plots and report are of those study folders of RESULTS (your
+# own, already run with `tendon study run FILE --results RESULTS`) instead of the shipped studies:
+# no shipped study, reproduction or sensitivity analysis is run, and a missing runs.parquet is an
+# error naming it. Unset (the default): the shipped studies, the figures of `all`.
+STUDIES ?=
+OWN_STUDIES := $(strip $(subst $(comma),$(space),$(STUDIES)))
+ifeq ($(OWN_STUDIES),)
+COMPARED := $(SHIPPED_STUDIES)
+PLOTTED := all
+REPORT_INPUTS := $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $(R)/sensitivity/sensitivity.parquet
+else
+COMPARED := $(OWN_STUDIES)
+PLOTTED := $(OWN_STUDIES)
+REPORT_INPUTS := $(R)/compare.md $(R)/figures/figures.json
+OWN_RUNS := $(foreach s,$(OWN_STUDIES),$(R)/$(s)/runs.parquet)
+# an explicit rule, so that no shipped study file of the same name is run into RESULTS
+$(OWN_RUNS):
+	@echo "make: $@ is missing: run that study first (tendon study run FILE.toml --results $(RESULTS))" >&2; exit 2
+endif
+COMPARED_RUNS := $(foreach s,$(COMPARED),$(R)/$(s)/runs.parquet)
+PLOTTED_RUNS := $(foreach s,$(PLOTTED),$(R)/$(s)/runs.parquet)
 
-$(R)/figures/figures.json: $(R)/all/runs.parquet $(R)/compare.md $(SOURCES) | $(VENV_STAMP)
-	$(TENDON) plot --results $(RES) --study all
+$(R)/compare.md: $(COMPARED_RUNS) $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) compare --results $(RES) --study $(call q,$(subst $(space),$(comma),$(COMPARED)))
 
-$(R)/report.md: $(R)/reproduction.md $(R)/compare.md $(R)/figures/figures.json $(R)/sensitivity/sensitivity.parquet \
-                 $(SOURCES) | $(VENV_STAMP)
+$(R)/figures/figures.json: $(PLOTTED_RUNS) $(R)/compare.md $(SOURCES) | $(VENV_STAMP)
+	$(TENDON) plot --results $(RES) --study $(call q,$(subst $(space),$(comma),$(PLOTTED)))
+
+$(R)/report.md: $(REPORT_INPUTS) $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) report --results $(RES)
 
 # --- their names ---------------------------------------------------------------------------
@@ -141,11 +166,11 @@ study-tuning: $(R)/tuning/runs.parquet ## The tuning study behind the shipped se
 
 study-robust: $(R)/robust/runs.parquet ## Nominal versus robust (10 % quantile over uncertainty) worst stroke FTE: results/robust/
 
-compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed): results/compare.{md,parquet}
+compare: $(R)/compare.md ## Compare global and local optima (runs studies first if needed; STUDIES=: yours): results/compare.{md,parquet}
 
-plots: $(R)/figures/figures.json ## Draw every figure (after studies, compare) into results/figures/
+plots: $(R)/figures/figures.json ## Draw every figure (after studies, compare; STUDIES=: yours) into results/figures/
 
-report: $(R)/report.md ## Write results/report.md, making reproduction, studies, comparison and figures first
+report: $(R)/report.md ## Write results/report.md, making reproduction, studies, comparison and figures first (STUDIES=: yours)
 
 # Standard library only, so it needs no venv (-I: isolated, -B: leaves no __pycache__ behind);
 # it refuses an empty path, /, the checkout or a folder holding it, and any folder the tool did

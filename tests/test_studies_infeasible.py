@@ -84,7 +84,7 @@ def test_some_feasible_runs_succeed_and_the_summary_counts_the_others(tmp_path, 
     out = capsys.readouterr().out
     runs = pd.read_parquet(results / "mixed" / "runs.parquet").set_index("label")
     best = runs.loc["free", "fte_design"]
-    assert "1 infeasible" in out and f"best FTE {best:.4f}" in out
+    assert "1 infeasible" in out and f"best FTE at q* {best:.4f}" in out
     assert main(["compare", "--results", str(results)]) == 0
     table = pd.read_parquet(results / "compare.parquet").set_index("algorithm")
     assert table.loc["free", "fte_best"] == pytest.approx(best, rel=1e-12)

@@ -55,8 +55,8 @@ def register(subparsers) -> None:
         "--targets",
         default=None,
         help="FTE targets for the runtime figure, e.g. 0.7,0.75,0.79 "
-        "(default: those of RESULTS/compare.parquet, "
-        "else the comparison defaults)",
+        "(default: those of RESULTS/compare.parquet, else the comparison's defaults: the paper's FTE "
+        "levels for the paper's gripper files, 95, 99 and 99.9 %% of the best value found for any other)",
     )
     p.set_defaults(func=plot_command)
 
@@ -249,8 +249,10 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
                     if s.pairs
                 ]
         else:
-            files, used = runtime_figure(data.generations, stem, targets=targets or stored_targets(results))
+            chosen = targets or _runtime_targets(results, data, stored_targets)
+            files, used = runtime_figure(data.generations, stem, targets=chosen)
             details["targets"] = used
+            details["derived_targets"] = not isinstance(chosen, (list, tuple))
         drawn_from = target_sources if name == "runtime" else sources
         entries[name] = {"files": [f.name for f in files], **common, **details, "sources": drawn_from}
         log(f"wrote {', '.join(str(f) for f in files)}")
@@ -258,6 +260,25 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         log(f"note: {note}")
     _update_manifest(figures_dir, entries, data.notes, gripper_summary(gripper))
     return entries
+
+
+def _runtime_targets(results: Path, data, stored_targets):
+    """The runtime figure's targets where none are given: those of the stored comparison, else the
+    comparison's defaults for this gripper (the paper's FTE levels for the paper's gripper files,
+    levels derived from these results for any other; :func:`~tendon_model.reports.tables.default_targets`)."""
+    from ..paper.grippers import is_paper_gripper
+    from ..reports.tables import derived_target_levels
+    from ..results.targets import DerivedTargets
+
+    if is_paper_gripper(data.gripper):
+        return stored_targets(results)
+    stored = stored_targets(results, default=None, derived=True)
+    tasks = {f"{s}/{t}" for s, t in zip(data.runs["study"], data.runs["task_id"], strict=True)}
+    if isinstance(stored, DerivedTargets) and tasks <= set(stored.levels):
+        return stored
+    if stored is not None and not isinstance(stored, DerivedTargets):
+        return stored  # the comparison was told FTE targets
+    return derived_target_levels(data.runs, data.generations, DerivedTargets().shares)
 
 
 def _update_manifest(figures_dir: Path, entries: dict, notes: list[str], gripper: dict) -> None:

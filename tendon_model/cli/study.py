@@ -175,7 +175,11 @@ def cmd_study_run(args) -> int:
     if none_feasible:
         headline = f"infeasible: no run found a design that satisfies the constraints{_violation_text(summary)}"
     else:
-        headline = f"best FTE {summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "best FTE -"
+        # name what each figure is: the optimised objective's best value (unless it is the paper cost,
+        # whose figure is the FTE at q*), then the best FTE at the design configuration q*
+        fte = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
+        headline = ", ".join([*(f"best {name} {value:.4f}" for name, value in summary.objectives_best), ""])
+        headline += f"best FTE at q* {fte}"
     infeasible = f", {summary.n_infeasible} infeasible" if summary.n_infeasible else ""
     print(
         f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "

@@ -19,10 +19,10 @@ import pandas as pd
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import STROKE_GRID_POINTS
-from ..results.read import default_studies, stored_gripper
-from ..results.schema import gripper_metadata
 from ..model.objectives import OBJECTIVES
 from ..paper.grippers import is_paper_gripper
+from ..results.read import default_studies, stored_gripper
+from ..results.schema import gripper_metadata
 from ..results.targets import DerivedTargets, target_key
 from ..specs.algorithms import LOCAL_ALGORITHMS
 from ..studies.bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM

@@ -1,5 +1,8 @@
 """``results/report.md``: the reproduction, the comparison and every figure, with captions.
 
+The reproduction of the paper's numbers (and the paper's introduction) appear only for results
+of the paper's gripper files; a report on another finger starts from its own studies.
+
 The report only reads what earlier steps stored: ``reproduction.md``,
 ``compare.md`` (embedded as they are) and ``figures/`` with its manifest
 ``figures/figures.json`` (written by ``tendon plot``; it carries the study
@@ -26,6 +29,7 @@ from ..io import write_text_atomic
 __all__ = [
     "MANIFEST",
     "FIGURE_TEXT",
+    "USER_INTRO",
     "VARIANT_TEXT",
     "gripper_text",
     "write_report",
@@ -157,6 +161,16 @@ VARIANT_TEXT = {
         "the best run of each single-objective algorithm, judged by its own objective; diamonds: the "
         "gripper's initial design and its named reference designs.",
     ),
+    "runtime": (
+        "derived_targets",
+        "Runtime to target",
+        "For each target, a share of the best value the runs of the same problem found (on the problem's own "
+        "objective; for the paper cost, the FTE at the design configuration), the share of each algorithm's "
+        "runs whose best design had reached it, against the model evaluations spent (an empirical cumulative "
+        "distribution, as in the COCO benchmarks). Higher and further left is better; a curve that stays "
+        "below 1 means some runs never got there. The levels are in the comparison's *Evaluations to reach a "
+        "target*.",
+    ),
 }
 """Figure name -> (manifest key that selects it, heading, text): the caption of a study whose
 figure differs (hard constraints; multi-objective runs on other objectives than FTE and contact)."""
@@ -182,6 +196,23 @@ evolution, NSGA-II with contact as a second objective, SLSQP from many random st
 seeds and compared with that local baseline (scipy's SLSQP from the initial design). Lengths are in mm,
 angles in rad unless said otherwise.
 """
+
+
+USER_INTRO = """\
+# Tendon routing optimisation: results
+
+The object is one finger of a tendon-driven gripper: a base and a chain of phalanges joined by revolute
+joints, each joint carrying a pulley. A single tendon pulled by a motor in the base runs over routing pins
+and the pulleys, and bends the finger when pulled. Every pin and pulley it wraps around costs force through
+friction (capstan friction on the pins, bushing friction in the pulleys).
+
+The **force transmission efficiency (FTE)** is the share of the motor's tendon force that reaches the end
+of the tendon: 1 would be friction-free. It depends on how far the tendon wraps around each element, so on
+where the pins and pulleys sit. What each study optimised (its objective and hard constraints), the value
+it reached, and the best design's coordinates are in the comparison below. Lengths are in mm, angles in rad
+unless said otherwise.
+"""
+"""The introduction of a report on results that are not for the paper's gripper files."""
 
 
 def gripper_text(gripper: dict) -> str:
@@ -246,7 +277,10 @@ def _details(name: str, entry: dict) -> str:
             + "; ".join(f"{k}: {lo:.3f} .. {hi:.3f}" for k, (lo, hi) in entry["extremes"].items())
             + "."
         )
-    if name == "runtime" and entry.get("targets"):
+    if name == "runtime" and entry.get("targets") and entry.get("derived_targets"):
+        shares = ", ".join(f"{100 * t:g} %" for t in entry["targets"])
+        parts.append(f"Targets: {shares} of the best value found.")
+    elif name == "runtime" and entry.get("targets"):
         parts.append(f"Targets: {', '.join(f'{t:.4f}' for t in entry['targets'])}.")
     if name == "pareto" and entry.get("objective_sets"):
         for row, item in enumerate(entry["objective_sets"], start=1):
@@ -326,8 +360,41 @@ def _sensitivity_sections(results: Path) -> list[str]:
     return out
 
 
+def _result_grippers(results: Path, manifest: dict) -> set[str]:
+    """The sha256 of every gripper the stored comparison and figures are of (empty if neither says)."""
+    shas = {manifest.get("gripper", {}).get("sha256")} - {None}
+    path = results / "compare.parquet"
+    if path.is_file():
+        from ..results.read import read_metadata
+
+        try:
+            shas |= set(json.loads(read_metadata(path).get("tendon.grippers") or "{}"))
+        except Exception:  # an unreadable comparison is named where it is embedded, not here
+            pass
+    return shas
+
+
+def _plot_command(results: Path, entries: dict) -> str:
+    """The command that draws this folder's figures from its own results (the studies drawn so far)."""
+    studies = list(dict.fromkeys(s for e in entries.values() for s in e.get("studies", [])))
+    command = f"tendon plot --results {_shell_word(str(results))}"
+    return command + (f" --study {_shell_word(','.join(studies))}" if studies else "")
+
+
+def _shell_word(text: str) -> str:
+    return text if re.fullmatch(r"[A-Za-z0-9_./,:=+-]+", text) else "'" + text.replace("'", "'\\''") + "'"
+
+
 def render_report(results: Path) -> str:
-    """The text of ``report.md`` for the results folder ``results``."""
+    """The text of ``report.md`` for the results folder ``results``.
+
+    The introduction and the section reproducing the paper's numbers are the paper's only where the
+    results are of the paper's gripper files (:func:`~tendon_model.paper.grippers.is_paper_gripper`;
+    where nothing stored names a gripper, where ``reproduction.md`` exists); every command the report
+    suggests works on this folder's own results.
+    """
+    from ..paper.grippers import is_paper_gripper
+
     results = Path(results)
     figures = results / "figures"
     manifest, unreadable = {}, ""
@@ -336,18 +403,25 @@ def render_report(results: Path) -> str:
             manifest = json.loads((figures / MANIFEST).read_text(encoding="utf-8"))
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             manifest = {}
-            unreadable = f"*`figures/{MANIFEST}` is unreadable ({exc}): run `tendon plot` (or `make plots`).*\n"
+            unreadable = (
+                f"*`figures/{MANIFEST}` is unreadable ({exc}): run `{_plot_command(results, {})}` to draw the "
+                "figures again.*\n"
+            )
     entries = manifest.get("figures", {})
-    out = [INTRO]
+    plot = _plot_command(results, entries)
+    shas = _result_grippers(results, manifest)
+    paper = any(is_paper_gripper(sha) for sha in shas) if shas else (results / "reproduction.md").is_file()
+    out = [INTRO if paper else USER_INTRO]
     about = gripper_text(manifest.get("gripper", {}))
     if about:
         out.append(about)
-    out.append("## Reproduction of the paper's numbers\n")
-    out.append("Each number the paper publishes, recomputed with this project's model.\n")
-    out.append(_embed(results / "reproduction.md", "make reproduce"))
+    if paper:
+        out.append("## Reproduction of the paper's numbers\n")
+        out.append("Each number the paper publishes, recomputed with this project's model.\n")
+        out.append(_embed(results / "reproduction.md", "make reproduce"))
     out.append("## Comparison of the optimisers\n")
     out.append("One row per algorithm (over its seeds), plus the gripper's reference designs.\n")
-    out.append(_embed(results / "compare.md", "make compare"))
+    out.append(_embed(results / "compare.md", f"tendon compare --results {_shell_word(str(results))}"))
     out.append("## Figures\n")
     if unreadable:
         out.append(unreadable)
@@ -363,10 +437,7 @@ def render_report(results: Path) -> str:
         out.append(f"### {heading}\n")
         stale = stale_reason(results, entry.get("sources"))
         if stale:
-            out.append(
-                f"*Figure not drawn from the current data ({stale}): run `tendon plot` (or `make plots`) "
-                "to redraw it.*\n"
-            )
+            out.append(f"*Figure not drawn from the current data ({stale}): run `{plot}` to redraw it.*\n")
             continue
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
@@ -380,7 +451,7 @@ def render_report(results: Path) -> str:
         out.append(
             "*Not drawn: "
             + ", ".join(f"`{m}`" for m in missing)
-            + " (run `make plots`; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
+            + f" (run `{plot}`; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
             "is skipped).*\n"
         )
     out += _sensitivity_sections(results)

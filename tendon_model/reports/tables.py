@@ -26,6 +26,7 @@ import pandas as pd
 from ..model.cost import design_objectives
 from ..model.objectives import OBJECTIVES, problem_values
 from ..model.stroke import stroke_metrics
+from ..paper.grippers import is_paper_gripper
 from ..results.read import (
     check_one_version,
     common_gripper,
@@ -34,7 +35,6 @@ from ..results.read import (
     read_results_table,
     stored_gripper,
 )
-from ..paper.grippers import is_paper_gripper
 from ..results.schema import OBJECTIVE_COLUMNS, UNPOLISHED_COLUMNS
 from ..results.targets import DEFAULT_TARGETS, DerivedTargets, derived_level, first_hits, target_key
 from ..specs.algorithms import PROBLEMS

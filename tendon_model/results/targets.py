@@ -1,4 +1,4 @@
-"""Targets of runtime-to-target: the paper's FTE levels, levels derived from a study's own results, and when runs first reach them.
+"""Targets of runtime-to-target: the paper's FTE levels, levels derived from the results, and when runs reach them.
 
 Two kinds of target. *Absolute* targets are FTE values at the design configuration, reached
 when a run's best-so-far ``best_fte`` (generations) is at least the value: the paper's levels

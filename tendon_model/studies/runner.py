@@ -31,7 +31,7 @@ import numpy as np
 
 from ..io import write_text_atomic
 from ..paths import RESULTS_MARKER
-from ..results.schema import ASSEMBLED_TABLES
+from ..results.schema import ASSEMBLED_TABLES, OBJECTIVE_COLUMNS
 from ..specs.study import Study, StudyError
 from .parts import (
     assemble,
@@ -89,6 +89,10 @@ class StudySummary:
     least_violation: float = float("nan")
     """Where no finished task is feasible: the smallest total violation ``sum max(G, 0)`` of their
     best designs (mm for contact and coordinate constraints); NaN otherwise."""
+    objectives_best: tuple[tuple[str, float], ...] = ()
+    """(objective, best value among feasible runs, natural form) of each single objective other than
+    the paper cost that the study's tasks optimise and runs.parquet stores (``best_fte`` is the FTE at
+    the design configuration whatever was optimised)."""
 
     @property
     def n_feasible(self) -> int:
@@ -594,6 +598,7 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         found = [v for v in (_violation(t, r) for t, r in infeasible) if not np.isnan(v)]
         least = min(found, default=float("nan"))  # NaN: no run stored a design at all
     failures = tuple((r["task_id"], r["message"]) for _, r in runs if r["status"] != "ok")
+    objectives_best = _objectives_best([(t, r) for t, r in ok if bool(r["feasible"])])
     return StudySummary(
         study=study.name,
         out_dir=out_dir,
@@ -609,7 +614,24 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         failures=failures,
         n_infeasible=len(infeasible),
         least_violation=least,
+        objectives_best=objectives_best,
     )
+
+
+def _objectives_best(feasible) -> tuple[tuple[str, float], ...]:
+    """Per single objective (not the paper cost) of these (task, run row) pairs with a stored
+    column: its best value, natural form, in the order the tasks name them."""
+    from ..model.objectives import OBJECTIVES
+
+    best: dict[str, float] = {}
+    for task, row in feasible:
+        names = task.problem.objectives
+        column = OBJECTIVE_COLUMNS.get(names[0])
+        if len(names) != 1 or names[0] == "paper_cost" or column is None or not np.isfinite(row[column]):
+            continue
+        better = max if OBJECTIVES[names[0]][0] == "max" else min
+        best[names[0]] = better(best.get(names[0], row[column]), float(row[column]))
+    return tuple(best.items())
 
 
 def _violation(task, row) -> float:
