@@ -121,8 +121,15 @@ OWN_RUNS := $(foreach s,$(OWN_STUDIES),$(R)/$(s)/runs.parquet)
 # an explicit rule, so that no shipped study file of the same name is run into RESULTS
 $(OWN_RUNS):
 	@echo "make: $@ is missing: run that study first (tendon study run FILE.toml --results $(RESULTS))" >&2; exit 2
+# RESULTS/compare.studies holds the STUDIES compared; rewritten only when they change, so that
+# another STUDIES remakes the comparison and what follows it, and the same STUDIES does not
+COMPARED_STAMP := $(R)/compare.studies
+$(COMPARED_STAMP): FORCE
+	@mkdir -p $(RES) && echo $(call q,$(OWN_STUDIES)) | cmp -s - $(call q,$(RESULTS)/compare.studies) \
+	  || echo $(call q,$(OWN_STUDIES)) > $(call q,$(RESULTS)/compare.studies)
+FORCE:
 endif
-COMPARED_RUNS := $(foreach s,$(COMPARED),$(R)/$(s)/runs.parquet)
+COMPARED_RUNS := $(foreach s,$(COMPARED),$(R)/$(s)/runs.parquet) $(COMPARED_STAMP)
 PLOTTED_RUNS := $(foreach s,$(PLOTTED),$(R)/$(s)/runs.parquet)
 
 $(R)/compare.md: $(COMPARED_RUNS) $(SOURCES) | $(VENV_STAMP)

@@ -422,3 +422,45 @@ def test_help_documents_every_phony_target(repo):
     assert proc.returncode == 0
     listed = [line.split()[0].removeprefix("\x1b[36m") for line in proc.stdout.splitlines() if "\x1b[36m" in line]
     assert sorted(listed) == sorted(phony)
+
+
+# --------------------------------------------------------------------------------------------
+# STUDIES=: compare, plots and report of a user's own study folders (issue 19)
+# --------------------------------------------------------------------------------------------
+
+
+def test_own_studies_get_compare_plots_and_report_without_the_shipped_ones(repo, venv, tmp_path):
+    mine = tmp_path / "my results"
+    for name in ("my-stroke", "stroke"):  # `stroke` is a shipped study's name too: it is not run
+        (mine / name).mkdir(parents=True)
+        (mine / name / "runs.parquet").write_text("mine\n")
+        _date(mine / name / "runs.parquet", T0 - 100)  # older than the sources: still never re-run
+    args = [f"RESULTS={mine}", "STUDIES=my-stroke,stroke"]
+    proc = make(repo, "report", *args, venv=venv)
+    assert proc.returncode == 0, proc.stderr
+    assert commands(tmp_path) == ["compare", "plot", "report"]
+    compare, plot, report = logged(tmp_path)
+    assert compare == ["compare", "--results", str(mine), "--study", "my-stroke,stroke"]
+    assert plot == ["plot", "--results", str(mine), "--study", "my-stroke,stroke"]
+    assert report == ["report", "--results", str(mine)]
+    assert (mine / "stroke" / "runs.parquet").read_text() == "mine\n"
+    assert (mine / "compare.studies").read_text() == "my-stroke stroke\n"  # what was compared (make clean's)
+    for target in ("report", "plots", "compare"):
+        assert make(repo, target, *args, venv=venv).returncode == 0
+    assert commands(tmp_path) == ["compare", "plot", "report"]  # nothing ran again
+    # other STUDIES (space-separated works too): the comparison and the figures are made again
+    assert make(repo, "plots", f"RESULTS={mine}", "STUDIES=my-stroke", venv=venv).returncode == 0
+    assert logged(tmp_path)[3:] == [
+        ["compare", "--results", str(mine), "--study", "my-stroke"],
+        ["plot", "--results", str(mine), "--study", "my-stroke"],
+    ]
+    assert make(repo, "plots", f"RESULTS={mine}", "STUDIES=my-stroke", venv=venv).returncode == 0
+    assert len(logged(tmp_path)) == 5
+    assert dry_run_commands(make(repo, "-n", "report", venv=venv).stdout) == PIPELINE  # the default: shipped
+
+
+def test_a_missing_own_study_is_named(repo, venv, tmp_path):
+    proc = make(repo, "compare", f"RESULTS={tmp_path / 'mine'}", "STUDIES=nope", venv=venv)
+    assert proc.returncode != 0
+    assert f"{tmp_path / 'mine'}/nope/runs.parquet is missing: run that study first" in proc.stderr
+    assert logged(tmp_path) == []
