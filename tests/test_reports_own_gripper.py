@@ -170,6 +170,19 @@ def test_explicit_targets_still_win(results, capsys):
     assert "--targets" in capsys.readouterr().err
 
 
+def test_plot_takes_shares_too(results, tmp_path):
+    import shutil
+
+    copy = tmp_path / "r"
+    shutil.copytree(results / STUDY, copy / STUDY)  # no compare.parquet: the levels come from the runs
+    assert main(["plot", "--results", str(copy), "--only", "runtime", "--targets", "90%"]) == 0
+    entry = json.loads((copy / "figures" / "figures.json").read_text())["figures"]["runtime"]
+    assert entry["targets"] == [0.9] and entry["derived_targets"] is True
+    assert main(["plot", "--results", str(copy), "--only", "runtime"]) == 0  # the default for this finger
+    entry = json.loads((copy / "figures" / "figures.json").read_text())["figures"]["runtime"]
+    assert entry["targets"] == list(DERIVED_SHARES)
+
+
 def test_the_run_line_names_the_objective(tmp_path, capsys):
     (tmp_path / "mine.toml").write_text(
         'name = "mine"\nbudget = 30\nobjectives = ["fte_min_stroke"]\n'
@@ -183,3 +196,14 @@ def test_the_run_line_names_the_objective(tmp_path, capsys):
     assert np.all(runs["feasible"])
     expected = f"best fte_min_stroke {runs['fte_min_stroke'].max():.4f}, best FTE at q* {runs['fte_design'].max():.4f}"
     assert expected in out, out
+
+
+def test_the_figures_best_is_the_studys_best(results, best):
+    from tendon_model.results.data import load_results
+
+    data = load_results(results, [STUDY])
+    assert data.study_objective() == "fte_min_stroke"
+    assert data.best_run()["task_id"] == best["task_id"]
+    entry = json.loads((results / "figures" / "figures.json").read_text())["figures"]["runtime"]
+    assert entry["best_task"] == best["task_id"]
+    assert entry["best_objective"] == ["fte_min_stroke", pytest.approx(best["fte_min_stroke"], rel=1e-12)]

@@ -54,7 +54,8 @@ def register(subparsers) -> None:
     p.add_argument(
         "--targets",
         default=None,
-        help="FTE targets for the runtime figure, e.g. 0.7,0.75,0.79 "
+        help="targets for the runtime figure: FTE values, e.g. 0.7,0.75,0.79, or shares of the best value "
+        "found, e.g. 95%%,99%% "
         "(default: those of RESULTS/compare.parquet, else the comparison's defaults: the paper's FTE "
         "levels for the paper's gripper files, 95, 99 and 99.9 %% of the best value found for any other)",
     )
@@ -82,16 +83,23 @@ def _parse_list(text: str | None, allowed=None, what: str = "") -> list[str] | N
     return items
 
 
-def _parse_targets(text: str | None) -> list[float] | None:
+def _parse_targets(text: str | None):
+    """``--targets``: FTE values, or shares of the best value found (``95%,99%``: DerivedTargets)."""
     items = _parse_list(text, what="--targets")
     if items is None:
         return None
+    shares = all(s.endswith("%") for s in items)
     try:
-        targets = [float(s) for s in items]
+        targets = [float(s.removesuffix("%")) / (100 if shares else 1) for s in items]
     except ValueError:
-        raise ValueError(f"--targets must be comma-separated numbers; got {text!r}") from None
+        raise ValueError(f"--targets must be comma-separated numbers (or percentages: 95%,99%); got {text!r}") from None
     if not all(0 < t <= 1 for t in targets):
-        raise ValueError(f"--targets must lie in (0, 1] (they are FTE values); got {text!r}")
+        what = "percentages in (0, 100]" if shares else "FTE values in (0, 1]"
+        raise ValueError(f"--targets must be {what}; got {text!r}")
+    if shares:
+        from ..results.targets import DerivedTargets
+
+        return DerivedTargets(tuple(targets))
     return targets
 
 
@@ -205,6 +213,11 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
         "best_in_contact": bool(best["in_contact_stroke"]),
         "best_feasible": bool(best.get("feasible", True)),
     }
+    objective = data.study_objective()
+    if objective:  # our best is the best by the study's own objective: say which and its value
+        from ..results.schema import OBJECTIVE_COLUMNS
+
+        common["best_objective"] = [objective, float(best[OBJECTIVE_COLUMNS[objective]])]
     entries = {}
     for name in wanted:
         if name in skip:
@@ -250,6 +263,10 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
                 ]
         else:
             chosen = targets or _runtime_targets(results, data, stored_targets)
+            if not isinstance(chosen, (list, tuple)) and not chosen.levels:  # shares given: levels from these runs
+                from ..reports.tables import derived_target_levels
+
+                chosen = derived_target_levels(data.runs, data.generations, chosen.shares)
             files, used = runtime_figure(data.generations, stem, targets=chosen)
             details["targets"] = used
             details["derived_targets"] = not isinstance(chosen, (list, tuple))

@@ -263,8 +263,10 @@ def _details(name: str, entry: dict) -> str:
         )
     elif name in ("routing", "surfaces") and entry.get("best_task"):
         contact = "keeps" if entry.get("best_in_contact") else "does not keep"
+        objective = entry.get("best_objective")
+        by = f", the best by the study's objective `{objective[0]}` ({objective[1]:.4f})" if objective else ""
         parts.append(
-            f"Our best optimum is run `{entry['best_task']}` (FTE {entry['best_fte_design']:.4f} at the design "
+            f"Our best optimum is run `{entry['best_task']}`{by} (FTE {entry['best_fte_design']:.4f} at the design "
             f"configuration {entry.get('design_configuration', '')}; it {contact} contact over the stroke)."
         )
     if name == "routing" and entry.get("configurations"):

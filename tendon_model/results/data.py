@@ -52,8 +52,23 @@ class StudyResults:
         """Runs whose status is ``ok``."""
         return self.runs[self.runs["status"] == "ok"]
 
+    def study_objective(self) -> str:
+        """The one objective every finished run optimises alone, if it is not the paper cost and
+        runs.parquet stores it (:data:`~tendon_model.results.schema.OBJECTIVE_COLUMNS`); else ``""``."""
+        from .schema import OBJECTIVE_COLUMNS, run_problem
+
+        names = {run_problem(text)[0] for text in self.ok_runs.get("objectives", pd.Series(dtype=str))}
+        if len(names) != 1:
+            return ""
+        (objectives,) = names
+        if len(objectives) != 1 or objectives[0] == "paper_cost" or objectives[0] not in OBJECTIVE_COLUMNS:
+            return ""
+        return objectives[0]
+
     def best_run(self) -> pd.Series:
-        """Our best optimum: the highest ``fte_design`` among runs that keep contact over the stroke.
+        """Our best optimum: the highest ``fte_design`` among runs that keep contact over the stroke;
+        where every run optimises one other stored objective (:meth:`study_objective`), the best
+        by that objective, as the comparison's *Best design of each study*.
 
         Falls back to the highest ``fte_design`` of all ``ok`` runs (with a note) when
         no run keeps contact, so the figures still show what was found.
@@ -73,6 +88,13 @@ class StudyResults:
                 self.notes.append(note)
         else:
             ok = feasible  # an infeasible design is never preferred to a feasible one
+        objective = self.study_objective()
+        if objective:
+            from ..model.objectives import OBJECTIVES
+            from .schema import OBJECTIVE_COLUMNS
+
+            values = ok[OBJECTIVE_COLUMNS[objective]]
+            return ok.loc[values.idxmax() if OBJECTIVES[objective][0] == "max" else values.idxmin()]
         contact = ok[ok["in_contact_stroke"].astype(bool)]
         if contact.empty:
             note = "no run keeps contact over the stroke: 'our best' is the best FTE regardless"
