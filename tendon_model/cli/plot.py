@@ -266,7 +266,7 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
             if not isinstance(chosen, (list, tuple)) and not chosen.levels:  # shares given: levels from these runs
                 from ..reports.tables import derived_target_levels
 
-                chosen = derived_target_levels(data.runs, data.generations, chosen.shares)
+                chosen = derived_target_levels(data.runs, chosen.shares)
             files, used = runtime_figure(data.generations, stem, targets=chosen)
             details["targets"] = used
             details["derived_targets"] = not isinstance(chosen, (list, tuple))
@@ -295,7 +295,7 @@ def _runtime_targets(results: Path, data, stored_targets):
         return stored
     if stored is not None and not isinstance(stored, DerivedTargets):
         return stored  # the comparison was told FTE targets
-    return derived_target_levels(data.runs, data.generations, DerivedTargets().shares)
+    return derived_target_levels(data.runs, DerivedTargets().shares)
 
 
 def _update_manifest(figures_dir: Path, entries: dict, notes: list[str], gripper: dict) -> None:

@@ -1,7 +1,8 @@
 """Compare algorithms from stored study results: ``results/compare.{md,parquet}`` and ``bound_costs.parquet``.
 
 The markdown of the comparison: per gripper, the tables of :mod:`tendon_model.reports.tables`
-(algorithms, success rates, what each study optimised, runtime to FTE targets, reference
+(algorithms, success rates, what each study optimised, the best design of each study, runtime to
+targets (the paper's FTE levels or levels derived from the results), reference
 designs, plain answers, what the bounds cost, nominal versus robust) and the parquet files
 beside it. Everything is read from stored results, except where the tables say otherwise:
 reference and stored designs are re-evaluated in the model, and the bound costs are computed

@@ -2,10 +2,13 @@
 
 One row per (study, algorithm): best / median / worst FTE at the design configuration across
 seeds, the share of runs whose best design keeps contact over the whole stroke, runtime to
-FTE targets (COCO style: per target, the median evaluations to first reach it among the runs
-that reach it, and the share of runs that do), median evaluations and wall time. Two
-reference rows re-evaluate the paper's reported optimum and its initial design (as published
-and clipped into the bounds) in our model.
+targets (COCO style: per target, the median evaluations to first reach it among the runs
+that reach it, and the share of runs that do; the paper's FTE levels for the paper's gripper
+files, shares of the best value found on each problem's own objective for any other: see
+:func:`default_targets`), median evaluations and wall time. Reference rows re-evaluate the
+gripper's named designs and its initial design (as given and clipped into the bounds) in our
+model. Per study and problem, :func:`best_design_table` gives the best design: its objective,
+its figures over the stroke and its variables.
 
 The tables read stored results; the model evaluates designs where their figures are not stored
 (the reference designs, the robust figures, the least violation, untouched pins). One table is
@@ -91,11 +94,8 @@ def comparison_table(results, studies=None, targets=None, bounds: bool = False) 
     targets = default_targets(gripper) if targets is None else targets
     derived = isinstance(targets, DerivedTargets)
     if derived:
-        targets = derived_target_levels(
-            pd.concat([_with_labels(runs) for runs, _, _, _ in loaded.values()], ignore_index=True),
-            pd.concat([gens for _, gens, _, _ in loaded.values()], ignore_index=True),
-            targets.shares,
-        )
+        every_run = pd.concat([_with_labels(runs) for runs, _, _, _ in loaded.values()], ignore_index=True)
+        targets = derived_target_levels(every_run, targets.shares)
     rows, hashes = [], []
     for name, (runs, gens, meta, _) in loaded.items():
         hashes.append(meta.get("tendon.study_sha256", "unknown"))
@@ -466,7 +466,7 @@ def _target_figure(key: str) -> tuple[str, str, str]:
     return name, "best_objective", OBJECTIVES[name][0]
 
 
-def derived_target_levels(runs: pd.DataFrame, gens: pd.DataFrame, shares) -> DerivedTargets:
+def derived_target_levels(runs: pd.DataFrame, shares) -> DerivedTargets:
     """Derived targets resolved for these runs: per task, the level of each share of the best
     value any run of the same problem found (the success reference of :func:`_success_rates`,
     polished or not), on the problem's own objective (:func:`_target_figure`).
