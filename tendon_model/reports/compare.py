@@ -369,9 +369,10 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
     seen = set()
     for _, r in a.iterrows():
         problem = _problem_text(r.objectives, r.constraints)
-        if problem in seen:
+        level = r.get("target_best")
+        if (problem, level) in seen or (level != level and (problem, None) in seen):
             continue
-        seen.add(problem)
+        seen.add((problem, level if level == level else None))  # NaN != NaN: one row for "no level"
         if not isinstance(r.get("target_objective"), str) or not r.target_objective:
             why = "no single objective" if "," in r.objectives else "no feasible run, or a value not stored per run"
             lines.append(f"| {problem} | {why} | - | " + " | ".join("-" for _ in shares) + " |")
