@@ -23,6 +23,7 @@ LAYERS = (
     ("paper",),  # calibration and the reproduction of the paper's numbers
     ("reports",),  # tables and markdown from stored results
     ("plotting",),  # figures only
+    ("explorer",),  # the browser explorer: its data (no Panel) and its Panel app
     ("cli",),  # the command line
     ("__init__", "__main__"),  # the public API and ``python -m tendon_model``
 )

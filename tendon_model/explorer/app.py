@@ -1,0 +1,440 @@
+"""The explorer's Panel (Bokeh) app and its local server: sliders in, :mod:`tendon_model.explorer.state`'s data drawn.
+
+Every widget event reads the sliders, asks :meth:`tendon_model.explorer.state.Explorer.view` for
+everything shown (a few milliseconds: ``benchmarks/bench_explore.py``) and copies it into the
+figures' column data sources; nothing is read from a file after start-up. Panel and Bokeh are
+imported here only, so ``tendon --help`` and ``import tendon_model`` do not load them.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+import panel as pn
+from bokeh.models import (
+    ColorBar,
+    ColumnDataSource,
+    DataTable,
+    HoverTool,
+    LinearColorMapper,
+    NumberFormatter,
+    TableColumn,
+    TapTool,
+)
+from bokeh.palettes import RdBu11, Viridis256
+from bokeh.plotting import figure
+
+from ..plotting.style import WARNING_COLOUR
+from .state import Explorer, StoredDesigns, View, coordinates_csv, design_toml, prepare
+
+__all__ = ["ExplorerApp", "explore", "serve"]
+
+DRAWING_SIZE = 520
+SURFACE_SIZE = (380, 330)
+
+
+def _fmt(value: float, digits: int = 4) -> str:
+    return "n/a" if not math.isfinite(value) else f"{value:.{digits}f}"
+
+
+def _image_frame(axis: np.ndarray) -> tuple[float, float]:
+    """``(x0, width)`` of an image whose pixel centres are ``axis`` (evenly spaced)."""
+    if len(axis) < 2:
+        return float(axis[0]) - 0.5, 1.0
+    step = float(axis[1] - axis[0])
+    return float(axis[0]) - step / 2, float(axis[-1] - axis[0]) + step
+
+
+class ExplorerApp:
+    """One browser session's app: widgets, figures and their update.
+
+    Parameters
+    ----------
+    explorer : Explorer
+        The gripper's state (shared between sessions: it holds no session data).
+    stored : StoredDesigns, optional
+        The stored studies' designs (``--results``).
+    """
+
+    def __init__(self, explorer: Explorer, stored: StoredDesigns | None = None):
+        self.explorer = explorer
+        self.stored = stored
+        g = explorer.gripper
+        self._loading = False
+        self.design_widgets = [self._slider(s, "design") for s in explorer.design_sliders]
+        self.joint_widgets = [self._slider(s, "joint") for s in explorer.joint_sliders]
+        self.pair = explorer.default_pair()
+        self.pair_widgets = []
+        if g.n_joints > 2:
+            names = list(g.joint_names)
+            self.pair_widgets = [
+                pn.widgets.Select(name="surface x", options=names, value=names[self.pair[0]], width=140),
+                pn.widgets.Select(name="surface y", options=names, value=names[self.pair[1]], width=140),
+            ]
+            for w in self.pair_widgets:
+                w.param.watch(self._pair_changed, "value")
+        self.reset_button = pn.widgets.Button(name="reset to initial design", css_classes=["reset-design"])
+        self.reset_button.on_click(lambda event: self.load_design(explorer.initial_design))
+        self.named = pn.widgets.Select(name="named design", options=list(g.design_names), width=180)
+        self.load_button = pn.widgets.Button(name="load", css_classes=["load-named"], width=80)
+        self.load_button.on_click(lambda event: self.load_design(g.design(self.named.value)))
+        self.toml_download = pn.widgets.FileDownload(
+            callback=self._toml, filename=f"{g.name}-design.toml", label="download gripper TOML", embed=False
+        )
+        self.csv_download = pn.widgets.FileDownload(
+            callback=self._csv, filename=f"{g.name}-coordinates.csv", label="download coordinates CSV", embed=False
+        )
+        self.metrics = pn.pane.HTML("", css_classes=["tendon-metrics"], sizing_mode="stretch_width")
+        self._build_figures()
+        self.view: View | None = None
+        self.update()
+        for w in self.design_widgets + self.joint_widgets:
+            w.param.watch(self._changed, "value")
+        self.layout = self._layout()
+
+    # -- widgets ---------------------------------------------------------------------------
+
+    @staticmethod
+    def _slider(spec, kind):
+        return pn.widgets.FloatSlider(
+            name=spec.title,
+            start=spec.start,
+            end=spec.end,
+            step=spec.step,
+            value=spec.value,
+            format=f"0.{'0' * max(spec.decimals, 2)}",
+            css_classes=[f"{kind}-slider", f"slider-{spec.name}"],
+            width=300,
+        )
+
+    @property
+    def design(self) -> np.ndarray:
+        """The sliders' design, in the order of the gripper's variables."""
+        return np.array([w.value for w in self.design_widgets], dtype=float)
+
+    @property
+    def q(self) -> np.ndarray:
+        """The joint sliders' angles (rad)."""
+        return np.array([w.value for w in self.joint_widgets], dtype=float)
+
+    def load_design(self, design) -> None:
+        """Set every design slider at once (one update), e.g. from a stored run or a Pareto point."""
+        self._loading = True
+        try:
+            for w, value in zip(self.design_widgets, np.asarray(design, dtype=float), strict=True):
+                value = float(value)
+                # a loaded value outside the slider's span widens it (the bounds stay in its title)
+                w.start, w.end = min(w.start, value), max(w.end, value)
+                w.value = value
+        finally:
+            self._loading = False
+        self.update()
+
+    def _changed(self, event) -> None:
+        if not self._loading:
+            self.update()
+
+    def _pair_changed(self, event) -> None:
+        names = list(self.explorer.gripper.joint_names)
+        i, j = (names.index(w.value) for w in self.pair_widgets)
+        if i != j:
+            self.pair = (i, j)
+            self.update()
+
+    def _toml(self):
+        return io.StringIO(design_toml(self.explorer.gripper, self.design))
+
+    def _csv(self):
+        return io.StringIO(coordinates_csv(self.explorer.gripper, self.design, self.q))
+
+    # -- figures ---------------------------------------------------------------------------
+
+    def _build_figures(self) -> None:
+        g = self.explorer.gripper
+        self.links = ColumnDataSource({"xs": [], "ys": [], "frame": []})
+        self.circles = ColumnDataSource(
+            {
+                k: []
+                for k in (
+                    "x",
+                    "y",
+                    "radius",
+                    "fill_color",
+                    "line_color",
+                    "name",
+                    "kind",
+                    "touched",
+                    "wrap_rad",
+                    "wrap_deg",
+                    "efficiency",
+                    "contact_mm",
+                )
+            }
+        )
+        self.tendon = ColumnDataSource({"xs": [], "ys": [], "color": []})
+        self.labels = ColumnDataSource({"x": [], "y": [], "text": []})
+        d = figure(
+            title=f"gripper '{g.name}' to scale (base frame {g.base_frame}, mm; wrapping '{g.wrapping}')",
+            width=DRAWING_SIZE,
+            height=DRAWING_SIZE,
+            match_aspect=True,
+            tools="pan,wheel_zoom,box_zoom,reset,save",
+            x_axis_label=f"x in {g.base_frame} (mm)",
+            y_axis_label=f"y in {g.base_frame} (mm)",
+        )
+        d.patches("xs", "ys", source=self.links, fill_color="#e8e8e8", line_color="#555555", line_width=0.8)
+        circle = d.circle(
+            "x",
+            "y",
+            radius="radius",
+            source=self.circles,
+            fill_color="fill_color",
+            line_color="line_color",
+            fill_alpha=0.9,
+            line_width=1.2,
+        )
+        d.multi_line("xs", "ys", source=self.tendon, line_color="color", line_width=2)
+        d.text("x", "y", text="text", source=self.labels, text_font_size="8pt", text_color="#333333")
+        d.add_tools(
+            HoverTool(
+                renderers=[circle],
+                tooltips=[
+                    ("element", "@name (@kind)"),
+                    ("touched", "@touched"),
+                    ("wrap", "@wrap_rad{0.0000} rad (@wrap_deg{0.00} deg)"),
+                    ("efficiency", "@efficiency{0.0000}"),
+                    ("contact", "@contact_mm{0.000} mm"),
+                ],
+            )
+        )
+        self.drawing_figure = d
+
+        self.elements = ColumnDataSource(
+            {k: [] for k in ("name", "kind", "touched", "wrap_rad", "wrap_deg", "efficiency", "contact_mm")}
+        )
+        four, two = NumberFormatter(format="0.0000"), NumberFormatter(format="0.00")
+        self.elements_table = DataTable(
+            source=self.elements,
+            columns=[
+                TableColumn(field="name", title="element"),
+                TableColumn(field="kind", title="kind"),
+                TableColumn(field="touched", title="touched"),
+                TableColumn(field="wrap_rad", title="wrap (rad)", formatter=four),
+                TableColumn(field="wrap_deg", title="wrap (deg)", formatter=two),
+                TableColumn(field="efficiency", title="efficiency", formatter=four),
+                TableColumn(field="contact_mm", title="contact (mm)", formatter=NumberFormatter(format="0.000")),
+            ],
+            width=520,
+            height=30 + 26 * len(g.route.elements),
+            index_position=None,
+        )
+
+        self.fte_image = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        self.contact_image = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
+        self.marker = ColumnDataSource({"x": [], "y": []})
+        self.fte_mapper = LinearColorMapper(palette=Viridis256, nan_color="#bbbbbb")
+        # blue where the tendon keeps contact (positive), red where it is lost
+        self.contact_mapper = LinearColorMapper(palette=list(reversed(RdBu11)), nan_color="#bbbbbb")
+        self.fte_surface = self._surface_figure("FTE over the stroke", self.fte_image, self.fte_mapper)
+        self.contact_surface = self._surface_figure(
+            "smallest contact margin over the stroke (mm)", self.contact_image, self.contact_mapper
+        )
+
+        self.runs_source = self.pareto_source = None
+        self.runs_table = self.pareto_figure = self.front_select = None
+        if self.stored is not None:
+            self._build_results()
+
+    def _surface_figure(self, title, source, mapper):
+        w, h = SURFACE_SIZE
+        f = figure(title=title, width=w, height=h, tools="hover,save", tooltips=[("value", "@image{0.0000}")])
+        f.image("image", x="x", y="y", dw="dw", dh="dh", source=source, color_mapper=mapper)
+        f.scatter("x", "y", source=self.marker, marker="circle_cross", size=14, fill_color=None, line_color="white",
+                  line_width=2)
+        f.add_layout(ColorBar(color_mapper=mapper, width=10), "right")
+        return f
+
+    def _build_results(self) -> None:
+        g, stored = self.explorer.gripper, self.stored
+        variables = list(g.variable_names)
+        runs = stored.runs
+        self.runs_source = ColumnDataSource({c: runs[c].to_numpy() for c in runs.columns})
+        four = NumberFormatter(format="0.0000")
+        columns = [
+            TableColumn(field="study", title="study"),
+            TableColumn(field="task_id", title="run"),
+            TableColumn(field="fte_design", title="FTE at design q", formatter=four),
+            TableColumn(field="fte_min_stroke", title="worst FTE (stroke)", formatter=four),
+            TableColumn(field="contact_min_stroke", title="contact margin (mm)", formatter=NumberFormatter(format="0.000")),
+            TableColumn(field="feasible", title="feasible"),
+        ] + [TableColumn(field=v, title=v, formatter=NumberFormatter(format="0.000")) for v in variables]
+        self.runs_table = DataTable(
+            source=self.runs_source, columns=columns, width=760, height=260, index_position=None, selectable=True
+        )
+        self.runs_source.selected.on_change("indices", self._run_selected)
+        if stored.fronts:
+            self.front_select = pn.widgets.Select(
+                name="Pareto front", options={f.label: i for i, f in enumerate(stored.fronts)}, value=0, width=360
+            )
+            self.front_select.param.watch(lambda event: self._show_front(event.new), "value")
+            self.pareto_source = ColumnDataSource({"x": [], "y": [], "color": [], "task_id": []})
+            p = figure(width=480, height=360, tools="tap,pan,wheel_zoom,box_zoom,reset,save", name="pareto-figure")
+            renderer = p.scatter("x", "y", source=self.pareto_source, size=9, fill_color="color", line_color="black",
+                                 name="pareto-points")
+            p.select_one(TapTool).renderers = [renderer]
+            p.add_tools(HoverTool(renderers=[renderer], tooltips=[("run", "@task_id"), ("x", "@x{0.0000}"),
+                                                                   ("y", "@y{0.0000}")]))
+            self.pareto_source.selected.on_change("indices", self._point_selected)
+            self.pareto_figure = p
+            self._show_front(0)
+
+    def _show_front(self, index: int) -> None:
+        front = self.stored.fronts[index]
+        rows = front.rows
+        self.front = front
+        self.pareto_source.selected.indices = []
+        self.pareto_source.data = {
+            "x": rows["x"].to_numpy(),
+            "y": rows["y"].to_numpy(),
+            "color": np.where(rows["non_dominated"].to_numpy(), "#4b2a7b", "#c9b8e6"),
+            "task_id": rows["task_id"].to_numpy(),
+        }
+        p = self.pareto_figure
+        p.title.text = f"Pareto front ({front.label}): click a point to load its design"
+        p.xaxis.axis_label, p.yaxis.axis_label = front.x_label, front.y_label
+
+    def _run_selected(self, attr, old, new) -> None:
+        if new:
+            row = self.stored.runs.iloc[new[0]]
+            self.load_design(row[list(self.explorer.gripper.variable_names)].to_numpy(dtype=float))
+
+    def _point_selected(self, attr, old, new) -> None:
+        if new:
+            row = self.front.rows.iloc[new[0]]
+            self.load_design(row[list(self.explorer.gripper.variable_names)].to_numpy(dtype=float))
+
+    # -- the update --------------------------------------------------------------------------
+
+    def update(self) -> View:
+        """Recompute everything shown from the sliders and copy it into the figures."""
+        v = self.explorer.view(self.design, self.q, self.pair)
+        self.view = v
+        dr = v.drawing
+        self.links.data = {k: dr["links"][k] for k in ("xs", "ys", "frame")}
+        self.circles.data = dr["circles"]
+        self.tendon.data = dr["tendon"]
+        self.labels.data = dr["labels"]
+        self.elements.data = v.elements
+        s = v.surface
+        x0, dw = _image_frame(s["x"])
+        y0, dh = _image_frame(s["y"])
+        frame = {"x": [x0], "y": [y0], "dw": [dw], "dh": [dh]}
+        self.fte_image.data = {"image": [s["fte"]], **frame}
+        self.contact_image.data = {"image": [s["contact"]], **frame}
+        self.marker.data = {"x": [s["marker"][0]], "y": [s["marker"][1]]}
+        finite = s["fte"][np.isfinite(s["fte"])]
+        if finite.size:
+            lo, hi = float(finite.min()), float(finite.max())
+            self.fte_mapper.low, self.fte_mapper.high = lo, hi if hi > lo else lo + 1e-6
+        c = s["contact"][np.isfinite(s["contact"])]
+        bound = float(np.abs(c).max()) if c.size else 1.0
+        self.contact_mapper.low, self.contact_mapper.high = -max(bound, 1e-6), max(bound, 1e-6)
+        for f in (self.fte_surface, self.contact_surface):
+            f.xaxis.axis_label = f"{s['x_name']} (rad)"
+            f.yaxis.axis_label = f"{s['y_name']} (rad)" if s["y_name"] else ""
+        self.metrics.object = self._metrics_html(v)
+        return v
+
+    def _metrics_html(self, v: View) -> str:
+        g = self.explorer.gripper
+        q = ", ".join(f"{n} = {a:.4f}" for n, a in zip(g.joint_names, v.q, strict=True))
+        warn = "" if v.valid else f'<p style="color:{WARNING_COLOUR}"><b>no tendon path at this configuration</b></p>'
+        lost = v.contact_min < 0
+        margin_style = f' style="color:{WARNING_COLOUR}"' if lost else ""
+        return (
+            f"{warn}<table class='metrics'>"
+            f"<tr><td>FTE at {q} rad</td><td><b class='fte-q'>{_fmt(v.fte)}</b></td></tr>"
+            f"<tr><td>worst FTE over the stroke ({self.explorer.n}<sup>{g.n_joints}</sup> grid)</td>"
+            f"<td class='fte-min'>{_fmt(v.fte_min)}</td></tr>"
+            f"<tr><td>mean FTE over the stroke</td><td class='fte-mean'>{_fmt(v.fte_mean)}</td></tr>"
+            f"<tr><td>smallest contact margin over the stroke</td>"
+            f"<td class='contact-min'{margin_style}>{_fmt(v.contact_min, 3)} mm</td></tr>"
+            f"<tr><td>smallest contact margin at this configuration</td>"
+            f"<td class='contact-q'>{_fmt(v.contact_q, 3)} mm</td></tr></table>"
+        )
+
+    # -- layout ------------------------------------------------------------------------------
+
+    def _layout(self):
+        g = self.explorer.gripper
+        controls = pn.Column(
+            "### Design variables",
+            *self.design_widgets,
+            "### Joint angles",
+            *self.joint_widgets,
+            self.reset_button,
+            pn.Row(self.named, self.load_button),
+            self.toml_download,
+            self.csv_download,
+            pn.pane.Markdown("DXF: not yet (it comes with `tendon export`)", styles={"font-size": "11px"}),
+            width=330,
+        )
+        surfaces = pn.Column(
+            pn.Row(*self.pair_widgets) if self.pair_widgets else pn.Spacer(height=0),
+            pn.Row(pn.pane.Bokeh(self.fte_surface), pn.pane.Bokeh(self.contact_surface)),
+        )
+        main = pn.Column(
+            pn.Row(
+                pn.pane.Bokeh(self.drawing_figure),
+                pn.Column(self.metrics, pn.pane.Bokeh(self.elements_table), width=540),
+            ),
+            surfaces,
+        )
+        if self.stored is not None:
+            parts = [f"### Stored studies ({', '.join(self.stored.studies)}): click a row to load its design"]
+            parts += [pn.pane.Markdown(note) for note in self.stored.notes]
+            parts.append(pn.pane.Bokeh(self.runs_table))
+            if self.pareto_figure is not None:
+                parts += [self.front_select, pn.pane.Bokeh(self.pareto_figure)]
+            main.append(pn.Column(*parts))
+        title = f"## tendon explore: {g.name}"
+        return pn.Column(pn.pane.Markdown(title), pn.Row(controls, main))
+
+
+def explore(gripper=None, results=None):
+    """The explorer's layout for ``gripper`` (a :class:`~tendon_model.Gripper`, shipped name or
+    file; default the paper's, or the studies' gripper with ``results``) and the stored studies
+    in ``results``: for a notebook (``pn.extension()`` first) or ``.servable()``."""
+    explorer, stored = prepare(gripper, results)
+    return ExplorerApp(explorer, stored).layout
+
+
+def serve(explorer: Explorer, stored: StoredDesigns | None, host: str, port: int, threaded: bool = False,
+          origins=None, on_session=None):
+    """Serve the app on ``host:port`` (each browser session gets its own :class:`ExplorerApp`).
+
+    Returns the Bokeh server (``threaded``: the thread serving it, already started; the port may
+    open a moment later). ``on_session``, if given, is called with each new session's app.
+    """
+    pn.extension()
+
+    def session():
+        app = ExplorerApp(explorer, stored)
+        if on_session is not None:
+            on_session(app)
+        return app.layout
+
+    origins = origins or [f"{host}:{port}", f"localhost:{port}", f"127.0.0.1:{port}"]
+    return pn.serve(
+        {"/": session},
+        port=port,
+        address=host,
+        show=False,
+        threaded=threaded,
+        start=threaded,
+        websocket_origin=origins,
+        title=f"tendon explore: {explorer.gripper.name}",
+        verbose=False,
+    )

@@ -1,0 +1,513 @@
+"""What the explorer shows, as plain data: geometry, FTE, stroke metrics and surfaces of one design, and stored designs.
+
+:class:`Explorer` holds one gripper (read once) and turns a design and joint angles into a
+:class:`View`: the FTE at that configuration, the worst, mean and best FTE over the stroke grid
+and the smallest contact margin (:func:`tendon_model.stroke_metrics`, factorised), each element's
+wrap and efficiency factor, the finger and its tendon to scale (the model's own tangent points, as
+:mod:`tendon_model.plotting.routing` draws them), and the FTE and contact margin over the stroke for
+a pair of joints (the others at their given angles) as images. :func:`load_stored` reads the stored
+studies' best designs and Pareto fronts through :mod:`tendon_model.results.read`. No Panel or Bokeh
+here: the app (:mod:`tendon_model.explorer.app`) only copies these arrays into its figures, so this
+module is what the tests and ``benchmarks/bench_explore.py`` check and time without a browser.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ResultsError
+from ..model.evaluation import element_factors, evaluate
+from ..model.geometry import element_centres
+from ..model.gripper import STROKE_GRID_POINTS, Gripper
+from ..model.stroke import stroke_metrics
+from ..plotting.pareto import PARETO_COLUMNS, objective_sets
+from ..plotting.routing import (
+    LINK_COLOURS,
+    PIN_COLOURS,
+    PULLEY_COLOURS,
+    TENDON_COLOUR,
+    UNTOUCHED_COLOURS,
+    drawing_scale,
+    link_outlines,
+)
+from ..plotting.style import WARNING_COLOUR
+from ..results.read import check_one_version, read_results_table, stored_gripper
+from ..specs.grippers import gripper_toml, load_gripper
+
+__all__ = [
+    "Explorer",
+    "SliderSpec",
+    "StoredDesigns",
+    "Front",
+    "View",
+    "coordinates_csv",
+    "design_toml",
+    "load_stored",
+    "prepare",
+    "variable_unit",
+]
+
+LENGTH_PARAMETERS = ("x", "y", "radius", "journal_radius")
+"""Parameters measured in mm; the others (``mu``, ``mu_bushing``) are friction coefficients (no unit)."""
+
+SLIDER_STEPS = 500
+"""About this many slider steps span a design variable's range (the step is rounded to 1, 2 or 5 x 10^k)."""
+
+RUN_COLUMNS = ("study", "task_id", "label", "fte_design", "fte_min_stroke", "contact_min_stroke", "feasible")
+"""The columns of the stored designs' table, before the design variables."""
+
+OBJECTIVE_LABELS = {
+    "fte": "FTE at the design configuration",
+    "contact_margin_ends": "contact margin at the joints' ends (mm)",
+    "fte_min_stroke": "worst FTE over the stroke",
+    "contact_margin_stroke": "contact margin over the stroke (mm)",
+}
+
+
+def variable_unit(gripper: Gripper, index: int) -> str:
+    """``"mm"`` for a variable that sets positions or radii, ``""`` for a friction coefficient."""
+    parameters = {t.partition(".")[2] for t in gripper.variables[index].targets}
+    return "mm" if parameters <= set(LENGTH_PARAMETERS) else ""
+
+
+def _nice_step(span: float) -> float:
+    """A round step (1, 2 or 5 x 10^k) giving about :data:`SLIDER_STEPS` steps over ``span``."""
+    raw = max(span, 1e-9) / SLIDER_STEPS
+    power = 10.0 ** math.floor(math.log10(raw))
+    return next(m * power for m in (1.0, 2.0, 5.0, 10.0) if m * power >= raw)
+
+
+@dataclass(frozen=True)
+class SliderSpec:
+    """One slider: a design variable (mm or no unit) or a joint angle (rad).
+
+    ``start``/``end`` span the bounds and every named design's value (the paper's initial design
+    lies outside its own bounds: reset must reach it); ``lower``/``upper`` are the bounds proper.
+    """
+
+    name: str
+    unit: str
+    lower: float
+    upper: float
+    start: float
+    end: float
+    step: float
+    value: float
+
+    @property
+    def title(self) -> str:
+        unit = f" ({self.unit})" if self.unit else ""
+        return f"{self.name}{unit} [{self.lower:g}, {self.upper:g}]"
+
+    @property
+    def decimals(self) -> int:
+        return max(0, -math.floor(math.log10(self.step)))
+
+
+@dataclass
+class View:
+    """Everything the app shows for one design at one joint configuration.
+
+    Attributes
+    ----------
+    design, q : ndarray
+        The design (``(n_variables,)``, the gripper's units) and joint angles (``(n_joints,)``, rad).
+    fte : float
+        FTE at ``q`` (NaN where there is no tendon path).
+    valid : bool
+    fte_min, fte_mean, fte_max, contact_min : float
+        Over the ``n ** n_joints`` stroke grid (:func:`tendon_model.stroke_metrics`); contact in mm.
+    contact_q : float
+        The smallest pulley contact distance at ``q`` (mm).
+    elements : dict of str to list
+        Per route element: ``name``, ``kind``, ``touched``, ``wrap_rad``, ``wrap_deg``,
+        ``efficiency`` (its factor of the FTE), ``contact_mm`` (pulleys; NaN for pins).
+    drawing : dict of str to dict
+        Column data of the drawing's glyphs, base frame, mm: ``links`` (``xs``, ``ys``),
+        ``circles`` (``x``, ``y``, ``radius``, colours, hover text), ``tendon`` (``xs``, ``ys``,
+        ``color``), ``labels`` (``x``, ``y``, ``text``).
+    surface : dict
+        ``x``, ``y`` (the pair's angles, rad), ``x_name``, ``y_name``, ``fte`` and ``contact``
+        (``(ny, nx)`` images: rows along ``y``), ``marker`` (``q`` of the pair).
+    """
+
+    design: np.ndarray
+    q: np.ndarray
+    fte: float
+    valid: bool
+    fte_min: float
+    fte_mean: float
+    fte_max: float
+    contact_min: float
+    contact_q: float
+    elements: dict = field(default_factory=dict)
+    drawing: dict = field(default_factory=dict)
+    surface: dict = field(default_factory=dict)
+
+
+def _arc(centre, radius, start_point, sweep) -> np.ndarray:
+    """Points of an arc about ``centre`` from ``start_point``, sweeping ``sweep`` rad (CCW positive)."""
+    n = max(8, int(abs(sweep) / (np.pi / 90)) + 2)
+    start = np.arctan2(start_point[1] - centre[1], start_point[0] - centre[0])
+    angles = start + np.linspace(0.0, sweep, n)
+    return centre + radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+
+
+class Explorer:
+    """One gripper's explorer state: the sliders' specifications and :meth:`view`.
+
+    Parameters
+    ----------
+    gripper : Gripper
+    n : int
+        Grid points per joint over the stroke (default 21, the studies' grid).
+    """
+
+    def __init__(self, gripper: Gripper, n: int = STROKE_GRID_POINTS):
+        self.gripper = gripper
+        self.n = int(n)
+        self.q_axes = [np.linspace(j.lower, j.upper, self.n) for j in gripper.joints]
+        named = np.array([gripper.design(name) for name in gripper.design_names], dtype=float)
+        self.design_sliders = []
+        for i, v in enumerate(gripper.variables):
+            start = float(min(v.lower, named[:, i].min()))
+            end = float(max(v.upper, named[:, i].max()))
+            self.design_sliders.append(
+                SliderSpec(
+                    v.name,
+                    variable_unit(gripper, i),
+                    v.lower,
+                    v.upper,
+                    start,
+                    end,
+                    _nice_step(end - start),
+                    float(v.initial),
+                )
+            )
+        self.joint_sliders = [
+            SliderSpec(j.name, "rad", j.lower, j.upper, j.lower, j.upper, _nice_step(j.upper - j.lower), float(q))
+            for j, q in zip(gripper.joints, gripper.design_q, strict=True)
+        ]
+        self.scale = drawing_scale(gripper)
+
+    @property
+    def initial_design(self) -> np.ndarray:
+        return np.array(self.gripper.initial_design, dtype=float)
+
+    def default_pair(self) -> tuple[int, int | None]:
+        """The surface's joints: the first two (one joint: that joint alone)."""
+        return (0, 1) if self.gripper.n_joints > 1 else (0, None)
+
+    def view(self, design, q, pair=None) -> View:
+        """Everything shown for ``design`` at joint angles ``q`` (rad), the surface over ``pair``.
+
+        One model call per quantity, all vectorised: the configuration (:func:`tendon_model.evaluate`
+        and the kernel's per-element factors), the stroke metrics (factorised), and the
+        ``n x n`` surface grid (one :func:`tendon_model.evaluate` call).
+        """
+        g = self.gripper
+        design = np.asarray(design, dtype=float)
+        q = np.asarray(q, dtype=float)
+        ev = evaluate(g, design, q)
+        eta, _, _, _ = element_factors(g, design[None], q[None])
+        metrics = stroke_metrics(g, design, self.n)
+        valid = bool(ev.valid)
+        contact = np.asarray(ev.contact, dtype=float)
+        out = View(
+            design=design,
+            q=q,
+            fte=float(ev.fte),
+            valid=valid,
+            fte_min=float(metrics.fte_min),
+            fte_mean=float(metrics.fte_mean),
+            fte_max=float(metrics.fte_max),
+            contact_min=float(metrics.contact_min),
+            contact_q=float(contact.min()) if contact.size else float("nan"),
+        )
+        out.elements = self._elements(ev, eta[0, 0], contact)
+        out.drawing = self._drawing(design, q, ev, out.elements)
+        out.surface = self.surface(design, q, pair)
+        return out
+
+    def _elements(self, ev, eta, contact) -> dict:
+        g = self.gripper
+        pulleys = list(g.route.pulley_indices)
+        wrap = np.asarray(ev.wrap, dtype=float)
+        touched = np.asarray(ev.touched, dtype=bool)
+        return {
+            "name": list(ev.names),
+            "kind": [e.kind for e in g.route.elements],
+            "touched": ["yes" if t else "no" for t in touched],
+            "wrap_rad": wrap.tolist(),
+            "wrap_deg": np.degrees(wrap).tolist(),
+            "efficiency": np.asarray(eta, dtype=float).tolist(),
+            "contact_mm": [float(contact[pulleys.index(i)]) if i in pulleys else float("nan") for i in range(len(wrap))],
+        }
+
+    def _drawing(self, design, q, ev, elements) -> dict:
+        g = self.gripper
+        drawn = g.with_design(design)
+        route = drawn.route.elements
+        outlines = link_outlines(g, design, q)
+        links = {"xs": [c[:, 0] for c in outlines.values()], "ys": [c[:, 1] for c in outlines.values()]}
+        links["frame"] = list(outlines)
+        centres = element_centres(g, design, q)
+        valid = bool(ev.valid)
+        touched = np.asarray(ev.touched, dtype=bool) | (not valid)
+        pulleys = list(drawn.route.pulley_indices)
+        lost = {pulleys[k] for k in range(len(pulleys)) if valid and ev.contact[k] < 0}
+        fill, line = [], []
+        for i, e in enumerate(route):
+            colours = UNTOUCHED_COLOURS if not touched[i] else (PULLEY_COLOURS if e.kind == "pulley" else PIN_COLOURS)
+            fill.append(None if colours["face"] == "none" else colours["face"])
+            line.append(WARNING_COLOUR if i in lost else colours["edge"])
+        circles = {
+            "x": centres[:, 0],
+            "y": centres[:, 1],
+            # a pin of radius 0 drawn as a dot of a tenth of a millimetre
+            "radius": np.array([max(e.radius, 0.1) for e in route]),
+            "fill_color": fill,
+            "line_color": line,
+            **{k: elements[k] for k in ("name", "kind", "touched", "wrap_rad", "wrap_deg", "efficiency", "contact_mm")},
+        }
+        xs, ys, colour = [], [], []
+
+        def add(points, c):
+            xs.append(points[:, 0])
+            ys.append(points[:, 1])
+            colour.append(c)
+
+        labels = {"x": [], "y": [], "text": []}
+        if valid:
+            entry = ev.arrival[0]
+            a = drawn.route.entry_angle
+            travel = route[0].sense * np.array([-np.sin(a), np.cos(a)])
+            add(np.array([entry - 0.5 * self.scale * travel, entry]), TENDON_COLOUR)
+            on = [i for i in range(len(route)) if touched[i]]
+            after = dict(zip(on[:-1], on[1:], strict=True))
+            short_way_back = g.wrapping == "paper"
+            for i, e in enumerate(route[:-1]):
+                if not touched[i]:
+                    continue
+                wrap = float(ev.wrap[i])
+                sweep = e.sense * (wrap - 2 * np.pi if i in lost and short_way_back else wrap)
+                if e.radius > 0 and abs(sweep) > 1e-9:
+                    add(_arc(centres[i], e.radius, ev.arrival[i], sweep), WARNING_COLOUR if i in lost else TENDON_COLOUR)
+                b = after[i]
+                seg_lost = any(j in lost for j in range(i, b + 1))
+                add(np.array([ev.departure[i], ev.arrival[b]]), WARNING_COLOUR if seg_lost else TENDON_COLOUR)
+        for i, e in enumerate(route):
+            text = e.name
+            if not touched[i]:
+                text += " (not touched)"
+            elif e.kind == "pulley":
+                k = pulleys.index(i)
+                text += f" D = {float(ev.contact[k]):.2f} mm" + (" contact lost" if i in lost else "")
+            labels["x"].append(float(centres[i, 0]) + max(e.radius, 0.5))
+            labels["y"].append(float(centres[i, 1]) + max(e.radius, 0.5))
+            labels["text"].append(text)
+        if not valid:
+            labels["x"].append(float(centres[:, 0].mean()))
+            labels["y"].append(float(centres[:, 1].mean()))
+            labels["text"].append("no tendon path (an element overlaps the next)")
+        return {
+            "links": links,
+            "circles": circles,
+            "tendon": {"xs": xs, "ys": ys, "color": colour},
+            "labels": labels,
+            "link_colours": LINK_COLOURS,
+        }
+
+    def surface(self, design, q, pair=None) -> dict:
+        """FTE and smallest contact margin over the ``n x n`` grid of two joints (rad), the other
+        joints at ``q``; one joint: over that joint alone (a one-row image)."""
+        g = self.gripper
+        i, j = self.default_pair() if pair is None else pair
+        q = np.asarray(q, dtype=float)
+        xi = self.q_axes[i]
+        yj = self.q_axes[j] if j is not None else np.zeros(1)
+        grid = np.broadcast_to(q, (len(yj), len(xi), g.n_joints)).copy()
+        grid[..., i] = xi[None, :]
+        if j is not None:
+            grid[..., j] = yj[:, None]
+        ev = evaluate(g, np.asarray(design, dtype=float), grid)
+        contact = np.asarray(ev.contact)
+        margin = contact.min(axis=-1) if contact.shape[-1] else np.full(ev.fte.shape, np.nan)
+        return {
+            "x": xi,
+            "y": yj,
+            "x_name": g.joint_names[i],
+            "y_name": g.joint_names[j] if j is not None else "",
+            "fte": np.asarray(ev.fte, dtype=float),
+            "contact": np.where(ev.valid, margin, np.nan),
+            "marker": (float(q[i]), float(q[j]) if j is not None else 0.0),
+            "pair": (i, j),
+        }
+
+
+# -- stored studies ----------------------------------------------------------------------------
+
+
+@dataclass
+class Front:
+    """One Pareto scatter: the front members of a set of multi-objective runs on two of their objectives."""
+
+    label: str
+    x: str
+    y: str
+    x_label: str
+    y_label: str
+    rows: pd.DataFrame  # study, task_id, algorithm, x, y, non_dominated, + the design variables
+
+
+@dataclass
+class StoredDesigns:
+    """The stored studies of one gripper: every ok run's best design and the Pareto fronts.
+
+    Attributes
+    ----------
+    folder : Path
+    studies : tuple of str
+        The studies shown (of the explorer's gripper).
+    runs : DataFrame
+        :data:`RUN_COLUMNS` and one column per design variable, best FTE first.
+    fronts : list of Front
+    notes : list of str
+        Studies left out (another gripper) and why.
+    """
+
+    folder: Path
+    studies: tuple[str, ...]
+    runs: pd.DataFrame
+    fronts: list[Front]
+    notes: list[str] = field(default_factory=list)
+
+
+def load_stored(results, gripper: Gripper | None = None) -> tuple[Gripper, StoredDesigns]:
+    """The stored studies under ``results`` of ``gripper`` (default: the first study's gripper).
+
+    Each study folder with a ``runs.parquet`` is read and checked by
+    :mod:`tendon_model.results.read` (one version, the schema's columns, the gripper in the
+    metadata). Studies of another gripper than ``gripper`` are left out with a note.
+
+    Raises
+    ------
+    ResultsError
+        ``results`` is not a folder, holds no study, a file is damaged, or no study is of ``gripper``.
+    """
+    folder = Path(results)
+    if not folder.is_dir():
+        raise ResultsError(f"--results {str(results)!r}: not a folder")
+    names = sorted(p.parent.name for p in folder.glob("*/runs.parquet"))
+    if not names:
+        raise ResultsError(f"no study results in {folder} (no <study>/runs.parquet); run `tendon study run` first")
+    grippers = {name: stored_gripper(folder / name / "runs.parquet") for name in names}
+    if gripper is None:
+        gripper = grippers[names[0]]
+    kept = [n for n in names if grippers[n] == gripper]
+    notes = [
+        f"study {n!r} left out: its gripper {grippers[n].name!r} ({grippers[n].sha256[:12]}) is not the one explored"
+        for n in names
+        if n not in kept
+    ]
+    if not kept:
+        listed = ", ".join(f"{n}: {grippers[n].name!r}" for n in names)
+        raise ResultsError(
+            f"no study in {folder} was run on gripper {gripper.name!r} ({listed}); "
+            "leave --gripper out to explore the studies' gripper"
+        )
+    variables = list(gripper.variable_names)
+    runs, pareto = [], []
+    for name in kept:
+        check_one_version(folder / name, name)
+        runs.append(read_results_table(folder / name / "runs.parquet", "runs", name))
+        path = folder / name / "pareto.parquet"
+        if path.is_file():
+            pareto.append(read_results_table(path, "pareto", name, allow_empty=True))
+    all_runs = pd.concat(runs, ignore_index=True)
+    ok = all_runs[all_runs["status"] == "ok"].dropna(subset=variables)
+    table = ok[list(RUN_COLUMNS) + variables].sort_values("fte_design", ascending=False, na_position="last")
+    table = table.reset_index(drop=True)
+    table["feasible"] = table["feasible"].astype(bool)
+    fronts = []
+    if pareto:
+        members = pd.concat(pareto, ignore_index=True)
+        for s in objective_sets(members, all_runs):
+            mask = s.front_mask() if s.drawable else np.ones(len(s.rows), dtype=bool)
+            for a, b in s.pairs:
+                rows = s.rows[["study", "task_id", "algorithm"] + variables].copy()
+                rows["x"] = s.rows[PARETO_COLUMNS[b]].to_numpy(dtype=float)
+                rows["y"] = s.rows[PARETO_COLUMNS[a]].to_numpy(dtype=float)
+                rows["non_dominated"] = mask
+                rows = rows[np.isfinite(rows["x"]) & np.isfinite(rows["y"])].reset_index(drop=True)
+                fronts.append(
+                    Front(
+                        label=f"{', '.join(s.algorithms)}: {a} against {b}",
+                        x=b,
+                        y=a,
+                        x_label=OBJECTIVE_LABELS.get(b, b),
+                        y_label=OBJECTIVE_LABELS.get(a, a),
+                        rows=rows,
+                    )
+                )
+    return gripper, StoredDesigns(folder, tuple(kept), table, fronts, notes)
+
+
+def prepare(gripper=None, results=None) -> tuple[Explorer, StoredDesigns | None]:
+    """Read the gripper and the stored studies once, before any session (errors surface here)."""
+    g = None if gripper is None else load_gripper(gripper)
+    stored = None
+    if results is not None:
+        g, stored = load_stored(results, g)
+    return Explorer(g if g is not None else load_gripper("paper")), stored
+
+
+
+# -- downloads ---------------------------------------------------------------------------------
+
+
+def design_toml(gripper: Gripper, design) -> str:
+    """The gripper with ``design`` written in, as a gripper file (TOML): its parameters take the
+    design's values and each variable's ``initial`` is the design, so the file reads back with
+    :func:`tendon_model.read_gripper` to a gripper whose initial design is ``design``."""
+    design = np.asarray(design, dtype=float)
+    written = gripper.with_design(design)
+    variables = tuple(
+        dataclasses.replace(v, initial=float(x)) for v, x in zip(written.variables, design, strict=True)
+    )
+    return gripper_toml(written.replace(variables=variables))
+
+
+def coordinates_csv(gripper: Gripper, design, q) -> str:
+    """Every route element's centre and radius in its own frame and in the base frame at joint
+    angles ``q`` (rad), mm, with the frame names and the configuration, as CSV."""
+    design = np.asarray(design, dtype=float)
+    q = np.asarray(q, dtype=float)
+    written = gripper.with_design(design)
+    centres = element_centres(gripper, design, q)
+    rows = []
+    for e, c in zip(written.route.elements, centres, strict=True):
+        rows.append(
+            {
+                "element": e.name,
+                "kind": e.kind,
+                "frame": e.frame,
+                "x_mm": e.x,
+                "y_mm": e.y,
+                "radius_mm": e.radius,
+                "base_frame": gripper.base_frame,
+                "x_base_mm": float(c[0]),
+                "y_base_mm": float(c[1]),
+                **{f"{name}_rad": float(v) for name, v in zip(gripper.joint_names, q, strict=True)},
+            }
+        )
+    buffer = io.StringIO()
+    pd.DataFrame(rows).to_csv(buffer, index=False, float_format="%.6f")
+    return buffer.getvalue()
