@@ -87,7 +87,9 @@ def _cmd_explore(args: argparse.Namespace) -> int:
     try:
         server = serve(explorer, stored, host, port, origins=origins)
     except OSError as exc:  # lost a race for the port
-        raise CommandError(f"port {port} on {host} is taken ({exc.strerror or exc}); choose another with --port") from None
+        raise CommandError(
+            f"port {port} on {host} is taken ({exc.strerror or exc}); choose another with --port"
+        ) from None
     url = f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{port}/"
     print(f"tendon explore: serving gripper {explorer.gripper.name!r} at {url} (Ctrl-C stops it)", flush=True)
     server.start()

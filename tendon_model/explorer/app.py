@@ -211,25 +211,9 @@ class ExplorerApp:
         )
         self.drawing_figure = d
 
-        self.elements = ColumnDataSource(
-            {k: [] for k in ("name", "kind", "touched", "wrap_rad", "wrap_deg", "efficiency", "contact_mm")}
-        )
-        four, two = NumberFormatter(format="0.0000"), NumberFormatter(format="0.00")
-        self.elements_table = DataTable(
-            source=self.elements,
-            columns=[
-                TableColumn(field="name", title="element"),
-                TableColumn(field="kind", title="kind"),
-                TableColumn(field="touched", title="touched"),
-                TableColumn(field="wrap_rad", title="wrap (rad)", formatter=four),
-                TableColumn(field="wrap_deg", title="wrap (deg)", formatter=two),
-                TableColumn(field="efficiency", title="efficiency", formatter=four),
-                TableColumn(field="contact_mm", title="contact (mm)", formatter=NumberFormatter(format="0.000")),
-            ],
-            width=520,
-            height=30 + 26 * len(g.route.elements),
-            index_position=None,
-        )
+        # a plain HTML table: Bokeh's DataTable does not redraw its rows when its source's data is
+        # replaced inside a Panel pane (seen with Panel 1.9, Bokeh 3.9)
+        self.elements_table = pn.pane.HTML("", css_classes=["tendon-elements"], width=540)
 
         self.fte_image = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
         self.contact_image = ColumnDataSource({"image": [], "x": [], "y": [], "dw": [], "dh": []})
@@ -251,8 +235,16 @@ class ExplorerApp:
         w, h = SURFACE_SIZE
         f = figure(title=title, width=w, height=h, tools="hover,save", tooltips=[("value", "@image{0.0000}")])
         f.image("image", x="x", y="y", dw="dw", dh="dh", source=source, color_mapper=mapper)
-        f.scatter("x", "y", source=self.marker, marker="circle_cross", size=14, fill_color=None, line_color="white",
-                  line_width=2)
+        f.scatter(
+            "x",
+            "y",
+            source=self.marker,
+            marker="circle_cross",
+            size=14,
+            fill_color=None,
+            line_color="white",
+            line_width=2,
+        )
         f.add_layout(ColorBar(color_mapper=mapper, width=10), "right")
         return f
 
@@ -267,7 +259,9 @@ class ExplorerApp:
             TableColumn(field="task_id", title="run"),
             TableColumn(field="fte_design", title="FTE at design q", formatter=four),
             TableColumn(field="fte_min_stroke", title="worst FTE (stroke)", formatter=four),
-            TableColumn(field="contact_min_stroke", title="contact margin (mm)", formatter=NumberFormatter(format="0.000")),
+            TableColumn(
+                field="contact_min_stroke", title="contact margin (mm)", formatter=NumberFormatter(format="0.000")
+            ),
             TableColumn(field="feasible", title="feasible"),
         ] + [TableColumn(field=v, title=v, formatter=NumberFormatter(format="0.000")) for v in variables]
         self.runs_table = DataTable(
@@ -281,11 +275,21 @@ class ExplorerApp:
             self.front_select.param.watch(lambda event: self._show_front(event.new), "value")
             self.pareto_source = ColumnDataSource({"x": [], "y": [], "color": [], "task_id": []})
             p = figure(width=480, height=360, tools="tap,pan,wheel_zoom,box_zoom,reset,save", name="pareto-figure")
-            renderer = p.scatter("x", "y", source=self.pareto_source, size=9, fill_color="color", line_color="black",
-                                 name="pareto-points")
+            renderer = p.scatter(
+                "x",
+                "y",
+                source=self.pareto_source,
+                size=9,
+                fill_color="color",
+                line_color="black",
+                name="pareto-points",
+            )
             p.select_one(TapTool).renderers = [renderer]
-            p.add_tools(HoverTool(renderers=[renderer], tooltips=[("run", "@task_id"), ("x", "@x{0.0000}"),
-                                                                   ("y", "@y{0.0000}")]))
+            p.add_tools(
+                HoverTool(
+                    renderers=[renderer], tooltips=[("run", "@task_id"), ("x", "@x{0.0000}"), ("y", "@y{0.0000}")]
+                )
+            )
             self.pareto_source.selected.on_change("indices", self._point_selected)
             self.pareto_figure = p
             self._show_front(0)
@@ -326,7 +330,7 @@ class ExplorerApp:
         self.circles.data = dr["circles"]
         self.tendon.data = dr["tendon"]
         self.labels.data = dr["labels"]
-        self.elements.data = v.elements
+        self.elements_table.object = _elements_html(v.elements)
         s = v.surface
         x0, dw = _image_frame(s["x"])
         y0, dh = _image_frame(s["y"])
@@ -388,7 +392,7 @@ class ExplorerApp:
         main = pn.Column(
             pn.Row(
                 pn.pane.Bokeh(self.drawing_figure),
-                pn.Column(self.metrics, pn.pane.Bokeh(self.elements_table), width=540),
+                pn.Column(self.metrics, self.elements_table, width=540),
             ),
             surfaces,
         )
@@ -403,6 +407,32 @@ class ExplorerApp:
         return pn.Column(pn.pane.Markdown(title), pn.Row(controls, main))
 
 
+def _elements_html(elements: dict) -> str:
+    """The per-element table: wrap (rad, deg), efficiency factor, contact distance (pulleys, mm)."""
+    head = "".join(
+        f"<th>{h}</th>"
+        for h in ("element", "kind", "touched", "wrap (rad)", "wrap (deg)", "efficiency", "contact (mm)")
+    )
+    rows = []
+    for i, name in enumerate(elements["name"]):
+        contact = elements["contact_mm"][i]
+        cells = (
+            name,
+            elements["kind"][i],
+            elements["touched"][i],
+            _fmt(elements["wrap_rad"][i]),
+            _fmt(elements["wrap_deg"][i], 2),
+            _fmt(elements["efficiency"][i]),
+            _fmt(contact, 3) if math.isfinite(contact) else "",
+        )
+        style = f' style="color:{WARNING_COLOUR}"' if math.isfinite(contact) and contact < 0 else ""
+        rows.append(f"<tr{style}>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    return (
+        "<table class='elements' style='border-collapse:collapse;font-size:12px' cellpadding='3'>"
+        f"<tr style='border-bottom:1px solid #999'>{head}</tr>{''.join(rows)}</table>"
+    )
+
+
 def explore(gripper=None, results=None):
     """The explorer's layout for ``gripper`` (a :class:`~tendon_model.Gripper`, shipped name or
     file; default the paper's, or the studies' gripper with ``results``) and the stored studies
@@ -411,8 +441,15 @@ def explore(gripper=None, results=None):
     return ExplorerApp(explorer, stored).layout
 
 
-def serve(explorer: Explorer, stored: StoredDesigns | None, host: str, port: int, threaded: bool = False,
-          origins=None, on_session=None):
+def serve(
+    explorer: Explorer,
+    stored: StoredDesigns | None,
+    host: str,
+    port: int,
+    threaded: bool = False,
+    origins=None,
+    on_session=None,
+):
     """Serve the app on ``host:port`` (each browser session gets its own :class:`ExplorerApp`).
 
     Returns the Bokeh server (``threaded``: the thread serving it, already started; the port may

@@ -248,7 +248,9 @@ class Explorer:
             "wrap_rad": wrap.tolist(),
             "wrap_deg": np.degrees(wrap).tolist(),
             "efficiency": np.asarray(eta, dtype=float).tolist(),
-            "contact_mm": [float(contact[pulleys.index(i)]) if i in pulleys else float("nan") for i in range(len(wrap))],
+            "contact_mm": [
+                float(contact[pulleys.index(i)]) if i in pulleys else float("nan") for i in range(len(wrap))
+            ],
         }
 
     def _drawing(self, design, q, ev, elements) -> dict:
@@ -299,7 +301,9 @@ class Explorer:
                 wrap = float(ev.wrap[i])
                 sweep = e.sense * (wrap - 2 * np.pi if i in lost and short_way_back else wrap)
                 if e.radius > 0 and abs(sweep) > 1e-9:
-                    add(_arc(centres[i], e.radius, ev.arrival[i], sweep), WARNING_COLOUR if i in lost else TENDON_COLOUR)
+                    add(
+                        _arc(centres[i], e.radius, ev.arrival[i], sweep), WARNING_COLOUR if i in lost else TENDON_COLOUR
+                    )
                 b = after[i]
                 seg_lost = any(j in lost for j in range(i, b + 1))
                 add(np.array([ev.departure[i], ev.arrival[b]]), WARNING_COLOUR if seg_lost else TENDON_COLOUR)
@@ -469,7 +473,6 @@ def prepare(gripper=None, results=None) -> tuple[Explorer, StoredDesigns | None]
     return Explorer(g if g is not None else load_gripper("paper")), stored
 
 
-
 # -- downloads ---------------------------------------------------------------------------------
 
 
@@ -479,9 +482,7 @@ def design_toml(gripper: Gripper, design) -> str:
     :func:`tendon_model.read_gripper` to a gripper whose initial design is ``design``."""
     design = np.asarray(design, dtype=float)
     written = gripper.with_design(design)
-    variables = tuple(
-        dataclasses.replace(v, initial=float(x)) for v, x in zip(written.variables, design, strict=True)
-    )
+    variables = tuple(dataclasses.replace(v, initial=float(x)) for v, x in zip(written.variables, design, strict=True))
     return gripper_toml(written.replace(variables=variables))
 
 
