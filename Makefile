@@ -49,7 +49,7 @@ TENDON := $(call q,$(BIN)/tendon)
 SOURCES := $(shell find tendon_model -name '*.py')
 
 .DEFAULT_GOAL := help
-.PHONY: help install test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
+.PHONY: help install browser test test-all lint reproduce calibrate bench study-ga study-cmaes study-de study-nsga2 \
         sensitivity study-local study-all study-stroke study-radii study-pareto-stroke study-three-phalanx study-tuning study-robust studies compare plots \
         report clean
 
@@ -66,10 +66,19 @@ $(VENV_STAMP): pyproject.toml
 
 install: $(VENV_STAMP) ## Create .venv and install the package with its dev tools
 
-test: $(VENV_STAMP) ## Run the test suite (slow tests excluded)
+# Debian's chromium for the explorer's browser tests (Playwright drives it; its own browser
+# download is not reachable here): installed only where it is missing and we are root with apt-get;
+# elsewhere one line says so and the browser tests skip (under CI=true they fail instead).
+browser: ## Install Debian's chromium for the browser tests where it is missing (needs root and apt-get)
+	@command -v chromium >/dev/null 2>&1 || [ -x /usr/lib/chromium/chromium ] || \
+	{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1 && \
+	  apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
+	echo "make browser: no chromium and it cannot be installed here (needs root and apt-get): browser tests will skip"
+
+test: $(VENV_STAMP) browser ## Run the test suite (slow tests excluded)
 	$(PY) -m pytest -q
 
-test-all: $(VENV_STAMP) ## Run every test, slow ones included
+test-all: $(VENV_STAMP) browser ## Run every test, slow ones included
 	$(PY) -m pytest -q -m ''
 
 lint: $(VENV_STAMP) ## Check style with ruff

@@ -70,15 +70,15 @@ class ExplorerApp:
         if g.n_joints > 2:
             names = list(g.joint_names)
             self.pair_widgets = [
-                pn.widgets.Select(name="surface x", options=names, value=names[self.pair[0]], width=140),
-                pn.widgets.Select(name="surface y", options=names, value=names[self.pair[1]], width=140),
+                pn.widgets.Select(label="surface x", options=names, value=names[self.pair[0]], width=140),
+                pn.widgets.Select(label="surface y", options=names, value=names[self.pair[1]], width=140),
             ]
             for w in self.pair_widgets:
                 w.param.watch(self._pair_changed, "value")
-        self.reset_button = pn.widgets.Button(name="reset to initial design", css_classes=["reset-design"])
+        self.reset_button = pn.widgets.Button(label="reset to initial design", css_classes=["reset-design"])
         self.reset_button.on_click(lambda event: self.load_design(explorer.initial_design))
-        self.named = pn.widgets.Select(name="named design", options=list(g.design_names), width=180)
-        self.load_button = pn.widgets.Button(name="load", css_classes=["load-named"], width=80)
+        self.named = pn.widgets.Select(label="named design", options=list(g.design_names), width=180)
+        self.load_button = pn.widgets.Button(label="load", css_classes=["load-named"], width=80)
         self.load_button.on_click(lambda event: self.load_design(g.design(self.named.value)))
         self.toml_download = pn.widgets.FileDownload(
             callback=self._toml, filename=f"{g.name}-design.toml", label="download gripper TOML", embed=False
@@ -99,7 +99,7 @@ class ExplorerApp:
     @staticmethod
     def _slider(spec, kind):
         return pn.widgets.FloatSlider(
-            name=spec.title,
+            label=spec.title,
             start=spec.start,
             end=spec.end,
             step=spec.step,
@@ -270,7 +270,7 @@ class ExplorerApp:
         self.runs_source.selected.on_change("indices", self._run_selected)
         if stored.fronts:
             self.front_select = pn.widgets.Select(
-                name="Pareto front", options={f.label: i for i, f in enumerate(stored.fronts)}, value=0, width=360
+                label="Pareto front", options={f.label: i for i, f in enumerate(stored.fronts)}, value=0, width=360
             )
             self.front_select.param.watch(lambda event: self._show_front(event.new), "value")
             self.pareto_source = ColumnDataSource({"x": [], "y": [], "color": [], "task_id": []})

@@ -1,0 +1,255 @@
+"""The explorer without a browser: its data (tendon_model.explorer.state) against the model, the Panel
+app's callbacks, and ``tendon explore``'s refusals before any server starts.
+
+Reference values are independent computations: :func:`tendon_model.evaluate` on the full grid (the
+explorer's stroke figures come from the factorised :func:`tendon_model.stroke_metrics`), the model's
+own tangent points and centres, and files read back with :func:`tendon_model.read_gripper`.
+"""
+
+import io
+import socket
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import tendon_model as tm
+from tendon_model.cli import main
+from tendon_model.errors import ResultsError
+from tendon_model.explorer.state import Explorer, coordinates_csv, design_toml, load_stored, prepare, variable_unit
+from tendon_model.model.geometry import element_centres
+from tendon_model.studies.sample import write_sample_results
+
+TOL = 1e-12  # the same model evaluated two ways: rounding only
+
+
+@pytest.fixture(scope="module")
+def paper():
+    return Explorer(tm.paper_gripper())
+
+
+@pytest.fixture(scope="module")
+def stored(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("results")
+    write_sample_results(folder, "small", seeds=(1, 2), generations=4, population=8)
+    return folder
+
+
+def test_sliders_have_bounds_units_and_reach_every_named_design(paper):
+    g = paper.gripper
+    assert [s.name for s in paper.design_sliders] == list(g.variable_names)
+    for i, s in enumerate(paper.design_sliders):
+        assert (s.lower, s.upper, s.unit) == (g.lower[i], g.upper[i], "mm")
+        assert s.start <= min(g.lower[i], g.initial_design[i]) and s.end >= g.upper[i]
+        assert s.value == g.initial_design[i]
+        assert f"[{s.lower:g}, {s.upper:g}]" in s.title and "(mm)" in s.title
+    # the paper's initial x_RP0 = -13.90 lies outside its bound [-11, 0]: the slider reaches it
+    assert paper.design_sliders[0].start == pytest.approx(-13.9)
+    assert [s.unit for s in paper.joint_sliders] == ["rad", "rad"]
+    assert [s.value for s in paper.joint_sliders] == list(g.design_q)
+
+
+def test_units_of_friction_variables():
+    g = tm.paper_gripper()
+    mu = tm.Variable("mu_RP1", ("RP1.mu",), 0.1, 0.3, 0.2)
+    g2 = g.replace(variables=g.variables + (mu,), designs={})
+    assert variable_unit(g2, g2.n_variables - 1) == ""
+    assert variable_unit(g2, 0) == "mm"
+
+
+@pytest.mark.parametrize("name", ["initial", "paper-optimum"])
+def test_view_equals_the_model(paper, name):
+    g = paper.gripper
+    design = g.design(name)
+    q = np.array([0.3, 1.1])
+    v = paper.view(design, q)
+    ev = tm.evaluate(g, design, q)
+    assert v.fte == pytest.approx(float(ev.fte), abs=TOL)
+    assert v.elements["wrap_rad"] == pytest.approx(list(ev.wrap), abs=TOL)
+    # each element's efficiency factor: their product is the FTE (Eq. 12's product)
+    assert np.prod(v.elements["efficiency"]) == pytest.approx(float(ev.fte), abs=TOL)
+    assert v.contact_q == pytest.approx(float(np.min(ev.contact)), abs=TOL)
+    # stroke figures (factorised) against the full 21 x 21 grid, evaluated directly
+    full = tm.evaluate(g, design, tm.stroke_grid(g, 21))
+    assert v.fte_min == pytest.approx(float(full.fte.min()), abs=TOL)
+    assert v.fte_mean == pytest.approx(float(full.fte.mean()), abs=TOL)
+    assert v.contact_min == pytest.approx(float(full.contact.min()), abs=TOL)
+    # two joints: the surface is the whole stroke, rows along theta2
+    s = v.surface
+    assert s["fte"].shape == (21, 21)
+    np.testing.assert_allclose(s["fte"], full.fte.T, atol=TOL)
+    np.testing.assert_allclose(s["contact"], full.contact.min(axis=-1).T, atol=TOL)
+    assert s["marker"] == (0.3, 1.1)
+
+
+def test_the_drawing_is_the_models_path(paper):
+    g = paper.gripper
+    design, q = g.initial_design, np.asarray(g.design_q)
+    v = paper.view(design, q)
+    ev = tm.evaluate(g, design, q)
+    d = v.drawing
+    np.testing.assert_allclose(d["circles"]["x"], ev.centres[:, 0], atol=TOL)
+    np.testing.assert_allclose(d["circles"]["y"], ev.centres[:, 1], atol=TOL)
+    lines = [np.column_stack([x, y]) for x, y in zip(d["tendon"]["xs"], d["tendon"]["ys"], strict=True)]
+    # the lead ends at the entry point; every straight tangent joins a departure to the next arrival
+    np.testing.assert_allclose(lines[0][-1], ev.arrival[0], atol=TOL)
+    straight = [line for line in lines[1:] if len(line) == 2]
+    assert len(straight) == len(g.route.elements) - 1
+    for i, seg in enumerate(straight):
+        np.testing.assert_allclose(seg[0], ev.departure[i], atol=TOL)
+        np.testing.assert_allclose(seg[1], ev.arrival[i + 1], atol=TOL)
+    assert set(d["links"]["frame"]) == {"A", "B", "C"}
+
+
+def test_an_untouched_pin_is_drawn_hollow_and_skipped():
+    g = tm.paper_gripper()
+    e = Explorer(g)
+    design = np.array(g.initial_design)
+    # RP2 moved far to the tendon's free side: the taut tendon runs past it
+    design[g.variable_names.index("x_RP2")] = 8.5
+    q = np.asarray(g.design_q)
+    ev = tm.evaluate(g, design, q)
+    assert not ev.touched[3]
+    v = e.view(design, q)
+    assert v.elements["touched"][3] == "no"
+    assert v.drawing["circles"]["fill_color"][3] is None
+    assert "not touched" in v.drawing["labels"]["text"][3]
+    assert v.fte == pytest.approx(float(ev.fte), abs=TOL)
+
+
+def test_three_joints_surface_over_a_chosen_pair():
+    g = tm.paper_gripper("three-phalanx")
+    e = Explorer(g, n=11)
+    q = np.array([0.2, 0.5, 0.9])
+    v = e.view(g.initial_design, q, pair=(2, 0))
+    s = v.surface
+    assert (s["x_name"], s["y_name"]) == (g.joint_names[2], g.joint_names[0])
+    a = np.linspace(g.joints[2].lower, g.joints[2].upper, 11)  # x: the third joint
+    b = np.linspace(g.joints[0].lower, g.joints[0].upper, 11)  # y: the first
+    grid = np.empty((11, 11, 3))
+    grid[..., 0], grid[..., 1], grid[..., 2] = b[:, None], q[1], a[None, :]
+    np.testing.assert_allclose(s["fte"], tm.evaluate(g, g.initial_design, grid).fte, atol=TOL)
+    assert s["marker"] == (0.9, 0.2)
+    sm = tm.stroke_metrics(g, g.initial_design, 11)
+    assert v.fte_min == pytest.approx(float(sm.fte_min), abs=TOL)
+
+
+def test_stored_designs_and_fronts(stored):
+    g, st = load_stored(stored)
+    assert g == tm.paper_gripper()
+    runs = pd.read_parquet(stored / "small" / "runs.parquet")
+    assert len(st.runs) == int((runs["status"] == "ok").sum())
+    assert list(st.runs["fte_design"]) == sorted(st.runs["fte_design"], reverse=True)
+    pareto = pd.read_parquet(stored / "small" / "pareto.parquet")
+    (front,) = st.fronts
+    assert (front.y, front.x) == ("fte", "contact_margin_ends")
+    assert len(front.rows) == len(pareto)
+    # a front member's coordinates are its stored objectives, and its design evaluates to them
+    row = front.rows.iloc[0]
+    design = row[list(g.variable_names)].to_numpy(dtype=float)
+    assert float(tm.evaluate(g, design, g.design_q).fte) == pytest.approx(row["y"], abs=TOL)
+    assert float(tm.design_objectives(g, design).contact_margin) == pytest.approx(row["x"], abs=1e-9)
+
+
+def test_stored_studies_of_another_gripper(stored):
+    with pytest.raises(ResultsError, match="no study .* was run on gripper 'three-phalanx'"):
+        load_stored(stored, tm.paper_gripper("three-phalanx"))
+    with pytest.raises(ValueError, match="not a folder"):
+        prepare(None, stored / "nowhere")
+
+
+def test_downloads_read_back(tmp_path, paper):
+    g = paper.gripper
+    design = g.design("paper-optimum")
+    path = tmp_path / "mine.toml"
+    path.write_text(design_toml(g, design))
+    back = tm.read_gripper(path)
+    np.testing.assert_array_equal(back.initial_design, design)
+    assert float(tm.evaluate(back, back.initial_design, back.design_q).fte) == pytest.approx(
+        float(tm.evaluate(g, design, g.design_q).fte), abs=TOL
+    )
+    q = np.array([0.1, 1.2])
+    table = pd.read_csv(io.StringIO(coordinates_csv(g, design, q)))
+    assert list(table["element"]) == list(g.route.names)
+    centres = element_centres(g, design, q)
+    np.testing.assert_allclose(table[["x_base_mm", "y_base_mm"]].to_numpy(), centres, atol=1e-6)  # %.6f
+    rp1 = table.set_index("element").loc["RP1"]
+    assert rp1["x_mm"] == pytest.approx(design[g.variable_names.index("x_RP1")], abs=1e-6)
+    assert rp1["frame"] == "B" and rp1["theta2_rad"] == pytest.approx(1.2, abs=1e-6)
+
+
+# -- the Panel app, without a server ----------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def app(stored):
+    pytest.importorskip("panel")
+    from tendon_model.explorer.app import ExplorerApp
+
+    explorer, st = prepare(None, stored)
+    return ExplorerApp(explorer, st)
+
+
+def test_a_slider_move_updates_what_is_shown(app):
+    g = app.explorer.gripper
+    w = app.design_widgets[2]
+    w.value = w.value + 10 * w.step
+    design = app.design
+    fte = float(tm.evaluate(g, design, app.q).fte)
+    assert app.view.fte == pytest.approx(fte, abs=TOL)
+    assert f"{fte:.4f}" in app.metrics.object
+    assert app.fte_image.data["image"][0].shape == (21, 21)
+    app.joint_widgets[0].value = 0.25
+    assert app.marker.data["x"] == [0.25]
+    assert app.view.fte == pytest.approx(float(tm.evaluate(g, design, app.q).fte), abs=TOL)
+
+
+def test_a_pareto_point_and_a_table_row_load_their_designs(app):
+    g = app.explorer.gripper
+    names = list(g.variable_names)
+    app.joint_widgets[0].value = g.design_q[0]  # the stored FTE is at the design configuration
+    app.pareto_source.selected.indices = [3]
+    expected = app.front.rows.iloc[3][names].to_numpy(dtype=float)
+    np.testing.assert_array_equal(app.design, expected)
+    assert app.view.fte == pytest.approx(app.front.rows.iloc[3]["y"], abs=TOL)
+    app.runs_source.selected.indices = [1]
+    np.testing.assert_array_equal(app.design, app.stored.runs.iloc[1][names].to_numpy(dtype=float))
+    app.reset_button.clicks += 1
+    np.testing.assert_array_equal(app.design, g.initial_design)
+    app.named.value = "paper-optimum"
+    app.load_button.clicks += 1
+    np.testing.assert_array_equal(app.design, g.design("paper-optimum"))
+    toml = app._toml().getvalue()
+    assert "paper" in toml
+
+
+# -- the command's refusals, before any server ------------------------------------------------------
+
+
+def test_bad_gripper_results_and_port_are_one_line(tmp_path, capsys, stored):
+    assert main(["explore", "--gripper", str(tmp_path / "missing.toml"), "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("tendon explore: error:") and len(err.strip().splitlines()) == 1
+    assert main(["explore", "--results", str(tmp_path / "none"), "--no-browser"]) == 2
+    assert "not a folder" in capsys.readouterr().err
+    assert main(["explore", "--results", str(stored), "--gripper", "three-phalanx", "--no-browser"]) == 2
+    assert "no study" in capsys.readouterr().err
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        s.listen()
+        port = s.getsockname()[1]
+        assert main(["explore", "--port", str(port), "--no-browser"]) == 2
+    err = capsys.readouterr().err
+    assert f"port {port} on 127.0.0.1 is taken" in err and len(err.strip().splitlines()) == 1
+
+
+def test_help_does_not_import_panel():
+    code = (
+        "import sys; from tendon_model.cli import main; main(['--help']); main(['explore', '--help']);"
+        "assert 'panel' not in sys.modules and 'bokeh' not in sys.modules, 'panel imported'"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "explore" in proc.stdout
