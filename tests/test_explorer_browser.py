@@ -1,0 +1,223 @@
+"""The explorer in a real browser: headless Debian chromium driven by Playwright (``make browser`` installs it).
+
+The app is served on a free loopback port, in this process (so the test can read each session's
+state) and through ``tendon explore`` itself. The FTE the page shows is checked against
+:func:`tendon_model.evaluate` for the design the sliders hold, to the digits shown. Without a
+browser these tests skip with one line saying why, except under ``CI=true``, where that fails.
+"""
+
+import io
+import os
+import re
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tendon_model as tm
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = next((p for p in ("/usr/lib/chromium/chromium", "/usr/bin/chromium") if os.access(p, os.X_OK)), None)
+VIEWPORT = {"width": 1400, "height": 1800}  # the whole app without scrolling, Pareto front included
+SHOWN = 0.5e-4  # the page shows the FTE to 4 decimals: half its last digit
+
+
+def _browser_missing() -> str | None:
+    try:
+        import panel  # noqa: F401
+        import playwright.sync_api  # noqa: F401
+    except ImportError as exc:
+        return f"{exc.name} is not installed (make install installs the dev tools)"
+    if CHROMIUM is None:
+        return "no chromium at /usr/lib/chromium/chromium or /usr/bin/chromium (make browser installs it as root)"
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    why = _browser_missing()
+    if why:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"browser tests under CI=true: {why}")
+        pytest.skip(why)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True)
+        yield b
+        b.close()
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_for_port(port: int, timeout: float = 30.0) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.05)
+    raise AssertionError(f"nothing answers on port {port} after {timeout} s")
+
+
+def _until(condition, timeout: float = 10.0, what: str = "condition"):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        value = condition()
+        if value:
+            return value
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+@pytest.fixture(scope="module")
+def served(browser, tmp_path_factory):
+    """The app with a small stored study (synthetic, with an NSGA-II front), served in this process."""
+    from tendon_model.explorer.app import serve
+    from tendon_model.explorer.state import prepare
+    from tendon_model.studies.sample import write_sample_results
+
+    results = tmp_path_factory.mktemp("results")
+    write_sample_results(results, "small", seeds=(1, 2), generations=4, population=8)
+    explorer, stored = prepare(None, results)
+    sessions = []
+    port = _free_port()
+    server = serve(explorer, stored, "127.0.0.1", port, threaded=True, on_session=sessions.append)
+    _wait_for_port(port)  # pn.serve(threaded=True) returns before the port is open
+    yield f"http://127.0.0.1:{port}/", sessions
+    server.stop()
+
+
+@pytest.fixture
+def page(browser, served):
+    url, sessions = served
+    page = browser.new_page(viewport=VIEWPORT)
+    before = len(sessions)
+    page.goto(url)
+    page.wait_for_selector(".fte-q", timeout=30_000)
+    app = _until(lambda: sessions[before:] and sessions[before], what="the session's app")
+    yield page, app
+    page.close()
+
+
+def _shown_fte(page) -> float:
+    return float(page.locator(".fte-q").inner_text())
+
+
+def test_a_slider_move_shows_the_models_fte(page):
+    page, app = page
+    g = app.explorer.gripper
+    assert _shown_fte(page) == pytest.approx(float(tm.evaluate(g, g.initial_design, g.design_q).fte), abs=SHOWN)
+    start = app.design
+    handle = page.locator(".slider-x_RP0 .noUi-handle")
+    handle.focus()
+    handle.press("ArrowRight")  # one step
+    _until(lambda: app.view.design[0] != start[0], what="the server to see the slider move")
+    step = app.explorer.design_sliders[0].step
+    assert app.design[0] == pytest.approx(start[0] + step, abs=1e-9)
+    np.testing.assert_array_equal(app.design[1:], start[1:])
+    fte = float(tm.evaluate(g, app.design, g.design_q).fte)
+    _until(lambda: page.locator(".fte-q").inner_text() == f"{fte:.4f}", what=f"the page to show FTE {fte:.4f}")
+    assert _shown_fte(page) == pytest.approx(fte, abs=SHOWN)
+    shown_value = float(page.locator(".slider-x_RP0 .bk-slider-value").inner_text())
+    assert shown_value == pytest.approx(app.design[0], abs=0.005)  # shown to 2 decimals
+
+
+POINT_JS = """
+(k) => {
+  const doc = Bokeh.documents[0];
+  const fig = doc.get_model_by_name('pareto-figure');
+  const views = [];
+  const walk = (v) => { views.push(v); for (const c of v.child_views ?? []) walk(c); };
+  for (const v of Object.values(Bokeh.index)) walk(v);
+  const view = views.find((v) => v.model === fig);
+  const data = doc.get_model_by_name('pareto-points').data_source.data;
+  const box = view.canvas_view.el.getBoundingClientRect();
+  return [box.left + view.frame.x_scale.compute(data.x[k]), box.top + view.frame.y_scale.compute(data.y[k])];
+}
+"""
+
+
+def test_clicking_a_pareto_point_loads_its_design(page):
+    page, app = page
+    g = app.explorer.gripper
+    names = list(g.variable_names)
+    rows = app.front.rows
+    k = int(np.argmax(rows["y"].to_numpy()))  # the front's highest FTE: a point no other covers
+    x, y = page.evaluate(POINT_JS, k)
+    page.mouse.click(x, y)
+    expected = rows.iloc[k][names].to_numpy(dtype=float)
+    _until(lambda: np.array_equal(app.design, expected), what="the sliders to take the clicked point's design")
+    for i, name in enumerate(names):
+        locator = page.locator(f".slider-{name} .bk-slider-value")
+        _until(lambda loc=locator, v=expected[i]: abs(float(loc.inner_text()) - v) <= 0.005, what=f"slider {name}")
+    fte = float(tm.evaluate(g, expected, g.design_q).fte)
+    assert fte == pytest.approx(rows.iloc[k]["y"], abs=1e-12)  # the stored objective is the model's FTE
+    _until(lambda: page.locator(".fte-q").inner_text() == f"{fte:.4f}", what=f"the page to show FTE {fte:.4f}")
+    assert _shown_fte(page) == pytest.approx(fte, abs=SHOWN)
+
+
+def _non_blank(png: bytes) -> tuple[float, int]:
+    """Share of pixels that are not near-white, and the number of distinct colours."""
+    from matplotlib.image import imread
+
+    image = imread(io.BytesIO(png), format="png")[..., :3]
+    dark = float(np.mean(np.any(image < 0.9, axis=-1)))
+    rgb = (image * 255).astype(np.uint32).reshape(-1, 3)
+    colours = len(np.unique(rgb[:, 0] << 16 | rgb[:, 1] << 8 | rgb[:, 2]))
+    return dark, colours
+
+
+def test_screenshot_is_not_blank(page, browser, tmp_path):
+    page, app = page
+    # wait for the drawing's canvas and the heat maps to be drawn
+    page.wait_for_selector("canvas", timeout=10_000)
+    time.sleep(0.5)
+    path = tmp_path / "explorer.png"
+    png = page.screenshot(path=str(path), full_page=True)
+    assert path.stat().st_size > 10_000
+    dark, colours = _non_blank(png)
+    assert dark > 0.05, f"only {dark:.1%} of the screenshot is not white"
+    assert colours > 200, f"{colours} colours: the heat maps are not drawn"
+    # the same measure on a blank page says blank
+    blank = browser.new_page()
+    blank.set_content("<html><body style='background:white'></body></html>")
+    assert _non_blank(blank.screenshot())[0] < 0.01
+    blank.close()
+
+
+def test_tendon_explore_serves_the_app(browser):
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = [sys.executable, "-m", "tendon_model", "explore", "--gripper", "three-phalanx", "--no-browser"]
+    proc = subprocess.Popen(
+        cmd + ["--port", str(port)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env
+    )
+    try:
+        line = proc.stdout.readline()
+        assert re.search(rf"serving gripper 'three-phalanx' at http://127\.0\.0\.1:{port}/", line), line
+        _wait_for_port(port)
+        page = browser.new_page(viewport=VIEWPORT)
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.wait_for_selector(".fte-q", timeout=30_000)
+        g = tm.paper_gripper("three-phalanx")
+        assert _shown_fte(page) == pytest.approx(float(tm.evaluate(g, g.initial_design, g.design_q).fte), abs=SHOWN)
+        worst = float(tm.stroke_metrics(g, g.initial_design).fte_min)
+        assert float(page.locator(".fte-min").inner_text()) == pytest.approx(worst, abs=SHOWN)
+        assert page.locator(".slider-mcp .noUi-handle").count() == 1  # a slider per joint too
+        page.close()
+        # a second instance on the same port says so and exits 2, before serving
+        second = subprocess.run(cmd + ["--port", str(port)], capture_output=True, text=True, env=env, timeout=60)
+        assert second.returncode == 2
+        assert f"port {port} on 127.0.0.1 is taken" in second.stderr
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
