@@ -89,10 +89,11 @@ calibrate: $(VENV_STAMP) ## Fit the two undisclosed parameters to the paper's ef
 	$(TENDON) calibrate
 
 BASELINE ?= 336eadf
-bench: $(VENV_STAMP) ## Model latency and throughput; studies against scipy's DE and against BASELINE (a commit)
+bench: $(VENV_STAMP) ## Model latency and throughput; studies against scipy's DE and against BASELINE (a commit); the explorer's slider latency
 	$(PY) benchmarks/bench_model.py
 	$(PY) benchmarks/bench_studies.py --baseline $(call q,$(BASELINE))
 	$(PY) benchmarks/bench_sensitivity.py
+	$(PY) benchmarks/bench_explore.py
 
 # --- the results pipeline: file targets ---------------------------------------------------
 

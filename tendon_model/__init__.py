@@ -4,11 +4,13 @@ The public API re-exported from the layers below (README, "Code layout"): the nu
 :mod:`tendon_model.model` (pure arrays, no files), gripper files :mod:`tendon_model.specs.grippers`,
 and the paper's calibration :mod:`tendon_model.paper.calibration`. The study layer
 (:mod:`tendon_model.studies`) wraps the model for pymoo and scipy; :mod:`tendon_model.plotting`
-draws stored results; :mod:`tendon_model.errors` holds every error class.
+draws stored results; :mod:`tendon_model.errors` holds every error class. :func:`explore` is the
+browser explorer (:mod:`tendon_model.explorer`, Panel loaded on the call only).
 """
 
 from ._version import __version__
 from .errors import GripperError
+from .explorer import explore
 from .model.cost import INVALID_COST, DesignObjectives, design_objectives, paper_cost, soft_constraint
 from .model.evaluation import Evaluation, evaluate
 from .model.friction import pin_efficiency, pulley_efficiency
@@ -38,6 +40,7 @@ __all__ = [
     "contact_distance",
     "design_objectives",
     "evaluate",
+    "explore",
     "load_gripper",
     "paper_cost",
     "paper_gripper",

@@ -253,3 +253,12 @@ def test_help_does_not_import_panel():
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "explore" in proc.stdout
+
+
+def test_explore_in_a_notebook_is_the_same_app():
+    pytest.importorskip("panel")
+    layout = tm.explore("three-phalanx")
+    assert type(layout).__name__ == "Column"
+    html = [o for o in layout.select() if "tendon-metrics" in (getattr(o, "css_classes", None) or [])]
+    g = tm.paper_gripper("three-phalanx")
+    assert f"{float(tm.evaluate(g, g.initial_design, g.design_q).fte):.4f}" in html[0].object

@@ -53,6 +53,8 @@ SIGNATURES = {
     "contact_distance": ("function", "(next_centre, arrival, departure)"),
     "design_objectives": ("function", "(gripper: 'Gripper', designs, q=None) -> 'DesignObjectives'"),
     "evaluate": ("function", "(gripper: 'Gripper', designs, q) -> 'Evaluation'"),
+    # issue 20: the browser explorer, added deliberately (Panel is imported by the call, not by the package)
+    "explore": ("function", "(gripper=None, results=None)"),
     "load_gripper": ("function", "(spec) -> 'Gripper'"),
     "paper_cost": ("function", "(gripper: 'Gripper', designs, q=None) -> 'np.ndarray'"),
     "paper_gripper": ("function", "(name: 'str' = 'paper') -> 'Gripper'"),
