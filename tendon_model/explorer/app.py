@@ -254,18 +254,23 @@ class ExplorerApp:
         runs = stored.runs
         self.runs_source = ColumnDataSource({c: runs[c].to_numpy() for c in runs.columns})
         four = NumberFormatter(format="0.0000")
+        three = NumberFormatter(format="0.000")
         columns = [
-            TableColumn(field="study", title="study"),
-            TableColumn(field="task_id", title="run"),
-            TableColumn(field="fte_design", title="FTE at design q", formatter=four),
-            TableColumn(field="fte_min_stroke", title="worst FTE (stroke)", formatter=four),
-            TableColumn(
-                field="contact_min_stroke", title="contact margin (mm)", formatter=NumberFormatter(format="0.000")
-            ),
-            TableColumn(field="feasible", title="feasible"),
-        ] + [TableColumn(field=v, title=v, formatter=NumberFormatter(format="0.000")) for v in variables]
+            TableColumn(field="study", title="study", width=90),
+            TableColumn(field="task_id", title="run", width=90),
+            TableColumn(field="fte_design", title="FTE at design q", formatter=four, width=110),
+            TableColumn(field="fte_min_stroke", title="worst FTE, stroke", formatter=four, width=115),
+            TableColumn(field="contact_min_stroke", title="contact margin (mm)", formatter=three, width=130),
+            TableColumn(field="feasible", title="feasible", width=65),
+        ] + [TableColumn(field=v, title=v, formatter=three, width=70) for v in variables]
         self.runs_table = DataTable(
-            source=self.runs_source, columns=columns, width=760, height=260, index_position=None, selectable=True
+            source=self.runs_source,
+            columns=columns,
+            width=min(900, 600 + 70 * len(variables)),  # scrolls sideways beyond
+            height=min(300, 32 + 26 * len(runs)),
+            index_position=None,
+            selectable=True,
+            fit_columns=False,
         )
         self.runs_source.selected.on_change("indices", self._run_selected)
         if stored.fronts:
@@ -283,6 +288,10 @@ class ExplorerApp:
                 fill_color="color",
                 line_color="black",
                 name="pareto-points",
+                # the clicked point stands out; the rest of the front stays readable
+                selection_fill_color="#ff7f0e",
+                nonselection_fill_alpha=0.6,
+                nonselection_line_alpha=0.6,
             )
             p.select_one(TapTool).renderers = [renderer]
             p.add_tools(
@@ -345,6 +354,15 @@ class ExplorerApp:
         c = s["contact"][np.isfinite(s["contact"])]
         bound = float(np.abs(c).max()) if c.size else 1.0
         self.contact_mapper.low, self.contact_mapper.high = -max(bound, 1e-6), max(bound, 1e-6)
+        g = self.explorer.gripper
+        others = ", ".join(
+            f"{name} = {angle:.3f}"
+            for k, (name, angle) in enumerate(zip(g.joint_names, v.q, strict=True))
+            if k not in s["pair"]
+        )
+        where = f" ({others} rad)" if others else ""
+        self.fte_surface.title.text = f"FTE over the stroke{where}"
+        self.contact_surface.title.text = f"smallest contact margin over the stroke (mm){where}"
         for f in (self.fte_surface, self.contact_surface):
             f.xaxis.axis_label = f"{s['x_name']} (rad)"
             f.yaxis.axis_label = f"{s['y_name']} (rad)" if s["y_name"] else ""
