@@ -55,7 +55,8 @@ def times_ms(fn, items) -> np.ndarray:
 def line(label: str, t: np.ndarray) -> str:
     med, p95 = np.median(t), np.percentile(t, 95)
     ok = "met" if p95 < TARGET_MS else "MISSED"
-    return f"  {label:<48} median {med:7.2f} ms  p95 {p95:7.2f} ms  ({1e3 / med:6.0f} moves/s; target < {TARGET_MS:g} ms: {ok})"
+    rate = f"{1e3 / med:6.0f} moves/s; target < {TARGET_MS:g} ms: {ok}"
+    return f"  {label:<48} median {med:7.2f} ms  p95 {p95:7.2f} ms  ({rate})"
 
 
 def part(label: str, t: np.ndarray) -> str:

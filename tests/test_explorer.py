@@ -262,3 +262,13 @@ def test_explore_in_a_notebook_is_the_same_app():
     html = [o for o in layout.select() if "tendon-metrics" in (getattr(o, "css_classes", None) or [])]
     g = tm.paper_gripper("three-phalanx")
     assert f"{float(tm.evaluate(g, g.initial_design, g.design_q).fte):.4f}" in html[0].object
+
+
+def test_a_design_without_tendon_path_is_shown_as_such(paper):
+    g = paper.gripper
+    design = np.array(g.initial_design)
+    design[g.variable_names.index("y_RP1")] = 0.0  # RP1 inside P1: no tangent between them
+    v = paper.view(design, g.design_q)
+    assert not v.valid and np.isnan(v.fte) and np.isnan(v.surface["fte"]).all()
+    assert v.drawing["tendon"]["xs"] == []
+    assert v.drawing["labels"]["text"][-1].startswith("no tendon path")
