@@ -140,6 +140,7 @@ POINT_JS = """
   for (const v of Object.values(Bokeh.index)) walk(v);
   const view = views.find((v) => v.model === fig);
   const data = doc.get_model_by_name('pareto-points').data_source.data;
+  view.canvas_view.el.scrollIntoView({block: "center"});  // on screen whatever the window's height
   const box = view.canvas_view.el.getBoundingClientRect();
   return [box.left + view.frame.x_scale.compute(data.x[k]), box.top + view.frame.y_scale.compute(data.y[k])];
 }

@@ -29,6 +29,8 @@ def free_port(host: str = LOOPBACK) -> int:
 def port_is_free(host: str, port: int) -> bool:
     """Whether a server could bind ``host:port`` now."""
     with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        # as tornado binds: a port left in TIME_WAIT by an instance just stopped is free
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
         except OSError:
