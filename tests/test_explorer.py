@@ -14,6 +14,9 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from random_grippers import gripper_dicts
 
 import tendon_model as tm
 from tendon_model.cli import main
@@ -272,3 +275,26 @@ def test_a_design_without_tendon_path_is_shown_as_such(paper):
     assert not v.valid and np.isnan(v.fte) and np.isnan(v.surface["fte"]).all()
     assert v.drawing["tendon"]["xs"] == []
     assert v.drawing["labels"]["text"][-1].startswith("no tendon path")
+
+
+@settings(max_examples=15, deadline=None)
+@given(data=st.data())
+def test_any_gripper_views_equal_the_model(data):
+    """Random grippers of one to three joints: the view's FTE, stroke figures and surface are the model's."""
+    g = tm.Gripper.from_dict(data.draw(gripper_dicts(n_joints=data.draw(st.integers(1, 3)))))
+    e = Explorer(g, n=5)
+    design, q = np.asarray(g.initial_design), np.asarray(g.design_q)
+    v = e.view(design, q)
+    ev = tm.evaluate(g, design, q)
+    np.testing.assert_allclose(v.fte, float(ev.fte), atol=TOL, equal_nan=True)
+    sm = tm.stroke_metrics(g, design, 5)
+    np.testing.assert_allclose(
+        [v.fte_min, v.fte_mean], [float(sm.fte_min), float(sm.fte_mean)], atol=TOL, equal_nan=True
+    )
+    i, j = e.default_pair()
+    assert v.surface["fte"].shape == ((5 if j is not None else 1), 5)
+    grid = np.broadcast_to(q, v.surface["fte"].shape + (g.n_joints,)).copy()
+    grid[..., i] = e.q_axes[i][None, :]
+    if j is not None:
+        grid[..., j] = e.q_axes[j][:, None]
+    np.testing.assert_allclose(v.surface["fte"], tm.evaluate(g, design, grid).fte, atol=TOL, equal_nan=True)
