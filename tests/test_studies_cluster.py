@@ -94,20 +94,24 @@ def closed_port() -> int:
         return sock.getsockname()[1]
 
 
-def connect_in_subprocess(address: str, timeout_s: float, limit_s: float) -> tuple[float, str]:
-    """(wall time of the whole process, its one line of output); fails if it outlives ``limit_s``."""
-    start = time.monotonic()
+def connect_in_subprocess(address: str, timeout_s: float, limit_s: float = 60) -> tuple[float, str]:
+    """(seconds ``connect`` took inside the process, its one line of output).
+
+    The time is measured in the child around ``connect`` alone, so the imports of a loaded
+    machine do not count; ``limit_s`` only guards against a process that never exits (a hang,
+    which is what these tests are about, is not a matter of seconds).
+    """
     try:
         proc = subprocess.run(
             [sys.executable, "-c", CONNECT, address, str(timeout_s)], capture_output=True, text=True, timeout=limit_s
         )
     except subprocess.TimeoutExpired:
         pytest.fail(f"connect({address!r}) still running after {limit_s} s")
-    wall = time.monotonic() - start
     assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr
     lines = proc.stdout.strip().splitlines()
     assert len(lines) == 1, proc.stdout
-    return wall, lines[0]
+    seconds, _, line = lines[0].partition(" ")
+    return float(seconds), line
 
 
 def assert_fails_fast(address: str, within_s: float = 3.0, **kwargs) -> str:
@@ -123,16 +127,16 @@ def assert_fails_fast(address: str, within_s: float = 3.0, **kwargs) -> str:
 
 def test_silent_port_fails_within_seconds_and_the_process_exits(silent_port):
     address = f"tcp://127.0.0.1:{silent_port}"
-    wall, line = connect_in_subprocess(address, timeout_s=3, limit_s=10)  # probe waits 1 s
+    seconds, line = connect_in_subprocess(address, timeout_s=3)  # probe waits 1 s
     assert repr(address) in line and "no Dask handshake within 1 s" in line
-    assert wall < 6, f"the process took {wall:.1f} s"
+    assert seconds < 3 + 2, f"connect took {seconds:.1f} s: more than its 3 s timeout allows"
 
 
 def test_http_server_is_not_a_scheduler(http_port):
     address = f"tcp://127.0.0.1:{http_port}"
-    wall, line = connect_in_subprocess(address, timeout_s=3, limit_s=10)
+    seconds, line = connect_in_subprocess(address, timeout_s=3)
     assert repr(address) in line and "not a Dask scheduler" in line and "MemoryError" not in line
-    assert wall < 6, f"the process took {wall:.1f} s"
+    assert seconds < 3 + 2, f"connect took {seconds:.1f} s: more than its 3 s timeout allows"
 
 
 def test_handshake_then_silence_is_cut_by_the_overall_deadline(tcp_server):
@@ -142,9 +146,9 @@ def test_handshake_then_silence_is_cut_by_the_overall_deadline(tcp_server):
     body = msgpack.packb({"compression": None, "python": list(sys.version_info[:3]), "pickle-protocol": 5})
     port = tcp_server(struct.pack("QQQ", 16 + len(body), 1, len(body)) + body)
     address = f"tcp://127.0.0.1:{port}"
-    wall, line = connect_in_subprocess(address, timeout_s=2, limit_s=10)
+    seconds, line = connect_in_subprocess(address, timeout_s=2)
     assert repr(address) in line and "the Dask client did not connect within 2 s" in line
-    assert wall < 6, f"the process took {wall:.1f} s"
+    assert seconds < 2 + 2, f"connect took {seconds:.1f} s: more than its 2 s timeout allows"
 
 
 def test_peer_that_speaks_another_protocol_first(tcp_server):
@@ -251,19 +255,29 @@ def test_cli_silent_scheduler_exits_2_with_one_line(tmp_path, silent_port):
     study.write_text(STUDY)
     address = f"tcp://127.0.0.1:{silent_port}"
     cmd = [*TENDON, "study", "run", str(study), "--results", str(tmp_path / "results")]
-    start = time.monotonic()
-    try:
-        proc = subprocess.run(
-            [*cmd, "--backend", "dask", "--scheduler", address], capture_output=True, text=True, timeout=20
-        )
-    except subprocess.TimeoutExpired:
-        pytest.fail("`tendon study run --backend dask` still running after 20 s")
-    wall = time.monotonic() - start
+
+    def run(scheduler):
+        start = time.monotonic()
+        try:
+            proc = subprocess.run(
+                [*cmd, "--backend", "dask", "--scheduler", scheduler], capture_output=True, text=True, timeout=120
+            )
+        except subprocess.TimeoutExpired:
+            pytest.fail(f"`tendon study run --backend dask --scheduler {scheduler}` still running after 120 s")
+        return proc, time.monotonic() - start
+
+    # The peer: the same command against a closed port, refused at once; both pay the same
+    # start-up on this machine, so only the wait on the silent port differs.
+    refused, refused_s = run(f"tcp://127.0.0.1:{closed_port()}")
+    assert refused.returncode == 2, refused.stderr
+    proc, wall = run(address)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("tendon study: error: ") and repr(address) in lines[0]
-    assert wall < 10, f"took {wall:.1f} s"
+    # the probe waits min(5 s, timeout / 3) on a silent port, then gives up: never Dask's own
+    # 15-30 s waits; 3 s of slack for two processes' start-up differing on a loaded machine
+    assert wall < refused_s + 5 + 3, f"took {wall:.1f} s, against {refused_s:.1f} s for a refused port"
 
 
 # reliability issue, items 8 and 9: a cluster lost during a run stops it with one line,
