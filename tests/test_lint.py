@@ -45,6 +45,31 @@ def _initial(g, values, write=True):
     )
 
 
+INTERFERENCE = ("link-overlap", "element-outside")
+"""The interference checks' codes (tests/test_interference.py): the paper's own outlines overlap at
+its folded end (links A and B at theta1 = 0), so the tests of the other checks, which start from the
+paper's finger, leave these findings aside."""
+
+SHIPPED_INTERFERENCE = {
+    "paper": [("link-overlap", "A/B")],
+    "paper-radii": [("link-overlap", "A/B")],
+    "three-phalanx": [("link-overlap", "B/C")],
+}
+"""What the interference check finds in the shipped outlines (tests/test_interference.py derives
+the reaches in closed form): the proximal link stands half over the palm's end at theta1 < pi/4,
+and the three-phalanx finger's middle link runs into the proximal one beyond 90 deg at the PIP."""
+
+
+def _lint(g):
+    """``lint_gripper(g)`` without the interference findings."""
+    return [f for f in lint_gripper(g) if f.code not in INTERFERENCE]
+
+
+def _lines(text):
+    """Lines of ``tendon check``'s output but the interference ones."""
+    return [line for line in text.splitlines() if not line.endswith(tuple(f"[{c}]" for c in INTERFERENCE))]
+
+
 def _codes(findings):
     return [(f.code, f.subject) for f in findings]
 
@@ -53,16 +78,18 @@ def _codes(findings):
 def test_shipped_grippers_have_no_findings(name, capsys):
     # every shipped finger keeps each pin touched and each pulley in contact over the whole stroke
     # at its initial design, its pulleys on their joints' axes, its variables' initial values equal
-    # to the file's coordinates
-    assert lint_gripper(tm.paper_gripper(name)) == []
+    # to the file's coordinates; the outlines are another matter (SHIPPED_INTERFERENCE)
+    findings = lint_gripper(tm.paper_gripper(name))
+    assert _codes(findings) == SHIPPED_INTERFERENCE.get(name, [])
     path = PROJECT_ROOT / "tendon_model" / "data" / "grippers" / f"{name}.toml"
-    assert main(["check", str(path)]) == 0
-    assert capsys.readouterr().out == f"{path}: no findings\n"
+    assert main(["check", str(path)]) == (1 if findings else 0)
+    out = capsys.readouterr().out
+    assert _lines(out) == ([] if findings else [f"{path}: no findings"])
 
 
 def test_ga_best_as_initial_leaves_rp2_untouched(paper):
     g = _initial(paper, dict(zip(paper.variable_names, GA_BEST, strict=True)))
-    findings = lint_gripper(g)
+    findings = _lint(g)
     assert _codes(findings) == [("untouched-pin", "RP2")]
     assert findings[0].message.startswith("RP2 is not touched anywhere on the stroke at the initial design")
     assert "check its position and sense, or leave it out" in findings[0].message
@@ -84,7 +111,7 @@ def test_negligible_wrap_is_what_untouched_means(paper):
 
 def test_variables_overriding_the_file_name_both_keys(paper):
     g = _initial(paper, dict(zip(paper.variable_names, GA_BEST, strict=True)), write=False)
-    overrides = [f for f in lint_gripper(g) if f.code == "initial-override"]
+    overrides = [f for f in _lint(g) if f.code == "initial-override"]
     # every variable but y_RP0 (-10 in both) has a GA-best value other than the file's
     assert [f.subject for f in overrides] == [f"variables[{i}].initial" for i in (0, 2, 3, 4, 5, 6, 7)]
     assert overrides[1].message.startswith(
@@ -95,9 +122,9 @@ def test_variables_overriding_the_file_name_both_keys(paper):
 def test_flipped_sense_of_rp1(paper):
     flipped = _elements(paper, "RP1", sense=+1)  # ccw instead of cw
     # taut: the tendon's path without RP1 passes it on the side a ccw pin wants, so it is never touched
-    assert _codes(lint_gripper(flipped)) == [("untouched-pin", "RP1")]
+    assert _codes(_lint(flipped)) == [("untouched-pin", "RP1")]
     # the paper's wrapping wraps it anyway, the long way round: the wrap above pi shows the sense
-    findings = lint_gripper(flipped.replace(wrapping="paper"))
+    findings = _lint(flipped.replace(wrapping="paper"))
     wraps = [f for f in findings if f.code == "pin-wrap"]
     assert [f.subject for f in wraps] == ["RP1"]
     assert "(more than pi)" in wraps[0].message and "is its sense 'ccw' right?" in wraps[0].message
@@ -107,7 +134,7 @@ def test_pin_the_tendon_goes_round_the_wrong_way(paper):
     # RP1 moved past RP2 along the phalanx (y 37.2 > RP2's 35.98) and wound counter-clockwise: the taut
     # tendon must loop round it (found by scanning RP1's position on a 21 x 25 grid of the phalanx)
     g = _initial(_elements(paper, "RP1", sense=+1), {"x_RP1": -8.0, "y_RP1": 37.2})
-    findings = lint_gripper(g)
+    findings = _lint(g)
     assert _codes(findings) == [("pin-wrap", "RP1")]
     wrap = float(findings[0].message.split("wrapped up to ")[1].split(" rad")[0])
     r = tm.evaluate(g, g.initial_design, tm.stroke_grid(g))
@@ -117,7 +144,7 @@ def test_pin_the_tendon_goes_round_the_wrong_way(paper):
 
 def test_every_intermediate_pin_left_is_said_once(paper):
     g = _elements(_elements(paper, "RP1", sense=+1), "RP2", sense=+1)
-    findings = lint_gripper(g)
+    findings = _lint(g)
     untouched = [f for f in findings if f.code in ("untouched-pin", "no-pin-touched")]
     assert _codes(untouched) == [("no-pin-touched", "RP1, RP2")]
     assert "valid" in untouched[0].message and "RP1, RP2" in untouched[0].message
@@ -125,18 +152,18 @@ def test_every_intermediate_pin_left_is_said_once(paper):
 
 def test_paper_optimum_loses_contact_with_p1(paper):
     g = _initial(paper, dict(zip(paper.variable_names, paper.design("paper-optimum"), strict=True)))
-    (finding,) = lint_gripper(g)
+    (finding,) = _lint(g)
     assert finding.code == "pulley-contact" and finding.subject == "P1"
     assert "theta1 = 0, theta2 = 0 rad" in finding.message and "the straight tendon misses it" in finding.message
     # the paper's wrapping: README "The paper's finger and its two readings": contact -2.05 mm at theta1 = 0
-    (finding,) = lint_gripper(g.replace(wrapping="paper"))
+    (finding,) = _lint(g.replace(wrapping="paper"))
     assert "contact distance -2.05 mm" in finding.message and "theta1 = 0" in finding.message
 
 
 def test_pulley_on_the_next_joint_but_in_the_previous_frame(paper):
     # P2 written in frame B at (0, L1): its centre is on joint theta2's axis, but it turns with B
     g = _elements(paper, "P2", frame="B", y=47.5)
-    (finding,) = lint_gripper(g)
+    (finding,) = _lint(g)
     assert finding.code == "pulley-frame" and finding.subject == "P2"
     assert "joint 'theta2'" in finding.message and "did you mean frame = 'C'" in finding.message
 
@@ -145,7 +172,7 @@ def test_no_tendon_path_somewhere_on_the_stroke(paper):
     # RP2 moved into frame C at (26.84, -4.8) (RP1's position in B seen from C at theta2 = pi/2) and
     # wound ccw: near theta2 = pi/2 it overlaps RP1, which needs an inner tangent
     g = _initial(_elements(paper, "RP2", frame="C", sense=+1), {"x_RP2": 26.84, "y_RP2": -4.8})
-    findings = [f for f in lint_gripper(g) if f.code == "no-path"]
+    findings = [f for f in _lint(g) if f.code == "no-path"]
     assert [f.subject for f in findings] == ["route.elements[2] 'RP1' to route.elements[3] 'RP2'"]
     assert "no tendon path at theta1 = " in findings[0].message and "(they overlap)" in findings[0].message
 
@@ -154,7 +181,7 @@ def test_cli_findings_exit_1_one_line_each(paper, tmp_path, capsys):
     path = tmp_path / "flipped.toml"
     write_gripper(_elements(paper, "RP1", sense=+1), path)
     assert main(["check", str(path)]) == 1
-    out = capsys.readouterr().out.splitlines()
+    out = _lines(capsys.readouterr().out)
     assert len(out) == 1 and out[0].startswith(f"{path}: RP1 is not touched") and out[0].endswith("[untouched-pin]")
 
 
@@ -167,7 +194,7 @@ def test_cli_bad_file_one_line_exit_2(tmp_path, capsys):
     assert main(["check", str(tmp_path / "missing.toml")]) == 2
     assert "missing.toml" in capsys.readouterr().err
     # several files: the bad one named, the good one still checked
-    good = PROJECT_ROOT / "tendon_model" / "data" / "grippers" / "paper.toml"
+    good = PROJECT_ROOT / "tendon_model" / "data" / "grippers" / "p1-on-axis.toml"
     assert main(["check", str(bad), str(good)]) == 2
     captured = capsys.readouterr()
     assert captured.out == f"{good}: no findings\n" and captured.err.count("\n") == 1
@@ -199,7 +226,7 @@ def test_study_prints_the_findings_as_warnings(paper, tmp_path, capsys):
         "check its position and sense, or leave it out [untouched-pin]"
     )
     assert main(["study", "show", str(tmp_path / "s.toml")]) == 0
-    assert capsys.readouterr().err.splitlines() == [f"tendon study show: {warning}"]
+    assert _lines(capsys.readouterr().err) == [f"tendon study show: {warning}"]
     assert main(["study", "run", str(tmp_path / "s.toml"), "--results", str(tmp_path / "results"), "--jobs", "1"]) == 0
-    err = capsys.readouterr().err.splitlines()
+    err = _lines(capsys.readouterr().err)
     assert [line for line in err if "warning" in line] == [f"tendon study run: {warning}"]  # and it ran: exit 0

@@ -4,7 +4,8 @@ A gripper that passes :class:`~tendon_model.Gripper`'s checks can be built and e
 still not be the finger its author meant: a pin the tendon never touches, a pin whose wrap sense
 is probably wrong, a pulley that loses contact, a pulley mounted on the wrong joint's frame, a
 variable whose initial value silently replaces a coordinate written in the file, or a stroke
-along which the tendon has no path. :func:`lint_gripper` lists them as :class:`Finding` values,
+along which the tendon has no path, link outlines that interfere somewhere on the stroke, or a pin
+or pulley outside its own link (:mod:`tendon_model.model.interference` has the rule). :func:`lint_gripper` lists them as :class:`Finding` values,
 one per element (or key) and kind; the command ``tendon check`` prints them. Model layer: no files.
 
 Every check is at the gripper's initial design (the design space's initial values) over the
@@ -21,6 +22,7 @@ import numpy as np
 from .evaluation import evaluate, tendon_path_problems
 from .geometry import frame_poses
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .interference import elements_outside, link_overlaps
 
 __all__ = [
     "Finding",
@@ -55,6 +57,8 @@ FINDING_CODES = {
     "pulley-frame": "a pulley on another joint's axis than its frame's",
     "initial-override": "a variable's initial value differs from the element or joint value it sets",
     "no-path": "no tendon path somewhere on the stroke",
+    "link-overlap": "two link outlines overlap somewhere on the stroke (adjacent links: beyond their joint's neighbourhood)",
+    "element-outside": "a pin or pulley sticks out of its own link's outline",
 }
 """Every finding's code and what it means (``tendon check --help`` lists them)."""
 
@@ -152,7 +156,8 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
     list of Finding
         In this order: variables overriding the file's values, pulleys on another joint's axis,
         configurations with no tendon path, pins never touched, pins wrapped by more than pi,
-        pulleys out of contact. Empty for a gripper with nothing to check.
+        pulleys out of contact, link outlines that interfere, elements outside their link. Empty
+        for a gripper with nothing to check.
     """
     if not isinstance(gripper, Gripper):
         raise TypeError(f"`gripper` must be a Gripper (tm.load_gripper makes one); got {type(gripper).__name__}")
@@ -165,7 +170,42 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
         findings += _untouched_findings(gripper, n)
         findings += _wraps(gripper, q, result)
         findings += _contacts(gripper, q, result)
+    findings += _interference(gripper, q)
     return findings
+
+
+def _interference(gripper: Gripper, q) -> list[Finding]:
+    """Link outlines that overlap on the stroke grid ``q``, and elements outside their link."""
+    out = []
+    for o in link_overlaps(gripper, q):
+        a, b = o.links
+        where = f"at {_where(gripper, o.q)} ({o.count} of {o.total} stroke configurations)"
+        if o.joint is None:
+            detail = f"overlap by {o.area:.3g} mm^2 {where}; they are not joined, so they must not overlap"
+        else:
+            detail = (
+                f"(joined by joint {o.joint!r}) overlap {o.reach:.3g} mm from its axis, beyond its neighbourhood "
+                f"of {o.limit:.3g} mm, {where} (overlap area {o.area:.3g} mm^2)"
+            )
+        out.append(
+            Finding(
+                "link-overlap",
+                f"{a}/{b}",
+                f"the outlines of links {a!r} and {b!r} {detail}: check the outlines, the joint ranges and "
+                "where the joints sit",
+            )
+        )
+    for e in elements_outside(gripper):
+        key = f"route.elements[{gripper.route.names.index(e.element)}]"
+        out.append(
+            Finding(
+                "element-outside",
+                e.element,
+                f"{e.element} ({key}) sticks out of the outline of its link {e.frame!r} by {e.overhang:.3g} mm at "
+                "the initial design: check its position and radius, or the outline",
+            )
+        )
+    return out
 
 
 def _overrides(gripper: Gripper) -> list[Finding]:
