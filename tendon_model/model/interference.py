@@ -287,7 +287,8 @@ def elements_outside(gripper: Gripper, design=None) -> list[ElementOutside]:
         inside = bool(shapely.covers(polygon, centre))
         overhang = element.radius - depth if inside else element.radius + depth
         for axis, radius in axes.get(element.frame, []):
-            overhang = min(overhang, float(np.hypot(element.x - axis[0], element.y - axis[1])) + element.radius - radius)
+            from_axis = float(np.hypot(element.x - axis[0], element.y - axis[1]))
+            overhang = min(overhang, from_axis + element.radius - radius)
         if overhang > REACH_TOLERANCE_MM:
             out.append(ElementOutside(element.name, element.frame, overhang))
     return out

@@ -3,10 +3,11 @@
 A gripper that passes :class:`~tendon_model.Gripper`'s checks can be built and evaluated, but may
 still not be the finger its author meant: a pin the tendon never touches, a pin whose wrap sense
 is probably wrong, a pulley that loses contact, a pulley mounted on the wrong joint's frame, a
-variable whose initial value silently replaces a coordinate written in the file, or a stroke
-along which the tendon has no path, link outlines that interfere somewhere on the stroke, or a pin
-or pulley outside its own link (:mod:`tendon_model.model.interference` has the rule). :func:`lint_gripper` lists them as :class:`Finding` values,
-one per element (or key) and kind; the command ``tendon check`` prints them. Model layer: no files.
+variable whose initial value silently replaces a coordinate written in the file, a stroke along
+which the tendon has no path, link outlines that interfere somewhere on the stroke, or a pin or
+pulley outside its own link (:mod:`tendon_model.model.interference` has the rule).
+:func:`lint_gripper` lists them as :class:`Finding` values, one per element (or key) and kind; the
+command ``tendon check`` prints them. Model layer: no files.
 
 Every check is at the gripper's initial design (the design space's initial values) over the
 stroke grid (:data:`~tendon_model.model.gripper.STROKE_GRID_POINTS` points per joint).
@@ -57,7 +58,7 @@ FINDING_CODES = {
     "pulley-frame": "a pulley on another joint's axis than its frame's",
     "initial-override": "a variable's initial value differs from the element or joint value it sets",
     "no-path": "no tendon path somewhere on the stroke",
-    "link-overlap": "two link outlines overlap somewhere on the stroke (adjacent links: beyond their joint's neighbourhood)",
+    "link-overlap": "two link outlines overlap on the stroke (a joint's two links: beyond its neighbourhood)",
     "element-outside": "a pin or pulley sticks out of its own link's outline",
 }
 """Every finding's code and what it means (``tendon check --help`` lists them)."""
