@@ -30,6 +30,8 @@ COMMAND_MODULES = (
     "tendon_model.cli.plot",
     "tendon_model.cli.clean",
     "tendon_model.cli.sensitivity",
+    "tendon_model.cli.draw",
+    "tendon_model.cli.export",
 )
 
 

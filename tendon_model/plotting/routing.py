@@ -25,6 +25,7 @@ upper end of its range; each panel's title gives the joint angles by name.
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -54,6 +55,20 @@ PIN_COLOURS = {"face": "#f3e3c3", "edge": "#7a5a1a"}
 UNTOUCHED_COLOURS = {"face": "none", "edge": "#9a9a9a"}
 """An element the taut tendon does not touch: hollow, grey, dashed edge."""
 TWO_PI = 2 * np.pi
+
+MIN_FIGURE_WIDTH_IN = 6.5
+"""A routing figure of one design is at least this wide (inches), so its legend fits in two columns."""
+
+CHAR_WIDTH_EM = 0.62
+"""An upper estimate of DejaVu Sans's mean character width (in em) for wrapping titles to the figure:
+the figure's texts must fit inside it for any gripper or design name (tests check the drawn boxes)."""
+
+
+def fit_text(text: str, width_in: float, fontsize_pt: float) -> str:
+    """``text`` wrapped (each line on its own) so that no line is wider than ``width_in`` inches at
+    ``fontsize_pt`` points; a word longer than a line is broken."""
+    chars = max(8, int(width_in * 72.0 / (CHAR_WIDTH_EM * fontsize_pt)))
+    return "\n".join(textwrap.fill(line, chars, break_long_words=True) or line for line in text.split("\n"))
 
 
 def routing_configurations(gripper: Gripper) -> tuple[tuple[str, np.ndarray], ...]:
@@ -391,6 +406,14 @@ def _finish(ax, title, base_frame):
         ax.set_title(title)
 
 
+def plt_rc_size(key: str) -> float:
+    """A font size rcParam (``"figure.titlesize"``, may be ``"large"``) in points."""
+    from matplotlib import rcParams
+    from matplotlib.font_manager import FontProperties
+
+    return float(FontProperties(size=rcParams[key]).get_size_in_points())
+
+
 def _extent(gripper: Gripper, designs, q, margin: float) -> tuple[np.ndarray, np.ndarray]:
     """Lower-left and upper-right corners (mm) of a box holding every link and element of every
     design at ``q``, with ``margin`` around it."""
@@ -438,10 +461,20 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         boxes.append((lo - np.array([0.0, pad]), hi + np.array([0.0, pad])))
     ratios = [(hi[1] - lo[1]) / (hi[0] - lo[0]) for lo, hi in boxes]
     panel_width = 4.3
-    # Height: the axes' own width (the panel less its tick labels) times the box aspect, plus titles.
+    width = max(panel_width * ncols, MIN_FIGURE_WIDTH_IN if ncols == 1 else 0.0)
+    column_width = width / ncols
+    size = plt_rc_size("figure.titlesize")
+    suptitle = fit_text(
+        f"Tendon routing of gripper '{gripper.name}' drawn to scale (base frame {gripper.base_frame}, mm; "
+        f"one scale per row) at {nrows} joint configuration{'s' * (nrows != 1)}\nwrapping '{gripper.wrapping}'",
+        width - 0.3,
+        size,
+    )
+    # Height: the axes' own width (the panel less its tick labels) times the box aspect, plus titles
+    # (the figure's title two lines, more where a long name wraps it).
     fig, axes = new_figure(
-        panel_width * ncols,
-        sum((panel_width - 0.7) * r + 1.15 for r in ratios) + 0.5,
+        width,
+        sum((panel_width - 0.7) * r + 1.15 for r in ratios) + 0.5 + 0.2 * max(0, suptitle.count("\n") - 1),
         nrows,
         ncols,
         gridspec_kw={"height_ratios": ratios},
@@ -454,7 +487,8 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
             ax = axes[r, c]
             d = draw_routing(ax, gripper, design, q, label_wraps=True)
             fte = float(d.evaluation.fte)
-            ax.set_title(f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}", fontsize=8.5)
+            title = f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}"
+            ax.set_title(fit_text(title, column_width - 0.3, 8.5), fontsize=8.5)
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
             ax.set_aspect("equal", adjustable="box")
@@ -470,10 +504,8 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         Line2D([], [], color="#c44e52", lw=1, label="frame x axis"),
         Line2D([], [], color="#55a868", lw=1, label="frame y axis"),
     ]
-    fig.legend(handles=handles, loc="outside lower center", ncols=4, frameon=False)
-    fig.suptitle(
-        f"Tendon routing of gripper '{gripper.name}' drawn to scale (base frame {gripper.base_frame}, mm; "
-        f"one scale per row) at {nrows} joint configurations\nwrapping '{gripper.wrapping}'"
-    )
+    # as many legend columns as fit the figure's width (an entry takes about 2.3 in)
+    fig.legend(handles=handles, loc="outside lower center", ncols=max(1, min(4, int(width / 2.3))), frameon=False)
+    fig.suptitle(suptitle, fontsize=size)
     files = save_figure(fig, Path(path_stem))
     return files, drawings

@@ -1,0 +1,87 @@
+"""``tendon export``: one design out of the tool as a gripper file, a coordinate table or drawings per link."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CommandError
+from .draw import draw_configurations, read_draw_designs
+
+__all__ = ["register", "FORMATS"]
+
+FORMATS = ("toml", "csv", "json", "dxf", "svg")
+"""The formats (:data:`tendon_model.reports.export.FORMATS`, repeated so the parser needs no pandas)."""
+
+
+def _cmd_export(args) -> int:
+    from ..paths import results_dir
+    from ..reports.export import ExportSource, export, source_from_results
+    from ..results.read import default_studies
+
+    if args.results is not None or args.gripper is None:
+        if args.design:
+            raise CommandError("--design goes with --gripper (a source without results), not with --results")
+        results = results_dir(args.results)
+        study = args.study
+        if study is None:
+            found = default_studies(results)
+            if len(found) != 1:
+                raise CommandError(f"{results} holds several studies ({', '.join(found)}): choose one with --study")
+            study = found[0]
+        source = source_from_results(results, study, args.run)
+    else:
+        if args.run != "best" or args.study is not None:
+            raise CommandError("--study and --run go with --results, not with --gripper")
+        gripper, designs = read_draw_designs(args.design, args.gripper)
+        if len(designs) != 1:
+            raise CommandError(f"--design gives {len(designs)} designs; export takes one")
+        ((label, design),) = designs.items()
+        source = ExportSource(gripper, design, label, {"design": label}, np.asarray(gripper.design_q, dtype=float))
+    if args.q:
+        ((_, q),) = draw_configurations(source.gripper, args.q)
+        source.q = q
+    output = Path(args.output)
+    if output.parent and not output.parent.exists():
+        raise CommandError(f"--output {args.output!r}: folder {str(output.parent)!r} does not exist")
+    files = export(source, args.format, output)
+    print(f"exported design {source.label} of gripper {source.gripper.name!r}: wrote {', '.join(map(str, files))}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``export`` to the ``tendon`` subparsers."""
+    e = sub.add_parser(
+        "export",
+        help="a design out of the tool: gripper file (toml), coordinates (csv, json), drawings per link (dxf, svg)",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=(
+            "Export one design: a stored run's (--results DIR [--study NAME] [--run best|TASK_ID]; best is\n"
+            "the feasible run with the best value of its study's objective, as tendon compare picks it) or\n"
+            "a design given directly (--gripper FILE --design ...). Formats:\n"
+            "  toml  the gripper file with the design as its initial design and as a named design\n"
+            "        (<study>-<task id>), the study and run in its description;\n"
+            "  csv   every element's centre and radius in its own link's frame and in the base frame at\n"
+            "        --q (default the design configuration), mm, with the frame names;\n"
+            "  json  the same with the design, the configuration and every frame's pose;\n"
+            "  dxf   one drawing per link, 1:1 in mm in the link's frame (PATH-<frame>.dxf): outline, pin\n"
+            "        and pulley circles, centre marks, joint axes, the tendon at --q (layer TENDON), labels\n"
+            "        with the diameters;\n"
+            "  svg   the same as SVG (PATH-<frame>.svg).\n\n"
+            "examples:\n"
+            "  tendon export --results results --study stroke --format toml --output stroke-best.toml\n"
+            "  tendon export --results results --study stroke --run de-3 --format dxf --output parts/finger\n"
+            "  tendon export --gripper my-finger.toml --design initial --format csv --output initial.csv"
+        ),
+    )
+    e.add_argument("--results", default=None, help="results folder (default: ./results or $TENDON_RESULTS)")
+    e.add_argument("--study", default=None, metavar="NAME", help="the study (default: the only one in --results)")
+    e.add_argument("--run", default="best", metavar="best|TASK_ID", help="the run (default: best)")
+    e.add_argument("--gripper", default=None, metavar="FILE_OR_PRESET", help="a source without results, with --design")
+    e.add_argument("--design", nargs="+", action="append", metavar="VALUE", help="with --gripper: one design")
+    e.add_argument("--q", nargs="+", metavar="ANGLE", help="configuration of csv/json and of the tendon drawn (rad)")
+    e.add_argument("--format", required=True, choices=FORMATS)
+    e.add_argument("--output", required=True, metavar="PATH")
+    e.set_defaults(func=_cmd_export)

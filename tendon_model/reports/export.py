@@ -1,0 +1,503 @@
+"""A design out of the tool: a stored run's design, and the gripper file, coordinate table, DXF and SVG drawings of it.
+
+Lengths in mm, angles in rad. The design comes from stored results (a study's ``runs.parquet``: its
+design columns, one row per run, the run chosen by task id or as the study's best by the same rule
+``tendon compare`` uses, :func:`tendon_model.reports.tables._best_runs`) or from a gripper and a
+design given directly. The formats:
+
+- ``toml``: the gripper file with the design written into its elements and joints, as its initial
+  design (every variable's ``initial``) and as a named design, the study and run it came from in
+  the description;
+- ``csv`` / ``json``: every route element's centre and radius (and diameter) in its own link's frame
+  and in the base frame at a named configuration, with the frame names;
+- ``dxf`` (ezdxf) / ``svg`` (plain XML): one drawing per link, 1:1 in mm, in that link's frame: the
+  outline, the pin and pulley circles, centre marks, the joint axes, the tendon's path at the
+  configuration on a layer of its own, labels with each circle's diameter.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import numpy as np
+import pandas as pd
+
+from ..errors import ResultsError
+from ..io import write_text_atomic
+from ..model.evaluation import evaluate
+from ..model.geometry import element_centres, frame_poses, rotate
+from ..model.gripper import Gripper
+from ..results.read import read_results_table, stored_gripper
+from ..specs.grippers import write_gripper
+
+__all__ = [
+    "FORMATS",
+    "ExportSource",
+    "parse_runs_spec",
+    "is_runs_spec",
+    "stored_runs",
+    "choose_run",
+    "runs_designs",
+    "source_from_results",
+    "element_table",
+    "tendon_path",
+    "link_drawings",
+    "export_gripper_file",
+    "export_table",
+    "export_dxf",
+    "export_svg",
+    "export",
+]
+
+FORMATS = ("toml", "csv", "json", "dxf", "svg")
+
+ARC_STEP_RAD = math.pi / 90
+"""The tendon's arcs are drawn as polylines with a point every 2 degrees (a chord error of
+r (1 - cos 1 deg) < 2e-4 r): the circles themselves are exact (DXF CIRCLE, SVG circle)."""
+
+
+@dataclass
+class ExportSource:
+    """What is exported: a gripper, one design of it, where it came from, and a configuration.
+
+    Attributes
+    ----------
+    gripper : Gripper
+        The gripper as stored (its design space unchanged).
+    design : ndarray (n_variables,)
+        The chosen design (mm), in the order of ``gripper.variable_names``.
+    label : str
+        A name for it: ``"<study>-<task_id>"`` for a stored run, else the design's label.
+    origin : dict
+        Where it came from (``study``, ``task_id``, ``algorithm``, ``seed``, ``results``), or
+        ``{"design": label}``.
+    q : ndarray (n_joints,)
+        The configuration of the tables and of the tendon drawn (rad).
+    """
+
+    gripper: Gripper
+    design: np.ndarray
+    label: str
+    origin: dict = field(default_factory=dict)
+    q: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+def parse_runs_spec(text: str) -> tuple[Path, str | None]:
+    """``"DIR/runs.parquet"`` or ``"DIR/runs.parquet:ROW"`` -> (path, ROW or None)."""
+    head, sep, tail = text.rpartition(":")
+    if sep and head.endswith(".parquet") and tail and not tail.startswith(("/", "\\")):
+        return Path(head), tail
+    return Path(text), None
+
+
+def is_runs_spec(text: str) -> bool:
+    """Whether a ``--design`` value names a study's runs file (``runs.parquet[:ROW]``)."""
+    path, _ = parse_runs_spec(text)
+    return path.name == "runs.parquet"
+
+
+def stored_runs(path) -> tuple[Gripper, pd.DataFrame, str]:
+    """The gripper, the rows and the study name (the folder's name) of a study's ``runs.parquet``."""
+    path = Path(path)
+    study = path.parent.name
+    runs = read_results_table(path, "runs", study)
+    return stored_gripper(path), runs, study
+
+
+def choose_run(gripper: Gripper, runs: pd.DataFrame, study: str, run: str = "best") -> pd.Series:
+    """One row of ``runs``: ``run`` a task id, or ``"best"``.
+
+    ``"best"`` is the run ``tendon compare`` reports as best: per single-objective problem, the
+    feasible run with the best stored value of the problem's own objective
+    (:func:`tendon_model.reports.tables._best_runs`). A study of several such problems has one best
+    per problem: then a task id must be given. A study with none (only multi-objective runs) falls
+    back to the figures' "our best" (:meth:`tendon_model.results.data.StudyResults.best_run`: the
+    highest FTE at the design configuration among feasible runs that keep contact).
+
+    Raises
+    ------
+    ResultsError
+        No such task id, no feasible run, or several problems' bests.
+    """
+    if run != "best":
+        rows = runs[runs["task_id"].astype(str) == str(run)]
+        if rows.empty:
+            shown = ", ".join(map(str, runs["task_id"].head(5)))
+            raise ResultsError(f"study {study!r} has no run {run!r} (task ids such as {shown}; or 'best')")
+        return rows.iloc[0]
+    from ..results.data import StudyResults
+    from .tables import _best_runs
+
+    best = _best_runs(gripper, {study: runs})
+    if len(best) == 1:
+        return best[0][0]
+    if len(best) > 1:
+        tasks = ", ".join(f"{row['task_id']} ({json.loads(row['objectives'])['objectives'][0]})" for row, _ in best)
+        raise ResultsError(
+            f"study {study!r} optimised {len(best)} problems, each with its best run ({tasks}): choose one "
+            "with --run TASK_ID"
+        )
+    return StudyResults(studies=(study,), gripper=gripper, runs=runs).best_run()
+
+
+def _run_origin(row: pd.Series, study: str, results) -> dict:
+    out = {"study": study, "task_id": str(row["task_id"])}
+    for key in ("algorithm", "label", "seed"):
+        if key in row.index and pd.notna(row[key]):
+            value = row[key]
+            out[key] = int(value) if key == "seed" else str(value)
+    if results is not None:
+        out["results"] = str(results)
+    return out
+
+
+def runs_designs(path, gripper: Gripper | None = None, row: str | None = None) -> tuple[Gripper, pd.DataFrame]:
+    """Designs of a study's ``runs.parquet`` (``--design runs.parquet[:ROW]``): one row per run,
+    labelled by task id, or the one run ``ROW`` (a task id or ``best``, :func:`choose_run`).
+
+    ``gripper`` (if given) must have the stored gripper's variables; returns the stored gripper
+    (or ``gripper``) and a frame with ``label`` and one column per variable.
+    """
+    stored, runs, study = stored_runs(path)
+    use = stored if gripper is None else gripper
+    if tuple(use.variable_names) != tuple(stored.variable_names):
+        raise ResultsError(
+            f"{path}: its design columns ({', '.join(stored.variable_names)}) are not the variables of gripper "
+            f"{use.name!r} ({', '.join(use.variable_names)}); give the study's gripper, or no --gripper"
+        )
+    names = list(use.variable_names)
+    if row is not None:
+        chosen = choose_run(stored, runs, study, row)
+        frame = pd.DataFrame([chosen[names].to_numpy(float)], columns=names)
+        frame.insert(0, "label", [str(chosen["task_id"])])
+        return use, frame
+    frame = runs[names].astype(float).reset_index(drop=True)
+    frame.insert(0, "label", runs["task_id"].astype(str).to_numpy())
+    return use, frame
+
+
+def source_from_results(results, study: str, run: str = "best") -> ExportSource:
+    """The design of run ``run`` (task id or ``best``) of ``study`` in the results folder ``results``."""
+    path = Path(results) / study / "runs.parquet"
+    gripper, runs, study = stored_runs(path)
+    row = choose_run(gripper, runs, study, run)
+    design = row[list(gripper.variable_names)].to_numpy(dtype=float)
+    return ExportSource(
+        gripper=gripper,
+        design=design,
+        label=f"{study}-{row['task_id']}",
+        origin=_run_origin(row, study, results),
+        q=np.asarray(gripper.design_q, dtype=float),
+    )
+
+
+def element_table(source: ExportSource) -> pd.DataFrame:
+    """One row per route element: its centre and radius in its own link's frame and in the base
+    frame at ``source.q`` (mm), with the frame names."""
+    g = source.gripper
+    drawn = g.with_design(source.design)
+    q = np.asarray(source.q, dtype=float)
+    base = element_centres(g, source.design, q)
+    rows = []
+    for element, (bx, by) in zip(drawn.route.elements, base, strict=True):
+        joint = g.joint_of_frame(element.frame)
+        rows.append(
+            {
+                "element": element.name,
+                "kind": element.kind,
+                "frame": element.frame,
+                "joint": "" if joint is None else g.joints[joint].name,
+                "x_mm": float(element.x),
+                "y_mm": float(element.y),
+                "radius_mm": float(element.radius),
+                "diameter_mm": 2.0 * float(element.radius),
+                "base_frame": g.base_frame,
+                "x_base_mm": float(bx),
+                "y_base_mm": float(by),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def tendon_path(source: ExportSource) -> np.ndarray:
+    """The tendon's path at ``source.q`` in the base frame, ``(m, 2)`` mm: from its entry point, an
+    arc on every touched element from arrival to departure in its wrap sense, straight tangents
+    between them, to the attachment. Empty ``(0, 2)`` where no tendon path exists."""
+    g = source.gripper
+    q = np.asarray(source.q, dtype=float)
+    ev = evaluate(g, source.design, q)
+    if not bool(ev.valid):
+        return np.zeros((0, 2))
+    elements = g.with_design(source.design).route.elements
+    touched = np.asarray(ev.touched, dtype=bool)
+    points = []
+    for i, element in enumerate(elements):
+        if not touched[i]:
+            continue
+        arrival = np.asarray(ev.arrival[i], dtype=float)
+        points.append(arrival)
+        if i == len(elements) - 1:
+            break
+        sweep = element.sense * float(ev.wrap[i])
+        if element.radius > 0 and abs(sweep) > 1e-12:
+            centre = np.asarray(ev.centres[i], dtype=float)
+            start = math.atan2(arrival[1] - centre[1], arrival[0] - centre[0])
+            n = max(2, int(abs(sweep) / ARC_STEP_RAD) + 2)
+            angles = start + np.linspace(0.0, sweep, n)[1:-1]
+            points.extend(centre + element.radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1))
+        points.append(np.asarray(ev.departure[i], dtype=float))
+    return np.array(points)
+
+
+@dataclass
+class LinkDrawing:
+    """One link's drawing in its own frame (mm): what the DXF and SVG files hold."""
+
+    frame: str
+    title: str
+    outline: np.ndarray
+    circles: list[dict]
+    axes: list[tuple[str, np.ndarray]]
+    tendon: np.ndarray
+
+
+def link_drawings(source: ExportSource) -> list[LinkDrawing]:
+    """Per link (the base, then each joint's frame) with an outline or an element: its outline,
+    its elements' circles, the joint axes on it and the tendon's path, all in its own frame."""
+    g = source.gripper
+    drawn = g.with_design(source.design)
+    q = np.asarray(source.q, dtype=float)
+    poses = frame_poses(g, source.design, q)
+    path = tendon_path(source)
+    outlines = {g.base_frame: g.base_outline} | {j.frame: j.outline for j in g.joints}
+    out = []
+    for frame in (g.base_frame, *(j.frame for j in g.joints)):
+        elements = [e for e in drawn.route.elements if e.frame == frame]
+        outline = np.array(outlines.get(frame) or [], dtype=float).reshape(-1, 2)
+        if not elements and not len(outline):
+            continue
+        index = g.joint_of_frame(frame)
+        title = f"link {frame}" + (f" (moved by joint {g.joints[index].name})" if index is not None else " (base)")
+        ox, oy, angle = (float(np.asarray(v)) for v in poses[frame])
+        local = rotate(-angle, path - np.array([ox, oy])) if len(path) else path
+        axes = [(g.joints[index].name, np.zeros(2))] if index is not None else []
+        axes += [(j.name, np.array([j.x, j.y], dtype=float)) for j in drawn.joints if j.parent == frame]
+        circles = [
+            {"name": e.name, "kind": e.kind, "x": float(e.x), "y": float(e.y), "radius": float(e.radius)}
+            for e in elements
+        ]
+        out.append(LinkDrawing(frame, title, outline, circles, axes, local))
+    return out
+
+
+def _title(source: ExportSource) -> str:
+    where = ", ".join(f"{k} {v}" for k, v in source.origin.items() if k != "results")
+    return f"gripper {source.gripper.name!r}, design {source.label}" + (f" ({where})" if where else "")
+
+
+def export_gripper_file(source: ExportSource, path) -> Path:
+    """The gripper file with the design as its initial design and as the named design ``source.label``."""
+    import dataclasses
+
+    g = source.gripper.with_design(source.design)
+    variables = tuple(dataclasses.replace(v, initial=float(x)) for v, x in zip(g.variables, source.design, strict=True))
+    designs = dict(g.designs)
+    designs[source.label] = tuple(float(x) for x in source.design)
+    came = ", ".join(f"{k} {v}" for k, v in source.origin.items())
+    description = (g.description + "\n\n" if g.description else "") + f"Exported by tendon export: {came}."
+    g = g.replace(variables=variables, designs=designs, description=description)
+    path = Path(path)
+    write_gripper(g, path)
+    return path
+
+
+def export_table(source: ExportSource, path, fmt: str) -> Path:
+    """``csv``: :func:`element_table` with the configuration's joint columns; ``json``: the same with
+    the gripper, design, configuration, frames and origin."""
+    table = element_table(source)
+    g = source.gripper
+    path = Path(path)
+    if fmt == "csv":
+        for name, value in zip(g.joint_names, source.q, strict=True):
+            table[f"q_{name}_rad"] = float(value)
+        write_text_atomic(path, table.to_csv(index=False, float_format="%.9f"))
+        return path
+    poses = frame_poses(g, source.design, np.asarray(source.q, dtype=float))
+    document = {
+        "gripper": g.name,
+        "gripper_sha256": g.sha256,
+        "design": {"label": source.label, **dict(zip(g.variable_names, map(float, source.design), strict=True))},
+        "origin": source.origin,
+        "units": {"length": "mm", "angle": "rad"},
+        "base_frame": g.base_frame,
+        "q_rad": dict(zip(g.joint_names, map(float, source.q), strict=True)),
+        "frames": {
+            name: {"origin_mm": [float(np.asarray(x)), float(np.asarray(y))], "angle_rad": float(np.asarray(a))}
+            for name, (x, y, a) in poses.items()
+        },
+        "elements": table.to_dict(orient="records"),
+    }
+    write_text_atomic(path, json.dumps(document, indent=2) + "\n")
+    return path
+
+
+def _link_paths(path, fmt: str, drawings) -> list[Path]:
+    """``<stem>-<frame>.<fmt>`` beside ``path`` (its suffix dropped if it is the format's)."""
+    path = Path(path)
+    stem = path.with_suffix("") if path.suffix.lower() == f".{fmt}" else path
+    return [stem.with_name(f"{stem.name}-{d.frame}.{fmt}") for d in drawings]
+
+
+LAYERS = {
+    "OUTLINE": 7,
+    "PINS": 30,
+    "PULLEYS": 5,
+    "CENTRES": 8,
+    "AXES": 1,
+    "TENDON": 3,
+    "LABELS": 7,
+}
+"""The DXF layers and their ACI colours; the SVG's groups carry the same names."""
+
+
+def _mark(centre, size) -> list[tuple[np.ndarray, np.ndarray]]:
+    c = np.asarray(centre, dtype=float)
+    return [(c - [size, 0.0], c + [size, 0.0]), (c - [0.0, size], c + [0.0, size])]
+
+
+def _text_height(drawing: LinkDrawing) -> float:
+    radii = [c["radius"] for c in drawing.circles] or [1.0]
+    return max(1.0, min(2.5, 0.6 * max(radii)))
+
+
+def export_dxf(source: ExportSource, path) -> list[Path]:
+    """One DXF file per link (:func:`link_drawings`), units mm, 1:1 in the link's frame."""
+    import ezdxf
+    from ezdxf import units
+
+    drawings = link_drawings(source)
+    paths = _link_paths(path, "dxf", drawings)
+    for drawing, target in zip(drawings, paths, strict=True):
+        doc = ezdxf.new("R2010", setup=True)
+        doc.units = units.MM
+        doc.header["$MEASUREMENT"] = 1  # metric
+        for name, colour in LAYERS.items():
+            doc.layers.add(name, color=colour)
+        msp = doc.modelspace()
+        h = _text_height(drawing)
+        if len(drawing.outline):
+            msp.add_lwpolyline([tuple(p) for p in drawing.outline], close=True, dxfattribs={"layer": "OUTLINE"})
+        for c in drawing.circles:
+            layer = "PULLEYS" if c["kind"] == "pulley" else "PINS"
+            centre = (c["x"], c["y"])
+            if c["radius"] > 0:
+                msp.add_circle(centre, c["radius"], dxfattribs={"layer": layer})
+            for a, b in _mark(centre, max(0.5, 0.5 * c["radius"])):
+                msp.add_line(tuple(a), tuple(b), dxfattribs={"layer": "CENTRES"})
+            msp.add_text(f"{c['name']} D{2 * c['radius']:.3f}", height=h, dxfattribs={"layer": "LABELS"}).set_placement(
+                (c["x"] + c["radius"] + 0.5 * h, c["y"] + c["radius"] + 0.2 * h)
+            )
+        for name, axis in drawing.axes:
+            for a, b in _mark(axis, 2.0 * h):
+                msp.add_line(tuple(a), tuple(b), dxfattribs={"layer": "AXES"})
+            msp.add_text(f"axis {name}", height=h, dxfattribs={"layer": "LABELS"}).set_placement(
+                (axis[0] + 0.5 * h, axis[1] - 1.5 * h)
+            )
+        if len(drawing.tendon) > 1:
+            msp.add_lwpolyline([tuple(p) for p in drawing.tendon], dxfattribs={"layer": "TENDON"})
+        low = drawing.outline.min(axis=0) if len(drawing.outline) else np.zeros(2)
+        msp.add_text(
+            f"{drawing.title}; {_title(source)}; mm, 1:1", height=h, dxfattribs={"layer": "LABELS"}
+        ).set_placement((float(low[0]), float(low[1]) - 3.0 * h))
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = target.with_name(f".{target.name}.tmp")
+        doc.saveas(tmp)
+        tmp.replace(target)
+    return paths
+
+
+def _f(value: float) -> str:
+    """A coordinate as text that reads back to the same float (repr)."""
+    return repr(float(value))
+
+
+def export_svg(source: ExportSource, path) -> list[Path]:
+    """One SVG file per link, 1:1 in mm (``width``/``height`` in mm, one user unit = 1 mm), the
+    link's frame with y up (a ``scale(1, -1)`` group: every circle's ``cx``, ``cy``, ``r`` are its
+    centre and radius in the link's frame)."""
+    drawings = link_drawings(source)
+    paths = _link_paths(path, "svg", drawings)
+    for drawing, target in zip(drawings, paths, strict=True):
+        h = _text_height(drawing)
+        pts = [drawing.outline] if len(drawing.outline) else []
+        pts += [
+            np.array([[c["x"] - c["radius"], c["y"] - c["radius"]], [c["x"] + c["radius"], c["y"] + c["radius"]]])
+            for c in drawing.circles
+        ]
+        pts += [a[None] for _, a in drawing.axes]
+        box = np.concatenate(pts)
+        margin = 6.0 * h
+        x0, y0 = box.min(axis=0) - margin
+        x1, y1 = box.max(axis=0) + margin
+        width, height = x1 - x0, y1 - y0
+        lines = [
+            '<?xml version="1.0" encoding="UTF-8"?>',
+            f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.3f}mm" height="{height:.3f}mm" '
+            f'viewBox="{_f(x0)} {_f(-y1)} {_f(width)} {_f(height)}">',
+            f"<title>{escape(drawing.title)}; {escape(_title(source))}; mm, 1:1</title>",
+            '<g id="model" transform="scale(1,-1)" fill="none" stroke-width="0.25">',
+        ]
+        if len(drawing.outline):
+            corners = " ".join(f"{_f(x)},{_f(y)}" for x, y in drawing.outline)
+            lines.append(f'<g id="OUTLINE" stroke="#444444"><polygon points="{corners}"/></g>')
+        lines.append('<g id="CIRCLES">')
+        for c in drawing.circles:
+            colour = "#2f4f6f" if c["kind"] == "pulley" else "#7a5a1a"
+            lines.append(
+                f'<circle id="{escape(c["name"])}" class="{c["kind"]}" cx="{_f(c["x"])}" cy="{_f(c["y"])}" '
+                f'r="{_f(c["radius"])}" stroke="{colour}"/>'
+            )
+        lines.append("</g>")
+        lines.append('<g id="CENTRES" stroke="#888888" stroke-width="0.15">')
+        for c in drawing.circles:
+            for a, b in _mark((c["x"], c["y"]), max(0.5, 0.5 * c["radius"])):
+                lines.append(f'<line x1="{_f(a[0])}" y1="{_f(a[1])}" x2="{_f(b[0])}" y2="{_f(b[1])}"/>')
+        lines.append("</g>")
+        lines.append('<g id="AXES" stroke="#c44e52" stroke-width="0.2">')
+        for _, axis in drawing.axes:
+            for a, b in _mark(axis, 2.0 * h):
+                lines.append(f'<line x1="{_f(a[0])}" y1="{_f(a[1])}" x2="{_f(b[0])}" y2="{_f(b[1])}"/>')
+        lines.append("</g>")
+        if len(drawing.tendon) > 1:
+            pts_text = " ".join(f"{_f(x)},{_f(y)}" for x, y in drawing.tendon)
+            lines.append(f'<g id="TENDON" stroke="#111111" stroke-width="0.35"><polyline points="{pts_text}"/></g>')
+        lines.append("</g>")
+        # labels outside the flipped group, so the text reads upright (y negated by hand)
+        lines.append(f'<g id="LABELS" font-family="DejaVu Sans, sans-serif" font-size="{h:.3f}" fill="#111111">')
+        for c in drawing.circles:
+            x, y = c["x"] + c["radius"] + 0.5 * h, -(c["y"] + c["radius"] + 0.2 * h)
+            lines.append(f'<text x="{x:.4f}" y="{y:.4f}">{escape(c["name"])} D{2 * c["radius"]:.3f}</text>')
+        for name, axis in drawing.axes:
+            lines.append(f'<text x="{axis[0] + 0.5 * h:.4f}" y="{-(axis[1] - 1.5 * h):.4f}">axis {escape(name)}</text>')
+        lines.append(f'<text x="{x0 + h:.4f}" y="{-y0 - h:.4f}">{escape(drawing.title)}, mm, 1:1</text>')
+        lines.append("</g>")
+        lines.append("</svg>")
+        write_text_atomic(target, "\n".join(lines) + "\n")
+    return paths
+
+
+def export(source: ExportSource, fmt: str, path) -> list[Path]:
+    """Write ``source`` as ``fmt`` (one of :data:`FORMATS`) to ``path``; return the files written."""
+    if fmt == "toml":
+        return [export_gripper_file(source, path)]
+    if fmt in ("csv", "json"):
+        return [export_table(source, path, fmt)]
+    if fmt == "dxf":
+        return export_dxf(source, path)
+    if fmt == "svg":
+        return export_svg(source, path)
+    raise ValueError(f"--format must be one of {', '.join(FORMATS)}; got {fmt!r}")
