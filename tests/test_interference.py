@@ -113,3 +113,15 @@ def test_element_outside_finding_and_cli(paper, tmp_path, capsys):
     assert line.startswith(f"{path}: RP3 (route.elements[5]) sticks out of the outline of its link 'C' by 0.5 mm")
     overlap = next(x for x in out if x.endswith("[link-overlap]"))
     assert "links 'A' and 'B'" in overlap and "at theta1 = 0, theta2 = 0 rad" in overlap
+
+
+def test_an_outline_that_is_no_polygon_is_named_not_a_crash(paper):
+    # corners out of order: the edges cross (a bow tie)
+    bow_tie = ((-20.0, -10.0), (20.0, 10.0), (20.0, -10.0), (-20.0, 10.0))
+    g = paper.replace(base_outline=bow_tie)
+    findings = [f for f in lint_gripper(g) if f.code in ("outline-invalid", "link-overlap")]
+    assert [(f.code, f.subject) for f in findings] == [("outline-invalid", "base_outline")]
+    assert "not a simple polygon" in findings[0].message and "link 'A'" in findings[0].message
+    two = paper.replace(base_outline=((0.0, 0.0), (1.0, 1.0)))
+    (finding,) = [f for f in lint_gripper(two) if f.code == "outline-invalid"]
+    assert "has 2 points" in finding.message

@@ -70,7 +70,7 @@ def _help() -> str:
         "    sqrt(2) w (w: the larger half-width of the two links at the axis, or a pulley's radius on it;\n"
         "    two links hinged at a right angle overlap in a w x w square), not farther out;\n"
         "  * pins and pulleys that stick out of their own link's outline (and of the neighbourhood of a\n"
-        "    joint on it).\n\n"
+        "    joint on it); outlines that are no simple polygon (edges that cross) are named and left out.\n\n"
         "Pin touching is judged under taut wrapping whatever the file's `wrapping`; the other checks use the\n"
         "file's own. Each finding is one line on stdout, '<file>: <message> [<code>]'; a file with none\n"
         "prints '<file>: no findings'. Codes:\n"

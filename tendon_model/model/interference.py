@@ -45,6 +45,7 @@ __all__ = [
     "AREA_TOLERANCE_MM2",
     "REACH_TOLERANCE_MM",
     "link_frames",
+    "outline_problems",
     "joint_neighbourhoods",
     "link_polygons",
     "link_overlaps",
@@ -114,15 +115,37 @@ class ElementOutside:
     overhang: float
 
 
-def link_frames(gripper: Gripper) -> dict[str, np.ndarray]:
-    """Frame -> its link's outline in that frame, ``(k, 2)`` mm; links without an outline left out."""
-    out = {}
+def _outlines(gripper: Gripper):
+    """(key path, frame, outline) of every link with an outline."""
     if gripper.base_outline:
-        out[gripper.base_frame] = np.array(gripper.base_outline, dtype=float)
-    for joint in gripper.joints:
+        yield "base_outline", gripper.base_frame, gripper.base_outline
+    for k, joint in enumerate(gripper.joints):
         if joint.outline:
-            out[joint.frame] = np.array(joint.outline, dtype=float)
-    return out
+            yield f"joints[{k}].outline", joint.frame, joint.outline
+
+
+def _outline_problem(outline) -> str | None:
+    points = np.array(outline, dtype=float).reshape(-1, 2)
+    if len(points) < 3:
+        return f"has {len(points)} point{'s' * (len(points) != 1)}; a polygon needs at least 3"
+    polygon = shapely.Polygon(points)
+    if not polygon.is_valid:
+        return f"is not a simple polygon ({shapely.is_valid_reason(polygon)})"
+    if polygon.area <= AREA_TOLERANCE_MM2:
+        return "encloses no area (its points lie on one line)"
+    return None
+
+
+def outline_problems(gripper: Gripper) -> list[tuple[str, str, str]]:
+    """``(key path, frame, reason)`` of every outline that is no simple polygon (fewer than 3
+    points, no area, or edges that cross): the interference checks leave those links out."""
+    return [(key, frame, problem) for key, frame, o in _outlines(gripper) if (problem := _outline_problem(o))]
+
+
+def link_frames(gripper: Gripper) -> dict[str, np.ndarray]:
+    """Frame -> its link's outline in that frame, ``(k, 2)`` mm; links without an outline, or with
+    one that is no simple polygon (:func:`outline_problems`), left out."""
+    return {frame: np.array(o, dtype=float) for _, frame, o in _outlines(gripper) if _outline_problem(o) is None}
 
 
 def _half_width(outline: np.ndarray, point) -> float:

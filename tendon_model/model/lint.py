@@ -23,7 +23,7 @@ import numpy as np
 from .evaluation import evaluate, tendon_path_problems
 from .geometry import frame_poses
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
-from .interference import elements_outside, link_overlaps
+from .interference import elements_outside, link_overlaps, outline_problems
 
 __all__ = [
     "Finding",
@@ -60,6 +60,7 @@ FINDING_CODES = {
     "no-path": "no tendon path somewhere on the stroke",
     "link-overlap": "two link outlines overlap on the stroke (a joint's two links: beyond its neighbourhood)",
     "element-outside": "a pin or pulley sticks out of its own link's outline",
+    "outline-invalid": "a link outline that is no simple polygon (left out of the interference checks)",
 }
 """Every finding's code and what it means (``tendon check --help`` lists them)."""
 
@@ -177,7 +178,15 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
 
 def _interference(gripper: Gripper, q) -> list[Finding]:
     """Link outlines that overlap on the stroke grid ``q``, and elements outside their link."""
-    out = []
+    out = [
+        Finding(
+            "outline-invalid",
+            key,
+            f"{key} (link {frame!r}) {problem}: the interference checks leave this link out; give its corners "
+            "in order round the link",
+        )
+        for key, frame, problem in outline_problems(gripper)
+    ]
     for o in link_overlaps(gripper, q):
         a, b = o.links
         where = f"at {_where(gripper, o.q)} ({o.count} of {o.total} stroke configurations)"
