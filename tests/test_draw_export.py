@@ -273,3 +273,15 @@ def test_export_bad_input_one_line(results, tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "x.csv").exists() and not (tmp_path / "y").exists()
+
+
+def test_export_toml_of_a_given_design(tmp_path):
+    # a design given directly: written in as the initial design; "initial" is no second named design
+    g = tm.paper_gripper()
+    for spec in (["initial"], ["paper-optimum"]):
+        target = tmp_path / f"{spec[0]}.toml"
+        argv = ["export", "--gripper", "paper", "--design", *spec, "--format", "toml", "--output", str(target)]
+        assert main(argv) == 0
+        written = read_gripper(target)
+        np.testing.assert_allclose(written.initial_design, g.design(spec[0]), rtol=0, atol=1e-12)
+        assert set(written.design_names) == {"initial", "paper-optimum"}

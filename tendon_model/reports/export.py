@@ -306,7 +306,8 @@ def export_gripper_file(source: ExportSource, path) -> Path:
     g = source.gripper.with_design(source.design)
     variables = tuple(dataclasses.replace(v, initial=float(x)) for v, x in zip(g.variables, source.design, strict=True))
     designs = dict(g.designs)
-    designs[source.label] = tuple(float(x) for x in source.design)
+    if source.label != "initial":  # reserved: the design space's initial values, which it now is
+        designs[source.label] = tuple(float(x) for x in source.design)
     came = ", ".join(f"{k} {v}" for k, v in source.origin.items())
     description = (g.description + "\n\n" if g.description else "") + f"Exported by tendon export: {came}."
     g = g.replace(variables=variables, designs=designs, description=description)
@@ -370,8 +371,9 @@ def _mark(centre, size) -> list[tuple[np.ndarray, np.ndarray]]:
 
 
 def _text_height(drawing: LinkDrawing) -> float:
+    """Label height (mm): 0.4 of the link's largest circle's radius, within [1, 2] mm."""
     radii = [c["radius"] for c in drawing.circles] or [1.0]
-    return max(1.0, min(2.5, 0.6 * max(radii)))
+    return max(1.0, min(2.0, 0.4 * max(radii)))
 
 
 def export_dxf(source: ExportSource, path) -> list[Path]:
@@ -410,9 +412,10 @@ def export_dxf(source: ExportSource, path) -> list[Path]:
         if len(drawing.tendon) > 1:
             msp.add_lwpolyline([tuple(p) for p in drawing.tendon], dxfattribs={"layer": "TENDON"})
         low = drawing.outline.min(axis=0) if len(drawing.outline) else np.zeros(2)
-        msp.add_text(
-            f"{drawing.title}; {_title(source)}; mm, 1:1", height=h, dxfattribs={"layer": "LABELS"}
-        ).set_placement((float(low[0]), float(low[1]) - 3.0 * h))
+        for k, line in enumerate((f"{drawing.title}, mm, 1:1", _title(source))):
+            msp.add_text(line, height=0.7 * h, dxfattribs={"layer": "LABELS"}).set_placement(
+                (float(low[0]), float(low[1]) - (3.0 + 1.2 * k) * h)
+            )
         target.parent.mkdir(parents=True, exist_ok=True)
         tmp = target.with_name(f".{target.name}.tmp")
         doc.saveas(tmp)
