@@ -226,7 +226,7 @@ def test_study_prints_the_findings_as_warnings(paper, tmp_path, capsys):
         "check its position and sense, or leave it out [untouched-pin]"
     )
     assert main(["study", "show", str(tmp_path / "s.toml")]) == 0
-    assert _lines(capsys.readouterr().err) == [f"tendon study show: {warning}"]
+    assert capsys.readouterr().err.splitlines() == [f"tendon study show: {warning}"]  # no outline findings
     assert main(["study", "run", str(tmp_path / "s.toml"), "--results", str(tmp_path / "results"), "--jobs", "1"]) == 0
-    err = _lines(capsys.readouterr().err)
+    err = capsys.readouterr().err.splitlines()
     assert [line for line in err if "warning" in line] == [f"tendon study run: {warning}"]  # and it ran: exit 0

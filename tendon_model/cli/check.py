@@ -17,9 +17,13 @@ EXIT_FINDINGS = 1
 EXIT_BAD_FILE = 2
 
 
-def finding_lines(source: str, gripper) -> list[str]:
-    """One line per finding of ``gripper``, ``"<source>: <message> [<code>]"``."""
-    return [f"{source}: {f.message} [{f.code}]" for f in lint_gripper(gripper)]
+def finding_lines(source: str, gripper, interference: bool = False) -> list[str]:
+    """One line per finding of ``gripper``, ``"<source>: <message> [<code>]"``.
+
+    ``interference``: the outlines' checks too (``tendon check``); ``tendon study run`` and ``study
+    show`` warn of the tendon's findings only, since the outlines change no result of a study.
+    """
+    return [f"{source}: {f.message} [{f.code}]" for f in lint_gripper(gripper, interference=interference)]
 
 
 def _cmd_check(args) -> int:
@@ -36,7 +40,7 @@ def _cmd_check(args) -> int:
             print(f"tendon check: error: {exc}", file=sys.stderr)
             status = EXIT_BAD_FILE
             continue
-        lines = finding_lines(spec, gripper)
+        lines = finding_lines(spec, gripper, interference=True)
         for line in lines or [f"{spec}: no findings"]:
             print(line)
         if lines and status == 0:

@@ -143,7 +143,7 @@ def _untouched(gripper: Gripper, design, n: int):
     return tuple(elements[k].name for k in pins), {elements[k].name: max(float(largest[k]), 0.0) for k in pins}
 
 
-def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]:
+def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS, *, interference: bool = True) -> list[Finding]:
     """Everything worth a second look in ``gripper`` at its initial design (the module docstring).
 
     Parameters
@@ -152,6 +152,9 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
     n : int
         Stroke grid points per joint (fewer where ``n^joints`` would pass
         :data:`MAX_LINT_CONFIGURATIONS`).
+    interference : bool
+        Also check the link outlines and the elements against them (:func:`_interference`); off, the
+        findings are those about the tendon alone (what ``tendon study run`` warns of).
 
     Returns
     -------
@@ -172,7 +175,8 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
         findings += _untouched_findings(gripper, n)
         findings += _wraps(gripper, q, result)
         findings += _contacts(gripper, q, result)
-    findings += _interference(gripper, q)
+    if interference:
+        findings += _interference(gripper, q)
     return findings
 
 
