@@ -17,9 +17,13 @@ EXIT_FINDINGS = 1
 EXIT_BAD_FILE = 2
 
 
-def finding_lines(source: str, gripper) -> list[str]:
-    """One line per finding of ``gripper``, ``"<source>: <message> [<code>]"``."""
-    return [f"{source}: {f.message} [{f.code}]" for f in lint_gripper(gripper)]
+def finding_lines(source: str, gripper, interference: bool = False) -> list[str]:
+    """One line per finding of ``gripper``, ``"<source>: <message> [<code>]"``.
+
+    ``interference``: the outlines' checks too (``tendon check``); ``tendon study run`` and ``study
+    show`` warn of the tendon's findings only, since the outlines change no result of a study.
+    """
+    return [f"{source}: {f.message} [{f.code}]" for f in lint_gripper(gripper, interference=interference)]
 
 
 def _cmd_check(args) -> int:
@@ -36,7 +40,7 @@ def _cmd_check(args) -> int:
             print(f"tendon check: error: {exc}", file=sys.stderr)
             status = EXIT_BAD_FILE
             continue
-        lines = finding_lines(spec, gripper)
+        lines = finding_lines(spec, gripper, interference=True)
         for line in lines or [f"{spec}: no findings"]:
             print(line)
         if lines and status == 0:
@@ -60,10 +64,15 @@ def _help() -> str:
         "    the configuration where the contact is worst;\n"
         "  * pulleys not at the origin of their frame but on another joint's axis (within their radius):\n"
         "    a pulley turns with its frame, so it is probably given the wrong frame;\n"
-        "  * variables whose initial value differs from the coordinate or radius the file writes for the\n"
-        "    element or joint they set (the initial design uses the variable's): both keys are named;\n"
         "  * configurations of the stroke where the initial design has no tendon path, and which pair of\n"
-        "    elements has no tangent there.\n\n"
+        "    elements has no tangent there;\n"
+        "  * link outlines (base_outline, joints[].outline) that interfere somewhere on the stroke, with\n"
+        "    the configuration where it is worst: links not joined by a joint must not overlap at all; a\n"
+        "    joint's two links may overlap within its neighbourhood, the disc about its axis of radius\n"
+        "    sqrt(2) w (w: the larger half-width of the two links at the axis, or a pulley's radius on it;\n"
+        "    two links hinged at a right angle overlap in a w x w square), not farther out;\n"
+        "  * pins and pulleys that stick out of their own link's outline (and of the neighbourhood of a\n"
+        "    joint on it); outlines that are no simple polygon (edges that cross) are named and left out.\n\n"
         "Pin touching is judged under taut wrapping whatever the file's `wrapping`; the other checks use the\n"
         "file's own. Each finding is one line on stdout, '<file>: <message> [<code>]'; a file with none\n"
         "prints '<file>: no findings'. Codes:\n"

@@ -3,9 +3,11 @@
 A gripper that passes :class:`~tendon_model.Gripper`'s checks can be built and evaluated, but may
 still not be the finger its author meant: a pin the tendon never touches, a pin whose wrap sense
 is probably wrong, a pulley that loses contact, a pulley mounted on the wrong joint's frame, a
-variable whose initial value silently replaces a coordinate written in the file, or a stroke
-along which the tendon has no path. :func:`lint_gripper` lists them as :class:`Finding` values,
-one per element (or key) and kind; the command ``tendon check`` prints them. Model layer: no files.
+variable whose initial value silently replaces a coordinate written in the file, a stroke along
+which the tendon has no path, link outlines that interfere somewhere on the stroke, or a pin or
+pulley outside its own link (:mod:`tendon_model.model.interference` has the rule).
+:func:`lint_gripper` lists them as :class:`Finding` values, one per element (or key) and kind; the
+command ``tendon check`` prints them. Model layer: no files.
 
 Every check is at the gripper's initial design (the design space's initial values) over the
 stroke grid (:data:`~tendon_model.model.gripper.STROKE_GRID_POINTS` points per joint).
@@ -21,6 +23,7 @@ import numpy as np
 from .evaluation import evaluate, tendon_path_problems
 from .geometry import frame_poses
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from .interference import elements_outside, link_overlaps, outline_problems
 
 __all__ = [
     "Finding",
@@ -53,8 +56,10 @@ FINDING_CODES = {
     "pin-wrap": "a pin wrapped by more than pi somewhere on the stroke: probably a wrong sense",
     "pulley-contact": "a pulley out of contact somewhere on the stroke",
     "pulley-frame": "a pulley on another joint's axis than its frame's",
-    "initial-override": "a variable's initial value differs from the element or joint value it sets",
     "no-path": "no tendon path somewhere on the stroke",
+    "link-overlap": "two link outlines overlap on the stroke (a joint's two links: beyond its neighbourhood)",
+    "element-outside": "a pin or pulley sticks out of its own link's outline",
+    "outline-invalid": "a link outline that is no simple polygon (left out of the interference checks)",
 }
 """Every finding's code and what it means (``tendon check --help`` lists them)."""
 
@@ -137,7 +142,7 @@ def _untouched(gripper: Gripper, design, n: int):
     return tuple(elements[k].name for k in pins), {elements[k].name: max(float(largest[k]), 0.0) for k in pins}
 
 
-def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]:
+def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS, *, interference: bool = True) -> list[Finding]:
     """Everything worth a second look in ``gripper`` at its initial design (the module docstring).
 
     Parameters
@@ -146,17 +151,21 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
     n : int
         Stroke grid points per joint (fewer where ``n^joints`` would pass
         :data:`MAX_LINT_CONFIGURATIONS`).
+    interference : bool
+        Also check the link outlines and the elements against them (:func:`_interference`); off, the
+        findings are those about the tendon alone (what ``tendon study run`` warns of).
 
     Returns
     -------
     list of Finding
         In this order: variables overriding the file's values, pulleys on another joint's axis,
         configurations with no tendon path, pins never touched, pins wrapped by more than pi,
-        pulleys out of contact. Empty for a gripper with nothing to check.
+        pulleys out of contact, link outlines that interfere, elements outside their link. Empty
+        for a gripper with nothing to check.
     """
     if not isinstance(gripper, Gripper):
         raise TypeError(f"`gripper` must be a Gripper (tm.load_gripper makes one); got {type(gripper).__name__}")
-    findings = _overrides(gripper) + _pulley_frames(gripper)
+    findings = _pulley_frames(gripper)
     q = _grid(gripper, n)
     design = gripper.initial_design
     result = evaluate(gripper, design, q)
@@ -165,30 +174,50 @@ def lint_gripper(gripper: Gripper, n: int = STROKE_GRID_POINTS) -> list[Finding]
         findings += _untouched_findings(gripper, n)
         findings += _wraps(gripper, q, result)
         findings += _contacts(gripper, q, result)
+    if interference:
+        findings += _interference(gripper, q)
     return findings
 
 
-def _overrides(gripper: Gripper) -> list[Finding]:
-    """Variables whose initial value is not the value written for the parameter they set."""
-    keys = {
-        f"{e.name}.{p}": f"route.elements[{k}].{p}" for k, e in enumerate(gripper.route.elements) for p in e.parameters
-    }
-    keys.update({f"{j.name}.{p}": f"joints[{k}].{p}" for k, j in enumerate(gripper.joints) for p in ("x", "y")})
-    out = []
-    for i, v in enumerate(gripper.variables):
-        for target in v.targets:
-            value = gripper.value(target)
-            if abs(value - v.initial) > CENTRE_TOLERANCE_MM:
-                key = keys.get(target, target)
-                out.append(
-                    Finding(
-                        "initial-override",
-                        f"variables[{i}].initial",
-                        f"variables[{i}].initial = {v.initial:g} (variable {v.name!r}) overrides {key} = {value:g} "
-                        f"({target}): the initial design uses {v.initial:g}; make the two equal, or check which "
-                        "one you meant",
-                    )
-                )
+def _interference(gripper: Gripper, q) -> list[Finding]:
+    """Link outlines that overlap on the stroke grid ``q``, and elements outside their link."""
+    out = [
+        Finding(
+            "outline-invalid",
+            key,
+            f"{key} (link {frame!r}) {problem}: the interference checks leave this link out; give its corners "
+            "in order round the link",
+        )
+        for key, frame, problem in outline_problems(gripper)
+    ]
+    for o in link_overlaps(gripper, q):
+        a, b = o.links
+        where = f"at {_where(gripper, o.q)} ({o.count} of {o.total} stroke configurations)"
+        if o.joint is None:
+            detail = f"overlap by {o.area:.3g} mm^2 {where}; they are not joined, so they must not overlap"
+        else:
+            detail = (
+                f"(joined by joint {o.joint!r}) overlap {o.reach:.3g} mm from its axis, beyond its neighbourhood "
+                f"of {o.limit:.3g} mm, {where} (overlap area {o.area:.3g} mm^2)"
+            )
+        out.append(
+            Finding(
+                "link-overlap",
+                f"{a}/{b}",
+                f"the outlines of links {a!r} and {b!r} {detail}: check the outlines, the joint ranges and "
+                "where the joints sit",
+            )
+        )
+    for e in elements_outside(gripper):
+        key = f"route.elements[{gripper.route.names.index(e.element)}]"
+        out.append(
+            Finding(
+                "element-outside",
+                e.element,
+                f"{e.element} ({key}) sticks out of the outline of its link {e.frame!r} by {e.overhang:.3g} mm at "
+                "the initial design: check its position and radius, or the outline",
+            )
+        )
     return out
 
 

@@ -213,7 +213,7 @@ def _feasible_generations(g: pd.DataFrame, r: pd.DataFrame) -> pd.DataFrame:
     return g[g["best_objective"].notna()]
 
 
-def _best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
+def best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
     """Per single-objective problem (objectives and constraints) of these studies: the run with the
     best stored design by the problem's own objective (feasible runs only), and its spec."""
     best: dict[str, tuple[float, pd.Series, object]] = {}
@@ -296,7 +296,7 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     Computed, not read: :func:`~tendon_model.studies.bounds.bound_costs` runs SLSQP again from each
     stored optimum (with each active bound moved, for the re-optimised gain)."""
     rows = []
-    for run, spec in _best_runs(gripper, runs_by_study):
+    for run, spec in best_runs(gripper, runs_by_study):
         x = np.array([float(run[v]) for v in gripper.variable_names])
         r = bound_costs(gripper, x, spec)
         base = {
