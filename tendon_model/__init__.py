@@ -14,6 +14,7 @@ from .model.evaluation import Evaluation, evaluate
 from .model.friction import pin_efficiency, pulley_efficiency
 from .model.geometry import contact_distance, tangent_points, wrap_angle
 from .model.gripper import Gripper, Joint, Variable, stroke_grid
+from .model.mechanics import Mechanics, mechanics
 from .model.route import CCW, CW, Element, Route
 from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
 from .paper.calibration import Calibration, calibrate
@@ -31,6 +32,7 @@ __all__ = [
     "Gripper",
     "GripperError",
     "Joint",
+    "Mechanics",
     "Route",
     "StrokeMetrics",
     "Variable",
@@ -39,6 +41,7 @@ __all__ = [
     "design_objectives",
     "evaluate",
     "load_gripper",
+    "mechanics",
     "paper_cost",
     "paper_gripper",
     "pin_efficiency",

@@ -40,6 +40,10 @@ SIGNATURES = {
         "type",
         "(name: 'str', frame: 'str', parent: 'str', x: 'float', y: 'float', sense: 'int', lower: 'float', upper: 'float', outline: 'tuple[tuple[float, float], ...]' = ()) -> None",
     ),
+    "Mechanics": (
+        "type",
+        "(length: 'np.ndarray', moment_arm: 'np.ndarray', torque: 'np.ndarray', tension: 'np.ndarray', load: 'np.ndarray', moment: 'np.ndarray', touched: 'np.ndarray', valid: 'np.ndarray', names: 'tuple', joint_names: 'tuple', release: 'bool' = False) -> None",
+    ),  # issue 21: grown deliberately
     "Route": ("type", "(elements: 'tuple[Element, ...]', entry_angle: 'float' = 0.0) -> None"),
     "StrokeMetrics": (
         "type",
@@ -54,6 +58,7 @@ SIGNATURES = {
     "design_objectives": ("function", "(gripper: 'Gripper', designs, q=None) -> 'DesignObjectives'"),
     "evaluate": ("function", "(gripper: 'Gripper', designs, q) -> 'Evaluation'"),
     "load_gripper": ("function", "(spec) -> 'Gripper'"),
+    "mechanics": ("function", "(gripper: 'Gripper', designs, q, release: 'bool' = False) -> 'Mechanics'"),  # issue 21
     "paper_cost": ("function", "(gripper: 'Gripper', designs, q=None) -> 'np.ndarray'"),
     "paper_gripper": ("function", "(name: 'str' = 'paper') -> 'Gripper'"),
     "pin_efficiency": ("function", "(wrap_angle, mu)"),
@@ -101,6 +106,7 @@ MEMBERS = {
         "wrapping",
     ),
     "Joint": ("outline", "to_dict"),
+    "Mechanics": ("fte", "load_angle", "load_magnitude", "release"),  # issue 21
     "Route": ("element", "entry_angle", "names", "pulley_indices", "pulley_names", "radii", "senses"),
     "StrokeMetrics": (),
     "Variable": ("to_dict",),

@@ -456,3 +456,215 @@ def first_bad_design(ci, cf, designs):
                 if not r / (rj * mu) > 1:
                     return n
     return -1
+
+
+@njit(**_OPTIONS)
+def _place(pi, v, nj, ne, ie, fe, work):
+    """Frames (W_OX, W_OY, W_ANGLE, W_COS, W_SIN per joint), centres (W_CX, W_CY) and signed
+    radii (W_K) of every element at the joint angles in W_Q: :func:`model_kernel`'s first two
+    steps (Eqs. 1-3 for a chain), operation for operation."""
+    for j in range(nj):
+        b, f = I_HEADER + j * J_INTS, F_HEADER + j * J_FLOATS
+        jx, jy = v[f + J_X], v[f + J_Y]
+        parent = pi[b + J_PARENT]
+        if parent < 0:
+            work[W_OX, j], work[W_OY, j], pa = jx, jy, 0.0
+        else:
+            c, s = work[W_COS, parent], work[W_SIN, parent]
+            work[W_OX, j] = work[W_OX, parent] + c * jx - s * jy
+            work[W_OY, j] = work[W_OY, parent] + s * jx + c * jy
+            pa = work[W_ANGLE, parent]
+        a = pa + pi[b + J_SENSE] * work[W_Q, j]
+        work[W_ANGLE, j], work[W_COS, j], work[W_SIN, j] = a, math.cos(a), math.sin(a)
+    for i in range(ne):
+        b, f = ie + i * E_INTS, fe + i * E_FLOATS
+        lx, ly = v[f + E_X], v[f + E_Y]
+        frame = pi[b + E_FRAME]
+        if frame < 0:
+            work[W_CX, i], work[W_CY, i] = lx, ly
+        else:
+            c, s = work[W_COS, frame], work[W_SIN, frame]
+            work[W_CX, i] = work[W_OX, frame] + c * lx - s * ly
+            work[W_CY, i] = work[W_OY, frame] + s * lx + c * ly
+        work[W_K, i] = pi[b + E_SENSE] * v[f + E_R]
+
+
+@njit(**_OPTIONS)
+def mechanics_kernel(
+    pi, pf, designs, q, bc, release, length, moment_arm, torque, tension, load, moment, touched, valid
+):
+    """The mechanics of the route per unit actuator tension, on every configuration of a broadcast.
+
+    Parameters
+    ----------
+    pi, pf, designs, q, bc
+        As :func:`model_kernel`.
+    release : int
+        0: the actuator pulls (each element's factor ``eta`` as in the FTE); 1: it releases
+        (friction reverses, each factor inverts: ``T_out = T_in / eta``).
+    length : ndarray, shape (N,)
+        Path length (mm): straight segments plus ``r * wrap`` on every touched element from the
+        entry to the arrival on the attachment, plus the tendon wound on the attachment up to a
+        point fixed in its link and, where the first element moves, the entry strand's change
+        against q = 0 (the length whose derivative the forces are).
+    moment_arm, torque : ndarray, shape (N, n_joints)
+        Frictionless torque per unit tension (mm; equals ``-dL/dq_j``) and the torque with
+        friction (N mm per N), both about each joint's axis in the sense of its ``q``.
+    tension : ndarray, shape (N, n_elements)
+        Tension of the tendon leaving each element (the attachment: arriving), per unit tension.
+    load : ndarray, shape (N, n_elements, 2)
+        Resultant of the tendon on each element, in the element's own frame (N per N; 0 where
+        untouched).
+    moment : ndarray, shape (N, n_elements)
+        Moment of the tendon about each element's centre (N mm per N, counter-clockwise): a
+        pulley's bushing friction moment, a pin's capstan drag; the attachment's winding moment.
+    touched : ndarray of bool, shape (N, n_elements)
+    valid : ndarray of bool, shape (N,)
+
+    Notes
+    -----
+    With ``d = (n_y, -n_x)`` the travel direction of a tangent whose left normal is ``n``, the
+    tendon acts on a touched element ``i`` with ``F_i = T_out d_out - T_in d_in`` through its
+    centre and ``M_i = k_i (T_out - T_in)`` about it (``k_i = s_i r_i``: the moments of the two
+    strand tensions at the tangent points ``c - k n``); on the attachment with ``-T_in d_in`` at
+    its arrival point. Each element is held by the link of its own frame (a pulley's shaft too,
+    so its bushing moment acts on that link). Joint j's torque is ``sense_j`` times the sum of
+    the moments about its axis of every element held by a link beyond it. With unit tension
+    everywhere (no friction) this is the virtual work ``-dL/dq_j`` (the tests check it against
+    finite differences of ``length``).
+    """
+    nj, ne = pi[H_JOINTS], pi[H_ELEMENTS]
+    ie = I_HEADER + nj * J_INTS
+    fe = F_HEADER + nj * J_FLOATS
+    taut = pi[H_TAUT] != 0
+    one_mu = pi[H_ONE_MU] != 0
+    work = np.empty((W_ROWS, max(nj, ne, 1)))
+    v = pf.copy()
+    counter = np.zeros(max(bc[0], 1), dtype=np.int64)
+    ndim = bc[0]
+    d_row, q_row, last = 0, 0, -1
+    iv = ie + ne * E_INTS + pi[H_CONSTRAINTS] * C_INTS
+    first_frame = pi[ie + E_FRAME]
+    x0, y0 = 0.0, 0.0
+    for n in range(length.shape[0]):
+        if d_row != last:
+            for t in range(pi[H_VARIABLE_SLOTS]):
+                v[pi[iv + 2 * t]] = designs[d_row, pi[iv + 2 * t + 1]]
+            last = d_row
+        entry_shift = 0.0
+        if first_frame >= 0:
+            # where the first element moves: its centre at q = 0, for the entry strand's change
+            for j in range(nj):
+                work[W_Q, j] = 0.0
+            _place(pi, v, nj, ne, ie, fe, work)
+            x0, y0 = work[W_CX, 0], work[W_CY, 0]
+        for j in range(nj):
+            work[W_Q, j] = q[q_row, j]
+        _place(pi, v, nj, ne, ie, fe, work)
+        work[W_NX, 0], work[W_NY, 0] = v[F_ENTRY_X], v[F_ENTRY_Y]
+        if first_frame >= 0:
+            # d_entry = (n_y, -n_x): the strand from a far actuator lengthens by d . (c0 - c0(q=0))
+            entry_shift = work[W_NY, 0] * (work[W_CX, 0] - x0) - work[W_NX, 0] * (work[W_CY, 0] - y0)
+        exists = True
+        if taut:
+            exists = _taut_path(pi, ie, ne, work)
+        else:
+            for i in range(ne):
+                work[W_T, i] = 1.0
+            for i in range(1, ne):
+                ok, nx, ny = _normal(
+                    work[W_CX, i - 1], work[W_CY, i - 1], work[W_K, i - 1], work[W_CX, i], work[W_CY, i], work[W_K, i]
+                )
+                if not ok:
+                    exists = False
+                    break
+                work[W_NX, i], work[W_NY, i] = nx, ny
+        for j in range(nj):
+            moment_arm[n, j] = 0.0
+            torque[n, j] = 0.0
+        total = entry_shift
+        t_in = 1.0
+        for i in range(ne):
+            b, f = ie + i * E_INTS, fe + i * E_FLOATS
+            on = work[W_T, i] != 0.0 and exists
+            touched[n, i] = on
+            if not on:
+                tension[n, i] = t_in
+                load[n, i, 0], load[n, i, 1], moment[n, i] = 0.0, 0.0, 0.0
+                continue
+            ax, ay = work[W_NX, i], work[W_NY, i]
+            k = work[W_K, i]
+            if i == ne - 1:  # the attachment: the arriving strand only, wound to a point of its link
+                frame = pi[b + E_FRAME]
+                lx, ly = v[f + E_X], v[f + E_Y]
+                chord = math.sqrt(lx * lx + ly * ly)
+                ux, uy = (-ly / chord, lx / chord) if chord > 0.0 else (1.0, 0.0)
+                if frame >= 0:
+                    c, s = work[W_COS, frame], work[W_SIN, frame]
+                    ux, uy = c * ux - s * uy, s * ux + c * uy
+                total += k * math.atan2(ax * uy - ay * ux, ax * ux + ay * uy)
+                fx, fy, mm = -t_in * ay, t_in * ax, -k * t_in  # -T d_in, d = (n_y, -n_x)
+                f0x, f0y, m0 = -ay, ax, -k
+                t_out = t_in
+            else:
+                nxt = i + 1
+                while work[W_T, nxt] == 0.0:
+                    nxt += 1
+                bx, by = work[W_NX, nxt], work[W_NY, nxt]
+                cross, dot = ax * by - ay * bx, ax * bx + ay * by
+                angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
+                signed = pi[b + E_SENSE] * angle
+                w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)
+                if pi[b + E_KIND] == PULLEY:
+                    cos_t = -dot
+                    alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])
+                    a2 = alpha * alpha
+                    radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
+                    radicand = radicand if radicand > 0.0 else 0.0
+                    eta = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
+                else:
+                    eta = math.exp(-(v[F_MU] if one_mu else v[f + E_MU]) * w)  # Eq. 9
+                t_out = t_in / eta if release != 0 else t_in * eta
+                # the arc (no wrap where it rounds to 2 pi) and the straight segment to the next
+                dx, dy = work[W_CX, nxt] - work[W_CX, i], work[W_CY, nxt] - work[W_CY, i]
+                total += abs(k) * (0.0 if w >= TWO_PI else w) + dx * by - dy * bx
+                fx, fy = t_out * by - t_in * ay, -t_out * bx + t_in * ax
+                mm = k * (t_out - t_in)
+                f0x, f0y, m0 = by - ay, -bx + ax, 0.0
+            tension[n, i] = t_out
+            frame = pi[b + E_FRAME]
+            if frame >= 0:
+                c, s = work[W_COS, frame], work[W_SIN, frame]
+                load[n, i, 0], load[n, i, 1] = c * fx + s * fy, -s * fx + c * fy
+            else:
+                load[n, i, 0], load[n, i, 1] = fx, fy
+            moment[n, i] = mm
+            cx, cy = work[W_CX, i], work[W_CY, i]
+            j = frame
+            while j >= 0:  # every joint between the base and the link that holds the element
+                rx, ry = cx - work[W_OX, j], cy - work[W_OY, j]
+                sense = pi[I_HEADER + j * J_INTS + J_SENSE]
+                torque[n, j] += sense * (rx * fy - ry * fx + mm)
+                moment_arm[n, j] += sense * (rx * f0y - ry * f0x + m0)
+                j = pi[I_HEADER + j * J_INTS + J_PARENT]
+            t_in = t_out
+        length[n] = total
+        ok = exists and math.isfinite(total) and math.isfinite(t_in)
+        valid[n] = ok
+        if not ok:
+            length[n] = np.nan
+            for j in range(nj):
+                moment_arm[n, j], torque[n, j] = np.nan, np.nan
+            for i in range(ne):
+                tension[n, i], moment[n, i] = np.nan, np.nan
+                load[n, i, 0], load[n, i, 1] = np.nan, np.nan
+                touched[n, i] = False
+        for axis in range(ndim - 1, -1, -1):
+            counter[axis] += 1
+            d_row += bc[1 + ndim + axis]
+            q_row += bc[1 + 2 * ndim + axis]
+            if counter[axis] < bc[1 + axis]:
+                break
+            d_row -= counter[axis] * bc[1 + ndim + axis]
+            q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
+            counter[axis] = 0

@@ -22,6 +22,7 @@ from .geometry import (
     centre_components,
     design_parameters,
     fast_arctan2,
+    frame_poses,
     route_geometry,
     tangent_normal,
     taut_route,
@@ -32,6 +33,7 @@ from .limits import check_design_values
 __all__ = [
     "evaluate_numpy",
     "design_objectives_numpy",
+    "mechanics_numpy",
     "stroke_configurations",
     "element_terms",
     "ElementTerms",
@@ -305,4 +307,119 @@ def design_objectives_numpy(gripper: Gripper, designs, q=None) -> DesignObjectiv
         contact_margin=margin,
         cost=cost,
         valid=valid,
+    )
+
+
+def mechanics_numpy(gripper: Gripper, designs, q, release: bool = False):
+    """:func:`tendon_model.mechanics` in numpy: the compiled kernel's oracle (not used in production).
+
+    Vectorised over the broadcast of ``designs`` (float, ``(..., n_variables)``) and ``q``
+    (``(..., n_joints)``); a loop over the route's elements and each one's chain of joints only.
+    The path is :func:`tendon_model.model.geometry.taut_route` (every element touched under the
+    paper's wrapping); per touched element the strand tensions from Eq. 9 (pins) and Eqs. 10-11
+    (pulleys), its resultant ``T_out d_out - T_in d_in`` and moment ``k (T_out - T_in)``, their
+    moments about the axes of the joints below the link that holds it.
+    """
+    from .mechanics import Mechanics  # the result type (mechanics.py imports no engine of its own)
+
+    designs = np.asarray(designs, dtype=float)
+    q = np.asarray(q, dtype=float)
+    shape = np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
+    route, joints = gripper.route, gripper.joints
+    elements = route.elements
+    n, nj = len(elements), len(joints)
+    senses = route.senses
+    params = design_parameters(gripper, designs)
+    (cx, cy), k, touched, (nx, ny), nxt, _, converged = taut_route(gripper, designs, q, shape)
+    if gripper.wrapping != "taut":  # every element wrapped: the tangents between neighbours
+        _, normals, _ = route_geometry(gripper, designs, q)
+        nx = np.stack([np.broadcast_to(a, shape) for a, _ in normals], axis=-1)
+        ny = np.stack([np.broadcast_to(b, shape) for _, b in normals], axis=-1)
+        touched = np.ones(shape + (n,), dtype=bool)
+        nxt = np.broadcast_to(np.minimum(np.arange(n) + 1, n - 1), shape + (n,))
+        converged = np.ones(shape, dtype=bool)
+    exists = converged & np.all(np.isfinite(nx[..., 1:]) | ~touched[..., 1:], axis=-1)
+    poses = frame_poses(gripper, designs, q)
+    frame_index = {j.frame: i for i, j in enumerate(joints)}
+    entry_nx, entry_ny = nx[..., 0], ny[..., 0]
+    length = np.zeros(shape)
+    if elements[0].frame != gripper.base_frame:  # the entry strand's change against q = 0
+        (x, y) = centre_components(gripper, designs, q, [0])[0]
+        (x0, y0) = centre_components(gripper, designs, np.zeros(nj), [0])[0]
+        length = length + entry_ny * (x - x0) - entry_nx * (y - y0)
+    moment_arm = np.zeros(shape + (nj,))
+    torque = np.zeros(shape + (nj,))
+    tension = np.empty(shape + (n,))
+    load = np.zeros(shape + (n, 2))
+    moment = np.zeros(shape + (n,))
+    t_in = np.ones(shape)
+
+    def take(a, i):
+        return np.take_along_axis(a, i[..., None], axis=-1)[..., 0]
+
+    for i, e in enumerate(elements):
+        on = touched[..., i] & exists
+        ax, ay, ki = nx[..., i], ny[..., i], k[..., i]
+        if i == n - 1:
+            lx = params.get(f"{e.name}.x", e.x)
+            ly = params.get(f"{e.name}.y", e.y)
+            chord = np.sqrt(lx * lx + ly * ly)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ux, uy = np.where(chord > 0, -ly / chord, 1.0), np.where(chord > 0, lx / chord, 0.0)
+            angle = poses[e.frame][2]
+            c, s = np.cos(angle), np.sin(angle)
+            ux, uy = c * ux - s * uy, s * ux + c * uy
+            length = length + ki * np.arctan2(ax * uy - ay * ux, ax * ux + ay * uy)
+            fx, fy, mm = -t_in * ay, t_in * ax, -ki * t_in
+            f0x, f0y, m0 = -ay, ax, -ki
+            t_out = t_in
+        else:
+            b = nxt[..., i]
+            bx, by = take(nx, b), take(ny, b)
+            w, cos = _wrap_and_cos((ax, ay), (bx, by), senses[i])
+            if e.kind == "pulley":
+                eta = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
+            else:
+                eta = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
+            eta = np.where(on, eta, 1.0)
+            t_out = t_in / eta if release else t_in * eta
+            dx, dy = take(cx, b) - cx[..., i], take(cy, b) - cy[..., i]
+            w = np.where(w >= TWO_PI, 0.0, w)
+            length = length + np.where(on, np.abs(ki) * w + dx * by - dy * bx, 0.0)
+            fx, fy = t_out * by - t_in * ay, -t_out * bx + t_in * ax
+            mm = ki * (t_out - t_in)
+            f0x, f0y, m0 = by - ay, ax - bx, 0.0
+        fx, fy, mm = (np.where(on, a, 0.0) for a in (fx, fy, mm))
+        f0x, f0y, m0 = (np.where(on, a, 0.0) for a in (f0x, f0y, m0))
+        tension[..., i] = t_out
+        angle = poses[e.frame][2] if e.frame != gripper.base_frame else 0.0
+        c, s = np.cos(angle), np.sin(angle)
+        load[..., i, 0], load[..., i, 1] = c * fx + s * fy, -s * fx + c * fy
+        moment[..., i] = mm
+        j = frame_index.get(e.frame)
+        while j is not None:  # the joints below the link that holds the element
+            ox, oy, _ = poses[joints[j].frame]
+            rx, ry = cx[..., i] - ox, cy[..., i] - oy
+            torque[..., j] += joints[j].sense * (rx * fy - ry * fx + mm)
+            moment_arm[..., j] += joints[j].sense * (rx * f0y - ry * f0x + m0)
+            j = frame_index.get(joints[j].parent)
+        t_in = t_out
+    valid = exists & np.isfinite(length) & np.isfinite(t_in)
+    bad = ~valid
+    length[bad] = np.nan
+    for a in (moment_arm, torque, tension, load, moment):
+        a[bad] = np.nan
+    touched = touched & valid[..., None]
+    return Mechanics(
+        length=length,
+        moment_arm=moment_arm,
+        torque=torque,
+        tension=tension,
+        load=load,
+        moment=moment,
+        touched=touched,
+        valid=valid,
+        names=route.names,
+        joint_names=gripper.joint_names,
+        release=bool(release),
     )
