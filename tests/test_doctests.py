@@ -12,6 +12,8 @@ MODULES = [
     "tendon_model.specs.grippers",
     "tendon_model.model.route",
     "tendon_model.model.stroke",
+    "tendon_model.model.mechanics",
+    "tendon_model.model.mechanics_stroke",
 ]
 
 

@@ -116,7 +116,7 @@ def mechanics(gripper: Gripper, designs, q, release: bool = False) -> Mechanics:
     >>> g = tm.paper_gripper()
     >>> m = tm.mechanics(g, g.initial_design, g.design_q)
     >>> np.round(m.moment_arm, 6), np.round(m.torque, 3), round(float(m.fte), 4)
-    (array([-7.5,  7.5]), array([-7.454,  5.059]), 0.6314)
+    (array([-7.5,  7.5]), array([-7.454,  4.934]), 0.6314)
     """
     plan = gripper_plan(gripper)
     designs = as_designs(designs, plan.n_variables)
