@@ -9,6 +9,7 @@ from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid
 from tendon_model.model.objectives import (
     INVALID_OBJECTIVE,
     INVALID_VIOLATION,
+    MECHANICS_OBJECTIVES,
     OBJECTIVES,
     Constraint,
     ProblemSpec,
@@ -30,7 +31,8 @@ def case(request):
 
 def test_whole_stroke_objectives_equal_the_full_grid(case):
     g, x = case
-    nominal = tuple(name for name in OBJECTIVES if name not in ROBUST_OBJECTIVES)  # robust ones: test_robust.py
+    # robust ones: test_robust.py; the mechanics ones: test_mechanics_objectives.py
+    nominal = tuple(name for name in OBJECTIVES if name not in {*ROBUST_OBJECTIVES, *MECHANICS_OBJECTIVES})
     spec = ProblemSpec(nominal, (Constraint("contact_stroke", 0.5), Constraint("contact_ends", 0.0)))
     vals = problem_values(g, x, spec, n=7)
     # independent reference: evaluate on the full 7^N grid, reduce by hand

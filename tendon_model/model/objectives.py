@@ -19,6 +19,16 @@ name                       goal  formula
 ``contact_margin_ends``    max   smallest of the soft constraints' contact distances (mm)
 =========================  ====  ===============================================================
 
+Mechanics objectives (:mod:`tendon_model.model.mechanics_stroke`, over the same stroke grid, per
+unit actuator tension; README, "Mechanics of the route"):
+
+===============================  ====  ========================================================
+``excursion``                    min   ``max_q L - min_q L`` (mm): the actuator stroke
+``moment_arm_deviation_stroke``  min   largest over the joint pulleys of
+                                       ``max_q | |m_j(q)| - r_p | / r_p`` (pulley p in joint j's frame)
+``pin_load_max``                 min   largest resultant on a pin (the attachment included), N/N
+===============================  ====  ========================================================
+
 Robust objectives (a study's ``[uncertainty]`` table, :class:`~tendon_model.model.robust.RobustSpec`:
 estimated on the same fixed samples at every call, so deterministic; ``q10`` is the table's
 ``quantile``, 0.1 by default; a sample with no tendon path counts as FTE 0 and no contact):
@@ -41,7 +51,14 @@ Constraints (``G <= 0``):
 * ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
   ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``;
 * ``contact_probability`` (``minimum`` in (0, 1], needs ``[uncertainty]``): the share of samples
-  keeping contact over the whole stroke is at least ``minimum``, ``minimum - p <= 0``.
+  keeping contact over the whole stroke is at least ``minimum``, ``minimum - p <= 0``;
+* ``excursion`` (``maximum_mm`` > 0): ``excursion - maximum_mm <= 0``;
+* ``moment_arm_deviation_stroke`` (``maximum`` > 0): one column per joint pulley, its deviation
+  minus ``maximum``;
+* ``pin_load_max`` (``maximum`` > 0, N/N): ``pin_load_max - maximum <= 0``;
+* ``torque_ratio_stroke`` (``joints = [a, b]``, ``lower < upper``, both of one sign): over the
+  stroke grid ``lower <= tau_a / tau_b <= upper``, two columns ``lower - min ratio`` and
+  ``max ratio - upper``.
 
 A design with no tendon path gets the worst value of every objective (``INVALID_OBJECTIVE``)
 and violates every model constraint by ``INVALID_VIOLATION``.
@@ -57,6 +74,7 @@ import numpy as np
 from .checks import as_designs, grid_points
 from .cost import INVALID_COST, design_objectives_rows
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_contact_names, stroke_contacts
+from .mechanics_stroke import axis_pulleys, stroke_mechanics_rows
 from .plan import as_rows, check_values, gripper_plan
 from .robust import ROBUST_OBJECTIVES, ROBUST_STROKE_OBJECTIVES, RobustSpec, robust_values
 from .stroke import stroke_metrics_rows
@@ -86,10 +104,28 @@ OBJECTIVES = {
     "fte_min_stroke_mean_robust": ("max", "", "mean over the uncertainty samples of the lowest stroke FTE"),
     "fte_min_stroke_q10_robust": ("max", "", "low quantile over the uncertainty samples of the lowest stroke FTE"),
     "contact_probability_robust": ("max", "", "share of uncertainty samples keeping contact over the stroke"),
+    "excursion": ("min", "mm", "tendon excursion over the stroke grid (max L - min L): the actuator stroke"),
+    "moment_arm_deviation_stroke": (
+        "min",
+        "",
+        "largest relative deviation of a joint pulley's moment arm from its radius over the stroke grid",
+    ),
+    "pin_load_max": ("min", "N/N", "largest resultant on a pin over the stroke grid, per unit tension"),
 }
 """Every objective: whether it is maximised or minimised, its unit and what it is."""
 
-CONSTRAINT_KINDS = ("contact_stroke", "contact_ends", "linear", "contact_probability")
+CONSTRAINT_KINDS = (
+    "contact_stroke",
+    "contact_ends",
+    "linear",
+    "contact_probability",
+    "excursion",
+    "moment_arm_deviation_stroke",
+    "torque_ratio_stroke",
+    "pin_load_max",
+)
+MECHANICS_OBJECTIVES = frozenset({"excursion", "moment_arm_deviation_stroke", "pin_load_max"})
+MECHANICS_CONSTRAINTS = frozenset({"excursion", "moment_arm_deviation_stroke", "torque_ratio_stroke", "pin_load_max"})
 
 INVALID_OBJECTIVE = {
     "paper_cost": INVALID_COST,
@@ -99,6 +135,7 @@ INVALID_OBJECTIVE = {
     "contact_margin_stroke": 1e6,
     "contact_margin_ends": 1e6,
     **{name: 1.0 for name in ROBUST_OBJECTIVES},
+    **{name: 1e6 for name in MECHANICS_OBJECTIVES},  # mm and N/N: far beyond any finger's
 }
 """Minimisation-form value of each objective for a design with no tendon path (and for rows past
 the budget): worse than any real value (-FTE is in [-1, 0]; -margin below 1e4 mm; F(p) of a
@@ -119,8 +156,17 @@ class Constraint:
     coefficients: tuple[tuple[str, float], ...] = ()
     upper: float = 0.0
     minimum: float = 1.0
+    maximum: float = 0.0
+    joints: tuple[str, ...] = ()
+    lower: float = 0.0
 
     def to_dict(self) -> dict:
+        if self.kind == "torque_ratio_stroke":
+            return {"kind": self.kind, "joints": list(self.joints), "lower": self.lower, "upper": self.upper}
+        if self.kind == "excursion":
+            return {"kind": self.kind, "maximum_mm": self.maximum}
+        if self.kind in ("moment_arm_deviation_stroke", "pin_load_max"):
+            return {"kind": self.kind, "maximum": self.maximum}
         if self.kind == "contact_probability":
             return {"kind": self.kind, "minimum": self.minimum}
         if self.kind == "linear":
@@ -132,6 +178,10 @@ class Constraint:
             return len(gripper.route.pulley_indices)
         if self.kind == "contact_ends":
             return len(stroke_contacts(gripper))
+        if self.kind == "moment_arm_deviation_stroke":
+            return len(axis_pulleys(gripper))
+        if self.kind == "torque_ratio_stroke":
+            return 2
         return 1
 
     def labels(self, gripper: Gripper) -> list[str]:
@@ -141,6 +191,15 @@ class Constraint:
             return [f"contact_ends[{n}]" for n in stroke_contact_names(gripper)]
         if self.kind == "contact_probability":
             return [f"contact_probability >= {self.minimum:g}"]
+        if self.kind == "excursion":
+            return [f"excursion <= {self.maximum:g} mm"]
+        if self.kind == "pin_load_max":
+            return [f"pin_load_max <= {self.maximum:g}"]
+        if self.kind == "moment_arm_deviation_stroke":
+            return [f"moment_arm_deviation_stroke[{p}] <= {self.maximum:g}" for p, _ in axis_pulleys(gripper)]
+        if self.kind == "torque_ratio_stroke":
+            a, b = self.joints
+            return [f"tau_{a}/tau_{b} >= {self.lower:g}", f"tau_{a}/tau_{b} <= {self.upper:g}"]
         terms = " + ".join(f"{a:g} {v}" for v, a in self.coefficients)
         return [f"{terms} <= {self.upper:g}"]
 
@@ -193,6 +252,13 @@ class ProblemSpec:
         """Some robust objective or constraint needs the whole stroke of every sample."""
         return bool(ROBUST_STROKE_OBJECTIVES & set(self.objectives)) or any(
             c.kind == "contact_probability" for c in self.constraints
+        )
+
+    @property
+    def needs_mechanics(self) -> bool:
+        """Some objective or constraint is over the whole-stroke mechanics."""
+        return bool(MECHANICS_OBJECTIVES & set(self.objectives)) or any(
+            c.kind in MECHANICS_CONSTRAINTS for c in self.constraints
         )
 
     @property
@@ -289,6 +355,19 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
                 np.min(contact_per_pulley, axis=-1) if contact_per_pulley.shape[-1] else np.full(valid.shape, np.inf)
             )
         values.update(fte_min_stroke=fte_min, fte_mean_stroke=fte_mean, contact_margin_stroke=margin)
+    mech = None
+    if spec.needs_mechanics:
+        index = {name: i for i, name in enumerate(gripper.joint_names)}
+        pairs = [(index[c.joints[0]], index[c.joints[1]]) for c in spec.constraints if c.kind == "torque_ratio_stroke"]
+        mech = stroke_mechanics_rows(gripper, designs, grid_points(n, gripper.n_joints), pairs)
+        n_configs += mech.n_configurations_evaluated
+        valid = valid & mech.valid
+        deviation = mech.moment_arm_deviation
+        values.update(
+            excursion=mech.excursion,
+            moment_arm_deviation_stroke=deviation.max(axis=-1) if deviation.shape[-1] else np.zeros(valid.shape),
+            pin_load_max=mech.pin_load_max,
+        )
     if spec.needs_robust:
         robust, robust_valid, n_robust = robust_values(gripper, designs, spec.robust, spec.needs_robust_stroke, n)
         n_configs += n_robust
@@ -306,6 +385,7 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
         columns.append(f)
     F = np.stack(columns, axis=-1)
     g_columns = []
+    ratio_k = 0
     for c in spec.constraints:
         if c.kind == "contact_stroke":
             g = c.margin_mm - contact_per_pulley
@@ -316,6 +396,10 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
         elif c.kind == "contact_probability":
             g = c.minimum - values["contact_probability_robust"]
             g_columns.append(np.where(valid, g, INVALID_VIOLATION)[..., None])
+        elif c.kind in MECHANICS_CONSTRAINTS:
+            g = _mechanics_violation(c, mech, values, ratio_k)
+            ratio_k += c.kind == "torque_ratio_stroke"
+            g_columns.append(np.where(valid[..., None], g, INVALID_VIOLATION))
         else:
             index = {v: i for i, v in enumerate(gripper.variable_names)}
             total = sum(a * designs[..., index[v]] for v, a in c.coefficients)
@@ -330,3 +414,16 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
         valid=valid,
         n_configurations=n_configs,
     )
+
+
+def _mechanics_violation(c: Constraint, mech, values: dict, k: int) -> np.ndarray:
+    """``G`` columns (``<= 0`` feasible) of a mechanics constraint, shape ``S + (columns,)``;
+    ``k``: a torque ratio's column among ``mech``'s ratios (the ratio constraints' order)."""
+    with np.errstate(invalid="ignore"):
+        if c.kind == "excursion":
+            return (values["excursion"] - c.maximum)[..., None]
+        if c.kind == "pin_load_max":
+            return (values["pin_load_max"] - c.maximum)[..., None]
+        if c.kind == "moment_arm_deviation_stroke":
+            return mech.moment_arm_deviation - c.maximum
+        return np.stack([c.lower - mech.torque_ratio_min[..., k], mech.torque_ratio_max[..., k] - c.upper], axis=-1)

@@ -6,6 +6,8 @@ import math
 
 from ..errors import SpecError, UncertaintyError
 from ..model.gripper import Gripper
+from ..model.mechanics import mechanics
+from ..model.mechanics_stroke import axis_pulleys
 from ..model.objectives import CONSTRAINT_KINDS, OBJECTIVES, Constraint, ProblemSpec
 from ..model.robust import ROBUST_OBJECTIVES, RobustSpec
 from ..model.uncertainty import UncertainParameter, UncertaintySpec, uncertain_gripper
@@ -53,6 +55,10 @@ def parse_problem(
                 f"= {name!r} is over parameter uncertainty: it needs an "
                 "[uncertainty] table (samples, seed, [[uncertainty.parameter]]), which the file lacks",
             )
+    for i, name in enumerate(objectives):
+        problem = _needs(name, gripper)
+        if problem:
+            raise _key_error(where, f"{p}objectives[{i}]", f"= {name!r} {problem}")
     if len(set(objectives)) != len(objectives) or not 1 <= len(objectives) <= 3:
         raise _key_error(where, f"{p}objectives", f"must name 1 to 3 different objectives; got {objectives!r}")
     if constraints is None:
@@ -70,6 +76,10 @@ def parse_problem(
         allowed = {
             "linear": {"kind", "coefficients", "upper"},
             "contact_probability": {"kind", "minimum"},
+            "excursion": {"kind", "maximum_mm"},
+            "moment_arm_deviation_stroke": {"kind", "maximum"},
+            "pin_load_max": {"kind", "maximum"},
+            "torque_ratio_stroke": {"kind", "joints", "lower", "upper"},
         }.get(kind, {"kind", "margin_mm"})
         extra = sorted(set(raw) - allowed)
         if extra:
@@ -81,7 +91,9 @@ def parse_problem(
                 key=f"{key}.{extra[0]}",
                 reason=reason,
             )
-        if kind == "contact_probability":
+        if kind in _MECHANICS:
+            parsed.append(_mechanics_constraint(raw, kind, key, gripper, where))
+        elif kind == "contact_probability":
             if robust is None:
                 raise SpecError(
                     f"{where}: key `{key}` (contact_probability) is over parameter uncertainty: it needs an "
@@ -136,6 +148,78 @@ def parse_problem(
                 raise SpecError(f"{where}: key `{key}`: {reason}", where=where, key=key, reason=reason)
             parsed.append(Constraint(kind, margin_mm=float(margin)))
     return ProblemSpec(tuple(objectives), tuple(parsed), robust)
+
+
+_MECHANICS = ("excursion", "moment_arm_deviation_stroke", "pin_load_max", "torque_ratio_stroke")
+
+
+def _needs(name: str, gripper: Gripper) -> str | None:
+    """Why objective or constraint ``name`` cannot be computed on ``gripper``, or None."""
+    if name == "moment_arm_deviation_stroke" and not axis_pulleys(gripper):
+        return f"needs a pulley in a joint's frame; gripper {gripper.name!r} has none"
+    if name == "pin_load_max" and not any(e.kind == "pin" for e in gripper.route.elements):
+        return f"needs a pin; gripper {gripper.name!r} has none"
+    return None
+
+
+def _number(raw, name, key, where, default=None):
+    value = raw.get(name, default)
+    if value is None:
+        raise _key_error(where, f"{key}.{name}", "is missing")
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        unit = " (mm)" if name.endswith("_mm") else ""
+        raise _key_error(where, f"{key}.{name}", f"must be a finite number{unit}; got {value!r}")
+    return float(value)
+
+
+def _mechanics_constraint(raw: dict, kind: str, key: str, gripper: Gripper, where: str) -> Constraint:
+    """A mechanics constraint from its table (see :mod:`tendon_model.model.objectives`)."""
+    problem = _needs(kind, gripper)
+    if problem:
+        raise SpecError(f"{where}: key `{key}` ({kind}) {problem}", where=where, key=key, reason=problem)
+    if kind != "torque_ratio_stroke":
+        name = "maximum_mm" if kind == "excursion" else "maximum"
+        value = _number(raw, name, key, where)
+        if value <= 0:
+            what = "a length > 0 mm" if kind == "excursion" else "a bound > 0"
+            raise _key_error(where, f"{key}.{name}", f"must be {what} (an upper bound); got {raw[name]!r}")
+        return Constraint(kind, maximum=value)
+    joints = raw.get("joints")
+    names = gripper.joint_names
+    if not (isinstance(joints, list) and len(joints) == 2 and all(isinstance(j, str) for j in joints)):
+        raise _key_error(where, f"{key}.joints", f"must be two joint names [numerator, denominator]; got {joints!r}")
+    for i, j in enumerate(joints):
+        if j not in names:
+            raise _key_error(
+                where,
+                f"{key}.joints[{i}]",
+                f"names no joint of gripper {gripper.name!r}; expected one of {', '.join(names)}; got {j!r}",
+            )
+    if joints[0] == joints[1]:
+        raise _key_error(where, f"{key}.joints", f"must name two different joints; got {joints!r}")
+    lower, upper = _number(raw, "lower", key, where), _number(raw, "upper", key, where)
+    if not lower < upper:
+        raise _key_error(where, f"{key}.upper", f"must be greater than lower ({lower:g}); got {upper:g}")
+    if lower < 0 < upper or lower == 0 or upper == 0:
+        raise _key_error(
+            where,
+            f"{key}.lower",
+            f"and upper must have one sign (a torque ratio through 0 has no bound); got [{lower:g}, {upper:g}]",
+        )
+    # the sign of the ratio is a fact of the joints' senses and the route: check it on the
+    # gripper's initial design at its design configuration
+    a, b = (names.index(j) for j in joints)
+    m = mechanics(gripper, gripper.initial_design, gripper.design_q)
+    ratio = float(m.torque[a] / m.torque[b]) if m.valid and m.torque[b] != 0 else math.nan
+    if math.isfinite(ratio) and (ratio > 0) != (lower > 0):
+        raise _key_error(
+            where,
+            f"{key}.lower",
+            f"and upper have the wrong sign: torque {joints[0]} / torque {joints[1]} is {ratio:.3g} for gripper "
+            f"{gripper.name!r}'s initial design at its design configuration (the joints' senses decide it); "
+            f"got [{lower:g}, {upper:g}]",
+        )
+    return Constraint(kind, joints=(joints[0], joints[1]), lower=lower, upper=upper)
 
 
 def parse_parameters(raw, gripper: Gripper, where: str, key: str = "parameter") -> UncertaintySpec:
