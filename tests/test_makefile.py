@@ -330,7 +330,7 @@ def test_venv_path_with_a_space(repo, tmp_path):
 
 SHIPPED = [
     "study all", "study stroke", "study radii", "study pareto-stroke", "study three-phalanx", "study tuning",
-    "study robust",
+    "study robust", "study mechanics",
 ]  # fmt: skip
 PIPELINE = ["reproduce", *SHIPPED, "compare", "plot", "sensitivity", "report"]
 

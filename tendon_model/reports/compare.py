@@ -19,6 +19,7 @@ import pandas as pd
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import STROKE_GRID_POINTS
+from ..model.objectives import OBJECTIVES
 from ..results.read import default_studies, stored_gripper
 from ..results.schema import gripper_metadata
 from ..results.targets import DEFAULT_TARGETS, target_key
@@ -257,6 +258,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
                 "FTE points."
             )
     lines += _stroke_answers(a, refs, gripper)
+    lines += _constraint_cost_answers(a)
     lines += _settings_answers(a)
     lines += _bounds_markdown(frame.attrs.get("bound_costs"))
     lines += _robust_markdown(frame.attrs.get("robust"))
@@ -315,6 +317,32 @@ def _bounds_markdown(b) -> list[str]:
     total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
     lines += ["", f"Model evaluations for this section's bound costs: {total}."]
     return lines
+
+
+def _constraint_cost_answers(a: pd.DataFrame) -> list[str]:
+    """What added constraints cost (issue 21: ``studies/mechanics.toml``): within a study, runs of one
+    single objective whose constraints include another's and add more, best objective against best."""
+    out = []
+    for (study, objectives), rows in a.groupby(["study", "objectives"], sort=False):
+        if "," in objectives or objectives not in OBJECTIVES:
+            continue
+        rows = rows.dropna(subset=["objective_best"])
+        sets = {r.algorithm: set(filter(None, str(r.constraints).split(", "))) for r in rows.itertuples()}
+        best = {r.algorithm: r.objective_best for r in rows.itertuples()}
+        for loose, few in sets.items():
+            for tight, many in sets.items():
+                if not (few < many):
+                    continue
+                added = ", ".join(sorted(many - few))
+                unit = OBJECTIVES[objectives][1]
+                change = best[tight] - best[loose]
+                scale, what = (100.0, " FTE points") if objectives.startswith("fte") else (1.0, f" {unit}".rstrip())
+                out.append(
+                    f"- **What {added} cost{'s' if ',' not in added else ''}** (study {study}, {objectives}): best "
+                    f"{best[loose]:.4f} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), {best[tight]:.4f} "
+                    f"adding {added} ({tight}): {scale * change:+.2f}{what}."
+                )
+    return out
 
 
 def _settings_answers(a: pd.DataFrame) -> list[str]:
