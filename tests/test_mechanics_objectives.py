@@ -138,3 +138,19 @@ def test_the_command_line_says_file_key_and_exits_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad.toml" in err[0] and "constraints[0].joints[1]" in err[0] and "thumb" in err[0]
     assert not (tmp_path / "r").exists() or not any((tmp_path / "r").rglob("*.parquet"))
+
+
+def test_evaluate_mechanics_adds_the_columns(tmp_path):
+    import pandas as pd
+
+    import tendon_model as tm
+
+    out = tmp_path / "t.csv"
+    assert main(["evaluate", "--design", "initial", "--grid", "3", "--mechanics", "--output", str(out)]) == 0
+    table = pd.read_csv(out)
+    g = paper_gripper()
+    m = tm.mechanics(g, g.initial_design, tm.stroke_grid(g, 3).reshape(-1, 2))
+    np.testing.assert_allclose(table["length"], m.length, rtol=1e-12)
+    np.testing.assert_allclose(table[["torque_theta1", "torque_theta2"]], m.torque, rtol=1e-12)
+    np.testing.assert_allclose(table["load_RP3"], m.load_magnitude[:, -1], rtol=1e-12)
+    assert {"moment_arm_theta1", "load_angle_P1", "bushing_moment_P2"} <= set(table) and "fte" in table

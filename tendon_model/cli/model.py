@@ -19,13 +19,14 @@ from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper, GripperError, stroke_grid
+from ..model.mechanics import mechanics
 from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
 from ..paths import ensure_results_dir, results_dir
 from ..specs import designs as _designs
 from ..specs.grippers import PRESETS, load_gripper, paper_gripper
 from .args import NUMBER, int_at_least
 
-__all__ = ["register", "evaluation_table", "gripper_argument"]
+__all__ = ["register", "evaluation_table", "mechanics_columns", "gripper_argument"]
 
 
 def _error(message: str) -> CommandError:
@@ -97,6 +98,29 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
             f"gripper {gripper.name!r}: a joint name is also a column of the table "
             f"(label, fte, wrap_<element>, contact_<pulley>, in_contact, valid, untouched): rename the joint"
         )
+    return pd.DataFrame(columns)
+
+
+def mechanics_columns(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
+    """The mechanics of the route (issue 21) per row of :func:`evaluation_table`, per unit actuator
+    tension: ``length`` (mm), ``moment_arm_<joint>`` (mm), ``torque_<joint>`` (N mm per N),
+    ``load_<element>`` (N per N) and ``load_angle_<element>`` (rad, in the element's own frame),
+    ``bushing_moment_<pulley>`` (N mm per N)."""
+    q = np.asarray(q, dtype=float).reshape(-1, gripper.n_joints)
+    x = designs[list(gripper.variable_names)].to_numpy(float)
+    m = mechanics(gripper, x[:, None, :], q[None, :, :])
+    columns = {"length": m.length.ravel()}
+    for k, name in enumerate(gripper.joint_names):
+        columns[f"moment_arm_{name}"] = m.moment_arm[..., k].ravel()
+    for k, name in enumerate(gripper.joint_names):
+        columns[f"torque_{name}"] = m.torque[..., k].ravel()
+    magnitude, angle = m.load_magnitude, m.load_angle
+    for k, name in enumerate(m.names):
+        columns[f"load_{name}"] = magnitude[..., k].ravel()
+    for k, name in enumerate(m.names):
+        columns[f"load_angle_{name}"] = np.where(m.touched[..., k], angle[..., k], np.nan).ravel()
+    for k in gripper.route.pulley_indices:
+        columns[f"bushing_moment_{m.names[k]}"] = m.moment[..., k].ravel()
     return pd.DataFrame(columns)
 
 
@@ -215,6 +239,12 @@ def _cmd_evaluate(args) -> int:
     if q is None:
         q = _configurations(args, gripper)
     table = evaluation_table(gripper, designs, q)
+    if args.mechanics:
+        extra = mechanics_columns(gripper, designs, q)
+        clash = sorted(set(extra) & set(table))
+        if clash:
+            raise _error(f"gripper {gripper.name!r}: a joint is named like a mechanics column ({clash[0]}): rename it")
+        table = pd.concat([table, extra], axis=1)
     if not table["valid"].all():
         bad = sorted(set(table.loc[~table["valid"], "label"]))
         print(
@@ -297,12 +327,17 @@ def register(sub) -> None:
             "per call. --output must not be one of the design files.\n"
             "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
             "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
-            "untouched (the elements the taut tendon runs straight past, comma-separated).\n\n"
+            "untouched (the elements the taut tendon runs straight past, comma-separated).\n"
+            "--mechanics adds, per unit actuator tension (README, 'Mechanics of the route'): length (mm),\n"
+            "moment_arm_<joint> (mm, -dL/dq), torque_<joint> (N mm per N, friction included),\n"
+            "load_<element> (N per N), load_angle_<element> (rad, in the element's own frame) and\n"
+            "bushing_moment_<pulley> (N mm per N).\n\n"
             "examples:\n"
             "  tendon evaluate --design initial --design paper-optimum\n"
             "  tendon evaluate --design -10.99 -10 4.75 16.5 5.97 25.27 -5.61 9.01 --q pi/2 0\n"
             "  tendon evaluate --design initial --q -pi/2 3pi/8\n"
             "  tendon evaluate --design designs.csv --grid 21 --output table.parquet\n"
+            "  tendon evaluate --design initial --mechanics\n"
             "  tendon evaluate --gripper tendon_model/data/grippers/three-phalanx.toml --design initial \\\n"
             "    --q pi/4 pi/3 0.2"
         ),
@@ -339,6 +374,11 @@ def register(sub) -> None:
         f"configurations); N >= 2, and designs x N^joints at most {_designs.MAX_EVALUATION_ROWS:,}",
     )
     p.add_argument("--output", metavar="FILE", help="write a .csv or .parquet table instead of printing")
+    p.add_argument(
+        "--mechanics",
+        action="store_true",
+        help="add the tendon's length, moment arms, joint torques and element loads (per unit tension)",
+    )
     p.set_defaults(func=_cmd_evaluate)
 
     p = sub.add_parser(
