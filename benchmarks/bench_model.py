@@ -29,6 +29,10 @@
    functions (``design_objectives`` and ``stroke_metrics``, each checking the designs again, as
    ``problem_values`` did before), interleaved in the same run: microseconds per call, designs
    per second and the ratio. A throughput print, no target.
+6. Whole-stroke mechanics (issue 21): designs per second for ``stroke_mechanics`` (excursion,
+   moment-arm and torque ranges, the proximal-to-distal torque ratio, largest loads over the 21^N
+   grid, from the stroke plan's components) beside ``stroke_metrics`` (whole-stroke FTE) on the
+   same 10,000 designs, interleaved in the same run, and their ratio. Target: >= 1/3 of the FTE's.
 """
 
 from __future__ import annotations
@@ -48,6 +52,7 @@ import numpy as np  # noqa: E402
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
 from tendon_model.model.checks import as_designs  # noqa: E402
 from tendon_model.model.cost import design_objectives_rows  # noqa: E402
+from tendon_model.model.mechanics_stroke import stroke_mechanics  # noqa: E402
 from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values  # noqa: E402
 from tendon_model.model.plan import as_rows, check_values, gripper_plan  # noqa: E402
 from tendon_model.model.stroke import stroke_metrics_rows  # noqa: E402
@@ -162,6 +167,33 @@ def bench_stroke(gripper):
             "amplifies evaluate's own rounding (tests/test_stroke.py)"
         )
     return fast_rate / slow_rate
+
+
+MECHANICS_TARGET = 1 / 3
+
+
+def bench_stroke_mechanics(gripper):
+    """Whole-stroke mechanics against whole-stroke FTE, the same designs, interleaved repeats."""
+    rng = np.random.default_rng(20261215)
+    designs = rng.uniform(gripper.lower, gripper.upper, size=(STROKE_DESIGNS, gripper.n_variables))
+    ratios = [(0, gripper.n_joints - 1)]
+    mech = stroke_mechanics(gripper, designs, STROKE_POINTS, ratios)  # compiled and cached first
+    stroke_metrics(gripper, designs, STROKE_POINTS)
+    fte_times, mech_times = [], []
+    for _ in range(REPEATS):  # interleaved: the machine's load changes both alike
+        fte_times.append(best_of(lambda: stroke_metrics(gripper, designs, STROKE_POINTS), repeats=1))
+        mech_times.append(best_of(lambda: stroke_mechanics(gripper, designs, STROKE_POINTS, ratios), repeats=1))
+    fte_rate, mech_rate = STROKE_DESIGNS / min(fte_times), STROKE_DESIGNS / min(mech_times)
+    print(
+        f"whole-stroke mechanics, gripper {gripper.name!r} ({STROKE_DESIGNS} designs, best of {REPEATS}, interleaved)"
+    )
+    print(f"  stroke_metrics (FTE)  : {fte_rate:10.0f} designs/s")
+    print(
+        f"  stroke_mechanics      : {mech_rate:10.0f} designs/s  ({mech.n_configurations_evaluated:.1f} "
+        f"configurations per design of {mech.n_grid})"
+    )
+    print(f"  ratio                 : {mech_rate / fte_rate:10.2f} (target >= {MECHANICS_TARGET:.2f})")
+    return mech_rate / fte_rate
 
 
 LATENCY_CALLS = 2000  # per timing; best of LATENCY_REPEATS
@@ -299,6 +331,8 @@ def bench_problem_values(gripper):
 
 
 def main():
+    for name in ("paper", "three-phalanx"):
+        bench_stroke_mechanics(paper_gripper(name))
     bench_problem_values(paper_gripper("paper"))
     bench_problem_values(paper_gripper("paper-radii"))
     bench_continuity()
