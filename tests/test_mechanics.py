@@ -310,3 +310,14 @@ def test_public_api_example_and_errors():
         tm.mechanics(g, np.zeros(3), g.design_q)
     with pytest.raises(ValueError):
         tm.mechanics(g, g.initial_design, [10.0, 0.0])
+
+
+def test_joint_mechanics_of_the_surfaces_figure():
+    from tendon_model.plotting.surfaces import joint_mechanics
+
+    g = paper_gripper()
+    q, arm, torque = joint_mechanics(g, g.initial_design, 1, n=5)
+    m = mechanics(g, g.initial_design, np.stack([np.full(5, g.design_q[0]), q], axis=-1))
+    np.testing.assert_array_equal(arm, m.moment_arm[:, 1])
+    np.testing.assert_array_equal(torque, m.torque[:, 1])
+    np.testing.assert_allclose(arm, 7.5, atol=1e-12)  # P2 touched over theta2's range

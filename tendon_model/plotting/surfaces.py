@@ -18,10 +18,11 @@ import numpy as np
 
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper
+from ..model.mechanics import mechanics as route_mechanics
 from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
-__all__ = ["SurfacePanel", "joint_pairs", "fte_surface", "fte_surface_figure", "surface_extremes"]
+__all__ = ["SurfacePanel", "joint_pairs", "fte_surface", "fte_surface_figure", "surface_extremes", "joint_mechanics"]
 
 
 def joint_pairs(gripper: Gripper, pairs=None) -> tuple[tuple[int, int], ...]:
@@ -130,6 +131,16 @@ def fte_surface(gripper: Gripper, design, joints=(0, 1), n: int = 61):
     return q_x, q_y, q, np.where(ev.valid, ev.fte, np.nan), ev.in_contact
 
 
+def joint_mechanics(gripper: Gripper, design, joint: int, n: int = 61):
+    """Moment arm and torque of ``joint`` over its range, the other joints at ``design_q``
+    (:func:`tendon_model.mechanics`, per unit actuator tension): ``(q, moment_arm, torque)``,
+    each ``(n,)``, rad, mm and N mm per N; NaN where no path exists."""
+    q = np.broadcast_to(np.asarray(gripper.design_q, dtype=float), (n, gripper.n_joints)).copy()
+    q[:, joint] = np.linspace(gripper.joints[joint].lower, gripper.joints[joint].upper, n)
+    m = route_mechanics(gripper, np.asarray(design, dtype=float), q)
+    return q[:, joint], m.moment_arm[:, joint], m.torque[:, joint]
+
+
 def surface_extremes(panels) -> dict[str, tuple[float, float]]:
     """Lowest and highest FTE of each design over all its panels."""
     out: dict[str, tuple[float, float]] = {}
@@ -141,8 +152,11 @@ def surface_extremes(panels) -> dict[str, tuple[float, float]]:
 
 
 @styled
-def fte_surface_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, pairs=None, n: int = 61):
-    """FTE heat maps over two joints at a time: one row per joint pair, one column per design.
+def fte_surface_figure(
+    gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, pairs=None, n: int = 61, mechanics: bool = True
+):
+    """FTE heat maps over two joints at a time: one row per joint pair, one column per design;
+    with ``mechanics``, a last row of each joint's moment arm and torque over its range (issue 21).
 
     The lowest and highest FTE of each panel are marked and written; where the tendon has lost
     contact with a pulley the map is hatched (and outlined in the warning colour).
@@ -159,6 +173,8 @@ def fte_surface_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_st
         Joint pairs (index or name) of the rows; default every pair (:func:`joint_pairs`).
     n : int
         Grid points per joint.
+    mechanics : bool
+        Add the row of moment arms (solid) and torques with friction (dashed), per unit tension.
 
     Returns
     -------
@@ -172,7 +188,9 @@ def fte_surface_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_st
     values = np.concatenate([s[3].ravel() for row in grids for _, s in row])
     values = values[np.isfinite(values)]
     vmin, vmax = (float(values.min()), float(values.max())) if values.size else (0.0, 1.0)
-    fig, axes = new_figure(4.0 * len(designs) + 1.0, 4.3 * len(rows), len(rows), len(designs))
+    extra = 1 if mechanics else 0
+    fig, all_axes = new_figure(4.0 * len(designs) + 1.0, 4.3 * len(rows) + 3.2 * extra, len(rows) + extra, len(designs))
+    axes = all_axes[: len(rows)]
     panels = []
     image = None
     for r, pair in enumerate(rows):
@@ -226,6 +244,17 @@ def fte_surface_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_st
             row_panels.append(panel)
         panels.append(row_panels)
     fig.colorbar(image, ax=axes.ravel().tolist(), label="force transmission efficiency FTE", shrink=0.9)
+    if mechanics:
+        for ax, (name, design) in zip(all_axes[-1], designs.items(), strict=True):
+            for j in range(gripper.n_joints):
+                q, arm, torque = joint_mechanics(gripper, design, j, n)
+                colour = f"C{j}"
+                ax.plot(np.degrees(q), np.abs(arm), color=colour, label=f"{names[j]}: |moment arm| (mm)")
+                ax.plot(np.degrees(q), np.abs(torque), color=colour, ls="--", label=f"{names[j]}: |torque| (N mm/N)")
+            ax.set_title(f"{name}: each joint over its range, the others at q*", fontsize=9)
+            ax.set_xlabel("joint angle (deg)")
+            ax.set_ylabel("mm; N mm per N of tension")
+            ax.legend(fontsize=7, loc="best")
     held = "" if gripper.n_joints == 2 else ", the other joints at the design configuration"
     fig.suptitle(f"FTE over the stroke of two joints at a time{held} (one colour scale for all panels)")
     return save_figure(fig, Path(path_stem)), panels
