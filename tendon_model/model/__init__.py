@@ -8,7 +8,8 @@ Lowest first (a module imports only those above it in this list):
 - ``gripper_schema``: a gripper's dict form read and checked; ``gripper``: the immutable value;
 - ``limits``: physical limits of design values; ``plan``: a gripper compiled into flat arrays;
 - ``evaluation``: :func:`evaluate` on the compiled kernel; ``reference``: the numpy engine (oracle);
-- ``stroke``: whole-stroke metrics; ``cost``: Eq. 12 and the soft constraints;
+- ``mechanics``: length, moment arms, torques and loads (the kernel's result type and entry point);
+- ``stroke``: whole-stroke metrics; ``mechanics_stroke``: the mechanics over the stroke; ``cost``: Eq. 12;
 - ``uncertainty``, ``sobol``, ``robust``: uncertain parameters, Sobol indices, robust objectives;
 - ``objectives``: what a study optimises, as data; ``lint``: what is worth a second look.
 """
