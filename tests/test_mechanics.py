@@ -115,12 +115,12 @@ def central_differences(g, designs, q):
     return np.stack(out, axis=-1), same
 
 
-def assert_virtual_work(g, designs, q):
+def assert_virtual_work(g, designs, q, require=True):
     free = frictionless(g)
     m = mechanics(free, designs, q)
     fd, smooth = central_differences(free, designs, q)
-    ok = m.valid & smooth
-    assert ok.any()
+    ok = m.valid & smooth  # not across a lift-off (the length has a kink there)
+    assert ok.any() or not require
     scale = np.maximum(np.abs(fd), 1.0)  # 1 mm floor: a moment arm near 0 is compared absolutely
     for value in (m.torque, m.moment_arm, mechanics(g, designs, q).moment_arm):
         error = np.abs(value - fd) / scale
@@ -157,7 +157,8 @@ def test_random_grippers_kernel_oracle_and_virtual_work(c):
     assert_agree(g, designs[:, None, :], q, release=True)
     m = mechanics(g, designs, q)
     assume(m.valid.any())
-    assert_virtual_work(g, designs, q)
+    _, ok = assert_virtual_work(g, designs, q, require=False)
+    assume(ok.any())  # a drawn configuration may sit on a lift-off edge (q = 0 with collinear circles)
 
 
 def fte_up_to(g, m):

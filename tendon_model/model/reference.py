@@ -29,6 +29,7 @@ from .geometry import (
 )
 from .gripper import Gripper, stroke_contacts
 from .limits import check_design_values
+from .mechanics import Mechanics
 
 __all__ = [
     "evaluate_numpy",
@@ -320,8 +321,6 @@ def mechanics_numpy(gripper: Gripper, designs, q, release: bool = False):
     (pulleys), its resultant ``T_out d_out - T_in d_in`` and moment ``k (T_out - T_in)``, their
     moments about the axes of the joints below the link that holds it.
     """
-    from .mechanics import Mechanics  # the result type (mechanics.py imports no engine of its own)
-
     designs = np.asarray(designs, dtype=float)
     q = np.asarray(q, dtype=float)
     shape = np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
