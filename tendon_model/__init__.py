@@ -15,6 +15,7 @@ from .model.friction import pin_efficiency, pulley_efficiency
 from .model.geometry import contact_distance, tangent_points, wrap_angle
 from .model.gripper import Gripper, Joint, Variable, stroke_grid
 from .model.mechanics import Mechanics, mechanics
+from .model.mechanics_stroke import StrokeMechanics, stroke_mechanics
 from .model.route import CCW, CW, Element, Route
 from .model.stroke import StrokeMetrics, stroke_dependencies, stroke_metrics
 from .paper.calibration import Calibration, calibrate
@@ -34,6 +35,7 @@ __all__ = [
     "Joint",
     "Mechanics",
     "Route",
+    "StrokeMechanics",
     "StrokeMetrics",
     "Variable",
     "calibrate",
@@ -50,6 +52,7 @@ __all__ = [
     "soft_constraint",
     "stroke_dependencies",
     "stroke_grid",
+    "stroke_mechanics",
     "stroke_metrics",
     "tangent_points",
     "wrap_angle",

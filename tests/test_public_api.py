@@ -45,6 +45,10 @@ SIGNATURES = {
         "(length: 'np.ndarray', moment_arm: 'np.ndarray', torque: 'np.ndarray', tension: 'np.ndarray', load: 'np.ndarray', moment: 'np.ndarray', touched: 'np.ndarray', valid: 'np.ndarray', names: 'tuple', joint_names: 'tuple', release: 'bool' = False) -> None",
     ),  # issue 21: grown deliberately
     "Route": ("type", "(elements: 'tuple[Element, ...]', entry_angle: 'float' = 0.0) -> None"),
+    "StrokeMechanics": (
+        "type",
+        "(length_min: 'np.ndarray', length_max: 'np.ndarray', excursion: 'np.ndarray', moment_arm_min: 'np.ndarray', moment_arm_max: 'np.ndarray', torque_min: 'np.ndarray', torque_max: 'np.ndarray', load_max: 'np.ndarray', pin_load_max: 'np.ndarray', moment_arm_deviation: 'np.ndarray', torque_ratio_min: 'np.ndarray', torque_ratio_max: 'np.ndarray', valid: 'np.ndarray', axis_pulleys: 'tuple', ratios: 'tuple', n_configurations_evaluated: 'float', n_grid: 'int') -> None",
+    ),  # issue 21: grown deliberately
     "StrokeMetrics": (
         "type",
         "(fte_min: 'np.ndarray', fte_mean: 'np.ndarray', fte_max: 'np.ndarray', contact_min: 'np.ndarray', contact_min_per_pulley: 'np.ndarray', valid: 'np.ndarray', n_configurations_evaluated: 'float', n_grid: 'int') -> None",
@@ -67,6 +71,10 @@ SIGNATURES = {
     "soft_constraint": ("function", "(contact, alpha: 'float', gamma: 'float')"),
     "stroke_dependencies": ("function", "(gripper: 'Gripper', anchors=None) -> 'tuple[frozenset[int], ...]'"),
     "stroke_grid": ("function", "(gripper: 'Gripper', n: 'int' = 21) -> 'np.ndarray'"),
+    "stroke_mechanics": (
+        "function",
+        "(gripper: 'Gripper', designs, n: 'int' = 21, ratios=()) -> 'StrokeMechanics'",
+    ),  # issue 21
     "stroke_metrics": ("function", "(gripper: 'Gripper', designs, n: 'int' = 21) -> 'StrokeMetrics'"),
     "tangent_points": ("function", "(centre1, radius1, sense1, centre2, radius2, sense2)"),
     "wrap_angle": ("function", "(centre, arrival, departure, sense)"),
@@ -108,6 +116,7 @@ MEMBERS = {
     "Joint": ("outline", "to_dict"),
     "Mechanics": ("fte", "load_angle", "load_magnitude", "release"),  # issue 21
     "Route": ("element", "entry_angle", "names", "pulley_indices", "pulley_names", "radii", "senses"),
+    "StrokeMechanics": (),  # issue 21
     "StrokeMetrics": (),
     "Variable": ("to_dict",),
 }
