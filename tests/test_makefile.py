@@ -309,7 +309,8 @@ def test_compare_with_a_space_in_results(repo, venv, tmp_path, name):
     proc = make(repo, "compare", f"RESULTS={results}", venv=venv)
     assert proc.returncode == 0, proc.stderr
     assert logged(tmp_path)[-1] == [
-        "compare", "--results", str(results), "--study", "all,stroke,radii,pareto-stroke,three-phalanx,tuning,robust"
+        "compare", "--results", str(results),
+        "--study", "all,stroke,radii,pareto-stroke,three-phalanx,tuning,robust,mechanics",
     ]  # fmt: skip
     assert (results / "compare.md").is_file() and (results / "all" / "runs.parquet").is_file()
     assert not (tmp_path / name.split()[0]).exists()  # no stray folder named after the first word
