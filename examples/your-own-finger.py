@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3 (ipykernel)
 #     language: python
@@ -343,7 +345,15 @@ display(Image(str(files[0])))
 #
 # `tendon check` lints a gripper file for what is valid but probably not meant: pins the tendon
 # never touches, pins wrapped by more than pi (a wrong sense), pulleys that lose contact, a pulley
-# in the wrong frame, configurations with no tendon path. Exit 0: no findings.
+# in the wrong frame, configurations with no tendon path, link outlines that run into each other
+# somewhere on the stroke. Exit 0: no findings; exit 1: findings, each with its code.
+#
+# This finger has one: at mcp = 100 degrees the proximal phalanx (16 mm wide, hinged at the
+# middle of the palm's flat top) swings 13.2 mm deep into the palm's outline, farther than two
+# links hinged at a right angle would overlap (the joint's neighbourhood, sqrt(2) x the larger
+# half-width, 12.7 mm). A real finger needs a notch in the palm, a knuckle that sits higher, or
+# a smaller range there. The outlines do not enter the friction model, so the FTE below is the
+# same either way; the finding is for the part you will build.
 
 # %%
 tendon(f"check {finger_file}")

@@ -43,7 +43,10 @@ def test_the_tutorial_runs(tmp_path):
         assert path.is_file(), path
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
     # its checks said what the notebook says they say
-    assert "my-finger.toml: no findings" in text
+    # the one finding of its finger, which the notebook explains: the proximal phalanx runs into
+    # the palm at mcp = 100 degrees (13.2 mm from the axis; a closed form in tests/test_interference.py)
+    assert "my-finger.toml: the outlines of links 'A' and 'B' (joined by joint 'mcp') overlap" in text
+    assert "at mcp = 1.745, pip = 0 rad" in text and "[link-overlap]" in text
     assert "[pulley-frame]" in text
     assert "for degrees write `range_deg = [0, 100]`" in text
     assert "variables[2].initial = 2 (variable 'x_RP1') differs from route.elements[2].x = -5" in text
