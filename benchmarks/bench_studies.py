@@ -25,6 +25,7 @@ Usage: ``python benchmarks/bench_studies.py [--seeds 10] [--reps 1] [--baseline 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import statistics
@@ -192,6 +193,160 @@ def whole_stroke(baseline: str, reps: int) -> None:
         print(f"   ->  {then / today:.2f}x faster (target: 1.5x)")
 
 
+# --- issue 18: the product, not the kernel -------------------------------------------------------
+
+VDE_STUDY = """name = "{name}"
+description = "vector-de as a user runs it (make bench, issue 18)"
+gripper = "{gripper}"
+budget = {budget}
+{problem}
+[seeds]
+root = {root}
+count = {seeds}
+
+[[run]]
+algorithm = "vector-de"
+options = {{ pop_size = {pop}, CR = 0.9{extra} }}
+"""
+
+# The runner `tendon study run --jobs 1` calls, in a fresh process; prints its summary and timings as JSON
+RUNNER_SCRIPT = """
+import json, sys, time
+t0 = time.perf_counter()
+from tendon_model.specs.study import load_study
+from tendon_model.studies.runner import run_study
+import pandas as pd
+study = load_study(sys.argv[1])
+s = run_study(study, sys.argv[2], jobs=int(sys.argv[3]), backend=sys.argv[4],
+              scheduler=(sys.argv[5] if len(sys.argv) > 5 else None), progress=False)
+runs = pd.read_parquet(s.out_dir / "runs.parquet")
+print(json.dumps({"wall": s.wall_time_s, "process": time.perf_counter() - t0, "timings": s.timings,
+                  "tasks": s.task_timings, "runs": runs[["task_id", "seed", "fte_design", "in_contact_stroke",
+                  "fte_design_unpolished", "in_contact_stroke_unpolished", "wall_time_s", "n_evals"]].to_dict("records")}))
+"""
+
+# scipy's DE as a user calls it without this tool, on the same cost, same seeds, in a fresh process
+SCIPY_SCRIPT = """
+import json, sys, time
+t0 = time.perf_counter()
+import numpy as np
+from scipy.optimize import differential_evolution
+import tendon_model as tm
+g = tm.paper_gripper()
+seeds = json.loads(sys.argv[1])
+f = lambda X: tm.design_objectives(g, np.asarray(X).T).cost
+bounds = list(zip(g.lower, g.upper))
+out = []
+with np.errstate(over="ignore", invalid="ignore"):
+    f(np.array([g.lower, g.upper]).T)  # the compiled kernel loaded, as the study's start-up does
+    start_up = time.perf_counter() - t0
+    for seed in seeds:
+        t = time.perf_counter()
+        res = differential_evolution(f, bounds, popsize=5, tol=0, maxiter=10_000 // 40 - 1, polish=False,
+                                     vectorized=True, updating="deferred", rng=seed)
+        wall = time.perf_counter() - t
+        out.append({"seed": seed, "wall": wall, "nfev": int(res.nfev), "fte": float(tm.design_objectives(g, res.x).fte),
+                    "contact": bool(float(tm.stroke_metrics(g, res.x).contact_min) >= 0)})
+print(json.dumps({"runs": out, "start_up": start_up, "process": time.perf_counter() - t0}))
+"""
+
+
+def _json_run(args: list[str], code: Path | None = None) -> tuple[dict, float]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(code or ROOT)
+    start = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, *args], capture_output=True, text=True, check=True, env=env, cwd=str(code or ROOT)
+    )
+    import json
+
+    return json.loads(out.stdout.strip().splitlines()[-1]), time.perf_counter() - start
+
+
+def cli_study(study: Path, code: Path | None = None) -> tuple[float, float, str]:
+    """``tendon study run STUDY --jobs 1`` in a fresh process: (printed study time s, command wall s, line)."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(code or ROOT)
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        out = subprocess.run(
+            [sys.executable, "-m", "tendon_model", "study", "run", str(study), "--results", tmp, "--jobs", "1"],
+            capture_output=True, text=True, check=True, env=env, cwd=str(code or ROOT),
+        )  # fmt: skip
+        wall = time.perf_counter() - start
+    line = out.stdout.strip().splitlines()[-1]
+    printed = float(re.search(r", ([0-9.]+) s[ (-]", line).group(1))
+    return printed, wall, line
+
+
+def _ok(fte, contact) -> bool:
+    return fte >= TARGET and bool(contact)
+
+
+def product(n_seeds: int, baseline: str) -> None:
+    """Section 5: a vector-de study as `tendon study run --jobs 1` runs it, phase by phase, against raw scipy."""
+    root = 20240600  # all.toml's seeds
+    print(f"5. the product (issue 18): {n_seeds} seeds x 10,000 evaluations of vector-de through the study runner")
+    print("   (`tendon study run --jobs 1`'s run_study, fresh process), and raw scipy DE (popsize 5, tol 0,")
+    print("   vectorized, no polish) on tm.design_objectives(g, X).cost, fresh process, same seeds, this run")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        files = {}
+        for label, extra in (("polished", ""), ("no polish", ", polish = false")):
+            name = f"vde-{len(files)}"
+            files[label] = tmp / f"{name}.toml"
+            files[label].write_text(
+                VDE_STUDY.format(name=name, gripper="paper", budget=10000, problem="", root=root, seeds=n_seeds,
+                                 pop=40, extra=extra)
+            )  # fmt: skip
+        from tendon_model.specs.study import load_study
+
+        seeds = [int(s) for s in load_study(files["polished"]).seeds]
+        sp, sp_process = _json_run(["-c", SCIPY_SCRIPT, json.dumps(seeds)])
+        scipy_total = sum(r["wall"] for r in sp["runs"])
+        scipy_ok = sum(_ok(r["fte"], r["contact"]) for r in sp["runs"])
+        results = {}
+        for label, path in files.items():
+            results[label] = _json_run(["-c", RUNNER_SCRIPT, str(path), str(tmp / f"r-{label}"), "1", "loky"])
+        printed, command, line = cli_study(files["polished"])
+        r, process = results["polished"]
+        print(f"   {'seed':>10s} {'global':>7s} {'polish':>7s} {'records':>7s} {'summary':>7s} {'storage':>7s} "
+              f"{'other':>6s} {'overhead':>8s} {'FTE':>7s} ok  ok unpolished")  # fmt: skip
+        overheads = []
+        for row in r["runs"]:
+            t = r["tasks"][row["task_id"]]
+            overhead = sum(v for k, v in t.items() if k not in ("global", "polish"))
+            overheads.append(overhead)
+            print(
+                f"   {row['seed']:>10d} {t['global'] * 1e3:6.1f}ms {t['polish'] * 1e3:6.1f}ms "
+                f"{t['record'] * 1e3:6.1f}ms {t['summary'] * 1e3:6.1f}ms {t['storage'] * 1e3:6.1f}ms "
+                f"{(t['other'] + t['threads']) * 1e3:5.1f}ms {overhead * 1e3:7.1f}ms {row['fte_design']:7.4f} "
+                f"{'y' if _ok(row['fte_design'], row['in_contact_stroke']) else 'n':>2s}  "
+                f"{'y' if _ok(row['fte_design_unpolished'], row['in_contact_stroke_unpolished']) else 'n'}"
+            )
+        ok = sum(_ok(x["fte_design"], x["in_contact_stroke"]) for x in r["runs"])
+        ok_np = sum(_ok(x["fte_design"], x["in_contact_stroke"]) for x in results["no polish"][0]["runs"])
+        study_fixed = r["wall"] - sum(sum(t.values()) for t in r["tasks"].values())
+        print(f"   per-task overhead (all but global phase and polish): median {statistics.median(overheads) * 1e3:.1f} ms, "
+              f"max {max(overheads) * 1e3:.1f} ms (target < 10 ms); the study's own steps (scan, assemble, "
+              f"loop): {study_fixed * 1e3:.0f} ms")  # fmt: skip
+        print(f"   raw scipy DE: {scipy_ok}/{len(sp['runs'])} successes, {scipy_total:.3f} s for the {len(sp['runs'])} "
+              f"runs (median {statistics.median(x['wall'] for x in sp['runs']):.3f} s)")  # fmt: skip
+        print(f"   study (run_study): {ok}/{len(r['runs'])} successes, {r['wall']:.3f} s  ->  {r['wall'] / scipy_total:.2f}x "
+              f"scipy's total (target <= 1.0x, stretch 0.5x); start-up outside it {r['timings'].get('start-up', 0):.2f} s")  # fmt: skip
+        npr = results["no polish"][0]
+        print(f"   study without the polish (polish = false, the whole budget global): {ok_np}/{len(npr['runs'])} "
+              f"successes, {npr['wall']:.3f} s  ->  {npr['wall'] / scipy_total:.2f}x")  # fmt: skip
+        print(f"   `tendon study run --jobs 1` printed {printed:.1f} s ({printed / scipy_total:.2f}x); whole command "
+              f"{command:.2f} s, against {sp_process:.2f} s for the scipy script's whole process")  # fmt: skip
+        if baseline:
+            old = checkout(baseline, tmp / "baseline")
+            then, then_command, _ = cli_study(files["polished"], code=old)
+            now, now_command, _ = cli_study(files["polished"])
+            print(f"   at {baseline}: `tendon study run --jobs 1` printed {then:.1f} s, whole command {then_command:.2f} s; "
+                  f"today {now:.1f} s, {now_command:.2f} s (same study file, this run)")  # fmt: skip
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=10, help="seeds of all.toml in the race (default 10)")
@@ -201,9 +356,16 @@ def main(argv=None) -> int:
         "--stroke-baseline", default="1524a2a", help="a commit whose whole-stroke speed to measure beside today's"
     )
     parser.add_argument("--only-stroke", action="store_true", help="only section 4")
+    parser.add_argument(
+        "--product-baseline", default="c22712b", help="a commit whose `tendon study run` to time in section 5"
+    )
+    parser.add_argument("--only", choices=["product", "ga", "scale"], help="only that section of issue 18's")
     args = parser.parse_args(argv)
     if args.only_stroke:
         whole_stroke(args.stroke_baseline, args.reps)
+        return 0
+    if args.only == "product":
+        product(args.seeds, args.product_baseline)
         return 0
 
     print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
@@ -249,6 +411,7 @@ def main(argv=None) -> int:
             print(f"   {args.baseline}'s all.toml, today's code: {today:7.2f} s  ->  {base / today:.2f}x faster")
     if args.stroke_baseline:
         whole_stroke(args.stroke_baseline, args.reps)
+    product(args.seeds, args.product_baseline)
     return 0
 
 

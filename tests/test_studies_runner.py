@@ -410,7 +410,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
     path = write_study(tmp_path)
     results = tmp_path / "r"
     out = results / "mini"
-    real = runner.write_part
+    real = runner.store_part
     written, lock_free_after, marker = [], [], {}
 
     def write_then_delete(out_dir, study_, result):
@@ -427,7 +427,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
         written.append(result.run["task_id"])
         return real(out_dir, study_, result)
 
-    monkeypatch.setattr(runner, "write_part", write_then_delete)
+    monkeypatch.setattr(runner, "store_part", write_then_delete)
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
     err = capsys.readouterr().err
     assert "was deleted during the run: made it again" in err and "the 3 part file(s) finished so far" in err
@@ -437,7 +437,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
     assert parts == sorted(t.task_id for t in study.tasks())
     assert all((out / "parts" / f"{t}.parquet.sha256").is_file() for t in parts)
     assert_same(tables(out), ref)
-    monkeypatch.setattr(runner, "write_part", real)
+    monkeypatch.setattr(runner, "store_part", real)
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
     assert "0 run, 12 already done" in capsys.readouterr().out
     assert_same(tables(out), ref)

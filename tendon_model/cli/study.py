@@ -165,7 +165,8 @@ def cmd_study_run(args) -> int:
     infeasible = f", {summary.n_infeasible} infeasible" if summary.n_infeasible else ""
     print(
         f"{study.name}: {summary.n_tasks} tasks ({summary.n_run} run, {summary.n_skipped} already done, "
-        f"{summary.n_failed} failed{infeasible}), {headline}, {summary.wall_time_s:.1f} s -> {summary.out_dir}"
+        f"{summary.n_failed} failed{infeasible}), {headline}, {summary.wall_time_s:.1f} s{_start_up(summary)} "
+        f"-> {summary.out_dir}"
     )
     if summary.n_failed:
         print(f"tendon study run: {summary.n_failed} task(s) failed; run again to retry them", file=sys.stderr)
@@ -183,6 +184,12 @@ def cmd_study_run(args) -> int:
 EXIT_INFEASIBLE = 3
 """Exit status of ``tendon study run`` when every run finished but none found a design that
 satisfies the study's hard constraints (1: some task failed; 2: bad input)."""
+
+
+def _start_up(summary) -> str:
+    """`` (+1.2 s start-up)`` where the run imported its methods before timing itself (``--jobs 1``)."""
+    seconds = summary.timings.get("start-up")
+    return f" (+{seconds:.1f} s start-up)" if seconds is not None else ""
 
 
 def _violation_text(summary) -> str:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pandas as pd
 
 from ..model.gripper import Gripper
@@ -25,6 +26,8 @@ __all__ = [
     "run_columns",
     "run_problem",
     "typed",
+    "typed_rows",
+    "arrow_types",
 ]
 
 KEY_COLUMNS = ["study", "task_id", "algorithm", "label", "seed"]
@@ -85,6 +88,41 @@ def typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:
         else:
             frame[c] = frame[c].astype("float64")
     return frame
+
+
+_DTYPES = {"i": "int64", "b": "bool", "f": "float64"}
+
+
+def _kind(column: str) -> str:
+    if column in _INT_COLUMNS:
+        return "i"
+    if column in _STR_COLUMNS:
+        return "s"
+    return "b" if column in _BOOL_COLUMNS else "f"
+
+
+def typed_rows(rows: list[list], columns: list[str]) -> pd.DataFrame:
+    """The frame ``typed(pd.DataFrame(rows, columns=columns), columns)``, built column by column
+    from the values (``rows``: lists in the order of ``columns``) in a fraction of its time: one
+    numpy array per column instead of a pandas conversion per column (a part file's rows)."""
+    values = list(zip(*rows)) if rows else [()] * len(columns)
+    data = {}
+    for c, v in zip(columns, values, strict=True):
+        kind = _kind(c)
+        if kind == "s":
+            data[c] = pd.array([str(x) for x in v], dtype="str")
+        else:
+            data[c] = np.array(v, dtype=_DTYPES[kind])
+    return pd.DataFrame(data, columns=columns)
+
+
+def arrow_types(columns: list[str]) -> list:
+    """The pyarrow type of each column as pyarrow stores a :func:`typed` frame (int64, large
+    string, bool, float64)."""
+    import pyarrow as pa
+
+    types = {"i": pa.int64(), "s": pa.large_string(), "b": pa.bool_(), "f": pa.float64()}
+    return [types[_kind(c)] for c in columns]
 
 
 def gripper_metadata(gripper: Gripper) -> dict[str, str]:

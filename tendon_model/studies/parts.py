@@ -33,6 +33,8 @@ from ..results.schema import (
     pareto_columns,
     run_columns,
     typed,
+    typed_rows,
+    arrow_types,
 )
 from ..specs.study import Study
 from .records import TaskResult
@@ -42,6 +44,7 @@ __all__ = [
     "part_path",
     "checksum_path",
     "write_part",
+    "store_part",
     "restore_part",
     "PartScan",
     "read_part",
@@ -86,15 +89,63 @@ def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
 
 def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
     """Write one finished task's part file, then its checksum file, atomically; return its path."""
+    return store_part(out_dir, study, result)[0]
+
+
+def store_part(out_dir: Path, study: Study, result: TaskResult) -> tuple[Path, bytes, tuple]:
+    """:func:`write_part`, returning ``(path, bytes written, (run, generations, pareto) frames)``.
+
+    The part is encoded in memory, its checksum taken from those bytes, and the bytes written
+    atomically, then the checksum file: the file is never read back. The frames are built from
+    the same rows, equal to what :func:`read_part` gives of the bytes (the tests check it), so
+    a resumed study and an uninterrupted one assemble the same tables.
+    """
     run = result.run
     key = {k: run[k] for k in KEY_COLUMNS}
+    columns = run_columns(study.gripper)
+    gens = _rows(result.generations, key, GENERATION_COLUMNS)
+    pareto = _rows(result.pareto, key, pareto_columns(study.gripper))
     meta = study_metadata(study)
-    meta[_PART_GENERATIONS] = json.dumps(_rows(result.generations, key, GENERATION_COLUMNS))
-    meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, pareto_columns(study.gripper)))
-    frame = typed(pd.DataFrame([run]), run_columns(study.gripper))
-    path = write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
-    _write_checksum(path, path.read_bytes())
-    return path
+    # JSON of the rows (floats as repr: exact), parsed back so that the frames hold what a reader gets
+    meta[_PART_GENERATIONS] = json.dumps(gens)
+    meta[_PART_PARETO] = json.dumps(pareto)
+    row = [run[c] for c in columns]
+    frame = typed_rows([row], columns)
+    data = _parquet_bytes(frame, row, columns, meta)
+    path = part_path(out_dir, run["task_id"])
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+    _write_checksum(path, data)
+    # JSON keeps float64, int and str values exactly: the rows equal what read_part parses
+    frames = (frame, typed_rows(gens, GENERATION_COLUMNS), typed_rows(pareto, pareto_columns(study.gripper)))
+    return path, data, frames
+
+
+_PANDAS_SCHEMA: dict[tuple, bytes] = {}  # columns -> the pandas metadata pyarrow gives a typed frame of them
+
+
+def _parquet_bytes(frame: pd.DataFrame, row: list, columns: list[str], metadata: dict[str, str]) -> bytes:
+    """The one-row ``frame`` (``row``, its values) as parquet bytes with ``metadata`` in the schema.
+
+    The same bytes as ``pa.Table.from_pandas(frame)`` with the metadata merged in, as
+    :func:`write_parquet_atomic` writes (a test checks it), but the table is built from the
+    values with pandas' metadata kept from the first frame of these columns: pandas' conversion
+    of 40 one-value columns took most of a part's time.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    key = tuple(columns)
+    if key not in _PANDAS_SCHEMA:
+        _PANDAS_SCHEMA[key] = pa.Table.from_pandas(frame, preserve_index=False).schema.metadata[b"pandas"]
+    types = arrow_types(columns)
+    values = [str(v) if t == pa.large_string() else v for v, t in zip(row, types, strict=True)]
+    meta = {b"pandas": _PANDAS_SCHEMA[key], **{k.encode(): str(v).encode() for k, v in metadata.items()}}
+    schema = pa.schema(list(zip(columns, types, strict=True)), metadata=meta)
+    table = pa.table([pa.array([v], t) for v, t in zip(values, types, strict=True)], schema=schema)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    return sink.getvalue().to_pybytes()
 
 
 def restore_part(path: Path, data: bytes) -> Path:

@@ -22,7 +22,7 @@ from ..specs.study import Task
 from .problems import EvaluationCounter, make_problem
 from .records import TaskResult, initial_point, recorder
 
-__all__ = ["SeededDEX", "build_algorithm", "budget_termination", "run_pymoo"]
+__all__ = ["SeededDEX", "build_algorithm", "budget_termination", "import_algorithms", "run_pymoo"]
 
 
 class SeededDEX(DEX):
@@ -60,6 +60,34 @@ class SeededDEX(DEX):
         X = X[0]
         X[M] = Xp[M]
         return Population.new("X", X)
+
+
+_MODULES = {
+    "ga": ["pymoo.algorithms.soo.nonconvex.ga", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
+           "pymoo.operators.sampling.rnd"],
+    "de": ["pymoo.algorithms.soo.nonconvex.de", "pymoo.operators.sampling.lhs"],
+    "cmaes": ["pymoo.algorithms.soo.nonconvex.cmaes"],
+    "nsga2": ["pymoo.algorithms.moo.nsga2", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
+              "pymoo.operators.sampling.rnd"],
+    "nsga3": ["pymoo.algorithms.moo.nsga3", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
+              "pymoo.operators.sampling.rnd", "pymoo.util.ref_dirs"],
+}  # fmt: skip
+"""The modules :func:`build_algorithm` imports for each algorithm (CMA-ES's bring in cma and
+matplotlib, half a second: imported only for the studies that run it)."""
+
+
+def import_algorithms(names) -> None:
+    """Import the pymoo modules of the algorithms ``names`` (other names: nothing), and pymoo's
+    driver, so that the first task of a process does not pay for them."""
+    import importlib
+
+    for name in names:
+        for module in _MODULES.get(name, []):
+            importlib.import_module(module)
+    if any(name in _MODULES for name in names):
+        importlib.import_module("pymoo.optimize")
+        importlib.import_module("pymoo.core.callback")
+        importlib.import_module("pymoo.core.termination")
 
 
 def budget_termination(counter: EvaluationCounter):

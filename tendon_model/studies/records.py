@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,6 +22,11 @@ class TaskResult:
     generations: list[dict] = field(default_factory=list)
     pareto: list[dict] = field(default_factory=list)
     model_time: float = 0.0
+    timings: dict[str, float] = field(default_factory=dict)
+    """Seconds of the task's phases (for ``make bench``, never stored in a results file): ``global``
+    and ``polish`` (the optimisers, model calls included), ``record`` (generation rows),
+    ``summary`` (the runs row's figures of the best design), ``other`` (the rest of the task); the
+    runner adds ``storage`` (its part file written, checked and read back)."""
 
 
 def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
@@ -47,10 +53,13 @@ def generation_row(task: Task, generation: int, counter: EvaluationCounter) -> d
 
 def recorder(task: Task, counter: EvaluationCounter, result: TaskResult):
     """A callback that appends a generation row whenever the evaluation count has moved."""
-    rows = result.generations
+    rows, timings = result.generations, result.timings
+    timings.setdefault("record", 0.0)
 
     def record(*_args, **_kwargs):
+        start = time.perf_counter()
         if not rows or rows[-1]["n_evals"] != counter.n_evals:
             rows.append(generation_row(task, len(rows) + 1, counter))
+        timings["record"] += time.perf_counter() - start
 
     return record

@@ -23,7 +23,7 @@ import uuid
 from concurrent.futures import FIRST_COMPLETED
 from concurrent.futures import wait as wait_futures
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from queue import Empty, SimpleQueue
 
@@ -37,12 +37,10 @@ from .parts import (
     assemble,
     existing_parts,
     part_path,
-    read_part,
     restore_part,
-    verified_bytes,
-    write_part,
+    store_part,
 )
-from .task import run_task
+from .task import prepare, run_task, single_threaded_blas
 
 __all__ = [
     "run_study",
@@ -89,6 +87,14 @@ class StudySummary:
     least_violation: float = float("nan")
     """Where no finished task is feasible: the smallest total violation ``sum max(G, 0)`` of their
     best designs (mm for contact and coordinate constraints); NaN otherwise."""
+    timings: dict = field(default_factory=dict, compare=False, repr=False)
+    """Seconds of the run's own steps, for ``make bench``: ``scan`` (the part files found),
+    ``assemble`` (the tables written) and, for a run in this process (``jobs`` 1), ``start-up``
+    (:func:`~tendon_model.studies.task.prepare`: imports of the study's methods and the
+    compiled model), which ``wall_time_s`` leaves out."""
+    task_timings: dict = field(default_factory=dict, compare=False, repr=False)
+    """Task id -> :attr:`~tendon_model.studies.records.TaskResult.timings` of each task run,
+    ``storage`` included."""
 
     @property
     def n_feasible(self) -> int:
@@ -138,6 +144,20 @@ class Progress:
         self._draw()
 
 
+def _samples(tasks) -> list:
+    """One task of each (algorithm, gripper, problem) among ``tasks``: what :func:`prepare` needs."""
+    seen = {}
+    for t in tasks:
+        seen.setdefault((t.algorithm, t.gripper.sha256, t.problem.to_json()), t)
+    return list(seen.values())
+
+
+def _start_worker(parent_pid: int, samples: list) -> None:
+    """Worker initializer: watch the parent (:func:`_watch_parent`), then :func:`prepare` the tasks."""
+    _watch_parent(parent_pid)
+    prepare(samples)
+
+
 def _watch_parent(parent_pid: int) -> None:
     """Worker initializer: exit as soon as the process that started the worker is gone.
 
@@ -185,7 +205,7 @@ def _local_results(tasks, jobs: int):
 
     _quiet_resource_tracker()
     executor = ProcessPoolExecutor(
-        max_workers=jobs, initializer=_watch_parent, initargs=(os.getpid(),), env=_WORKER_ENV
+        max_workers=jobs, initializer=_start_worker, initargs=(os.getpid(), _samples(tasks)), env=_WORKER_ENV
     )
     queue = list(reversed(tasks))
     running: set = set()
@@ -239,8 +259,9 @@ def _parallel_results(tasks, jobs: int, backend: str, scheduler: str | None, no_
     if not tasks:
         return
     if backend == "loky" and jobs == 1:
-        for task in tasks:
-            yield run_task(task)
+        with single_threaded_blas():  # one limit for the whole series, not one per task
+            for task in tasks:
+                yield run_task(task)
         return
     if backend == "loky":
         yield from _local_results(tasks, jobs)
@@ -550,7 +571,9 @@ def run_study(
 
 def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_workers_s, start) -> StudySummary:
     out_dir = results / study.name
+    clock = time.perf_counter()
     scan = existing_parts(out_dir, study)
+    timings = {"scan": time.perf_counter() - clock}
     _report_damaged(scan.damaged)
     parts, data = scan.parts, scan.data
     retry = {t for t, p in parts.items() if p[0]["status"].iloc[0] != "ok"}
@@ -561,18 +584,24 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         for name in ASSEMBLED_TABLES:
             (out_dir / f"{name}.parquet").unlink(missing_ok=True)
     jobs = effective_jobs(jobs, len(tasks), backend)
+    if backend == "loky" and jobs == 1 and tasks:
+        # start-up, not the study's time: the imports and compiled kernels the tasks need, once
+        # (loky's workers do the same as they start; a Dask cluster's workers import for themselves)
+        clock = time.perf_counter()
+        prepare(_samples(tasks))
+        timings["start-up"] = time.perf_counter() - clock
     done_fte = [float(p[0]["fte_design"].iloc[0]) for p in parts.values()]
     best = max((f for f in done_fte if np.isfinite(f)), default=np.nan)
     bar = Progress(study.name, len(study.tasks()), len(parts), best, enabled=progress)
     folder = _Folder(results, out_dir, lock, data, bar.note)
-    model_time = 0.0
+    model_time, task_timings = 0.0, {}
     try:
         for result in _parallel_results(tasks, jobs, backend, scheduler, no_workers_s, bar.note):
+            task_id, stored = result.run["task_id"], time.perf_counter()
             folder.check()
-            path = write_part(out_dir, study, result)
-            task_id = result.run["task_id"]
-            data[task_id] = verified_bytes(path)
-            parts[task_id] = read_part(path, study, data[task_id])
+            _, data[task_id], parts[task_id] = store_part(out_dir, study, result)
+            result.timings["storage"] = time.perf_counter() - stored
+            task_timings[task_id] = result.timings
             model_time += result.model_time
             bar.update(result.run["fte_design"])
     except ClusterLost as exc:
@@ -582,8 +611,10 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         ) from None
     finally:
         bar.close()
+    clock = time.perf_counter()
     folder.check()
     files = assemble(out_dir, study, parts)
+    timings["assemble"] = time.perf_counter() - clock
     runs = [(t, parts[t.task_id][0].iloc[0]) for t in study.tasks()]
     ok = [(t, r) for t, r in runs if r["status"] == "ok"]
     # the best FTE is a feasible design's: an infeasible one's FTE answers no question asked
@@ -602,13 +633,15 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         n_skipped=len(parts) - len(tasks),
         n_failed=len(failures),
         best_fte=max(ftes, default=float("nan")),
-        wall_time_s=time.perf_counter() - start,
+        wall_time_s=time.perf_counter() - start - timings.get("start-up", 0.0),
         model_time_s=model_time,
         files=tuple(files),
         jobs=jobs,
         failures=failures,
         n_infeasible=len(infeasible),
         least_violation=least,
+        timings=timings,
+        task_timings=task_timings,
     )
 
 

@@ -8,6 +8,7 @@ The optimisers themselves live in :mod:`.pymoo_methods` (GA, DE, CMA-ES, NSGA-II
 from __future__ import annotations
 
 import json
+import sys
 import threading
 import time
 from contextlib import contextmanager
@@ -19,15 +20,16 @@ from threadpoolctl import threadpool_limits
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
 from ..model.objectives import problem_values
+from ..model.robust import robust_summary, summary_line
 from ..model.stroke import stroke_metrics
 from ..specs.algorithms import POLISHED_ALGORITHMS
 from ..specs.study import Task, algorithm_seed
 from .problems import EvaluationCounter
-from .pymoo_methods import run_pymoo
-from .records import TaskResult
+from .pymoo_methods import import_algorithms, run_pymoo
+from .records import TaskResult, initial_point
 from .scipy_methods import polish, run_scipy_de, run_slsqp, run_vector_de
 
-__all__ = ["run_task", "polish_budget", "single_threaded_blas", "multi_threaded_blas"]
+__all__ = ["run_task", "prepare", "polish_budget", "single_threaded_blas", "multi_threaded_blas"]
 
 
 _BLAS_LOCK = threading.Lock()
@@ -53,6 +55,20 @@ def multi_threaded_blas() -> list[str]:
     return [Path(i["filepath"]).name for i in threadpool_info() if i["user_api"] == "blas" and i["num_threads"] != 1]
 
 
+_CLEAN_AT = {"modules": -1}  # len(sys.modules) when multi_threaded_blas last found nothing, under the limit
+
+
+def _escaped_blas() -> list[str]:
+    """:func:`multi_threaded_blas`, skipped while no module has been imported since it last found
+    none under the held limit: a BLAS library comes with the import of an extension module, and
+    listing the loaded libraries (threadpoolctl) took a millisecond or more per task."""
+    if len(sys.modules) == _CLEAN_AT["modules"]:
+        return []
+    escaped = multi_threaded_blas()
+    _CLEAN_AT["modules"] = -1 if escaped else len(sys.modules)
+    return escaped
+
+
 @contextmanager
 def single_threaded_blas():
     """Run the block with every BLAS a task uses on one thread (threadpoolctl), then restore.
@@ -66,6 +82,7 @@ def single_threaded_blas():
         if _BLAS_STATE["depth"] == 0:
             _load_blas_libraries()
             _BLAS_STATE["limiter"] = threadpool_limits(limits=1, user_api="blas")
+            _CLEAN_AT["modules"] = -1  # a new limit: check the libraries again
         _BLAS_STATE["depth"] += 1
     try:
         yield
@@ -74,6 +91,7 @@ def single_threaded_blas():
             _BLAS_STATE["depth"] -= 1
             if _BLAS_STATE["depth"] == 0:
                 _BLAS_STATE["limiter"].restore_original_limits()
+                _CLEAN_AT["modules"] = -1
 
 
 def run_task(task: Task) -> TaskResult:
@@ -87,12 +105,41 @@ def run_task(task: Task) -> TaskResult:
         A BLAS library loaded during the task escaped the one-thread limit: its numbers could
         depend on the process's history, so they are not returned.
     """
+    start = time.perf_counter()
     with single_threaded_blas():
         result = _run_task(task)
-        escaped = multi_threaded_blas()
+        escaped = _escaped_blas()
     if escaped:
         raise RuntimeError(f"task {task.task_id}: BLAS {', '.join(escaped)} ran multi-threaded; results not kept")
+    # the thread limit and its check, around the task's own time
+    result.timings["threads"] = time.perf_counter() - start - result.run["wall_time_s"]
     return result
+
+
+def prepare(tasks) -> None:
+    """Start-up of a process that will run ``tasks``: import the modules their methods use and
+    load the compiled model kernels they call (from numba's cache), so that a task's time is
+    its own work, not the process's first imports (1-2 s, once).
+
+    The model is evaluated once per (gripper, problem) at the gripper's initial design, outside
+    any counter: nothing a task records changes. A design the model refuses is left to the task
+    to report.
+    """
+    tasks = list(tasks)
+    _load_blas_libraries()
+    from scipy.stats import qmc  # noqa: F401 - Latin hypercubes of vector-de and SLSQP multistart
+
+    import_algorithms({t.algorithm for t in tasks})
+    seen = set()
+    for t in tasks:
+        key = (t.gripper.sha256, t.problem.to_json())
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            _design_summary(t.gripper, initial_point(t.gripper)[0], t.problem)
+        except ValueError:
+            pass
 
 
 def _design_summary(gripper: Gripper, x, spec) -> dict:
@@ -136,8 +183,12 @@ def _run_task(task: Task) -> TaskResult:
     status = "ok"
     reserve = polish_budget(task)
     unpolished, n_evals_polish = None, 0
+    timings = result.timings
+    timings.update(record=0.0, summary=0.0, polish=0.0)
+    clock = time.perf_counter
     try:
         counter.budget = task.budget - reserve  # the global phase leaves the polish its share
+        t0 = clock()
         if task.algorithm in ("slsqp", "slsqp-multistart"):
             best_x, message = run_slsqp(task, counter, seed, result)
         elif task.algorithm == "scipy-de":
@@ -146,11 +197,16 @@ def _run_task(task: Task) -> TaskResult:
             best_x, message = run_vector_de(task, counter, seed, result)
         else:
             best_x, message = run_pymoo(task, counter, seed, result)
+        timings["global"] = clock() - t0 - timings["record"]  # generation rows: bookkeeping
         counter.budget = task.budget
         if reserve and best_x is not None and counter.remaining > 0:
+            t0 = clock()
             unpolished = _design_summary(gripper, best_x, task.problem)
-            before = counter.n_evals
+            t1 = clock()
+            timings["summary"] += t1 - t0
+            before, recorded = counter.n_evals, timings["record"]
             best_x, note = polish(task, counter, best_x, result)
+            timings["polish"] = clock() - t1 - (timings["record"] - recorded)
             n_evals_polish = counter.n_evals - before
             message += f"; polished by SLSQP from {before} evaluations ({n_evals_polish} used): {note}"
     except Exception as exc:  # noqa: BLE001 - recorded in the run's row
@@ -159,14 +215,14 @@ def _run_task(task: Task) -> TaskResult:
         best_x = np.full(gripper.n_variables, np.nan)
         status = "failed"
     best_x = np.asarray(best_x, dtype=float)
+    t0 = clock()
     summary = _design_summary(gripper, best_x, task.problem)
     robust = task.problem.robust
     if robust is not None and np.all(np.isfinite(best_x)):
-        from ..model.robust import robust_summary, summary_line
-
         if task.problem.needs_robust:
             message += f"; every evaluation used {robust.n_samples} uncertainty samples"
         message += "; " + summary_line(robust_summary(gripper, best_x, robust), robust)
+    timings["summary"] += clock() - t0
     if unpolished is None:
         unpolished = summary
     result.run = {
@@ -192,4 +248,6 @@ def _run_task(task: Task) -> TaskResult:
         "message": message,
     }
     result.model_time = counter.model_time
+    timings.setdefault("global", 0.0)  # the optimiser failed before it was timed
+    timings["other"] = result.run["wall_time_s"] - sum(timings.values())
     return result
