@@ -220,9 +220,10 @@ study = load_study(sys.argv[1])
 s = run_study(study, sys.argv[2], jobs=int(sys.argv[3]), backend=sys.argv[4],
               scheduler=(sys.argv[5] if len(sys.argv) > 5 else None), progress=False)
 runs = pd.read_parquet(s.out_dir / "runs.parquet")
+columns = ["task_id", "seed", "fte_design", "in_contact_stroke", "fte_design_unpolished",
+           "in_contact_stroke_unpolished", "wall_time_s", "n_evals"]
 print(json.dumps({"wall": s.wall_time_s, "process": time.perf_counter() - t0, "timings": s.timings,
-                  "tasks": s.task_timings, "runs": runs[["task_id", "seed", "fte_design", "in_contact_stroke",
-                  "fte_design_unpolished", "in_contact_stroke_unpolished", "wall_time_s", "n_evals"]].to_dict("records")}))
+                  "tasks": s.task_timings, "runs": runs[columns].to_dict("records")}))
 """
 
 # scipy's DE as a user calls it without this tool, on the same cost, same seeds, in a fresh process
@@ -283,68 +284,94 @@ def _ok(fte, contact) -> bool:
     return fte >= TARGET and bool(contact)
 
 
-def product(n_seeds: int, baseline: str) -> None:
-    """Section 5: a vector-de study as `tendon study run --jobs 1` runs it, phase by phase, against raw scipy."""
-    root = 20240600  # all.toml's seeds
-    print(f"5. the product (issue 18): {n_seeds} seeds x 10,000 evaluations of vector-de through the study runner")
-    print("   (`tendon study run --jobs 1`'s run_study, fresh process), and raw scipy DE (popsize 5, tol 0,")
-    print("   vectorized, no polish) on tm.design_objectives(g, X).cost, fresh process, same seeds, this run")
+def _vde_file(folder: Path, name: str, gripper: str = "paper", seeds: int = 10, polish: bool = True, **kw) -> Path:
+    path = folder / f"{name}.toml"
+    extra = "" if polish else ", polish = false"
+    path.write_text(
+        VDE_STUDY.format(
+            name=name, gripper=gripper, budget=kw.get("budget", 10000), problem=kw.get("problem", ""),
+            root=kw.get("root", 20240600), seeds=seeds, pop=kw.get("pop", 40), extra=extra,
+        )
+    )  # fmt: skip
+    return path
+
+
+def product(n_seeds: int, baseline: str, reps: int = 2) -> None:
+    """Section 5: a vector-de study as `tendon study run --jobs 1` runs it, phase by phase, against raw scipy.
+
+    The study and scipy's runs alternate ``reps`` times, each in a fresh process, and the fastest of
+    each is kept: on a loaded machine that compares the two at their least disturbed."""
+    print(f"5. the product (issue 18): {n_seeds} seeds of all.toml x 10,000 evaluations of vector-de through the")
+    print("   study runner (`tendon study run --jobs 1`'s run_study, fresh process) and raw scipy DE (popsize 5,")
+    print("   tol 0, vectorized, no polish) on tm.design_objectives(g, X).cost, fresh process, same seeds;")
+    print(f"   alternated {reps} times in this run, the fastest of each kept")
+    from tendon_model.specs.study import load_study
+
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        files = {}
-        for label, extra in (("polished", ""), ("no polish", ", polish = false")):
-            name = f"vde-{len(files)}"
-            files[label] = tmp / f"{name}.toml"
-            files[label].write_text(
-                VDE_STUDY.format(name=name, gripper="paper", budget=10000, problem="", root=root, seeds=n_seeds,
-                                 pop=40, extra=extra)
-            )  # fmt: skip
-        from tendon_model.specs.study import load_study
-
-        seeds = [int(s) for s in load_study(files["polished"]).seeds]
-        sp, sp_process = _json_run(["-c", SCIPY_SCRIPT, json.dumps(seeds)])
-        scipy_total = sum(r["wall"] for r in sp["runs"])
-        scipy_ok = sum(_ok(r["fte"], r["contact"]) for r in sp["runs"])
-        results = {}
-        for label, path in files.items():
-            results[label] = _json_run(["-c", RUNNER_SCRIPT, str(path), str(tmp / f"r-{label}"), "1", "loky"])
-        printed, command, line = cli_study(files["polished"])
-        r, process = results["polished"]
-        print(f"   {'seed':>10s} {'global':>7s} {'polish':>7s} {'records':>7s} {'summary':>7s} {'storage':>7s} "
-              f"{'other':>6s} {'overhead':>8s} {'FTE':>7s} ok  ok unpolished")  # fmt: skip
+        polished = _vde_file(tmp, "vde", seeds=n_seeds)
+        bare = _vde_file(tmp, "vde-no-polish", seeds=n_seeds, polish=False)
+        seeds = [int(s) for s in load_study(polished).seeds]
+        scipy_runs, studies, bares = [], [], []
+        for k in range(reps):
+            scipy_runs.append(_json_run(["-c", SCIPY_SCRIPT, json.dumps(seeds)]))
+            studies.append(_json_run(["-c", RUNNER_SCRIPT, str(polished), str(tmp / f"r{k}"), "1", "loky"])[0])
+            bares.append(_json_run(["-c", RUNNER_SCRIPT, str(bare), str(tmp / f"b{k}"), "1", "loky"])[0])
+        sp, sp_process = min(scipy_runs, key=lambda x: sum(r["wall"] for r in x[0]["runs"]))
+        r = min(studies, key=lambda x: x["wall"])
+        npr = min(bares, key=lambda x: x["wall"])
+        scipy_total = sum(x["wall"] for x in sp["runs"])
+        scipy_ok = sum(_ok(x["fte"], x["contact"]) for x in sp["runs"])
+        printed, command, _ = cli_study(polished)
+        head = ("seed", "global", "polish", "records", "summary", "storage", "other", "overhead", "FTE")
+        print("   " + " ".join(f"{h:>9s}" for h in head) + "  ok  ok unpolished")
         overheads = []
         for row in r["runs"]:
             t = r["tasks"][row["task_id"]]
             overhead = sum(v for k, v in t.items() if k not in ("global", "polish"))
             overheads.append(overhead)
+            other = t["other"] + t["threads"]
+            ms = [t["global"], t["polish"], t["record"], t["summary"], t["storage"], other, overhead]
+            ok = _ok(row["fte_design"], row["in_contact_stroke"])
+            ok_unpolished = _ok(row["fte_design_unpolished"], row["in_contact_stroke_unpolished"])
             print(
-                f"   {row['seed']:>10d} {t['global'] * 1e3:6.1f}ms {t['polish'] * 1e3:6.1f}ms "
-                f"{t['record'] * 1e3:6.1f}ms {t['summary'] * 1e3:6.1f}ms {t['storage'] * 1e3:6.1f}ms "
-                f"{(t['other'] + t['threads']) * 1e3:5.1f}ms {overhead * 1e3:7.1f}ms {row['fte_design']:7.4f} "
-                f"{'y' if _ok(row['fte_design'], row['in_contact_stroke']) else 'n':>2s}  "
-                f"{'y' if _ok(row['fte_design_unpolished'], row['in_contact_stroke_unpolished']) else 'n'}"
+                f"   {row['seed']:>9d} " + " ".join(f"{v * 1e3:7.1f}ms" for v in ms) + f" {row['fte_design']:9.4f}"
+                f"  {'y' if ok else 'n':>2s}  {'y' if ok_unpolished else 'n'}"
             )
         ok = sum(_ok(x["fte_design"], x["in_contact_stroke"]) for x in r["runs"])
-        ok_np = sum(_ok(x["fte_design"], x["in_contact_stroke"]) for x in results["no polish"][0]["runs"])
-        study_fixed = r["wall"] - sum(sum(t.values()) for t in r["tasks"].values())
-        print(f"   per-task overhead (all but global phase and polish): median {statistics.median(overheads) * 1e3:.1f} ms, "
-              f"max {max(overheads) * 1e3:.1f} ms (target < 10 ms); the study's own steps (scan, assemble, "
-              f"loop): {study_fixed * 1e3:.0f} ms")  # fmt: skip
-        print(f"   raw scipy DE: {scipy_ok}/{len(sp['runs'])} successes, {scipy_total:.3f} s for the {len(sp['runs'])} "
-              f"runs (median {statistics.median(x['wall'] for x in sp['runs']):.3f} s)")  # fmt: skip
-        print(f"   study (run_study): {ok}/{len(r['runs'])} successes, {r['wall']:.3f} s  ->  {r['wall'] / scipy_total:.2f}x "
-              f"scipy's total (target <= 1.0x, stretch 0.5x); start-up outside it {r['timings'].get('start-up', 0):.2f} s")  # fmt: skip
-        npr = results["no polish"][0]
-        print(f"   study without the polish (polish = false, the whole budget global): {ok_np}/{len(npr['runs'])} "
-              f"successes, {npr['wall']:.3f} s  ->  {npr['wall'] / scipy_total:.2f}x")  # fmt: skip
-        print(f"   `tendon study run --jobs 1` printed {printed:.1f} s ({printed / scipy_total:.2f}x); whole command "
-              f"{command:.2f} s, against {sp_process:.2f} s for the scipy script's whole process")  # fmt: skip
+        ok_bare = sum(_ok(x["fte_design"], x["in_contact_stroke"]) for x in npr["runs"])
+        fixed = r["wall"] - sum(sum(t.values()) for t in r["tasks"].values())
+        median = statistics.median(overheads)
+        print(
+            f"   per-task overhead (all but the global phase and the polish): median {median * 1e3:.1f} ms, "
+            f"max {max(overheads) * 1e3:.1f} ms (target < 10 ms: {'met' if median < 0.010 else 'missed'}); "
+            f"the study's own steps (scan, assemble, loop) {fixed * 1e3:.0f} ms"
+        )
+        wall = statistics.median(x["wall"] for x in sp["runs"])
+        n = len(sp["runs"])
+        print(f"   raw scipy DE: {scipy_ok}/{n} successes, {scipy_total:.3f} s in all (median {wall:.3f} s)")
+        ratio = r["wall"] / scipy_total
+        verdict = "stretch met" if ratio <= 0.5 else "met" if ratio <= 1.0 else "missed"
+        print(
+            f"   the study: {ok}/{len(r['runs'])} successes, {r['wall']:.3f} s  ->  {ratio:.2f}x scipy's total "
+            f"(target <= 1.0x, stretch 0.5x: {verdict}); its start-up, outside: {r['timings'].get('start-up', 0):.2f} s"
+        )
+        print(
+            f"   the study without the polish (polish = false: the whole budget global): {ok_bare}/{len(npr['runs'])} "
+            f"successes, {npr['wall']:.3f} s  ->  {npr['wall'] / scipy_total:.2f}x"
+        )
+        print(
+            f"   `tendon study run --jobs 1` printed {printed:.1f} s; the whole command {command:.2f} s, against "
+            f"{sp_process:.2f} s for the whole scipy script (imports included)"
+        )
         if baseline:
             old = checkout(baseline, tmp / "baseline")
-            then, then_command, _ = cli_study(files["polished"], code=old)
-            now, now_command, _ = cli_study(files["polished"])
-            print(f"   at {baseline}: `tendon study run --jobs 1` printed {then:.1f} s, whole command {then_command:.2f} s; "
-                  f"today {now:.1f} s, {now_command:.2f} s (same study file, this run)")  # fmt: skip
+            then, then_command, _ = cli_study(polished, code=old)
+            now, now_command, _ = cli_study(polished)
+            print(
+                f"   the same study file at {baseline}: printed {then:.1f} s, whole command {then_command:.2f} s; "
+                f"today {now:.1f} s, {now_command:.2f} s (this run)"
+            )
 
 
 def main(argv=None) -> int:

@@ -105,7 +105,7 @@ def typed_rows(rows: list[list], columns: list[str]) -> pd.DataFrame:
     """The frame ``typed(pd.DataFrame(rows, columns=columns), columns)``, built column by column
     from the values (``rows``: lists in the order of ``columns``) in a fraction of its time: one
     numpy array per column instead of a pandas conversion per column (a part file's rows)."""
-    values = list(zip(*rows)) if rows else [()] * len(columns)
+    values = list(zip(*rows, strict=True)) if rows else [()] * len(columns)
     data = {}
     for c, v in zip(columns, values, strict=True):
         kind = _kind(c)

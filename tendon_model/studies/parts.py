@@ -21,6 +21,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from .._version import __version__
@@ -29,12 +30,12 @@ from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomi
 from ..results.schema import (
     GENERATION_COLUMNS,
     KEY_COLUMNS,
+    arrow_types,
     gripper_metadata,
     pareto_columns,
     run_columns,
     typed,
     typed_rows,
-    arrow_types,
 )
 from ..specs.study import Study
 from .records import TaskResult
@@ -45,6 +46,7 @@ __all__ = [
     "checksum_path",
     "write_part",
     "store_part",
+    "part_frames",
     "restore_part",
     "PartScan",
     "read_part",
@@ -92,51 +94,64 @@ def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
     return store_part(out_dir, study, result)[0]
 
 
-def store_part(out_dir: Path, study: Study, result: TaskResult) -> tuple[Path, bytes, tuple]:
-    """:func:`write_part`, returning ``(path, bytes written, (run, generations, pareto) frames)``.
+def store_part(out_dir: Path, study: Study, result: TaskResult, meta: dict | None = None) -> tuple[Path, bytes, tuple]:
+    """:func:`write_part`, returning ``(path, bytes written, rows)``; ``meta``: :func:`study_metadata`
+    of ``study`` if the caller has it.
 
     The part is encoded in memory, its checksum taken from those bytes, and the bytes written
-    atomically, then the checksum file: the file is never read back. The frames are built from
-    the same rows, equal to what :func:`read_part` gives of the bytes (the tests check it), so
-    a resumed study and an uninterrupted one assemble the same tables.
+    atomically, then the checksum file: the file is never read back. ``rows`` (the run row and
+    the generation and Pareto rows, as lists of values in column order) become the frames
+    :func:`read_part` gives of the bytes through :func:`part_frames` (the tests check they are
+    equal), so a resumed study and an uninterrupted one assemble the same tables.
     """
     run = result.run
     key = {k: run[k] for k in KEY_COLUMNS}
     columns = run_columns(study.gripper)
     gens = _rows(result.generations, key, GENERATION_COLUMNS)
     pareto = _rows(result.pareto, key, pareto_columns(study.gripper))
-    meta = study_metadata(study)
-    # JSON of the rows (floats as repr: exact), parsed back so that the frames hold what a reader gets
+    meta = dict(study_metadata(study) if meta is None else meta)
+    # JSON of the rows: float64 (as repr), int and str values come back exactly
     meta[_PART_GENERATIONS] = json.dumps(gens)
     meta[_PART_PARETO] = json.dumps(pareto)
     row = [run[c] for c in columns]
-    frame = typed_rows([row], columns)
-    data = _parquet_bytes(frame, row, columns, meta)
+    data = _parquet_bytes(row, columns, meta)
     path = part_path(out_dir, run["task_id"])
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(data)
     _write_checksum(path, data)
-    # JSON keeps float64, int and str values exactly: the rows equal what read_part parses
-    frames = (frame, typed_rows(gens, GENERATION_COLUMNS), typed_rows(pareto, pareto_columns(study.gripper)))
-    return path, data, frames
+    return path, data, (row, gens, pareto)
+
+
+def part_frames(study: Study, rows: list[tuple]) -> list[tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]]:
+    """The ``(run, generations, pareto)`` frames of parts from their ``rows`` (:func:`store_part`),
+    equal to what :func:`read_part` gives of their files; converted all at once, one pandas
+    column per table instead of one per part (pandas' conversions took most of a part's time)."""
+    tables = []
+    for i, columns in enumerate([run_columns(study.gripper), GENERATION_COLUMNS, pareto_columns(study.gripper)]):
+        parts = [[r[0]] if i == 0 else r[i] for r in rows]
+        frame = typed_rows([row for part in parts for row in part], columns)
+        ends = np.cumsum([0] + [len(part) for part in parts])
+        tables.append([frame.iloc[a:b].reset_index(drop=True) for a, b in zip(ends[:-1], ends[1:], strict=True)])
+    return list(zip(*tables, strict=True))
 
 
 _PANDAS_SCHEMA: dict[tuple, bytes] = {}  # columns -> the pandas metadata pyarrow gives a typed frame of them
 
 
-def _parquet_bytes(frame: pd.DataFrame, row: list, columns: list[str], metadata: dict[str, str]) -> bytes:
-    """The one-row ``frame`` (``row``, its values) as parquet bytes with ``metadata`` in the schema.
+def _parquet_bytes(row: list, columns: list[str], metadata: dict[str, str]) -> bytes:
+    """The one-row table ``row`` (values in the order of ``columns``) as parquet bytes, ``metadata`` in its schema.
 
-    The same bytes as ``pa.Table.from_pandas(frame)`` with the metadata merged in, as
-    :func:`write_parquet_atomic` writes (a test checks it), but the table is built from the
-    values with pandas' metadata kept from the first frame of these columns: pandas' conversion
-    of 40 one-value columns took most of a part's time.
+    The same bytes as ``typed(pd.DataFrame([row]))`` written by :func:`write_parquet_atomic` (a
+    test checks it), but the table is built from the values, with pandas' schema metadata kept
+    from the first such frame of these columns: pandas' conversion of 40 one-value columns took
+    most of a part's time.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     key = tuple(columns)
     if key not in _PANDAS_SCHEMA:
+        frame = typed_rows([row], columns)
         _PANDAS_SCHEMA[key] = pa.Table.from_pandas(frame, preserve_index=False).schema.metadata[b"pandas"]
     types = arrow_types(columns)
     values = [str(v) if t == pa.large_string() else v for v, t in zip(row, types, strict=True)]

@@ -88,6 +88,10 @@ def import_algorithms(names) -> None:
         importlib.import_module("pymoo.optimize")
         importlib.import_module("pymoo.core.callback")
         importlib.import_module("pymoo.core.termination")
+        try:  # what pymoo's first run asks of its compiled functions (absent where pymoo is not compiled)
+            importlib.import_module("pymoo.functions.compiled.info")
+        except ImportError:
+            pass
 
 
 def budget_termination(counter: EvaluationCounter):

@@ -36,9 +36,11 @@ from ..specs.study import Study, StudyError
 from .parts import (
     assemble,
     existing_parts,
+    part_frames,
     part_path,
     restore_part,
     store_part,
+    study_metadata,
 )
 from .task import prepare, run_task, single_threaded_blas
 
@@ -595,23 +597,26 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
     bar = Progress(study.name, len(study.tasks()), len(parts), best, enabled=progress)
     folder = _Folder(results, out_dir, lock, data, bar.note)
     model_time, task_timings = 0.0, {}
+    meta = study_metadata(study)
+    fresh = {}  # task id -> the rows of its part written in this run, made frames after the loop
     try:
         for result in _parallel_results(tasks, jobs, backend, scheduler, no_workers_s, bar.note):
             task_id, stored = result.run["task_id"], time.perf_counter()
             folder.check()
-            _, data[task_id], parts[task_id] = store_part(out_dir, study, result)
+            _, data[task_id], fresh[task_id] = store_part(out_dir, study, result, meta)
             result.timings["storage"] = time.perf_counter() - stored
             task_timings[task_id] = result.timings
             model_time += result.model_time
             bar.update(result.run["fte_design"])
     except ClusterLost as exc:
-        kept = len([t for t in parts if t not in retry])
+        kept = len([t for t in {**parts, **fresh} if t not in retry])
         raise ClusterLost(
             f"{exc}; {kept} of {len(study.tasks())} tasks done and kept in {out_dir / 'parts'}: run again to resume"
         ) from None
     finally:
         bar.close()
     clock = time.perf_counter()
+    parts.update(zip(fresh, part_frames(study, list(fresh.values())), strict=True))
     folder.check()
     files = assemble(out_dir, study, parts)
     timings["assemble"] = time.perf_counter() - clock
