@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import statistics
@@ -374,6 +375,97 @@ def product(n_seeds: int, baseline: str, reps: int = 2) -> None:
             )
 
 
+def five_joint_finger(n: int = 5) -> dict:
+    """A generated finger of ``n`` joints on the three-phalanx finger's pattern (grippers/three-phalanx.toml):
+    one pin per phalanx and one in the base, pulleys cw and pins ccw, the tendon on the back; its pins'
+    positions (2 per pin) and two radii (P1's, and one for P2..Pn) are the design variables."""
+    lengths = [45.0, 35.0, 28.0, 24.0, 22.0, 20.0, 18.0][:n]
+    half = [9.0, 8.5, 8.0, 7.5, 7.0, 6.5, 6.0][:n]
+    r_pin, r_tip, r1_max, r_max = 1.5, 1.0, 7.5, 6.0
+    frames = "BCDEFGHI"
+    joints, elements, variables = [], [], []
+    for k in range(n):
+        joints.append({
+            "name": f"j{k + 1}", "frame": frames[k], "parent": "A" if k == 0 else frames[k - 1],
+            "x": 0.0, "y": 0.0 if k == 0 else lengths[k - 1], "sense": "cw", "range": [0.0, 1.2],
+            "outline": [[-half[k], 0.0], [half[k], 0.0], [half[k], lengths[k]], [-half[k], lengths[k]]],
+        })  # fmt: skip
+
+    def pin(name, frame, x, y, r, xb, yb):
+        elements.append({"name": name, "kind": "pin", "frame": frame, "sense": "ccw", "x": x, "y": y, "radius": r,
+                         "mu": 0.2})  # fmt: skip
+        variables.append({"name": f"x_{name}", "targets": [f"{name}.x"], "lower": xb[0], "upper": xb[1], "initial": x})
+        variables.append({"name": f"y_{name}", "targets": [f"{name}.y"], "lower": yb[0], "upper": yb[1], "initial": y})
+
+    pin("RP0", "A", -6.0, -15.0, r_pin, (-8.5, 8.5), (-23.5, -(r1_max + r_pin)))
+    for k in range(n):
+        elements.append({"name": f"P{k + 1}", "kind": "pulley", "frame": frames[k], "sense": "cw", "x": 0.0, "y": 0.0,
+                         "radius": 7.0 if k == 0 else 5.5, "journal_radius": 2.0, "mu_bushing": 0.08})  # fmt: skip
+        below = (r1_max if k == 0 else r_max) + r_pin
+        r = r_tip if k == n - 1 else r_pin
+        above = lengths[k] - (r if k == n - 1 else r_max + r_pin)
+        w = half[k] - r
+        pin(f"RP{k + 1}", frames[k], -(w - 1.5), round((below + above) / 2, 3), r, (-w, w), (below, above))
+    variables.append({"name": "r_P1", "targets": ["P1.radius"], "lower": 6.0, "upper": r1_max, "initial": 7.0})
+    variables.append({"name": "r_P2n", "targets": [f"P{k + 1}.radius" for k in range(1, n)], "lower": 4.5,
+                      "upper": r_max, "initial": 5.5})  # fmt: skip
+    return {
+        "name": f"{n}-joint", "description": f"generated {n}-joint finger (make bench, issue 18)", "base_frame": "A",
+        "design_q": [math.pi / 4] * n, "base_outline": [[-10.0, -25.0], [10.0, -25.0], [10.0, 0.0], [-10.0, 0.0]],
+        "cost": {"alpha": 0.01, "gamma": 1000.0}, "joints": joints,
+        "route": {"entry_angle": 0.0, "elements": elements}, "variables": variables,
+    }  # fmt: skip
+
+
+def scale(n_seeds: int = 3, n_dask: int = 100) -> None:
+    """Section 6: a study's time by gripper size, and a 100-task study on a local Dask cluster against loky."""
+    import tomli_w
+
+    from tendon_model.specs.grippers import load_gripper
+
+    print(f"6. scale (issue 18): vector-de (population 5 x variables), 10,000 evaluations, {n_seeds} seeds, paper's")
+    print("   cost at each gripper's design_q, through the study runner with --jobs 1, fresh process each")
+    head = ("gripper", "variables", "study", "per run", "per eval", "overhead/task", "best FTE", "evals")
+    widths = (16, 9, 8, 8, 9, 13, 8, 6)
+    print("   " + " ".join(f"{h:<{w}s}" if i == 0 else f"{h:>{w}s}" for i, (h, w) in enumerate(zip(head, widths))))
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        five = tmp / "five-joint.toml"
+        five.write_text(tomli_w.dumps(five_joint_finger(5)))
+        for label, gripper in (("paper", "paper"), ("three-phalanx", "three-phalanx"), ("five-joint", str(five))):
+            d = load_gripper(gripper).n_variables
+            path = _vde_file(tmp, f"scale-{label}", gripper=gripper, seeds=n_seeds, pop=5 * d)
+            r, _ = _json_run(["-c", RUNNER_SCRIPT, str(path), str(tmp / "r"), "1", "loky"])
+            tasks = list(r["tasks"].values())
+            evals = sum(x["n_evals"] for x in r["runs"])
+            search = sum(t["global"] + t["polish"] for t in tasks)
+            overhead = statistics.median(sum(v for k, v in t.items() if k not in ("global", "polish")) for t in tasks)
+            best = max(x["fte_design"] for x in r["runs"] if x["in_contact_stroke"]) if r["runs"] else float("nan")
+            print(
+                f"   {label:16s} {d:9d} {r['wall']:7.2f}s {r['wall'] / len(tasks):7.3f}s {search / evals * 1e6:7.1f}us "
+                f"{overhead * 1e3:11.1f}ms {best:8.4f} {evals // len(tasks):6d}"
+            )
+        # Dask: n_dask short tasks on a local cluster of two single-threaded worker processes, against loky
+        path = _vde_file(tmp, "dask-tasks", seeds=n_dask, budget=2000)
+        print(f"   {n_dask} tasks of vector-de at 2,000 evaluations, two workers: loky (--jobs 2) against a Dask")
+        print("   LocalCluster of two single-threaded worker processes (--backend dask --jobs 2)")
+        loky, loky_wall = _json_run(["-c", RUNNER_SCRIPT, str(path), str(tmp / "loky"), "2", "loky"])
+        from distributed import LocalCluster
+
+        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+            dask, dask_wall = _json_run(
+                ["-c", RUNNER_SCRIPT, str(path), str(tmp / "dask"), "2", "dask", cluster.scheduler_address]
+            )
+        for name, r in (("loky", loky), ("dask", dask)):
+            in_tasks = sum(x["wall_time_s"] for x in r["runs"])
+            per_task = (2 * r["wall"] - in_tasks) / len(r["runs"])
+            print(
+                f"   {name:5s}: study {r['wall']:6.2f} s, {r['wall'] / len(r['runs']) * 1e3:6.1f} ms a task; "
+                f"worker time outside the tasks' own {per_task * 1e3:6.1f} ms a task (start-up of the workers included)"
+            )
+        print(f"   dask / loky: {dask['wall'] / loky['wall']:.2f}x")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=10, help="seeds of all.toml in the race (default 10)")
@@ -393,6 +485,9 @@ def main(argv=None) -> int:
         return 0
     if args.only == "product":
         product(args.seeds, args.product_baseline)
+        return 0
+    if args.only == "scale":
+        scale()
         return 0
 
     print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
@@ -439,6 +534,7 @@ def main(argv=None) -> int:
     if args.stroke_baseline:
         whole_stroke(args.stroke_baseline, args.reps)
     product(args.seeds, args.product_baseline)
+    scale()
     return 0
 
 
