@@ -427,7 +427,10 @@ def scale(n_seeds: int = 3, n_dask: int = 100) -> None:
     print("   cost at each gripper's design_q, through the study runner with --jobs 1, fresh process each")
     head = ("gripper", "variables", "study", "per run", "per eval", "overhead/task", "best FTE", "evals")
     widths = (16, 9, 8, 8, 9, 13, 8, 6)
-    print("   " + " ".join(f"{h:<{w}s}" if i == 0 else f"{h:>{w}s}" for i, (h, w) in enumerate(zip(head, widths))))
+    print(
+        "   "
+        + " ".join(f"{h:<{w}s}" if i == 0 else f"{h:>{w}s}" for i, (h, w) in enumerate(zip(head, widths, strict=True)))
+    )
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         five = tmp / "five-joint.toml"
