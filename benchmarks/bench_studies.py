@@ -223,8 +223,9 @@ s = run_study(study, sys.argv[2], jobs=int(sys.argv[3]), backend=sys.argv[4],
 runs = pd.read_parquet(s.out_dir / "runs.parquet")
 columns = ["task_id", "seed", "fte_design", "in_contact_stroke", "fte_design_unpolished",
            "in_contact_stroke_unpolished", "wall_time_s", "n_evals"]
-print(json.dumps({"wall": s.wall_time_s, "process": time.perf_counter() - t0, "timings": s.timings,
-                  "tasks": s.task_timings, "runs": runs[columns].to_dict("records")}))
+print(json.dumps({"wall": s.wall_time_s, "process": time.perf_counter() - t0, "model": s.model_time_s,
+                  "timings": getattr(s, "timings", {}), "tasks": getattr(s, "task_timings", {}),
+                  "runs": runs[columns].to_dict("records")}))
 """
 
 # scipy's DE as a user calls it without this tool, on the same cost, same seeds, in a fresh process
@@ -265,14 +266,14 @@ def _json_run(args: list[str], code: Path | None = None) -> tuple[dict, float]:
     return json.loads(out.stdout.strip().splitlines()[-1]), time.perf_counter() - start
 
 
-def cli_study(study: Path, code: Path | None = None) -> tuple[float, float, str]:
-    """``tendon study run STUDY --jobs 1`` in a fresh process: (printed study time s, command wall s, line)."""
+def cli_study(study: Path, code: Path | None = None, jobs: int = 1) -> tuple[float, float, str]:
+    """``tendon study run STUDY --jobs JOBS`` in a fresh process: (printed study time s, command wall s, line)."""
     env = dict(os.environ)
     env["PYTHONPATH"] = str(code or ROOT)
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         out = subprocess.run(
-            [sys.executable, "-m", "tendon_model", "study", "run", str(study), "--results", tmp, "--jobs", "1"],
+            [sys.executable, "-m", "tendon_model", "study", "run", str(study), "--results", tmp, "--jobs", str(jobs)],
             capture_output=True, text=True, check=True, env=env, cwd=str(code or ROOT),
         )  # fmt: skip
         wall = time.perf_counter() - start
@@ -469,6 +470,32 @@ def scale(n_seeds: int = 3, n_dask: int = 100) -> None:
         print(f"   dask / loky: {dask['wall'] / loky['wall']:.2f}x")
 
 
+def ga_study(baseline: str) -> None:
+    """Section 7: `tendon study run studies/ga.toml --jobs 2`, the baseline commit's file and code against today's."""
+    print(f"7. make study-ga (issue 18): tendon study run studies/ga.toml --jobs 2, fresh process, {baseline}'s")
+    print("   ga.toml and code against today's, this run; runs with FTE >= 0.7483 and contact over the stroke")
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        old = checkout(baseline, tmp / "baseline")
+        rows = {}
+        for label, code in ((baseline, old), ("today", ROOT)):
+            study = code / "studies" / "ga.toml"
+            printed, command, _ = cli_study(study, code=code, jobs=2)
+            r, _ = _json_run(["-c", RUNNER_SCRIPT, str(study), str(tmp / f"r-{label}"), "2", "loky"], code=code)
+            ok = sum(x["fte_design"] >= 0.7483 and x["in_contact_stroke"] for x in r["runs"])
+            best = max(x["fte_design"] for x in r["runs"] if x["in_contact_stroke"])
+            in_tasks = sum(x["wall_time_s"] for x in r["runs"])
+            rows[label] = printed
+            print(
+                f"   {label:8s}: printed {printed:5.1f} s (whole command {command:5.1f} s; run_study again: "
+                f"{r['wall']:5.1f} s), {ok}/{len(r['runs'])} runs on target, best {best:.4f}, "
+                f"{r['runs'][0]['n_evals']} evaluations a run; time in tasks outside the model (pymoo and our "
+                f"bookkeeping) {in_tasks - r['model']:5.1f} s of {in_tasks:5.1f} s ({1 - r['model'] / in_tasks:.0%})"
+            )
+        ratio = rows["today"] / rows[baseline]
+        print(f"   ->  today / {baseline}: {ratio:.2f}x (target <= 0.5x: {'met' if ratio <= 0.5 else 'missed'})")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--seeds", type=int, default=10, help="seeds of all.toml in the race (default 10)")
@@ -491,6 +518,9 @@ def main(argv=None) -> int:
         return 0
     if args.only == "scale":
         scale()
+        return 0
+    if args.only == "ga":
+        ga_study(args.product_baseline)
         return 0
 
     print(f"1. paper's problem, 10,000 evaluations per run, {args.seeds} seeds of all.toml, one core:")
@@ -537,6 +567,7 @@ def main(argv=None) -> int:
     if args.stroke_baseline:
         whole_stroke(args.stroke_baseline, args.reps)
     product(args.seeds, args.product_baseline)
+    ga_study(args.product_baseline)
     scale()
     return 0
 

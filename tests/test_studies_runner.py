@@ -413,7 +413,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
     real = runner.store_part
     written, lock_free_after, marker = [], [], {}
 
-    def write_then_delete(out_dir, study_, result):
+    def write_then_delete(out_dir, study_, result, *rest):
         if len(written) == 3:
             marker["text"] = (results / RESULTS_MARKER).read_text()
             shutil.rmtree(results)
@@ -425,7 +425,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
                 lock_free_after.append(False)
             assert (results / RESULTS_MARKER).read_text() == marker["text"]
         written.append(result.run["task_id"])
-        return real(out_dir, study_, result)
+        return real(out_dir, study_, result, *rest)
 
     monkeypatch.setattr(runner, "store_part", write_then_delete)
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
