@@ -18,8 +18,26 @@
    ``--stroke-baseline`` (default 1524a2a, the last before lift-off-aware wrapping), in this run.
    Target: the whole-stroke study at least 1.5x faster than the baseline's.
 
+5. **The product, not the kernel** (issue 18). A 10-seed x 10,000-evaluation study of
+   ``vector-de`` (all.toml's seeds and settings) through ``run_study``, the runner
+   ``tendon study run --jobs 1`` calls, in a fresh process: per run, the global phase, the polish,
+   the bookkeeping (generation rows; the runs row's summaries of the best design), the storage
+   (its part file) and the rest, and the per-task overhead (all but the global phase and the
+   polish); next to 10 raw scipy DE runs (popsize 5, tol 0, vectorized, no polish) on
+   ``tm.design_objectives(g, X).cost`` in a fresh process, alternated with the study; successes
+   with and without the polish; the CLI's printed time and whole command, and those of the commit
+   ``--product-baseline`` (default c22712b, the last before issue 18) on the same study file.
+   Targets: study time <= 1.0x scipy's total (stretch 0.5x) with >= 9/10 successes; overhead < 10 ms.
+6. **Scale** (issue 18). The same study (population 5 x variables) on the paper's finger (8
+   variables), the three-phalanx finger (9) and a generated five-joint finger (14): time per study,
+   per run, per evaluation, overhead per task; and 100 short tasks on a Dask ``LocalCluster`` of two
+   single-threaded workers against loky with two jobs.
+7. **make study-ga** (issue 18). ``tendon study run studies/ga.toml --jobs 2``, the baseline
+   commit's file and code against today's, in this run: printed time, runs on target, best, and
+   the time in tasks outside the model (pymoo's and our bookkeeping). Target: today <= 0.5x.
+
 Usage: ``python benchmarks/bench_studies.py [--seeds 10] [--reps 1] [--baseline 336eadf]
-[--stroke-baseline 1524a2a]``.
+[--stroke-baseline 1524a2a] [--product-baseline c22712b] [--only product|ga|scale]``.
 """
 
 from __future__ import annotations
@@ -346,8 +364,8 @@ def product(n_seeds: int, baseline: str, reps: int = 2) -> None:
         median = statistics.median(overheads)
         print(
             f"   per-task overhead (all but the global phase and the polish): median {median * 1e3:.1f} ms, "
-            f"max {max(overheads) * 1e3:.1f} ms (target < 10 ms: {'met' if median < 0.010 else 'missed'}); "
-            f"the study's own steps (scan, assemble, loop) {fixed * 1e3:.0f} ms"
+            f"least {min(overheads) * 1e3:.1f} ms, most {max(overheads) * 1e3:.1f} ms (target < 10 ms: "
+            f"{'met' if median < 0.010 else 'missed'}); the study's own steps (scan, assemble, loop) {fixed * 1e3:.0f} ms"
         )
         wall = statistics.median(x["wall"] for x in sp["runs"])
         n = len(sp["runs"])

@@ -86,7 +86,8 @@ def _write_checksum(part: Path, data: bytes) -> None:
 
 
 def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
-    return [[{**key, **r}[c] for c in columns] for r in rows]
+    merged = ({**key, **r} for r in rows)  # once per row, not once per value
+    return [[m[c] for c in columns] for m in merged]
 
 
 def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
