@@ -365,7 +365,8 @@ def product(n_seeds: int, baseline: str, reps: int = 2) -> None:
         print(
             f"   per-task overhead (all but the global phase and the polish): median {median * 1e3:.1f} ms, "
             f"least {min(overheads) * 1e3:.1f} ms, most {max(overheads) * 1e3:.1f} ms (target < 10 ms: "
-            f"{'met' if median < 0.010 else 'missed'}); the study's own steps (scan, assemble, loop) {fixed * 1e3:.0f} ms"
+            f"{'met' if median < 0.010 else 'missed'}); the study's own steps (scan, assemble, loop) "
+            f"{fixed * 1e3:.0f} ms"
         )
         wall = statistics.median(x["wall"] for x in sp["runs"])
         n = len(sp["runs"])
