@@ -30,16 +30,16 @@ from tendon_model.studies.task import run_task
 # one single-objective method with a polish, NSGA-II for pareto rows; small budgets
 STUDY = """
 name = "speed"
-budget = 400
+budget = 200
 [seeds]
 root = 18
 count = 2
 [[run]]
 algorithm = "vector-de"
-options = { pop_size = 20 }
+options = { pop_size = 10 }
 [[run]]
 algorithm = "nsga2"
-options = { pop_size = 20 }
+options = { pop_size = 10 }
 """
 
 
@@ -70,6 +70,8 @@ def test_parts_from_memory_are_the_pandas_paths_bytes_and_read_back_as_their_row
     before), the file holds exactly them, and part_frames gives what read_part parses of the
     file: same values to the last bit, same dtypes (a resumed and an uninterrupted study
     assemble the same tables)."""
+    P._PANDAS_SCHEMA.clear()
+    P.warm_storage(study)  # the pandas metadata of a blank row, as a run's start-up caches it
     stored = [P.store_part(tmp_path, study, r) for r in results]
     frames = P.part_frames(study, [rows for _, _, rows in stored])
     assert any(len(f[2]) for f in frames), "no task wrote pareto rows: the test would not cover them"

@@ -28,6 +28,7 @@ __all__ = [
     "typed",
     "typed_rows",
     "arrow_types",
+    "blank_row",
 ]
 
 KEY_COLUMNS = ["study", "task_id", "algorithm", "label", "seed"]
@@ -114,6 +115,12 @@ def typed_rows(rows: list[list], columns: list[str]) -> pd.DataFrame:
         else:
             data[c] = np.array(v, dtype=_DTYPES[kind])
     return pd.DataFrame(data, columns=columns)
+
+
+def blank_row(columns: list[str]) -> list:
+    """One row of placeholder values of the columns' stored types (0, "", False, 0.0)."""
+    blank = {"i": 0, "s": "", "b": False, "f": 0.0}
+    return [blank[_kind(c)] for c in columns]
 
 
 def arrow_types(columns: list[str]) -> list:

@@ -31,6 +31,7 @@ from ..results.schema import (
     GENERATION_COLUMNS,
     KEY_COLUMNS,
     arrow_types,
+    blank_row,
     gripper_metadata,
     pareto_columns,
     run_columns,
@@ -47,6 +48,7 @@ __all__ = [
     "write_part",
     "store_part",
     "part_frames",
+    "warm_storage",
     "restore_part",
     "PartScan",
     "read_part",
@@ -134,6 +136,13 @@ def part_frames(study: Study, rows: list[tuple]) -> list[tuple[pd.DataFrame, pd.
         ends = np.cumsum([0] + [len(part) for part in parts])
         tables.append([frame.iloc[a:b].reset_index(drop=True) for a, b in zip(ends[:-1], ends[1:], strict=True)])
     return list(zip(*tables, strict=True))
+
+
+def warm_storage(study: Study) -> None:
+    """Encode one blank runs row of ``study`` in memory (nothing written): pyarrow's parquet writer
+    and the columns' pandas metadata are then ready before the first part (start-up, once)."""
+    columns = run_columns(study.gripper)
+    _parquet_bytes(blank_row(columns), columns, {})
 
 
 _PANDAS_SCHEMA: dict[tuple, bytes] = {}  # columns -> the pandas metadata pyarrow gives a typed frame of them

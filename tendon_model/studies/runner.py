@@ -41,6 +41,7 @@ from .parts import (
     restore_part,
     store_part,
     study_metadata,
+    warm_storage,
 )
 from .task import prepare, run_task, single_threaded_blas
 
@@ -591,8 +592,7 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
         # (loky's workers do the same as they start; a Dask cluster's workers import for themselves)
         clock = time.perf_counter()
         prepare(_samples(tasks))
-        import pyarrow.parquet  # noqa: F401 - the parts' writer: not imported after the first task's BLAS check
-
+        warm_storage(study)  # the parts' writer: loaded before the first task's BLAS check, not after
         timings["start-up"] = time.perf_counter() - clock
     done_fte = [float(p[0]["fte_design"].iloc[0]) for p in parts.values()]
     best = max((f for f in done_fte if np.isfinite(f)), default=np.nan)
