@@ -146,8 +146,10 @@ def test_killed_run_resumes_to_identical_rows(reference, tmp_path):
         time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    n_done = len(list(parts.glob("*.parquet")))
-    assert 3 <= n_done < 12, "the study finished before it could be killed"
+    # done: the parts with their checksum (a kill between a part and its checksum, the documented
+    # gap, leaves a part that the rerun computes again)
+    n_done = len(list(parts.glob("*.parquet.sha256")))
+    assert 2 <= n_done < 12, "the study finished before it could be killed"
     summary = run_study(load_study(path), results, jobs=2, progress=False)
     assert summary.n_skipped == n_done and summary.n_run == 12 - n_done
     assert_same(tables(results / "mini"), ref)

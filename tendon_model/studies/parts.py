@@ -81,10 +81,15 @@ def checksum_path(part: Path) -> Path:
     return part.with_name(part.name + ".sha256")
 
 
+def _checksum_text(part: Path, data: bytes) -> str:
+    """The checksum file's line for a part of bytes ``data`` (``sha256sum``'s format)."""
+    return f"{hashlib.sha256(data).hexdigest()}  {Path(part).name}\n"
+
+
 def _write_checksum(part: Path, data: bytes) -> None:
     # after the part, so a checksum never vouches for a part that is not there yet; a run
     # stopped between the two leaves a part without checksum, which the next run recomputes
-    write_text_atomic(checksum_path(part), f"{hashlib.sha256(data).hexdigest()}  {Path(part).name}\n")
+    write_text_atomic(checksum_path(part), _checksum_text(part, data))
 
 
 def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
@@ -119,9 +124,10 @@ def store_part(out_dir: Path, study: Study, result: TaskResult, meta: dict | Non
     row = [run[c] for c in columns]
     data = _parquet_bytes(row, columns, meta)
     path = part_path(out_dir, run["task_id"])
+    text = _checksum_text(path, data)  # before the part: the gap between the two files stays short
     with atomic_path(path) as tmp:
         Path(tmp).write_bytes(data)
-    _write_checksum(path, data)
+    write_text_atomic(checksum_path(path), text)
     return path, data, (row, gens, pareto)
 
 
