@@ -146,8 +146,10 @@ def test_killed_run_resumes_to_identical_rows(reference, tmp_path):
         time.sleep(0.01)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    n_done = len(list(parts.glob("*.parquet")))
-    assert 3 <= n_done < 12, "the study finished before it could be killed"
+    # done: the parts with their checksum (a kill between a part and its checksum, the documented
+    # gap, leaves a part that the rerun computes again)
+    n_done = len(list(parts.glob("*.parquet.sha256")))
+    assert 2 <= n_done < 12, "the study finished before it could be killed"
     summary = run_study(load_study(path), results, jobs=2, progress=False)
     assert summary.n_skipped == n_done and summary.n_run == 12 - n_done
     assert_same(tables(results / "mini"), ref)
@@ -410,10 +412,10 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
     path = write_study(tmp_path)
     results = tmp_path / "r"
     out = results / "mini"
-    real = runner.write_part
+    real = runner.store_part
     written, lock_free_after, marker = [], [], {}
 
-    def write_then_delete(out_dir, study_, result):
+    def write_then_delete(out_dir, study_, result, *rest):
         if len(written) == 3:
             marker["text"] = (results / RESULTS_MARKER).read_text()
             shutil.rmtree(results)
@@ -425,9 +427,9 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
                 lock_free_after.append(False)
             assert (results / RESULTS_MARKER).read_text() == marker["text"]
         written.append(result.run["task_id"])
-        return real(out_dir, study_, result)
+        return real(out_dir, study_, result, *rest)
 
-    monkeypatch.setattr(runner, "write_part", write_then_delete)
+    monkeypatch.setattr(runner, "store_part", write_then_delete)
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
     err = capsys.readouterr().err
     assert "was deleted during the run: made it again" in err and "the 3 part file(s) finished so far" in err
@@ -437,7 +439,7 @@ def test_results_folder_deleted_mid_run_is_made_again_with_marker_lock_and_parts
     assert parts == sorted(t.task_id for t in study.tasks())
     assert all((out / "parts" / f"{t}.parquet.sha256").is_file() for t in parts)
     assert_same(tables(out), ref)
-    monkeypatch.setattr(runner, "write_part", real)
+    monkeypatch.setattr(runner, "store_part", real)
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1"]) == 0
     assert "0 run, 12 already done" in capsys.readouterr().out
     assert_same(tables(out), ref)

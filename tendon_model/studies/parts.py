@@ -21,6 +21,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from .._version import __version__
@@ -29,10 +30,13 @@ from ..io import atomic_path, git_commit, write_parquet_atomic, write_text_atomi
 from ..results.schema import (
     GENERATION_COLUMNS,
     KEY_COLUMNS,
+    arrow_types,
+    blank_row,
     gripper_metadata,
     pareto_columns,
     run_columns,
     typed,
+    typed_rows,
 )
 from ..specs.study import Study
 from .records import TaskResult
@@ -42,6 +46,9 @@ __all__ = [
     "part_path",
     "checksum_path",
     "write_part",
+    "store_part",
+    "part_frames",
+    "warm_storage",
     "restore_part",
     "PartScan",
     "read_part",
@@ -74,27 +81,102 @@ def checksum_path(part: Path) -> Path:
     return part.with_name(part.name + ".sha256")
 
 
+def _checksum_text(part: Path, data: bytes) -> str:
+    """The checksum file's line for a part of bytes ``data`` (``sha256sum``'s format)."""
+    return f"{hashlib.sha256(data).hexdigest()}  {Path(part).name}\n"
+
+
 def _write_checksum(part: Path, data: bytes) -> None:
     # after the part, so a checksum never vouches for a part that is not there yet; a run
     # stopped between the two leaves a part without checksum, which the next run recomputes
-    write_text_atomic(checksum_path(part), f"{hashlib.sha256(data).hexdigest()}  {Path(part).name}\n")
+    write_text_atomic(checksum_path(part), _checksum_text(part, data))
 
 
 def _rows(rows: list[dict], key: dict, columns: list[str]) -> list[list]:
-    return [[{**key, **r}[c] for c in columns] for r in rows]
+    merged = ({**key, **r} for r in rows)  # once per row, not once per value
+    return [[m[c] for c in columns] for m in merged]
 
 
 def write_part(out_dir: Path, study: Study, result: TaskResult) -> Path:
     """Write one finished task's part file, then its checksum file, atomically; return its path."""
+    return store_part(out_dir, study, result)[0]
+
+
+def store_part(out_dir: Path, study: Study, result: TaskResult, meta: dict | None = None) -> tuple[Path, bytes, tuple]:
+    """:func:`write_part`, returning ``(path, bytes written, rows)``; ``meta``: :func:`study_metadata`
+    of ``study`` if the caller has it.
+
+    The part is encoded in memory, its checksum taken from those bytes, and the bytes written
+    atomically, then the checksum file: the file is never read back. ``rows`` (the run row and
+    the generation and Pareto rows, as lists of values in column order) become the frames
+    :func:`read_part` gives of the bytes through :func:`part_frames` (the tests check they are
+    equal), so a resumed study and an uninterrupted one assemble the same tables.
+    """
     run = result.run
     key = {k: run[k] for k in KEY_COLUMNS}
-    meta = study_metadata(study)
-    meta[_PART_GENERATIONS] = json.dumps(_rows(result.generations, key, GENERATION_COLUMNS))
-    meta[_PART_PARETO] = json.dumps(_rows(result.pareto, key, pareto_columns(study.gripper)))
-    frame = typed(pd.DataFrame([run]), run_columns(study.gripper))
-    path = write_parquet_atomic(part_path(out_dir, run["task_id"]), frame, meta)
-    _write_checksum(path, path.read_bytes())
-    return path
+    columns = run_columns(study.gripper)
+    gens = _rows(result.generations, key, GENERATION_COLUMNS)
+    pareto = _rows(result.pareto, key, pareto_columns(study.gripper))
+    meta = dict(study_metadata(study) if meta is None else meta)
+    # JSON of the rows: float64 (as repr), int and str values come back exactly
+    meta[_PART_GENERATIONS] = json.dumps(gens)
+    meta[_PART_PARETO] = json.dumps(pareto)
+    row = [run[c] for c in columns]
+    data = _parquet_bytes(row, columns, meta)
+    path = part_path(out_dir, run["task_id"])
+    text = _checksum_text(path, data)  # before the part: the gap between the two files stays short
+    with atomic_path(path) as tmp:
+        Path(tmp).write_bytes(data)
+    write_text_atomic(checksum_path(path), text)
+    return path, data, (row, gens, pareto)
+
+
+def part_frames(study: Study, rows: list[tuple]) -> list[tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]]:
+    """The ``(run, generations, pareto)`` frames of parts from their ``rows`` (:func:`store_part`),
+    equal to what :func:`read_part` gives of their files; converted all at once, one pandas
+    column per table instead of one per part (pandas' conversions took most of a part's time)."""
+    tables = []
+    for i, columns in enumerate([run_columns(study.gripper), GENERATION_COLUMNS, pareto_columns(study.gripper)]):
+        parts = [[r[0]] if i == 0 else r[i] for r in rows]
+        frame = typed_rows([row for part in parts for row in part], columns)
+        ends = np.cumsum([0] + [len(part) for part in parts])
+        tables.append([frame.iloc[a:b].reset_index(drop=True) for a, b in zip(ends[:-1], ends[1:], strict=True)])
+    return list(zip(*tables, strict=True))
+
+
+def warm_storage(study: Study) -> None:
+    """Encode one blank runs row of ``study`` in memory (nothing written): pyarrow's parquet writer
+    and the columns' pandas metadata are then ready before the first part (start-up, once)."""
+    columns = run_columns(study.gripper)
+    _parquet_bytes(blank_row(columns), columns, {})
+
+
+_PANDAS_SCHEMA: dict[tuple, bytes] = {}  # columns -> the pandas metadata pyarrow gives a typed frame of them
+
+
+def _parquet_bytes(row: list, columns: list[str], metadata: dict[str, str]) -> bytes:
+    """The one-row table ``row`` (values in the order of ``columns``) as parquet bytes, ``metadata`` in its schema.
+
+    The same bytes as ``typed(pd.DataFrame([row]))`` written by :func:`write_parquet_atomic` (a
+    test checks it), but the table is built from the values, with pandas' schema metadata kept
+    from the first such frame of these columns: pandas' conversion of 40 one-value columns took
+    most of a part's time.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    key = tuple(columns)
+    if key not in _PANDAS_SCHEMA:
+        frame = typed_rows([row], columns)
+        _PANDAS_SCHEMA[key] = pa.Table.from_pandas(frame, preserve_index=False).schema.metadata[b"pandas"]
+    types = arrow_types(columns)
+    values = [str(v) if t == pa.large_string() else v for v, t in zip(row, types, strict=True)]
+    meta = {b"pandas": _PANDAS_SCHEMA[key], **{k.encode(): str(v).encode() for k, v in metadata.items()}}
+    schema = pa.schema(list(zip(columns, types, strict=True)), metadata=meta)
+    table = pa.table([pa.array([v], t) for v, t in zip(values, types, strict=True)], schema=schema)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink)
+    return sink.getvalue().to_pybytes()
 
 
 def restore_part(path: Path, data: bytes) -> Path:
