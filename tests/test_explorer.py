@@ -10,6 +10,7 @@ import io
 import socket
 import subprocess
 import sys
+import zipfile
 
 import numpy as np
 import pandas as pd
@@ -21,7 +22,15 @@ from random_grippers import gripper_dicts
 import tendon_model as tm
 from tendon_model.cli import main
 from tendon_model.errors import ResultsError
-from tendon_model.explorer.state import Explorer, coordinates_csv, design_toml, load_stored, prepare, variable_unit
+from tendon_model.explorer.state import (
+    Explorer,
+    coordinates_csv,
+    design_toml,
+    drawings_dxf_zip,
+    load_stored,
+    prepare,
+    variable_unit,
+)
 from tendon_model.model.geometry import element_centres
 from tendon_model.studies.sample import write_sample_results
 
@@ -177,10 +186,32 @@ def test_downloads_read_back(tmp_path, paper):
     table = pd.read_csv(io.StringIO(coordinates_csv(g, design, q)))
     assert list(table["element"]) == list(g.route.names)
     centres = element_centres(g, design, q)
-    np.testing.assert_allclose(table[["x_base_mm", "y_base_mm"]].to_numpy(), centres, atol=1e-6)  # %.6f
+    np.testing.assert_allclose(table[["x_base_mm", "y_base_mm"]].to_numpy(), centres, atol=1e-8)  # %.9f
     rp1 = table.set_index("element").loc["RP1"]
-    assert rp1["x_mm"] == pytest.approx(design[g.variable_names.index("x_RP1")], abs=1e-6)
-    assert rp1["frame"] == "B" and rp1["theta2_rad"] == pytest.approx(1.2, abs=1e-6)
+    assert rp1["x_mm"] == pytest.approx(design[g.variable_names.index("x_RP1")], abs=1e-8)
+    assert rp1["frame"] == "B" and rp1["q_theta2_rad"] == pytest.approx(1.2, abs=1e-8)
+    # the CSV is `tendon export --format csv`'s, not a second format
+    assert coordinates_csv(g, design, q).splitlines()[0].startswith("element,kind,frame,joint,x_mm,y_mm,radius_mm")
+
+
+def test_dxf_download_is_one_drawing_per_link(tmp_path, paper):
+    ezdxf = pytest.importorskip("ezdxf")
+    g = paper.gripper
+    design = g.design("paper-optimum")
+    with zipfile.ZipFile(io.BytesIO(drawings_dxf_zip(g, design, g.design_q))) as archive:
+        names = archive.namelist()
+        archive.extractall(tmp_path)
+    frames = {e.frame for e in g.route.elements} | {g.base_frame}
+    assert sorted(names) == sorted(f"{g.name}-{f}.dxf" for f in frames)
+    # every pin and pulley of link B is a circle of its radius at its centre in B's frame (mm)
+    circles = [
+        (c.dxf.center, c.dxf.radius) for c in ezdxf.readfile(tmp_path / f"{g.name}-B.dxf").modelspace().query("CIRCLE")
+    ]
+    written = g.with_design(design)
+    for e in (e for e in written.route.elements if e.frame == "B"):
+        assert any(
+            abs(c[0] - e.x) < 1e-9 and abs(c[1] - e.y) < 1e-9 and abs(r - e.radius) < 1e-9 for c, r in circles
+        ), e.name
 
 
 # -- the Panel app, without a server ----------------------------------------------------------------

@@ -27,7 +27,7 @@ from bokeh.palettes import RdBu11, Viridis256
 from bokeh.plotting import figure
 
 from ..plotting.style import WARNING_COLOUR
-from .state import Explorer, StoredDesigns, View, coordinates_csv, design_toml, prepare
+from .state import Explorer, StoredDesigns, View, coordinates_csv, design_toml, drawings_dxf_zip, prepare
 
 __all__ = ["ExplorerApp", "explore", "serve"]
 
@@ -85,6 +85,9 @@ class ExplorerApp:
         )
         self.csv_download = pn.widgets.FileDownload(
             callback=self._csv, filename=f"{g.name}-coordinates.csv", label="download coordinates CSV", embed=False
+        )
+        self.dxf_download = pn.widgets.FileDownload(
+            callback=self._dxf, filename=f"{g.name}-links-dxf.zip", label="download DXF per link (zip)", embed=False
         )
         self.metrics = pn.pane.HTML("", css_classes=["tendon-metrics"], sizing_mode="stretch_width")
         self._build_figures()
@@ -148,6 +151,9 @@ class ExplorerApp:
 
     def _csv(self):
         return io.StringIO(coordinates_csv(self.explorer.gripper, self.design, self.q))
+
+    def _dxf(self):
+        return io.BytesIO(drawings_dxf_zip(self.explorer.gripper, self.design, self.q))
 
     # -- figures ---------------------------------------------------------------------------
 
@@ -400,7 +406,7 @@ class ExplorerApp:
             pn.Row(self.named, self.load_button),
             self.toml_download,
             self.csv_download,
-            pn.pane.Markdown("DXF: not yet (it comes with `tendon export`)", styles={"font-size": "11px"}),
+            self.dxf_download,
             width=330,
         )
         surfaces = pn.Column(

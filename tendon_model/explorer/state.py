@@ -16,6 +16,8 @@ from __future__ import annotations
 import dataclasses
 import io
 import math
+import tempfile
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,6 +40,7 @@ from ..plotting.routing import (
     link_outlines,
 )
 from ..plotting.style import WARNING_COLOUR
+from ..reports.export import ExportSource, export_dxf, export_table
 from ..results.read import check_one_version, read_results_table, stored_gripper
 from ..specs.grippers import gripper_toml, load_gripper
 
@@ -49,6 +52,7 @@ __all__ = [
     "View",
     "coordinates_csv",
     "design_toml",
+    "drawings_dxf_zip",
     "load_stored",
     "prepare",
     "variable_unit",
@@ -476,6 +480,12 @@ def prepare(gripper=None, results=None) -> tuple[Explorer, StoredDesigns | None]
 # -- downloads ---------------------------------------------------------------------------------
 
 
+def _export_source(gripper: Gripper, design, q) -> ExportSource:
+    """The sliders' design at the sliders' configuration, as :mod:`tendon_model.reports.export` takes it."""
+    design = np.asarray(design, dtype=float)
+    return ExportSource(gripper, design, "explorer", {"design": "tendon explore"}, np.asarray(q, dtype=float))
+
+
 def design_toml(gripper: Gripper, design) -> str:
     """The gripper with ``design`` written in, as a gripper file (TOML): its parameters take the
     design's values and each variable's ``initial`` is the design, so the file reads back with
@@ -488,27 +498,20 @@ def design_toml(gripper: Gripper, design) -> str:
 
 def coordinates_csv(gripper: Gripper, design, q) -> str:
     """Every route element's centre and radius in its own frame and in the base frame at joint
-    angles ``q`` (rad), mm, with the frame names and the configuration, as CSV."""
-    design = np.asarray(design, dtype=float)
-    q = np.asarray(q, dtype=float)
-    written = gripper.with_design(design)
-    centres = element_centres(gripper, design, q)
-    rows = []
-    for e, c in zip(written.route.elements, centres, strict=True):
-        rows.append(
-            {
-                "element": e.name,
-                "kind": e.kind,
-                "frame": e.frame,
-                "x_mm": e.x,
-                "y_mm": e.y,
-                "radius_mm": e.radius,
-                "base_frame": gripper.base_frame,
-                "x_base_mm": float(c[0]),
-                "y_base_mm": float(c[1]),
-                **{f"{name}_rad": float(v) for name, v in zip(gripper.joint_names, q, strict=True)},
-            }
-        )
-    buffer = io.StringIO()
-    pd.DataFrame(rows).to_csv(buffer, index=False, float_format="%.6f")
-    return buffer.getvalue()
+    angles ``q`` (rad), mm, with the frame names and the configuration: the table of
+    ``tendon export --format csv`` (:func:`tendon_model.reports.export.export_table`)."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = export_table(_export_source(gripper, design, q), Path(folder) / "coordinates.csv", "csv")
+        return path.read_text()
+
+
+def drawings_dxf_zip(gripper: Gripper, design, q) -> bytes:
+    """``tendon export --format dxf`` of the sliders' design: one DXF per link (mm, 1:1, in the
+    link's frame, the tendon at ``q`` on its own layer), zipped into one download."""
+    with tempfile.TemporaryDirectory() as folder:
+        paths = export_dxf(_export_source(gripper, design, q), Path(folder) / f"{gripper.name}.dxf")
+        buffer = io.BytesIO()
+        with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+            for path in paths:
+                archive.write(path, path.name)
+        return buffer.getvalue()
