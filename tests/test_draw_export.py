@@ -132,6 +132,53 @@ def test_draw_to_scale_at_q(monkeypatch, tmp_path, capsys):
     plt.close("all")
 
 
+@pytest.mark.parametrize("name,design", [("paper", "paper-optimum"), ("three-phalanx", "initial")])
+def test_load_arrows_are_the_strands_pull(name, design):
+    """`tendon draw --loads`: each interior touched element's arrow is the pull of its two strands,
+    T_in along the incoming tangent and T_out along the outgoing one (both away from the element),
+    computed here from the drawn tangents and the tensions alone (1e-9: both are the model's
+    floating-point geometry; the mechanics kernel gets the load by its own route)."""
+    import matplotlib.pyplot as plt
+
+    g = tm.paper_gripper(name)
+    x = g.design(design)
+    q = 0.5 * (g.q_lower + g.q_upper)
+    fig, ax = plt.subplots()
+    d = routing.draw_routing(ax, g, x, q, loads=True)
+    m = tm.mechanics(g, x, q)
+    names = g.route.names
+    assert set(d.loads) == {n for n, t in zip(names, m.touched, strict=True) if t}
+    assert len(d.artists["loads"]) == len(d.loads)
+    incoming = {b: (a, seg) for (a, b), seg in zip(d.joins, d.segments, strict=True)}
+    outgoing = {a: (b, seg) for (a, b), seg in zip(d.joins, d.segments, strict=True)}
+    checked = 0
+    for k in range(1, len(names) - 1):
+        if names[k] not in d.loads:
+            continue
+        a, (dep_a, arr_k) = incoming[k]
+        _, (dep_k, arr_b) = outgoing[k]
+        t_in, t_out = float(m.tension[a]), float(m.tension[k])
+        pull = t_in * (dep_a - arr_k) / np.linalg.norm(dep_a - arr_k) + t_out * (arr_b - dep_k) / np.linalg.norm(
+            arr_b - dep_k
+        )
+        np.testing.assert_allclose(d.loads[names[k]], pull, atol=1e-9, err_msg=names[k])
+        checked += 1
+    assert checked >= 3
+    plt.close(fig)
+
+
+def test_draw_loads_command(tmp_path, capsys):
+    assert main(["draw", "--design", "paper-optimum", "--loads", "--output", str(tmp_path / "l")]) == 0
+    assert (tmp_path / "l.png").is_file() and (tmp_path / "l.svg").is_file()
+    line = capsys.readouterr().out.splitlines()[0]
+    assert line.startswith("paper-optimum, design configuration: FTE ")
+    g = tm.paper_gripper()
+    # the FTE printed is the model's (paper Table I: 0.7906 at the optimum), to its 4 printed digits
+    assert float(line.split("FTE ")[1].split()[0]) == pytest.approx(
+        float(tm.evaluate(g, g.design("paper-optimum"), g.design_q).fte), abs=5e-5
+    )
+
+
 def test_draw_designs_of_a_runs_file(results, runs, tmp_path, capsys):
     best = _best_task(runs)
     spec = f"{results / 'mine' / 'runs.parquet'}:best"

@@ -94,7 +94,7 @@ def _cmd_draw(args) -> int:
     stem = _stem(args.output, gripper)
     if stem.parent and not stem.parent.exists():
         raise CommandError(f"--output {args.output!r}: folder {str(stem.parent)!r} does not exist")
-    files, drawings = routing_figure(gripper, designs, stem, configurations=configurations)
+    files, drawings = routing_figure(gripper, designs, stem, configurations=configurations, loads=args.loads)
     for row, (label, _) in zip(drawings, configurations, strict=True):
         for name, d in zip(designs, row, strict=True):
             notes = []
@@ -125,7 +125,8 @@ def register(sub) -> None:
             "  tendon draw --gripper my-finger.toml\n"
             "  tendon draw --gripper my-finger.toml --design initial --stroke --output finger\n"
             "  tendon draw --design results/ga/runs.parquet:best --q pi/2 0\n"
-            "  tendon draw --design initial --design paper-optimum --stroke"
+            "  tendon draw --design initial --design paper-optimum --stroke\n"
+            "  tendon draw --design paper-optimum --loads"
         ),
     )
     p.add_argument(
@@ -148,4 +149,9 @@ def register(sub) -> None:
     where.add_argument("--q", nargs="+", metavar="ANGLE", help="one angle per joint (rad; pi/4 style allowed)")
     where.add_argument("--stroke", action="store_true", help="draw the lower end, middle and upper end of the stroke")
     p.add_argument("--output", default=None, metavar="PATH", help="file stem: PATH.png and PATH.svg")
+    p.add_argument(
+        "--loads",
+        action="store_true",
+        help="draw the tendon's resultant force on each touched pin and pulley as an arrow (per unit tension)",
+    )
     p.set_defaults(func=_cmd_draw)

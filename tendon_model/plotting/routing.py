@@ -36,6 +36,7 @@ from matplotlib.patches import Circle, Polygon
 from ..model.evaluation import Evaluation, evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
+from ..model.mechanics import mechanics
 from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
@@ -57,6 +58,10 @@ UNTOUCHED_COLOURS = {"face": "none", "edge": "#9a9a9a"}
 TWO_PI = 2 * np.pi
 
 MIN_FIGURE_WIDTH_IN = 6.5
+
+LOAD_COLOUR = "#b0306a"
+LOAD_ARROW_SHARE = 0.25
+"""Length of a load arrow per unit of force (N per N of tension), as a share of the drawing's scale."""
 """A routing figure of one design is at least this wide (inches), so its legend fits in two columns."""
 
 CHAR_WIDTH_EM = 0.62
@@ -115,7 +120,12 @@ class RoutingDrawing:
     untouched : tuple of str
         Elements the tendon does not touch (taut wrapping), drawn hollow without an arc.
     artists : dict of str to list
-        Matplotlib artists by role (``"tendon"``, ``"lost"``, ``"links"``, ``"circles"``, ``"labels"``).
+        Matplotlib artists by role (``"tendon"``, ``"lost"``, ``"links"``, ``"circles"``, ``"labels"``,
+        ``"loads"``).
+    loads : dict of str to ndarray (2,)
+        With ``loads=True``: the tendon's resultant force on each touched element, per unit
+        tension, in the base frame (:func:`tendon_model.mechanics`' ``load`` turned by its link's
+        angle), drawn as an arrow from the element's centre.
     """
 
     evaluation: Evaluation
@@ -127,6 +137,7 @@ class RoutingDrawing:
     lost_contact: tuple[str, ...] = ()
     untouched: tuple[str, ...] = ()
     artists: dict[str, list] = field(default_factory=dict)
+    loads: dict[str, np.ndarray] = field(default_factory=dict)
 
 
 def _unit(v) -> np.ndarray:
@@ -201,6 +212,7 @@ def draw_routing(
     title: str | None = None,
     label_wraps: bool = True,
     show_frames: bool = True,
+    loads: bool = False,
 ) -> RoutingDrawing:
     """Draw the finger, its pins and pulleys and the tendon at one joint configuration.
 
@@ -218,6 +230,9 @@ def draw_routing(
         Write each element's wrap angle (rad) next to it.
     show_frames : bool
         Draw every frame (the base's and each joint's) as small axes.
+    loads : bool
+        Draw the tendon's resultant force on each touched element (per unit tension) as an arrow
+        from its centre, ``LOAD_ARROW_SHARE`` of the drawing's scale per unit of force.
 
     Returns
     -------
@@ -232,7 +247,7 @@ def draw_routing(
     elements = drawn.route.elements
     scale = drawing_scale(drawn)
     drawing = RoutingDrawing(
-        evaluation=ev, q=q, artists={k: [] for k in ("tendon", "lost", "links", "circles", "labels")}
+        evaluation=ev, q=q, artists={k: [] for k in ("tendon", "lost", "links", "circles", "labels", "loads")}
     )
 
     drawing.outlines = link_outlines(gripper, design, q)
@@ -389,6 +404,9 @@ def draw_routing(
             )
             n_lost_labels += 1
 
+    if loads:
+        _draw_loads(ax, gripper, design, q, drawing, scale)
+
     if show_frames:
         for name, (ox, oy, angle) in frame_poses(gripper, design, q).items():
             origin = np.array([float(ox), float(oy)])
@@ -396,6 +414,33 @@ def draw_routing(
 
     _finish(ax, title, gripper.base_frame)
     return drawing
+
+
+def _draw_loads(ax, gripper: Gripper, design, q, drawing: RoutingDrawing, scale: float) -> None:
+    """Arrows of the tendon's resultant force on every touched element, in the base frame."""
+    m = mechanics(gripper, design, q)
+    if not bool(m.valid):
+        return
+    poses = frame_poses(gripper, design, q)
+    centres = element_centres(gripper, design, q)
+    for k, element in enumerate(gripper.route.elements):
+        if not bool(m.touched[k]):
+            continue
+        angle = float(np.asarray(poses[element.frame][2]))
+        c, s = np.cos(angle), np.sin(angle)
+        fx, fy = (float(v) for v in m.load[k])
+        force = np.array([c * fx - s * fy, s * fx + c * fy])  # its link's frame -> the base frame
+        drawing.loads[element.name] = force
+        tip = centres[k] + LOAD_ARROW_SHARE * scale * force
+        drawing.artists["loads"].append(
+            ax.annotate(
+                "",
+                xy=tip,
+                xytext=centres[k],
+                arrowprops={"arrowstyle": "-|>", "color": LOAD_COLOUR, "lw": 1.2, "shrinkA": 0, "shrinkB": 0},
+                zorder=9,
+            )
+        )
 
 
 def _finish(ax, title, base_frame):
@@ -429,7 +474,9 @@ def _extent(gripper: Gripper, designs, q, margin: float) -> tuple[np.ndarray, np
 
 
 @styled
-def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, configurations=None):
+def routing_figure(
+    gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, configurations=None, loads: bool = False
+):
     """Designs side by side (columns) at the configurations of :func:`routing_configurations` (rows).
 
     Parameters
@@ -441,6 +488,8 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         Written as ``<stem>.png`` and ``<stem>.svg``.
     configurations : sequence of (label, q), optional
         Rows: a label and joint angles (rad, one per joint); default :func:`routing_configurations`.
+    loads : bool
+        Draw each touched element's load as an arrow (:func:`draw_routing`).
 
     Returns
     -------
@@ -485,7 +534,7 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         lo, hi = boxes[r]
         for c, (name, design) in enumerate(designs.items()):
             ax = axes[r, c]
-            d = draw_routing(ax, gripper, design, q, label_wraps=True)
+            d = draw_routing(ax, gripper, design, q, label_wraps=True, loads=loads)
             fte = float(d.evaluation.fte)
             title = f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}"
             ax.set_title(fit_text(title, column_width - 0.3, 8.5), fontsize=8.5)
@@ -504,6 +553,9 @@ def routing_figure(gripper: Gripper, designs: dict[str, np.ndarray], path_stem, 
         Line2D([], [], color="#c44e52", lw=1, label="frame x axis"),
         Line2D([], [], color="#55a868", lw=1, label="frame y axis"),
     ]
+    if loads:
+        label = f"load on an element ({LOAD_ARROW_SHARE * drawing_scale(gripper):.3g} mm per N/N)"
+        handles.append(Line2D([], [], color=LOAD_COLOUR, lw=1.2, marker=">", ms=4, label=label))
     # as many legend columns as fit the figure's width (an entry takes about 2.3 in)
     fig.legend(handles=handles, loc="outside lower center", ncols=max(1, min(4, int(width / 2.3))), frameon=False)
     fig.suptitle(suptitle, fontsize=size)
