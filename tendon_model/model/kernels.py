@@ -247,32 +247,8 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                 work[W_Q, j] = q[q_row, j]
             if conf > 0:  # soft constraint conf - 1: its joint at one end of its range
                 work[W_Q, pi[ic + (conf - 1) * C_INTS + C_JOINT]] = pf[fc + conf - 1]
-            # frames: a joint's frame sits at its origin in its parent, turned by sense * q_j
-            for j in range(nj):
-                b, f = I_HEADER + j * J_INTS, F_HEADER + j * J_FLOATS
-                jx, jy = v[f + J_X], v[f + J_Y]
-                parent = pi[b + J_PARENT]
-                if parent < 0:  # the base does not turn: no rotation, and exact
-                    work[W_OX, j], work[W_OY, j], pa = jx, jy, 0.0
-                else:
-                    c, s = work[W_COS, parent], work[W_SIN, parent]
-                    work[W_OX, j] = work[W_OX, parent] + c * jx - s * jy
-                    work[W_OY, j] = work[W_OY, parent] + s * jx + c * jy
-                    pa = work[W_ANGLE, parent]
-                a = pa + pi[b + J_SENSE] * work[W_Q, j]
-                work[W_ANGLE, j], work[W_COS, j], work[W_SIN, j] = a, math.cos(a), math.sin(a)
-            # centres in the base frame and signed radii
-            for i in range(ne):
-                b, f = ie + i * E_INTS, fe + i * E_FLOATS
-                lx, ly = v[f + E_X], v[f + E_Y]
-                frame = pi[b + E_FRAME]
-                if frame < 0:
-                    work[W_CX, i], work[W_CY, i] = lx, ly
-                else:
-                    c, s = work[W_COS, frame], work[W_SIN, frame]
-                    work[W_CX, i] = work[W_OX, frame] + c * lx - s * ly
-                    work[W_CY, i] = work[W_OY, frame] + s * lx + c * ly
-                work[W_K, i] = pi[b + E_SENSE] * v[f + E_R]
+            # frames, centres and signed radii (Eqs. 1-3 for a chain): shared with mechanics_kernel
+            _place(pi, v, nj, ne, ie, fe, work)
             # left normals of the tangents (tangent_normal): W_NX[i] into element i, 0 the entry
             work[W_NX, 0], work[W_NY, 0] = v[F_ENTRY_X], v[F_ENTRY_Y]
             exists = True
@@ -461,8 +437,9 @@ def first_bad_design(ci, cf, designs):
 @njit(**_OPTIONS)
 def _place(pi, v, nj, ne, ie, fe, work):
     """Frames (W_OX, W_OY, W_ANGLE, W_COS, W_SIN per joint), centres (W_CX, W_CY) and signed
-    radii (W_K) of every element at the joint angles in W_Q: :func:`model_kernel`'s first two
-    steps (Eqs. 1-3 for a chain), operation for operation."""
+    radii (W_K) of every element at the joint angles in W_Q (Eqs. 1-3 for a chain): the first two
+    steps of :func:`model_kernel` and of :func:`mechanics_kernel`. A joint's frame sits at its origin
+    in its parent, turned by sense * q_j; the base does not turn (no rotation, and exact)."""
     for j in range(nj):
         b, f = I_HEADER + j * J_INTS, F_HEADER + j * J_FLOATS
         jx, jy = v[f + J_X], v[f + J_Y]
