@@ -27,7 +27,6 @@ parsed analysis and builds its table.
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,7 +41,7 @@ from ..model.uncertainty import (
     sample_problem,
     uncertain_gripper,
 )
-from .fields import known_keys
+from .fields import known_keys, read_toml
 from .grippers import resolve_gripper
 from .problems import parse_parameters
 
@@ -91,10 +90,7 @@ def load_analysis(path) -> Analysis:
     path = Path(path)
     if not path.is_file():
         raise UncertaintyError(f"analysis file {str(path)!r} not found")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise UncertaintyError(f"{path}: not a valid TOML file: {exc}") from None
+    data = read_toml(path, UncertaintyError)
     return parse_analysis(data, path)
 
 

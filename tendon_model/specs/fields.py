@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import math
+import tomllib
+from pathlib import Path
 
 from ..errors import StudyError
 
-__all__ = ["type_name", "check", "positive", "unknown", "known_keys"]
+__all__ = ["type_name", "check", "positive", "unknown", "known_keys", "read_toml"]
 
 
 def type_name(expected) -> str:
@@ -66,3 +68,11 @@ def known_keys(fail, prefix: str, table: dict, allowed) -> None:
     for k in table:
         if k not in allowed:
             fail(f"{prefix}{k}", f"is not a known key; expected one of {', '.join(sorted(allowed))}")
+
+
+def read_toml(path: Path, error: type[Exception]) -> dict:
+    """The tables of a TOML file; ``error`` names the file when it is not UTF-8 TOML."""
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: not a valid TOML file: {exc}") from None

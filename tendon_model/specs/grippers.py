@@ -12,7 +12,6 @@ turns files into :class:`~tendon_model.Gripper` values and back.
 
 from __future__ import annotations
 
-import tomllib
 from functools import lru_cache
 from importlib.resources import as_file
 from pathlib import Path
@@ -20,6 +19,7 @@ from pathlib import Path
 from ..errors import StudyError
 from ..model.gripper import Gripper, GripperError
 from ..paths import GRIPPERS
+from .fields import read_toml
 
 __all__ = [
     "load_gripper",
@@ -53,10 +53,7 @@ def read_gripper(path) -> Gripper:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: gripper file not found")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise GripperError(f"{path}: not a valid TOML file: {exc}") from None
+    data = read_toml(path, GripperError)
     return check_initial_design(Gripper.from_dict(data, source=str(path)), source=str(path))
 
 
