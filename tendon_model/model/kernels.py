@@ -397,15 +397,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
             out[1, n] = -np.inf
             out[2, n] = INVALID_COST
         # the broadcast odometer: next configuration's design and q rows
-        for axis in range(ndim - 1, -1, -1):
-            counter[axis] += 1
-            d_row += bc[1 + ndim + axis]
-            q_row += bc[1 + 2 * ndim + axis]
-            if counter[axis] < bc[1 + axis]:
-                break
-            d_row -= counter[axis] * bc[1 + ndim + axis]
-            q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
-            counter[axis] = 0
+        d_row, q_row = _advance(counter, bc, ndim, d_row, q_row)
 
 
 @njit(**_OPTIONS)
@@ -432,6 +424,22 @@ def first_bad_design(ci, cf, designs):
                 if not r / (rj * mu) > 1:
                     return n
     return -1
+
+
+@njit(**_OPTIONS)
+def _advance(counter, bc, ndim, d_row, q_row):
+    """The broadcast odometer (:func:`tendon_model.model.plan.broadcast_table`'s ``bc``): the design
+    and q rows of the next configuration, ``counter`` advanced in place."""
+    for axis in range(ndim - 1, -1, -1):
+        counter[axis] += 1
+        d_row += bc[1 + ndim + axis]
+        q_row += bc[1 + 2 * ndim + axis]
+        if counter[axis] < bc[1 + axis]:
+            break
+        d_row -= counter[axis] * bc[1 + ndim + axis]
+        q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
+        counter[axis] = 0
+    return d_row, q_row
 
 
 @njit(**_OPTIONS)
@@ -636,12 +644,4 @@ def mechanics_kernel(
                 tension[n, i], moment[n, i] = np.nan, np.nan
                 load[n, i, 0], load[n, i, 1] = np.nan, np.nan
                 touched[n, i] = False
-        for axis in range(ndim - 1, -1, -1):
-            counter[axis] += 1
-            d_row += bc[1 + ndim + axis]
-            q_row += bc[1 + 2 * ndim + axis]
-            if counter[axis] < bc[1 + axis]:
-                break
-            d_row -= counter[axis] * bc[1 + ndim + axis]
-            q_row -= counter[axis] * bc[1 + 2 * ndim + axis]
-            counter[axis] = 0
+        d_row, q_row = _advance(counter, bc, ndim, d_row, q_row)
