@@ -19,7 +19,7 @@ import numpy as np
 from .checks import as_designs, as_q
 from .geometry import route_geometry, taut_route
 from .gripper import Gripper
-from .plan import as_rows, broadcast_table, check_broadcast, check_values, gripper_plan, kernels
+from .plan import as_rows, broadcast_table, checked_inputs, gripper_plan, kernels
 
 __all__ = ["Evaluation", "evaluate", "evaluate_rows", "element_factors", "tendon_path_problems"]
 
@@ -167,12 +167,7 @@ def evaluate(gripper: Gripper, designs, q) -> Evaluation:
     >>> r.fte.shape, r.wrap.shape, r.contact.shape
     ((2, 5, 5), (2, 5, 5, 6), (2, 5, 5, 2))
     """
-    plan = gripper_plan(gripper)
-    designs = as_designs(designs, plan.n_variables)
-    rows = as_rows(designs, plan.n_variables)
-    check_values(plan, gripper, designs, rows)
-    q = as_q(q, plan.n_joints)
-    check_broadcast(designs, q)
+    designs, q, rows = checked_inputs(gripper, designs, q)
     return evaluate_rows(gripper, designs, q, rows)
 
 

@@ -17,9 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import as_designs, as_q
 from .gripper import Gripper
-from .plan import as_rows, broadcast_table, check_broadcast, check_values, gripper_plan, kernels
+from .plan import as_rows, broadcast_table, checked_inputs, gripper_plan, kernels
 
 __all__ = ["Mechanics", "mechanics", "mechanics_rows"]
 
@@ -118,12 +117,7 @@ def mechanics(gripper: Gripper, designs, q, release: bool = False) -> Mechanics:
     >>> np.round(m.moment_arm, 6), np.round(m.torque, 3), round(float(m.fte), 4)
     (array([-7.5,  7.5]), array([-7.454,  4.934]), 0.6314)
     """
-    plan = gripper_plan(gripper)
-    designs = as_designs(designs, plan.n_variables)
-    rows = as_rows(designs, plan.n_variables)
-    check_values(plan, gripper, designs, rows)
-    q = as_q(q, plan.n_joints)
-    check_broadcast(designs, q)
+    designs, q, rows = checked_inputs(gripper, designs, q)
     return mechanics_rows(gripper, designs, q, rows, bool(release))
 
 

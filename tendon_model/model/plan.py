@@ -19,12 +19,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import as_q
+from .checks import as_designs, as_q
 from .gripper import Gripper, check_gripper, stroke_contacts
 from .limits import check_design_values, limited_targets
 from .route import PARAMETER_LIMITS
 
-__all__ = ["Plan", "gripper_plan", "broadcast_table", "check_broadcast", "kernels", "as_rows", "check_values"]
+__all__ = [
+    "Plan",
+    "gripper_plan",
+    "broadcast_table",
+    "check_broadcast",
+    "checked_inputs",
+    "kernels",
+    "as_rows",
+    "check_values",
+]
 
 _ELEMENT_PARAMETERS = ("x", "y", "radius", "mu", "journal_radius", "mu_bushing")
 """The order of an element's parameters in the plan (kernels.E_X ... E_MUB)."""
@@ -257,3 +266,16 @@ def check_broadcast(designs: np.ndarray, q: np.ndarray) -> None:
             f"`designs` (leading shape {designs.shape[:-1]}) and `q` (leading shape {q.shape[:-1]}) "
             "must broadcast together"
         ) from None
+
+
+def checked_inputs(gripper: Gripper, designs, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(designs, q, rows)`` checked once at a public boundary (:func:`tendon_model.evaluate`,
+    :func:`tendon_model.mechanics`): shapes, finite values within their limits, design values in
+    their ranges, angles, and leading shapes that broadcast; ``rows`` the designs as the kernels' rows."""
+    plan = gripper_plan(gripper)
+    designs = as_designs(designs, plan.n_variables)
+    rows = as_rows(designs, plan.n_variables)
+    check_values(plan, gripper, designs, rows)
+    q = as_q(q, plan.n_joints)
+    check_broadcast(designs, q)
+    return designs, q, rows
