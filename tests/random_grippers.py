@@ -160,3 +160,13 @@ def designs_and_q(draw, gripper, max_rows=4):
     designs = [[draw(st.floats(v.lower, v.upper)) for v in gripper.variables] for _ in range(count)]
     q = [[draw(st.floats(j.lower, j.upper)) for j in gripper.joints] for _ in range(count)]
     return np.array(designs, dtype=float).reshape(count, gripper.n_variables), np.array(q, dtype=float)
+
+
+@st.composite
+def cases(draw):
+    """``(gripper, designs, q)``: a random gripper with designs and configurations of it."""
+    from tendon_model import Gripper
+
+    g = Gripper.from_dict(draw(gripper_dicts()), "random")
+    designs, q = draw(designs_and_q(g))
+    return g, designs, q

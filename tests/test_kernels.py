@@ -14,8 +14,7 @@ import gc
 import numpy as np
 import pytest
 from hypothesis import given, settings
-from hypothesis import strategies as st
-from random_grippers import designs_and_q, gripper_dicts
+from random_grippers import cases
 
 from tendon_model import Gripper, design_objectives, evaluate, paper_gripper, stroke_grid
 from tendon_model.model.plan import _PLANS, gripper_plan, kernels
@@ -169,15 +168,8 @@ def test_bad_designs_keep_their_messages():
 FAST = settings(max_examples=60, deadline=None)
 
 
-@st.composite
-def case(draw):
-    g = Gripper.from_dict(draw(gripper_dicts()), "random")
-    designs, q = draw(designs_and_q(g))
-    return g, designs, q
-
-
 @FAST
-@given(case())
+@given(cases())
 def test_random_grippers_equal_the_numpy_path(c):
     g, designs, q = c
     assert_evaluations_agree(g, designs, q)

@@ -22,8 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
-from hypothesis import strategies as st
-from random_grippers import designs_and_q, gripper_dicts
+from random_grippers import cases
 
 import tendon_model as tm
 from tendon_model import Gripper, evaluate, mechanics, paper_gripper, stroke_grid
@@ -142,15 +141,8 @@ def test_frictionless_torques_are_the_virtual_work_of_the_length(preset):
 FAST = settings(max_examples=40, deadline=None)
 
 
-@st.composite
-def case(draw):
-    g = Gripper.from_dict(draw(gripper_dicts()), "random")
-    designs, q = draw(designs_and_q(g))
-    return g, designs, q
-
-
 @FAST
-@given(case())
+@given(cases())
 def test_random_grippers_kernel_oracle_and_virtual_work(c):
     g, designs, q = c
     assert_agree(g, designs, q)
@@ -207,7 +199,7 @@ def test_torques_with_friction_lie_between_the_bounds(preset):
 
 
 @FAST
-@given(case())
+@given(cases())
 def test_random_grippers_torque_bounds(c):
     g, designs, q = c
     assert monotone(g)  # random_grippers builds its routes link by link
