@@ -202,16 +202,7 @@ def _fte_targets_markdown(a: pd.DataFrame, refs: pd.DataFrame, targets) -> list[
         "| study | algorithm | " + " | ".join(f"FTE >= {t:g}" for t in targets) + " |",
         "|---|---|" + "---|" * len(targets),
     ]
-    for _, r in a.iterrows():
-        cells = []
-        for t in targets:
-            k = target_key(t)
-            med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
-            if _none_word(r):
-                cells.append(_none_word(r))
-            else:
-                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
-        lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
+    lines += _runtime_rows(a, [target_key(t) for t in targets], unknown_share=None)
     return lines
 
 
@@ -386,14 +377,22 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
         levels = " | ".join(f"{sign} {_fmt(r[f'target_{k}'])}" for k in keys)
         lines.append(f"| {problem} | {on} | {_fmt(r.target_best)} | {levels} |")
     lines += ["", "| study | algorithm | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(shares)]
+    lines += _runtime_rows(a, keys, unknown_share="-")
+    return lines
+
+
+def _runtime_rows(a: pd.DataFrame, keys, unknown_share: str | None) -> list[str]:
+    """One row per study and algorithm: the median evaluations to each target and the share of
+    runs reaching it; ``unknown_share`` stands where the share is not known (None: print it)."""
+    lines = []
     for _, r in a.iterrows():
         cells = []
         for k in keys:
             med, share = r[f"evals_to_{k}_median"], r[f"reached_{k}_share"]
             if _none_word(r):
                 cells.append(_none_word(r))
-            elif not math.isfinite(share):
-                cells.append("-")
+            elif unknown_share is not None and not math.isfinite(share):
+                cells.append(unknown_share)
             else:
                 cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
         lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
