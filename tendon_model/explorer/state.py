@@ -13,7 +13,6 @@ module is what the tests and ``benchmarks/bench_explore.py`` check and time with
 
 from __future__ import annotations
 
-import dataclasses
 import io
 import math
 import tempfile
@@ -490,10 +489,7 @@ def design_toml(gripper: Gripper, design) -> str:
     """The gripper with ``design`` written in, as a gripper file (TOML): its parameters take the
     design's values and each variable's ``initial`` is the design, so the file reads back with
     :func:`tendon_model.read_gripper` to a gripper whose initial design is ``design``."""
-    design = np.asarray(design, dtype=float)
-    written = gripper.with_design(design)
-    variables = tuple(dataclasses.replace(v, initial=float(x)) for v, x in zip(written.variables, design, strict=True))
-    return gripper_toml(written.replace(variables=variables))
+    return gripper_toml(gripper.with_design(np.asarray(design, dtype=float)))  # initial moves with it
 
 
 def coordinates_csv(gripper: Gripper, design, q) -> str:

@@ -301,16 +301,13 @@ def _title(source: ExportSource) -> str:
 
 def export_gripper_file(source: ExportSource, path) -> Path:
     """The gripper file with the design as its initial design and as the named design ``source.label``."""
-    import dataclasses
-
-    g = source.gripper.with_design(source.design)
-    variables = tuple(dataclasses.replace(v, initial=float(x)) for v, x in zip(g.variables, source.design, strict=True))
+    g = source.gripper.with_design(source.design)  # with_design moves each variable's initial too
     designs = dict(g.designs)
     if source.label != "initial":  # reserved: the design space's initial values, which it now is
         designs[source.label] = tuple(float(x) for x in source.design)
     came = ", ".join(f"{k} {v}" for k, v in source.origin.items())
     description = (g.description + "\n\n" if g.description else "") + f"Exported by tendon export: {came}."
-    g = g.replace(variables=variables, designs=designs, description=description)
+    g = g.replace(designs=designs, description=description)
     path = Path(path)
     write_gripper(g, path)
     return path
