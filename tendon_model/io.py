@@ -1,8 +1,16 @@
-"""Atomic file writes: a temporary file in the same folder, then a rename."""
+"""Atomic file writes (a temporary file in the same folder, then a rename), and text from files made safe to write out.
+
+Text read from a file or a folder name (a gripper's ``name``, a study folder's name, a design's
+label) is data: :func:`html_text`, :func:`markdown_text` and :func:`markdown_code` escape it
+for the HTML and Markdown it is written into, and :func:`file_name` turns it into one file-name
+component that cannot leave the folder it is joined to (:func:`inside` checks a path is).
+"""
 
 from __future__ import annotations
 
+import html
 import os
+import re
 import subprocess
 import tempfile
 from contextlib import contextmanager
@@ -11,7 +19,69 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["atomic_path", "git_commit", "write_text_atomic", "write_parquet_atomic"]
+__all__ = [
+    "atomic_path",
+    "file_name",
+    "git_commit",
+    "html_text",
+    "inside",
+    "markdown_code",
+    "markdown_text",
+    "write_text_atomic",
+    "write_parquet_atomic",
+]
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]+")
+"""Line breaks and other control characters: one space in written-out text (a line break in a
+name could start a Markdown heading or table row)."""
+
+_MARKDOWN_SPECIAL = re.compile(r"([\\`*_\[\]{}#!|~])")
+"""Characters that would make Markdown of plain text (emphasis, links, code, tables): escaped with ``\\``."""
+
+_FILE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+def _one_line(text) -> str:
+    return _CONTROL.sub(" ", str(text))
+
+
+def html_text(text) -> str:
+    """``text`` (any value: ``str()`` of it) as HTML text: ``& < > " '`` escaped, control characters as spaces."""
+    return html.escape(_one_line(text), quote=True)
+
+
+def markdown_text(text) -> str:
+    """``text`` as Markdown that a renderer shows as that text: HTML characters as entities, the
+    characters Markdown reads as markup (:data:`_MARKDOWN_SPECIAL`) escaped with a backslash
+    (also ``|``, so a table cell stays one cell), control characters as spaces."""
+    return html.escape(_MARKDOWN_SPECIAL.sub(r"\\\1", _one_line(text)), quote=False)
+
+
+def markdown_code(text) -> str:
+    """``text`` as a Markdown code span (shown as typed, HTML included): fenced with one backtick
+    more than its longest run of backticks, control characters as spaces. Not for table cells
+    (a ``|`` would split the cell: use :func:`markdown_text` there)."""
+    text = _one_line(text)
+    fence = "`" * (max((len(run) for run in re.findall(r"`+", text)), default=0) + 1)
+    pad = " " if text.startswith(("`", " ")) or text.endswith(("`", " ")) else ""
+    return f"{fence}{pad}{text}{pad}{fence}"
+
+
+def file_name(text, fallback: str) -> str:
+    """One file-name component made from ``text`` (a gripper's name...): runs of characters other
+    than letters, digits, ``.``, ``_`` and ``-`` become ``_``, leading dots and dashes go; ``fallback``
+    if nothing is left. It never holds a separator and is never ``.`` or ``..``."""
+    name = _FILE_NAME_CHARS.sub("_", str(text)).lstrip(".-")[:100]
+    return name if name.strip("_") else fallback
+
+
+def inside(folder, path) -> Path:
+    """``path`` if it lies inside ``folder`` (both resolved, links followed); ValueError otherwise."""
+    folder, path = Path(folder), Path(path)
+    resolved = path.resolve()
+    if not resolved.is_relative_to(folder.resolve()) or resolved == folder.resolve():
+        raise ValueError(f"{str(path)!r} is not a file inside {str(folder)!r}")
+    return path
 
 
 @contextmanager
