@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CommandError
+from ..io import file_name, inside
 
 __all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs"]
 
@@ -77,7 +78,10 @@ def read_draw_designs(specs, gripper_spec):
 
 def _stem(output: str | None, gripper) -> Path:
     if output is None:
-        return Path(f"{gripper.name}-routing")
+        # in the current folder whatever the gripper's name holds ("../x", "/tmp/x", "a/b")
+        stem = Path(f"{file_name(gripper.name, 'gripper')}-routing")
+        inside(Path.cwd(), stem)
+        return stem
     path = Path(output)
     return path.with_suffix("") if path.suffix.lower() in (".png", ".svg") else path
 

@@ -24,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ResultsError
+from ..io import file_name, inside
 from ..model.evaluation import element_factors, evaluate
 from ..model.geometry import element_centres
 from ..model.gripper import STROKE_GRID_POINTS, Gripper
@@ -505,9 +506,11 @@ def drawings_dxf_zip(gripper: Gripper, design, q) -> bytes:
     """``tendon export --format dxf`` of the sliders' design: one DXF per link (mm, 1:1, in the
     link's frame, the tendon at ``q`` on its own layer), zipped into one download."""
     with tempfile.TemporaryDirectory() as folder:
-        paths = export_dxf(_export_source(gripper, design, q), Path(folder) / f"{gripper.name}.dxf")
+        # the file names come from the gripper's name: one safe component, checked to stay in the folder
+        stem = inside(folder, Path(folder) / f"{file_name(gripper.name, 'gripper')}.dxf")
+        paths = export_dxf(_export_source(gripper, design, q), stem)
         buffer = io.BytesIO()
         with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
             for path in paths:
-                archive.write(path, path.name)
+                archive.write(inside(folder, path), path.name)
         return buffer.getvalue()
