@@ -8,15 +8,18 @@ is imported inside the command only: ``tendon --help`` does not load it.
 from __future__ import annotations
 
 import argparse
+import signal
 import socket
 import sys
 
 from ..errors import CommandError
 from .args import int_at_least
 
-__all__ = ["register", "free_port", "port_is_free"]
+__all__ = ["register", "free_port", "port_is_free", "websocket_origins"]
 
 LOOPBACK = "127.0.0.1"
+LOOPBACK_NAMES = (LOOPBACK, "localhost")
+ALL_ADDRESSES = ("0.0.0.0", "", "::")
 
 
 def free_port(host: str = LOOPBACK) -> int:
@@ -38,6 +41,45 @@ def port_is_free(host: str, port: int) -> bool:
     return True
 
 
+def _origin(text: str) -> str:
+    """``HOST[:PORT]`` of an ``--allow-origin`` value (``http://`` or ``https://`` and a final ``/`` allowed)."""
+    origin = text.strip()
+    for scheme in ("http://", "https://"):
+        if origin.lower().startswith(scheme):
+            origin = origin[len(scheme) :]
+    origin = origin.rstrip("/")
+    if not origin or any(c.isspace() or c in "/?#@" for c in origin):
+        raise CommandError(
+            f"--allow-origin {text!r}: expected HOST or HOST:PORT (as a browser's Origin: "
+            "'example.org:5006' or 'http://example.org:5006')"
+        )
+    return origin
+
+
+def websocket_origins(host: str, port: int, allowed=()) -> list[str]:
+    """The origins (``HOST:PORT``) whose pages may open the app's websocket.
+
+    The address served and the loopback names; for an address that stands for every interface
+    (``0.0.0.0``), the machine's own names and addresses too; then every ``--allow-origin``.
+    Never ``*``: a page from anywhere else cannot drive a session.
+    """
+    names = [host] if host not in ALL_ADDRESSES else []
+    if host not in LOOPBACK_NAMES:
+        if host in ALL_ADDRESSES:
+            hostname = socket.gethostname()
+            try:
+                addresses = socket.gethostbyname_ex(hostname)[2]
+            except OSError:
+                addresses = []
+            names += [hostname, socket.getfqdn(), *addresses]
+    names += list(LOOPBACK_NAMES)
+    out = []
+    for origin in [f"[{n}]:{port}" if ":" in n else f"{n}:{port}" for n in names if n] + [_origin(a) for a in allowed]:
+        if origin not in out:
+            out.append(origin)
+    return out
+
+
 def register(sub) -> None:
     p = sub.add_parser(
         "explore",
@@ -56,6 +98,14 @@ def register(sub) -> None:
     p.add_argument("--results", default=None, help="results folder whose stored studies to show (optional)")
     p.add_argument("--port", type=int_at_least(1), default=None, help="port (default: a free one)")
     p.add_argument("--host", default=None, help=f"address to bind (default {LOOPBACK}; anything else warns)")
+    p.add_argument(
+        "--allow-origin",
+        action="append",
+        default=[],
+        metavar="ORIGIN",
+        help="also accept the app's websocket from pages at ORIGIN (HOST[:PORT]; repeatable). By default only "
+        "the address served and the loopback names are accepted",
+    )
     p.add_argument("--no-browser", action="store_true", help="do not open a browser; just print the URL")
     p.set_defaults(func=_cmd_explore)
 
@@ -75,9 +125,14 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         raise CommandError(f"--host {host!r}: cannot bind it ({exc.strerror or exc})") from None
     if not port_is_free(host, port):
         raise CommandError(f"port {port} on {host} is taken (another tendon explore?); choose another with --port")
-    if args.host is not None and host not in (LOOPBACK, "localhost"):
+    origins = websocket_origins(host, port, args.allow_origin)  # a bad --allow-origin: exit 2
+    if host not in LOOPBACK_NAMES:
         print(
-            f"tendon explore: warning: serving on {host}: anyone who can reach this address can use the app",
+            f"tendon explore: warning: serving on {host}:{port} to anyone who can reach this address, without a "
+            f"login: the app of gripper {explorer.gripper.name!r} (its model, sliders and downloads"
+            + (", and the stored studies' designs" if stored else "")
+            + f"); websocket connections accepted only from pages at {', '.join(origins)} "
+            "(add others with --allow-origin)",
             file=sys.stderr,
         )
     for note in stored.notes if stored else ():
@@ -85,7 +140,6 @@ def _cmd_explore(args: argparse.Namespace) -> int:
 
     from ..explorer.app import serve
 
-    origins = ["*"] if args.host is not None and host not in (LOOPBACK, "localhost") else None
     try:
         server = serve(explorer, stored, host, port, origins=origins)
     except OSError as exc:  # lost a race for the port
@@ -99,8 +153,18 @@ def _cmd_explore(args: argparse.Namespace) -> int:
         import webbrowser
 
         server.io_loop.add_callback(lambda: webbrowser.open(url))
+    interrupted = []
+
+    def interrupt(signum, frame):  # Panel's own handler stops the loop silently: Ctrl-C is an interruption
+        interrupted.append(signum)
+        server.io_loop.asyncio_loop.call_soon_threadsafe(server.io_loop.stop)
+
+    signal.signal(signal.SIGINT, interrupt)
     try:
         server.io_loop.start()
     finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         server.stop()
+    if interrupted:
+        raise KeyboardInterrupt  # one line and exit 130, as every command (tendon_model.cli.app)
     return 0

@@ -8,7 +8,9 @@ imported here only, so ``tendon --help`` and ``import tendon_model`` do not load
 
 from __future__ import annotations
 
+import asyncio
 import io
+import logging
 import math
 
 import numpy as np
@@ -26,6 +28,7 @@ from bokeh.models import (
 from bokeh.palettes import RdBu11, Viridis256
 from bokeh.plotting import figure
 
+from ..io import file_name, html_text, markdown_text
 from ..plotting.style import WARNING_COLOUR
 from .state import Explorer, StoredDesigns, View, coordinates_csv, design_toml, drawings_dxf_zip, prepare
 
@@ -65,6 +68,8 @@ class ExplorerApp:
         self._loading = False
         self.design_widgets = [self._slider(s, "design") for s in explorer.design_sliders]
         self.joint_widgets = [self._slider(s, "joint") for s in explorer.joint_sliders]
+        self._slider_names = [s.name for s in explorer.design_sliders + explorer.joint_sliders]
+        self._accepted = [w.value for w in self.design_widgets + self.joint_widgets]
         self.pair = explorer.default_pair()
         self.pair_widgets = []
         if g.n_joints > 2:
@@ -80,16 +85,19 @@ class ExplorerApp:
         self.named = pn.widgets.Select(label="named design", options=list(g.design_names), width=180)
         self.load_button = pn.widgets.Button(label="load", css_classes=["load-named"], width=80)
         self.load_button.on_click(lambda event: self.load_design(g.design(self.named.value)))
+        stem = file_name(g.name, "gripper")  # the browser saves under this name: no path of the file's text
         self.toml_download = pn.widgets.FileDownload(
-            callback=self._toml, filename=f"{g.name}-design.toml", label="download gripper TOML", embed=False
+            callback=self._toml, filename=f"{stem}-design.toml", label="download gripper TOML", embed=False
         )
         self.csv_download = pn.widgets.FileDownload(
-            callback=self._csv, filename=f"{g.name}-coordinates.csv", label="download coordinates CSV", embed=False
+            callback=self._csv, filename=f"{stem}-coordinates.csv", label="download coordinates CSV", embed=False
         )
         self.dxf_download = pn.widgets.FileDownload(
-            callback=self._dxf, filename=f"{g.name}-links-dxf.zip", label="download DXF per link (zip)", embed=False
+            callback=self._dxf, filename=f"{stem}-links-dxf.zip", label="download DXF per link (zip)", embed=False
         )
         self.metrics = pn.pane.HTML("", css_classes=["tendon-metrics"], sizing_mode="stretch_width")
+        # what was done with a value no slider can produce (a client may send any number)
+        self.message = pn.pane.HTML("", css_classes=["tendon-message"], sizing_mode="stretch_width")
         self._build_figures()
         self.view: View | None = None
         self.update()
@@ -133,11 +141,39 @@ class ExplorerApp:
                 w.value = value
         finally:
             self._loading = False
+        self._accepted = [float(w.value) for w in self.design_widgets + self.joint_widgets]
         self.update()
 
     def _changed(self, event) -> None:
         if not self._loading:
-            self.update()
+            self.update(self._checked_sliders())
+
+    def _checked_sliders(self) -> list[str]:
+        """Clamp a slider's value to its span and refuse one that is not a finite number (the last
+        value taken stays): a browser can send any number, the widget only values in its span."""
+        notes = []
+        widgets = self.design_widgets + self.joint_widgets
+        self._loading = True
+        try:
+            for k, (w, name) in enumerate(zip(widgets, self._slider_names, strict=True)):
+                value = w.value
+                try:
+                    number = float(value)
+                except (TypeError, ValueError):
+                    number = math.nan
+                if not math.isfinite(number):
+                    notes.append(f"{name}: {value!r} is not a finite number; kept {self._accepted[k]:g}")
+                    w.value = self._accepted[k]
+                elif not w.start <= number <= w.end:
+                    clamped = min(max(number, w.start), w.end)
+                    notes.append(
+                        f"{name}: {number:g} is outside the slider's span [{w.start:g}, {w.end:g}]; set to {clamped:g}"
+                    )
+                    w.value = clamped
+                self._accepted[k] = float(w.value)
+        finally:
+            self._loading = False
+        return notes
 
     def _pair_changed(self, event) -> None:
         names = list(self.explorer.gripper.joint_names)
@@ -336,9 +372,19 @@ class ExplorerApp:
 
     # -- the update --------------------------------------------------------------------------
 
-    def update(self) -> View:
-        """Recompute everything shown from the sliders and copy it into the figures."""
-        v = self.explorer.view(self.design, self.q, self.pair)
+    def update(self, notes=()) -> View | None:
+        """Recompute everything shown from the sliders and copy it into the figures; ``notes`` (what
+        was clamped or refused) and any failure are shown above the numbers, which a failure blanks."""
+        notes = list(notes)
+        try:
+            v = self.explorer.view(self.design, self.q, self.pair)
+        except Exception as exc:  # noqa: BLE001 - shown on the page, never beside the old numbers
+            self.view = None
+            self.metrics.object = ""
+            self.elements_table.object = ""
+            self._show(notes + [f"this design could not be evaluated: {exc}"])
+            return None
+        self._show(notes)
         self.view = v
         dr = v.drawing
         self.links.data = {k: dr["links"][k] for k in ("xs", "ys", "frame")}
@@ -375,9 +421,12 @@ class ExplorerApp:
         self.metrics.object = self._metrics_html(v)
         return v
 
+    def _show(self, notes) -> None:
+        self.message.object = "".join(f'<p style="color:{WARNING_COLOUR}">{html_text(n)}</p>' for n in notes)
+
     def _metrics_html(self, v: View) -> str:
         g = self.explorer.gripper
-        q = ", ".join(f"{n} = {a:.4f}" for n, a in zip(g.joint_names, v.q, strict=True))
+        q = ", ".join(f"{html_text(n)} = {a:.4f}" for n, a in zip(g.joint_names, v.q, strict=True))
         warn = "" if v.valid else f'<p style="color:{WARNING_COLOUR}"><b>no tendon path at this configuration</b></p>'
         lost = v.contact_min < 0
         margin_style = f' style="color:{WARNING_COLOUR}"' if lost else ""
@@ -416,23 +465,24 @@ class ExplorerApp:
         main = pn.Column(
             pn.Row(
                 pn.pane.Bokeh(self.drawing_figure),
-                pn.Column(self.metrics, self.elements_table, width=540),
+                pn.Column(self.message, self.metrics, self.elements_table, width=540),
             ),
             surfaces,
         )
         if self.stored is not None:
-            parts = [f"### Stored studies ({', '.join(self.stored.studies)}): click a row to load its design"]
-            parts += [pn.pane.Markdown(note) for note in self.stored.notes]
+            studies = ", ".join(markdown_text(s) for s in self.stored.studies)
+            parts = [pn.pane.Markdown(f"### Stored studies ({studies}): click a row to load its design")]
+            parts += [pn.pane.Markdown(markdown_text(note)) for note in self.stored.notes]
             parts.append(pn.pane.Bokeh(self.runs_table))
             if self.pareto_figure is not None:
                 parts += [self.front_select, pn.pane.Bokeh(self.pareto_figure)]
             main.append(pn.Column(*parts))
-        title = f"## tendon explore: {g.name}"
+        title = f"## tendon explore: {markdown_text(g.name)}"
         return pn.Column(pn.pane.Markdown(title), pn.Row(controls, main))
 
 
 def _elements_html(elements: dict) -> str:
-    """The per-element table: wrap (rad, deg), efficiency factor, contact distance (pulleys, mm)."""
+    """The per-element table: wrap (rad, deg), efficiency factor, contact distance (pulleys, mm); names escaped."""
     head = "".join(
         f"<th>{h}</th>"
         for h in ("element", "kind", "touched", "wrap (rad)", "wrap (deg)", "efficiency", "contact (mm)")
@@ -450,7 +500,7 @@ def _elements_html(elements: dict) -> str:
             _fmt(contact, 3) if math.isfinite(contact) else "",
         )
         style = f' style="color:{WARNING_COLOUR}"' if math.isfinite(contact) and contact < 0 else ""
-        rows.append(f"<tr{style}>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        rows.append(f"<tr{style}>" + "".join(f"<td>{html_text(c)}</td>" for c in cells) + "</tr>")
     return (
         "<table class='elements' style='border-collapse:collapse;font-size:12px' cellpadding='3'>"
         f"<tr style='border-bottom:1px solid #999'>{head}</tr>{''.join(rows)}</table>"
@@ -463,6 +513,29 @@ def explore(gripper=None, results=None):
     in ``results``: for a notebook (``pn.extension()`` first) or ``.servable()``."""
     explorer, stored = prepare(gripper, results)
     return ExplorerApp(explorer, stored).layout
+
+
+def _closed_tab(record: logging.LogRecord) -> bool:
+    """False for Bokeh's warning that a message could not reach a tab already closed (expected)."""
+    return "connection was closed" not in record.getMessage()
+
+
+def _quiet_closed_tabs(loop: asyncio.AbstractEventLoop) -> None:
+    """A tab closed during an update leaves writes to its websocket that fail: not an error of the
+    app's, so not a traceback in the server's log (every other exception is still reported)."""
+    from tornado.iostream import StreamClosedError
+    from tornado.websocket import WebSocketClosedError
+
+    def closed_tab_writes(loop, context):
+        if not isinstance(context.get("exception"), WebSocketClosedError | StreamClosedError):
+            loop.default_exception_handler(context)
+
+    if getattr(loop.get_exception_handler(), "__name__", "") != closed_tab_writes.__name__:
+        loop.set_exception_handler(closed_tab_writes)
+    for name in ("bokeh.server.views.ws", "panel.io.document"):
+        log = logging.getLogger(name)
+        if _closed_tab not in log.filters:
+            log.addFilter(_closed_tab)
 
 
 def serve(
@@ -482,6 +555,7 @@ def serve(
     pn.extension()
 
     def session():
+        _quiet_closed_tabs(asyncio.get_running_loop())  # the server's loop (its thread, if threaded)
         app = ExplorerApp(explorer, stored)
         if on_session is not None:
             on_session(app)
