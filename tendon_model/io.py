@@ -35,8 +35,9 @@ _CONTROL = re.compile(r"[\x00-\x1f\x7f-\x9f\u2028\u2029]+")
 """Line breaks and other control characters: one space in written-out text (a line break in a
 name could start a Markdown heading or table row)."""
 
-_MARKDOWN_SPECIAL = re.compile(r"([\\`*_\[\]{}#!|~])")
-"""Characters that would make Markdown of plain text (emphasis, links, code, tables): escaped with ``\\``."""
+_MARKDOWN_SPECIAL = re.compile(r"([\\`*\[\]{}#!|~]|(?<![A-Za-z0-9])_|_(?![A-Za-z0-9]))")
+"""Characters that would make Markdown of plain text (emphasis, links, code, tables), escaped with
+``\\``; ``_`` only where it could open or close emphasis (inside a word, as in ``x_RP0``, it cannot)."""
 
 _FILE_NAME_CHARS = re.compile(r"[^A-Za-z0-9._-]+")
 
@@ -51,10 +52,11 @@ def html_text(text) -> str:
 
 
 def markdown_text(text) -> str:
-    """``text`` as Markdown that a renderer shows as that text: HTML characters as entities, the
+    """``text`` as Markdown that a renderer shows as that text: ``&`` and ``<`` as entities, the
     characters Markdown reads as markup (:data:`_MARKDOWN_SPECIAL`) escaped with a backslash
     (also ``|``, so a table cell stays one cell), control characters as spaces."""
-    return html.escape(_MARKDOWN_SPECIAL.sub(r"\\\1", _one_line(text)), quote=False)
+    # "&" and "<" as entities: no tag or entity can start; a lone ">" is text mid-line (no line breaks are left)
+    return _MARKDOWN_SPECIAL.sub(r"\\\1", _one_line(text)).replace("&", "&amp;").replace("<", "&lt;")
 
 
 def markdown_code(text) -> str:

@@ -19,6 +19,7 @@ import pandas as pd
 
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
+from ..io import markdown_text as _text  # every name from the results: shown as text
 from ..model.gripper import STROKE_GRID_POINTS
 from ..model.objectives import OBJECTIVES
 from ..paper.grippers import is_paper_gripper
@@ -53,7 +54,8 @@ def _robust_markdown(t) -> list[str]:
     for _, r in t.iterrows():
         problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
         lines.append(
-            f"| {r.study} | {r.algorithm} | {problem} | {int(r.seed)} | {_fmt(r.fte)} | {_fmt(r.fte_min_stroke)} "
+            f"| {_text(r.study)} | {_text(r.algorithm)} | {_text(problem)} | {int(r.seed)} | {_fmt(r.fte)} | "
+            f"{_fmt(r.fte_min_stroke)} "
             f"| {'yes' if r.contact_stroke else 'no'} | {_fmt(r.fte_min_stroke_mean_robust)} "
             f"| {_fmt(r.fte_min_stroke_q10_robust)} | {_fmt(r.contact_probability_robust, 3)} |"
         )
@@ -63,7 +65,8 @@ def _robust_markdown(t) -> list[str]:
             a, b = nominal.iloc[0], robust.iloc[0]
             lines += [
                 "",
-                f"{study}: the robust design ({b.algorithm}) gives up {a.fte_min_stroke - b.fte_min_stroke:+.4f} "
+                f"{_text(study)}: the robust design ({_text(b.algorithm)}) gives up "
+                f"{a.fte_min_stroke - b.fte_min_stroke:+.4f} "
                 f"of nominal worst FTE ({_fmt(a.fte_min_stroke)} -> {_fmt(b.fte_min_stroke)}) and changes the {q} "
                 f"quantile of the worst FTE by {b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust:+.4f} and "
                 f"the contact probability from {_fmt(a.contact_probability_robust, 3)} to "
@@ -116,7 +119,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     lines = [
         "# Comparison of optimisers",
         "",
-        f"Studies: {', '.join(frame.attrs['studies'])}. Gripper `{gripper.name}` (sha256 {gripper.sha256[:12]}), "
+        f"Studies: {', '.join(map(_text, frame.attrs['studies']))}. Gripper `{_text(gripper.name)}` (sha256 "
+        f"{gripper.sha256[:12]}), "
         f"design configuration {configuration} rad. Read from stored results only (`tendon compare`).",
         "",
         "FTE is at the design configuration q*, for each run's best design by the run's own objective (for the "
@@ -132,7 +136,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     ]
     for _, r in a.iterrows():
         lines.append(
-            f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {int(r.budget)} | {_stat(r, r.fte_best)} "
+            f"| {_text(r.study)} | {_text(r.algorithm)} | {_runs_cell(r)} | {int(r.budget)} | {_stat(r, r.fte_best)} "
             f"| {_stat(r, r.fte_median)} | {_stat(r, r.fte_worst)} | {_stat(r, r.fte_best_in_contact)} "
             f"| {_pct(r.share_in_contact)} | {_fmt(r.n_evals_median, 0)} | {_fmt(r.wall_time_median_s, 2)} |"
         )
@@ -160,7 +164,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         if math.isfinite(r.least_violation):
             best += f" (least violation {r.least_violation:.3g})"
         lines.append(
-            f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
+            f"| {_text(r.study)} | {_text(r.algorithm)} | {_text(r.objectives)} | {_text(r.constraints or '-')} | "
+            f"{_pct(r.share_feasible)} "
             f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
             f"| {_fmt(r.best_fte_mean_stroke)} |"
         )
@@ -171,7 +176,8 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
         pins = r.untouched_pins.split(", ")
         verb, it = ("is", "it") if len(pins) == 1 else ("are", "they")
         lines.append(
-            f"- {r.study}, {r.algorithm}: {r.untouched_pins} {verb} not touched anywhere on the stroke by the best "
+            f"- {_text(r.study)}, {_text(r.algorithm)}: {_text(r.untouched_pins)} {verb} not touched anywhere on the "
+            "stroke by the best "
             f"design: {it} can be left out of the design."
         )
     lines += _best_designs_markdown(frame.attrs.get("best_designs"), gripper)
@@ -219,7 +225,7 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
     for label, r in refs.iterrows():
         keeps = "yes" if r.share_in_contact >= 1 else "no"
         lines.append(
-            f"| {label} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} | {_fmt(r.best_fte_min_stroke)} "
+            f"| {_text(label)} | {_fmt(r.fte_best)} | {_fmt(r.best_cost_best)} | {_fmt(r.best_fte_min_stroke)} "
             f"| {_fmt(r.best_fte_mean_stroke)} | {_fmt(r.contact_min_stroke_median, 3)} | {keeps} |"
         )
     # plain answers
@@ -234,7 +240,8 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         verdict = "better" if diff > 5e-5 else ("no better" if diff > -5e-5 else "worse")
         lines.append(
             f"- **Global vs local optimum.** The best global optimum that keeps contact over the stroke "
-            f"({who.algorithm}, study {who.study}) has FTE {g_best:.4f}; the local optimum (single-start SLSQP from "
+            f"({_text(who.algorithm)}, study {_text(who.study)}) has FTE {g_best:.4f}; the local optimum "
+            "(single-start SLSQP from "
             f"the clipped initial design) has FTE {l_best:.4f}. The global optimum is {verdict}: "
             f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
         )
@@ -248,19 +255,20 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         po = refs.loc[name]
         if po.share_in_contact >= 1:
             lines.append(
-                f"- **Design `{name}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
+                f"- **Design `{_text(name)}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
                 f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
             )
         else:
             lines.append(
-                f"- **Design `{name}`.** Not feasible with gripper `{gripper.name}`: it loses contact during the "
+                f"- **Design `{_text(name)}`.** Not feasible with gripper `{_text(gripper.name)}`: it loses contact "
+                "during the "
                 f"stroke (smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
                 f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
             )
     sneaky = a[a["n_mid_stroke_loss"] > 0]
     if len(sneaky):
         total = int(sneaky["n_mid_stroke_loss"].sum())
-        which = ", ".join(f"{r.algorithm} {int(r.n_mid_stroke_loss)}/{r.n_runs}" for _, r in sneaky.iterrows())
+        which = ", ".join(f"{_text(r.algorithm)} {int(r.n_mid_stroke_loss)}/{r.n_runs}" for _, r in sneaky.iterrows())
         lines.append(
             f"- **Contact between the stroke's ends.** {total} runs ({which}) ended on designs that satisfy the "
             "paper's soft constraints (F(p) < 10: each pulley in contact at both ends of its joint's range) yet "
@@ -270,7 +278,8 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
     for name in gripper.designs:
         if math.isfinite(g_best):
             lines.append(
-                f"- Best global FTE in contact vs design `{name}`: {100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
+                f"- Best global FTE in contact vs design `{_text(name)}`: "
+                f"{100 * (g_best - refs.loc[name, 'fte_best']):+.2f} "
                 "FTE points."
             )
     return lines
@@ -305,23 +314,25 @@ def _best_designs_markdown(b, gripper) -> list[str]:
     ]
     for _, r in b.iterrows():
         problem = _problem_text(r.objectives, r.constraints)
-        lines += ["", f"### {r.study}: {problem}", ""]
+        lines += ["", f"### {_text(r.study)}: {_text(problem)}", ""]
         if not r.objective:
             lines.append(
-                f"- Multi-objective ({r.objectives}): no single best design; its front is in "
-                f"`{r.study}/pareto.parquet` (and the Pareto figure)."
+                f"- Multi-objective ({_text(r.objectives)}): no single best design; its front is in "
+                f"`{_text(r.study)}/pareto.parquet` (and the Pareto figure)."
             )
             continue
         if not r.n_feasible:
             lines.append(
-                f"- Optimised: `{r.objective}` ({_objective_words(r.objective)}); none of its {r.n_runs} finished "
+                f"- Optimised: `{_text(r.objective)}` ({_objective_words(r.objective)}); none of its {r.n_runs} "
+                "finished "
                 "runs found a design that satisfies every hard constraint."
             )
             continue
         contact = "keeps contact over the whole stroke" if r.in_contact_stroke else "loses contact in the stroke"
         lines += [
-            f"- Optimised: `{r.objective}` ({_objective_words(r.objective)}) = **{_fmt(r.objective_value)}**, "
-            f"run `{r.task_id}` ({r.label}, seed {int(r.seed)}); {int(r.n_feasible)} of {int(r.n_runs)} runs "
+            f"- Optimised: `{_text(r.objective)}` ({_objective_words(r.objective)}) = **{_fmt(r.objective_value)}**, "
+            f"run `{_text(r.task_id)}` ({_text(r.label)}, seed {int(r.seed)}); {int(r.n_feasible)} of "
+            f"{int(r.n_runs)} runs "
             "feasible.",
             f"- FTE at q* {_fmt(r.fte_design)}; worst FTE over the stroke {_fmt(r.fte_min_stroke)}; mean FTE over "
             f"the stroke {_fmt(r.fte_mean_stroke)}; contact margin {_fmt(r.contact_min_stroke, 3)} mm ({contact}).",
@@ -367,15 +378,15 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
         seen.add((problem, level if level == level else None))  # NaN != NaN: one row for "no level"
         if not isinstance(r.get("target_objective"), str) or not r.target_objective:
             why = "no single objective" if "," in r.objectives else "no feasible run, or a value not stored per run"
-            lines.append(f"| {problem} | {why} | - | " + " | ".join("-" for _ in shares) + " |")
+            lines.append(f"| {_text(problem)} | {why} | - | " + " | ".join("-" for _ in shares) + " |")
             continue
         name = r.target_objective
         if name == "paper_cost":
             on, sign = "FTE at q* (paper cost; in contact)", ">="
         else:
-            on, sign = f"`{name}` ({_objective_words(name)})", ">=" if OBJECTIVES[name][0] == "max" else "<="
+            on, sign = f"`{_text(name)}` ({_objective_words(name)})", ">=" if OBJECTIVES[name][0] == "max" else "<="
         levels = " | ".join(f"{sign} {_fmt(r[f'target_{k}'])}" for k in keys)
-        lines.append(f"| {problem} | {on} | {_fmt(r.target_best)} | {levels} |")
+        lines.append(f"| {_text(problem)} | {on} | {_fmt(r.target_best)} | {levels} |")
     lines += ["", "| study | algorithm | " + " | ".join(heads) + " |", "|---|---|" + "---|" * len(shares)]
     lines += _runtime_rows(a, keys, unknown_share="-")
     return lines
@@ -395,7 +406,7 @@ def _runtime_rows(a: pd.DataFrame, keys, unknown_share: str | None) -> list[str]
                 cells.append(unknown_share)
             else:
                 cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
-        lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
+        lines.append(f"| {_text(r.study)} | {_text(r.algorithm)} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -430,24 +441,24 @@ def _bounds_markdown(b) -> list[str]:
     ]
     for _, r in b.iterrows():
         problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
-        who = f"{r.study}, {r.algorithm}, {int(r.seed)}"
-        figure = f"{r.figure} {_fmt(r.figure_value)}"
+        who = f"{_text(r.study)}, {_text(r.algorithm)}, {int(r.seed)}"
+        figure = f"{_text(r.figure)} {_fmt(r.figure_value)}"
         if not r.variable:
             lines.append(
-                f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | no active bound "
+                f"| {_text(problem)} | {who} | {figure} | {_text(r.active_constraints or '-')} | no active bound "
                 f"| | | | | | {int(r.n_evals)} |"
             )
             continue
         smooth = r.kkt_residual <= KKT_RESIDUAL_LIMIT
         estimate, agreement = (_fmt(r.gain_per_mm, 5), _fmt(r.agreement, 2)) if smooth else ("n/a", "n/a")
         lines.append(
-            f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | {r.variable} "
+            f"| {_text(problem)} | {who} | {figure} | {_text(r.active_constraints or '-')} | {_text(r.variable)} "
             f"| {r.side} {r.bound:g} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
             f"| {agreement} | {int(r.n_evals_reoptimised)} |"
         )
     notes = {(r.objectives, r.notes) for _, r in b.iterrows() if isinstance(r.notes, str) and r.notes}
     for objectives, note in sorted(notes):
-        lines.append(f"\n- {objectives}: {note}.")
+        lines.append(f"\n- {_text(objectives)}: {note}.")
     total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
     lines += ["", f"Model evaluations for this section's bound costs: {total}."]
     return lines
@@ -472,9 +483,10 @@ def _constraint_cost_answers(a: pd.DataFrame) -> list[str]:
                 change = best[tight] - best[loose]
                 scale, what = (100.0, " FTE points") if objectives.startswith("fte") else (1.0, f" {unit}".rstrip())
                 out.append(
-                    f"- **What {added} cost{'s' if ',' not in added else ''}** (study {study}, {objectives}): best "
+                    f"- **What {_text(added)} cost{'s' if ',' not in added else ''}** (study {_text(study)}, "
+                    f"{_text(objectives)}): best "
                     f"{best[loose]:.4f} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), {best[tight]:.4f} "
-                    f"adding {added} ({tight}): {scale * change:+.2f}{what}."
+                    f"adding {_text(added)} ({tight}): {scale * change:+.2f}{what}."
                 )
     return out
 
@@ -492,11 +504,13 @@ def _settings_answers(a: pd.DataFrame) -> list[str]:
             ["n_success", "n_success_unpolished", "wall_time_median_s"], ascending=[False, False, True]
         )
         cells = ", ".join(
-            f"`{r.algorithm}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
+            f"`{_text(r.algorithm)}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
             f"{r.wall_time_median_s:.2f} s)"
             for r in ranked.itertuples()
         )
-        out.append(f"- **Settings of {method} on {objectives}** (study {study}), best first: {cells}.")
+        out.append(
+            f"- **Settings of {_text(method)} on {_text(objectives)}** (study {_text(study)}), best first: {cells}."
+        )
     return out
 
 
@@ -520,10 +534,10 @@ def _success_markdown(a: pd.DataFrame) -> list[str]:
     for _, r in a.iterrows():
         if not math.isfinite(r.n_success):
             if _none_word(r):
-                lines.append(f"| {r.study} | {r.algorithm} | {_runs_cell(r)} | {_none_word(r)} | | | | |")
+                lines.append(f"| {_text(r.study)} | {_text(r.algorithm)} | {_runs_cell(r)} | {_none_word(r)} | | | | |")
             continue
         lines.append(
-            f"| {r.study} | {r.algorithm} | {r.n_runs} | {int(r.n_success)}/{r.n_runs} "
+            f"| {_text(r.study)} | {_text(r.algorithm)} | {r.n_runs} | {int(r.n_success)}/{r.n_runs} "
             f"| {int(r.n_success_unpolished)}/{r.n_runs} | {int(r.n_polished)} | {_fmt(abs(r.success_ref))} "
             f"| {_fmt(abs(r.success_threshold))} |"
         )
@@ -559,7 +573,7 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
     for name in gripper.designs:
         r = refs.loc[name]
         out.append(
-            f"- Design `{name}` over the stroke: worst FTE {_fmt(r.best_fte_min_stroke)}, mean "
+            f"- Design `{_text(name)}` over the stroke: worst FTE {_fmt(r.best_fte_min_stroke)}, mean "
             f"{_fmt(r.best_fte_mean_stroke)}{'' if r.share_in_contact >= 1 else ', and it loses contact'}."
         )
     return out

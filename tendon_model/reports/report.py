@@ -23,7 +23,10 @@ import hashlib
 import json
 import re
 from pathlib import Path
+from urllib.parse import quote
 
+from ..io import markdown_code as _code
+from ..io import markdown_text as _text
 from ..io import write_text_atomic
 
 __all__ = [
@@ -220,21 +223,22 @@ def gripper_text(gripper: dict) -> str:
     if not gripper:
         return ""
     kinds = {"pin": [], "pulley": []}
+    # every name is the gripper file's text (through the manifest): shown as text, never as markup
     for name, kind, _frame in gripper.get("elements", []):
-        kinds.setdefault(kind, []).append(name)
-    joints = gripper.get("joints", [])
-    route = " -> ".join(name for name, _, _ in gripper.get("elements", []))
+        kinds.setdefault(kind, []).append(_text(name))
+    joints = [_text(j) for j in gripper.get("joints", [])]
+    route = " -> ".join(_text(name) for name, _, _ in gripper.get("elements", []))
     text = (
-        f"The figures are drawn for gripper `{gripper['name']}` (as stored with the results, sha256 "
-        f"`{gripper.get('sha256', '?')[:12]}`): {len(joints)} joints ({', '.join(joints)}), "
+        f"The figures are drawn for gripper {_code(gripper['name'])} (as stored with the results, sha256 "
+        f"{_code(str(gripper.get('sha256', '?'))[:12])}): {len(joints)} joints ({', '.join(joints)}), "
         f"{len(kinds['pulley'])} pulleys ({', '.join(kinds['pulley'])}) and {len(kinds['pin'])} routing pins "
         f"({', '.join(kinds['pin'])}); the tendon runs {route} (attached at the last). Design variables: "
-        f"{', '.join(f'`{v}`' for v in gripper.get('variables', []))}. The design configuration, where the FTE "
-        f"is optimised, is q = {gripper.get('design_configuration', '?')}."
+        f"{', '.join(_code(v) for v in gripper.get('variables', []))}. The design configuration, where the FTE "
+        f"is optimised, is q = {_text(gripper.get('design_configuration', '?'))}."
     )
     description = " ".join(str(gripper.get("description", "")).split())
     if description:
-        text += f" The gripper file says: {description}"
+        text += f" The gripper file says: {_text(description)}"
     return text + "\n"
 
 
@@ -255,28 +259,29 @@ def _details(name: str, entry: dict) -> str:
     """A sentence of numbers from the manifest for the figure's caption."""
     parts = []
     if entry.get("studies"):
-        parts.append(f"Study: {', '.join(entry['studies'])}; gripper `{entry.get('gripper', '?')}`.")
+        parts.append(f"Study: {', '.join(map(_text, entry['studies']))}; gripper {_code(entry.get('gripper', '?'))}.")
     if name in ("routing", "surfaces") and entry.get("best_task") and entry.get("best_feasible") is False:
         parts.append(
             f"No run found a design that satisfies its study's hard constraints: 'our best' is run "
-            f"`{entry['best_task']}`, infeasible, drawn for reference only (no optimum to report)."
+            f"{_code(entry['best_task'])}, infeasible, drawn for reference only (no optimum to report)."
         )
     elif name in ("routing", "surfaces") and entry.get("best_task"):
         contact = "keeps" if entry.get("best_in_contact") else "does not keep"
         objective = entry.get("best_objective")
-        by = f", the best by the study's objective `{objective[0]}` ({objective[1]:.4f})" if objective else ""
+        by = f", the best by the study's objective {_code(objective[0])} ({objective[1]:.4f})" if objective else ""
         parts.append(
-            f"Our best optimum is run `{entry['best_task']}`{by} (FTE {entry['best_fte_design']:.4f} at the design "
-            f"configuration {entry.get('design_configuration', '')}; it {contact} contact over the stroke)."
+            f"Our best optimum is run {_code(entry['best_task'])}{by} (FTE {entry['best_fte_design']:.4f} "
+            f"at the design configuration {_text(entry.get('design_configuration', ''))}; it {contact} contact "
+            "over the stroke)."
         )
     if name == "routing" and entry.get("configurations"):
-        parts.append("Rows: " + "; ".join(f"{label}, {q}" for label, q in entry["configurations"]) + ".")
+        parts.append("Rows: " + "; ".join(f"{_text(label)}, {_text(q)}" for label, q in entry["configurations"]) + ".")
     if name == "surfaces" and entry.get("pairs"):
-        parts.append("Joint pairs (rows): " + "; ".join(f"{a} and {b}" for a, b in entry["pairs"]) + ".")
+        parts.append("Joint pairs (rows): " + "; ".join(f"{_text(a)} and {_text(b)}" for a, b in entry["pairs"]) + ".")
     if name == "surfaces" and entry.get("extremes"):
         parts.append(
             "Lowest .. highest FTE: "
-            + "; ".join(f"{k}: {lo:.3f} .. {hi:.3f}" for k, (lo, hi) in entry["extremes"].items())
+            + "; ".join(f"{_text(k)}: {lo:.3f} .. {hi:.3f}" for k, (lo, hi) in entry["extremes"].items())
             + "."
         )
     if name == "runtime" and entry.get("targets") and entry.get("derived_targets"):
@@ -286,13 +291,14 @@ def _details(name: str, entry: dict) -> str:
         parts.append(f"Targets: {', '.join(f'{t:.4f}' for t in entry['targets'])}.")
     if name == "pareto" and entry.get("objective_sets"):
         for row, item in enumerate(entry["objective_sets"], start=1):
-            pairs = "; ".join(f"{y} against {x}" for y, x in item.get("pairs", []))
+            pairs = "; ".join(f"{_text(y)} against {_text(x)}" for y, x in item.get("pairs", []))
             text = (
-                f"Row {row}: {', '.join(item.get('algorithms', []))} on ({', '.join(item['objectives'])}), "
+                f"Row {row}: {', '.join(map(_text, item.get('algorithms', [])))} on "
+                f"({', '.join(map(_text, item['objectives']))}), "
                 f"{item.get('front_size', '?')} non-dominated designs; panels: {pairs}."
             )
             if item.get("skipped"):
-                text += f" Not drawn (not stored per front member): {', '.join(item['skipped'])}."
+                text += f" Not drawn (not stored per front member): {', '.join(map(_text, item['skipped']))}."
             parts.append(text)
     elif name == "pareto" and "front_size" in entry:
         parts.append(f"The combined front holds {entry['front_size']} designs.")
@@ -331,7 +337,7 @@ def _sensitivity_sections(results: Path) -> list[str]:
             message = f"{path}: not a readable sensitivity table ({exc}); run `tendon sensitivity` again"
             raise ValueError(message) from None
         name = path.stem
-        out.append(f"## How far to trust an optimum: sensitivity (`{name}`)\n")
+        out.append(f"## How far to trust an optimum: sensitivity ({_code(name)})\n")
         out.append(
             "Sobol indices (`tendon sensitivity`): the share of each output's variance that each uncertain "
             "parameter carries, alone (S1) and with its interactions (ST), with 95 % bootstrap intervals. "
@@ -340,8 +346,8 @@ def _sensitivity_sections(results: Path) -> list[str]:
         for (design, output), rows in frame.groupby(["design", "output"], sort=False):
             top = rows.sort_values("ST", ascending=False).iloc[0]
             out.append(
-                f"- `{design}`, {_OUTPUT_TEXT.get(output, output)} (mean {top.output_mean:.4g}, sd "
-                f"{top.output_std:.3g}): **{top.parameter}**, ST {top.ST:.2f} +- {top.ST_conf:.2f}, "
+                f"- {_code(design)}, {_text(_OUTPUT_TEXT.get(output, output))} (mean {top.output_mean:.4g}, sd "
+                f"{top.output_std:.3g}): **{_text(top.parameter)}**, ST {top.ST:.2f} +- {top.ST_conf:.2f}, "
                 f"S1 {top.S1:.2f}."
             )
         out.append(
@@ -354,11 +360,11 @@ def _sensitivity_sections(results: Path) -> list[str]:
             stale = stale_reason(results, _recorded_sources(png.with_suffix("")))
             if stale:
                 out.append(
-                    f"*Figure not drawn from the current data ({stale}): run `tendon sensitivity "
-                    f"<analysis file of {name}>` without `--no-figure` to redraw it.*\n"
+                    f"*Figure not drawn from the current data ({_text(stale)}): run `tendon sensitivity "
+                    f"<analysis file of {_text(name)}>` without `--no-figure` to redraw it.*\n"
                 )
             else:
-                out.append(f"![Sobol indices of {name}](figures/{name}.png)\n")
+                out.append(f"![Sobol indices of {_text(name)}](figures/{quote(name)}.png)\n")
     return out
 
 
@@ -406,8 +412,8 @@ def render_report(results: Path) -> str:
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             manifest = {}
             unreadable = (
-                f"*`figures/{MANIFEST}` is unreadable ({exc}): run `{_plot_command(results, {})}` to draw the "
-                "figures again.*\n"
+                f"*`figures/{MANIFEST}` is unreadable ({_text(exc)}): run {_code(_plot_command(results, {}))} "
+                "to draw the figures again.*\n"
             )
     entries = manifest.get("figures", {})
     plot = _plot_command(results, entries)
@@ -439,7 +445,7 @@ def render_report(results: Path) -> str:
         out.append(f"### {heading}\n")
         stale = stale_reason(results, entry.get("sources"))
         if stale:
-            out.append(f"*Figure not drawn from the current data ({stale}): run `{plot}` to redraw it.*\n")
+            out.append(f"*Figure not drawn from the current data ({_text(stale)}): run {_code(plot)} to redraw it.*\n")
             continue
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
@@ -453,14 +459,14 @@ def render_report(results: Path) -> str:
         out.append(
             "*Not drawn: "
             + ", ".join(f"`{m}`" for m in missing)
-            + f" (run `{plot}`; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
+            + f" (run {_code(plot)}; a figure whose data is absent, e.g. no multi-objective run for the Pareto front, "
             "is skipped).*\n"
         )
     out += _sensitivity_sections(results)
     notes = manifest.get("notes") or []
     if notes:
         out.append("## Notes from plotting\n")
-        out.extend(f"- {n}" for n in notes)
+        out.extend(f"- {_text(n)}" for n in notes)
         out.append("")
     return "\n".join(out).rstrip() + "\n"
 
