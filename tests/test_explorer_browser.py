@@ -7,8 +7,10 @@ browser these tests skip with one line saying why, except under ``CI=true``, whe
 """
 
 import io
+import math
 import os
 import re
+import signal
 import socket
 import subprocess
 import sys
@@ -222,3 +224,189 @@ def test_tendon_explore_serves_the_app(browser):
     finally:
         proc.terminate()
         proc.wait(timeout=20)
+
+
+# -- hostile input: names from files, values no slider produces, closed tabs, signals ------------------
+
+SCRIPT = "<img src=x onerror=alert(2)>"
+"""A name that runs JavaScript wherever it reaches HTML unescaped (a Markdown pane passes HTML on)."""
+OTHER_SCRIPT = "<svg onload=alert(3)>"
+
+
+@pytest.fixture(scope="module")
+def hostile(browser, tmp_path_factory):
+    """A results folder someone else wrote: a study folder and its gripper named like a script, and
+    a study of another gripper (left out, with a note quoting that gripper's name, also a script)."""
+    from tendon_model.explorer.app import serve
+    from tendon_model.explorer.state import prepare
+    from tendon_model.studies.sample import write_sample_results
+
+    results = tmp_path_factory.mktemp("hostile")
+    g = tm.paper_gripper("paper").replace(name=SCRIPT)
+    write_sample_results(results, SCRIPT, seeds=(1,), generations=3, population=6, gripper=g)
+    other = tm.paper_gripper("three-phalanx").replace(name=OTHER_SCRIPT)
+    write_sample_results(results, "other", algorithms=("ga",), seeds=(1,), generations=2, population=4, gripper=other)
+    explorer, stored = prepare(None, results)
+    assert explorer.gripper.name == SCRIPT and stored.notes  # the other study is left out with a note
+    port = _free_port()
+    server = serve(explorer, stored, "127.0.0.1", port, threaded=True)
+    _wait_for_port(port)
+    yield f"http://127.0.0.1:{port}/"
+    server.stop()
+
+
+def test_names_from_files_show_as_text(browser, hostile):
+    page = browser.new_page(viewport=VIEWPORT)
+    dialogs = []
+    page.on("dialog", lambda d: (dialogs.append(d.message), d.dismiss()))
+    page.goto(hostile)
+    page.wait_for_selector(".fte-q", timeout=30_000)
+    time.sleep(1.0)  # an injected image fails to load and its handler runs within this
+    # the title, the stored studies' heading and the note: the names as text (locators reach shadow roots)
+    assert page.get_by_text(f"tendon explore: {SCRIPT}").count() == 1
+    assert page.get_by_text(f"Stored studies ({SCRIPT})", exact=False).count() == 1
+    assert page.get_by_text(f"its gripper '{OTHER_SCRIPT}'", exact=False).count() == 1
+    assert page.locator("img[src='x']").count() == 0 and page.locator("svg[onload]").count() == 0
+    assert page.title() == f"tendon explore: {SCRIPT}"
+    assert dialogs == []
+    page.close()
+
+
+SET_SLIDER_JS = """
+([name, value]) => {
+  const doc = Bokeh.documents[0];
+  for (const m of doc.all_models) {
+    if (m.css_classes && m.css_classes.includes('slider-' + name)) { m.value = value; return true; }
+  }
+  return false;
+}
+"""
+"""Set a slider's value as a client can: any number, whatever the widget's span and step."""
+
+
+def _send(page, name, value):
+    # Infinity and NaN cannot pass through page.evaluate's JSON: made in the page
+    value_js = {math.inf: "Infinity", -math.inf: "-Infinity"}.get(value, "NaN" if value != value else repr(float(value)))
+    assert page.evaluate(f"(name) => ({SET_SLIDER_JS})([name, {value_js}])", name)
+
+
+def _shows(page, app, what):
+    """The page shows the FTE of the sliders' design (the server's) at the sliders' joint angles."""
+    g = app.explorer.gripper
+    fte = float(tm.evaluate(g, app.design, app.q).fte)
+    _until(lambda: page.locator(".fte-q").inner_text() == f"{fte:.4f}", what=f"FTE {fte:.4f} after {what}")
+    return fte
+
+
+def test_values_no_slider_produces_are_clamped_or_refused(page):
+    page, app = page
+    g = app.explorer.gripper
+    spec = app.explorer.design_sliders[0]
+    kept = app.design[0]
+    lines = page.locator(".tendon-message p")  # the pane's own element is empty: its text is in a shadow root
+
+    def message():
+        return " ".join(lines.all_inner_texts())
+
+    _send(page, spec.name, 1e6)
+    _until(lambda: app.design[0] == spec.end, what="the value clamped to the slider's end")
+    _shows(page, app, "1e6")
+    _until(lambda: "outside the slider's span" in message(), what="the clamp said on the page")
+    assert float(page.locator(f".slider-{spec.name} .bk-slider-value").inner_text()) == pytest.approx(
+        spec.end, abs=0.005
+    )
+
+    for bad in (math.inf, -math.inf, math.nan):
+        _send(page, spec.name, bad)
+        _until(lambda: "not a finite number" in message(), what=f"{bad} refused on the page")
+        assert app.design[0] == spec.end  # the last value taken stays
+        _shows(page, app, repr(bad))
+        _send(page, spec.name, kept)  # a valid value works again, and clears the message
+        _until(lambda: app.design[0] == kept and message() == "", what="a valid value")
+        _shows(page, app, "a valid value")
+        _send(page, spec.name, 1e6)
+        _until(lambda: app.design[0] == spec.end, what="the clamp again")
+
+    joint = app.explorer.joint_sliders[0]
+    _send(page, joint.name, 100.0)  # rad
+    _until(lambda: app.q[0] == joint.end, what="the joint angle clamped to the joint's range")
+    assert app.q[0] == pytest.approx(g.q_upper[0], abs=1e-12)
+    _shows(page, app, "100 rad")
+
+
+def _explore(port, *extra):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    cmd = [sys.executable, "-m", "tendon_model", "explore", "--no-browser", "--port", str(port), *extra]
+    # SIGINT as a terminal delivers it (a child of a background job may start with it ignored)
+    proc = subprocess.Popen(
+        cmd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    assert "serving gripper" in proc.stdout.readline()
+    return proc
+
+
+def test_closed_tabs_log_nothing_and_ctrl_c_is_one_line(browser):
+    port = _free_port()
+    proc = _explore(port)
+    try:
+        _wait_for_port(port)
+        for k in range(4):
+            page = browser.new_page()
+            page.goto(f"http://127.0.0.1:{port}/")
+            page.wait_for_selector(".fte-q", timeout=30_000)
+            for i in range(6):  # updates under way when the tab closes
+                _send(page, "x_RP0", 1.0 + 0.01 * i + 0.1 * k)
+            page.close()
+        time.sleep(2.0)
+        proc.send_signal(signal.SIGINT)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130
+    assert "Traceback" not in err and "connection was closed" not in err, err
+    assert err.strip().splitlines() == ["tendon explore: interrupted"]
+
+
+def _websocket_status(port: int, origin: str) -> int:
+    import base64
+    import http.client
+
+    c = http.client.HTTPConnection("127.0.0.2", port, timeout=10)
+    key = base64.b64encode(os.urandom(16)).decode()
+    headers = {"Origin": origin, "Connection": "Upgrade", "Upgrade": "websocket", "Sec-WebSocket-Version": "13"}
+    c.request("GET", "/ws", headers={**headers, "Sec-WebSocket-Key": key})
+    status = c.getresponse().status
+    c.close()
+    return status
+
+
+def test_other_origins_cannot_open_the_websocket(browser):
+    """Served on a non-loopback name (127.0.0.2 is one here): a page from elsewhere is refused."""
+    port = _free_port()
+    proc = _explore(port, "--host", "127.0.0.2", "--allow-origin", "lab.example:8080")
+    try:
+        end = time.monotonic() + 30
+        while time.monotonic() < end:
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.2", port)) == 0:
+                    break
+            time.sleep(0.05)
+        assert _websocket_status(port, "http://evil.example") == 403
+        assert _websocket_status(port, "http://evil.example:" + str(port)) == 403
+        assert _websocket_status(port, f"http://127.0.0.2:{port}") == 101  # the host's own page
+        assert _websocket_status(port, "http://lab.example:8080") == 101  # --allow-origin
+        page = browser.new_page()
+        page.goto(f"http://127.0.0.2:{port}/")
+        page.wait_for_selector(".fte-q", timeout=30_000)  # the app itself works from its own origin
+        page.close()
+    finally:
+        proc.terminate()
+        _, err = proc.communicate(timeout=30)
+    assert "websocket connections accepted only from pages at 127.0.0.2:" in err
