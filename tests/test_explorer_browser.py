@@ -286,7 +286,9 @@ SET_SLIDER_JS = """
 
 def _send(page, name, value):
     # Infinity and NaN cannot pass through page.evaluate's JSON: made in the page
-    value_js = {math.inf: "Infinity", -math.inf: "-Infinity"}.get(value, "NaN" if value != value else repr(float(value)))
+    value_js = {math.inf: "Infinity", -math.inf: "-Infinity"}.get(
+        value, "NaN" if value != value else repr(float(value))
+    )
     assert page.evaluate(f"(name) => ({SET_SLIDER_JS})([name, {value_js}])", name)
 
 
@@ -352,14 +354,14 @@ def _explore(port, *extra):
 
 def test_closed_tabs_log_nothing_and_ctrl_c_is_one_line(browser):
     port = _free_port()
-    proc = _explore(port)
+    proc = _explore(port, "--gripper", "three-phalanx")  # its 21^3 stroke grid: slower updates, closed mid-way
     try:
         _wait_for_port(port)
-        for k in range(4):
+        for k in range(5):
             page = browser.new_page()
             page.goto(f"http://127.0.0.1:{port}/")
             page.wait_for_selector(".fte-q", timeout=30_000)
-            for i in range(6):  # updates under way when the tab closes
+            for i in range(10):  # updates under way when the tab closes
                 _send(page, "x_RP0", 1.0 + 0.01 * i + 0.1 * k)
             page.close()
         time.sleep(2.0)
@@ -369,9 +371,9 @@ def test_closed_tabs_log_nothing_and_ctrl_c_is_one_line(browser):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-    assert proc.returncode == 130
     assert "Traceback" not in err and "connection was closed" not in err, err
     assert err.strip().splitlines() == ["tendon explore: interrupted"]
+    assert proc.returncode == 130
 
 
 def _websocket_status(port: int, origin: str) -> int:
@@ -387,26 +389,37 @@ def _websocket_status(port: int, origin: str) -> int:
     return status
 
 
-def test_other_origins_cannot_open_the_websocket(browser):
+def _wait_for(host: str, port: int, timeout: float = 30.0) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        with socket.socket() as s:
+            if s.connect_ex((host, port)) == 0:
+                return
+        time.sleep(0.05)
+    raise AssertionError(f"nothing answers on {host}:{port} after {timeout} s")
+
+
+@pytest.mark.parametrize("allowed", [(), ("lab.example:8080",)])
+def test_other_origins_cannot_open_the_websocket(browser, allowed):
     """Served on a non-loopback name (127.0.0.2 is one here): a page from elsewhere is refused."""
     port = _free_port()
-    proc = _explore(port, "--host", "127.0.0.2", "--allow-origin", "lab.example:8080")
+    proc = _explore(port, "--host", "127.0.0.2", *(a for origin in allowed for a in ("--allow-origin", origin)))
     try:
-        end = time.monotonic() + 30
-        while time.monotonic() < end:
-            with socket.socket() as s:
-                if s.connect_ex(("127.0.0.2", port)) == 0:
-                    break
-            time.sleep(0.05)
+        _wait_for("127.0.0.2", port)
         assert _websocket_status(port, "http://evil.example") == 403
-        assert _websocket_status(port, "http://evil.example:" + str(port)) == 403
+        assert _websocket_status(port, f"http://evil.example:{port}") == 403
         assert _websocket_status(port, f"http://127.0.0.2:{port}") == 101  # the host's own page
-        assert _websocket_status(port, "http://lab.example:8080") == 101  # --allow-origin
+        for origin in allowed:
+            assert _websocket_status(port, f"http://{origin}") == 101
         page = browser.new_page()
         page.goto(f"http://127.0.0.2:{port}/")
         page.wait_for_selector(".fte-q", timeout=30_000)  # the app itself works from its own origin
         page.close()
     finally:
         proc.terminate()
-        _, err = proc.communicate(timeout=30)
-    assert "websocket connections accepted only from pages at 127.0.0.2:" in err
+        try:
+            _, err = proc.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+    assert f"websocket connections accepted only from pages at 127.0.0.2:{port}" in err

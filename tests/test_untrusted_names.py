@@ -199,3 +199,32 @@ def test_explorer_warns_what_it_serves_to_whom(monkeypatch, capsys):
     err = capsys.readouterr().err
     assert "warning: serving on 10.1.2.3:8123 to anyone who can reach this address" in err
     assert "gripper 'paper'" in err and "10.1.2.3:8123, 127.0.0.1:8123, localhost:8123, lab.example:80" in err
+
+
+def test_closed_tab_writes_are_not_reported(caplog):
+    """A write to a closed tab's websocket: no traceback and no warning; any other error still reported."""
+    import asyncio
+    import logging
+
+    pytest.importorskip("panel")
+    from tornado.websocket import WebSocketClosedError
+
+    from tendon_model.explorer.app import _quiet_closed_tabs
+
+    loop = asyncio.new_event_loop()
+    try:
+        _quiet_closed_tabs(loop)
+        with caplog.at_level(logging.WARNING):
+            loop.call_exception_handler(
+                {"message": "Task exception was never retrieved", "exception": WebSocketClosedError()}
+            )
+            logging.getLogger("bokeh.server.views.ws").warning("Failed sending message as connection was closed")
+            logging.getLogger("panel.io.document").warning("Failed sending message as connection was closed")
+        assert caplog.records == []
+        with caplog.at_level(logging.WARNING):
+            loop.call_exception_handler(
+                {"message": "Task exception was never retrieved", "exception": RuntimeError("x")}
+            )
+        assert [r.levelno for r in caplog.records] == [logging.ERROR]
+    finally:
+        loop.close()
