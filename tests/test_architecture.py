@@ -15,7 +15,7 @@ ROOT = pathlib.Path(tendon_model.__file__).parent
 PACKAGE = "tendon_model"
 
 LAYERS = (
-    ("_version", "errors", "paths", "io"),  # the base: standard library only
+    ("_version", "errors", "paths", "io", "signals"),  # the base: standard library only
     ("model",),  # the numerical engine: numpy and numba; no files, no optimiser, no plot
     ("results",),  # stored results: their schema, readers and dominance (read-only)
     ("specs",),  # everything else read from files: grippers, studies, analyses, design tables

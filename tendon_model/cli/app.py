@@ -13,11 +13,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
-import signal
 import sys
-import threading
 
 from ..errors import CommandError
+from ..signals import Terminated, stop_on_signals
 from .args import TendonParser
 
 __all__ = ["main", "build_parser"]
@@ -61,14 +60,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class Terminated(Exception):
-    """SIGTERM arrived: unwind like an interruption, so that workers, locks and files are cleaned up."""
-
-
-def _terminate(signum, frame):
-    raise Terminated
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -78,13 +69,13 @@ def main(argv: list[str] | None = None) -> int:
         if exc.code is None:
             return 0
         return exc.code if isinstance(exc.code, int) else 2
-    in_main_thread = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGTERM, _terminate) if in_main_thread else None
     try:
-        return int(args.func(args) or 0)
-    except Terminated:
-        print(f"tendon {args.command}: terminated", file=sys.stderr)
-        return 143
+        # SIGTERM and SIGHUP unwind like Ctrl-C (workers, locks and temporaries cleaned up)
+        with stop_on_signals():
+            return int(args.func(args) or 0)
+    except Terminated as exc:
+        print(f"tendon {args.command}: terminated ({exc})", file=sys.stderr)
+        return exc.exit_status
     except BrokenPipeError:
         # the reader went away (`tendon ... | head`): not an error of ours, and no traceback
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
@@ -96,6 +87,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"tendon {args.command}: interrupted", file=sys.stderr)
         return 130
-    finally:
-        if in_main_thread:
-            signal.signal(signal.SIGTERM, previous)

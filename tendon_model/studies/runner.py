@@ -32,6 +32,7 @@ import numpy as np
 from ..io import write_text_atomic
 from ..paths import RESULTS_MARKER
 from ..results.schema import ASSEMBLED_TABLES, OBJECTIVE_COLUMNS
+from ..signals import STOP_SIGNALS, raise_if_signalled, stop_on_signals
 from ..specs.study import Study, StudyError
 from .parts import (
     assemble,
@@ -572,7 +573,8 @@ def run_study(
     out_dir = Path(results) / study.name
     # before any work: a results path that is a file, or a folder we may not write, fails here
     (out_dir / "parts").mkdir(parents=True, exist_ok=True)
-    with study_lock(out_dir, wait) as lock:
+    # Ctrl-C, SIGTERM and SIGHUP stop the run alike: the task they cut short is not stored
+    with stop_on_signals(STOP_SIGNALS), study_lock(out_dir, wait) as lock:
         return _run_locked(study, Path(results), lock, jobs, backend, scheduler, progress, no_workers_s, start)
 
 
@@ -607,6 +609,9 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
     fresh = {}  # task id -> the rows of its part written in this run, made frames after the loop
     try:
         for result in _parallel_results(tasks, jobs, backend, scheduler, no_workers_s, bar.note):
+            # a signal its optimiser swallowed (pymoo's CMA-ES catches everything) ended the task
+            # early, as if converged: its rows are never stored, and no later task starts
+            raise_if_signalled()
             task_id, stored = result.run["task_id"], time.perf_counter()
             folder.check()
             _, data[task_id], fresh[task_id] = store_part(out_dir, study, result, meta)
@@ -615,10 +620,14 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
             model_time += result.model_time
             bar.update(result.run["fte_design"])
     except ClusterLost as exc:
+        raise_if_signalled()
         kept = len([t for t in {**parts, **fresh} if t not in retry])
         raise ClusterLost(
             f"{exc}; {kept} of {len(study.tasks())} tasks done and kept in {out_dir / 'parts'}: run again to resume"
         ) from None
+    except Exception:
+        raise_if_signalled()  # workers the same signal killed (a process group's SIGTERM): the signal's exit
+        raise
     finally:
         bar.close()
     clock = time.perf_counter()
