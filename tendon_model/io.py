@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["atomic_path", "git_commit", "write_text_atomic", "write_parquet_atomic"]
+__all__ = ["atomic_path", "atomic_paths", "PartialWrite", "git_commit", "write_text_atomic", "write_parquet_atomic"]
 
 
 @contextmanager
@@ -32,6 +32,60 @@ def atomic_path(path: str | os.PathLike):
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+class PartialWrite(OSError):
+    """A write of several files failed: the message names the files not written (and any written)."""
+
+
+@contextmanager
+def atomic_paths(paths):
+    """Yield one temporary path beside each of ``paths``; rename them all onto ``paths`` at the end.
+
+    Several files that belong together (a figure's PNG and SVG, one drawing per link) are
+    written all or none: every file goes to its temporary first, and only when the block has
+    written them all are they renamed, one after another. On an error in the block every
+    temporary is removed, no target changes, and :class:`PartialWrite` names the files not
+    written; a rename that fails after others succeeded (a full disk does not fail a rename, a
+    folder made read-only can) names the files written and those not. A KeyboardInterrupt
+    (Ctrl-C, SIGTERM) removes the temporaries and passes on.
+    """
+    paths = [Path(p) for p in paths]
+    temporaries = []
+    try:
+        for path in paths:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+            os.close(fd)
+            temporaries.append(Path(tmp))
+        yield list(temporaries)
+        mode = 0o666 & ~_umask()
+        for tmp in temporaries:
+            os.chmod(tmp, mode)
+    except BaseException as exc:
+        for tmp in temporaries:
+            tmp.unlink(missing_ok=True)
+        if not isinstance(exc, Exception):
+            raise
+        raise PartialWrite(f"{_reason(exc)}; not written: {', '.join(map(str, paths))} (no file changed)") from exc
+    done = []
+    try:
+        for tmp, path in zip(temporaries, paths, strict=True):
+            os.replace(tmp, path)
+            done.append(path)
+    except BaseException as exc:
+        for tmp in temporaries[len(done) :]:
+            tmp.unlink(missing_ok=True)
+        left = ", ".join(map(str, paths[len(done) :]))
+        wrote = f"; written (new): {', '.join(map(str, done))}" if done else ""
+        if not isinstance(exc, Exception):
+            raise
+        raise PartialWrite(f"{_reason(exc)}; not written: {left}{wrote}") from exc
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc)
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 @lru_cache(maxsize=1)

@@ -31,7 +31,8 @@ must not look like ours. (A results folder from before the marker existed is ref
 What is deleted, even in a recognised folder, is only what the tool writes: the study folders (a
 sub-folder holding ``parts/`` or ``runs.parquet``, removed whole), ``reproduction.*``, ``compare.*``,
 ``figures/``, ``sensitivity/``, ``bound_costs.parquet``, ``report.md`` and temporary files of interrupted
-atomic writes (``.*.tmp``). README.md,
+atomic writes (``.*.tmp``, at the top and in any folder below it, such as a ``tendon draw`` or
+``tendon export`` output folder). README.md,
 the marker and anything else are kept, and the kept entries are named.
 """
 
@@ -112,7 +113,20 @@ def generated_entries(folder: Path) -> tuple[list[Path], list[Path]]:
             generated.append(entry)
         else:
             other.append(entry)
+    # a kill -9 during an atomic write leaves its temporary (.NAME.RANDOM.tmp) wherever the tool wrote
+    for entry in list(other):
+        if entry.is_dir() and not entry.is_symlink():
+            generated.extend(_temporaries(entry))
     return generated, other
+
+
+def _temporaries(folder: Path) -> list[Path]:
+    """The ``.*.tmp`` files in ``folder`` and its sub-folders (symlinked folders not followed)."""
+    found = []
+    for root, dirs, files in os.walk(folder):
+        dirs[:] = sorted(d for d in dirs if not (Path(root) / d).is_symlink())
+        found.extend(Path(root) / f for f in sorted(files) if fnmatch.fnmatchcase(f, ".*.tmp"))
+    return [p for p in found if p.is_file() and not p.is_symlink()]
 
 
 def clean(path: str | os.PathLike, dry_run: bool = False, log=print) -> list[Path]:
@@ -126,7 +140,7 @@ def clean(path: str | os.PathLike, dry_run: bool = False, log=print) -> list[Pat
         log(f"nothing to clean: {os.fspath(path)!r} does not exist")
         return []
     generated, other = generated_entries(folder)
-    names = ", ".join(e.name + ("/" if e.is_dir() else "") for e in generated)
+    names = ", ".join(e.relative_to(folder).as_posix() + ("/" if e.is_dir() else "") for e in generated)
     for entry in generated if not dry_run else ():
         if entry.is_dir():  # generated_entries lists no symlinked folder
             shutil.rmtree(entry)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-from ..io import atomic_path
+from ..io import atomic_paths
 from ..specs.algorithms import LOCAL_ALGORITHMS
 
 __all__ = [
@@ -121,25 +121,28 @@ def new_figure(width: float, height: float, nrows: int = 1, ncols: int = 1, **kw
 
 
 def save_figure(fig, path_stem: str | os.PathLike) -> list[Path]:
-    """Save ``fig`` as ``<stem>.png`` and ``<stem>.svg``, each atomically, and close it.
+    """Save ``fig`` as ``<stem>.png`` and ``<stem>.svg``, both or neither, and close it.
 
-    Each file is written to a temporary name in the same folder and renamed
-    into place, so a crash never leaves a half-written figure behind.
+    Both files are written to temporary names in the same folder and renamed into place once
+    both are written (:func:`tendon_model.io.atomic_paths`), so a crash or an error never leaves a
+    half-written figure, nor a new PNG beside an old SVG.
 
     Returns
     -------
     list of Path
         The files written.
+
+    Raises
+    ------
+    tendon_model.io.PartialWrite
+        A file could not be written; the message names the files not written.
     """
     stem = Path(path_stem)
-    written = []
+    targets = [stem.with_suffix(f".{fmt}") for fmt in FORMATS]
     try:
-        with plt.rc_context(RC):
-            for fmt in FORMATS:
-                target = stem.with_suffix(f".{fmt}")
-                with atomic_path(target) as tmp:
-                    fig.savefig(tmp, format=fmt, dpi=DPI)
-                written.append(target)
+        with plt.rc_context(RC), atomic_paths(targets) as temporaries:
+            for fmt, tmp in zip(FORMATS, temporaries, strict=True):
+                fig.savefig(tmp, format=fmt, dpi=DPI)
     finally:
         plt.close(fig)
-    return written
+    return targets

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ResultsError
-from ..io import write_text_atomic
+from ..io import atomic_paths, write_text_atomic
 from ..model.evaluation import evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
@@ -380,7 +380,8 @@ def export_dxf(source: ExportSource, path) -> list[Path]:
 
     drawings = link_drawings(source)
     paths = _link_paths(path, "dxf", drawings)
-    for drawing, target in zip(drawings, paths, strict=True):
+    docs = []
+    for drawing in drawings:
         doc = ezdxf.new("R2010", setup=True)
         doc.units = units.MM
         doc.header["$MEASUREMENT"] = 1  # metric
@@ -413,10 +414,11 @@ def export_dxf(source: ExportSource, path) -> list[Path]:
             msp.add_text(line, height=0.7 * h, dxfattribs={"layer": "LABELS"}).set_placement(
                 (float(low[0]), float(low[1]) - (3.0 + 1.2 * k) * h)
             )
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = target.with_name(f".{target.name}.tmp")
-        doc.saveas(tmp)
-        tmp.replace(target)
+        docs.append(doc)
+    # every link's file or none: written to unique temporaries, renamed once all are written
+    with atomic_paths(paths) as temporaries:
+        for doc, tmp in zip(docs, temporaries, strict=True):
+            doc.saveas(tmp)
     return paths
 
 
@@ -431,7 +433,8 @@ def export_svg(source: ExportSource, path) -> list[Path]:
     centre and radius in the link's frame)."""
     drawings = link_drawings(source)
     paths = _link_paths(path, "svg", drawings)
-    for drawing, target in zip(drawings, paths, strict=True):
+    texts = []
+    for drawing in drawings:
         h = _text_height(drawing)
         pts = [drawing.outline] if len(drawing.outline) else []
         pts += [
@@ -486,7 +489,10 @@ def export_svg(source: ExportSource, path) -> list[Path]:
         lines.append(f'<text x="{x0 + h:.4f}" y="{-y0 - h:.4f}">{escape(drawing.title)}, mm, 1:1</text>')
         lines.append("</g>")
         lines.append("</svg>")
-        write_text_atomic(target, "\n".join(lines) + "\n")
+        texts.append("\n".join(lines) + "\n")
+    with atomic_paths(paths) as temporaries:  # every link's file or none
+        for text, tmp in zip(texts, temporaries, strict=True):
+            tmp.write_text(text, encoding="utf-8")
     return paths
 
 
