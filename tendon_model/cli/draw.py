@@ -8,8 +8,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CommandError
+from .args import gripper_input, output_path, refuse_overwriting_inputs
 
-__all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs"]
+__all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs", "draw_inputs"]
 
 MAX_DRAWN_DESIGNS = 6
 """Most designs one drawing shows side by side (one column each): more would not be readable."""
@@ -75,6 +76,20 @@ def read_draw_designs(specs, gripper_spec):
     return gripper, designs
 
 
+def draw_inputs(specs, gripper_spec, gripper) -> list[tuple[str, Path]]:
+    """The files ``--gripper`` and ``--design`` read, as (what, path) pairs (for the ``--output`` check)."""
+    from ..reports.export import is_runs_spec, parse_runs_spec
+    from ..specs.designs import design_files
+
+    found = [gripper_input(gripper_spec)]
+    for spec in specs or []:
+        if len(spec) == 1 and is_runs_spec(spec[0]):
+            found.append(("the study's runs file", parse_runs_spec(spec[0])[0]))
+        else:
+            found.extend(("the design file", Path(f)) for f in design_files([spec], gripper))
+    return [f for f in found if f is not None]
+
+
 def _stem(output: str | None, gripper) -> Path:
     if output is None:
         return Path(f"{gripper.name}-routing")
@@ -91,9 +106,16 @@ def _cmd_draw(args) -> int:
 
     gripper, designs = read_draw_designs(args.design, args.gripper)
     configurations = draw_configurations(gripper, args.q, args.stroke)
+    if args.output is not None:
+        output_path(args.output, expected="a file name (PATH, PATH.png or PATH.svg)")
     stem = _stem(args.output, gripper)
     if stem.parent and not stem.parent.exists():
-        raise CommandError(f"--output {args.output!r}: folder {str(stem.parent)!r} does not exist")
+        raise CommandError(
+            f"the drawing's default name {str(stem)!r} (from the gripper's name): folder {str(stem.parent)!r} "
+            "does not exist; give --output PATH"
+        )
+    outputs = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
+    refuse_overwriting_inputs("--output", args.output or stem, outputs, draw_inputs(args.design, args.gripper, gripper))
     files, drawings = routing_figure(gripper, designs, stem, configurations=configurations, loads=args.loads)
     for row, (label, _) in zip(drawings, configurations, strict=True):
         for name, d in zip(designs, row, strict=True):

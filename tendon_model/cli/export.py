@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
 from ..errors import CommandError
-from .draw import draw_configurations, read_draw_designs
+from .args import output_path, refuse_overwriting_inputs
+from .draw import draw_configurations, draw_inputs, read_draw_designs
 
 __all__ = ["register", "FORMATS"]
 
@@ -18,9 +18,10 @@ FORMATS = ("toml", "csv", "json", "dxf", "svg")
 
 def _cmd_export(args) -> int:
     from ..paths import results_dir
-    from ..reports.export import ExportSource, export, source_from_results
+    from ..reports.export import ExportSource, export, export_paths, source_from_results
     from ..results.read import default_studies
 
+    output = output_path(args.output)
     if args.results is not None or args.gripper is None:
         if args.design:
             raise CommandError("--design goes with --gripper (a source without results), not with --results")
@@ -32,6 +33,7 @@ def _cmd_export(args) -> int:
                 raise CommandError(f"{results} holds several studies ({', '.join(found)}): choose one with --study")
             study = found[0]
         source = source_from_results(results, study, args.run)
+        inputs = [("the study's runs file", results / study / "runs.parquet")]
     else:
         if args.run != "best" or args.study is not None:
             raise CommandError("--study and --run go with --results, not with --gripper")
@@ -40,12 +42,14 @@ def _cmd_export(args) -> int:
             raise CommandError(f"--design gives {len(designs)} designs; export takes one")
         ((label, design),) = designs.items()
         source = ExportSource(gripper, design, label, {"design": label}, np.asarray(gripper.design_q, dtype=float))
+        inputs = draw_inputs(args.design, args.gripper, gripper)
     if args.q:
         ((_, q),) = draw_configurations(source.gripper, args.q)
         source.q = q
-    output = Path(args.output)
-    if output.parent and not output.parent.exists():
-        raise CommandError(f"--output {args.output!r}: folder {str(output.parent)!r} does not exist")
+    outputs = export_paths(source, args.format, output)
+    for path in outputs:  # a drawing per link: PATH-<frame>.dxf, each a file to replace
+        output_path(str(path))
+    refuse_overwriting_inputs("--output", args.output, outputs, inputs)
     files = export(source, args.format, output)
     print(f"exported design {source.label} of gripper {source.gripper.name!r}: wrote {', '.join(map(str, files))}")
     return 0

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
 import sys
 from pathlib import Path
@@ -24,7 +23,7 @@ from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values,
 from ..paths import ensure_results_dir, results_dir
 from ..specs import designs as _designs
 from ..specs.grippers import PRESETS, load_gripper, paper_gripper
-from .args import NUMBER, int_at_least
+from .args import NUMBER, gripper_input, int_at_least, output_path, refuse_overwriting_inputs
 
 __all__ = ["register", "evaluation_table", "mechanics_columns", "gripper_argument"]
 
@@ -124,26 +123,15 @@ def mechanics_columns(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFram
     return pd.DataFrame(columns)
 
 
-def _check_output(output: str | None, design_files: list[str]) -> None:
-    """``--output``: a .csv or .parquet name that is none of the design files read."""
+def _check_output(output: str | None, design_files: list[str], gripper_spec=None) -> None:
+    """``--output``: a .csv or .parquet file name that is none of the files read."""
     if output is None:
         return
-    if Path(output).suffix.lower() not in (".csv", ".parquet"):
+    path = output_path(output, expected="a .csv or .parquet file name")
+    if path.suffix.lower() not in (".csv", ".parquet"):
         raise _error(f"--output {output!r}: expected a .csv or .parquet file name")
-    for source in design_files:
-        if _same_file(Path(output), Path(source)):
-            raise _error(
-                f"--output {output!r} is the design file {source!r} given to --design: "
-                "refusing to overwrite an input; choose another --output"
-            )
-
-
-def _same_file(a: Path, b: Path) -> bool:
-    """True if ``a`` and ``b`` are one file: the same path, a symlink to it, or a hard link."""
-    try:
-        return os.path.samefile(a, b)
-    except OSError:  # one of them does not exist (yet): only equal paths can be the same
-        return a.resolve() == b.resolve()
+    inputs = [("the design file", f) for f in design_files] + [gripper_input(gripper_spec)]
+    refuse_overwriting_inputs("--output", output, [path], [i for i in inputs if i is not None])
 
 
 def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
@@ -249,7 +237,7 @@ def _cmd_evaluate(args) -> int:
     gripper = gripper_argument(args.gripper)
     specs = args.design or [["initial"]]
     q = None if args.grid is not None else _configurations(args, gripper)
-    _check_output(args.output, [f for f in _designs.design_files(specs, gripper) if Path(f).exists()])
+    _check_output(args.output, [f for f in _designs.design_files(specs, gripper) if Path(f).exists()], args.gripper)
     designs = _designs.read_designs(specs, gripper)
     _check_rows(len(designs), args.grid, gripper.n_joints)
     if q is None:

@@ -51,6 +51,7 @@ __all__ = [
     "export_dxf",
     "export_svg",
     "export",
+    "export_paths",
 ]
 
 FORMATS = ("toml", "csv", "json", "dxf", "svg")
@@ -494,6 +495,13 @@ def export_svg(source: ExportSource, path) -> list[Path]:
         for text, tmp in zip(texts, temporaries, strict=True):
             tmp.write_text(text, encoding="utf-8")
     return paths
+
+
+def export_paths(source: ExportSource, fmt: str, path) -> list[Path]:
+    """The files :func:`export` writes for ``source`` as ``fmt`` at ``path``."""
+    if fmt in ("dxf", "svg"):
+        return _link_paths(path, fmt, link_drawings(source))
+    return [Path(path)]
 
 
 def export(source: ExportSource, fmt: str, path) -> list[Path]:
