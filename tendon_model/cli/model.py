@@ -330,7 +330,7 @@ def register(sub) -> None:
             "an angle outside its joint's range is evaluated, with a warning on stderr.\n"
             "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
             f"At most {_designs.MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
-            "per call. --output must not be one of the design files.\n"
+            "per call. --output must not be one of the files read (design files, gripper file).\n"
             "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
             "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
             "untouched (the elements the taut tendon runs straight past, comma-separated).\n"
