@@ -29,6 +29,10 @@ STAMP := $(VENV)/.installed
 JOBS ?= 2
 RESULTS ?= results
 
+# $(value ...): the text as given; a '$' in it would be expanded by make (RESULTS='r$x' is 'r')
+ifneq ($(findstring $$,$(value RESULTS)),)
+$(error RESULTS='$(value RESULTS)': make would expand the '$$' in it (it names variables); name a folder without '$$'; nothing was done)
+endif
 ifeq ($(strip $(RESULTS)),)
 $(error RESULTS is empty: name a results folder, e.g. RESULTS=results; nothing was done)
 endif
@@ -117,8 +121,22 @@ SHIPPED_RUNS := $(foreach s,$(SHIPPED_STUDIES),$(R)/$(s)/runs.parquet)
 # own, already run with `tendon study run FILE --results RESULTS`) instead of the shipped studies:
 # no shipped study, reproduction or sensitivity analysis is run, and a missing runs.parquet is an
 # error naming it. Unset (the default): the shipped studies, the figures of `all`.
+# Given (on the command line or in the environment) but naming no study (STUDIES=, STUDIES=' ', STUDIES=)
+# is an error: taken as unset, it would run every shipped study into RESULTS.
+STUDIES_GIVEN := $(filter-out undefined default,$(origin STUDIES))
 STUDIES ?=
+ifneq ($(findstring $$,$(value STUDIES)),)
+$(error STUDIES='$(value STUDIES)': make would expand the '$$' in it (it names variables); study names hold no '$$'; nothing was done)
+endif
+ifneq ($(findstring :,$(STUDIES))$(findstring %,$(STUDIES)),)
+$(error STUDIES='$(STUDIES)': make cannot name files whose path holds ':' or '%'; nothing was done)
+endif
 OWN_STUDIES := $(strip $(subst $(comma),$(space),$(STUDIES)))
+ifneq ($(STUDIES_GIVEN),)
+ifeq ($(OWN_STUDIES),)
+$(error STUDIES='$(STUDIES)' names no study: give study folders of RESULTS (STUDIES=a,b), or leave STUDIES out for the shipped studies; nothing was done)
+endif
+endif
 ifeq ($(OWN_STUDIES),)
 COMPARED := $(SHIPPED_STUDIES)
 PLOTTED := all

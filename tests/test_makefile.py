@@ -465,3 +465,25 @@ def test_a_missing_own_study_is_named(repo, venv, tmp_path):
     assert proc.returncode != 0
     assert f"{tmp_path / 'mine'}/nope/runs.parquet is missing: run that study first" in proc.stderr
     assert logged(tmp_path) == []
+
+
+# a '$' make would expand, and a STUDIES given but naming no study (taken as unset, it ran every
+# shipped study into RESULTS): one make error, nothing run
+@pytest.mark.parametrize(
+    "arg, message",
+    [
+        ("RESULTS={tmp}/r$x", "make would expand the '$' in it"),
+        ("STUDIES=my$study", "make would expand the '$' in it"),
+        ("STUDIES=,", "names no study"),
+        ("STUDIES= ", "names no study"),
+        ("STUDIES=", "names no study"),
+        ("STUDIES=a:b", "cannot name files whose path holds ':' or '%'"),
+    ],
+)
+def test_a_results_or_studies_value_make_cannot_use_stops_it(repo, venv, tmp_path, arg, message):
+    mine = tmp_path / "mine"
+    args = [arg.format(tmp=tmp_path)] if arg.startswith("RESULTS") else [f"RESULTS={mine}", arg]
+    proc = make(repo, "report", *args, venv=venv)
+    assert proc.returncode != 0
+    assert message in proc.stderr and "nothing was done" in proc.stderr, proc.stderr
+    assert logged(tmp_path) == [] and not mine.exists() and not (tmp_path / "r").exists()
