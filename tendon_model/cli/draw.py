@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -16,10 +17,13 @@ MAX_DRAWN_DESIGNS = 6
 """Most designs one drawing shows side by side (one column each): more would not be readable."""
 
 
-def draw_configurations(gripper, q_texts=None, stroke: bool = False) -> list[tuple[str, np.ndarray]]:
+def draw_configurations(
+    gripper, q_texts=None, stroke: bool = False, command: str = "draw"
+) -> list[tuple[str, np.ndarray]]:
     """The drawing's rows: ``--q`` (default the design configuration), or with ``stroke`` every
-    joint at the lower end of its range, in the middle and at the upper end (rad)."""
-    from .model import _parse_angle
+    joint at the lower end of its range, in the middle and at the upper end (rad). A ``--q`` angle
+    outside its joint's range is drawn, with a warning on stderr (as ``tendon evaluate`` gives)."""
+    from .model import _parse_angle, _warn_outside_stroke
 
     if stroke:
         lower, upper = np.asarray(gripper.q_lower, dtype=float), np.asarray(gripper.q_upper, dtype=float)
@@ -36,7 +40,9 @@ def draw_configurations(gripper, q_texts=None, stroke: bool = False) -> list[tup
             f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
             f"got {len(texts)}: {' '.join(texts)!r}"
         )
-    return [("joint angles given", np.array([_parse_angle(t, "q") for t in texts]))]
+    q = np.array([_parse_angle(t, "q") for t in texts])
+    _warn_outside_stroke(gripper, q, texts, command)
+    return [("joint angles given", q)]
 
 
 def read_draw_designs(specs, gripper_spec):
@@ -117,8 +123,13 @@ def _cmd_draw(args) -> int:
     outputs = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     refuse_overwriting_inputs("--output", args.output or stem, outputs, draw_inputs(args.design, args.gripper, gripper))
     files, drawings = routing_figure(gripper, designs, stem, configurations=configurations, loads=args.loads)
+    no_path = []
     for row, (label, _) in zip(drawings, configurations, strict=True):
         for name, d in zip(designs, row, strict=True):
+            if not bool(d.evaluation.valid):
+                print(f"{name}, {label}: no tendon path (a pin inside or overlapping the next circle): FTE undefined")
+                no_path.append(f"{name} ({label})")
+                continue
             notes = []
             if d.untouched:
                 notes.append(f"not touched: {', '.join(d.untouched)}")
@@ -126,6 +137,11 @@ def _cmd_draw(args) -> int:
                 notes.append(f"contact lost: {', '.join(d.lost_contact)}")
             fte = float(d.evaluation.fte)
             print(f"{name}, {label}: FTE {fte:.4f}" + (f" ({'; '.join(notes)})" if notes else ""))
+    if no_path:
+        print(
+            f"tendon draw: warning: no tendon path for {', '.join(no_path)}: drawn without the tendon",
+            file=sys.stderr,
+        )
     print(f"wrote {', '.join(str(f) for f in files)}")
     return 0
 

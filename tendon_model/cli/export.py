@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 import numpy as np
 
@@ -44,15 +45,30 @@ def _cmd_export(args) -> int:
         source = ExportSource(gripper, design, label, {"design": label}, np.asarray(gripper.design_q, dtype=float))
         inputs = draw_inputs(args.design, args.gripper, gripper)
     if args.q:
-        ((_, q),) = draw_configurations(source.gripper, args.q)
+        ((_, q),) = draw_configurations(source.gripper, args.q, command="export")
         source.q = q
     outputs = export_paths(source, args.format, output)
     for path in outputs:  # a drawing per link: PATH-<frame>.dxf, each a file to replace
         output_path(str(path))
     refuse_overwriting_inputs("--output", args.output, outputs, inputs)
+    if args.format in ("dxf", "svg"):
+        _warn_no_path(source)
     files = export(source, args.format, output)
     print(f"exported design {source.label} of gripper {source.gripper.name!r}: wrote {', '.join(map(str, files))}")
     return 0
+
+
+def _warn_no_path(source) -> None:
+    """A warning on stderr where the design has no tendon path at the drawings' configuration."""
+    from ..model.evaluation import evaluate
+
+    if not bool(evaluate(source.gripper, source.design, source.q).valid):
+        print(
+            f"tendon export: warning: design {source.label} has no tendon path at q = "
+            f"{', '.join(f'{v:.4g}' for v in source.q)} rad (a pin inside or overlapping the next circle): "
+            "the drawings show no tendon (layer TENDON empty)",
+            file=sys.stderr,
+        )
 
 
 def register(sub) -> None:

@@ -219,14 +219,14 @@ def _configurations(args, gripper: Gripper) -> np.ndarray:
     return q
 
 
-def _warn_outside_stroke(gripper: Gripper, q, texts) -> None:
+def _warn_outside_stroke(gripper: Gripper, q, texts, command: str = "evaluate") -> None:
     """A warning on stderr for each ``--q`` angle outside its joint's range: the model evaluates it
     (the frames are defined at any angle), but the finger cannot reach it."""
     for joint, value, text in zip(gripper.joints, q, texts, strict=True):
         # pi/2 as text and the file's 1.5707963267948966 are one float; 1e-12 rad allows for 3pi/8-type rounding
         if not joint.lower - 1e-12 <= value <= joint.upper + 1e-12:
             print(
-                f"tendon evaluate: warning: --q {text} ({value:.4g} rad) for joint {joint.name!r} lies outside its "
+                f"tendon {command}: warning: --q {text} ({value:.4g} rad) for joint {joint.name!r} lies outside its "
                 f"range [{joint.lower:.4g}, {joint.upper:.4g}] rad ({math.degrees(joint.lower):.4g} to "
                 f"{math.degrees(joint.upper):.4g} deg): evaluated anyway, beyond the finger's stroke",
                 file=sys.stderr,

@@ -53,10 +53,25 @@ def _real_array(value, name: str, what: str) -> np.ndarray:
     arr = np.asarray(value)
     if arr.dtype.kind == "c":
         raise ValueError(f"`{name}` must be {what}; got complex numbers ({arr.dtype})")
+    # a cast would turn True into 1 mm and "1.5" into 1.5: flags and text are not numbers
+    if arr.dtype.kind in "bUSMm" or (arr.dtype.kind == "O" and any(_not_a_number(v) for v in arr.flat)):
+        raise ValueError(f"`{name}` must be {what}; got {_kind_name(arr)}")
     try:
         return arr.astype(float, copy=False)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"`{name}` must be {what}; {exc}") from None
+
+
+def _not_a_number(value) -> bool:
+    return isinstance(value, bool | np.bool_ | str | bytes)
+
+
+def _kind_name(arr: np.ndarray) -> str:
+    if arr.dtype.kind == "O":
+        kinds = sorted({type(v).__name__ for v in arr.flat if _not_a_number(v)})
+        return f"an array holding {' and '.join(kinds)} values"
+    what = {"b": "booleans", "U": "strings", "S": "bytes", "M": "dates", "m": "time spans"}[arr.dtype.kind]
+    return f"{what} ({arr.dtype})"
 
 
 def as_designs(designs, n: int = 8, name: str = "designs") -> np.ndarray:

@@ -169,6 +169,7 @@ def consistency_problems(
     description=None,
     outlines=None,
     wrapping="taut",
+    degree_keys=None,
 ):
     """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
 
@@ -179,8 +180,26 @@ def consistency_problems(
     values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
     that could not be read is None; checks that need such a field are skipped, so that one
     reading of a file reports every problem once.
+
+    ``degree_keys`` (from a file) maps the path of each angle key the file gave in degrees to
+    the key it used (``"design_q"`` -> ``"design_q_deg"``, ``"joints[0].range"`` ->
+    ``"joints[0].range_deg"``): the problems of those angles are reported under that key, with
+    their values in degrees.
     """
     out = []
+    degree_keys = degree_keys or {}
+
+    def angle_key(path: str) -> str:
+        """``path``, or the degree key the file used for it (``design_q[1]`` -> ``design_q_deg[1]``)."""
+        head, sep, index = path.partition("[") if path.startswith("design_q") else (path, "", "")
+        return degree_keys[head] + sep + index if head in degree_keys else path
+
+    def angles(path: str, *values) -> tuple[str, str]:
+        """The unit and the values of the angle key ``path`` as its file gave them (degrees or rad)."""
+        if angle_key(path) == path:
+            return "rad", ", ".join(str(v) for v in values)
+        return "degrees", ", ".join(f"{math.degrees(v):.10g}" for v in values)
+
     if wrapping is not None and wrapping not in WRAPPINGS:
         out.append(("wrapping", f"must be one of {', '.join(map(repr, WRAPPINGS))}; got {wrapping!r}"))
     if name is not None and not (isinstance(name, str) and name):
@@ -191,7 +210,7 @@ def consistency_problems(
         out.append(("base_frame", _name_problem(base_frame, "frame name")))
         base_frame = None
     if entry_angle is not None and _value_problem(entry_angle, "rad"):
-        out.append(("route.entry_angle", _value_problem(entry_angle, "rad")))
+        out.append((angle_key("route.entry_angle"), _value_problem(entry_angle, "rad")))
     for key, points in (outlines or {}).items():
         for k, point in enumerate(points):
             bad = [v for v in point if _value_problem(v, "mm")] if isinstance(point, tuple | list) else [point]
@@ -242,7 +261,8 @@ def consistency_problems(
         if j.sense is not None and j.sense not in (CCW, CW):
             out.append((f"{where}.sense", "must be 'ccw' or 'cw'"))
         if _finite(j.lower) and _finite(j.upper) and not j.lower < j.upper:
-            out.append((f"{where}.range", f"must be [low, high] (rad) with low < high; got [{j.lower}, {j.upper}]"))
+            unit, shown = angles(f"{where}.range", j.lower, j.upper)
+            out.append((angle_key(f"{where}.range"), f"must be [low, high] ({unit}) with low < high; got [{shown}]"))
         for p in JOINT_PARAMETERS:
             value = getattr(j, p)
             if value is not None and _value_problem(value, "mm"):
@@ -273,15 +293,17 @@ def consistency_problems(
     if design_q is None:
         pass  # could not be read: reported where it was read
     elif len(design_q) != len(joints):
-        out.append(("design_q", f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
+        out.append((angle_key("design_q"), f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
     else:
         for i, q in enumerate(design_q):
             if q is not None and _value_problem(q, "rad"):
                 out.append((f"design_q[{i}]", _value_problem(q, "rad")))
         for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
             if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
-                where = f"the range of joint {j.name!r}, [{j.lower}, {j.upper}]"
-                out.append((f"design_q[{i}]", f"must lie in {where}; got {q}"))
+                unit = angles(f"design_q[{i}]")[0]
+                low, high, shown = (angles(f"design_q[{i}]", v)[1] for v in (j.lower, j.upper, q))
+                where = f"the range of joint {j.name!r}, [{low}, {high}]" + (" degrees" if unit == "degrees" else "")
+                out.append((angle_key(f"design_q[{i}]"), f"must lie in {where}; got {shown}"))
     # parameter path -> (kind, parameter) of what it sets ("" for a joint's origin)
     paths = {}
     kinds = {j.name: "joint" for j in joints if j.name is not None}
@@ -651,11 +673,12 @@ def gripper_fields(data, source: str) -> dict:
     base_frame = _string(errors, "base_frame", data.get("base_frame"), required=False, default="A")
     # records hold what could be read (None where a field could not): the consistency checks
     # below run on them too, so one reading reports every problem
-    joints = []
+    joints, range_keys = [], []
     for i, raw in enumerate(_list(errors, "joints", data.get("joints", []))):
         key = f"joints[{i}]"
         raw = _table(errors, key, raw, _JOINT)
         rng, rng_key = _angle(errors, raw, "range", key)
+        range_keys.append(rng_key)
         lower = upper = None
         if rng is _ABSENT:
             pass  # reported by _angle
@@ -744,6 +767,8 @@ def gripper_fields(data, source: str) -> dict:
             )
         )
     design_q, q_key = _angle(errors, data, "design_q", "")
+    # the angle keys given in degrees: their consistency problems are reported under those keys
+    degree_keys = {k.removesuffix("_deg"): k for k in [q_key, entry_key, *range_keys] if k.endswith("_deg")}
     if design_q is _ABSENT:
         design_q = None
     elif isinstance(design_q, list) and design_q:
@@ -778,6 +803,7 @@ def gripper_fields(data, source: str) -> dict:
         entry,
         outlines=outlines,
         wrapping=wrapping,
+        degree_keys=degree_keys,
     ):
         errors.add(key, message)
     errors.raise_if_any()

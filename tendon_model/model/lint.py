@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .evaluation import evaluate, tendon_path_problems
-from .geometry import frame_poses
+from .geometry import frame_poses, taut_route
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .interference import elements_outside, link_overlaps, outline_problems
 
@@ -268,10 +268,20 @@ def _paths(gripper: Gripper, q, result) -> list[Finding]:
     if not len(bad):
         return []
     first = q[bad[0]]
-    problems = tendon_path_problems(gripper, gripper.initial_design, first) or [
-        "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
-    ]
     count = f"{len(bad)} of {len(q)} stroke configurations"
+    problems = tendon_path_problems(gripper, gripper.initial_design, first)
+    if not problems:  # every tangent exists, but no set of touched elements is consistent
+        names = _contradicting(gripper, first)
+        return [
+            Finding(
+                "no-path",
+                ", ".join(names),
+                f"the initial design has no tendon path at {_where(gripper, first)} ({count}): no consistent set of "
+                f"touched elements exists there (the taut path cannot settle whether to touch {', '.join(names)}: "
+                "touched, the tendon leaves it; left, the tendon runs through it); check the positions, radii and "
+                f"senses of {', '.join(names)} and their neighbours on the route",
+            )
+        ]
     return [
         Finding(
             "no-path",
@@ -281,6 +291,19 @@ def _paths(gripper: Gripper, q, result) -> list[Finding]:
         )
         for problem in problems
     ]
+
+
+def _contradicting(gripper: Gripper, q) -> list[str]:
+    """The route elements the taut path's iteration (:func:`~tendon_model.model.geometry.taut_route`)
+    still wants to add or leave where it stops without a fixed point: those whose senses disagree
+    (every interior element if it can tell none)."""
+    _, _, touched, _, _, g, _ = taut_route(gripper, gripper.initial_design, np.asarray(q, dtype=float), ())
+    n = len(gripper.route.elements)
+    interior = (np.arange(n) > 0) & (np.arange(n) < n - 1)
+    with np.errstate(invalid="ignore"):
+        unsettled = interior & ((~touched & (g < 0)) | (touched & (g >= 0)))
+    names = gripper.route.names
+    return [names[k] for k in np.flatnonzero(unsettled if unsettled.any() else interior)]
 
 
 def _untouched_findings(gripper: Gripper, n: int) -> list[Finding]:

@@ -102,7 +102,8 @@ def mechanics(gripper: Gripper, designs, q, release: bool = False) -> Mechanics:
     Raises
     ------
     ValueError
-        Wrong shapes, non-finite numbers, angles outside [-2 pi, 2 pi].
+        Wrong shapes, non-finite numbers, angles outside [-2 pi, 2 pi], or a ``release`` that is
+        not True or False.
 
     Examples
     --------
@@ -117,6 +118,9 @@ def mechanics(gripper: Gripper, designs, q, release: bool = False) -> Mechanics:
     >>> np.round(m.moment_arm, 6), np.round(m.torque, 3), round(float(m.fte), 4)
     (array([-7.5,  7.5]), array([-7.454,  4.934]), 0.6314)
     """
+    # not bool(release): any non-empty string ("no", "false") would compute the releasing case
+    if not isinstance(release, bool | np.bool_):
+        raise ValueError(f"`release` must be True (the actuator releases) or False (it pulls); got {release!r}")
     designs, q, rows = checked_inputs(gripper, designs, q)
     return mechanics_rows(gripper, designs, q, rows, bool(release))
 

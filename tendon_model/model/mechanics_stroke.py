@@ -130,8 +130,9 @@ def stroke_mechanics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS, rat
     designs : array_like, shape (..., n_variables)
     n : int
         Points per joint (:func:`tendon_model.stroke_grid`).
-    ratios : sequence of (int, int)
-        Joint index pairs ``(a, b)`` whose torque ratio ``torque_a / torque_b`` is wanted.
+    ratios : sequence of (int or str, int or str)
+        Joint pairs ``(a, b)``, each a joint's index or name, whose torque ratio
+        ``torque_a / torque_b`` is wanted.
 
     Returns
     -------
@@ -152,11 +153,30 @@ def stroke_mechanics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS, rat
     n = grid_points(n, gripper.n_joints)
     designs = as_designs(designs, gripper.n_variables)
     check_design_values(gripper, designs)
-    pairs = tuple((int(a), int(b)) for a, b in ratios)
-    for a, b in pairs:
-        if not (0 <= a < gripper.n_joints and 0 <= b < gripper.n_joints):
-            raise ValueError(f"`ratios` must name joint indices in [0, {gripper.n_joints - 1}]; got {(a, b)}")
+    pairs = tuple(_ratio_pair(gripper, pair) for pair in ratios)
     return stroke_mechanics_rows(gripper, designs, n, pairs)
+
+
+def _ratio_pair(gripper: Gripper, pair) -> tuple[int, int]:
+    """One ``ratios`` entry as two joint indices; each joint an index (an integer, never a float to
+    truncate) or a name. ValueError or TypeError naming ``ratios`` otherwise."""
+    names = tuple(gripper.joint_names)
+    expected = f"a joint index in [0, {gripper.n_joints - 1}] or a joint name ({', '.join(map(repr, names))})"
+    if isinstance(pair, str | bytes) or not hasattr(pair, "__len__") or len(pair) != 2:
+        raise ValueError(f"`ratios` must hold pairs (a, b) of joints, each {expected}; got {pair!r}")
+    out = []
+    for joint in pair:
+        if isinstance(joint, str):
+            if joint not in names:
+                raise ValueError(f"`ratios`: {joint!r} names no joint of gripper {gripper.name!r}; expected {expected}")
+            out.append(names.index(joint))
+            continue
+        if isinstance(joint, bool | np.bool_) or not isinstance(joint, int | np.integer):
+            raise TypeError(f"`ratios`: each joint must be {expected}; got {joint!r} in {tuple(pair)!r}")
+        if not 0 <= int(joint) < gripper.n_joints:
+            raise ValueError(f"`ratios`: each joint must be {expected}; got {int(joint)} in {tuple(pair)!r}")
+        out.append(int(joint))
+    return out[0], out[1]
 
 
 def _corners(lows, highs):
