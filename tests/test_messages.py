@@ -77,6 +77,8 @@ def test_draw_of_a_design_without_tendon_path_says_so(tmp_path, capsys):
     out, err = capsys.readouterr()
     assert "nan" not in out.lower() and "no tendon path" in out
     assert "tendon draw: warning: no tendon path for design" in err
+    svg = (tmp_path / "d.svg").read_text()  # text kept as text (svg.fonttype none): the panel's title
+    assert "no tendon path" in svg and "FTE = nan" not in svg
 
 
 @pytest.mark.parametrize("fmt", ["dxf", "svg"])

@@ -536,7 +536,8 @@ def routing_figure(
             ax = axes[r, c]
             d = draw_routing(ax, gripper, design, q, label_wraps=True, loads=loads)
             fte = float(d.evaluation.fte)
-            title = f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}"
+            figure = f"FTE = {fte:.3f}" if bool(d.evaluation.valid) else "no tendon path"
+            title = f"{name}\n{label}\n{configuration_text(gripper, q)}: {figure}"
             ax.set_title(fit_text(title, column_width - 0.3, 8.5), fontsize=8.5)
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
