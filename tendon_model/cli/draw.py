@@ -3,23 +3,28 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CommandError
 from ..io import file_name, inside
+from .args import gripper_input, output_path, refuse_overwriting_inputs
 
-__all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs"]
+__all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs", "draw_inputs"]
 
 MAX_DRAWN_DESIGNS = 6
 """Most designs one drawing shows side by side (one column each): more would not be readable."""
 
 
-def draw_configurations(gripper, q_texts=None, stroke: bool = False) -> list[tuple[str, np.ndarray]]:
+def draw_configurations(
+    gripper, q_texts=None, stroke: bool = False, command: str = "draw"
+) -> list[tuple[str, np.ndarray]]:
     """The drawing's rows: ``--q`` (default the design configuration), or with ``stroke`` every
-    joint at the lower end of its range, in the middle and at the upper end (rad)."""
-    from .model import _parse_angle
+    joint at the lower end of its range, in the middle and at the upper end (rad). A ``--q`` angle
+    outside its joint's range is drawn, with a warning on stderr (as ``tendon evaluate`` gives)."""
+    from .model import _parse_angle, _warn_outside_stroke
 
     if stroke:
         lower, upper = np.asarray(gripper.q_lower, dtype=float), np.asarray(gripper.q_upper, dtype=float)
@@ -36,7 +41,9 @@ def draw_configurations(gripper, q_texts=None, stroke: bool = False) -> list[tup
             f"--q takes one angle per joint of gripper {gripper.name!r} ({', '.join(gripper.joint_names)}); "
             f"got {len(texts)}: {' '.join(texts)!r}"
         )
-    return [("joint angles given", np.array([_parse_angle(t, "q") for t in texts]))]
+    q = np.array([_parse_angle(t, "q") for t in texts])
+    _warn_outside_stroke(gripper, q, texts, command)
+    return [("joint angles given", q)]
 
 
 def read_draw_designs(specs, gripper_spec):
@@ -76,6 +83,20 @@ def read_draw_designs(specs, gripper_spec):
     return gripper, designs
 
 
+def draw_inputs(specs, gripper_spec, gripper) -> list[tuple[str, Path]]:
+    """The files ``--gripper`` and ``--design`` read, as (what, path) pairs (for the ``--output`` check)."""
+    from ..reports.export import is_runs_spec, parse_runs_spec
+    from ..specs.designs import design_files
+
+    found = [gripper_input(gripper_spec)]
+    for spec in specs or []:
+        if len(spec) == 1 and is_runs_spec(spec[0]):
+            found.append(("the study's runs file", parse_runs_spec(spec[0])[0]))
+        else:
+            found.extend(("the design file", Path(f)) for f in design_files([spec], gripper))
+    return [f for f in found if f is not None]
+
+
 def _stem(output: str | None, gripper) -> Path:
     if output is None:
         # in the current folder whatever the gripper's name holds ("../x", "/tmp/x", "a/b")
@@ -95,12 +116,24 @@ def _cmd_draw(args) -> int:
 
     gripper, designs = read_draw_designs(args.design, args.gripper)
     configurations = draw_configurations(gripper, args.q, args.stroke)
+    if args.output is not None:
+        output_path(args.output, expected="a file name (PATH, PATH.png or PATH.svg)")
     stem = _stem(args.output, gripper)
     if stem.parent and not stem.parent.exists():
-        raise CommandError(f"--output {args.output!r}: folder {str(stem.parent)!r} does not exist")
+        raise CommandError(
+            f"the drawing's default name {str(stem)!r} (from the gripper's name): folder {str(stem.parent)!r} "
+            "does not exist; give --output PATH"
+        )
+    outputs = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
+    refuse_overwriting_inputs("--output", args.output or stem, outputs, draw_inputs(args.design, args.gripper, gripper))
     files, drawings = routing_figure(gripper, designs, stem, configurations=configurations, loads=args.loads)
+    no_path = []
     for row, (label, _) in zip(drawings, configurations, strict=True):
         for name, d in zip(designs, row, strict=True):
+            if not bool(d.evaluation.valid):
+                print(f"{name}, {label}: no tendon path (a pin inside or overlapping the next circle): FTE undefined")
+                no_path.append(f"{name} ({label})")
+                continue
             notes = []
             if d.untouched:
                 notes.append(f"not touched: {', '.join(d.untouched)}")
@@ -108,6 +141,11 @@ def _cmd_draw(args) -> int:
                 notes.append(f"contact lost: {', '.join(d.lost_contact)}")
             fte = float(d.evaluation.fte)
             print(f"{name}, {label}: FTE {fte:.4f}" + (f" ({'; '.join(notes)})" if notes else ""))
+    if no_path:
+        print(
+            f"tendon draw: warning: no tendon path for {', '.join(no_path)}: drawn without the tendon",
+            file=sys.stderr,
+        )
     print(f"wrote {', '.join(str(f) for f in files)}")
     return 0
 
