@@ -489,7 +489,8 @@ def design_toml(gripper: Gripper, design) -> str:
     """The gripper with ``design`` written in, as a gripper file (TOML): its parameters take the
     design's values and each variable's ``initial`` is the design, so the file reads back with
     :func:`tendon_model.read_gripper` to a gripper whose initial design is ``design``."""
-    return gripper_toml(gripper.with_design(np.asarray(design, dtype=float)))  # initial moves with it
+    # initial moves with the design; a design with no tendon path at design_q is refused (GripperError)
+    return gripper_toml(gripper.with_design(np.asarray(design, dtype=float)), where="the gripper TOML download")
 
 
 def coordinates_csv(gripper: Gripper, design, q) -> str:

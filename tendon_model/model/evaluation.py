@@ -185,11 +185,17 @@ def tendon_path_problems(gripper: Gripper, design=None, q=None) -> list[str]:
     Returns
     -------
     list of str
-        One message per missing tangent, naming both elements and why (their centres coincide,
-        the circles overlap, or one lies inside the other); empty when the tendon path exists.
+        Empty exactly where :func:`evaluate` finds a tendon path (``valid``), for the gripper's
+        ``wrapping``: the one rule of "has a tendon path", which the gripper files' check uses too
+        (a taut tendon may leave a pin whose tangents do not exist, e.g. one on top of the next).
+        Else one message per consecutive pair with no tangent, naming both elements and why
+        (their centres coincide, the circles overlap, or one lies inside the other), or one
+        message saying that no consistent set of touched elements exists.
     """
     design = gripper.initial_design if design is None else as_designs(design, gripper.n_variables)
     q = np.asarray(gripper.design_q if q is None else as_q(q, gripper.n_joints), dtype=float)
+    if bool(evaluate(gripper, design, q).valid):
+        return []
     centres, normals, k = route_geometry(gripper, design, q)
     elements = gripper.route.elements
     out = []
@@ -214,7 +220,12 @@ def tendon_path_problems(gripper: Gripper, design=None, q=None) -> list[str]:
                 f"(centres at least |r1 - r2| = {abs(ra - rb):g} mm apart); their centres are {distance:g} mm apart"
             )
         out.append(f"no tangent from route.elements[{i}] {a.name!r} to route.elements[{i + 1}] {b.name!r}: {why}")
-    return out
+    return out or [NO_CONSISTENT_PATH]
+
+
+NO_CONSISTENT_PATH = "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
+"""The problem :func:`tendon_path_problems` reports where every consecutive pair has a tangent but
+the taut tendon still finds no path."""
 
 
 _NO_FACTORS = np.empty((1, 1))

@@ -268,9 +268,7 @@ def _paths(gripper: Gripper, q, result) -> list[Finding]:
     if not len(bad):
         return []
     first = q[bad[0]]
-    problems = tendon_path_problems(gripper, gripper.initial_design, first) or [
-        "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
-    ]
+    problems = tendon_path_problems(gripper, gripper.initial_design, first)
     count = f"{len(bad)} of {len(q)} stroke configurations"
     return [
         Finding(

@@ -32,7 +32,7 @@ from ..model.evaluation import evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
 from ..results.read import read_results_table, stored_gripper
-from ..specs.grippers import write_gripper
+from ..specs.grippers import gripper_toml
 
 __all__ = [
     "FORMATS",
@@ -300,16 +300,33 @@ def _title(source: ExportSource) -> str:
 
 
 def export_gripper_file(source: ExportSource, path) -> Path:
-    """The gripper file with the design as its initial design and as the named design ``source.label``."""
+    """The gripper file with the design as its initial design and as the named design ``source.label``.
+
+    Raises
+    ------
+    ResultsError
+        ``source.label`` is already a named design of the gripper, with other values: it is
+        never replaced silently (give the design another label).
+    GripperError
+        The design has no tendon path at the gripper's ``design_q``: the file could not be read
+        back (:func:`tendon_model.specs.grippers.gripper_toml`); nothing is written.
+    """
     g = source.gripper.with_design(source.design)  # with_design moves each variable's initial too
     designs = dict(g.designs)
+    values = tuple(float(x) for x in source.design)
+    if source.label in designs and source.label != "initial" and tuple(designs[source.label]) != values:
+        raise ResultsError(
+            f"design label {source.label!r} is already a named design of gripper {g.name!r} ([designs] "
+            f"{source.label}) with other values: exporting would replace it; give the design another label "
+            "(a design file's label column)"
+        )
     if source.label != "initial":  # reserved: the design space's initial values, which it now is
-        designs[source.label] = tuple(float(x) for x in source.design)
+        designs[source.label] = values
     came = ", ".join(f"{k} {v}" for k, v in source.origin.items())
     description = (g.description + "\n\n" if g.description else "") + f"Exported by tendon export: {came}."
     g = g.replace(designs=designs, description=description)
     path = Path(path)
-    write_gripper(g, path)
+    write_text_atomic(path, gripper_toml(g, where=f"{path}: design {source.label!r}"))
     return path
 
 

@@ -139,10 +139,26 @@ def load_gripper(spec) -> Gripper:
     return read_gripper(path)
 
 
-def gripper_toml(gripper: Gripper) -> str:
-    """The gripper as TOML text (tomli-w)."""
+def gripper_toml(gripper: Gripper, where: str | None = None) -> str:
+    """The gripper as TOML text (tomli-w), for a file :func:`read_gripper` reads back.
+
+    Raises
+    ------
+    GripperError
+        The initial design has no tendon path at ``design_q`` (:func:`check_initial_design`, the
+        reader's own check): no command could read such a file, so none is made. The message
+        names ``where`` (the file or download) and the design.
+    """
     import tomli_w
 
+    try:
+        check_initial_design(gripper)
+    except GripperError as exc:
+        design = ", ".join(f"{n} = {v:g}" for n, v in zip(gripper.variable_names, gripper.initial_design, strict=True))
+        raise GripperError(
+            f"{where or f'gripper {gripper.name!r}'}: not written: its initial design ({design}) has no tendon path "
+            f"at design_q, so no command could read the file back ({str(exc).splitlines()[0].split(' rad: ', 1)[-1]})"
+        ) from None
     return tomli_w.dumps(gripper.to_dict())
 
 
@@ -182,10 +198,16 @@ def resolve_gripper(where: str, path: Path, spec) -> Gripper:
 
 
 def write_gripper(gripper: Gripper, path) -> Path:
-    """Write ``gripper`` as a TOML file, atomically; :func:`read_gripper` reads back the same gripper."""
+    """Write ``gripper`` as a TOML file, atomically; :func:`read_gripper` reads back the same gripper.
+
+    Raises
+    ------
+    GripperError
+        Its initial design has no tendon path at ``design_q`` (:func:`gripper_toml`); nothing is written.
+    """
     from ..io import write_text_atomic
 
-    return write_text_atomic(path, gripper_toml(gripper))
+    return write_text_atomic(path, gripper_toml(gripper, where=str(path)))
 
 
 PRESETS: dict[str, str] = {name: _shipped(name).description for name in preset_names()}
