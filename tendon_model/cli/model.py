@@ -121,6 +121,9 @@ def mechanics_columns(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFram
         columns[f"load_angle_{name}"] = np.where(m.touched[..., k], angle[..., k], np.nan).ravel()
     for k in gripper.route.pulley_indices:
         columns[f"bushing_moment_{m.names[k]}"] = m.moment[..., k].ravel()
+    expected = 1 + 2 * gripper.n_joints + 2 * len(m.names) + len(gripper.route.pulley_indices)
+    if len(columns) != expected:  # gripper files refuse such names; a column is never dropped silently
+        raise _error(f"gripper {gripper.name!r}: two mechanics columns have one name: rename the element or joint")
     return pd.DataFrame(columns)
 
 

@@ -263,6 +263,22 @@ def consistency_problems(
             if e.name in owners:
                 out.append((f"{where}.name", f"{e.name!r} is used twice (first at {owners[e.name]}); names are unique"))
             owners.setdefault(e.name, f"{where}.name")
+    element_names = {e.name: i for i, e in enumerate(elements) if isinstance(e.name, str)}
+    for i, e in enumerate(elements):
+        # column names: load_<element> of 'angle_X' would be load_angle_<element> of 'X'
+        other = (
+            element_names.get(e.name[len("angle_") :])
+            if isinstance(e.name, str) and e.name.startswith("angle_")
+            else None
+        )
+        if other is not None:
+            out.append(
+                (
+                    f"route.elements[{i}].name",
+                    f"{e.name!r} would give the load column load_{e.name}, which is also the load-angle column "
+                    f"of route.elements[{other}] {elements[other].name!r} (tendon evaluate --mechanics): rename one",
+                )
+            )
     if len(elements) >= 2 and elements[-1].kind == "pulley":
         out.append(
             (
