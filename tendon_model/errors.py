@@ -9,6 +9,7 @@ __all__ = [
     "StudyError",
     "UncertaintyError",
     "ResultsError",
+    "NoFeasibleRun",
     "PartDamaged",
     "ForeignPart",
     "CommandError",
@@ -60,6 +61,13 @@ class UncertaintyError(SpecError):
 
 class ResultsError(TendonError):
     """Stored results are missing or do not follow the schema."""
+
+
+class NoFeasibleRun(ResultsError):
+    """A best run was asked for, and no finished run satisfies its constraints: the command line
+    exits with ``exit_status`` 3, as ``tendon study run`` does for such a study."""
+
+    exit_status = 3
 
 
 class PartDamaged(StudyError):

@@ -76,7 +76,9 @@ def test_designs_at_the_edge_of_the_rule(tmp_path):
     rng = np.random.default_rng(7)
     designs = rng.uniform(RADII.lower, RADII.upper, size=(300, RADII.n_variables))
     valid = tm.evaluate(RADII, designs, RADII.design_q).valid
-    pairs = [(designs[i], designs[j]) for i, j in zip(np.flatnonzero(valid)[:3], np.flatnonzero(~valid)[:3])]
+    pairs = [
+        (designs[i], designs[j]) for i, j in zip(np.flatnonzero(valid)[:3], np.flatnonzero(~valid)[:3], strict=True)
+    ]
     assert len(pairs) == 3
     for good, bad in pairs:
         lo, hi = 0.0, 1.0

@@ -91,8 +91,9 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     except (CommandError, ValueError, OSError) as exc:
         # OSError: a results path that is a file, a folder we may not write, a full disk...
-        print(f"tendon {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        status = getattr(exc, "exit_status", 2)  # 3: no feasible run (errors.NoFeasibleRun)
+        print(f"tendon {args.command}: {'error: ' if status == 2 else ''}{exc}", file=sys.stderr)
+        return status
     except KeyboardInterrupt:
         print(f"tendon {args.command}: interrupted", file=sys.stderr)
         return 130

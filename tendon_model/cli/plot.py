@@ -215,9 +215,7 @@ def make_figures(results, studies=None, only=None, targets=None, surface_joints=
     }
     objective = data.study_objective()
     if objective:  # our best is the best by the study's own objective: say which and its value
-        from ..results.schema import OBJECTIVE_COLUMNS
-
-        common["best_objective"] = [objective, float(best[OBJECTIVE_COLUMNS[objective]])]
+        common["best_objective"] = [objective, float(data.best().value)]
     entries = {}
     for name in wanted:
         if name in skip:

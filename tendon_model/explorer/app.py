@@ -268,6 +268,7 @@ class ExplorerApp:
             TableColumn(field="fte_min_stroke", title="worst FTE, stroke", formatter=four, width=115),
             TableColumn(field="contact_min_stroke", title="contact margin (mm)", formatter=three, width=130),
             TableColumn(field="feasible", title="feasible", width=65),
+            TableColumn(field="best", title="best", width=45),
         ] + [TableColumn(field=v, title=v, formatter=three, width=70) for v in variables]
         self.runs_table = DataTable(
             source=self.runs_source,

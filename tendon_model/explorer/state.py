@@ -40,6 +40,7 @@ from ..plotting.routing import (
 )
 from ..plotting.style import WARNING_COLOUR
 from ..reports.export import ExportSource, export_dxf, export_table
+from ..results.best import figure_bests
 from ..results.read import check_one_version, read_results_table, stored_gripper
 from ..specs.grippers import gripper_toml, load_gripper
 
@@ -384,7 +385,8 @@ class StoredDesigns:
     studies : tuple of str
         The studies shown (of the explorer's gripper).
     runs : DataFrame
-        :data:`RUN_COLUMNS` and one column per design variable, best FTE first.
+        :data:`RUN_COLUMNS`, one column per design variable and ``best`` (the study's best run by
+        :func:`tendon_model.results.best.figure_bests`), the best runs first, then by FTE.
     fronts : list of Front
     notes : list of str
         Studies left out (another gripper) and why.
@@ -439,8 +441,12 @@ def load_stored(results, gripper: Gripper | None = None) -> tuple[Gripper, Store
         if path.is_file():
             pareto.append(read_results_table(path, "pareto", name, allow_empty=True))
     all_runs = pd.concat(runs, ignore_index=True)
+    # each study's best run by the one rule (one per objective where its problems differ in it)
+    best = {(str(b.row["study"]), b.task_id) for r in runs for b in figure_bests(gripper, r)}
     ok = all_runs[all_runs["status"] == "ok"].dropna(subset=variables)
-    table = ok[list(RUN_COLUMNS) + variables].sort_values("fte_design", ascending=False, na_position="last")
+    table = ok[list(RUN_COLUMNS) + variables].copy()
+    table["best"] = [(s, str(t)) in best for s, t in zip(table["study"], table["task_id"], strict=True)]
+    table = table.sort_values(["best", "fte_design"], ascending=False, na_position="last", kind="stable")
     table = table.reset_index(drop=True)
     table["feasible"] = table["feasible"].astype(bool)
     fronts = []

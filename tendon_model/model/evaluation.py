@@ -223,7 +223,9 @@ def tendon_path_problems(gripper: Gripper, design=None, q=None) -> list[str]:
     return out or [NO_CONSISTENT_PATH]
 
 
-NO_CONSISTENT_PATH = "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
+NO_CONSISTENT_PATH = (
+    "no consistent set of touched elements exists there (the route's wrap senses contradict each other)"
+)
 """The problem :func:`tendon_path_problems` reports where every consecutive pair has a tangent but
 the taut tendon still finds no path."""
 

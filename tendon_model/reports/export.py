@@ -1,8 +1,8 @@
 """A design out of the tool: a stored run's design, and the gripper file, coordinate table, DXF and SVG drawings of it.
 
 Lengths in mm, angles in rad. The design comes from stored results (a study's ``runs.parquet``: its
-design columns, one row per run, the run chosen by task id or as the study's best by the same rule
-``tendon compare`` uses, :func:`tendon_model.reports.tables.best_runs`) or from a gripper and a
+design columns, one row per run, the run chosen by task id or as the study's best by the one rule,
+:func:`tendon_model.results.best.best_run`) or from a gripper and a
 design given directly. The formats:
 
 - ``toml``: the gripper file with the design written into its elements and joints, as its initial
@@ -111,17 +111,17 @@ def stored_runs(path) -> tuple[Gripper, pd.DataFrame, str]:
 def choose_run(gripper: Gripper, runs: pd.DataFrame, study: str, run: str = "best") -> pd.Series:
     """One row of ``runs``: ``run`` a task id, or ``"best"``.
 
-    ``"best"`` is the run ``tendon compare`` reports as best: per single-objective problem, the
-    feasible run with the best stored value of the problem's own objective
-    (:func:`tendon_model.reports.tables.best_runs`). A study of several such problems has one best
-    per problem: then a task id must be given. A study with none (only multi-objective runs) falls
-    back to the figures' "our best" (:meth:`tendon_model.results.data.StudyResults.best_run`: the
-    highest FTE at the design configuration among feasible runs that keep contact).
+    ``"best"`` is the run of :func:`tendon_model.results.best.best_run`, the one rule of the best
+    run (``tendon compare``'s best design, the figures' "our best"): the feasible run with the best
+    value of its problem's own objective.
 
     Raises
     ------
     ResultsError
-        No such task id, no feasible run, or several problems' bests.
+        No such task id, or problems judged on different objectives (a task id must be given).
+    NoFeasibleRun
+        ``"best"`` of a study with no feasible run (exit status 3): an infeasible design is never
+        exported as the best; a task id takes one.
     """
     if run != "best":
         rows = runs[runs["task_id"].astype(str) == str(run)]
@@ -129,19 +129,9 @@ def choose_run(gripper: Gripper, runs: pd.DataFrame, study: str, run: str = "bes
             shown = ", ".join(map(str, runs["task_id"].head(5)))
             raise ResultsError(f"study {study!r} has no run {run!r} (task ids such as {shown}; or 'best')")
         return rows.iloc[0]
-    from ..results.data import StudyResults
-    from .tables import best_runs
+    from ..results.best import best_run
 
-    best = best_runs(gripper, {study: runs})
-    if len(best) == 1:
-        return best[0][0]
-    if len(best) > 1:
-        tasks = ", ".join(f"{row['task_id']} ({json.loads(row['objectives'])['objectives'][0]})" for row, _ in best)
-        raise ResultsError(
-            f"study {study!r} optimised {len(best)} problems, each with its best run ({tasks}): choose one "
-            "with --run TASK_ID"
-        )
-    return StudyResults(studies=(study,), gripper=gripper, runs=runs).best_run()
+    return best_run(gripper, runs, f"study {study!r}").row
 
 
 def _run_origin(row: pd.Series, study: str, results) -> dict:

@@ -30,6 +30,7 @@ from ..model.cost import design_objectives
 from ..model.objectives import OBJECTIVES, problem_values
 from ..model.stroke import stroke_metrics
 from ..paper.grippers import is_paper_gripper
+from ..results.best import figure_bests
 from ..results.read import (
     check_one_version,
     common_gripper,
@@ -141,15 +142,15 @@ def comparison_table(results, studies=None, targets=None, bounds: bool = False) 
                 row[f"evals_to_{k}_median"] = float(hits.median()) if hits.notna().any() else math.nan
                 row[f"reached_{k}_share"] = float(hits.notna().mean())
             row["wall_time_median_s"] = float(r["wall_time_s"].median())
-            row.update(_objective_summary(r, ok))
+            row.update(_objective_summary(gripper, r, ok))
             row["_quality"] = _quality(ok)
             row["_quality_unpolished"] = _quality(ok, unpolished=True)
             row["n_polished"] = int(ok["polished"].sum()) if "polished" in ok else 0
-            design = r.loc[feas["fte_design"].idxmax()] if len(feas) else None
+            design = _summarised_run(gripper, ok)
             row["best_design"] = (
                 json.dumps({v: round(float(design[v]), 4) for v in variables}) if design is not None else ""
             )
-            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(ok), variables)
+            row["untouched_pins"] = _untouched_pins(gripper, _summarised_run(gripper, ok), variables)
             rows.append(row)
     clipped, _ = initial_point(gripper)
     refs = [(name, np.asarray(gripper.design(name), dtype=float)) for name in gripper.design_names if name != "initial"]
@@ -214,8 +215,9 @@ def _feasible_generations(g: pd.DataFrame, r: pd.DataFrame) -> pd.DataFrame:
 
 
 def best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
-    """Per single-objective problem (objectives and constraints) of these studies: the run with the
-    best stored design by the problem's own objective (feasible runs only), and its spec."""
+    """Per single-objective problem (objectives and constraints) of these studies: its best run by
+    the one rule (:func:`tendon_model.results.best.figure_bests`: feasible runs, the best value of
+    the problem's own objective), and its spec."""
     best: dict[str, tuple[float, pd.Series, object]] = {}
     for study, runs in runs_by_study.items():
         runs = _with_labels(runs)
@@ -224,20 +226,16 @@ def best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
             spec_dict = json.loads(key)
             if len(spec_dict["objectives"]) != 1:
                 continue
+            found = figure_bests(gripper, r)
+            if not found:
+                continue
+            (b,) = found
             name = spec_dict["objectives"][0]
-            column = _OBJECTIVE_COLUMN.get(name)
-            if column is None:
-                continue
-            r = r[r["feasible"].astype(bool)]
-            if not len(r):
-                continue
-            sign = 1.0 if OBJECTIVES[name][0] == "min" else -1.0
-            i = (sign * r[column]).idxmin()
-            value = float(sign * r.loc[i, column])
+            value = -b.value if OBJECTIVES[name][0] == "max" else b.value
             canon = json.dumps(spec_dict, sort_keys=True)
             if canon not in best or value < best[canon][0]:
                 spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
-                best[canon] = (value, r.loc[i], spec)
+                best[canon] = (value, b.row, spec)
     return [(row, spec) for _, row, spec in best.values()]
 
 
@@ -349,7 +347,7 @@ def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[floa
         return "", []
 
     def col(c):  # results from before the polish have no *_unpolished columns: nothing was polished
-        return UNPOLISHED_COLUMNS[c] if unpolished and UNPOLISHED_COLUMNS[c] in ok else c
+        return UNPOLISHED_COLUMNS[c] if unpolished and UNPOLISHED_COLUMNS.get(c) in ok else c
 
     spec = json.loads(ok["objectives"].iloc[0])
     name = spec["objectives"][0]
@@ -361,7 +359,7 @@ def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[floa
         values = np.where(keep, ok[col("fte_design")].to_numpy(dtype=float), np.nan)
         return json.dumps({"objectives": ["paper_cost"], "constraints": []}, sort_keys=True), list(values)
     column = _OBJECTIVE_COLUMN.get(name)
-    if column is None:
+    if column is None or col(column) not in ok:  # results from before the column: not judged
         return key, [math.nan] * len(ok)
     sign = -1.0 if OBJECTIVES[name][0] == "min" else 1.0
     keep = ok[col("feasible")].astype(bool).to_numpy()
@@ -400,12 +398,10 @@ def _success_rates(frame: pd.DataFrame) -> pd.DataFrame:
 _OBJECTIVE_COLUMN = OBJECTIVE_COLUMNS  # objective -> the runs column of its best design's value
 
 
-def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
+def _objective_summary(gripper, r: pd.DataFrame, ok: pd.DataFrame) -> dict:
     """The runs' first objective, its best value among feasible runs, the feasible share, and the
-    whole-stroke figures of the run with that best value."""
+    whole-stroke figures of the run with that best value (:func:`_summarised_run`)."""
     spec = json.loads(r["objectives"].iloc[0])
-    name = spec["objectives"][0]
-    feasible = ok[ok["feasible"].astype(bool)]
     out = {
         "objectives": ", ".join(spec["objectives"]),
         "constraints": ", ".join(c["kind"] for c in spec["constraints"]),
@@ -415,34 +411,25 @@ def _objective_summary(r: pd.DataFrame, ok: pd.DataFrame) -> dict:
         "best_fte_min_stroke": math.nan,
         "best_fte_mean_stroke": math.nan,
     }
-    column = _OBJECTIVE_COLUMN.get(name)
-    if column is None or not len(feasible) or len(spec["objectives"]) > 1:
+    found = figure_bests(gripper, ok) if len(spec["objectives"]) == 1 else []
+    if not found:
         return out
-    values = feasible[column]
-    best = feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+    (b,) = found
     out.update(
-        objective_best=float(best[column]),
-        best_fte_design=float(best["fte_design"]),
-        best_fte_min_stroke=float(best["fte_min_stroke"]),
-        best_fte_mean_stroke=float(best["fte_mean_stroke"]),
+        objective_best=b.value,
+        best_fte_design=float(b.row["fte_design"]),
+        best_fte_min_stroke=float(b.row["fte_min_stroke"]),
+        best_fte_mean_stroke=float(b.row["fte_mean_stroke"]),
     )
     return out
 
 
-def _summarised_run(ok: pd.DataFrame):
-    """The run whose best design the tables summarise: the best by the first objective among
-    feasible runs (as :func:`_objective_summary`), else the feasible run of highest FTE; None if
-    no run is feasible."""
-    feasible = ok[ok["feasible"].astype(bool)]
-    if not len(feasible):
-        return None
-    spec = json.loads(ok["objectives"].iloc[0])
-    name = spec["objectives"][0]
-    column = _OBJECTIVE_COLUMN.get(name)
-    if column is None or len(spec["objectives"]) > 1:
-        return feasible.loc[feasible["fte_design"].idxmax()]
-    values = feasible[column]
-    return feasible.loc[values.idxmin() if OBJECTIVES[name][0] == "min" else values.idxmax()]
+def _summarised_run(gripper, ok: pd.DataFrame):
+    """The run whose best design the tables summarise: the best by the one rule
+    (:func:`tendon_model.results.best.figure_bests`) among these runs of one problem; None if no
+    run is feasible."""
+    found = figure_bests(gripper, ok)
+    return found[0].row if found else None
 
 
 def _untouched_pins(gripper, run, variables) -> str:
@@ -563,13 +550,11 @@ def best_design_table(gripper, runs_by_study: dict) -> pd.DataFrame:
                 "n_feasible": len(feasible),
                 "objective_value": math.nan,
             }
-            if len(objectives) == 1 and len(feasible):
-                values = _objective_values(gripper, feasible, spec_dict)  # minimisation form
-                i = int(np.argmin(values))
-                best = feasible.iloc[i]
-                goal = OBJECTIVES[objectives[0]][0]
+            found = figure_bests(gripper, r) if len(objectives) == 1 else []
+            if found:
+                ((best, value),) = ((b.row, b.value) for b in found)
                 row.update(
-                    objective_value=float(values[i] if goal == "min" else -values[i]),
+                    objective_value=value,
                     task_id=str(best["task_id"]),
                     label=str(best["label"]),
                     algorithm=str(best["algorithm"]),
@@ -583,21 +568,3 @@ def best_design_table(gripper, runs_by_study: dict) -> pd.DataFrame:
 
 
 _STROKE_FIGURES = ("fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke")
-
-
-def _objective_values(gripper, runs: pd.DataFrame, spec_dict: dict) -> np.ndarray:
-    """The (single) objective of ``spec_dict`` at each run's best design, minimisation form: from
-    the stored column where runs.parquet has one, else evaluated in the model."""
-    name = spec_dict["objectives"][0]
-    column = OBJECTIVE_COLUMNS.get(name)
-    if column is not None:
-        values = runs[column].to_numpy(dtype=float)
-        return values if OBJECTIVES[name][0] == "min" else -values
-    robust = None
-    if "uncertainty" in spec_dict:
-        from ..model.robust import RobustSpec
-
-        robust = RobustSpec.from_dict(spec_dict["uncertainty"])
-    spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
-    X = runs[list(gripper.variable_names)].to_numpy(dtype=float)
-    return problem_values(gripper, X, spec).F[:, 0]

@@ -53,55 +53,53 @@ class StudyResults:
         return self.runs[self.runs["status"] == "ok"]
 
     def study_objective(self) -> str:
-        """The one objective every finished run optimises alone, if it is not the paper cost and
-        runs.parquet stores it (:data:`~tendon_model.results.schema.OBJECTIVE_COLUMNS`); else ``""``."""
-        from .schema import OBJECTIVE_COLUMNS, run_problem
+        """The objective :meth:`best_run` is best by, if it is not the paper cost (whose figure the
+        figures give as the FTE at q*); else ``""``."""
+        try:
+            best = self.best()
+        except ResultsError:
+            return ""
+        return "" if best.figure == "paper_cost" or best.note else best.figure
 
-        names = {run_problem(text)[0] for text in self.ok_runs.get("objectives", pd.Series(dtype=str))}
-        if len(names) != 1:
-            return ""
-        (objectives,) = names
-        if len(objectives) != 1 or objectives[0] == "paper_cost" or objectives[0] not in OBJECTIVE_COLUMNS:
-            return ""
-        return objectives[0]
+    def best(self):
+        """The :class:`~tendon_model.results.best.BestRun` of these runs (problems of different
+        objectives: the highest FTE at q* among their bests, with a note)."""
+        from .best import best_run
+
+        return best_run(self.gripper, self.runs, f"study {', '.join(self.studies)}", several="fte")
 
     def best_run(self) -> pd.Series:
-        """Our best optimum: the highest ``fte_design`` among runs that keep contact over the stroke;
-        where every run optimises one other stored objective (:meth:`study_objective`), the best
-        by that objective, as the comparison's *Best design of each study*.
+        """Our best optimum: the run of :func:`tendon_model.results.best.best_run`, the one rule
+        ``tendon compare``, ``export`` and ``draw`` use (the feasible run with the best value of its
+        problem's own objective); where the studies' problems are judged on different objectives,
+        the highest FTE at q* among their bests (with a note).
 
-        Falls back to the highest ``fte_design`` of all ``ok`` runs (with a note) when
-        no run keeps contact, so the figures still show what was found.
+        Falls back to the highest ``fte_design`` of all ``ok`` runs (with a note) when no run is
+        feasible, so the figures still show what was found (the report says it is infeasible).
 
         Raises
         ------
         ResultsError
             No run has status ``ok``.
         """
-        ok = self.ok_runs.dropna(subset=["fte_design"])
-        if ok.empty:
-            raise ResultsError(f"study {', '.join(self.studies)}: no run with status 'ok' in runs.parquet")
-        feasible = ok[ok["feasible"].astype(bool)] if "feasible" in ok else ok
-        if feasible.empty:
+        from ..errors import NoFeasibleRun
+
+        try:
+            best = self.best()
+        except NoFeasibleRun:
+            ok = self.ok_runs.dropna(subset=["fte_design"])
+            if ok.empty:
+                studies = ", ".join(self.studies)
+                raise ResultsError(f"study {studies}: no run with status 'ok' in runs.parquet") from None
             note = "no run satisfies its study's hard constraints: 'our best' is an infeasible design"
             if note not in self.notes:
                 self.notes.append(note)
-        else:
-            ok = feasible  # an infeasible design is never preferred to a feasible one
-        objective = self.study_objective()
-        if objective:
-            from ..model.objectives import OBJECTIVES
-            from .schema import OBJECTIVE_COLUMNS
-
-            values = ok[OBJECTIVE_COLUMNS[objective]]
-            return ok.loc[values.idxmax() if OBJECTIVES[objective][0] == "max" else values.idxmin()]
-        contact = ok[ok["in_contact_stroke"].astype(bool)]
-        if contact.empty:
-            note = "no run keeps contact over the stroke: 'our best' is the best FTE regardless"
-            if note not in self.notes:
-                self.notes.append(note)
-            contact = ok
-        return contact.loc[contact["fte_design"].idxmax()]
+            contact = ok[ok["in_contact_stroke"].astype(bool)]
+            contact = contact if len(contact) else ok
+            return contact.loc[contact["fte_design"].idxmax()]
+        if best.note and best.note not in self.notes:
+            self.notes.append(best.note)
+        return best.row
 
     def best_design(self) -> np.ndarray:
         """Design vector ``(n_variables,)`` of :meth:`best_run`, in the order of ``gripper.variable_names``."""

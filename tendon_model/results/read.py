@@ -16,7 +16,7 @@ import pandas as pd
 
 from ..errors import ResultsError
 from ..model.gripper import Gripper, GripperError
-from .schema import ASSEMBLED_TABLES, result_columns
+from .schema import ASSEMBLED_TABLES, required_columns
 
 __all__ = [
     "check_one_version",
@@ -125,7 +125,7 @@ def read_results_table(path, kind: str, study: str, allow_empty: bool = False) -
     except Exception as exc:  # noqa: BLE001 - any reader failure is reported by file name
         raise ResultsError(f"study {study!r}: {_damaged(path, exc)}") from None
     gripper = stored_gripper(path) if kind != "generations" else None
-    missing = [c for c in result_columns(kind, gripper) if c not in frame.columns]
+    missing = [c for c in required_columns(kind, gripper) if c not in frame.columns]
     if missing:
         raise ResultsError(f"study {study!r}: {path} is missing column(s) {', '.join(missing)}")
     if frame.empty and not allow_empty:

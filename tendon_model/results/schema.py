@@ -14,15 +14,20 @@ import numpy as np
 import pandas as pd
 
 from ..model.gripper import Gripper
+from ..model.objectives import ProblemSpec, problem_values
+from ..model.robust import ROBUST_OBJECTIVES
 
 __all__ = [
     "ASSEMBLED_TABLES",
     "GENERATION_COLUMNS",
     "KEY_COLUMNS",
     "OBJECTIVE_COLUMNS",
+    "PROBLEM_COLUMNS",
     "UNPOLISHED_COLUMNS",
     "gripper_metadata",
     "pareto_columns",
+    "problem_record",
+    "required_columns",
     "result_columns",
     "run_columns",
     "run_problem",
@@ -38,22 +43,33 @@ KEY_COLUMNS = ["study", "task_id", "algorithm", "label", "seed"]
 _RUN_HEAD = KEY_COLUMNS + ["problem", "objectives", "gripper", "options", "budget", "n_evals", "n_configurations"]
 _RUN_TAIL = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
 _RUN_TAIL += ["in_contact_stroke", "feasible"]
+_OTHER_OBJECTIVES = ["contact_margin_ends", "excursion", "moment_arm_deviation_stroke", "pin_load_max"]
+_OTHER_OBJECTIVES += list(ROBUST_OBJECTIVES)
+PROBLEM_COLUMNS = [*_OTHER_OBJECTIVES, "constraint_values", "violation"]
+"""The columns that store every other objective's value (natural form; the robust ones where the
+study has an ``[uncertainty]`` table, else NaN), the run's constraint values ``G`` (JSON: label ->
+value, feasible where <= 0) and its total violation ``sum max(G, 0)``, for the run's best design
+(:func:`problem_record`). Results written before them have none: readers accept that
+(:func:`required_columns`) and evaluate what they need in the model."""
+_RUN_TAIL += PROBLEM_COLUMNS
 # the best design before the polish (the same as the final one where no polish ran)
 _UNPOLISHED = ["best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke"]
-_UNPOLISHED += ["in_contact_stroke", "feasible"]
+_UNPOLISHED += ["in_contact_stroke", "feasible", *_OTHER_OBJECTIVES, "violation"]
 UNPOLISHED_COLUMNS = {c: f"{c}_unpolished" for c in _UNPOLISHED}
 """Run column -> the column holding the same figure for the best design before the polish."""
 _RUN_TAIL += ["polished", "n_evals_polish", *UNPOLISHED_COLUMNS.values()]
 _RUN_TAIL += ["wall_time_s", "status", "message"]
+_ADDED = {*PROBLEM_COLUMNS, *(UNPOLISHED_COLUMNS[c] for c in (*_OTHER_OBJECTIVES, "violation"))}
 OBJECTIVE_COLUMNS = {
     "paper_cost": "best_cost",
     "fte": "fte_design",
     "fte_min_stroke": "fte_min_stroke",
     "fte_mean_stroke": "fte_mean_stroke",
     "contact_margin_stroke": "contact_min_stroke",
+    **{name: name for name in _OTHER_OBJECTIVES},
 }
 """Objective -> the ``runs.parquet`` column holding the run's best design's value of it (natural
-form); objectives not listed (the robust ones, ``contact_margin_ends``) are not stored per run."""
+form): every objective."""
 GENERATION_COLUMNS = KEY_COLUMNS + ["generation", "n_evals", "best_cost", "best_fte", "best_objective", "n_feasible"]
 """The columns of ``generations.parquet``: one row per generation of each task."""
 
@@ -64,6 +80,41 @@ ASSEMBLED_TABLES = ("runs", "generations", "pareto")
 def run_columns(gripper: Gripper) -> list[str]:
     """The columns of ``runs.parquet`` for a study of ``gripper``: one per design variable."""
     return _RUN_HEAD + list(gripper.variable_names) + _RUN_TAIL
+
+
+def required_columns(kind: str, gripper: Gripper) -> list[str]:
+    """The columns an assembled results file must have: :func:`result_columns` but for those added
+    since (:data:`PROBLEM_COLUMNS` and their ``_unpolished`` twins), which older files lack."""
+    return [c for c in result_columns(kind, gripper) if c not in _ADDED]
+
+
+def problem_record(gripper: Gripper, x, spec: ProblemSpec) -> dict:
+    """The :data:`PROBLEM_COLUMNS` values of one design ``x`` (a run's best design) under the run's
+    problem ``spec``, and ``feasible`` (every constraint value <= 0).
+
+    Every objective not among the five figures every run stores is evaluated here; the robust ones
+    on ``spec.robust``'s samples, NaN where the problem has none. A design with no tendon path gets
+    NaN values and the model's violation (:data:`~tendon_model.model.objectives.INVALID_VIOLATION`).
+    """
+    x = np.asarray(x, dtype=float)
+    out = dict.fromkeys(_OTHER_OBJECTIVES, float("nan"))
+    if not np.all(np.isfinite(x)):
+        return out | {"constraint_values": "{}", "violation": float("nan"), "feasible": False}
+    own = problem_values(gripper, x, spec)  # the run's own problem: its feasibility as the optimiser saw it
+    others = problem_values(gripper, x, ProblemSpec(("contact_margin_ends", "excursion", "pin_load_max")))
+    values = dict(others.values)
+    if spec.robust is not None:
+        values.update(problem_values(gripper, x, ProblemSpec(ROBUST_OBJECTIVES, robust=spec.robust)).values)
+    for name in _OTHER_OBJECTIVES:
+        if name in values:
+            out[name] = float(values[name])
+    labels = [label for c in spec.constraints for label in c.labels(gripper)]
+    G = [float(v) for v in np.atleast_1d(own.G)]
+    return out | {
+        "constraint_values": json.dumps(dict(zip(labels, G, strict=True))),
+        "violation": float(own.violation),
+        "feasible": bool(np.all(own.G <= 0)),
+    }
 
 
 def pareto_columns(gripper: Gripper) -> list[str]:
@@ -83,7 +134,7 @@ def result_columns(kind: str, gripper: Gripper) -> list[str]:
 _INT_COLUMNS = {"seed", "budget", "n_evals", "n_configurations", "generation", "n_feasible", "n_evals_polish"}
 _BOOL_COLUMNS = {"in_contact_stroke", "feasible", "polished", "in_contact_stroke_unpolished", "feasible_unpolished"}
 _STR_COLUMNS = {"study", "task_id", "algorithm", "label", "problem", "objectives", "gripper", "options"}
-_STR_COLUMNS |= {"status", "message"}
+_STR_COLUMNS |= {"status", "message", "constraint_values"}
 
 
 def typed(frame: pd.DataFrame, columns: list[str]) -> pd.DataFrame:

@@ -34,6 +34,7 @@ from ..results.schema import (
     blank_row,
     gripper_metadata,
     pareto_columns,
+    required_columns,
     run_columns,
     typed,
     typed_rows,
@@ -244,6 +245,11 @@ def read_part(path: Path, study: Study, data: bytes | None = None) -> tuple[pd.D
             f"(study {meta.get('tendon.study')!r}, sha256 {str(meta.get('tendon.study_sha256'))[:12]}, "
             f"expected {study.name!r}, {study.sha256[:12]}); {hint}"
         )
+    if list(run.columns) == required_columns("runs", study.gripper):
+        raise PartDamaged(
+            f"{path}: written by an older tendon, without the columns of every objective and constraint; "
+            "its task runs again"
+        )
     try:
         if list(run.columns) != run_columns(study.gripper) or len(run) != 1 or run["task_id"].iloc[0] != path.stem:
             raise ValueError("not one runs row of this task")
@@ -303,7 +309,11 @@ def existing_parts(out_dir: Path, study: Study) -> PartScan:
                 reason += ", and it is unreadable"
             scan.damaged[path] = reason
             continue
-        scan.parts[path.stem] = read_part(path, study, data)
+        try:
+            scan.parts[path.stem] = read_part(path, study, data)
+        except PartDamaged as exc:  # an older schema: recomputed, as a damaged part is
+            scan.damaged[path] = str(exc)
+            continue
         scan.data[path.stem] = data
     return scan
 

@@ -17,7 +17,7 @@ import pandas as pd
 from ..io import write_parquet_atomic
 from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from ..results.pareto import non_dominated_set
-from ..results.schema import gripper_metadata, result_columns
+from ..results.schema import gripper_metadata, problem_record, result_columns
 from ..specs.grippers import load_gripper
 
 FRONT_SPEC = ProblemSpec(("fte", "contact_margin_ends", "fte_min_stroke", "contact_margin_stroke"))
@@ -121,7 +121,9 @@ def write_sample_results(
             contact_min = float(summary.values["contact_margin_stroke"])
             if not np.isfinite(contact_min):
                 contact_min = float("-inf")
-            feasible = bool(problem_values(gripper, chosen, spec).violation <= 0)
+            record = problem_record(gripper, chosen, spec)
+            feasible = record.pop("feasible")
+            constraint_values = record.pop("constraint_values")
             figures = {
                 "best_cost": best_cost if multi else float(summary.cost),
                 "fte_design": best_fte if multi else float(summary.fte),
@@ -130,6 +132,7 @@ def write_sample_results(
                 "contact_min_stroke": contact_min,
                 "in_contact_stroke": bool(contact_min >= 0),
                 "feasible": feasible,
+                **record,
             }
             runs.append(
                 {
@@ -143,6 +146,7 @@ def write_sample_results(
                     "n_configurations": evals * vals.n_configurations,
                     **dict(zip(names, map(float, chosen), strict=True)),
                     **figures,
+                    "constraint_values": constraint_values,
                     "polished": False,  # the fake optimiser does not polish
                     "n_evals_polish": 0,
                     **{f"{k}_unpolished": v for k, v in figures.items()},

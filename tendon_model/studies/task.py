@@ -19,9 +19,9 @@ from threadpoolctl import threadpool_limits
 
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
-from ..model.objectives import problem_values
 from ..model.robust import robust_summary, summary_line
 from ..model.stroke import stroke_metrics
+from ..results.schema import problem_record
 from ..specs.algorithms import POLISHED_ALGORITHMS
 from ..specs.study import Task, algorithm_seed
 from .problems import EvaluationCounter
@@ -147,7 +147,7 @@ def _design_summary(gripper: Gripper, x, spec) -> dict:
     x = np.asarray(x, dtype=float)
     if not np.all(np.isfinite(x)):
         nan = float("nan")
-        return dict.fromkeys(_SUMMARY, nan) | {"in_contact_stroke": False, "feasible": False}
+        return dict.fromkeys(_SUMMARY, nan) | {"in_contact_stroke": False} | problem_record(gripper, x, spec)
     obj = design_objectives(gripper, x)
     stroke = stroke_metrics(gripper, x)  # one whole-stroke evaluation for the three summaries
     contact_min = float(stroke.contact_min)
@@ -158,7 +158,7 @@ def _design_summary(gripper: Gripper, x, spec) -> dict:
         "fte_mean_stroke": float(stroke.fte_mean),
         "contact_min_stroke": contact_min,
         "in_contact_stroke": bool(contact_min >= 0),
-        "feasible": bool(np.all(problem_values(gripper, x, spec).G <= 0)),
+        **problem_record(gripper, x, spec),  # feasible, every other objective, the constraint values
     }
 
 
@@ -242,7 +242,7 @@ def _run_task(task: Task) -> TaskResult:
         **summary,
         "polished": n_evals_polish > 0,
         "n_evals_polish": int(n_evals_polish),
-        **{f"{k}_unpolished": v for k, v in unpolished.items()},
+        **{f"{k}_unpolished": v for k, v in unpolished.items() if k != "constraint_values"},
         "wall_time_s": time.perf_counter() - start,
         "status": status,
         "message": message,
