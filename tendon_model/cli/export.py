@@ -59,8 +59,9 @@ def register(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
             "Export one design: a stored run's (--results DIR [--study NAME] [--run best|TASK_ID]; best is\n"
-            "the feasible run with the best value of its study's objective, as tendon compare picks it) or\n"
-            "a design given directly (--gripper FILE --design ...). Formats:\n"
+            "the feasible run with the best value of its study's objective, as tendon compare picks it; a\n"
+            "study with no feasible run has none: exit status 3, as tendon study run) or a design given\n"
+            "directly (--gripper FILE --design ...). Formats:\n"
             "  toml  the gripper file with the design as its initial design and as a named design\n"
             "        (<study>-<task id>), the study and run in its description;\n"
             "  csv   every element's centre and radius in its own link's frame and in the base frame at\n"

@@ -234,7 +234,13 @@ def best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
             value = -b.value if OBJECTIVES[name][0] == "max" else b.value
             canon = json.dumps(spec_dict, sort_keys=True)
             if canon not in best or value < best[canon][0]:
-                spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, f"study {study}")
+                robust = None
+                if "uncertainty" in spec_dict:
+                    from ..model.robust import RobustSpec
+
+                    robust = RobustSpec.from_dict(spec_dict["uncertainty"])
+                where = f"study {study}"
+                spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, where, robust)
                 best[canon] = (value, b.row, spec)
     return [(row, spec) for _, row, spec in best.values()]
 
@@ -295,6 +301,8 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     stored optimum (with each active bound moved, for the re-optimised gain)."""
     rows = []
     for run, spec in best_runs(gripper, runs_by_study):
+        if spec.needs_robust:  # SLSQP over the uncertainty samples: not computed here
+            continue
         x = np.array([float(run[v]) for v in gripper.variable_names])
         r = bound_costs(gripper, x, spec)
         base = {
