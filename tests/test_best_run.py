@@ -148,3 +148,32 @@ def test_best_of_a_study_with_no_feasible_run_is_refused_like_the_study(infeasib
     # a task id still takes that (infeasible) run's design
     task = str(runs["task_id"].iloc[0])
     assert main([*argv[:-1], str(target), "--run", task]) == 0 and target.is_file()
+
+
+def test_a_part_file_of_the_older_schema_is_recomputed(tmp_path, capsys):
+    """A part written before the added columns (same study file): its task runs again, and the
+    assembled table equals an uninterrupted run's but for the wall time."""
+    import pyarrow as pa
+
+    from tendon_model.studies.parts import _write_checksum
+
+    path = tmp_path / "tiny.toml"
+    path.write_text('name = "tiny"\nbudget = 30\n[seeds]\nlist = [1, 2]\n[[run]]\nalgorithm = "slsqp"\n')
+    results = tmp_path / "results"
+    argv = ["study", "run", str(path), "--results", str(results), "--jobs", "1", "--quiet"]
+    assert main(argv) == 0
+    first = pd.read_parquet(results / "tiny" / "runs.parquet")
+    part = sorted((results / "tiny" / "parts").glob("*.parquet"))[0]
+    table = pq.read_table(part)
+    added = [c for c in table.column_names if c in PROBLEM_COLUMNS or c.removesuffix("_unpolished") in PROBLEM_COLUMNS]
+    sink = pa.BufferOutputStream()
+    pq.write_table(table.drop_columns(added), sink)
+    data = sink.getvalue().to_pybytes()
+    part.write_bytes(data)
+    _write_checksum(part, data)
+    capsys.readouterr()
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "(1 run, 1 already done" in out and "written by an older tendon" in err
+    again = pd.read_parquet(results / "tiny" / "runs.parquet")
+    pd.testing.assert_frame_equal(first.drop(columns="wall_time_s"), again.drop(columns="wall_time_s"))
