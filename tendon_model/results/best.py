@@ -116,7 +116,7 @@ def _by_fte(rows: pd.DataFrame) -> pd.Series:
     """The run of highest FTE at the design configuration, among those keeping contact if any does."""
     contact = rows[rows["in_contact_stroke"].astype(bool)]
     rows = contact if len(contact) else rows
-    return rows.loc[rows["fte_design"].idxmax()]
+    return rows.loc[rows["fte_design"].astype(float).idxmax()]
 
 
 def figure_bests(gripper: Gripper, runs: pd.DataFrame) -> list[BestRun]:

@@ -9,6 +9,7 @@ against them), so the three cannot drift apart.
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pandas as pd
@@ -97,16 +98,17 @@ def problem_record(gripper: Gripper, x, spec: ProblemSpec) -> dict:
     NaN values and the model's violation (:data:`~tendon_model.model.objectives.INVALID_VIOLATION`).
     """
     x = np.asarray(x, dtype=float)
-    out = dict.fromkeys(_OTHER_OBJECTIVES, float("nan"))
+    # math.nan, one object: rows of two equal runs compare equal as dicts (NaN is not == NaN)
+    out = dict.fromkeys(_OTHER_OBJECTIVES, math.nan)
     if not np.all(np.isfinite(x)):
-        return out | {"constraint_values": "{}", "violation": float("nan"), "feasible": False}
+        return out | {"constraint_values": "{}", "violation": math.nan, "feasible": False}
     own = problem_values(gripper, x, spec)  # the run's own problem: its feasibility as the optimiser saw it
     others = problem_values(gripper, x, ProblemSpec(("contact_margin_ends", "excursion", "pin_load_max")))
     values = dict(others.values)
     if spec.robust is not None:
         values.update(problem_values(gripper, x, ProblemSpec(ROBUST_OBJECTIVES, robust=spec.robust)).values)
     for name in _OTHER_OBJECTIVES:
-        if name in values:
+        if name in values and not np.isnan(values[name]):
             out[name] = float(values[name])
     labels = [label for c in spec.constraints for label in c.labels(gripper)]
     G = [float(v) for v in np.atleast_1d(own.G)]
