@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .evaluation import evaluate, tendon_path_problems
+from .evaluation import NO_CONSISTENT_PATH, evaluate, tendon_path_problems
 from .geometry import frame_poses, taut_route
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .interference import elements_outside, link_overlaps, outline_problems
@@ -270,7 +270,7 @@ def _paths(gripper: Gripper, q, result) -> list[Finding]:
     first = q[bad[0]]
     count = f"{len(bad)} of {len(q)} stroke configurations"
     problems = tendon_path_problems(gripper, gripper.initial_design, first)
-    if not problems:  # every tangent exists, but no set of touched elements is consistent
+    if problems == [NO_CONSISTENT_PATH]:  # every tangent exists, but no set of touched elements is consistent
         names = _contradicting(gripper, first)
         return [
             Finding(
