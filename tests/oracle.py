@@ -33,6 +33,9 @@ from types import SimpleNamespace
 
 TWO_PI = 2.0 * math.pi
 CCW, CW = +1, -1
+WRAP_TANGENCY = 1e-9
+"""A wrap within this (rad) of 2 pi is a zero wrap that rounding put below 0 (the README, The
+model: the model's tendon_model.model.geometry.WRAP_TANGENCY, stated there as a contract)."""
 
 # model-notes.md, "Tendon route (topology)": name, kind, frame, wrap sense; "Geometry and
 # conventions": frames A (base), B (P1's centre, theta1 CCW), C (P2's centre, theta2 CW).
@@ -193,7 +196,7 @@ def wrap_eq8(centre, entry, departure, sense):
     d = _rot(-theta_e, (departure[0] - centre[0], departure[1] - centre[1]))
     theta = math.atan2(d[1], d[0]) % TWO_PI
     wrap = theta if sense == CCW else (TWO_PI - theta) % TWO_PI
-    return 0.0 if wrap >= TWO_PI else wrap
+    return 0.0 if wrap > TWO_PI - WRAP_TANGENCY else wrap
 
 
 def _unit(v):
@@ -392,11 +395,19 @@ def plain_objectives(gripper, design, soft_limit=500.0, invalid_cost=1e250):
 
 
 def _clearance(centre, radius, sense, t1, t2):
-    """How far the line through the tangent points t1 -> t2 passes from the circle on the side
-    of its wrap sense (CCW: on the tendon's left): >= 0 clear, < 0 through it or on its wrong side."""
+    """How far the segment t1 -> t2 (tangent points) passes from the circle on the side of its
+    wrap sense (CCW: on the tendon's left): >= 0 clear, < 0 through it or on its wrong side. The
+    distance from the centre to the nearest point of the segment (an end point where the foot of
+    the perpendicular falls outside it), signed by the side of the line the centre is on."""
     u = (t2[0] - t1[0], t2[1] - t1[1])
     length = math.hypot(*u)
-    return sense * _cross(u, (centre[0] - t1[0], centre[1] - t1[1])) / length - radius
+    rel = (centre[0] - t1[0], centre[1] - t1[1])
+    side = sense * _cross(u, rel) / length
+    t = (rel[0] * u[0] + rel[1] * u[1]) / (length * length)
+    if 0.0 <= t <= 1.0:
+        return side - radius
+    end = t1 if t < 0.0 else t2
+    return math.copysign(math.hypot(centre[0] - end[0], centre[1] - end[1]), side) - radius
 
 
 def _geometry(gripper, design, q):

@@ -47,12 +47,25 @@ __all__ = [
     "route_path",
     "route_geometry",
     "taut_route",
+    "segment_clearance",
     "fast_arctan2",
     "TWO_PI",
+    "WRAP_TANGENCY",
     "TAUT_STEPS",
 ]
 
 TWO_PI = 2 * np.pi
+
+WRAP_TANGENCY = 1e-9
+"""Wrap-at-tangency tolerance (rad): a wrap (Eq. 8, in [0, 2 pi)) above ``2 pi - WRAP_TANGENCY``
+is a wrap of 0 that rounding put a hair on the wrong side, and counts as 0 (in the wrap, the
+length and, under taut wrapping, a pin's efficiency). At exact tangency (a pulley at contact
+margin 0, a pin at its lift-off edge) the angle from the arriving to the leaving tangent is a
+rounding error either side of 0, about 1e-16 rad; without the tolerance one below 0 comes out as
+2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is far above that rounding and far below
+any wrap a design means: counting a true 2 pi - 1e-9 as 0 moves the length by at most
+1e-9 r. The same constant in the compiled kernel (:mod:`tendon_model.model.kernels`), the numpy
+engine and the tests' oracle."""
 
 
 def rotation(angle):
@@ -238,7 +251,8 @@ def wrap_angle(centre, arrival, departure, sense):
     Returns
     -------
     ndarray, shape (...)
-        In [0, 2 pi) rad. A tendon that has lost contact shows a wrap just below 2 pi.
+        In [0, 2 pi - WRAP_TANGENCY] rad. A tendon that has lost contact shows a wrap just below
+        2 pi; one within ``WRAP_TANGENCY`` of it is a zero wrap (rounding at tangency).
     """
     a = np.asarray(arrival) - centre
     d = np.asarray(departure) - centre
@@ -246,8 +260,8 @@ def wrap_angle(centre, arrival, departure, sense):
     cross = a[..., 0] * d[..., 1] - a[..., 1] * d[..., 0]
     dot = a[..., 0] * d[..., 0] + a[..., 1] * d[..., 1]
     wrap = np.mod(np.asarray(sense) * np.arctan2(cross, dot), TWO_PI)
-    # mod of a tiny negative number rounds to exactly 2 pi: that is a zero wrap.
-    return np.where(wrap >= TWO_PI, 0.0, wrap)
+    # a rounding error below 0 comes out just below (or at) 2 pi: that is a zero wrap
+    return np.where(wrap > TWO_PI - WRAP_TANGENCY, 0.0, wrap)
 
 
 def contact_distance(next_centre, arrival, departure):
@@ -297,6 +311,25 @@ def route_geometry(gripper: Gripper, designs, q):
         (x1, y1), (x2, y2) = centres[i], centres[i + 1]
         normals.append(tangent_normal(x2 - x1, y2 - y1, k[i + 1] - k[i]))
     return centres, normals, k
+
+
+def segment_clearance(sense, cx, cy, k, ax, ay, ka, bx, by, kb, nx, ny):
+    """How far (mm) the tangent segment from circle a to circle b (left normal ``n``) passes from
+    circle c on the side of its wrap sense: >= 0 clear, < 0 through it or on its wrong side; the
+    numpy twin of :func:`tendon_model.model.kernels._clearance` (which documents it), on arrays.
+
+    Where c's nearest point on the tangent's line lies between the tangent points, the signed
+    distance from the line less the radius; beyond one, the distance to that end point, signed by
+    the side, less the radius: a circle that only the line's extension would cut is cleared."""
+    g = sense * ((cx - ax) * nx + (cy - ay) * ny + ka - k)
+    tax, tay = ax - ka * nx, ay - ka * ny
+    tbx, tby = bx - kb * nx, by - kb * ny
+    s = (cx - tax) * ny - (cy - tay) * nx
+    before, beyond = s < 0, s > (tbx - tax) * ny - (tby - tay) * nx
+    px, py = np.where(before, tax, tbx), np.where(before, tay, tby)
+    r = np.abs(k)
+    end = np.copysign(np.hypot(cx - px, cy - py), g + r) - r
+    return np.where(before | beyond, end, g)
 
 
 TAUT_STEPS = 4
@@ -349,7 +382,10 @@ def taut_route(gripper: Gripper, designs, q, shape):
         # element the path without it, for an untouched one the path itself
         nx, ny = normal_between(prev, nxt)
         with np.errstate(invalid="ignore"):
-            g = senses * ((cx - take(cx, prev)) * nx + (cy - take(cy, prev)) * ny + take(k, prev) - k)
+            g = segment_clearance(
+                senses, cx, cy, k, take(cx, prev), take(cy, prev), take(k, prev), take(cx, nxt), take(cy, nxt),
+                take(k, nxt), nx, ny,
+            )
         g = np.where(interior, g, -np.inf)
         n_in = normal_between(prev, index + np.zeros(shape + (n,), dtype=int))
         with np.errstate(invalid="ignore"):

@@ -61,6 +61,8 @@ W_ROWS = 14
 
 TWO_PI = 2.0 * math.pi
 TOUCH_TOLERANCE = 1e-12  # tendon_model.model.geometry.TOUCH_TOLERANCE
+WRAP_TANGENCY = 1e-9  # tendon_model.model.geometry.WRAP_TANGENCY
+ZERO_WRAP_ABOVE = TWO_PI - WRAP_TANGENCY  # a wrap above this is 0 (rounding at tangency)
 SOFT_LIMIT = 500.0  # tendon_model.model.cost.SOFT_LIMIT
 TAUT_STEPS = 4  # tendon_model.model.evaluation.TAUT_STEPS
 INVALID_COST = 1e250  # tendon_model.model.cost.INVALID_COST
@@ -94,12 +96,29 @@ def _normal(x1, y1, k1, x2, y2, k2):
 
 
 @njit(**_OPTIONS)
-def _clearance(sense, cx, cy, k, ax, ay, ka, nx, ny):
-    """How far (mm) the tangent line through the circle (ax, ay), signed radius ka, with left
-    normal (nx, ny) passes from the circle (cx, cy), signed radius k, on that circle's side
-    (its wrap sense ``sense``): >= 0 where the line clears it, < 0 where it passes through it or
-    on the wrong side. ``sense ((c - a) . n + ka - k)``: the line is ``{p: (p - a) . n = -ka}``."""
-    return sense * ((cx - ax) * nx + (cy - ay) * ny + ka - k)
+def _clearance(sense, cx, cy, k, ax, ay, ka, bx, by, kb, nx, ny):
+    """How far (mm) the tangent segment from the circle (ax, ay), signed radius ka, to the circle
+    (bx, by), signed radius kb, with left normal (nx, ny), passes from the circle (cx, cy), signed
+    radius k, on that circle's side (its wrap sense ``sense``): >= 0 where the segment clears it,
+    < 0 where it passes through it or on the wrong side. Where the circle's nearest point on the
+    tangent's line lies between the two tangent points ``a - ka n`` and ``b - kb n``, that is
+    ``sense ((c - a) . n + ka - k)`` (the line is ``{p: (p - a) . n = -ka}``); beyond one of them,
+    the distance from the centre to that end point, signed by the side, less the radius (so a
+    circle that only the line's extension beyond a neighbour would cut is cleared). Continuous:
+    both forms agree where the nearest point reaches an end."""
+    g = sense * ((cx - ax) * nx + (cy - ay) * ny + ka - k)
+    tax, tay = ax - ka * nx, ay - ka * ny  # the tangent points on the two neighbours
+    tbx, tby = bx - kb * nx, by - kb * ny
+    dx, dy = ny, -nx  # travel direction
+    s = (cx - tax) * dx + (cy - tay) * dy
+    if s < 0.0:
+        px, py = tax, tay
+    elif s > (tbx - tax) * dx + (tby - tay) * dy:
+        px, py = tbx, tby
+    else:
+        return g
+    side = g + abs(k)
+    return math.copysign(math.sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py)), side) - abs(k)
 
 
 @njit(**_OPTIONS)
@@ -109,8 +128,8 @@ def _taut_path(pi, ie, ne, work):
     interior element's clearance (W_G), by an active-set iteration from every element touched.
 
     The first element (the entry is on it) and the last (the attachment) are always touched.
-    An interior element is touched iff the path without it passes through it or on its wrong
-    side (clearance < 0). Each step adds the untouched element the path violates most or, if
+    An interior element is touched iff the path's segment without it passes through it or on its
+    wrong side (clearance < 0, :func:`_clearance`). Each step adds the untouched element the path violates most or, if
     none, removes the touched element whose neighbours' tangent clears it most; it stops when
     neither exists (a fixed point). Returns whether a fixed point was reached within
     ``TAUT_STEPS (n + 1)`` steps and every tangent of its path exists: where the route's senses
@@ -148,7 +167,18 @@ def _taut_path(pi, ie, ne, work):
             else:  # the path's own tangent past it
                 ok, nx, ny = True, work[W_NX, b], work[W_NY, b]
             g = _clearance(
-                sense, work[W_CX, i], work[W_CY, i], work[W_K, i], work[W_CX, a], work[W_CY, a], work[W_K, a], nx, ny
+                sense,
+                work[W_CX, i],
+                work[W_CY, i],
+                work[W_K, i],
+                work[W_CX, a],
+                work[W_CY, a],
+                work[W_K, a],
+                work[W_CX, b],
+                work[W_CY, b],
+                work[W_K, b],
+                nx,
+                ny,
             )
             work[W_G, i] = g
             if on:
@@ -321,8 +351,11 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
                     signed = pi[b + E_SENSE] * angle
                     w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)  # Eq. 8, in [0, 2 pi]
-                    # -1e-17 + 2 pi rounds to exactly 2 pi: a zero wrap (the efficiency keeps w)
-                    wrap[row, i] = 0.0 if w >= TWO_PI else w
+                    # a rounding error below 0 comes out just below 2 pi: a zero wrap (under the
+                    # paper's wrapping a pin's efficiency keeps w, the release's convention)
+                    wrap[row, i] = 0.0 if w > ZERO_WRAP_ABOVE else w
+                    if taut:
+                        w = wrap[row, i]
                     if pi[b + E_KIND] == PULLEY:
                         cos_t = -dot
                         alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])  # the line under Eq. 10
@@ -600,6 +633,9 @@ def mechanics_kernel(
                 angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
                 signed = pi[b + E_SENSE] * angle
                 w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)
+                zero = w > ZERO_WRAP_ABOVE  # rounding at tangency: no wrap (model_kernel's rule)
+                if zero and taut:
+                    w = 0.0
                 if pi[b + E_KIND] == PULLEY:
                     cos_t = -dot
                     alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])
@@ -610,9 +646,9 @@ def mechanics_kernel(
                 else:
                     eta = math.exp(-(v[F_MU] if one_mu else v[f + E_MU]) * w)  # Eq. 9
                 t_out = t_in / eta if release != 0 else t_in * eta
-                # the arc (no wrap where it rounds to 2 pi) and the straight segment to the next
+                # the arc (no wrap within WRAP_TANGENCY of 2 pi) and the straight segment to the next
                 dx, dy = work[W_CX, nxt] - work[W_CX, i], work[W_CY, nxt] - work[W_CY, i]
-                total += abs(k) * (0.0 if w >= TWO_PI else w) + dx * by - dy * bx
+                total += abs(k) * (0.0 if zero else w) + dx * by - dy * bx
                 fx, fy = t_out * by - t_in * ay, -t_out * bx + t_in * ax
                 mm = k * (t_out - t_in)
                 f0x, f0y, m0 = by - ay, -bx + ax, 0.0
