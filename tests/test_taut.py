@@ -216,3 +216,49 @@ def test_no_element_left_means_the_paper_numbers(dx, dy):
     assume(every.any())
     np.testing.assert_array_equal(a.fte[every], b.fte[every])
     np.testing.assert_array_equal(a.contact[every], b.contact[every])
+
+
+SEGMENT_DESIGN = np.random.default_rng(2026).uniform(PAPER.lower, PAPER.upper, (200, PAPER.n_variables))[11]
+"""Of 200 uniform random designs in the paper's bounds (``default_rng(2026)``), one of the five on
+which a clearance against the tangent's infinite line and against its segment give different taut
+paths (a search over the 21 x 21 stroke grid): at the folded end the tangent RP0 -> RP1 clears P1
+on its free side, but the line through it cuts P1 beyond RP1's tangent point."""
+
+
+def test_the_taut_rule_tests_the_segment_between_the_neighbours_not_the_line():
+    """At theta1 = 0 the segment of the tangent RP0 -> RP1 (between its tangent points) clears P1
+    by more than its radius on P1's side, while the infinite line through it cuts P1's circle: a
+    taut string there does not touch P1 (as MuJoCo's spatial tendon, tests/test_mujoco_peer.py).
+    The line rule wrapped P1 nearly a full turn there."""
+    q = np.array([0.0, PAPER.design_q[1]])
+    r = tm.evaluate(PAPER, SEGMENT_DESIGN, q)
+    names = PAPER.route.names
+    p1, rp0, rp1 = names.index("P1"), names.index("RP0"), names.index("RP1")
+    assert r.valid and not r.touched[p1] and r.touched[rp0] and r.touched[rp1]
+    a, b, c = r.departure[rp0], r.arrival[rp1], r.centres[p1]
+    u = (b - a) / np.linalg.norm(b - a)
+    foot = a + np.clip(np.dot(c - a, u), 0.0, np.linalg.norm(b - a)) * u
+    line_distance = abs((c - a)[0] * u[1] - (c - a)[1] * u[0])
+    radius = PAPER.route.elements[p1].radius
+    assert np.linalg.norm(c - foot) > radius > line_distance  # the segment clears it, the line cuts it
+    assert r.contact[0] == pytest.approx(-(np.linalg.norm(c - foot) - radius), abs=1e-12)
+    (f,) = taut_fixed_points(PAPER, SEGMENT_DESIGN, q)  # the brute force agrees
+    assert list(r.touched) == f.touched
+
+
+def test_length_and_fte_are_continuous_across_the_segment_lift_off():
+    """The continuity test on SEGMENT_DESIGN, whose P1 the tendon leaves at the folded end: theta1
+    swept over its range in steps of 1e-4 rad (theta2 at the design configuration); the largest change of the length and of the FTE
+    between neighbours is at most twice a tenth of the largest change of a sweep ten times coarser
+    (a continuous function's changes scale with the step; a jump does not). The line rule jumped
+    by 52 mm in the length there, where its line stopped cutting P1."""
+    fine = np.stack([np.arange(0.0, math.pi / 2, 1e-4), np.full(15708, PAPER.design_q[1])], axis=-1)
+    coarse = fine[::10]
+    p1 = PAPER.route.names.index("P1")
+    r = tm.evaluate(PAPER, SEGMENT_DESIGN, fine)
+    assert r.valid.all() and not r.touched[0, p1]  # P1 left at the folded end (wrapped by the line rule)
+    for name, f, c in (
+        ("length", tm.mechanics(PAPER, SEGMENT_DESIGN, fine).length, tm.mechanics(PAPER, SEGMENT_DESIGN, coarse).length),
+        ("fte", r.fte, tm.evaluate(PAPER, SEGMENT_DESIGN, coarse).fte),
+    ):
+        assert np.abs(np.diff(f)).max() <= 2 * np.abs(np.diff(c)).max() / 10, name

@@ -12,7 +12,7 @@ from .draw import draw_configurations, read_draw_designs
 
 __all__ = ["register", "FORMATS"]
 
-FORMATS = ("toml", "csv", "json", "dxf", "svg")
+FORMATS = ("toml", "csv", "json", "dxf", "svg", "mjcf")
 """The formats (:data:`tendon_model.reports.export.FORMATS`, repeated so the parser needs no pandas)."""
 
 
@@ -55,7 +55,7 @@ def register(sub) -> None:
     """Add ``export`` to the ``tendon`` subparsers."""
     e = sub.add_parser(
         "export",
-        help="a design out of the tool: gripper file (toml), coordinates (csv, json), drawings per link (dxf, svg)",
+        help="a design out of the tool: gripper file (toml), coordinates (csv, json), drawings per link (dxf, svg), MuJoCo model (mjcf)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
             "Export one design: a stored run's (--results DIR [--study NAME] [--run best|TASK_ID]; best is\n"
@@ -69,7 +69,9 @@ def register(sub) -> None:
             "  dxf   one drawing per link, 1:1 in mm in the link's frame (PATH-<frame>.dxf): outline, pin\n"
             "        and pulley circles, centre marks, joint axes, the tendon at --q (layer TENDON), labels\n"
             "        with the diameters;\n"
-            "  svg   the same as SVG (PATH-<frame>.svg).\n\n"
+            "  svg   the same as SVG (PATH-<frame>.svg);\n"
+            "  mjcf  a MuJoCo model: a body and hinge per joint, pulleys as cylinders, pins as sites at\n"
+            "        their centres, the tendon as a spatial tendon through what it touches at --q.\n\n"
             "examples:\n"
             "  tendon export --results results --study stroke --format toml --output stroke-best.toml\n"
             "  tendon export --results results --study stroke --run de-3 --format dxf --output parts/finger\n"

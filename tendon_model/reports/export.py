@@ -12,7 +12,9 @@ design given directly. The formats:
   and in the base frame at a named configuration, with the frame names;
 - ``dxf`` (ezdxf) / ``svg`` (plain XML): one drawing per link, 1:1 in mm, in that link's frame: the
   outline, the pin and pulley circles, centre marks, the joint axes, the tendon's path at the
-  configuration on a layer of its own, labels with each circle's diameter.
+  configuration on a layer of its own, labels with each circle's diameter;
+- ``mjcf``: a MuJoCo model of the finger with the tendon as a spatial tendon
+  (:mod:`tendon_model.reports.mjcf`), its side sites and elements at the configuration.
 """
 
 from __future__ import annotations
@@ -50,10 +52,11 @@ __all__ = [
     "export_table",
     "export_dxf",
     "export_svg",
+    "export_mjcf",
     "export",
 ]
 
-FORMATS = ("toml", "csv", "json", "dxf", "svg")
+FORMATS = ("toml", "csv", "json", "dxf", "svg", "mjcf")
 
 ARC_STEP_RAD = math.pi / 90
 """The tendon's arcs are drawn as polylines with a point every 2 degrees (a chord error of
@@ -490,6 +493,15 @@ def export_svg(source: ExportSource, path) -> list[Path]:
     return paths
 
 
+def export_mjcf(source: ExportSource, path) -> Path:
+    """The MuJoCo model (MJCF) of ``source`` at its configuration (:func:`tendon_model.reports.mjcf.mjcf_text`)."""
+    from .mjcf import mjcf_text
+
+    path = Path(path)
+    write_text_atomic(path, mjcf_text(source.gripper, source.design, source.q, model_name=source.label))
+    return path
+
+
 def export(source: ExportSource, fmt: str, path) -> list[Path]:
     """Write ``source`` as ``fmt`` (one of :data:`FORMATS`) to ``path``; return the files written."""
     if fmt == "toml":
@@ -500,4 +512,6 @@ def export(source: ExportSource, fmt: str, path) -> list[Path]:
         return export_dxf(source, path)
     if fmt == "svg":
         return export_svg(source, path)
+    if fmt == "mjcf":
+        return [export_mjcf(source, path)]
     raise ValueError(f"--format must be one of {', '.join(FORMATS)}; got {fmt!r}")

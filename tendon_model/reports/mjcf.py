@@ -10,9 +10,11 @@ written here and MuJoCo is not imported (the tests and the user load the text).
   ``design`` at the configuration exported. Each body has a unit inertia (MuJoCo needs a mass on
   a moving body; the tendon's length does not depend on it).
 - **Pulleys** are cylinders (axis z, the pulley's radius, no collisions) in the body of their
-  frame, each with a *side site* at twice its radius from its centre on the bisector of the arc
-  the tendon wraps at that configuration (toward the straight tendon where it is not touched):
-  MuJoCo wraps a cylinder the way homotopic to the path through its side site.
+  frame, each with a *side site* at twice its radius from its centre on the side where its wrap
+  sense puts the tendon, seen from its neighbours on the tendon at that configuration
+  (:func:`side_sites`): MuJoCo wraps a cylinder the way homotopic to the path through its side
+  site, and not at all where the straight piece clears it on that side. A site fixed in a body
+  keeps that side while both neighbours stay within a half-turn of it.
 - **Pins** are sites at their centres, whatever their radius: MuJoCo's spatial tendon wraps a
   geom only between two sites, and two pins follow each other on most routes (RP1, RP2 on the
   paper's finger), so a pin cannot be a cylinder there. With pins of radius 0 the tendon is the
@@ -27,12 +29,13 @@ written here and MuJoCo is not imported (the tests and the user load the text).
 
 from __future__ import annotations
 
+import math
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
 from ..model.evaluation import evaluate
-from ..model.geometry import design_parameters, frame_poses
+from ..model.geometry import centre_components, design_parameters, frame_poses
 from ..model.gripper import Gripper
 
 __all__ = ["SIDE_SITE_DISTANCE", "point_pins", "tendon_elements", "side_sites", "mjcf_text"]
@@ -74,49 +77,42 @@ def tendon_elements(gripper: Gripper, touched) -> tuple[int, ...]:
     return tuple(chosen)
 
 
-def side_sites(gripper: Gripper, design, q) -> np.ndarray:
-    """Each pulley's side site in its own frame (mm), shape ``q.shape[:-1] + (n_pulleys, 2)``:
-    ``SIDE_SITE_DISTANCE`` radii from its centre on the bisector of the arc the taut tendon wraps
-    at ``q`` (from the arrival point, half the wrap in the pulley's sense), or, where the tendon
-    does not touch the pulley, toward the straight tendon that passes it."""
+def side_sites(gripper: Gripper, design, q, elements) -> np.ndarray:
+    """Each pulley's side site in its own frame (mm), shape ``(n_pulleys, 2)``, at one configuration
+    ``q`` for a tendon through ``elements`` (route indices), ``SIDE_SITE_DISTANCE`` radii from the
+    centre. Where the taut tendon wraps the pulley by at most pi: on the bisector of that arc (MuJoCo
+    picks, of its two tangent pairs, the one whose points lie toward the side site). Elsewhere (a
+    larger wrap, or not touched): on the side the pulley's wrap sense puts the tendon, seen from
+    the pulley's neighbours on the tendon (for ``"ccw"``, right of the line from the one before it
+    to the one after it), which is the bisector's side too while the wrap is below pi; so MuJoCo
+    wraps the pulley where the straight piece between its neighbours cuts it or passes on its
+    wrong side, and not where it clears it. A pulley not in ``elements`` gets a site beside it."""
     design = np.asarray(design, dtype=float)
     q = np.asarray(q, dtype=float)
-    r = evaluate(gripper, design, q)
     params = design_parameters(gripper, design)
     poses = frame_poses(gripper, design, q)
     route = gripper.route
-    centres, arrival, departure = r.centres, r.arrival, r.departure
-    out = np.empty(r.fte.shape + (len(route.pulley_indices), 2))
+    r = evaluate(gripper, design, q)
+    centres = np.array([(float(x), float(y)) for x, y in centre_components(gripper, design, q)])
+    order = list(elements)
+    out = np.empty((len(route.pulley_indices), 2))
     for p, i in enumerate(route.pulley_indices):
         e = route.elements[i]
-        radius = params.get(f"{e.name}.radius", e.radius)
-        c = centres[..., i, :]
-        a = (arrival[..., i, :] - c) / radius
-        half = e.sense * r.wrap[..., i] / 2
-        ch, sh = np.cos(half), np.sin(half)
-        along = np.stack([ch * a[..., 0] - sh * a[..., 1], sh * a[..., 0] + ch * a[..., 1]], axis=-1)
-        # untouched: from the centre toward its foot on the straight tendon past it
-        before = np.where(r.touched[..., :i], np.arange(i), -1).max(axis=-1)
-        after = np.where(r.touched[..., i + 1 :], np.arange(i + 1, len(route.elements)), len(route.elements)).min(
-            axis=-1
-        )
-        start = np.take_along_axis(departure, before[..., None, None].clip(0), axis=-2)[..., 0, :]
-        end = np.take_along_axis(arrival, after[..., None, None].clip(max=len(route.elements) - 1), axis=-2)[
-            ..., 0, :
-        ]
-        d = end - start
-        t = np.sum((c - start) * d, axis=-1) / np.sum(d * d, axis=-1)
-        foot = start + t[..., None] * d - c
-        foot_norm = np.hypot(foot[..., 0], foot[..., 1])
-        left = np.stack([-d[..., 1], d[..., 0]], axis=-1) / np.hypot(d[..., 0], d[..., 1])[..., None]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            toward = np.where(foot_norm[..., None] > 0, foot / foot_norm[..., None], -e.sense * left)
-        u = np.where(r.touched[..., i, None], along, toward)
-        angle = poses[e.frame][2] if e.frame != gripper.base_frame else np.zeros(r.fte.shape)
-        ca, sa = np.cos(angle), np.sin(angle)
-        lx = params.get(f"{e.name}.x", e.x) + SIDE_SITE_DISTANCE * radius * (ca * u[..., 0] + sa * u[..., 1])
-        ly = params.get(f"{e.name}.y", e.y) + SIDE_SITE_DISTANCE * radius * (-sa * u[..., 0] + ca * u[..., 1])
-        out[..., p, 0], out[..., p, 1] = lx, ly
+        radius = float(params.get(f"{e.name}.radius", e.radius))
+        u = np.array([1.0, 0.0])
+        wrap = float(r.wrap[i])
+        if r.touched[i] and wrap <= math.pi:
+            a = (r.arrival[i] - r.centres[i]) / radius
+            half = e.sense * wrap / 2
+            u = np.array([math.cos(half) * a[0] - math.sin(half) * a[1], math.sin(half) * a[0] + math.cos(half) * a[1]])
+        elif i in order and 0 < order.index(i) < len(order) - 1:
+            k = order.index(i)
+            chord = centres[order[k + 1]] - centres[order[k - 1]]
+            u = -e.sense * np.array([-chord[1], chord[0]]) / math.hypot(*chord)  # right of travel for ccw
+        angle = float(poses[e.frame][2]) if e.frame != gripper.base_frame else 0.0
+        ca, sa = math.cos(angle), math.sin(angle)
+        out[p, 0] = float(params.get(f"{e.name}.x", e.x)) + SIDE_SITE_DISTANCE * radius * (ca * u[0] + sa * u[1])
+        out[p, 1] = float(params.get(f"{e.name}.y", e.y)) + SIDE_SITE_DISTANCE * radius * (-sa * u[0] + ca * u[1])
     return out
 
 
@@ -152,11 +148,15 @@ def mjcf_text(gripper: Gripper, design, q=None, elements=None, *, model_name: st
     params = design_parameters(gripper, design)
     route = gripper.route
     if elements is None:
-        elements = tendon_elements(gripper, evaluate(gripper, design, q).touched)
+        r = evaluate(gripper, design, q)
+        if not r.valid:
+            where = ", ".join(f"{n} = {a:.6g}" for n, a in zip(gripper.joint_names, q, strict=True))
+            raise ValueError(f"gripper {gripper.name!r}: no tendon path at {where} (rad): no MuJoCo tendon to write")
+        elements = tendon_elements(gripper, r.touched)
     kinds = [route.elements[i].kind for i in elements]
     if not elements or kinds[0] != "pin" or kinds[-1] != "pin":
         raise ValueError(f"elements must start and end with a pin (MuJoCo's site); got kinds {kinds}")
-    sides = side_sites(gripper, design, q)
+    sides = side_sites(gripper, design, q, elements)
     pulley_slot = {i: p for p, i in enumerate(route.pulley_indices)}
 
     def value(owner, key, default):
@@ -211,7 +211,7 @@ def mjcf_text(gripper: Gripper, design, q=None, elements=None, *, model_name: st
         [
             f"<mujoco model={name}>",
             '  <compiler angle="radian" autolimits="true"/>',
-            '  <option gravity="0 0 0"/>',
+            '  <option gravity="0 0 0" jacobian="dense"/>',
             "  <worldbody>",
             *body(gripper.base_frame, 2),
             "  </worldbody>",
