@@ -104,17 +104,26 @@ class Tally:
         self.length = self.arm = self.tangent = 0.0
         self.near_length = 0.0
         self.flags = 0
+        self.acos = 0  # length differences above TOLERANCE that MuJoCo's acos rounding explains
 
     def __str__(self):
         return (
             f"{self.away} configurations away from tangency: length {self.length:.1e} mm, moment arm "
             f"{self.arm:.1e} relative, tangent points {self.tangent:.1e} mm, wrapped flags differing "
             f"{self.flags}; {self.near} at tangency: length {self.near_length:.1e} mm; "
-            f"{self.left_out} left out (a pulley next to a pulley)"
+            f"{self.left_out} left out (a pulley next to a pulley); {self.acos} with a length difference "
+            "above 1e-9 mm within MuJoCo's acos rounding"
         )
 
 
 TALLY = Tally()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _summary():
+    """What was measured over the whole module (``pytest -s`` shows it)."""
+    yield
+    print(f"\nMuJoCo peer, all cases: {TALLY}")
 
 
 def acos_error(wrap):
@@ -150,6 +159,7 @@ def compare(gripper, design, q, tally=TALLY):
         radii = np.array([float(params.get(f"{e.name}.radius", e.radius)) for e in pulley_elements])
         slack = float(np.sum(np.where(r.touched[n][pulleys], radii * acos_error(r.wrap[n][pulleys]), 0.0)))
         assert dl <= TOLERANCE + slack, (gripper.name, design, q[n], length, mech.length[n])
+        tally.acos += dl > TOLERANCE
         if near[n]:
             tally.near += 1
             tally.near_length = max(tally.near_length, dl)
@@ -213,7 +223,9 @@ def compare_stroke(gripper, design, n):
     return len(edges)
 
 
-@pytest.mark.parametrize(("preset", "n"), [("paper", 21), ("p1-on-axis", 21), ("paper-radii", 11), ("three-phalanx", 9)])
+@pytest.mark.parametrize(
+    ("preset", "n"), [("paper", 21), ("p1-on-axis", 21), ("paper-radii", 11), ("three-phalanx", 9)]
+)
 def test_the_shipped_grippers_agree_with_mujoco(preset, n):
     g = point_pins(tm.paper_gripper(preset))
     before = TALLY.away

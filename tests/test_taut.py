@@ -248,8 +248,9 @@ def test_the_taut_rule_tests_the_segment_between_the_neighbours_not_the_line():
 
 def test_length_and_fte_are_continuous_across_the_segment_lift_off():
     """The continuity test on SEGMENT_DESIGN, whose P1 the tendon leaves at the folded end: theta1
-    swept over its range in steps of 1e-4 rad (theta2 at the design configuration); the largest change of the length and of the FTE
-    between neighbours is at most twice a tenth of the largest change of a sweep ten times coarser
+    swept over its range in steps of 1e-4 rad (theta2 at the design configuration); the largest
+    change of the length and of the FTE between neighbours is at most twice a tenth of the largest
+    change of a sweep ten times coarser
     (a continuous function's changes scale with the step; a jump does not). The line rule jumped
     by 52 mm in the length there, where its line stopped cutting P1."""
     fine = np.stack([np.arange(0.0, math.pi / 2, 1e-4), np.full(15708, PAPER.design_q[1])], axis=-1)
@@ -258,7 +259,11 @@ def test_length_and_fte_are_continuous_across_the_segment_lift_off():
     r = tm.evaluate(PAPER, SEGMENT_DESIGN, fine)
     assert r.valid.all() and not r.touched[0, p1]  # P1 left at the folded end (wrapped by the line rule)
     for name, f, c in (
-        ("length", tm.mechanics(PAPER, SEGMENT_DESIGN, fine).length, tm.mechanics(PAPER, SEGMENT_DESIGN, coarse).length),
+        (
+            "length",
+            tm.mechanics(PAPER, SEGMENT_DESIGN, fine).length,
+            tm.mechanics(PAPER, SEGMENT_DESIGN, coarse).length,
+        ),
         ("fte", r.fte, tm.evaluate(PAPER, SEGMENT_DESIGN, coarse).fte),
     ):
         assert np.abs(np.diff(f)).max() <= 2 * np.abs(np.diff(c)).max() / 10, name

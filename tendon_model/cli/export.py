@@ -55,7 +55,7 @@ def register(sub) -> None:
     """Add ``export`` to the ``tendon`` subparsers."""
     e = sub.add_parser(
         "export",
-        help="a design out of the tool: gripper file (toml), coordinates (csv, json), drawings per link (dxf, svg), MuJoCo model (mjcf)",
+        help="a design out of the tool: gripper file, coordinates, drawings per link, MuJoCo model",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         description=(
             "Export one design: a stored run's (--results DIR [--study NAME] [--run best|TASK_ID]; best is\n"

@@ -383,8 +383,18 @@ def taut_route(gripper: Gripper, designs, q, shape):
         nx, ny = normal_between(prev, nxt)
         with np.errstate(invalid="ignore"):
             g = segment_clearance(
-                senses, cx, cy, k, take(cx, prev), take(cy, prev), take(k, prev), take(cx, nxt), take(cy, nxt),
-                take(k, nxt), nx, ny,
+                senses,
+                cx,
+                cy,
+                k,
+                take(cx, prev),
+                take(cy, prev),
+                take(k, prev),
+                take(cx, nxt),
+                take(cy, nxt),
+                take(k, nxt),
+                nx,
+                ny,
             )
         g = np.where(interior, g, -np.inf)
         n_in = normal_between(prev, index + np.zeros(shape + (n,), dtype=int))

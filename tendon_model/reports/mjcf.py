@@ -139,9 +139,11 @@ def mjcf_text(gripper: Gripper, design, q=None, elements=None, *, model_name: st
     -----
     With every pin of radius 0 MuJoCo's ``ten_length`` at ``q`` is ``tendon_model.mechanics``'
     ``length`` and ``ten_J`` minus its moment arms (tests/test_mujoco_peer.py: within 1e-9 mm and
-    1e-9 relative). With a pin of radius ``r`` wrapped by ``w`` the site path through its centre
-    replaces the arc by two radii: MuJoCo's length is at most ``2 r - r w`` longer per touched
-    pin than the model's, and the tests bound the difference either way by ``2 r`` per touched pin.
+    1e-9 relative). With a pin of radius ``r`` wrapped by ``w`` the path runs through its centre:
+    replacing the model's arc ``r w`` by the two radii to the centre is a path through the sites,
+    so MuJoCo's length is at most ``(2 - w) r`` longer per touched pin; on the paper's finger it
+    is shorter (2.50 mm at its optimum with the 1.5 mm pins), and the tests bound the difference
+    either way by ``2 r`` per touched pin.
     """
     design = np.asarray(design, dtype=float)
     q = np.asarray(gripper.design_q if q is None else q, dtype=float)
@@ -227,4 +229,3 @@ def mjcf_text(gripper: Gripper, design, q=None, elements=None, *, model_name: st
             "",
         ]
     )
-
