@@ -52,7 +52,8 @@ EDGE_STEP = 1e-6
 SEGMENT_DESIGN_INDEX = 220
 """Of 400 uniform random designs in the paper's bounds (``default_rng(2026)``), the one whose taut
 path with point pins differs between a clearance against the tangent's infinite line and against
-its segment (21 of 441 grid configurations): MuJoCo agrees with the segment."""
+its segment (21 of 441 grid configurations, where the line rule reached no fixed point and so
+reported no tendon path): MuJoCo agrees with the segment."""
 
 
 class Peer:
@@ -252,6 +253,8 @@ def test_the_segment_rule_agrees_with_mujoco():
     stroke and at its lift-offs, MuJoCo wraps the pulleys as the segment rule does."""
     g = point_pins(tm.paper_gripper())
     design = np.random.default_rng(2026).uniform(g.lower, g.upper, (400, g.n_variables))[SEGMENT_DESIGN_INDEX]
+    # the line rule found no fixed point (no tendon path) at 21 of these, where MuJoCo has one
+    assert tm.evaluate(g, design, tm.stroke_grid(g, 21)).valid.all()
     before = TALLY.away
     compare_stroke(g, design, 21)
     assert TALLY.away - before > 400  # nearly all of the 441 grid configurations

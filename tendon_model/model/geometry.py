@@ -62,10 +62,11 @@ is a wrap of 0 that rounding put a hair on the wrong side, and counts as 0 (in t
 length and, under taut wrapping, a pin's efficiency). At exact tangency (a pulley at contact
 margin 0, a pin at its lift-off edge) the angle from the arriving to the leaving tangent is a
 rounding error either side of 0, about 1e-16 rad; without the tolerance one below 0 comes out as
-2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is far above that rounding and far below
-any wrap a design means: counting a true 2 pi - 1e-9 as 0 moves the length by at most
-1e-9 r. The same constant in the compiled kernel (:mod:`tendon_model.model.kernels`), the numpy
-engine and the tests' oracle."""
+2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is far above that rounding, and a wrap
+within 1e-9 rad of a full turn is no routing geometry (under the paper's wrapping it is a contact
+lost by less than 1e-9 r mm, where the wrap jumps between 0 and 2 pi anyway: the tolerance moves
+that cut by 1e-9 rad). The same constant in the compiled kernel (:mod:`tendon_model.model.kernels`),
+the numpy engine and the tests' oracle."""
 
 
 def rotation(angle):
@@ -328,7 +329,8 @@ def segment_clearance(sense, cx, cy, k, ax, ay, ka, bx, by, kb, nx, ny):
     before, beyond = s < 0, s > (tbx - tax) * ny - (tby - tay) * nx
     px, py = np.where(before, tax, tbx), np.where(before, tay, tby)
     r = np.abs(k)
-    end = np.copysign(np.hypot(cx - px, cy - py), g + r) - r
+    ex, ey = cx - px, cy - py
+    end = np.copysign(np.sqrt(ex * ex + ey * ey), g + r) - r  # as the kernel rounds it
     return np.where(before | beyond, end, g)
 
 
