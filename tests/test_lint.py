@@ -135,11 +135,13 @@ def test_flipped_sense_of_rp1(paper):
 
 
 def test_pin_the_tendon_goes_round_the_wrong_way(paper):
-    # RP1 moved past RP2 along the phalanx (y 37.2 > RP2's 35.98) and wound counter-clockwise: the taut
-    # tendon must loop round it (found by scanning RP1's position on a 21 x 25 grid of the phalanx)
-    g = _initial(_elements(paper, "RP1", sense=+1), {"x_RP1": -8.0, "y_RP1": 37.2})
+    # RP1 moved past RP2 along the phalanx (y 45 > RP2's 35.98) and wound counter-clockwise: the taut
+    # tendon from P1 to RP2 passes it on its wrong side, so it must loop round it, and then round RP2
+    # by more than pi too (found by scanning RP1's position on a 21 x 25 grid of the phalanx; a pin
+    # beyond its neighbours that only the tangent's line, not its segment, cuts is not touched)
+    g = _initial(_elements(paper, "RP1", sense=+1), {"x_RP1": -4.8, "y_RP1": 45.0})
     findings = _lint(g)
-    assert _codes(findings) == [("pin-wrap", "RP1")]
+    assert _codes(findings) == [("pin-wrap", "RP1"), ("pin-wrap", "RP2")]
     wrap = float(findings[0].message.split("wrapped up to ")[1].split(" rad")[0])
     r = tm.evaluate(g, g.initial_design, tm.stroke_grid(g))
     assert wrap > math.pi and math.isclose(wrap, r.wrap[..., 2].max(), abs_tol=0.05)  # printed to 0.1 rad
