@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ..errors import CommandError
+from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.gripper import STROKE_GRID_POINTS, GripperError
 from ..model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper
 
@@ -60,8 +61,9 @@ def _help() -> str:
         "  * pins wrapped by more than pi somewhere on the stroke: a sense that is probably wrong (under\n"
         "    taut wrapping a pin the tendon must go round the wrong way is wrapped by a lot; a pin whose\n"
         "    sense puts it on the side the tendon passes anyway is never touched, the first check);\n"
-        "  * pulleys out of contact (contact distance < 0, or not touched) somewhere on the stroke, with\n"
-        "    the configuration where the contact is worst;\n"
+        "  * pulleys out of contact (contact distance below "
+        f"-{CONTACT_TOLERANCE_MM:g} mm, the one contact rule of every tool)\n"
+        "    somewhere on the stroke, with the configuration where the contact is worst;\n"
         "  * pulleys not at the origin of their frame but on another joint's axis (within their radius):\n"
         "    a pulley turns with its frame, so it is probably given the wrong frame;\n"
         "  * configurations of the stroke where the initial design has no tendon path, and which pair of\n"

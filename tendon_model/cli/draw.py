@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CommandError
+from ..model.printing import fmt
 
 __all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs"]
 
@@ -103,7 +104,7 @@ def _cmd_draw(args) -> int:
             if d.lost_contact:
                 notes.append(f"contact lost: {', '.join(d.lost_contact)}")
             fte = float(d.evaluation.fte)
-            print(f"{name}, {label}: FTE {fte:.4f}" + (f" ({'; '.join(notes)})" if notes else ""))
+            print(f"{name}, {label}: FTE {fmt(fte, '.4f')}" + (f" ({'; '.join(notes)})" if notes else ""))
     print(f"wrote {', '.join(str(f) for f in files)}")
     return 0
 

@@ -17,9 +17,11 @@ from .._version import __version__
 from ..errors import CommandError
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.checks import ANGLE_LIMIT, DESIGN_LIMIT_MM
+from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper, GripperError, stroke_grid
 from ..model.mechanics import mechanics
+from ..model.printing import fmt
 from ..paper.calibration import CALIBRATION_SETUP, calibrate, calibrated_values, format_residual
 from ..paths import ensure_results_dir, results_dir
 from ..specs import designs as _designs
@@ -70,8 +72,9 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
 
     ``q`` has shape ``(configurations, n_joints)`` (rad). Columns: ``label``, one per joint (named
     after the joint, rad), ``fte``, ``wrap_<element>`` (rad), ``contact_<pulley>`` (mm),
-    ``in_contact``, ``valid``, ``untouched`` (the elements the taut tendon does not touch, by name,
-    comma-separated; empty where it touches every one).
+    ``in_contact``, ``valid``, ``untouched`` (the elements the tendon does not touch by the one
+    contact rule, :attr:`tendon_model.Evaluation.contact_touched`, by name, comma-separated; empty
+    where it touches every one).
     """
     q = np.asarray(q, dtype=float).reshape(-1, gripper.n_joints)
     x = designs[list(gripper.variable_names)].to_numpy(float)
@@ -88,7 +91,7 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
     columns["in_contact"] = result.in_contact.ravel()
     columns["valid"] = result.valid.ravel()
     # one label per pattern of untouched elements, not per row (tables of millions of rows)
-    left = (~result.touched & result.valid[..., None]).reshape(-1, len(result.names))
+    left = (~result.contact_touched & result.valid[..., None]).reshape(-1, len(result.names))
     codes, rows = np.unique(left @ (1 << np.arange(len(result.names), dtype=np.int64)), return_inverse=True)
     labels = [",".join(n for k, n in enumerate(result.names) if code >> k & 1) for code in codes]
     columns["untouched"] = np.array(labels, dtype=object)[rows.ravel()]
@@ -166,7 +169,7 @@ def _check_rows(n_designs: int, grid: int | None, n_joints: int) -> None:
 def _write_table(table: pd.DataFrame, output: str | None) -> None:
     if output is None:
         with pd.option_context("display.width", 200, "display.max_columns", None, "display.max_rows", 500):
-            print(table.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+            print(table.to_string(index=False, float_format=lambda v: f"{fmt(v, '.4f')}"))
         return
     path = Path(output)
     if path.suffix.lower() == ".csv":
@@ -238,9 +241,10 @@ def _warn_outside_stroke(gripper: Gripper, q, texts) -> None:
         # pi/2 as text and the file's 1.5707963267948966 are one float; 1e-12 rad allows for 3pi/8-type rounding
         if not joint.lower - 1e-12 <= value <= joint.upper + 1e-12:
             print(
-                f"tendon evaluate: warning: --q {text} ({value:.4g} rad) for joint {joint.name!r} lies outside its "
-                f"range [{joint.lower:.4g}, {joint.upper:.4g}] rad ({math.degrees(joint.lower):.4g} to "
-                f"{math.degrees(joint.upper):.4g} deg): evaluated anyway, beyond the finger's stroke",
+                f"tendon evaluate: warning: --q {text} ({fmt(value, '.4g')} rad) for joint {joint.name!r} lies "
+                f"outside its range [{fmt(joint.lower, '.4g')}, {fmt(joint.upper, '.4g')}] rad "
+                f"({fmt(math.degrees(joint.lower), '.4g')} to {fmt(math.degrees(joint.upper), '.4g')} deg): "
+                "evaluated anyway, beyond the finger's stroke",
                 file=sys.stderr,
             )
 
@@ -279,16 +283,16 @@ def _cmd_calibrate(args) -> int:
         held = calibrated_values(paper_gripper(preset))
         print(f"preset {preset!r}: least-squares fit to the paper's FTE at theta1 = theta2 = pi/4")
         for name, value in cal.parameters.items():
-            print(f"  {name:<15} = {value:.8f} mm   (preset holds {held[name]:.8f})")
+            print(f"  {name:<15} = {fmt(value, '.8f')} mm   (preset holds {fmt(held[name], '.8f')})")
         alphas = {e.name: e.alpha for e in cal.gripper.route.elements if e.kind == "pulley"}
         if len(set(alphas.values())) == 1:
-            print(f"  alpha           = {next(iter(alphas.values())):.5f}   ({', '.join(alphas)})")
+            print(f"  alpha           = {fmt(next(iter(alphas.values())), '.5f')}   ({', '.join(alphas)})")
         else:
             for name, alpha in alphas.items():
-                print(f"  alpha {name:<9} = {alpha:.5f}")
+                print(f"  alpha {name:<9} = {fmt(alpha, '.5f')}")
         for name in cal.targets:
             print(
-                f"  FTE {name:<15} paper {cal.targets[name]:.4f}  model {cal.model[name]:.10f}  "
+                f"  FTE {name:<15} paper {fmt(cal.targets[name], '.4f')}  model {fmt(cal.model[name], '.10f')}  "
                 f"residual {format_residual(cal.residuals[name])}"
             )
     return 0
@@ -345,7 +349,9 @@ def register(sub) -> None:
             "per call. --output must not be one of the design files.\n"
             "Columns: label, one per joint (named after it, rad), fte, wrap_<element> (rad),\n"
             "contact_<pulley> (mm, positive while the tendon touches it), in_contact, valid,\n"
-            "untouched (the elements the taut tendon runs straight past, comma-separated).\n"
+            "untouched (the elements the tendon does not touch, comma-separated; a pulley is touched\n"
+            f"and in contact where its contact distance is at least -{CONTACT_TOLERANCE_MM:g} mm, the one "
+            "contact rule).\n"
             "--mechanics adds, per unit actuator tension (README, 'Mechanics of the route'): length (mm),\n"
             "moment_arm_<joint> (mm, -dL/dq), torque_<joint> (N mm per N, friction included),\n"
             "load_<element> (N per N), load_angle_<element> (rad, in the element's own frame) and\n"

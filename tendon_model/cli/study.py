@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..model.printing import fmt
 from .args import int_at_least
 
 __all__ = ["register", "cmd_study_run", "cmd_study_list", "cmd_study_show", "cmd_compare"]
@@ -179,13 +180,13 @@ def cmd_study_run(args) -> int:
     else:
         # name what each figure is: the optimised objective's best value (unless it is the paper cost,
         # whose figure is the FTE at q*), then the best FTE at the design configuration q*
-        fte = f"{summary.best_fte:.4f}" if summary.best_fte == summary.best_fte else "-"
-        headline = ", ".join([*(f"best {name} {value:.4f}" for name, value in summary.objectives_best), ""])
+        fte = f"{fmt(summary.best_fte, '.4f')}" if summary.best_fte == summary.best_fte else "-"
+        headline = ", ".join([*(f"best {name} {fmt(value, '.4f')}" for name, value in summary.objectives_best), ""])
         headline += f"best FTE at q* {fte}"
     infeasible = f", {summary.n_infeasible} infeasible" if summary.n_infeasible else ""
     print(
         f"{study.name}: {_count(summary.n_tasks, 'task')} ({summary.n_run} run, {summary.n_skipped} already done, "
-        f"{summary.n_failed} failed{infeasible}), {headline}, {summary.wall_time_s:.1f} s{_start_up(summary)} "
+        f"{summary.n_failed} failed{infeasible}), {headline}, {fmt(summary.wall_time_s, '.1f')} s{_start_up(summary)} "
         f"-> {summary.out_dir}"
     )
     if summary.n_failed:
@@ -226,14 +227,14 @@ satisfies the study's hard constraints (1: some task failed; 2: bad input)."""
 def _start_up(summary) -> str:
     """`` (+1.2 s start-up)`` where the run imported its methods before timing itself (``--jobs 1``)."""
     seconds = summary.timings.get("start-up")
-    return f" (+{seconds:.1f} s start-up)" if seconds is not None else ""
+    return f" (+{fmt(seconds, '.1f')} s start-up)" if seconds is not None else ""
 
 
 def _violation_text(summary) -> str:
     v = summary.least_violation
     if v != v:
         return ""
-    return f" (least total violation {v:.3g}, mm for contact and coordinate constraints)"
+    return f" (least total violation {fmt(v, '.3g')}, mm for contact and coordinate constraints)"
 
 
 def cmd_study_list(args) -> int:

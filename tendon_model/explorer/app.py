@@ -26,6 +26,8 @@ from bokeh.models import (
 from bokeh.palettes import RdBu11, Viridis256
 from bokeh.plotting import figure
 
+from ..model.contact import in_contact
+from ..model.printing import fmt
 from ..plotting.style import WARNING_COLOUR
 from .state import Explorer, StoredDesigns, View, coordinates_csv, design_toml, drawings_dxf_zip, prepare
 
@@ -36,7 +38,7 @@ SURFACE_SIZE = (380, 330)
 
 
 def _fmt(value: float, digits: int = 4) -> str:
-    return "n/a" if not math.isfinite(value) else f"{value:.{digits}f}"
+    return "n/a" if not math.isfinite(value) else fmt(value, f".{digits}f")
 
 
 def _image_frame(axis: np.ndarray) -> tuple[float, float]:
@@ -362,7 +364,7 @@ class ExplorerApp:
         self.contact_mapper.low, self.contact_mapper.high = -max(bound, 1e-6), max(bound, 1e-6)
         g = self.explorer.gripper
         others = ", ".join(
-            f"{name} = {angle:.3f}"
+            f"{name} = {fmt(angle, '.3f')}"
             for k, (name, angle) in enumerate(zip(g.joint_names, v.q, strict=True))
             if k not in s["pair"]
         )
@@ -377,9 +379,9 @@ class ExplorerApp:
 
     def _metrics_html(self, v: View) -> str:
         g = self.explorer.gripper
-        q = ", ".join(f"{n} = {a:.4f}" for n, a in zip(g.joint_names, v.q, strict=True))
+        q = ", ".join(f"{n} = {fmt(a, '.4f')}" for n, a in zip(g.joint_names, v.q, strict=True))
         warn = "" if v.valid else f'<p style="color:{WARNING_COLOUR}"><b>no tendon path at this configuration</b></p>'
-        lost = v.contact_min < 0
+        lost = not in_contact(v.contact_min)
         margin_style = f' style="color:{WARNING_COLOUR}"' if lost else ""
         return (
             f"{warn}<table class='metrics'>"
@@ -449,7 +451,7 @@ def _elements_html(elements: dict) -> str:
             _fmt(elements["efficiency"][i]),
             _fmt(contact, 3) if math.isfinite(contact) else "",
         )
-        style = f' style="color:{WARNING_COLOUR}"' if math.isfinite(contact) and contact < 0 else ""
+        style = f' style="color:{WARNING_COLOUR}"' if math.isfinite(contact) and not in_contact(contact) else ""
         rows.append(f"<tr{style}>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
     return (
         "<table class='elements' style='border-collapse:collapse;font-size:12px' cellpadding='3'>"

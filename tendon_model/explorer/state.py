@@ -24,9 +24,11 @@ import numpy as np
 import pandas as pd
 
 from ..errors import ResultsError
+from ..model.contact import in_contact
 from ..model.evaluation import element_factors, evaluate
 from ..model.geometry import element_centres
 from ..model.gripper import STROKE_GRID_POINTS, Gripper
+from ..model.printing import fmt
 from ..model.stroke import stroke_metrics
 from ..plotting.pareto import PARETO_COLUMNS, objective_sets
 from ..plotting.routing import (
@@ -107,7 +109,7 @@ class SliderSpec:
     @property
     def title(self) -> str:
         unit = f" ({self.unit})" if self.unit else ""
-        return f"{self.name}{unit} [{self.lower:g}, {self.upper:g}]"
+        return f"{self.name}{unit} [{fmt(self.lower, 'g')}, {fmt(self.upper, 'g')}]"
 
     @property
     def decimals(self) -> int:
@@ -243,7 +245,7 @@ class Explorer:
         g = self.gripper
         pulleys = list(g.route.pulley_indices)
         wrap = np.asarray(ev.wrap, dtype=float)
-        touched = np.asarray(ev.touched, dtype=bool)
+        touched = np.asarray(ev.contact_touched, dtype=bool)  # the one contact rule
         return {
             "name": list(ev.names),
             "kind": [e.kind for e in g.route.elements],
@@ -265,12 +267,14 @@ class Explorer:
         links["frame"] = list(outlines)
         centres = element_centres(g, design, q)
         valid = bool(ev.valid)
+        # the path's own flags (arcs, tangents) and the one contact rule's verdict (colours, labels)
         touched = np.asarray(ev.touched, dtype=bool) | (not valid)
+        verdict = np.asarray(ev.contact_touched, dtype=bool) | (not valid)
         pulleys = list(drawn.route.pulley_indices)
-        lost = {pulleys[k] for k in range(len(pulleys)) if valid and ev.contact[k] < 0}
+        lost = {pulleys[k] for k in range(len(pulleys)) if valid and not in_contact(ev.contact[k])}
         fill, line = [], []
         for i, e in enumerate(route):
-            colours = UNTOUCHED_COLOURS if not touched[i] else (PULLEY_COLOURS if e.kind == "pulley" else PIN_COLOURS)
+            colours = UNTOUCHED_COLOURS if not verdict[i] else (PULLEY_COLOURS if e.kind == "pulley" else PIN_COLOURS)
             fill.append(None if colours["face"] == "none" else colours["face"])
             line.append(WARNING_COLOUR if i in lost else colours["edge"])
         circles = {
@@ -312,11 +316,11 @@ class Explorer:
                 add(np.array([ev.departure[i], ev.arrival[b]]), WARNING_COLOUR if seg_lost else TENDON_COLOUR)
         for i, e in enumerate(route):
             text = e.name
-            if not touched[i]:
+            if not verdict[i]:
                 text += " (not touched)"
             elif e.kind == "pulley":
                 k = pulleys.index(i)
-                text += f" D = {float(ev.contact[k]):.2f} mm" + (" contact lost" if i in lost else "")
+                text += f" D = {fmt(float(ev.contact[k]), '.2f')} mm" + (" contact lost" if i in lost else "")
             labels["x"].append(float(centres[i, 0]) + max(e.radius, 0.5))
             labels["y"].append(float(centres[i, 1]) + max(e.radius, 0.5))
             labels["text"].append(text)

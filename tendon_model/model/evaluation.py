@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from .checks import as_designs, as_q
+from .contact import in_contact, touched_elements
 from .geometry import route_geometry, taut_route
 from .gripper import Gripper
 from .plan import as_rows, broadcast_table, checked_inputs, gripper_plan, kernels
@@ -47,7 +48,8 @@ class Evaluation:
         would pass through it or on the side opposite to its wrap sense; an untouched element
         has wrap 0 and efficiency 1, no tangent points (NaN), and an untouched pulley's contact
         distance is minus the distance by which the straight tendon misses it. Under
-        ``"paper"`` every element is touched. False where ``valid`` is False.
+        ``"paper"`` every element is touched. False where ``valid`` is False. What the tools
+        report as touched is :attr:`contact_touched` (the one contact rule).
     names : tuple of str
         Element names in route order.
     pulley_names : tuple of str
@@ -69,8 +71,18 @@ class Evaluation:
 
     @property
     def in_contact(self) -> np.ndarray:
-        """True where the tendon touches every pulley (all contact distances >= 0)."""
-        return np.all(self.contact >= 0, axis=-1) & self.valid
+        """True where the tendon touches every pulley (every contact distance in contact by
+        :func:`tendon_model.model.contact.in_contact`: at least ``-CONTACT_TOLERANCE_MM``)."""
+        return np.all(in_contact(self.contact), axis=-1) & self.valid
+
+    @property
+    def contact_touched(self) -> np.ndarray:
+        """Per element (``S + (n_elements,)``): touched by the one contact rule
+        (:func:`tendon_model.model.contact.touched_elements`): a pin where the taut path
+        touches it (``touched``), a pulley where it is in contact. What the tools report;
+        ``touched`` is the path's own flag (its tangent points and arcs)."""
+        pulleys = self._inputs[0].route.pulley_indices
+        return touched_elements(self.touched, self.contact, pulleys, self.valid)
 
     @cached_property
     def _points(self):

@@ -20,10 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contact import in_contact
 from .evaluation import evaluate, tendon_path_problems
 from .geometry import frame_poses
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
 from .interference import elements_outside, link_overlaps, outline_problems
+from .printing import fmt
 
 __all__ = [
     "Finding",
@@ -92,7 +94,9 @@ def _grid(gripper: Gripper, n: int) -> np.ndarray:
 
 
 def _where(gripper: Gripper, q) -> str:
-    return ", ".join(f"{name} = {value:.4g}" for name, value in zip(gripper.joint_names, q, strict=True)) + " rad"
+    return (
+        ", ".join(f"{name} = {fmt(value, '.4g')}" for name, value in zip(gripper.joint_names, q, strict=True)) + " rad"
+    )
 
 
 def _interior_pins(gripper: Gripper) -> list[int]:
@@ -342,20 +346,22 @@ def _wraps(gripper: Gripper, q, result) -> list[Finding]:
 
 
 def _contacts(gripper: Gripper, q, result) -> list[Finding]:
-    """Pulleys out of contact (contact distance < 0, or not touched) somewhere on the stroke."""
+    """Pulleys out of contact somewhere on the stroke: not in contact by the one contact rule
+    (:func:`tendon_model.model.contact.in_contact`: contact distance below
+    ``-CONTACT_TOLERANCE_MM``; an untouched pulley's is minus the straight tendon's miss)."""
     route = gripper.route
     out = []
     for p, k in enumerate(route.pulley_indices):
         e = route.elements[k]
         contact = np.where(result.valid, result.contact[:, p], np.inf)
-        lost = result.valid & ((result.contact[:, p] < 0) | ~result.touched[:, k])
+        lost = result.valid & ~in_contact(result.contact[:, p])
         if not lost.any():
             continue
         at = int(np.argmin(contact))
         how = (
-            f"the straight tendon misses it by {-contact[at]:.3g} mm"
+            f"the straight tendon misses it by {fmt(-contact[at], '.3g')} mm"
             if not result.touched[at, k]
-            else f"contact distance {contact[at]:.3g} mm"
+            else f"contact distance {fmt(contact[at], '.3g')} mm"
         )
         out.append(
             Finding(

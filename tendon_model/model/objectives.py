@@ -48,6 +48,8 @@ Constraints (``G <= 0``):
   ``margin_mm - min_q D_p(q) <= 0``, one column per pulley;
 * ``contact_ends`` (``margin_mm`` >= 0): the paper's end points as hard constraints,
   ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12;
+  (both kept, in the verdicts of :attr:`ProblemValues.feasible`, by the one contact rule:
+  ``G <= CONTACT_TOLERANCE_MM``, :mod:`tendon_model.model.contact`);
 * ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
   ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``;
 * ``contact_probability`` (``minimum`` in (0, 1], needs ``[uncertainty]``): the share of samples
@@ -72,6 +74,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .checks import as_designs, grid_points
+from .contact import CONTACT_TOLERANCE_MM
 from .cost import INVALID_COST, design_objectives_rows
 from .gripper import STROKE_GRID_POINTS, Gripper, stroke_contact_names, stroke_contacts
 from .mechanics_stroke import axis_pulleys, stroke_mechanics_rows
@@ -291,6 +294,11 @@ class ProblemValues:
     n_configurations : float
         Joint configurations evaluated per design, on average over the designs (robust problems:
         every sample's included): whole-stroke metrics evaluate some designs on the full grid.
+    tolerance : ndarray, (n_constr,)
+        How far above 0 each ``G`` column still counts as kept: ``CONTACT_TOLERANCE_MM`` for the
+        contact columns (``contact_stroke``, ``contact_ends``: the one contact rule,
+        :func:`tendon_model.model.contact.constraint_kept`), 0 for the others. The optimisers
+        see ``G`` itself; :attr:`violation` and :attr:`feasible` judge with the tolerance.
     """
 
     F: np.ndarray
@@ -300,13 +308,19 @@ class ProblemValues:
     fte: np.ndarray
     valid: np.ndarray
     n_configurations: float
+    tolerance: np.ndarray
 
     @property
     def violation(self) -> np.ndarray:
-        """Total constraint violation ``sum max(G, 0)`` (0 where feasible)."""
+        """Total constraint violation ``sum max(G - tolerance, 0)`` (0 where feasible)."""
         if self.G.shape[-1] == 0:
             return np.zeros(self.F.shape[:-1])
-        return np.maximum(self.G, 0.0).sum(axis=-1)
+        return np.maximum(self.G - self.tolerance, 0.0).sum(axis=-1)
+
+    @property
+    def feasible(self) -> np.ndarray:
+        """True where every constraint is kept (:attr:`violation` 0), shape ``S``."""
+        return self.violation <= 0
 
 
 def _stroke(gripper: Gripper, designs: np.ndarray, n: int):
@@ -384,7 +398,7 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
                 f = np.where(valid, -v if goal == "max" else v, INVALID_OBJECTIVE[name])
         columns.append(f)
     F = np.stack(columns, axis=-1)
-    g_columns = []
+    g_columns, tolerance = [], []
     ratio_k = 0
     for c in spec.constraints:
         if c.kind == "contact_stroke":
@@ -404,6 +418,8 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
             index = {v: i for i, v in enumerate(gripper.variable_names)}
             total = sum(a * designs[..., index[v]] for v, a in c.coefficients)
             g_columns.append((total - c.upper)[..., None])
+        kept = CONTACT_TOLERANCE_MM if c.kind in ("contact_stroke", "contact_ends") else 0.0
+        tolerance += [kept] * g_columns[-1].shape[-1]
     G = np.concatenate(g_columns, axis=-1) if g_columns else np.zeros(designs.shape[:-1] + (0,))
     return ProblemValues(
         F=F,
@@ -413,6 +429,7 @@ def problem_values(gripper: Gripper, designs, spec: ProblemSpec, n: int = STROKE
         fte=obj.fte,
         valid=valid,
         n_configurations=n_configs,
+        tolerance=np.array(tolerance, dtype=float),
     )
 
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .contact import in_contact
 from .gripper import STROKE_GRID_POINTS, Gripper
 from .uncertainty import UncertainGripper, UncertaintyError, UncertaintySpec, uncertain_gripper
 
@@ -186,7 +187,7 @@ def robust_values(
         over the samples); with ``stroke``, ``fte_min_stroke_mean_robust``,
         ``fte_min_stroke_q10_robust`` (the same of the worst FTE over the stroke) and
         ``contact_probability_robust`` (share of samples with a tendon path and every pulley in
-        contact, distance >= 0, over the whole stroke grid).
+        contact over the whole stroke grid, by :func:`tendon_model.model.contact.in_contact`).
     valid : ndarray of bool, shape (...)
         At least one sample has a tendon path.
     n_configurations : float
@@ -222,7 +223,7 @@ def robust_values(
         if stroke:
             m = stroke_metrics_rows(extended, ext, grid_points(n, extended.n_joints))
             fte_min = np.where(m.valid, m.fte_min, 0.0)
-            contact = m.valid & np.all(m.contact_min_per_pulley >= 0.0, axis=-1)
+            contact = m.valid & np.all(in_contact(m.contact_min_per_pulley), axis=-1)
             values.update(
                 fte_min_stroke_mean_robust=fte_min.mean(axis=-1),
                 fte_min_stroke_q10_robust=np.quantile(fte_min, q, axis=-1),
@@ -264,7 +265,7 @@ def robust_summary(gripper: Gripper, design, robust: RobustSpec, n: int = STROKE
     return {
         "fte": float(obj.fte),
         "fte_min_stroke": float(m.fte_min),
-        "contact_stroke": bool(m.valid and m.contact_min >= 0),
+        "contact_stroke": bool(m.valid and in_contact(m.contact_min)),
         **{k: float(v) for k, v in values.items()},
     }
 

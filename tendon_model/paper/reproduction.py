@@ -18,8 +18,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..model.contact import in_contact
 from ..model.evaluation import evaluate
 from ..model.gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from ..model.printing import fmt
 from ..specs.grippers import paper_gripper
 from .calibration import CALIBRATION_SETUP, PUBLISHED_FTE, format_residual
 
@@ -107,7 +109,7 @@ def _fmt(value) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
-        return f"{value:.4f}"
+        return fmt(value, ".4f")
     return str(value)
 
 
@@ -259,7 +261,7 @@ def _claims_under(gripper: Gripper) -> tuple[list[dict], dict[str, str]]:
         contact = result.contact  # (21, 21, 2)
         i_c = np.unravel_index(np.nanargmin(contact), contact.shape)
         pulley = result.pulley_names[i_c[2]]
-        keeps = bool(np.nanmin(contact) >= 0)
+        keeps = bool(in_contact(np.nanmin(contact)))
         where_c = f"{pulley}, smallest at {configuration_name(t1[i_c[:2]], t2[i_c[:2]], gripper)} (first of ties)"
         paper_claim = True if key == "paper_optimum" else "not stated"
         rows.append(
@@ -270,7 +272,7 @@ def _claims_under(gripper: Gripper) -> tuple[list[dict], dict[str, str]]:
                 paper_claim,
                 keeps,
                 verdict=None if key == "paper_optimum" else ("n/a"),
-                note=f"smallest contact distance over the 21 x 21 grid: {np.nanmin(contact):.3f} mm, {where_c}",
+                note=f"smallest contact distance over the 21 x 21 grid: {fmt(np.nanmin(contact), '.3f')} mm, {where_c}",
             )
         )
         rows.append(
@@ -279,7 +281,7 @@ def _claims_under(gripper: Gripper) -> tuple[list[dict], dict[str, str]]:
                 f"smallest contact distance of the {name} over the stroke",
                 "model only",
                 "n/a",
-                f"{np.nanmin(contact):.3f} mm ({where_c})",
+                f"{fmt(np.nanmin(contact), '.3f')} mm ({where_c})",
                 verdict="n/a",
                 note="positive: the tendon touches the pulley",
             )
@@ -329,7 +331,7 @@ def _markdown_table(frame: pd.DataFrame, columns: list[str], headers=None) -> st
         for c in columns:
             v = row[c]
             if isinstance(v, float):
-                v = "" if np.isnan(v) else f"{v:+.4f}" if c == "difference" else f"{v:g}"
+                v = "" if np.isnan(v) else fmt(v, "+.4f") if c == "difference" else f"{v:g}"
             cells.append(str(v).replace("|", "\\|"))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

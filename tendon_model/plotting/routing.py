@@ -13,7 +13,9 @@ each touched element from its arrival to its departure point, swept in the eleme
 (counter-clockwise for CCW, clockwise for CW). Under the gripper's default taut wrapping an
 element the tendon does not press against is not touched (``Evaluation.touched``): it has no
 tangent points and no arc, is drawn hollow and grey, labelled "not touched", and the tangent
-joins its touched neighbours. A pulley whose contact distance is negative has lost the tendon:
+joins its touched neighbours; a pulley the tendon runs past within the contact tolerance counts
+as touched (:attr:`Evaluation.contact_touched`, the one contact rule of
+:mod:`tendon_model.model.contact`). A pulley out of contact by that rule has lost the tendon:
 it and its tangents are drawn in the warning colour, labelled "contact lost"; under the paper's
 convention (``wrapping = "paper"``: every element wrapped) its arc is drawn the short way back
 (the model's wrap minus 2 pi, a negative wrap).
@@ -33,10 +35,12 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
+from ..model.contact import in_contact
 from ..model.evaluation import Evaluation, evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
 from ..model.mechanics import mechanics
+from ..model.printing import fmt
 from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
 
@@ -116,9 +120,10 @@ class RoutingDrawing:
     arcs : dict of str to ndarray (n, 2)
         The arc drawn on each wrapped element, from its arrival to its departure point.
     lost_contact : tuple of str
-        Pulleys whose contact distance is negative.
+        Pulleys out of contact (:func:`tendon_model.model.contact.in_contact`).
     untouched : tuple of str
-        Elements the tendon does not touch (taut wrapping), drawn hollow without an arc.
+        Elements the tendon does not touch (taut wrapping, :attr:`Evaluation.contact_touched`),
+        drawn hollow without an arc.
     artists : dict of str to list
         Matplotlib artists by role (``"tendon"``, ``"lost"``, ``"links"``, ``"circles"``, ``"labels"``,
         ``"loads"``).
@@ -259,10 +264,13 @@ def draw_routing(
         drawing.artists["links"].append(patch)
 
     centres = element_centres(gripper, design, q)
-    # Evaluation.touched is False everywhere without a tendon path: nothing to call untouched then
+    # Evaluation.touched is False everywhere without a tendon path: nothing to call untouched then.
+    # ``touched``: the path's own flags (its arcs and tangents); ``verdict``: the one contact rule
+    # (a pulley the tendon passes within CONTACT_TOLERANCE_MM is touched, with a wrap of 0).
     touched = np.asarray(ev.touched, dtype=bool) | (not bool(ev.valid))
-    drawing.untouched = tuple(e.name for e, on in zip(elements, touched, strict=True) if not on)
-    for element, centre, on in zip(elements, centres, touched, strict=True):
+    verdict = np.asarray(ev.contact_touched, dtype=bool) | (not bool(ev.valid))
+    drawing.untouched = tuple(e.name for e, on in zip(elements, verdict, strict=True) if not on)
+    for element, centre, on in zip(elements, centres, verdict, strict=True):
         colours = PULLEY_COLOURS if element.kind == "pulley" else PIN_COLOURS
         if not on:
             colours = UNTOUCHED_COLOURS
@@ -299,7 +307,7 @@ def draw_routing(
         return drawing
 
     pulleys = list(drawn.route.pulley_indices)
-    lost = {pulleys[k] for k in range(len(pulleys)) if ev.contact[k] < 0}
+    lost = {pulleys[k] for k in range(len(pulleys)) if not in_contact(ev.contact[k])}
     drawing.lost_contact = tuple(elements[i].name for i in sorted(lost))
 
     # Lead from the actuator: the tendon arrives at the first element's entry point travelling
@@ -364,10 +372,10 @@ def draw_routing(
         text = element.name
         if i == n - 1:
             text += " (end)"
-        elif not touched[i]:
+        elif not verdict[i]:
             text += " not touched"
         elif label_wraps and not is_lost:
-            text += f" {shown:.2f}" + (" rad" if element.kind == "pulley" else "")
+            text += f" {fmt(shown, '.2f')}" + (" rad" if element.kind == "pulley" else "")
         if not is_lost:  # a lost pulley's name goes with its warning below
             drawing.artists["labels"].append(
                 ax.annotate(
@@ -384,10 +392,10 @@ def draw_routing(
             )
         if is_lost:
             k = pulleys.index(i)
-            wrap_text = f"wrap {shown:.2f} rad" if touched[i] else "not touched"
+            wrap_text = f"wrap {fmt(shown, '.2f')} rad" if touched[i] else "not touched"
             drawing.artists["labels"].append(
                 ax.annotate(
-                    f"{element.name}: contact lost\n(D = {ev.contact[k]:.2f} mm,\n{wrap_text})",
+                    f"{element.name}: contact lost\n(D = {fmt(ev.contact[k], '.2f')} mm,\n{wrap_text})",
                     xy=centre + np.array([radius, 0.0]),
                     # In the lower-right corner, stacked if several pulleys lost the tendon.
                     xytext=(0.97, 0.03 + 0.2 * n_lost_labels),
@@ -536,7 +544,7 @@ def routing_figure(
             ax = axes[r, c]
             d = draw_routing(ax, gripper, design, q, label_wraps=True, loads=loads)
             fte = float(d.evaluation.fte)
-            title = f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fte:.3f}"
+            title = f"{name}\n{label}\n{configuration_text(gripper, q)}: FTE = {fmt(fte, '.3f')}"
             ax.set_title(fit_text(title, column_width - 0.3, 8.5), fontsize=8.5)
             ax.set_xlim(lo[0], hi[0])
             ax.set_ylim(lo[1], hi[1])
@@ -554,7 +562,7 @@ def routing_figure(
         Line2D([], [], color="#55a868", lw=1, label="frame y axis"),
     ]
     if loads:
-        label = f"load on an element ({LOAD_ARROW_SHARE * drawing_scale(gripper):.3g} mm per N/N)"
+        label = f"load on an element ({fmt(LOAD_ARROW_SHARE * drawing_scale(gripper), '.3g')} mm per N/N)"
         handles.append(Line2D([], [], color=LOAD_COLOUR, lw=1.2, marker=">", ms=4, label=label))
     # as many legend columns as fit the figure's width (an entry takes about 2.3 in)
     fig.legend(handles=handles, loc="outside lower center", ncols=max(1, min(4, int(width / 2.3))), frameon=False)

@@ -21,6 +21,7 @@ from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..model.gripper import STROKE_GRID_POINTS
 from ..model.objectives import OBJECTIVES
+from ..model.printing import fmt
 from ..paper.grippers import is_paper_gripper
 from ..results.read import default_studies, stored_gripper
 from ..results.schema import gripper_metadata
@@ -63,9 +64,11 @@ def _robust_markdown(t) -> list[str]:
             a, b = nominal.iloc[0], robust.iloc[0]
             lines += [
                 "",
-                f"{study}: the robust design ({b.algorithm}) gives up {a.fte_min_stroke - b.fte_min_stroke:+.4f} "
+                f"{study}: the robust design ({b.algorithm}) gives up "
+                f"{fmt(a.fte_min_stroke - b.fte_min_stroke, '+.4f')} "
                 f"of nominal worst FTE ({_fmt(a.fte_min_stroke)} -> {_fmt(b.fte_min_stroke)}) and changes the {q} "
-                f"quantile of the worst FTE by {b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust:+.4f} and "
+                f"quantile of the worst FTE by "
+                f"{fmt(b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust, '+.4f')} and "
                 f"the contact probability from {_fmt(a.contact_probability_robust, 3)} to "
                 f"{_fmt(b.contact_probability_robust, 3)}.",
             ]
@@ -76,13 +79,13 @@ def _fmt(x, digits=4) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
     if isinstance(x, float) and (abs(x) >= 1e6):
-        return f"{x:.3g}"
-    return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+        return fmt(x, ".3g")
+    return fmt(x, f".{digits}f") if isinstance(x, float) else str(x)
 
 
 def _pct(x) -> str:
     """A share as a percentage; ``-`` where there is none (every run failed)."""
-    return f"{x:.0%}" if isinstance(x, float) and math.isfinite(x) else "-"
+    return f"{fmt(x, '.0%')}" if isinstance(x, float) and math.isfinite(x) else "-"
 
 
 def _none_word(r) -> str:
@@ -112,7 +115,9 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     a = frame[frame["kind"] == "algorithm"]
     refs = frame[frame["kind"] == "reference"].set_index("algorithm")
     gripper = frame.attrs["gripper"]
-    configuration = ", ".join(f"{n} = {v:.4f}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True))
+    configuration = ", ".join(
+        f"{n} = {fmt(v, '.4f')}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True)
+    )
     lines = [
         "# Comparison of optimisers",
         "",
@@ -158,7 +163,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     for _, r in a.iterrows():
         best = _stat(r, r.objective_best)
         if math.isfinite(r.least_violation):
-            best += f" (least violation {r.least_violation:.3g})"
+            best += f" (least violation {fmt(r.least_violation, '.3g')})"
         lines.append(
             f"| {r.study} | {r.algorithm} | {r.objectives} | {r.constraints or '-'} | {_pct(r.share_feasible)} "
             f"| {best} | {_fmt(r.best_fte_design)} | {_fmt(r.best_fte_min_stroke)} "
@@ -196,10 +201,10 @@ def _fte_targets_markdown(a: pd.DataFrame, refs: pd.DataFrame, targets) -> list[
         "",
         "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
         "best-so-far design first reaches it (among the runs that reach it), and the share of runs that reach it "
-        "within the budget. Targets: " + ", ".join(f"{t:g}" for t in targets) + " (the clipped initial design "
+        "within the budget. Targets: " + ", ".join(f"{fmt(t, 'g')}" for t in targets) + " (the clipped initial design "
         "has FTE " + _fmt(refs.loc["initial-design-clipped", "fte_best"]) + ").",
         "",
-        "| study | algorithm | " + " | ".join(f"FTE >= {t:g}" for t in targets) + " |",
+        "| study | algorithm | " + " | ".join(f"FTE >= {fmt(t, 'g')}" for t in targets) + " |",
         "|---|---|" + "---|" * len(targets),
     ]
     lines += _runtime_rows(a, [target_key(t) for t in targets], unknown_share=None)
@@ -234,9 +239,10 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         verdict = "better" if diff > 5e-5 else ("no better" if diff > -5e-5 else "worse")
         lines.append(
             f"- **Global vs local optimum.** The best global optimum that keeps contact over the stroke "
-            f"({who.algorithm}, study {who.study}) has FTE {g_best:.4f}; the local optimum (single-start SLSQP from "
-            f"the clipped initial design) has FTE {l_best:.4f}. The global optimum is {verdict}: "
-            f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
+            f"({who.algorithm}, study {who.study}) has FTE {fmt(g_best, '.4f')}; the local optimum "
+            "(single-start SLSQP from "
+            f"the clipped initial design) has FTE {fmt(l_best, '.4f')}. The global optimum is {verdict}: "
+            f"{fmt(100 * diff, '+.2f')} FTE points ({fmt(100 * diff / l_best, '+.1f')} %)."
         )
     else:
         lines.append(
@@ -249,13 +255,14 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         if po.share_in_contact >= 1:
             lines.append(
                 f"- **Design `{name}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
-                f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
+                f"{fmt(po.contact_min_stroke_median, '.3f')} mm); FTE {fmt(po.fte_best, '.4f')}."
             )
         else:
             lines.append(
                 f"- **Design `{name}`.** Not feasible with gripper `{gripper.name}`: it loses contact during the "
-                f"stroke (smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
-                f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+                f"stroke (smallest contact distance {fmt(po.contact_min_stroke_median, '.2f')} mm), so its paper "
+                f"cost is {fmt(po.best_cost_best, '.3g')} although its FTE at the design configuration is "
+                f"{fmt(po.fte_best, '.4f')}."
             )
     sneaky = a[a["n_mid_stroke_loss"] > 0]
     if len(sneaky):
@@ -333,7 +340,9 @@ def _best_designs_markdown(b, gripper) -> list[str]:
             sets = ", ".join(
                 f"{t} (frame {frames[t.split('.')[0]]})" if t.split(".")[0] in frames else t for t in v.targets
             )
-            lines.append(f"| {v.name} | {sets} | {float(r[v.name]):.4f} | {v.lower:g} | {v.upper:g} |")
+            lines.append(
+                f"| {v.name} | {sets} | {fmt(float(r[v.name]), '.4f')} | {fmt(v.lower, 'g')} | {fmt(v.upper, 'g')} |"
+            )
     return lines
 
 
@@ -341,7 +350,7 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
     """The section "Evaluations to reach a target" for targets derived from the studies' results."""
     shares = list(targets.shares)
     keys = [target_key(s, derived=True) for s in shares]
-    heads = [f"{100 * s:g} %" for s in shares]
+    heads = [f"{fmt(100 * s, 'g')} %" for s in shares]
     lines = [
         "",
         "## Evaluations to reach a target",
@@ -349,7 +358,7 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
         "Targets derived from these studies' own results: for each problem, "
         + ", ".join(heads)
         + " of the best value any of its runs found (so within "
-        + ", ".join(f"{100 * (1 - s):.3g} %" for s in shares)
+        + ", ".join(f"{fmt(100 * (1 - s), '.3g')} %" for s in shares)
         + " of it), on the problem's own objective; for the paper cost, on the FTE at the design configuration "
         "of designs that keep contact, as its success is judged. Per target: the median number of model "
         "evaluations until a run's best-so-far feasible design first reaches it (among the runs that reach "
@@ -394,7 +403,9 @@ def _runtime_rows(a: pd.DataFrame, keys, unknown_share: str | None) -> list[str]
             elif unknown_share is not None and not math.isfinite(share):
                 cells.append(unknown_share)
             else:
-                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+                cells.append(
+                    f"{fmt(med, '.0f')} ({fmt(share, '.0%')})" if math.isfinite(med) else f"- ({fmt(share, '.0%')})"
+                )
         lines.append(f"| {r.study} | {r.algorithm} | " + " | ".join(cells) + " |")
     return lines
 
@@ -442,7 +453,7 @@ def _bounds_markdown(b) -> list[str]:
         estimate, agreement = (_fmt(r.gain_per_mm, 5), _fmt(r.agreement, 2)) if smooth else ("n/a", "n/a")
         lines.append(
             f"| {problem} | {who} | {figure} | {r.active_constraints or '-'} | {r.variable} "
-            f"| {r.side} {r.bound:g} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
+            f"| {r.side} {fmt(r.bound, 'g')} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
             f"| {agreement} | {int(r.n_evals_reoptimised)} |"
         )
     notes = {(r.objectives, r.notes) for _, r in b.iterrows() if isinstance(r.notes, str) and r.notes}
@@ -473,8 +484,9 @@ def _constraint_cost_answers(a: pd.DataFrame) -> list[str]:
                 scale, what = (100.0, " FTE points") if objectives.startswith("fte") else (1.0, f" {unit}".rstrip())
                 out.append(
                     f"- **What {added} cost{'s' if ',' not in added else ''}** (study {study}, {objectives}): best "
-                    f"{best[loose]:.4f} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), {best[tight]:.4f} "
-                    f"adding {added} ({tight}): {scale * change:+.2f}{what}."
+                    f"{fmt(best[loose], '.4f')} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), "
+                    f"{fmt(best[tight], '.4f')} "
+                    f"adding {added} ({tight}): {fmt(scale * change, '+.2f')}{what}."
                 )
     return out
 
@@ -493,7 +505,7 @@ def _settings_answers(a: pd.DataFrame) -> list[str]:
         )
         cells = ", ".join(
             f"`{r.algorithm}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
-            f"{r.wall_time_median_s:.2f} s)"
+            f"{fmt(r.wall_time_median_s, '.2f')} s)"
             for r in ranked.itertuples()
         )
         out.append(f"- **Settings of {method} on {objectives}** (study {study}), best first: {cells}.")
@@ -540,8 +552,8 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
     s = stroke.loc[stroke["objective_best"].idxmax()]
     out = [
         f"- **Whole stroke.** Maximising the worst FTE over the stroke with contact over the whole stroke as a "
-        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {s.best_fte_min_stroke:.4f}, mean "
-        f"{s.best_fte_mean_stroke:.4f} and FTE {s.best_fte_design:.4f} at the design configuration."
+        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {fmt(s.best_fte_min_stroke, '.4f')}, mean "
+        f"{fmt(s.best_fte_mean_stroke, '.4f')} and FTE {fmt(s.best_fte_design, '.4f')} at the design configuration."
     ]
     p_rows = a[a["objectives"] == "paper_cost"].dropna(subset=["objective_best"])
     p_rows = p_rows[p_rows["share_in_contact"] > 0] if len(paper) else p_rows
@@ -552,8 +564,9 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
         out.append(
             f"- **One configuration for the whole stroke?** The best paper-cost design ({p.algorithm}, study "
             f"{p.study}; optimised at one configuration with soft end-point penalties) has worst FTE "
-            f"{p.best_fte_min_stroke:.4f}, mean {p.best_fte_mean_stroke:.4f}, FTE {p.best_fte_design:.4f} at the "
-            f"design configuration: the whole-stroke optimum's worst FTE is {100 * gap:+.2f} FTE points from it, so "
+            f"{fmt(p.best_fte_min_stroke, '.4f')}, mean {fmt(p.best_fte_mean_stroke, '.4f')}, "
+            f"FTE {fmt(p.best_fte_design, '.4f')} at the design configuration: the whole-stroke optimum's worst FTE "
+            f"is {fmt(100 * gap, '+.2f')} FTE points from it, so "
             f"the claim that optimising at one configuration covers the whole stroke {holds} (threshold 0.1 point)."
         )
     for name in gripper.designs:

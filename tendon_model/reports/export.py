@@ -197,13 +197,15 @@ def source_from_results(results, study: str, run: str = "best") -> ExportSource:
 
 def element_table(source: ExportSource) -> pd.DataFrame:
     """One row per route element: its centre and radius in its own link's frame and in the base
-    frame at ``source.q`` (mm), with the frame names."""
+    frame at ``source.q`` (mm), with the frame names, and whether the tendon touches it there
+    (``touched``: the one contact rule, :attr:`tendon_model.Evaluation.contact_touched`)."""
     g = source.gripper
     drawn = g.with_design(source.design)
     q = np.asarray(source.q, dtype=float)
     base = element_centres(g, source.design, q)
+    touched = np.asarray(evaluate(g, source.design, q).contact_touched, dtype=bool)
     rows = []
-    for element, (bx, by) in zip(drawn.route.elements, base, strict=True):
+    for element, (bx, by), on in zip(drawn.route.elements, base, touched, strict=True):
         joint = g.joint_of_frame(element.frame)
         rows.append(
             {
@@ -218,6 +220,7 @@ def element_table(source: ExportSource) -> pd.DataFrame:
                 "base_frame": g.base_frame,
                 "x_base_mm": float(bx),
                 "y_base_mm": float(by),
+                "touched": bool(on),
             }
         )
     return pd.DataFrame(rows)

@@ -25,6 +25,7 @@ import re
 from pathlib import Path
 
 from ..io import write_text_atomic
+from ..model.printing import fmt
 
 __all__ = [
     "MANIFEST",
@@ -264,7 +265,7 @@ def _details(name: str, entry: dict) -> str:
     elif name in ("routing", "surfaces") and entry.get("best_task"):
         contact = "keeps" if entry.get("best_in_contact") else "does not keep"
         objective = entry.get("best_objective")
-        by = f", the best by the study's objective `{objective[0]}` ({objective[1]:.4f})" if objective else ""
+        by = f", the best by the study's objective `{objective[0]}` ({fmt(objective[1], '.4f')})" if objective else ""
         parts.append(
             f"Our best optimum is run `{entry['best_task']}`{by} (FTE {entry['best_fte_design']:.4f} at the design "
             f"configuration {entry.get('design_configuration', '')}; it {contact} contact over the stroke)."
@@ -276,14 +277,14 @@ def _details(name: str, entry: dict) -> str:
     if name == "surfaces" and entry.get("extremes"):
         parts.append(
             "Lowest .. highest FTE: "
-            + "; ".join(f"{k}: {lo:.3f} .. {hi:.3f}" for k, (lo, hi) in entry["extremes"].items())
+            + "; ".join(f"{k}: {fmt(lo, '.3f')} .. {fmt(hi, '.3f')}" for k, (lo, hi) in entry["extremes"].items())
             + "."
         )
     if name == "runtime" and entry.get("targets") and entry.get("derived_targets"):
-        shares = ", ".join(f"{100 * t:g} %" for t in entry["targets"])
+        shares = ", ".join(f"{fmt(100 * t, 'g')} %" for t in entry["targets"])
         parts.append(f"Targets: {shares} of the best value found.")
     elif name == "runtime" and entry.get("targets"):
-        parts.append(f"Targets: {', '.join(f'{t:.4f}' for t in entry['targets'])}.")
+        parts.append(f"Targets: {', '.join(fmt(t, '.4f') for t in entry['targets'])}.")
     if name == "pareto" and entry.get("objective_sets"):
         for row, item in enumerate(entry["objective_sets"], start=1):
             pairs = "; ".join(f"{y} against {x}" for y, x in item.get("pairs", []))
@@ -300,12 +301,16 @@ def _details(name: str, entry: dict) -> str:
         if entry.get("constraints"):
             parts.append(f"Constraints: {'; '.join(entry['constraints'])}.")
         for objective, per in (entry.get("best_objective") or {}).items():
-            values = ", ".join(f"{a} {v:.4g}" if v is not None else f"{a} none feasible" for a, v in per.items())
+            values = ", ".join(
+                f"{a} {fmt(v, '.4g')}" if v is not None else f"{a} none feasible" for a, v in per.items()
+            )
             parts.append(f"Median final best feasible {objective}: {values}.")
         if entry.get("feasible_share"):
             parts.append(
                 "Feasible share of the first and the last generation (median over seeds): "
-                + "; ".join(f"{a} {lo:.0%} -> {hi:.0%}" for a, (lo, hi) in entry["feasible_share"].items())
+                + "; ".join(
+                    f"{a} {fmt(lo, '.0%')} -> {fmt(hi, '.0%')}" for a, (lo, hi) in entry["feasible_share"].items()
+                )
                 + "."
             )
     return " ".join(parts)
@@ -340,9 +345,10 @@ def _sensitivity_sections(results: Path) -> list[str]:
         for (design, output), rows in frame.groupby(["design", "output"], sort=False):
             top = rows.sort_values("ST", ascending=False).iloc[0]
             out.append(
-                f"- `{design}`, {_OUTPUT_TEXT.get(output, output)} (mean {top.output_mean:.4g}, sd "
-                f"{top.output_std:.3g}): **{top.parameter}**, ST {top.ST:.2f} +- {top.ST_conf:.2f}, "
-                f"S1 {top.S1:.2f}."
+                f"- `{design}`, {_OUTPUT_TEXT.get(output, output)} (mean {fmt(top.output_mean, '.4g')}, sd "
+                f"{fmt(top.output_std, '.3g')}): **{top.parameter}**, ST {fmt(top.ST, '.2f')} "
+                f"+- {fmt(top.ST_conf, '.2f')}, "
+                f"S1 {fmt(top.S1, '.2f')}."
             )
         out.append(
             "\nWhere a pin position's tolerance dominates the FTE of an optimum, the optimum puts the tendon "

@@ -26,8 +26,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..model.contact import in_contact
 from ..model.cost import design_objectives
 from ..model.objectives import OBJECTIVES, problem_values
+from ..model.printing import fmt
 from ..model.stroke import stroke_metrics
 from ..paper.grippers import is_paper_gripper
 from ..results.read import (
@@ -167,8 +169,8 @@ def comparison_table(results, studies=None, targets=None, bounds: bool = False) 
                 "fte_best": float(obj.fte),
                 "fte_median": float(obj.fte),
                 "fte_worst": float(obj.fte),
-                "fte_best_in_contact": float(obj.fte) if contact_min >= 0 else math.nan,
-                "share_in_contact": float(contact_min >= 0),
+                "fte_best_in_contact": float(obj.fte) if in_contact(contact_min) else math.nan,
+                "share_in_contact": float(in_contact(contact_min)),
                 "contact_min_stroke_median": contact_min,
                 "best_cost_best": float(obj.cost),
                 "best_fte_design": float(obj.fte),
@@ -308,7 +310,9 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
             "figure": r.figure,
             "figure_value": r.figure_value,
             "start_figure_value": r.start_figure_value,
-            "active_constraints": "; ".join(f"{k} (multiplier {v:.3g})" for k, v in r.constraint_multipliers.items()),
+            "active_constraints": "; ".join(
+                f"{k} (multiplier {fmt(v, '.3g')})" for k, v in r.constraint_multipliers.items()
+            ),
             "kkt_residual": r.kkt_residual,
             "soft_share": r.soft_share,
             "n_evals": r.n_evals,

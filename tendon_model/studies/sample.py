@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_parquet_atomic
+from ..model.contact import in_contact
 from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from ..results.pareto import non_dominated_set
 from ..results.schema import gripper_metadata, result_columns
@@ -121,14 +122,14 @@ def write_sample_results(
             contact_min = float(summary.values["contact_margin_stroke"])
             if not np.isfinite(contact_min):
                 contact_min = float("-inf")
-            feasible = bool(problem_values(gripper, chosen, spec).violation <= 0)
+            feasible = bool(problem_values(gripper, chosen, spec).feasible)
             figures = {
                 "best_cost": best_cost if multi else float(summary.cost),
                 "fte_design": best_fte if multi else float(summary.fte),
                 "fte_min_stroke": fte_min,
                 "fte_mean_stroke": fte_mean,
                 "contact_min_stroke": contact_min,
-                "in_contact_stroke": bool(contact_min >= 0),
+                "in_contact_stroke": bool(in_contact(contact_min)),
                 "feasible": feasible,
             }
             runs.append(

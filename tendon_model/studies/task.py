@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..model.contact import in_contact
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
 from ..model.objectives import problem_values
@@ -157,8 +158,8 @@ def _design_summary(gripper: Gripper, x, spec) -> dict:
         "fte_min_stroke": float(stroke.fte_min),
         "fte_mean_stroke": float(stroke.fte_mean),
         "contact_min_stroke": contact_min,
-        "in_contact_stroke": bool(contact_min >= 0),
-        "feasible": bool(np.all(problem_values(gripper, x, spec).G <= 0)),
+        "in_contact_stroke": bool(in_contact(contact_min)),
+        "feasible": bool(problem_values(gripper, x, spec).feasible),
     }
 
 
