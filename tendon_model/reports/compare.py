@@ -3,10 +3,11 @@
 The markdown of the comparison: per gripper, the tables of :mod:`tendon_model.reports.tables`
 (algorithms, success rates, what each study optimised, the best design of each study, runtime to
 targets (the paper's FTE levels or levels derived from the results), reference
-designs, plain answers, what the bounds cost, nominal versus robust) and the parquet files
-beside it. Everything is read from stored results, except where the tables say otherwise:
-reference and stored designs are re-evaluated in the model, and the bound costs are computed
-from the stored optima by :mod:`tendon_model.studies.bounds` (SLSQP run again from each).
+designs, plain answers, what the bounds cost, what a contact margin costs, nominal versus
+robust) and the parquet files beside it. Everything is read from stored results, except where the
+tables say otherwise: reference and stored designs are re-evaluated in the model, and the bound
+and margin costs are computed from the stored optima by :mod:`tendon_model.studies.bounds`
+(SLSQP run again from each).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import pandas as pd
 
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
+from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.gripper import STROKE_GRID_POINTS
 from ..model.objectives import OBJECTIVES
 from ..model.printing import fmt
@@ -189,6 +191,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     lines += _constraint_cost_answers(a)
     lines += _settings_answers(a)
     lines += _bounds_markdown(frame.attrs.get("bound_costs"))
+    lines += _margins_markdown(frame.attrs.get("margin_costs"))
     lines += _robust_markdown(frame.attrs.get("robust"))
     return "\n".join(lines) + "\n"
 
@@ -461,6 +464,44 @@ def _bounds_markdown(b) -> list[str]:
         lines.append(f"\n- {objectives}: {note}.")
     total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
     lines += ["", f"Model evaluations for this section's bound costs: {total}."]
+    return lines
+
+
+def _margins_markdown(m) -> list[str]:
+    """The section "What a contact margin costs" from :func:`margin_cost_table`'s frame."""
+    if m is None or not len(m):
+        return []
+    margins = sorted(m["margin_mm"].unique())
+    lines = [
+        "",
+        "## What a contact margin costs",
+        "",
+        "Every whole-stroke optimum keeps contact at a margin of 0: a pulley only just touches the tendon "
+        "somewhere in the stroke, so a part built to it loses contact with any manufacturing tolerance. For the "
+        "best stored design of each whole-stroke problem (one objective, contact over the whole stroke as a hard "
+        "constraint): its smallest contact margin over the stroke grid, and what asking for a margin costs in the "
+        "study's own objective. Re-optimised, not estimated: SLSQP from the design, polished first under the "
+        "study's own constraints (the reference), then with the contact constraint's `margin_mm` raised to each "
+        "margin in turn, each run started from the previous one's end point. Deterministic (SLSQP from a fixed "
+        "start: no random choice to seed). A local search, so each cost is an upper bound of what the margin "
+        "costs: a study run with `margin_mm` set may find a better design. Cost = the reference's value minus "
+        f"the re-optimised design's; *-*: SLSQP ended without keeping the margin. In contact = a contact distance "
+        f"of at least -{CONTACT_TOLERANCE_MM:g} mm (the one contact rule of every tool).",
+        "",
+        "| problem | design (study, algorithm, seed) | objective at the design | smallest contact margin (mm) | "
+        + " | ".join(f"cost of {fmt(x, 'g')} mm" for x in margins)
+        + " | evals |",
+        "|---|---|---|---|" + "---|" * len(margins) + "---|",
+    ]
+    for _, g in m.groupby(["study", "algorithm", "seed", "objectives", "constraints"], sort=False):
+        r = g.iloc[0]
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        cost = dict(zip(g["margin_mm"], g["cost"], strict=True))
+        cells = " | ".join(_fmt(float(cost.get(x, math.nan))) for x in margins)
+        lines.append(
+            f"| {problem} | {r.study}, {r.algorithm}, {int(r.seed)} | {r.figure} {_fmt(r.reference_figure_value)} "
+            f"| {_fmt(r.design_contact_margin_mm, 3)} | {cells} | {int(r.n_evals_total)} |"
+        )
     return lines
 
 

@@ -44,13 +44,14 @@ from ..results.schema import OBJECTIVE_COLUMNS, UNPOLISHED_COLUMNS
 from ..results.targets import DEFAULT_TARGETS, DerivedTargets, derived_level, first_hits, target_key
 from ..specs.algorithms import PROBLEMS
 from ..specs.problems import parse_problem
-from ..studies.bounds import bound_costs
+from ..studies.bounds import bound_costs, margin_costs
 from ..studies.records import initial_point
 
 __all__ = [
     "SUCCESS_TOLERANCE",
     "best_design_table",
     "bound_cost_table",
+    "margin_cost_table",
     "comparison_table",
     "default_targets",
     "derived_target_levels",
@@ -186,6 +187,7 @@ def comparison_table(results, studies=None, targets=None, bounds: bool = False) 
     frame.attrs["robust"] = robust_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
     if bounds:
         frame.attrs["bound_costs"] = bound_cost_table(gripper, {name: runs for name, (runs, _, _, _) in loaded.items()})
+        frame.attrs["margin_costs"] = margin_cost_table(gripper, {n: runs for n, (runs, _, _, _) in loaded.items()})
     return frame
 
 
@@ -322,6 +324,33 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
         rows += [{**base, **t} for t in table]
     frame = pd.DataFrame(rows)
     return frame
+
+
+def margin_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
+    """What a contact margin costs (:func:`~tendon_model.studies.bounds.margin_costs`) at the best
+    stored design of each whole-stroke problem of these studies (one objective, not a robust one,
+    with contact over the whole stroke as a hard constraint): one row per margin asked.
+
+    Computed, not read: SLSQP runs again from each stored optimum, once per margin."""
+    rows = []
+    for run, spec in best_runs(gripper, runs_by_study):
+        if spec.needs_robust or not any(c.kind == "contact_stroke" for c in spec.constraints):
+            continue
+        x = np.array([float(run[v]) for v in gripper.variable_names])
+        r = margin_costs(gripper, x, spec)
+        base = {
+            "study": run["study"],
+            "algorithm": run["label"],
+            "seed": int(run["seed"]),
+            "objectives": ", ".join(spec.objectives),
+            "constraints": ", ".join(c.kind for c in spec.constraints),
+            "figure": r.figure,
+            "reference_figure_value": r.figure_value,
+            "design_contact_margin_mm": r.contact_margin_mm,
+            "n_evals_total": r.n_evals,
+        }
+        rows += [{**base, **t} for t in r.table.to_dict("records")]
+    return pd.DataFrame(rows)
 
 
 def _order(algorithm: str) -> int:

@@ -1,4 +1,5 @@
-"""What the bounds cost: the active bounds of an optimum and what relaxing each one gains.
+"""What the bounds cost: the active bounds of an optimum and what relaxing each one gains; and
+what a contact margin costs (:func:`margin_costs`).
 
 For a design that a study found best, :func:`bound_costs`
 
@@ -29,6 +30,7 @@ evaluation goes through :class:`~tendon_model.studies.problems.EvaluationCounter
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -38,6 +40,7 @@ import pandas as pd
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper
 from ..model.objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
+from ..model.stroke import stroke_metrics
 from .problems import EvaluationCounter
 from .scipy_methods import slsqp_batched
 
@@ -49,6 +52,10 @@ __all__ = [
     "BOUND_COST_COLUMNS",
     "BoundCosts",
     "bound_costs",
+    "MARGINS_MM",
+    "MARGIN_COST_COLUMNS",
+    "MarginCosts",
+    "margin_costs",
 ]
 
 ACTIVE_TOLERANCE = 1e-6
@@ -433,4 +440,135 @@ def bound_costs(
         polish_status=status,
         n_evals=problem.n_evals,
         notes=tuple(notes),
+    )
+
+
+MARGINS_MM = (0.25, 0.5, 1.0)
+"""The contact margins (mm) :func:`margin_costs` prices by default: a part built at margin 0 loses
+contact under any manufacturing tolerance, so a designer asks for one of these."""
+
+MARGIN_COST_COLUMNS = ["margin_mm", "figure_value", "cost", "contact_margin_mm", "feasible", "status", "n_evals"]
+"""Columns of :attr:`MarginCosts.table`: the margin asked (mm), the figure (the objective in
+natural form) SLSQP reached with it, the cost (the reference figure minus that), the smallest
+contact distance over the stroke of the re-optimised design (mm), whether that design keeps the
+raised constraints (:attr:`~tendon_model.model.objectives.ProblemValues.feasible`), SLSQP's
+message and its evaluations."""
+
+
+@dataclass(frozen=True)
+class MarginCosts:
+    """What :func:`margin_costs` returns.
+
+    Attributes
+    ----------
+    design : ndarray
+        The design given.
+    reference_design : ndarray
+        The better of ``design`` and its SLSQP polish under the problem's own constraints.
+    figure : str
+        What the costs are costs of: the objective in natural form (``fte_min_stroke``; for the
+        paper cost, the FTE at the design configuration).
+    figure_value : float
+        The figure at ``reference_design``: the costs are taken from it.
+    contact_margin_mm : float
+        The smallest contact distance over every pulley and the stroke grid at ``design`` (mm).
+    table : pandas.DataFrame
+        One row per margin asked, columns :data:`MARGIN_COST_COLUMNS`.
+    n_evals : int
+        Model evaluations in all.
+    """
+
+    design: np.ndarray
+    reference_design: np.ndarray
+    figure: str
+    figure_value: float
+    contact_margin_mm: float
+    table: pd.DataFrame
+    n_evals: int = 0
+
+
+def _with_margin(spec: ProblemSpec, margin: float) -> ProblemSpec:
+    """``spec`` with every contact constraint asking for at least ``margin`` mm."""
+    raised = tuple(
+        dataclasses.replace(c, margin_mm=max(c.margin_mm, margin))
+        if c.kind in ("contact_stroke", "contact_ends")
+        else c
+        for c in spec.constraints
+    )
+    return dataclasses.replace(spec, constraints=raised)
+
+
+def margin_costs(gripper: Gripper, design, spec: ProblemSpec, margins=MARGINS_MM) -> MarginCosts:
+    """What asking for a contact margin costs at a study's best ``design``: a re-optimisation.
+
+    SLSQP first polishes ``design`` under ``spec`` as it is (the reference: the better of the two
+    by :func:`bound_costs`' rule, feasible first); then, for each margin in ascending order, runs
+    again with every contact constraint's ``margin_mm`` raised to it (never lowered), from the
+    previous margin's end point (a continuation: the first from the reference). The cost of a
+    margin is the reference figure minus the figure SLSQP reaches with it. Deterministic: SLSQP
+    from a fixed start, fixed difference steps, no random choice. A local search: each cost is an
+    upper bound of what the margin costs (a global study asking for it may find a better design).
+
+    Parameters
+    ----------
+    gripper : Gripper
+    design : array_like, shape (n_variables,)
+        A study's best design (clipped into the bounds first).
+    spec : ProblemSpec
+        A single-objective problem with a ``contact_stroke`` constraint.
+    margins : sequence of float
+        Margins to price (mm), > 0, ascending.
+
+    Returns
+    -------
+    MarginCosts
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a ``spec`` with several objectives or without ``contact_stroke``, a
+        design of the wrong length or not finite, margins not positive and ascending.
+    """
+    if not isinstance(spec, ProblemSpec) or spec.n_obj != 1:
+        raise ValueError(f"`spec` must be a ProblemSpec with one objective; got {spec!r}")
+    if not any(c.kind == "contact_stroke" for c in spec.constraints):
+        raise ValueError("`spec` must keep contact over the whole stroke (a contact_stroke constraint)")
+    margins = tuple(float(m) for m in margins)
+    if not margins or not all(math.isfinite(m) and m > 0 for m in margins) or list(margins) != sorted(margins):
+        raise ValueError(f"`margins` must be distances > 0 mm in ascending order; got {margins!r}")
+    x0 = np.asarray(design, dtype=float)
+    if x0.shape != (gripper.n_variables,) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"`design` must be {gripper.n_variables} finite numbers; got shape {x0.shape}")
+    lower, upper = np.array(gripper.lower, dtype=float), np.array(gripper.upper, dtype=float)
+    problem = _Problem(gripper, spec, None)
+    reference, _ = _minimise(problem, np.clip(x0, lower, upper), lower, upper)
+    _, _, fig, _ = problem(reference)
+    figure_value = float(fig[0])
+    n_evals = problem.n_evals
+    rows, x = [], reference
+    for margin in margins:
+        raised = _Problem(gripper, _with_margin(spec, margin), None)
+        x, status = _minimise(raised, x, lower, upper)
+        _, _, fig, _ = raised(x)
+        feasible = bool(raised.counter.evaluate(x[None])[0].feasible[0])
+        rows.append(
+            {
+                "margin_mm": margin,
+                "figure_value": float(fig[0]),
+                "cost": figure_value - float(fig[0]) if feasible else math.nan,
+                "contact_margin_mm": float(stroke_metrics(gripper, x).contact_min),
+                "feasible": feasible,
+                "status": status,
+                "n_evals": raised.n_evals,
+            }
+        )
+        n_evals += raised.n_evals
+    return MarginCosts(
+        design=x0,
+        reference_design=reference,
+        figure=problem.figure,
+        figure_value=figure_value,
+        contact_margin_mm=float(stroke_metrics(gripper, x0).contact_min),
+        table=pd.DataFrame(rows, columns=MARGIN_COST_COLUMNS),
+        n_evals=n_evals,
     )
