@@ -3,6 +3,7 @@
 Lowest first (a module imports only those above it in this list):
 
 - ``checks``: argument checks of arrays and angles, applied once at the public boundary;
+  ``contact``: the one rule of "in contact" / "touched"; ``printing``: numbers as printed;
 - ``route``: pins and pulleys as data; ``friction``: Eqs. 9-11; ``kernels``: the numba kernels;
 - ``geometry``: frames (Eqs. 1-3), tangents, centres, wrap angles (Eq. 8), contact, the taut path;
 - ``gripper_schema``: a gripper's dict form read and checked; ``gripper``: the immutable value;

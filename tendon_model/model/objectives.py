@@ -47,9 +47,9 @@ Constraints (``G <= 0``):
 * ``contact_stroke`` (``margin_mm`` >= 0): every pulley keeps contact over the whole stroke grid,
   ``margin_mm - min_q D_p(q) <= 0``, one column per pulley;
 * ``contact_ends`` (``margin_mm`` >= 0): the paper's end points as hard constraints,
-  ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12;
-  (both kept, in the verdicts of :attr:`ProblemValues.feasible`, by the one contact rule:
-  ``G <= CONTACT_TOLERANCE_MM``, :mod:`tendon_model.model.contact`);
+  ``margin_mm - D <= 0``, one column per soft constraint of Eq. 12 (the optimisers aim at
+  ``G <= 0``; :attr:`ProblemValues.feasible` judges both contact constraints by the one contact
+  rule of :mod:`tendon_model.model.contact`, ``G <= CONTACT_TOLERANCE_MM``);
 * ``linear`` (``coefficients = {variable: a}``, ``upper = b``): ``sum a_i x_i - b <= 0``, e.g. a
   ratio of two pulley radii ``r_P1 >= 1.2 r_P2`` as ``{r_P1 = -1.0, r_P2 = 1.2}``, ``upper = 0``;
 * ``contact_probability`` (``minimum`` in (0, 1], needs ``[uncertainty]``): the share of samples
