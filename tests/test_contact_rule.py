@@ -36,7 +36,7 @@ from tendon_model.reports.export import ExportSource, element_table
 from tendon_model.reports.tables import margin_cost_table
 from tendon_model.specs.grippers import write_gripper
 from tendon_model.specs.study import load_study
-from tendon_model.studies.bounds import MARGINS_MM
+from tendon_model.studies.bounds import MARGINS_MM, margin_costs
 from tendon_model.studies.records import initial_point
 from tendon_model.studies.runner import run_study
 from tendon_model.studies.sample import write_sample_results
@@ -260,3 +260,16 @@ def test_margin_costs_table(study):
     row = next(s for s in section.splitlines() if s.startswith("| fte_min_stroke s.t. contact_stroke"))
     printed = [float(c) for c in row.split("|")[5:8]]
     np.testing.assert_allclose(printed, cost, rtol=0, atol=5e-5)
+
+
+def test_margin_costs_refuse_bad_arguments():
+    g = tm.paper_gripper()
+    x, _ = initial_point(g)
+    with pytest.raises(ValueError, match="contact_stroke"):
+        margin_costs(g, x, ProblemSpec(("fte_min_stroke",)))
+    with pytest.raises(ValueError, match="`margins`"):
+        margin_costs(g, x, WHOLE_STROKE, margins=(0.5, 0.25))
+    with pytest.raises(ValueError, match="`margins`"):
+        margin_costs(g, x, WHOLE_STROKE, margins=(0.0,))
+    with pytest.raises(ValueError, match="`design`"):
+        margin_costs(g, x[:3], WHOLE_STROKE)
