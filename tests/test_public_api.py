@@ -87,7 +87,7 @@ MEMBERS = {
     "Calibration": ("max_abs_residual",),
     "DesignObjectives": (),
     "Element": ("alpha", "journal_radius", "mu", "mu_bushing", "parameters", "to_dict"),
-    "Evaluation": ("arrival", "centres", "departure", "in_contact"),
+    "Evaluation": ("arrival", "centres", "contact_touched", "departure", "in_contact"),
     "Gripper": (
         "base_frame",
         "base_outline",
