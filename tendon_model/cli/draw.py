@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import CommandError
 from ..io import file_name, inside
+from ..model.printing import fmt
 from .args import gripper_input, output_path, refuse_overwriting_inputs
 
 __all__ = ["register", "MAX_DRAWN_DESIGNS", "draw_configurations", "read_draw_designs", "draw_inputs"]
@@ -140,7 +141,7 @@ def _cmd_draw(args) -> int:
             if d.lost_contact:
                 notes.append(f"contact lost: {', '.join(d.lost_contact)}")
             fte = float(d.evaluation.fte)
-            print(f"{name}, {label}: FTE {fte:.4f}" + (f" ({'; '.join(notes)})" if notes else ""))
+            print(f"{name}, {label}: FTE {fmt(fte, '.4f')}" + (f" ({'; '.join(notes)})" if notes else ""))
     if no_path:
         print(
             f"tendon draw: warning: no tendon path for {', '.join(no_path)}: drawn without the tendon",

@@ -3,10 +3,11 @@
 The markdown of the comparison: per gripper, the tables of :mod:`tendon_model.reports.tables`
 (algorithms, success rates, what each study optimised, the best design of each study, runtime to
 targets (the paper's FTE levels or levels derived from the results), reference
-designs, plain answers, what the bounds cost, nominal versus robust) and the parquet files
-beside it. Everything is read from stored results, except where the tables say otherwise:
-reference and stored designs are re-evaluated in the model, and the bound costs are computed
-from the stored optima by :mod:`tendon_model.studies.bounds` (SLSQP run again from each).
+designs, plain answers, what the bounds cost, what a contact margin costs, nominal versus
+robust) and the parquet files beside it. Everything is read from stored results, except where the
+tables say otherwise: reference and stored designs are re-evaluated in the model, and the bound
+and margin costs are computed from the stored optima by :mod:`tendon_model.studies.bounds`
+(SLSQP run again from each).
 """
 
 from __future__ import annotations
@@ -20,8 +21,10 @@ import pandas as pd
 from .._version import __version__
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..io import markdown_text as _text  # every name from the results: shown as text
+from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.gripper import STROKE_GRID_POINTS
 from ..model.objectives import OBJECTIVES
+from ..model.printing import fmt
 from ..paper.grippers import is_paper_gripper
 from ..results.read import default_studies, stored_gripper
 from ..results.schema import gripper_metadata
@@ -66,9 +69,10 @@ def _robust_markdown(t) -> list[str]:
             lines += [
                 "",
                 f"{_text(study)}: the robust design ({_text(b.algorithm)}) gives up "
-                f"{a.fte_min_stroke - b.fte_min_stroke:+.4f} "
+                f"{fmt(a.fte_min_stroke - b.fte_min_stroke, '+.4f')} "
                 f"of nominal worst FTE ({_fmt(a.fte_min_stroke)} -> {_fmt(b.fte_min_stroke)}) and changes the {q} "
-                f"quantile of the worst FTE by {b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust:+.4f} and "
+                f"quantile of the worst FTE by "
+                f"{fmt(b.fte_min_stroke_q10_robust - a.fte_min_stroke_q10_robust, '+.4f')} and "
                 f"the contact probability from {_fmt(a.contact_probability_robust, 3)} to "
                 f"{_fmt(b.contact_probability_robust, 3)}.",
             ]
@@ -79,13 +83,13 @@ def _fmt(x, digits=4) -> str:
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "-"
     if isinstance(x, float) and (abs(x) >= 1e6):
-        return f"{x:.3g}"
-    return f"{x:.{digits}f}" if isinstance(x, float) else str(x)
+        return fmt(x, ".3g")
+    return fmt(x, f".{digits}f") if isinstance(x, float) else str(x)
 
 
 def _pct(x) -> str:
     """A share as a percentage; ``-`` where there is none (every run failed)."""
-    return f"{x:.0%}" if isinstance(x, float) and math.isfinite(x) else "-"
+    return f"{fmt(x, '.0%')}" if isinstance(x, float) and math.isfinite(x) else "-"
 
 
 def _none_word(r) -> str:
@@ -115,7 +119,9 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     a = frame[frame["kind"] == "algorithm"]
     refs = frame[frame["kind"] == "reference"].set_index("algorithm")
     gripper = frame.attrs["gripper"]
-    configuration = ", ".join(f"{n} = {v:.4f}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True))
+    configuration = ", ".join(
+        f"{n} = {fmt(v, '.4f')}" for n, v in zip(gripper.joint_names, gripper.design_q, strict=True)
+    )
     lines = [
         "# Comparison of optimisers",
         "",
@@ -162,7 +168,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     for _, r in a.iterrows():
         best = _stat(r, r.objective_best)
         if math.isfinite(r.least_violation):
-            best += f" (least violation {r.least_violation:.3g})"
+            best += f" (least violation {fmt(r.least_violation, '.3g')})"
         lines.append(
             f"| {_text(r.study)} | {_text(r.algorithm)} | {_text(r.objectives)} | {_text(r.constraints or '-')} | "
             f"{_pct(r.share_feasible)} "
@@ -190,6 +196,7 @@ def _markdown(frame: pd.DataFrame, targets) -> str:
     lines += _constraint_cost_answers(a)
     lines += _settings_answers(a)
     lines += _bounds_markdown(frame.attrs.get("bound_costs"))
+    lines += _margins_markdown(frame.attrs.get("margin_costs"))
     lines += _robust_markdown(frame.attrs.get("robust"))
     return "\n".join(lines) + "\n"
 
@@ -202,10 +209,10 @@ def _fte_targets_markdown(a: pd.DataFrame, refs: pd.DataFrame, targets) -> list[
         "",
         "COCO-style runtime to target: for each target FTE, the median number of model evaluations until a run's "
         "best-so-far design first reaches it (among the runs that reach it), and the share of runs that reach it "
-        "within the budget. Targets: " + ", ".join(f"{t:g}" for t in targets) + " (the clipped initial design "
+        "within the budget. Targets: " + ", ".join(f"{fmt(t, 'g')}" for t in targets) + " (the clipped initial design "
         "has FTE " + _fmt(refs.loc["initial-design-clipped", "fte_best"]) + ").",
         "",
-        "| study | algorithm | " + " | ".join(f"FTE >= {t:g}" for t in targets) + " |",
+        "| study | algorithm | " + " | ".join(f"FTE >= {fmt(t, 'g')}" for t in targets) + " |",
         "|---|---|" + "---|" * len(targets),
     ]
     lines += _runtime_rows(a, [target_key(t) for t in targets], unknown_share=None)
@@ -240,10 +247,10 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         verdict = "better" if diff > 5e-5 else ("no better" if diff > -5e-5 else "worse")
         lines.append(
             f"- **Global vs local optimum.** The best global optimum that keeps contact over the stroke "
-            f"({_text(who.algorithm)}, study {_text(who.study)}) has FTE {g_best:.4f}; the local optimum "
+            f"({_text(who.algorithm)}, study {_text(who.study)}) has FTE {fmt(g_best, '.4f')}; the local optimum "
             "(single-start SLSQP from "
-            f"the clipped initial design) has FTE {l_best:.4f}. The global optimum is {verdict}: "
-            f"{100 * diff:+.2f} FTE points ({100 * diff / l_best:+.1f} %)."
+            f"the clipped initial design) has FTE {fmt(l_best, '.4f')}. The global optimum is {verdict}: "
+            f"{fmt(100 * diff, '+.2f')} FTE points ({fmt(100 * diff / l_best, '+.1f')} %)."
         )
     else:
         lines.append(
@@ -256,14 +263,15 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         if po.share_in_contact >= 1:
             lines.append(
                 f"- **Design `{_text(name)}`.** Feasible: it keeps contact over the whole stroke (smallest contact "
-                f"{po.contact_min_stroke_median:.3f} mm); FTE {po.fte_best:.4f}."
+                f"{fmt(po.contact_min_stroke_median, '.3f')} mm); FTE {fmt(po.fte_best, '.4f')}."
             )
         else:
             lines.append(
                 f"- **Design `{_text(name)}`.** Not feasible with gripper `{_text(gripper.name)}`: it loses contact "
                 "during the "
-                f"stroke (smallest contact distance {po.contact_min_stroke_median:.2f} mm), so its paper cost is "
-                f"{po.best_cost_best:.3g} although its FTE at the design configuration is {po.fte_best:.4f}."
+                f"stroke (smallest contact distance {fmt(po.contact_min_stroke_median, '.2f')} mm), so its paper "
+                f"cost is {fmt(po.best_cost_best, '.3g')} although its FTE at the design configuration is "
+                f"{fmt(po.fte_best, '.4f')}."
             )
     sneaky = a[a["n_mid_stroke_loss"] > 0]
     if len(sneaky):
@@ -344,7 +352,9 @@ def _best_designs_markdown(b, gripper) -> list[str]:
             sets = ", ".join(
                 f"{t} (frame {frames[t.split('.')[0]]})" if t.split(".")[0] in frames else t for t in v.targets
             )
-            lines.append(f"| {v.name} | {sets} | {float(r[v.name]):.4f} | {v.lower:g} | {v.upper:g} |")
+            lines.append(
+                f"| {v.name} | {sets} | {fmt(float(r[v.name]), '.4f')} | {fmt(v.lower, 'g')} | {fmt(v.upper, 'g')} |"
+            )
     return lines
 
 
@@ -352,7 +362,7 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
     """The section "Evaluations to reach a target" for targets derived from the studies' results."""
     shares = list(targets.shares)
     keys = [target_key(s, derived=True) for s in shares]
-    heads = [f"{100 * s:g} %" for s in shares]
+    heads = [f"{fmt(100 * s, 'g')} %" for s in shares]
     lines = [
         "",
         "## Evaluations to reach a target",
@@ -360,7 +370,7 @@ def _derived_targets_markdown(a: pd.DataFrame, targets: DerivedTargets) -> list[
         "Targets derived from these studies' own results: for each problem, "
         + ", ".join(heads)
         + " of the best value any of its runs found (so within "
-        + ", ".join(f"{100 * (1 - s):.3g} %" for s in shares)
+        + ", ".join(f"{fmt(100 * (1 - s), '.3g')} %" for s in shares)
         + " of it), on the problem's own objective; for the paper cost, on the FTE at the design configuration "
         "of designs that keep contact, as its success is judged. Per target: the median number of model "
         "evaluations until a run's best-so-far feasible design first reaches it (among the runs that reach "
@@ -405,7 +415,9 @@ def _runtime_rows(a: pd.DataFrame, keys, unknown_share: str | None) -> list[str]
             elif unknown_share is not None and not math.isfinite(share):
                 cells.append(unknown_share)
             else:
-                cells.append(f"{med:.0f} ({share:.0%})" if math.isfinite(med) else f"- ({share:.0%})")
+                cells.append(
+                    f"{fmt(med, '.0f')} ({fmt(share, '.0%')})" if math.isfinite(med) else f"- ({fmt(share, '.0%')})"
+                )
         lines.append(f"| {_text(r.study)} | {_text(r.algorithm)} | " + " | ".join(cells) + " |")
     return lines
 
@@ -453,7 +465,7 @@ def _bounds_markdown(b) -> list[str]:
         estimate, agreement = (_fmt(r.gain_per_mm, 5), _fmt(r.agreement, 2)) if smooth else ("n/a", "n/a")
         lines.append(
             f"| {_text(problem)} | {who} | {figure} | {_text(r.active_constraints or '-')} | {_text(r.variable)} "
-            f"| {r.side} {r.bound:g} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
+            f"| {r.side} {fmt(r.bound, 'g')} | {_fmt(r.value)} | {estimate} | {_fmt(r.reoptimised_gain, 5)} "
             f"| {agreement} | {int(r.n_evals_reoptimised)} |"
         )
     notes = {(r.objectives, r.notes) for _, r in b.iterrows() if isinstance(r.notes, str) and r.notes}
@@ -461,6 +473,44 @@ def _bounds_markdown(b) -> list[str]:
         lines.append(f"\n- {_text(objectives)}: {note}.")
     total = int(b.drop_duplicates(["study", "algorithm", "seed", "objectives"])["n_evals"].sum())
     lines += ["", f"Model evaluations for this section's bound costs: {total}."]
+    return lines
+
+
+def _margins_markdown(m) -> list[str]:
+    """The section "What a contact margin costs" from :func:`margin_cost_table`'s frame."""
+    if m is None or not len(m):
+        return []
+    margins = sorted(m["margin_mm"].unique())
+    lines = [
+        "",
+        "## What a contact margin costs",
+        "",
+        "Every whole-stroke optimum keeps contact at a margin of 0: a pulley only just touches the tendon "
+        "somewhere in the stroke, so a part built to it loses contact with any manufacturing tolerance. For the "
+        "best stored design of each whole-stroke problem (one objective, contact over the whole stroke as a hard "
+        "constraint): its smallest contact margin over the stroke grid, and what asking for a margin costs in the "
+        "study's own objective. Re-optimised, not estimated: SLSQP from the design, polished first under the "
+        "study's own constraints (the reference), then with the contact constraint's `margin_mm` raised to each "
+        "margin in turn, each run started from the previous one's end point. Deterministic (SLSQP from a fixed "
+        "start: no random choice to seed). A local search, so each cost is an upper bound of what the margin "
+        "costs: a study run with `margin_mm` set may find a better design. Cost = the reference's value minus "
+        f"the re-optimised design's; *-*: SLSQP ended without keeping the margin. In contact = a contact distance "
+        f"of at least -{CONTACT_TOLERANCE_MM:g} mm (the one contact rule of every tool).",
+        "",
+        "| problem | design (study, algorithm, seed) | objective at the design | smallest contact margin (mm) | "
+        + " | ".join(f"cost of {fmt(x, 'g')} mm" for x in margins)
+        + " | evals |",
+        "|---|---|---|---|" + "---|" * len(margins) + "---|",
+    ]
+    for _, g in m.groupby(["study", "algorithm", "seed", "objectives", "constraints"], sort=False):
+        r = g.iloc[0]
+        problem = r.objectives + (f" s.t. {r.constraints}" if r.constraints else "")
+        cost = dict(zip(g["margin_mm"], g["cost"], strict=True))
+        cells = " | ".join(_fmt(float(cost.get(x, math.nan))) for x in margins)
+        lines.append(
+            f"| {problem} | {r.study}, {r.algorithm}, {int(r.seed)} | {r.figure} {_fmt(r.reference_figure_value)} "
+            f"| {_fmt(r.design_contact_margin_mm, 3)} | {cells} | {int(r.n_evals_total)} |"
+        )
     return lines
 
 
@@ -485,8 +535,9 @@ def _constraint_cost_answers(a: pd.DataFrame) -> list[str]:
                 out.append(
                     f"- **What {_text(added)} cost{'s' if ',' not in added else ''}** (study {_text(study)}, "
                     f"{_text(objectives)}): best "
-                    f"{best[loose]:.4f} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), {best[tight]:.4f} "
-                    f"adding {_text(added)} ({tight}): {scale * change:+.2f}{what}."
+                    f"{fmt(best[loose], '.4f')} with {', '.join(sorted(few)) or 'no constraint'} ({loose}), "
+                    f"{fmt(best[tight], '.4f')} "
+                    f"adding {_text(added)} ({tight}): {fmt(scale * change, '+.2f')}{what}."
                 )
     return out
 
@@ -505,7 +556,7 @@ def _settings_answers(a: pd.DataFrame) -> list[str]:
         )
         cells = ", ".join(
             f"`{_text(r.algorithm)}` {int(r.n_success)}/{r.n_runs} ({int(r.n_success_unpolished)} before polish, "
-            f"{r.wall_time_median_s:.2f} s)"
+            f"{fmt(r.wall_time_median_s, '.2f')} s)"
             for r in ranked.itertuples()
         )
         out.append(
@@ -554,8 +605,8 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
     s = stroke.loc[stroke["objective_best"].idxmax()]
     out = [
         f"- **Whole stroke.** Maximising the worst FTE over the stroke with contact over the whole stroke as a "
-        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {s.best_fte_min_stroke:.4f}, mean "
-        f"{s.best_fte_mean_stroke:.4f} and FTE {s.best_fte_design:.4f} at the design configuration."
+        f"hard constraint ({s.algorithm}, study {s.study}) gives worst FTE {fmt(s.best_fte_min_stroke, '.4f')}, mean "
+        f"{fmt(s.best_fte_mean_stroke, '.4f')} and FTE {fmt(s.best_fte_design, '.4f')} at the design configuration."
     ]
     p_rows = a[a["objectives"] == "paper_cost"].dropna(subset=["objective_best"])
     p_rows = p_rows[p_rows["share_in_contact"] > 0] if len(paper) else p_rows
@@ -566,8 +617,9 @@ def _stroke_answers(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[str]:
         out.append(
             f"- **One configuration for the whole stroke?** The best paper-cost design ({p.algorithm}, study "
             f"{p.study}; optimised at one configuration with soft end-point penalties) has worst FTE "
-            f"{p.best_fte_min_stroke:.4f}, mean {p.best_fte_mean_stroke:.4f}, FTE {p.best_fte_design:.4f} at the "
-            f"design configuration: the whole-stroke optimum's worst FTE is {100 * gap:+.2f} FTE points from it, so "
+            f"{fmt(p.best_fte_min_stroke, '.4f')}, mean {fmt(p.best_fte_mean_stroke, '.4f')}, "
+            f"FTE {fmt(p.best_fte_design, '.4f')} at the design configuration: the whole-stroke optimum's worst FTE "
+            f"is {fmt(100 * gap, '+.2f')} FTE points from it, so "
             f"the claim that optimising at one configuration covers the whole stroke {holds} (threshold 0.1 point)."
         )
     for name in gripper.designs:

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from ..io import write_parquet_atomic
+from ..model.contact import in_contact
 from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from ..results.pareto import non_dominated_set
 from ..results.schema import gripper_metadata, problem_record, result_columns
@@ -130,7 +131,7 @@ def write_sample_results(
                 "fte_min_stroke": fte_min,
                 "fte_mean_stroke": fte_mean,
                 "contact_min_stroke": contact_min,
-                "in_contact_stroke": bool(contact_min >= 0),
+                "in_contact_stroke": bool(in_contact(contact_min)),
                 "feasible": feasible,
                 **record,
             }
