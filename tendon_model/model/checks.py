@@ -7,6 +7,8 @@ import math
 import numpy as np
 
 __all__ = [
+    "SOFT_LIMIT",
+    "INVALID_COST",
     "as_designs",
     "as_angle",
     "as_q",
@@ -16,6 +18,14 @@ __all__ = [
     "DESIGN_LIMIT_MM",
     "MAX_GRID_POINTS",
 ]
+
+SOFT_LIMIT = 500.0
+"""Exponent beyond which exp(-gamma D) is continued linearly (exp(500) ~ 1.4e217): the
+cost stays finite and strictly increasing in -D, with a continuous slope."""
+
+INVALID_COST = 1e250
+"""Cost of a design with no tendon path (a pin inside or overlapping a pulley). Above any
+finite cost of a valid design: the soft term stays below ~1e223 for |D| < 1 m."""
 
 ANGLE_LIMIT = 2 * np.pi
 """Joint angles beyond +-2 pi rad are taken for degrees given by mistake."""

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import as_designs, as_q
+from .checks import INVALID_COST, SOFT_LIMIT, as_designs, as_q
 from .gripper import Gripper
 from .plan import as_rows, broadcast_table, check_broadcast, check_values, gripper_plan, kernels
 
@@ -29,14 +29,6 @@ __all__ = [
     "INVALID_COST",
     "SOFT_LIMIT",
 ]
-
-SOFT_LIMIT = 500.0
-"""Exponent beyond which exp(-gamma D) is continued linearly (exp(500) ~ 1.4e217): the
-cost stays finite and strictly increasing in -D, with a continuous slope."""
-
-INVALID_COST = 1e250
-"""Cost of a design with no tendon path (a pin inside or overlapping a pulley). Above any
-finite cost of a valid design: the soft term stays below ~1e223 for |D| < 1 m."""
 
 
 def soft_constraint(contact, alpha: float, gamma: float):

@@ -1,8 +1,14 @@
-"""Friction of routing pins (capstan, Eq. 9) and bushing-supported pulleys (Eqs. 10-11)."""
+"""Friction of routing pins (capstan, Eq. 9) and bushing-supported pulleys (Eqs. 10-11), on arrays.
+
+The laws themselves are the element kinds' (:mod:`tendon_model.model.elements`), the ones the
+compiled kernels and the numpy engine call; these are their public, array-taking forms.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+
+from .elements import bushing, bushing_alpha, capstan
 
 __all__ = ["pin_efficiency", "pulley_efficiency", "pulley_efficiency_from_cos", "bushing_alpha"]
 
@@ -12,12 +18,7 @@ def pin_efficiency(wrap_angle, mu):
 
     ``wrap_angle`` in rad, any shape; ``mu`` the pin-tendon friction coefficient.
     """
-    return np.exp(-mu * np.asarray(wrap_angle, dtype=float))
-
-
-def bushing_alpha(pulley_radius, journal_radius, mu_bushing):
-    """``alpha = r_p / (r_j * mu_bushing)`` (the line under Eq. 10)."""
-    return pulley_radius / (journal_radius * mu_bushing)
+    return capstan(np.asarray(wrap_angle, dtype=float), mu)
 
 
 def pulley_efficiency(wrap_angle, alpha):
@@ -29,14 +30,11 @@ def pulley_efficiency(wrap_angle, alpha):
               / (alpha^2 - 1).
 
     It equals 1 at zero wrap and ``(alpha - 1) / (alpha + 1)`` at a wrap of pi.
-    ``wrap_angle`` in rad, any shape; ``alpha`` > 1.
+    ``wrap_angle`` in rad, any shape; ``alpha`` > 1 (``bushing_alpha``).
     """
     return pulley_efficiency_from_cos(np.cos(np.pi - np.asarray(wrap_angle, dtype=float)), alpha)
 
 
 def pulley_efficiency_from_cos(cos_t, alpha):
     """Eq. 11 given ``cos(theta_t)`` directly (the evaluator has it without a cosine call)."""
-    a2 = alpha * alpha
-    # 1 + cos_t can round to a tiny negative number at zero wrap.
-    radicand = np.maximum((1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0), 0.0)
-    return (a2 + cos_t - np.sqrt(radicand)) / (a2 - 1.0)
+    return bushing(cos_t, alpha)

@@ -18,7 +18,8 @@ from types import SimpleNamespace
 
 from ..errors import GripperError
 from .checks import ANGLE_LIMIT, DESIGN_LIMIT_MM, coordinate_problem
-from .route import CCW, CW, ELEMENT_PARAMETERS, alpha_problem, journal_problem, parameter_problem
+from .elements import ELEMENT_KEYS, ELEMENT_KINDS, KINDS
+from .route import CCW, CW, ELEMENT_PARAMETERS, alpha_problem, journal_problem, parameter_problem, parameter_unit
 
 __all__ = [
     "gripper_fields",
@@ -263,12 +264,18 @@ def consistency_problems(
             if e.name in owners:
                 out.append((f"{where}.name", f"{e.name!r} is used twice (first at {owners[e.name]}); names are unique"))
             owners.setdefault(e.name, f"{where}.name")
-    if len(elements) >= 2 and elements[-1].kind == "pulley":
+    ends = [k for k in KINDS if ELEMENT_KINDS[k].may_end]
+    if len(elements) >= 2 and elements[-1].kind in ELEMENT_KINDS and not ELEMENT_KINDS[elements[-1].kind].may_end:
         out.append(
             (
                 f"route.elements[{len(elements) - 1}].kind",
-                "the last element is the tendon's attachment and must be a pin (radius 0 for a point)",
+                f"the last element is the tendon's attachment and must be a {' or '.join(ends)} (radius 0 for a point)",
             )
+        )
+    if elements and elements[0].kind in ELEMENT_KINDS and not ELEMENT_KINDS[elements[0].kind].may_start:
+        starts = [k for k in KINDS if ELEMENT_KINDS[k].may_start]
+        out.append(
+            ("route.elements[0].kind", f"the tendon enters on the first element: must be a {' or '.join(starts)}")
         )
     if design_q is None:
         pass  # could not be read: reported where it was read
@@ -560,7 +567,7 @@ _TOP = {
 _JOINT = {"name", "frame", "parent", "x", "y", "sense", "range", "range_deg", "outline"}
 
 
-_ELEMENT = {"name", "kind", "frame", "sense", "x", "y", "radius", "mu", "journal_radius", "mu_bushing"}
+_ELEMENT = ELEMENT_KEYS
 
 
 _VARIABLE = {"name", "targets", "lower", "upper", "initial"}
@@ -685,7 +692,7 @@ def gripper_fields(data, source: str) -> dict:
         raw = _table(errors, key, raw, _ELEMENT)
         kind = raw.get("kind")
         if not isinstance(kind, str) or kind not in ELEMENT_PARAMETERS:
-            errors.add(f"{key}.kind", f"must be 'pin' or 'pulley'; got {kind!r}")
+            errors.add(f"{key}.kind", f"must be {' or '.join(map(repr, KINDS))}; got {kind!r}")
             kind = None
         for k in raw:
             if (
@@ -699,19 +706,15 @@ def gripper_fields(data, source: str) -> dict:
                 )
         values = {}
         for parameter in ELEMENT_PARAMETERS.get(kind, ()):
-            unit = "mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
-            value = _number(errors, f"{key}.{parameter}", raw.get(parameter), unit)
+            value = _number(errors, f"{key}.{parameter}", raw.get(parameter), parameter_unit(parameter))
             problem = None if value is None else parameter_problem(kind, parameter, value)
             if problem:
                 errors.add(f"{key}.{parameter}", problem)
                 value = None
             values[parameter] = value
-        if kind == "pulley" and None not in values.values():
-            problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
-            if problem:
-                errors.add(f"{key}.radius", problem)
-            elif journal_problem(values["radius"], values["journal_radius"]):
-                errors.add(f"{key}.journal_radius", journal_problem(values["radius"], values["journal_radius"]))
+        if kind and ELEMENT_KINDS[kind].problems is not None and None not in values.values():
+            for parameter, problem in ELEMENT_KINDS[kind].problems(values):
+                errors.add(f"{key}.{parameter}", problem)
         elements.append(
             SimpleNamespace(
                 name=_string(errors, f"{key}.name", raw.get("name")),

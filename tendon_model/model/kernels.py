@@ -28,6 +28,12 @@ import math
 
 import numpy as np
 from numba import njit
+from numba.extending import register_jitable
+
+from . import elements
+from .checks import INVALID_COST, SOFT_LIMIT
+from .elements import CAPSTAN, CONTACT, OFFSETS, PLAN_PARAMETERS, capstan_coefficient, efficiency
+from .geometry import TAUT_STEPS, TOUCH_TOLERANCE
 
 # --- plan layout (tendon_model.model.plan writes it) -------------------------------------------------
 # pi header: counts and the pins' one-mu flag
@@ -38,9 +44,9 @@ I_HEADER = 7
 J_PARENT, J_SENSE = 0, 1
 J_INTS = 2
 # per element in pi: frame (index of the joint that makes it, -1: the base frame), kind, sense
+# (the kind's code: its index in tendon_model.model.elements.KINDS)
 E_FRAME, E_KIND, E_SENSE = 0, 1, 2
 E_INTS = 3
-PIN, PULLEY = 0, 1
 # per soft constraint in pi: its pulley (index among the pulleys, and in the route), its joint
 C_PULLEY, C_ELEMENT, C_JOINT = 0, 1, 2
 C_INTS = 3
@@ -48,25 +54,36 @@ C_INTS = 3
 # pf header: the entry tangent's left normal (x, y), the pins' one mu, cost alpha and gamma
 F_ENTRY_X, F_ENTRY_Y, F_MU, F_ALPHA, F_GAMMA = 0, 1, 2, 3, 4
 F_HEADER = 5
-# per joint in pf: x, y; per element: x, y, radius, mu, journal_radius, mu_bushing;
+# per joint in pf: x, y; per element: its parameters (tendon_model.model.elements.PLAN_PARAMETERS:
+# x, y, radius, then each kind's own), the friction laws read theirs (elements.efficiency);
 # per constraint: the angle of its joint at that end of the joint's range
 J_X, J_Y = 0, 1
 J_FLOATS = 2
-E_X, E_Y, E_R, E_MU, E_RJ, E_MUB = 0, 1, 2, 3, 4, 5
-E_FLOATS = 6
+E_X, E_Y, E_R = OFFSETS["x"], OFFSETS["y"], OFFSETS["radius"]
+E_FLOATS = len(PLAN_PARAMETERS)
 # rows of the scratch array `work` (columns: joints or elements)
 # (W_T: 1.0 where the element is touched; W_G: its clearance, taut wrapping only)
 W_OX, W_OY, W_ANGLE, W_COS, W_SIN, W_CX, W_CY, W_K, W_NX, W_NY, W_ETA, W_Q, W_T, W_G = range(14)
 W_ROWS = 14
 
 TWO_PI = 2.0 * math.pi
-TOUCH_TOLERANCE = 1e-12  # tendon_model.model.geometry.TOUCH_TOLERANCE
-SOFT_LIMIT = 500.0  # tendon_model.model.cost.SOFT_LIMIT
-TAUT_STEPS = 4  # tendon_model.model.evaluation.TAUT_STEPS
-INVALID_COST = 1e250  # tendon_model.model.cost.INVALID_COST
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 """numpy's error model: 1 / 0 is inf and sqrt(-1) NaN, as in the numpy path, instead of raising."""
+
+for _law in elements.COMPILED:  # the element kinds' laws, compiled where a kernel calls them
+    register_jitable(error_model="numpy")(_law)
+
+
+@njit(**_OPTIONS)
+def _wrap(ax, ay, bx, by, sense):
+    """Wrap (Eq. 8, in [0, 2 pi]) of an element in its wrap ``sense`` from the left normals of its
+    tangents in (a) and out (b), and ``cos(theta_t) = cos(pi - wrap) = -a . b`` (Eq. 10)."""
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    # tendon_model.model.geometry.fast_arctan2: arctan(y / x) plus the quadrant
+    angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
+    signed = sense * angle
+    return signed + TWO_PI * (1.0 if signed < 0 else 0.0), -dot
 
 
 @njit(**_OPTIONS)
@@ -255,21 +272,15 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
             if taut:
                 exists = _taut_path(pi, ie, ne, work)
             for i in range(1 if not taut else ne, ne):
-                dx = work[W_CX, i] - work[W_CX, i - 1]
-                dy = work[W_CY, i] - work[W_CY, i - 1]
-                offset = work[W_K, i] - work[W_K, i - 1]
-                inv = 1.0 / math.sqrt(dx * dx + dy * dy)
-                cos_part = offset * inv
-                qq = 1.0 - cos_part * cos_part
                 # touching circles round either way: within TOUCH_TOLERANCE they have the one
                 # tangent; beyond it, or NaN (coinciding centres), there is none
-                if not qq >= -TOUCH_TOLERANCE:
+                ok, nx, ny = _normal(
+                    work[W_CX, i - 1], work[W_CY, i - 1], work[W_K, i - 1], work[W_CX, i], work[W_CY, i], work[W_K, i]
+                )
+                if not ok:
                     exists = False
                     break
-                sin_part = math.sqrt(qq) if qq > 0.0 else 0.0
-                ex, ey = dx * inv, dy * inv
-                work[W_NX, i] = cos_part * ex - sin_part * ey
-                work[W_NY, i] = cos_part * ey + sin_part * ex
+                work[W_NX, i], work[W_NY, i] = nx, ny
             fte = np.nan
             if exists and conf > 0:
                 # a soft constraint needs its pulley's contact and that the path exists: with
@@ -295,9 +306,11 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                 fte = 1.0
             elif exists:
                 pin_sum = 0.0
-                p = 0
+                p = 0  # elements with a contact distance (pulleys) so far
+                nf = 0  # factors other than exp(-c wrap) so far, in W_ETA
                 for i in range(ne - 1):
                     b, f = ie + i * E_INTS, fe + i * E_FLOATS
+                    code = pi[b + E_KIND]
                     nxt = i + 1  # the next touched element: the next one unless the tendon leaves some
                     if taut:
                         touched[row, i] = work[W_T, i] != 0.0
@@ -305,8 +318,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                             wrap[row, i] = 0.0
                             if factors:
                                 eta[row, i] = 1.0
-                            if pi[b + E_KIND] == PULLEY:
-                                work[W_ETA, p] = 1.0
+                            if CONTACT[code]:
                                 contact[row, p] = -work[W_G, i]
                                 p += 1
                             continue
@@ -316,22 +328,19 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                         touched[row, i] = True
                     ax, ay = work[W_NX, i], work[W_NY, i]
                     bx, by = work[W_NX, nxt], work[W_NY, nxt]
-                    cross, dot = ax * by - ay * bx, ax * bx + ay * by
-                    # tendon_model.model.geometry.fast_arctan2: arctan(y / x) plus the quadrant
-                    angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
-                    signed = pi[b + E_SENSE] * angle
-                    w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)  # Eq. 8, in [0, 2 pi]
+                    w, cos_t = _wrap(ax, ay, bx, by, pi[b + E_SENSE])
                     # -1e-17 + 2 pi rounds to exactly 2 pi: a zero wrap (the efficiency keeps w)
                     wrap[row, i] = 0.0 if w >= TWO_PI else w
-                    if pi[b + E_KIND] == PULLEY:
-                        cos_t = -dot
-                        alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])  # the line under Eq. 10
-                        a2 = alpha * alpha
-                        radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
-                        radicand = radicand if radicand > 0.0 else 0.0  # 1 + cos_t can round below 0
-                        work[W_ETA, p] = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
+                    if CAPSTAN[code]:  # exp(-c wrap): summed into one exponential
+                        pin_sum += w if one_mu else capstan_coefficient(code, v, f) * w
                         if factors:
-                            eta[row, i] = work[W_ETA, p]
+                            eta[row, i] = efficiency(code, w, cos_t, v, f)
+                    else:
+                        work[W_ETA, nf] = efficiency(code, w, cos_t, v, f)
+                        if factors:
+                            eta[row, i] = work[W_ETA, nf]
+                        nf += 1
+                    if CONTACT[code]:
                         contact[row, p] = _contact(
                             work[W_CX, i],
                             work[W_CY, i],
@@ -344,21 +353,13 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                             work[W_CY, nxt],
                         )
                         p += 1
-                    elif one_mu:
-                        pin_sum += w
-                        if factors:
-                            eta[row, i] = math.exp(-v[F_MU] * w)
-                    else:
-                        pin_sum += v[f + E_MU] * w
-                        if factors:
-                            eta[row, i] = math.exp(-v[f + E_MU] * w)
                 wrap[row, ne - 1] = 0.0  # the attachment
                 touched[row, ne - 1] = True
                 if factors:
                     eta[row, ne - 1] = 1.0
-                # Eq. 9 for all pins, then each pulley's factor in route order, as the numpy path
+                # Eq. 9 for all pins, then each other factor (the pulleys') in route order, as the numpy path
                 fte = math.exp(-v[F_MU] * pin_sum) if one_mu else math.exp(-pin_sum)
-                for j in range(p):
+                for j in range(nf):
                     fte = fte * work[W_ETA, j]
             if not math.isfinite(fte):
                 fte = np.nan
@@ -522,7 +523,6 @@ def mechanics_kernel(
     ie = I_HEADER + nj * J_INTS
     fe = F_HEADER + nj * J_FLOATS
     taut = pi[H_TAUT] != 0
-    one_mu = pi[H_ONE_MU] != 0
     work = np.empty((W_ROWS, max(nj, ne, 1)))
     v = pf.copy()
     counter = np.zeros(max(bc[0], 1), dtype=np.int64)
@@ -596,19 +596,8 @@ def mechanics_kernel(
                 while work[W_T, nxt] == 0.0:
                     nxt += 1
                 bx, by = work[W_NX, nxt], work[W_NY, nxt]
-                cross, dot = ax * by - ay * bx, ax * bx + ay * by
-                angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
-                signed = pi[b + E_SENSE] * angle
-                w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)
-                if pi[b + E_KIND] == PULLEY:
-                    cos_t = -dot
-                    alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])
-                    a2 = alpha * alpha
-                    radicand = (1.0 + cos_t) * (2.0 * a2 + cos_t - 1.0)
-                    radicand = radicand if radicand > 0.0 else 0.0
-                    eta = (a2 + cos_t - math.sqrt(radicand)) / (a2 - 1.0)  # Eq. 11
-                else:
-                    eta = math.exp(-(v[F_MU] if one_mu else v[f + E_MU]) * w)  # Eq. 9
+                w, cos_t = _wrap(ax, ay, bx, by, pi[b + E_SENSE])
+                eta = efficiency(pi[b + E_KIND], w, cos_t, v, f)  # Eq. 9 for a pin, Eqs. 10-11 for a pulley
                 t_out = t_in / eta if release != 0 else t_in * eta
                 # the arc (no wrap where it rounds to 2 pi) and the straight segment to the next
                 dx, dy = work[W_CX, nxt] - work[W_CX, i], work[W_CY, nxt] - work[W_CY, i]

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import as_designs, as_q
+from .elements import ELEMENT_KINDS, PLAN_PARAMETERS, kind_code
 from .gripper import Gripper, check_gripper, stroke_contacts
 from .limits import check_design_values, limited_targets
 from .route import PARAMETER_LIMITS
@@ -34,9 +35,6 @@ __all__ = [
     "as_rows",
     "check_values",
 ]
-
-_ELEMENT_PARAMETERS = ("x", "y", "radius", "mu", "journal_radius", "mu_bushing")
-"""The order of an element's parameters in the plan (kernels.E_X ... E_MUB)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,10 +116,11 @@ def _build(gripper: Gripper) -> Plan:
     constraints = stroke_contacts(gripper)
     pulley_indices = route.pulley_indices
 
-    pins = [e for e in elements[:-1] if e.kind != "pulley"]
-    # the numpy engine's shortcut (tendon_model.model.reference): one exp(-mu sum(wraps)) when
-    # every pin has the same constant mu
-    mus = [None if f"{e.name}.mu" in variable else float(e.mu) for e in pins]
+    codes = [kind_code(e.kind) for e in elements]  # refuses a kind the registry does not define
+    # elements whose law is exp(-c wrap) (ElementKind.capstan): one exp(-c sum(wraps)) when all
+    # of them have the same constant c, as the numpy engine (tendon_model.model.reference) has it
+    capstans = [(e, ELEMENT_KINDS[e.kind].capstan) for e in elements[:-1] if ELEMENT_KINDS[e.kind].capstan]
+    mus = [None if f"{e.name}.{c}" in variable else float(getattr(e, c)) for e, c in capstans]
     one_mu = all(m is not None and m == mus[0] for m in mus)
     senses = route.senses
     entry = route.entry_angle
@@ -143,14 +142,14 @@ def _build(gripper: Gripper) -> Plan:
             if f"{j.name}.{p}" in variable
         ]
         floats += [j.x, j.y]
-    for e in elements:
-        ints += [frames[e.frame], K.PULLEY if e.kind == "pulley" else K.PIN, e.sense]
+    for e, code in zip(elements, codes, strict=True):
+        ints += [frames[e.frame], code, e.sense]
         slots += [
             (len(floats) + k, variable[f"{e.name}.{p}"])
-            for k, p in enumerate(_ELEMENT_PARAMETERS)
+            for k, p in enumerate(PLAN_PARAMETERS)
             if f"{e.name}.{p}" in variable
         ]
-        floats += [float(getattr(e, p)) for p in _ELEMENT_PARAMETERS]
+        floats += [float(getattr(e, p)) for p in PLAN_PARAMETERS]
     for p, joint, _ in constraints:
         ints += [p, pulley_indices[p], joint]
     for _, joint, end in constraints:

@@ -15,8 +15,8 @@ import numpy as np
 
 from .checks import as_designs, as_q
 from .cost import INVALID_COST, DesignObjectives, soft_constraint
+from .elements import PLAN_PARAMETERS, capstan, element_kind
 from .evaluation import Evaluation
-from .friction import bushing_alpha, pin_efficiency, pulley_efficiency_from_cos
 from .geometry import (
     TWO_PI,
     centre_components,
@@ -105,13 +105,27 @@ def _wrap_and_cos(n_in, n_out, sense):
     return signed + TWO_PI * (signed < 0), -dot  # into [0, 2 pi], cheaper than np.mod
 
 
-def _pulley_alpha(params, e):
-    """Eq. 10's alpha of pulley ``e``, with the design's values of its parameters where it has them."""
-    return bushing_alpha(
-        params.get(f"{e.name}.radius", e.radius),
-        params.get(f"{e.name}.journal_radius", e.journal_radius),
-        params.get(f"{e.name}.mu_bushing", e.mu_bushing),
-    )
+def _efficiency(params, e, wrap, cos_t):
+    """Element ``e``'s efficiency factor (its kind's law: Eq. 9 for a pin, Eqs. 10-11 for a
+    pulley), with the design's values of its parameters where it has them."""
+    values = [params.get(f"{e.name}.{p}", getattr(e, p)) for p in PLAN_PARAMETERS]
+    return element_kind(e.kind).law(wrap, cos_t, values, 0)
+
+
+def _capstan_coefficient(params, e):
+    """``c`` of an element whose law is ``exp(-c wrap)`` (its design value where it has one), or
+    None for any other law (:attr:`tendon_model.model.elements.ElementKind.capstan`)."""
+    c = element_kind(e.kind).capstan
+    return None if c is None else params.get(f"{e.name}.{c}", getattr(e, c))
+
+
+def _capstan_product(terms):
+    """The product of the factors ``exp(-c w)`` of ``terms`` (pairs ``(c, w)``): one exponential of
+    the summed wraps when all share one constant ``c``, of the summed ``c w`` otherwise."""
+    cs = [c for c, _ in terms]
+    if all(isinstance(c, float) and c == cs[0] for c in cs):
+        return capstan(np.asarray(sum(w for _, w in terms), dtype=float), cs[0] if cs else 0.0)
+    return np.exp(-sum(c * w for c, w in terms))
 
 
 def _contact(centre, next_centre, k, n_in, n_out):
@@ -150,9 +164,12 @@ def _evaluate_block_taut(gripper: Gripper, designs, q, shape):
         on = at(touched, i)
         w = np.where(on, w, 0.0)
         wraps.append(w)
-        if e.kind == "pulley":
-            eta = np.where(on, pulley_efficiency_from_cos(cos, _pulley_alpha(params, e)), 1.0)
-            etas.append(eta)
+        c = _capstan_coefficient(params, e)
+        if c is not None:
+            pin_terms.append((c, w))
+        else:
+            etas.append(np.where(on, _efficiency(params, e, w, cos), 1.0))
+        if element_kind(e.kind).contact:
             touching = _contact(
                 (at(cx, i), at(cy, i)),
                 (after(cx, i), after(cy, i)),
@@ -161,13 +178,7 @@ def _evaluate_block_taut(gripper: Gripper, designs, q, shape):
                 (after(nx, i), after(ny, i)),
             )
             contact[..., pulleys.index(i)] = np.where(on, touching, -at(g, i))
-        else:
-            pin_terms.append((params.get(f"{e.name}.mu", e.mu), w))
-    mus = [m for m, _ in pin_terms]
-    if all(isinstance(m, float) and m == mus[0] for m in mus):
-        fte = pin_efficiency(sum(w for _, w in pin_terms), mus[0] if mus else 0.0)
-    else:
-        fte = np.exp(-sum(m * w for m, w in pin_terms))
+    fte = _capstan_product(pin_terms)
     for eta in etas:
         fte = fte * eta
     fte = np.where(exists, np.broadcast_to(fte, shape), np.nan)
@@ -195,17 +206,14 @@ def _evaluate_block(gripper: Gripper, designs, q, shape):
         wraps.append(wrap)
         cos_t.append(cos)
     pulleys = route.pulley_indices
-    pins = [i for i in range(n - 1) if i not in pulleys]
-    mus = [params.get(f"{route.elements[i].name}.mu", route.elements[i].mu) for i in pins]
-    if all(isinstance(m, float) and m == mus[0] for m in mus):
-        # one friction coefficient for every pin: exp(-mu sum(wraps)), one product fewer per pin
-        fte = pin_efficiency(sum(wraps[i] for i in pins), mus[0] if mus else 0.0)
-    else:
-        fte = np.exp(-sum(m * wraps[i] for m, i in zip(mus, pins, strict=True)))
+    coefficients = [_capstan_coefficient(params, route.elements[i]) for i in range(n - 1)]
+    # the pins (exp(-mu wrap)): one exponential, one product fewer per pin
+    fte = _capstan_product([(c, wraps[i]) for i, c in enumerate(coefficients) if c is not None])
+    for i, c in enumerate(coefficients):
+        if c is None:
+            fte = fte * _efficiency(params, route.elements[i], wraps[i], cos_t[i])
     contact = np.empty(shape + (len(pulleys),))
     for j, i in enumerate(pulleys):
-        alpha = _pulley_alpha(params, route.elements[i])
-        fte = fte * pulley_efficiency_from_cos(cos_t[i], alpha)
         contact[..., j] = _contact(centres[i], centres[i + 1], k[i], normals[i], normals[i + 1])
     fte = np.broadcast_to(fte, shape).copy()
     # the last element is the attachment: no wrap
@@ -261,11 +269,9 @@ def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
     for i in indices:
         e = elements[i]
         w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
-        if e.kind == "pulley":
-            efficiency[i] = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
+        efficiency[i] = _efficiency(params, e, w, cos)
+        if element_kind(e.kind).contact:
             contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
-        else:
-            efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
         wrap[i] = np.where(w >= TWO_PI, 0.0, w)
     return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
 
@@ -376,11 +382,7 @@ def mechanics_numpy(gripper: Gripper, designs, q, release: bool = False):
             b = nxt[..., i]
             bx, by = take(nx, b), take(ny, b)
             w, cos = _wrap_and_cos((ax, ay), (bx, by), senses[i])
-            if e.kind == "pulley":
-                eta = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
-            else:
-                eta = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
-            eta = np.where(on, eta, 1.0)
+            eta = np.where(on, _efficiency(params, e, w, cos), 1.0)
             t_out = t_in / eta if release else t_in * eta
             dx, dy = take(cx, b) - cx[..., i], take(cy, b) - cy[..., i]
             w = np.where(w >= TWO_PI, 0.0, w)

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import DESIGN_LIMIT_MM
+from .elements import ELEMENT_KINDS, alpha_problem, journal_problem
+from .elements import KINDS as _KINDS
 
 __all__ = [
     "Element",
@@ -24,6 +26,7 @@ __all__ = [
     "ELEMENT_PARAMETERS",
     "PARAMETER_LIMITS",
     "parameter_problem",
+    "parameter_unit",
     "alpha_problem",
     "journal_problem",
     "element_problems",
@@ -33,12 +36,10 @@ CCW = +1
 """Wrap sense: the element lies on the tendon's left (counter-clockwise)."""
 CW = -1
 """Wrap sense: the element lies on the tendon's right (clockwise)."""
-KINDS = ("pin", "pulley")
+KINDS = _KINDS
+"""The element kinds (:data:`tendon_model.model.elements.ELEMENT_KINDS`)."""
 
-ELEMENT_PARAMETERS = {
-    "pin": ("x", "y", "radius", "mu"),
-    "pulley": ("x", "y", "radius", "journal_radius", "mu_bushing"),
-}
+ELEMENT_PARAMETERS = {name: kind.parameter_names for name, kind in ELEMENT_KINDS.items()}
 """The numeric parameters of each kind of element (``<element>.<parameter>`` in a design space)."""
 
 
@@ -101,13 +102,17 @@ class Element:
 
 PARAMETER_LIMITS = {
     # (kind, parameter): (lowest value, True if the lowest value itself is allowed, unit)
-    ("pin", "radius"): (0.0, True, "mm"),
-    ("pin", "mu"): (0.0, True, ""),
-    ("pulley", "radius"): (0.0, False, "mm"),
-    ("pulley", "journal_radius"): (0.0, False, "mm"),
-    ("pulley", "mu_bushing"): (0.0, False, ""),
+    (name, p.name): (p.low, p.inclusive, p.unit)
+    for name, kind in ELEMENT_KINDS.items()
+    for p in kind.parameters
+    if p.low is not None
 }
 """Lower limits of the element parameters that have one (positions may be anything)."""
+
+
+def parameter_unit(parameter: str) -> str:
+    """The unit of an element parameter (``"mm"`` or ``""``), whatever the kind that has it."""
+    return next((p.unit for kind in ELEMENT_KINDS.values() for p in kind.parameters if p.name == parameter), "")
 
 
 def parameter_problem(kind: str, parameter: str, value) -> str | None:
@@ -122,7 +127,7 @@ def parameter_problem(kind: str, parameter: str, value) -> str | None:
         return f"must be a finite number; got {value!r}"
     if abs(value) > DESIGN_LIMIT_MM:
         # every parameter can be a design variable, and the model refuses design values beyond it
-        unit = " mm" if parameter in ("x", "y", "radius", "journal_radius") else ""
+        unit = " mm" if parameter_unit(parameter) == "mm" else ""
         return f"must be within +-{DESIGN_LIMIT_MM:,.0f}{unit} (DESIGN_LIMIT_MM); got {value!r}"
     limit = PARAMETER_LIMITS.get((kind, parameter))
     if limit is None:
@@ -131,33 +136,14 @@ def parameter_problem(kind: str, parameter: str, value) -> str | None:
     if value > low or (inclusive and value == low):
         return None
     unit = f" {unit}" if unit else ""
-    what = " for a pulley" if (kind, parameter) == ("pulley", "radius") else ""
+    what = f" for a {kind}" if parameter == "radius" and not inclusive else ""
     return f"must be {'>=' if inclusive else '>'} {low:g}{unit}{what}; got {value!r}"
-
-
-def alpha_problem(radius: float, journal_radius: float, mu_bushing: float) -> str | None:
-    """Why a pulley's ``alpha = radius / (journal_radius * mu_bushing)`` is unusable (Eq. 11 needs
-    alpha > 1: a bushing that cannot turn), or None."""
-    alpha = radius / (journal_radius * mu_bushing)
-    if alpha > 1:
-        return None
-    return f"gives alpha = radius / (journal_radius * mu_bushing) = {alpha:g}; must be > 1"
-
-
-def journal_problem(radius: float, journal_radius: float) -> str | None:
-    """Why a pulley's journal (the shaft its bushing turns on, inside the pulley) cannot have
-    ``journal_radius`` for a pulley of ``radius``, or None: it must be smaller than the pulley.
-    (alpha > 1 alone allows a journal up to 1 / mu_bushing times the pulley, 12 times for the
-    paper's bushings: such a pulley cannot be built, so it is refused rather than warned about.)"""
-    if journal_radius < radius:
-        return None
-    return f"must be < the pulley's radius ({radius:g} mm: the journal turns inside the pulley); got {journal_radius!r}"
 
 
 def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
     """What is wrong with an element's fields, as ``(field, message)`` pairs, or ``[]``."""
     if kind not in KINDS:
-        return [("kind", f"must be 'pin' or 'pulley'; got {kind!r}")]
+        return [("kind", f"must be {' or '.join(map(repr, KINDS))}; got {kind!r}")]
     out = []
     if sense not in (CCW, CW):
         out.append(("sense", f"must be +1 (ccw) or -1 (cw); got {sense!r}"))
@@ -165,12 +151,8 @@ def element_problems(kind, sense, values: dict) -> list[tuple[str, str]]:
         problem = parameter_problem(kind, name, values.get(name))
         if problem:
             out.append((name, problem))
-    if not out and kind == "pulley":
-        problem = alpha_problem(values["radius"], values["journal_radius"], values["mu_bushing"])
-        if problem:
-            out.append(("radius", problem))
-        elif journal_problem(values["radius"], values["journal_radius"]):
-            out.append(("journal_radius", journal_problem(values["radius"], values["journal_radius"])))
+    if not out and ELEMENT_KINDS[kind].problems is not None:
+        out += ELEMENT_KINDS[kind].problems(values)
     return out
 
 
@@ -210,7 +192,8 @@ class Route:
 
     @property
     def pulley_indices(self) -> tuple[int, ...]:
-        return tuple(i for i, e in enumerate(self.elements) if e.kind == "pulley")
+        """The elements that report a contact distance (the pulleys: :attr:`ElementKind.contact`)."""
+        return tuple(i for i, e in enumerate(self.elements) if ELEMENT_KINDS[e.kind].contact)
 
     @property
     def pulley_names(self) -> tuple[str, ...]:
