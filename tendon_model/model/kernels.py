@@ -24,13 +24,16 @@ This module imports numba; :mod:`tendon_model.model.plan` imports it on first us
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
 
 import numpy as np
 from numba import njit
+from numba.core import caching
 from numba.extending import register_jitable
 
-from . import elements
+from . import checks, elements, geometry
 from .checks import INVALID_COST, SOFT_LIMIT
 from .elements import CAPSTAN, CONTACT, OFFSETS, PLAN_PARAMETERS, capstan_coefficient, efficiency
 from .geometry import TAUT_STEPS, TOUCH_TOLERANCE
@@ -73,6 +76,38 @@ _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 
 for _law in elements.COMPILED:  # the element kinds' laws, compiled where a kernel calls them
     register_jitable(error_model="numpy")(_law)
+
+_COMPILED_IN = (elements, checks, geometry)
+"""The modules whose code or constants the kernels compile in besides this one: numba's cache
+checks only this file, so each cached kernel's stamp holds their sources' digests too, and an
+edit to a friction law or a tolerance recompiles the kernels instead of loading stale ones."""
+
+
+def _digest(path: str) -> str:
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def _stamped(base):
+    class Locator(base):
+        def get_source_stamp(self):
+            return (super().get_source_stamp(), *(_digest(m.__file__) for m in _COMPILED_IN))
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if os.path.abspath(py_file) != os.path.abspath(__file__):
+                return None  # numba's own locators for every other function
+            return super().from_function(py_func, py_file)
+
+    Locator.__name__ = Locator.__qualname__ = f"Kernels{base.__name__}"
+    return Locator
+
+
+_CACHE_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # named without "_" from numba 0.61
+_CACHE_IMPL._locator_classes[:0] = [
+    _stamped(base)
+    for base in (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
+]
 
 
 @njit(**_OPTIONS)
