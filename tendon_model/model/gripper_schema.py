@@ -136,7 +136,8 @@ def _frame_centres(base_frame, joints, elements, design_q) -> list | None:
         poses[j.frame] = (a + j.sense * q, x + c * j.x - s * j.y, y + s * j.x + c * j.y)
     out = []
     for e in elements:
-        if e.frame not in poses or not (_finite(e.x) and _finite(e.y)):
+        # an element of unknown kind was read without its parameters (its kind is reported)
+        if e.frame not in poses or not (_finite(getattr(e, "x", None)) and _finite(getattr(e, "y", None))):
             return None
         a, x, y = poses[e.frame]
         c, s = math.cos(a), math.sin(a)

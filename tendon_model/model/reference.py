@@ -332,6 +332,8 @@ def mechanics_numpy(gripper: Gripper, designs, q, release: bool = False):
     shape = np.broadcast_shapes(designs.shape[:-1], q.shape[:-1])
     route, joints = gripper.route, gripper.joints
     elements = route.elements
+    for e in elements:
+        element_kind(e.kind)  # refuses a kind the registry does not define, the attachment's too
     n, nj = len(elements), len(joints)
     senses = route.senses
     params = design_parameters(gripper, designs)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import DESIGN_LIMIT_MM
-from .elements import ELEMENT_KINDS, alpha_problem, journal_problem
+from .elements import ELEMENT_KINDS, alpha_problem, element_kind, journal_problem
 from .elements import KINDS as _KINDS
 
 __all__ = [
@@ -193,7 +193,7 @@ class Route:
     @property
     def pulley_indices(self) -> tuple[int, ...]:
         """The elements that report a contact distance (the pulleys: :attr:`ElementKind.contact`)."""
-        return tuple(i for i, e in enumerate(self.elements) if ELEMENT_KINDS[e.kind].contact)
+        return tuple(i for i, e in enumerate(self.elements) if element_kind(e.kind).contact)
 
     @property
     def pulley_names(self) -> tuple[str, ...]:

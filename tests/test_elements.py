@@ -1,0 +1,120 @@
+"""The element-kind registry (tendon_model.model.elements): one record per kind, everything else
+derived from it, and a kind it does not define refused wherever the model computes with kinds."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import hashlib
+import math
+
+import numpy as np
+import pytest
+
+import tendon_model as tm
+from tendon_model.model import elements, gripper_schema, plan, reference, route
+from tendon_model.model.elements import ELEMENT_KINDS, KINDS, OFFSETS, PLAN_PARAMETERS
+
+RNG_SEED = 20261222
+
+
+def test_tables_are_derived_from_the_registry():
+    assert route.KINDS == KINDS == tuple(ELEMENT_KINDS)
+    assert route.ELEMENT_PARAMETERS == {k: v.parameter_names for k, v in ELEMENT_KINDS.items()}
+    assert set(route.PARAMETER_LIMITS) == {
+        (k, p.name) for k, v in ELEMENT_KINDS.items() for p in v.parameters if p.low is not None
+    }
+    keys = {"name", "kind", "frame", "sense"} | {p for v in ELEMENT_KINDS.values() for p in v.parameter_names}
+    assert gripper_schema._ELEMENT == keys
+    # the plan's layout holds every parameter once, and an Element carries each of them
+    assert sorted(PLAN_PARAMETERS) == sorted(keys - {"name", "kind", "frame", "sense"})
+    assert set(PLAN_PARAMETERS) <= {f.name for f in dataclasses.fields(route.Element)}
+    kernels = plan.kernels()
+    assert kernels.E_FLOATS == len(PLAN_PARAMETERS)
+    assert (kernels.E_X, kernels.E_Y, kernels.E_R) == (OFFSETS["x"], OFFSETS["y"], OFFSETS["radius"])
+
+
+def _values(kind, rng):
+    """Valid random parameters of ``kind`` in the plan's layout (a pulley's alpha well above 1)."""
+    v = np.zeros(len(PLAN_PARAMETERS))
+    for p in kind.parameters:
+        v[OFFSETS[p.name]] = rng.uniform(0.05, 0.3) if p.unit == "" else rng.uniform(1.0, 10.0)
+    if "journal_radius" in kind.parameter_names:
+        v[OFFSETS["journal_radius"]] = 0.1 * v[OFFSETS["radius"]]
+    return v
+
+
+def test_the_dispatch_reaches_every_kind_law_and_capstan_kinds_are_exponential():
+    """The compiled kernels pick a law by the plan's kind code (elements.efficiency): every kind
+    must be reached by its own law, and a kind declared a pure exponential in the wrap (which
+    the FTE folds into one exponential) must be one."""
+    rng = np.random.default_rng(RNG_SEED)
+    for name, kind in ELEMENT_KINDS.items():
+        for _ in range(20):
+            v = _values(kind, rng)
+            w = rng.uniform(0.0, 2 * math.pi)
+            cos_t = math.cos(math.pi - w)
+            law = float(kind.law(w, cos_t, v, 0))
+            assert 0.0 < law <= 1.0, (name, w)
+            assert float(elements.efficiency(kind.code, w, cos_t, v, 0)) == law, name
+            c = elements.capstan_coefficient(kind.code, v, 0)
+            if kind.capstan is None:
+                assert math.isnan(c), name
+            else:
+                assert c == v[OFFSETS[kind.capstan]], name
+                assert law == pytest.approx(math.exp(-c * w), rel=1e-14), name
+    assert math.isnan(elements.efficiency(len(KINDS), 1.0, 0.0, np.ones(len(PLAN_PARAMETERS)), 0))
+
+
+def test_the_kernels_cache_is_stamped_with_the_laws_source():
+    """numba's cache checks only kernels.py: a cached kernel compiled before an edit of a law in
+    elements.py would otherwise be loaded as it was."""
+    kernels = plan.kernels()
+    stamp = kernels.model_kernel._cache._impl.locator.get_source_stamp()
+    with open(elements.__file__, "rb") as f:
+        assert hashlib.sha256(f.read()).hexdigest() in stamp
+
+
+def test_an_unknown_kind_is_refused_by_name_in_a_file_and_an_element():
+    data = tm.paper_gripper().to_dict()
+    data["route"]["elements"][2]["kind"] = "eyelet"
+    with pytest.raises(tm.GripperError, match=r"route\.elements\[2\]\.kind.*'pin' or 'pulley'; got 'eyelet'"):
+        tm.load_gripper(data)
+    with pytest.raises(ValueError, match="kind"):
+        tm.Element(name="E", kind="eyelet", frame="A", x=0.0, y=0.0, radius=1.0, sense=tm.CCW)
+
+
+def _with_unknown_kind(index: int):
+    """The paper's gripper with element ``index`` of a kind the registry does not define, made
+    past the checks (as a third kind added to one module but not another would be)."""
+    g = tm.paper_gripper()
+    elements_ = list(g.route.elements)
+    odd = copy.copy(elements_[index])
+    object.__setattr__(odd, "kind", "eyelet")
+    elements_[index] = odd
+    new = copy.copy(g)
+    object.__setattr__(new, "route", dataclasses.replace(g.route, elements=tuple(elements_)))
+    return new
+
+
+@pytest.mark.parametrize("index", [2, 5])  # a pin in the middle (RP1), the attachment (RP3)
+def test_an_unknown_kind_is_not_computed_as_a_pin(index):
+    """Every engine entry point that walked the route by kind computed any kind but "pulley" as a
+    pin; each refuses one it does not know."""
+    g = _with_unknown_kind(index)
+    x = np.array(g.initial_design)
+    q = np.array(g.design_q)
+    calls = {
+        "evaluate": lambda: tm.evaluate(g, x, q),
+        "design_objectives": lambda: tm.design_objectives(g, x),
+        "mechanics": lambda: tm.mechanics(g, x, q),
+        "stroke_metrics": lambda: tm.stroke_metrics(g, x[None], 5),
+        "evaluate_numpy": lambda: reference.evaluate_numpy(g, x[None], q[None]),
+        "mechanics_numpy": lambda: reference.mechanics_numpy(g, x[None], q[None]),
+    }
+    if index < len(g.route.elements) - 1:
+        calls["element_terms"] = lambda: reference.element_terms(g, x, q, [index])
+    for name, call in calls.items():
+        with pytest.raises(ValueError, match="unknown element kind 'eyelet'"):
+            call()
+            pytest.fail(f"{name} computed an element of unknown kind")
