@@ -6,7 +6,13 @@ from __future__ import annotations
 import copy
 import dataclasses
 import hashlib
+import json
 import math
+import shutil
+import site
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -118,3 +124,99 @@ def test_an_unknown_kind_is_not_computed_as_a_pin(index):
         with pytest.raises(ValueError, match="unknown element kind 'eyelet'"):
             call()
             pytest.fail(f"{name} computed an element of unknown kind")
+
+
+# A third kind, added to a copy of the package by editing elements.py only: an eyelet, whose
+# friction (made up for the test, not a physical law) is 1 / (1 + mu wrap), not an exponential.
+_EYELET_LAW = """
+
+def _eyelet_law(wrap, cos_t, v, f):
+    return 1.0 / (1.0 + v[f + _MU] * wrap)
+"""
+_EYELET_RECORD = """        ElementKind(
+            name="eyelet",
+            parameters=(*_POSITION, Parameter("radius", "mm", 0.0, True), Parameter("mu", "", 0.0, True)),
+            law=_eyelet_law,
+        ),
+"""
+_EYELET_DISPATCH = """    if code == _EYELET:
+        return _eyelet_law(wrap, cos_t, v, f)
+"""
+_EYELET_SCRIPT = r"""
+import json, sys
+import numpy as np
+import tendon_model as tm
+from tendon_model.model.reference import evaluate_numpy, mechanics_numpy
+assert tm.__file__.startswith(sys.argv[1]), tm.__file__
+data = tm.paper_gripper().to_dict()
+data["route"]["elements"][2]["kind"] = "eyelet"  # RP1
+out = {}
+for wrapping in ("taut", "paper"):
+    data["wrapping"] = wrapping
+    g, pin = tm.load_gripper(data), tm.load_gripper({**data, "route": tm.paper_gripper().to_dict()["route"]})
+    x = np.random.default_rng(int(sys.argv[2])).uniform(g.lower, g.upper, size=(200, g.n_variables))
+    q = tm.stroke_grid(g, 4).reshape(-1, g.n_joints)
+    ev, ev_pin, ev_np = tm.evaluate(g, x[:, None], q), tm.evaluate(pin, x[:, None], q), evaluate_numpy(g, x[:, None], q)
+    w, mu = ev.wrap[..., 2], g.route.elements[2].mu
+    # only RP1's factor changes: exp(-mu w) becomes 1 / (1 + mu w)
+    expected = ev_pin.fte / np.exp(-mu * w) / (1.0 + mu * w)
+    m, m_np = tm.mechanics(g, x[:, None], q), mechanics_numpy(g, x[:, None], q)
+    out[wrapping] = {
+        "valid": int(ev.valid.sum()),
+        "kernel_vs_expected": float(np.nanmax(np.abs(ev.fte - expected))),
+        "kernel_vs_numpy": float(np.nanmax(np.abs(ev.fte - ev_np.fte))),
+        "torque_vs_numpy": float(np.nanmax(np.abs(m.torque - m_np.torque))),
+        "same_nan": bool(np.array_equal(np.isnan(ev.fte), np.isnan(ev_np.fte))),
+        "differs_from_pin": float(np.nanmax(np.abs(ev.fte - ev_pin.fte))),
+    }
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow  # compiles the kernels afresh (about 20 s)
+def test_a_third_kind_is_an_edit_of_elements_py_only(tmp_path):
+    """The count the registry promises: a copy of the package in which only elements.py changes
+    (a record, its law, its code and one dispatch line) evaluates a route with the new kind in
+    both engines, and the kernel and the numpy engine agree."""
+    package = Path(tm.__file__).parent
+    shutil.copytree(package, tmp_path / "tendon_model", ignore=shutil.ignore_patterns("__pycache__"))
+    path = tmp_path / "tendon_model" / "model" / "elements.py"
+    text = path.read_text()
+    edits = [
+        ("\n\ndef alpha_problem(", _EYELET_LAW),
+        ("            problems=_pulley_problems,\n        ),\n", _EYELET_RECORD),
+        ('_PIN, _PULLEY = KINDS.index("pin"), KINDS.index("pulley")\n', '_EYELET = KINDS.index("eyelet")\n'),
+        ("        return _pulley_law(wrap, cos_t, v, f)\n", _EYELET_DISPATCH),
+    ]
+    for anchor, addition in edits:
+        assert text.count(anchor) == 1, anchor
+        # the law goes before its anchor, everything else after it
+        text = text.replace(anchor, addition + anchor if addition is _EYELET_LAW else anchor + addition)
+    path.write_text(text)
+    changed = [
+        str(p.relative_to(tmp_path))
+        for p in (tmp_path / "tendon_model").rglob("*.py")
+        if p.read_bytes() != (package / p.relative_to(tmp_path / "tendon_model")).read_bytes()
+    ]
+    assert changed == ["tendon_model/model/elements.py"]
+    # -S: no site processing, so the editable install's finder does not shadow the copy
+    paths = [str(tmp_path), *site.getsitepackages()]
+    code = f"import sys; sys.path[:0] = {paths!r}\n" + _EYELET_SCRIPT
+    env = {"PATH": "/usr/bin:/bin", "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache"), "HOME": str(tmp_path)}
+    run = subprocess.run(
+        [sys.executable, "-S", "-c", code, str(tmp_path), str(RNG_SEED)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr[-3000:]
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    for wrapping, r in result.items():
+        assert r["valid"] > 100, wrapping
+        assert r["same_nan"], wrapping
+        # the kernel (compiled) and the numpy engine round differently: well above the last digits
+        assert r["kernel_vs_expected"] < 1e-12, (wrapping, r)
+        assert r["kernel_vs_numpy"] < 1e-12, (wrapping, r)
+        assert r["torque_vs_numpy"] < 1e-9, (wrapping, r)
+        assert r["differs_from_pin"] > 1e-3, (wrapping, r)  # the new law is the one computed

@@ -16,10 +16,11 @@ float is ``math.exp``): each takes ``(wrap, cos_t, v, f)``, the wrap (Eq. 8, rad
 parameters as ``v[f + OFFSETS[name]]`` (the plan's floats in the kernels; a list of arrays on the
 numpy path, with ``f = 0``).
 
-Adding a kind, or a pin with another friction law, is a change here only: a record, its law, and
-one line in :func:`efficiency` (and :func:`capstan_coefficient` for a pure exponential in the wrap).
-Its parameters must be fields of :class:`tendon_model.model.route.Element` (a new parameter name
-is a new field there).
+Adding a kind, or a pin with another friction law, is a change here only: a record, its law, its
+code's name and one line in :func:`efficiency` (and in :func:`capstan_coefficient` for a pure
+exponential in the wrap); a helper of a law the others do not share goes into :data:`COMPILED`.
+Its parameters must be fields of :class:`tendon_model.model.route.Element` (a parameter name no
+kind has yet is a new field there). ``tests/test_elements.py`` adds one this way.
 """
 
 from __future__ import annotations
@@ -252,5 +253,6 @@ def capstan_coefficient(code, v, f):
     return np.nan
 
 
-COMPILED = (capstan, bushing_alpha, bushing, _pin_law, _pulley_law, efficiency, capstan_coefficient)
-"""The functions the kernels compile (:mod:`tendon_model.model.kernels` registers them with numba)."""
+COMPILED = (capstan, bushing_alpha, bushing, *(k.law for k in ELEMENT_KINDS.values()), efficiency, capstan_coefficient)
+"""The functions the kernels compile (:mod:`tendon_model.model.kernels` registers them with numba):
+the laws' helpers, every kind's law and the dispatch."""
