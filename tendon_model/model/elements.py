@@ -90,6 +90,11 @@ class ElementKind:
     problems : callable or None
         ``problems(values)``: what is wrong with a set of valid parameter values taken together,
         as ``(parameter, message)`` pairs.
+
+    Notes
+    -----
+    The mechanics need nothing more of a kind: the load and moment on any element follow from
+    its strand tensions, and those from its law (:func:`tendon_model.model.kernels.mechanics_kernel`).
     """
 
     name: str

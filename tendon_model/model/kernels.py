@@ -3,9 +3,10 @@
 The formulas are those of :func:`tendon_model.model.reference.evaluate_numpy` (the numpy path,
 kept as the independent check), operation for operation, on scalars: frames (Eqs. 1-3, for a
 chain), tangent normals (the signed-radius construction of Eqs. 4-7,
-:func:`tendon_model.model.geometry.tangent_normal`), wraps (Eq. 8, from the normals), pins
-(``exp(-mu wrap)``, Eq. 9, one exponential for all pins when they share one coefficient),
-pulleys (Eqs. 10-11 from ``cos(theta_t)``), contact distances (Sec. III-A1) and, for
+:func:`tendon_model.model.geometry.tangent_normal`), wraps (Eq. 8, from the normals), each
+element's friction law as its kind defines it (:mod:`tendon_model.model.elements`, the laws the
+numpy path calls too: pins ``exp(-mu wrap)``, Eq. 9, one exponential for all pins when they share
+one coefficient; pulleys Eqs. 10-11 from ``cos(theta_t)``), contact distances (Sec. III-A1) and, for
 :func:`objectives_kernel`, the cost of Eq. 12.
 
 The gripper reaches a kernel as a flat numeric plan (:mod:`tendon_model.model.plan`): an int64

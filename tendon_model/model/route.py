@@ -51,7 +51,8 @@ class Element:
     ----------
     name : str
         Label used in tables and drawings, e.g. ``"RP0"``.
-    kind : {"pin", "pulley"}
+    kind : str
+        One of :data:`KINDS` (``"pin"``, ``"pulley"``: :mod:`tendon_model.model.elements` defines them).
         Pins cost capstan friction (Eq. 9), pulleys bushing friction (Eqs. 10-11).
     frame : str
         The frame the centre is given in: the gripper's base frame or a joint's frame.
