@@ -104,10 +104,13 @@ def _stamped(base):
     return Locator
 
 
-_CACHE_IMPL = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # named without "_" from numba 0.61
-_CACHE_IMPL._locator_classes[:0] = [
-    _stamped(base)
-    for base in (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
+def _numba_class(name: str):
+    """A class of numba's caching module, whose names lost their leading "_" in later versions."""
+    return getattr(caching, name, None) or getattr(caching, f"_{name}")
+
+
+_numba_class("CacheImpl")._locator_classes[:0] = [
+    _stamped(_numba_class(name)) for name in ("UserProvidedCacheLocator", "InTreeCacheLocator", "UserWideCacheLocator")
 ]
 
 
