@@ -91,7 +91,7 @@ def required_columns(kind: str, gripper: Gripper) -> list[str]:
 
 def problem_record(gripper: Gripper, x, spec: ProblemSpec) -> dict:
     """The :data:`PROBLEM_COLUMNS` values of one design ``x`` (a run's best design) under the run's
-    problem ``spec``, and ``feasible`` (every constraint value <= 0).
+    problem ``spec``, and ``feasible`` (:attr:`ProblemValues.feasible`: every constraint kept).
 
     Every objective not among the five figures every run stores is evaluated here; the robust ones
     on ``spec.robust``'s samples, NaN where the problem has none. A design with no tendon path gets
@@ -115,7 +115,7 @@ def problem_record(gripper: Gripper, x, spec: ProblemSpec) -> dict:
     return out | {
         "constraint_values": json.dumps(dict(zip(labels, G, strict=True))),
         "violation": float(own.violation),
-        "feasible": bool(np.all(own.G <= 0)),
+        "feasible": bool(own.feasible),  # the one contact rule's tolerance on the contact constraints
     }
 
 
