@@ -75,6 +75,18 @@ def _imports(module: str, path: pathlib.Path) -> set[str]:
 GRAPH = {module: _imports(module, path) for module, path in MODULES.items()}
 
 
+def _method_runs() -> set[str]:
+    """Modules of the package that hold a method's run (its record's ``"module:function"``)."""
+    from tendon_model.specs.algorithms import methods
+
+    return {_owner(m.run.partition(":")[0]) for m in methods() if isinstance(m.run, str)} - {None}
+
+
+# A method's record names its run function as "module:function"; the study layer's dispatch
+# imports it when a task runs: an import of studies.task, not of the record's module.
+GRAPH[f"{PACKAGE}.studies.task"] |= _method_runs()
+
+
 def _layer(module: str) -> int:
     rest = module.split(".")[1:] or ["__init__"]
     for rank, names in enumerate(LAYERS):
@@ -120,6 +132,7 @@ def test_the_walk_sees_the_package():
     assert len(MODULES) > 40
     assert f"{PACKAGE}.model.gripper" in GRAPH[f"{PACKAGE}.model.plan"]
     assert f"{PACKAGE}.cli.study" in GRAPH[f"{PACKAGE}.cli.app"]  # through importlib
+    assert f"{PACKAGE}.studies.pymoo_methods" in GRAPH[f"{PACKAGE}.studies.task"]  # through a method record
 
 
 def test_every_module_is_in_a_layer():

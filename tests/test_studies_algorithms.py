@@ -11,7 +11,7 @@ from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.model.stroke import stroke_extremes, stroke_metrics
 from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, RunSpec, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter
-from tendon_model.studies.records import TaskResult, initial_point
+from tendon_model.studies.records import initial_point
 from tendon_model.studies.scipy_methods import polish
 from tendon_model.studies.task import polish_budget, run_task
 
@@ -214,7 +214,8 @@ def test_polish_from_a_near_optimum_reaches_slsqp_s_own_optimum():
     x0 = np.clip(x0, lo, hi)
     counter = EvaluationCounter(g, 2000)
     task = make_task("ga", budget=2000)
-    x, status = polish(task, counter, x0, TaskResult(run={}))
+    polished = polish(task, counter, x0)
+    x, status = polished.x, polished.message
     own = minimize(
         lambda z: float(np.log(design_objectives(g, z).cost)),
         x0,

@@ -95,7 +95,7 @@ def test_some_feasible_runs_succeed_and_the_summary_counts_the_others(tmp_path, 
 
 
 def test_failed_runs_are_named_failed_in_the_comparison(tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.task as task_module
+    import tendon_model.studies.scipy_methods as vector_de_module  # where vector-de's record names its run
 
     path = tmp_path / "broken.toml"
     path.write_text(
@@ -106,7 +106,7 @@ def test_failed_runs_are_named_failed_in_the_comparison(tmp_path, capsys, monkey
     def broken(*args, **kwargs):
         raise RuntimeError("injected failure")
 
-    monkeypatch.setattr(task_module, "run_vector_de", broken)
+    monkeypatch.setattr(vector_de_module, "run_vector_de", broken)
     results = tmp_path / "results"
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1", "--quiet"]) == 1
     capsys.readouterr()

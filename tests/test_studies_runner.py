@@ -309,23 +309,23 @@ def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
 
 # issue 7, item 11: a failed task says why, and the next run retries it
 def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monkeypatch):
-    import tendon_model.studies.task as task_module
+    import tendon_model.studies.pymoo_methods as pymoo_methods  # where the pymoo methods' records name their run
 
     study, _, ref = reference
     path = write_study(tmp_path)
-    real = task_module.run_pymoo
+    real = pymoo_methods.run_pymoo
 
     def broken(task, *args):
         if task.algorithm == "de":
             raise RuntimeError("injected failure")
         return real(task, *args)
 
-    monkeypatch.setattr(task_module, "run_pymoo", broken)
+    monkeypatch.setattr(pymoo_methods, "run_pymoo", broken)
     assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 1
     err = capsys.readouterr().err
     for seed in study.seeds:
         assert f"task de-{seed} failed: RuntimeError: injected failure" in err
-    monkeypatch.setattr(task_module, "run_pymoo", real)
+    monkeypatch.setattr(pymoo_methods, "run_pymoo", real)
     assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]) == 0
     assert "2 run, 10 already done, 0 failed" in capsys.readouterr().out
     assert_same(tables(tmp_path / "r" / "mini"), ref)

@@ -83,7 +83,7 @@ def _seconds(text: str) -> float:
 def _study_file_help() -> str:
     """The study file's keys and every algorithm's options with defaults, from the config's tables."""
     from ..model.objectives import OBJECTIVES
-    from ..specs.algorithms import ALGORITHM_OPTIONS, PROBLEMS
+    from ..specs.algorithms import PROBLEMS, methods
 
     lines = [
         "study file keys:",
@@ -95,9 +95,9 @@ def _study_file_help() -> str:
         "  [seeds] root + count, or list;  [[run]] algorithm, options = {...}, problem, budget",
         "algorithms and their options (default):",
     ]
-    for algorithm, options in ALGORITHM_OPTIONS.items():
-        text = ", ".join(f"{k}={v[1]!r}" for k, v in options.items())
-        lines.append(f"  {algorithm:<17} {text}")
+    for m in methods():
+        text = ", ".join(f"{k}={o.default!r}" for k, o in m.options.items())
+        lines.append(f"  {m.name:<17} {text}")
     return "\n".join(lines)
 
 

@@ -23,7 +23,7 @@ from matplotlib.ticker import FormatStrFormatter
 
 from ..model.objectives import OBJECTIVES
 from ..results.schema import run_problem
-from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
+from .style import algorithm_colour, is_local, new_figure, save_figure, styled
 
 __all__ = [
     "convergence_figure",
@@ -212,9 +212,9 @@ def _summary(ax, grid, curves, colour, ls, label, where="post"):
 def _per_algorithm(rows: pd.DataFrame):
     """Per algorithm of ``rows`` (local methods last, dashed): ``(algorithm, evaluation grid,
     colour, line style, [(task_id, task rows), ...])``, the setup every convergence panel shares."""
-    for algorithm in sorted(rows["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a)):
+    for algorithm in sorted(rows["algorithm"].unique(), key=lambda a: (is_local(a), a)):
         mine = rows[rows["algorithm"] == algorithm]
-        ls = "--" if algorithm in LOCAL_ALGORITHMS else "-"
+        ls = "--" if is_local(algorithm) else "-"
         yield (
             algorithm,
             evaluation_grid(mine["n_evals"]),

@@ -16,7 +16,7 @@ import pandas as pd
 
 from ..results.targets import DerivedTargets, derived_hits, first_hits
 from .convergence import evaluation_grid
-from .style import LOCAL_ALGORITHMS, algorithm_colour, new_figure, save_figure, styled
+from .style import algorithm_colour, is_local, new_figure, save_figure, styled
 
 __all__ = ["derived_runtimes", "runtimes", "runtime_figure"]
 
@@ -61,7 +61,7 @@ def runtime_figure(generations: pd.DataFrame, path_stem, *, targets):
     panels = list(targets.shares) if derived else list(targets)
     fig, axes = new_figure(4.0 * len(panels) + 0.5, 3.8, 1, len(panels), sharey=True)
     grid = evaluation_grid(generations["n_evals"], 300)
-    algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (a in LOCAL_ALGORITHMS, a))
+    algorithms = sorted(generations["algorithm"].unique(), key=lambda a: (is_local(a), a))
     for i, (ax, target) in enumerate(zip(axes[0], panels, strict=True)):
         times = derived_runtimes(generations, targets, i) if derived else runtimes(generations, target)
         for algorithm in algorithms:
@@ -73,7 +73,7 @@ def runtime_figure(generations: pd.DataFrame, path_stem, *, targets):
                 where="post",
                 color=algorithm_colour(algorithm),
                 lw=1.8,
-                ls="--" if algorithm in LOCAL_ALGORITHMS else "-",
+                ls="--" if is_local(algorithm) else "-",
                 label=f"{algorithm} ({np.isfinite(t).sum()}/{len(t)} runs)",
             )
         ax.set_title(f"target: {100 * target:g} % of the best found" if derived else f"target FTE >= {target:.4f}")

@@ -16,17 +16,17 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 
 from ..io import atomic_path
-from ..specs.algorithms import LOCAL_ALGORITHMS
+from ..specs.algorithms import SHIPPED, find_method
 
 __all__ = [
     "DPI",
     "FORMATS",
     "ALGORITHM_COLOURS",
-    "LOCAL_ALGORITHMS",
     "WARNING_COLOUR",
     "DESIGN_COLOURS",
     "algorithm_colour",
     "design_colour",
+    "is_local",
     "new_figure",
     "save_figure",
     "styled",
@@ -37,20 +37,9 @@ DPI = 150
 
 FORMATS = ("png", "svg")
 
-ALGORITHM_COLOURS = {
-    "ga": "#1f77b4",
-    "cmaes": "#ff7f0e",
-    "de": "#2ca02c",
-    "nsga2": "#9467bd",
-    "nsga3": "#e377c2",
-    "scipy-de": "#bcbd22",
-    "slsqp": "#7f7f7f",
-    "slsqp-multistart": "#8c564b",
-}
-"""One colour per algorithm across every figure, so a reader can follow one algorithm."""
-
-# LOCAL_ALGORITHMS (the study layer's one definition, tendon_model.specs.study): the local
-# baseline is drawn dashed to set it apart from the global methods (multistart SLSQP among them).
+ALGORITHM_COLOURS = {m.name: m.colour for m in SHIPPED if m.colour}
+"""One colour per algorithm across every figure, so a reader can follow one algorithm (the
+methods' records, :mod:`tendon_model.specs.algorithms`, give them)."""
 
 WARNING_COLOUR = "#d62728"
 """Lost contact and other warnings."""
@@ -81,10 +70,18 @@ RC = {
 
 
 def algorithm_colour(name: str) -> str:
-    """Colour of algorithm ``name``; unknown names get a stable colour from the default cycle."""
-    if name in ALGORITHM_COLOURS:
-        return ALGORITHM_COLOURS[name]
+    """Colour of algorithm ``name`` (its record's); others get a stable colour from the default cycle."""
+    record = find_method(name)
+    if record is not None and record.colour:
+        return record.colour
     return _FALLBACK[sum(map(ord, name)) % len(_FALLBACK)]
+
+
+def is_local(name: str) -> bool:
+    """Whether ``name`` is a local method: drawn dashed, to set the local baseline apart from the
+    global methods (multistart SLSQP among them)."""
+    record = find_method(name)
+    return record is not None and record.local
 
 
 def design_colour(name: str, index: int = 0) -> str:

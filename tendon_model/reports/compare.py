@@ -25,7 +25,7 @@ from ..paper.grippers import is_paper_gripper
 from ..results.read import default_studies, stored_gripper
 from ..results.schema import gripper_metadata
 from ..results.targets import DerivedTargets, target_key
-from ..specs.algorithms import LOCAL_ALGORITHMS
+from ..specs.algorithms import methods
 from ..studies.bounds import ACTIVE_TOLERANCE, KKT_RESIDUAL_LIMIT, RELAXATION_MM
 from .tables import SUCCESS_TOLERANCE, comparison_table
 
@@ -224,8 +224,9 @@ def _references_markdown(a: pd.DataFrame, refs: pd.DataFrame, gripper) -> list[s
         )
     # plain answers
     lines += ["", "## Answers", ""]
-    glob = a[~a["method"].isin(LOCAL_ALGORITHMS)]
-    local = a[a["method"].isin(LOCAL_ALGORITHMS)]
+    local_methods = [m.name for m in methods() if m.local]
+    glob = a[~a["method"].isin(local_methods)]
+    local = a[a["method"].isin(local_methods)]
     g_best = glob["fte_best_in_contact"].max() if len(glob) else math.nan
     l_best = local["fte_best_in_contact"].max() if len(local) else math.nan
     if math.isfinite(g_best) and math.isfinite(l_best):

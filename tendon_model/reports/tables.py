@@ -40,7 +40,7 @@ from ..results.read import (
 )
 from ..results.schema import OBJECTIVE_COLUMNS, UNPOLISHED_COLUMNS
 from ..results.targets import DEFAULT_TARGETS, DerivedTargets, derived_level, first_hits, target_key
-from ..specs.algorithms import PROBLEMS
+from ..specs.algorithms import PROBLEMS, find_method
 from ..specs.problems import parse_problem
 from ..studies.bounds import bound_costs
 from ..studies.records import initial_point
@@ -54,8 +54,6 @@ __all__ = [
     "derived_target_levels",
     "robust_table",
 ]
-
-_ALGO_ORDER = ("ga", "cmaes", "de", "vector-de", "scipy-de", "nsga2", "nsga3", "slsqp-multistart", "slsqp")
 
 
 def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, object]:
@@ -321,7 +319,8 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
 
 
 def _order(algorithm: str) -> int:
-    return _ALGO_ORDER.index(algorithm) if algorithm in _ALGO_ORDER else 99
+    record = find_method(algorithm)  # its place in the tables; a name without a record: last
+    return record.order if record is not None else 99
 
 
 def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:

@@ -18,10 +18,10 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
     # list = [1, 2, 3]          # ... or an explicit list of seeds
 
     [[run]]
-    algorithm = "ga"            # ga, cmaes, de, scipy-de, nsga2, nsga3, slsqp, slsqp-multistart
+    algorithm = "ga"            # ga, cmaes, de, vector-de, scipy-de, nsga2, nsga3, slsqp, slsqp-multistart
     # label = "ga-pop60"        # optional, default the algorithm: names the run's tasks and rows, so
                                 # that one study can run an algorithm under several settings
-    options = { pop_size = 60 } # algorithm options (see ALGORITHM_OPTIONS)
+    options = { pop_size = 60 } # algorithm options (see tendon_model.specs.algorithms)
     # problem = "single"        # per-run override
     # budget = 3000             # per-run override
 
@@ -60,8 +60,6 @@ from ..model.uncertainty import sample_problem
 from ..results.schema import GENERATION_COLUMNS, pareto_columns, run_columns
 from . import fields
 from .algorithms import (
-    _OPEN_HIGH,
-    _OPEN_LOW,
     ALGORITHM_OPTIONS,
     ALGORITHMS,
     DE_VARIANTS,
@@ -75,6 +73,10 @@ from .algorithms import (
     OPTION_RANGES,
     POLISHED_ALGORITHMS,
     PROBLEMS,
+    find_method,
+    method,
+    method_names,
+    methods,
 )
 from .grippers import resolve_gripper
 from .problems import parse_parameters, parse_problem
@@ -102,7 +104,6 @@ __all__ = [
     "POLISHED_ALGORITHMS",
 ]
 
-_DEFAULT_PROBLEM = {"nsga2": "bi", "nsga3": "bi"}
 _TOP_KEYS = {
     "name",
     "description",
@@ -335,16 +336,17 @@ def _problem_keys(
 
 def _check_algorithm_takes(where: str, index: int, algorithm: str, problem: ProblemSpec) -> None:
     """Every algorithm takes every problem it can handle, and says clearly when it cannot."""
-    if algorithm in MULTI_OBJECTIVE_ALGORITHMS:
+    if method(algorithm).multi_objective:
         if problem.n_obj < 2:
             raise StudyError(
                 f"{where}: run[{index}] `{algorithm}` is a multi-objective method: give it 2 or 3 objectives "
                 f"(`objectives = [...]`); got {list(problem.objectives)}"
             )
     elif problem.n_obj != 1:
+        several = " or ".join(m.name for m in methods() if m.multi_objective)
         raise StudyError(
             f"{where}: run[{index}] `{algorithm}` optimises one objective; got {problem.n_obj} "
-            f"({', '.join(problem.objectives)}): use {' or '.join(MULTI_OBJECTIVE_ALGORITHMS)} for several"
+            f"({', '.join(problem.objectives)}): use {several} for several"
         )
 
 
@@ -364,33 +366,16 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
     key = f"run[{index}].options"
     if not isinstance(options, dict):
         raise StudyError(f"{where}: key `{key}` must be a table; got {options!r}")
-    schema = ALGORITHM_OPTIONS[algorithm]
+    schema = method(algorithm).options
     extra = sorted(set(options) - set(schema))
     if extra:
         raise StudyError(
             f"{where}: unknown key `{key}.{extra[0]}` for algorithm `{algorithm}`; expected one of {', '.join(schema)}"
         )
-    out = {}
-    for name, (expected, default) in schema.items():
-        if name not in options:
-            out[name] = default
-            continue
-        value = fields.check(where, f"{key}.{name}", options[name], expected)
-        if name in OPTION_RANGES and not (algorithm == "cmaes" and name == "pop_size" and value == 0):
-            low, high, allowed = OPTION_RANGES[name]
-            if algorithm == "cmaes" and name == "pop_size":
-                allowed += " or 0 (cma's default)"
-            too_low = value <= low if name in _OPEN_LOW else value < low
-            too_high = value >= high if name in _OPEN_HIGH else value > high
-            if too_low or too_high:
-                raise StudyError(f"{where}: key `{key}.{name}` must be {allowed}; got {value!r}")
-        if algorithm == "vector-de" and name == "pop_size" and value < 4:
-            raise StudyError(
-                f"{where}: key `{key}.pop_size` must be an integer in [4, {MAX_POP_SIZE}] (DE/rand/1 draws three "
-                f"members besides the target); got {value!r}"
-            )
-        out[name] = value
-    return out
+    return {
+        name: opt.check(where, f"{key}.{name}", options[name]) if name in options else opt.default
+        for name, opt in schema.items()
+    }
 
 
 def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | None = None) -> Study:
@@ -455,11 +440,13 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
     for i, run in enumerate(runs_data):
         fields.unknown(where, f"run[{i}].", run, _RUN_KEYS)
         if "algorithm" not in run:
-            raise StudyError(f"{where}: key `run[{i}].algorithm` is missing; expected one of {', '.join(ALGORITHMS)}")
-        algorithm = run["algorithm"]
-        if not isinstance(algorithm, str) or algorithm not in ALGORITHM_OPTIONS:
             raise StudyError(
-                f"{where}: key `run[{i}].algorithm` must be one of {', '.join(ALGORITHMS)}; got {algorithm!r}"
+                f"{where}: key `run[{i}].algorithm` is missing; expected one of {', '.join(method_names())}"
+            )
+        algorithm = run["algorithm"]
+        if find_method(algorithm) is None:
+            raise StudyError(
+                f"{where}: key `run[{i}].algorithm` must be one of {', '.join(method_names())}; got {algorithm!r}"
             )
         label = _label(where, i, run.get("label", algorithm))
         if label in seen:
@@ -473,7 +460,7 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         if problem is None:
             problem = top_problem
         if problem is None:
-            problem = ProblemSpec(PROBLEMS[_DEFAULT_PROBLEM.get(algorithm, "single")])
+            problem = ProblemSpec(PROBLEMS[method(algorithm).default_problem])
         _check_algorithm_takes(where, i, algorithm, problem)
         run_budget = (
             fields.positive(where, f"run[{i}].budget", run["budget"], 1, MAX_BUDGET) if "budget" in run else budget

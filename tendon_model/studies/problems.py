@@ -63,6 +63,10 @@ class EvaluationCounter:
         Designs evaluated so far that satisfy every constraint.
     model_time : float
         Seconds spent inside the model (for the benchmark).
+    generations : list of dict
+        The generation rows :meth:`record` appended: the best so far after each generation.
+    record_time : float
+        Seconds spent in :meth:`record` (for the benchmark).
     """
 
     def __init__(self, gripper: Gripper, budget: int, spec: ProblemSpec | None = None):
@@ -79,6 +83,8 @@ class EvaluationCounter:
         self.n_feasible = 0
         self._best_cost_x: np.ndarray | None = None
         self.model_time = 0.0
+        self.generations: list[dict] = []
+        self.record_time = 0.0
 
     @property
     def best_objective(self) -> float:
@@ -122,6 +128,27 @@ class EvaluationCounter:
             else:
                 self.best_x = self._best_cost_x
         return vals, n
+
+    def record(self, *_args, **_kwargs) -> None:
+        """Append a generation row (the evaluations and best values so far) if the count has moved.
+
+        Every method's callback, once per generation or iteration; its arguments are ignored (and it
+        returns None, which never stops scipy's optimisers).
+        """
+        start = time.perf_counter()
+        rows = self.generations
+        if not rows or rows[-1]["n_evals"] != self.n_evals:
+            rows.append(
+                {
+                    "generation": len(rows) + 1,
+                    "n_evals": self.n_evals,
+                    "best_cost": self.best_cost,
+                    "best_fte": self.best_fte,
+                    "best_objective": self.best_objective,
+                    "n_feasible": self.n_feasible,
+                }
+            )
+        self.record_time += time.perf_counter() - start
 
     def evaluate_one(self, x) -> ProblemValues:
         """One design, for scipy; raises :class:`BudgetExhausted` past the budget."""

@@ -8,21 +8,30 @@ between instances), gets an explicit seed, and stops on the evaluation budget co
 from __future__ import annotations
 
 import numpy as np
+from pymoo.core.callback import Callback
 from pymoo.core.population import Population
+from pymoo.core.termination import Termination
 from pymoo.operators.crossover.binx import mut_binomial
 from pymoo.operators.crossover.dex import DEX, de_differential, rnd_F
 from pymoo.operators.crossover.expx import mut_exp
 from pymoo.operators.repair.bounds_repair import is_out_of_bounds_by_problem, repair_random_init
+from pymoo.optimize import minimize
 
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
 from ..model.objectives import STROKE_SPEC, problem_values
-from ..specs.algorithms import ALGORITHM_OPTIONS
+from ..specs.algorithms import method
 from ..specs.study import Task
 from .problems import EvaluationCounter, make_problem
-from .records import TaskResult, initial_point, recorder
+from .records import MethodResult, initial_point
 
-__all__ = ["SeededDEX", "build_algorithm", "budget_termination", "import_algorithms", "run_pymoo"]
+try:  # what pymoo's first run asks of its compiled functions (absent where pymoo is not compiled):
+    # loaded with this module, so that a process's first task does not pay for it
+    import pymoo.functions.compiled.info  # noqa: F401
+except ImportError:
+    pass
+
+__all__ = ["SeededDEX", "build_algorithm", "budget_termination", "run_pymoo"]
 
 
 class SeededDEX(DEX):
@@ -62,41 +71,8 @@ class SeededDEX(DEX):
         return Population.new("X", X)
 
 
-_MODULES = {
-    "ga": ["pymoo.algorithms.soo.nonconvex.ga", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
-           "pymoo.operators.sampling.rnd"],
-    "de": ["pymoo.algorithms.soo.nonconvex.de", "pymoo.operators.sampling.lhs"],
-    "cmaes": ["pymoo.algorithms.soo.nonconvex.cmaes"],
-    "nsga2": ["pymoo.algorithms.moo.nsga2", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
-              "pymoo.operators.sampling.rnd"],
-    "nsga3": ["pymoo.algorithms.moo.nsga3", "pymoo.operators.crossover.sbx", "pymoo.operators.mutation.pm",
-              "pymoo.operators.sampling.rnd", "pymoo.util.ref_dirs"],
-}  # fmt: skip
-"""The modules :func:`build_algorithm` imports for each algorithm (CMA-ES's bring in cma and
-matplotlib, half a second: imported only for the studies that run it)."""
-
-
-def import_algorithms(names) -> None:
-    """Import the pymoo modules of the algorithms ``names`` (other names: nothing), and pymoo's
-    driver, so that the first task of a process does not pay for them."""
-    import importlib
-
-    for name in names:
-        for module in _MODULES.get(name, []):
-            importlib.import_module(module)
-    if any(name in _MODULES for name in names):
-        importlib.import_module("pymoo.optimize")
-        importlib.import_module("pymoo.core.callback")
-        importlib.import_module("pymoo.core.termination")
-        try:  # what pymoo's first run asks of its compiled functions (absent where pymoo is not compiled)
-            importlib.import_module("pymoo.functions.compiled.info")
-        except ImportError:
-            pass
-
-
 def budget_termination(counter: EvaluationCounter):
     """A pymoo termination that reports the share of ``counter``'s budget used (done at 1)."""
-    from pymoo.core.termination import Termination
 
     class BudgetTermination(Termination):
         def _update(self, algorithm):
@@ -120,8 +96,7 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
     n_obj : int
         Number of objectives (NSGA-III's reference directions).
     """
-    opts = {k: v for k, (_, v) in ALGORITHM_OPTIONS[name].items()}
-    opts.update(options)
+    opts = method(name).defaults() | dict(options)
     if name == "ga":
         from pymoo.algorithms.soo.nonconvex.ga import GA
         from pymoo.operators.crossover.sbx import SBX
@@ -186,16 +161,13 @@ def build_algorithm(name: str, options: dict, gripper: Gripper, seed: int, n_obj
     raise ValueError(f"`algorithm` {name!r} is not a pymoo algorithm; expected one of ga, de, cmaes, nsga2, nsga3")
 
 
-def run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
-    """Run the task's pymoo algorithm; return its best design (NSGA: the front member of lowest
-    paper cost, the front in ``result.pareto``) and the runs row's message."""
-    from pymoo.core.callback import Callback
-    from pymoo.optimize import minimize
-
+def run_pymoo(task: Task, counter: EvaluationCounter, seed: int) -> MethodResult:
+    """Run the task's pymoo algorithm: its best design (NSGA: the front member of lowest paper cost,
+    the front in ``pareto``) and the runs row's message."""
     penalty = task.options.get("penalty") if task.algorithm == "cmaes" else None
     problem = make_problem(counter, penalty)
     algorithm = build_algorithm(task.algorithm, task.options, counter.gripper, seed, task.problem.n_obj)
-    record = recorder(task, counter, result)
+    record = counter.record
 
     class Recorder(Callback):
         def notify(self, algorithm):
@@ -212,14 +184,14 @@ def run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRes
         copy_termination=False,
     )
     record()
-    message = f"{len(result.generations)} generations"
+    message = f"{len(counter.generations)} generations"
     if penalty is not None and problem.n_constr_columns:
         message += (
             f"; constraints as a penalty: F + {penalty:g} * sum(max(G, 0)) (CMA-ES gives infeasible points F = inf)"
         )
     if task.problem.n_obj > 1:
         if res.X is None:  # no feasible design found: pymoo returns no front
-            return counter.best_x, message + "; no feasible front"
+            return MethodResult.from_counter(counter, message + "; no feasible front")
         X = np.atleast_2d(res.X)
         F = np.atleast_2d(res.F)
         keep = design_objectives(counter.gripper, X).valid
@@ -227,19 +199,19 @@ def run_pymoo(task: Task, counter: EvaluationCounter, seed: int, result: TaskRes
         obj = design_objectives(counter.gripper, X)
         stroke = problem_values(counter.gripper, X, STROKE_SPEC) if len(X) else None
         order = np.lexsort(tuple(F[:, k] for k in reversed(range(F.shape[1]))))
-        for i in order:
-            result.pareto.append(
-                {
-                    **dict(zip(counter.gripper.variable_names, map(float, X[i]), strict=True)),
-                    "fte_design": float(obj.fte[i]),
-                    "contact_margin": float(obj.contact_margin[i]),
-                    "fte_min_stroke": float(stroke.values["fte_min_stroke"][i]),
-                    "contact_margin_stroke": float(stroke.values["contact_margin_stroke"][i]),
-                }
-            )
+        front = [
+            {
+                **dict(zip(counter.gripper.variable_names, map(float, X[i]), strict=True)),
+                "fte_design": float(obj.fte[i]),
+                "contact_margin": float(obj.contact_margin[i]),
+                "fte_min_stroke": float(stroke.values["fte_min_stroke"][i]),
+                "contact_margin_stroke": float(stroke.values["contact_margin_stroke"][i]),
+            }
+            for i in order
+        ]
         if not len(order):
-            return counter.best_x, message + "; empty front"
+            return MethodResult.from_counter(counter, message + "; empty front")
         best = order[int(np.argmin(obj.cost[order]))]
         message += f"; front of {len(order)} designs; best design = front member with the lowest paper cost"
-        return X[best], message
-    return counter.best_x, message
+        return MethodResult.from_counter(counter, message, X[best], front)
+    return MethodResult.from_counter(counter, message)

@@ -1,17 +1,15 @@
-"""What a task records: its result (runs row, generation rows, front), its start point and its generation rows."""
+"""What a task records: its result (runs row, generation rows, front), a method's result, its start point."""
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..model.gripper import Gripper
-from ..specs.study import Task
 from .problems import EvaluationCounter
 
-__all__ = ["TaskResult", "initial_point", "generation_row", "recorder"]
+__all__ = ["MethodResult", "TaskResult", "initial_point"]
 
 
 @dataclass
@@ -29,6 +27,43 @@ class TaskResult:
     runner adds ``storage`` (its part file written, checked and read back)."""
 
 
+@dataclass(frozen=True)
+class MethodResult:
+    """What a method's run returns, as scipy's methods return an ``OptimizeResult``.
+
+    Every run has the signature ``run(task, counter, seed) -> MethodResult``
+    (:class:`~tendon_model.specs.algorithms.Method`); it evaluates designs through the task's one
+    :class:`~tendon_model.studies.problems.EvaluationCounter` and calls ``counter.record`` once
+    per generation (the generation rows).
+
+    Attributes
+    ----------
+    x : ndarray or None
+        The best design (None: the run evaluated none).
+    message : str
+        What the run did, for the runs row.
+    n_evals : int
+        The counter's evaluations when the run ended.
+    pareto : tuple of dict
+        Multi-objective runs: the front's rows (variables, then its figures).
+    """
+
+    x: np.ndarray | None
+    message: str
+    n_evals: int
+    pareto: tuple[dict, ...] = ()
+
+    @property
+    def success(self) -> bool:
+        """Whether the run found a design."""
+        return self.x is not None
+
+    @classmethod
+    def from_counter(cls, counter: EvaluationCounter, message: str, x=None, pareto=()) -> MethodResult:
+        """The result of a run that ends now: ``x`` (default the counter's best design), the counter's count."""
+        return cls(counter.best_x if x is None else x, message, int(counter.n_evals), tuple(pareto))
+
+
 def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
     """The paper's initial design clipped into the bounds, and a note on what was clipped."""
     x0 = np.asarray(gripper.initial_design, dtype=float)
@@ -37,29 +72,3 @@ def initial_point(gripper: Gripper) -> tuple[np.ndarray, str]:
     changed = [f"{names[i]} {x0[i]:g} -> {clipped[i]:g}" for i in range(len(x0)) if clipped[i] != x0[i]]
     note = ("initial design clipped into the bounds: " + ", ".join(changed)) if changed else ""
     return clipped, note
-
-
-def generation_row(task: Task, generation: int, counter: EvaluationCounter) -> dict:
-    """One ``generations`` row: the counter's evaluations and best values so far."""
-    return {
-        "generation": generation,
-        "n_evals": counter.n_evals,
-        "best_cost": counter.best_cost,
-        "best_fte": counter.best_fte,
-        "best_objective": counter.best_objective,
-        "n_feasible": counter.n_feasible,
-    }
-
-
-def recorder(task: Task, counter: EvaluationCounter, result: TaskResult):
-    """A callback that appends a generation row whenever the evaluation count has moved."""
-    rows, timings = result.generations, result.timings
-    timings.setdefault("record", 0.0)
-
-    def record(*_args, **_kwargs):
-        start = time.perf_counter()
-        if not rows or rows[-1]["n_evals"] != counter.n_evals:
-            rows.append(generation_row(task, len(rows) + 1, counter))
-        timings["record"] += time.perf_counter() - start
-
-    return record

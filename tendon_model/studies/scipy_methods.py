@@ -7,16 +7,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.cost import design_objectives
-from ..specs.algorithms import ALGORITHM_OPTIONS
+from ..specs.algorithms import method
 from ..specs.study import Task
 from .problems import BudgetExhausted, EvaluationCounter
-from .records import TaskResult, initial_point, recorder
+from .records import MethodResult, initial_point
 
 __all__ = [
     "forward_difference_steps",
     "slsqp_batched",
     "polish",
     "run_slsqp",
+    "run_slsqp_multistart",
     "run_scipy_de",
     "run_vector_de",
 ]
@@ -90,7 +91,7 @@ def slsqp_batched(values, x0, lower, upper, constrained: bool, options: dict, ca
     )
 
 
-def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict, record):
+def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict):
     """SLSQP (:func:`slsqp_batched`) from ``x0`` until it converges or ``counter.n_evals`` would pass ``cap``.
 
     ``objective(vals)`` maps the counter's :class:`~tendon_model.model.objectives.ProblemValues` to the
@@ -114,10 +115,10 @@ def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: boo
         return f, vals.G
 
     try:
-        status = str(slsqp_batched(values, x0, lo, hi, constrained, options, callback=record).message)
+        status = str(slsqp_batched(values, x0, lo, hi, constrained, options, callback=counter.record).message)
     except BudgetExhausted:
         status = "stopped: evaluation budget reached"
-    record()
+    counter.record()
     return status, best
 
 
@@ -128,14 +129,9 @@ def _slsqp_objective(spec, log: bool):
     return lambda vals: vals.F[..., 0]
 
 
-def run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
-    """SLSQP from the clipped initial design (``slsqp``) or from Latin-hypercube starts
-    (``slsqp-multistart``, the budget shared out between them); the best design and the message."""
-    from scipy.stats import qmc
-
-    g = counter.gripper
-    spec = task.problem
-    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+def _slsqp_problem(task: Task, counter: EvaluationCounter) -> tuple:
+    """What SLSQP minimises for ``task`` (its objective function), whether it has constraints, and the notes."""
+    spec, g = task.problem, counter.gripper
     notes = []
     log = task.options["objective"] == "log-cost" and spec.objectives[0] == "paper_cost"
     if log:
@@ -143,30 +139,46 @@ def run_slsqp(task: Task, counter: EvaluationCounter, seed: int, result: TaskRes
     constrained = spec.n_constraints(g) > 0
     if constrained:
         notes.append(f"{spec.n_constraints(g)} inequality constraints as SLSQP constraints")
-    if task.algorithm == "slsqp":
-        x0, note = initial_point(g)
-        starts = [x0]
-        if note:
-            notes.append(note)
-    else:
-        n = task.options["n_starts"]
-        starts = list(qmc.scale(qmc.LatinHypercube(d=len(lo), seed=seed).random(n), lo, hi))
-        notes.append(f"{n} starts by Latin hypercube (seed {seed})")
-    record = recorder(task, counter, result)
-    objective = _slsqp_objective(spec, log)
+    return _slsqp_objective(spec, log), constrained, notes
+
+
+def _slsqp_runs(task: Task, counter: EvaluationCounter, starts, objective, constrained: bool, notes) -> MethodResult:
+    """SLSQP from each of ``starts`` in turn, the remaining budget shared out evenly among the starts left."""
     statuses = []
     for k, x0 in enumerate(starts):
         cap = counter.n_evals + counter.remaining // (len(starts) - k)
         if counter.remaining <= 0:
             statuses.append("budget exhausted before start")
             continue
-        statuses.append(_slsqp(counter, x0, cap, objective, constrained, task.options, record)[0])
+        statuses.append(_slsqp(counter, x0, cap, objective, constrained, task.options)[0])
     counts = {s: statuses.count(s) for s in dict.fromkeys(statuses)}
     notes.append("; ".join(f"{s}" + (f" (x{c})" if c > 1 else "") for s, c in counts.items()))
-    return counter.best_x, "; ".join(notes)
+    return MethodResult.from_counter(counter, "; ".join(notes))
 
 
-def polish(task: Task, counter: EvaluationCounter, x0, result: TaskResult) -> tuple[np.ndarray, str]:
+def run_slsqp(task: Task, counter: EvaluationCounter, seed: int) -> MethodResult:
+    """SLSQP from the gripper's initial design, clipped into the bounds (the paper's local method)."""
+    objective, constrained, notes = _slsqp_problem(task, counter)
+    x0, note = initial_point(counter.gripper)
+    if note:
+        notes.append(note)
+    return _slsqp_runs(task, counter, [x0], objective, constrained, notes)
+
+
+def run_slsqp_multistart(task: Task, counter: EvaluationCounter, seed: int) -> MethodResult:
+    """SLSQP from ``n_starts`` Latin-hypercube starts (seeded), the budget shared out between them."""
+    from scipy.stats import qmc
+
+    g = counter.gripper
+    lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
+    objective, constrained, notes = _slsqp_problem(task, counter)
+    n = task.options["n_starts"]
+    starts = list(qmc.scale(qmc.LatinHypercube(d=len(lo), seed=seed).random(n), lo, hi))
+    notes.append(f"{n} starts by Latin hypercube (seed {seed})")
+    return _slsqp_runs(task, counter, starts, objective, constrained, notes)
+
+
+def polish(task: Task, counter: EvaluationCounter, x0) -> MethodResult:
     """SLSQP from a global run's best design ``x0`` with the counter's remaining budget.
 
     Single-objective problems: SLSQP on the problem's objective (log F(p) for the paper cost, whose
@@ -174,23 +186,22 @@ def polish(task: Task, counter: EvaluationCounter, x0, result: TaskResult) -> tu
     counter's best (feasible first), never worse than ``x0``. Multi-objective problems (NSGA-II):
     SLSQP on log F(p) from the front member ``x0``; the returned design is the one of lowest F(p)
     among ``x0`` and the points SLSQP evaluated. Like scipy's ``differential_evolution(polish=True)``,
-    but inside the budget.
+    but inside the budget. The result's message is SLSQP's.
     """
     spec, g = task.problem, counter.gripper
-    options = {k: v for k, (_, v) in ALGORITHM_OPTIONS["slsqp"].items()}
-    record = recorder(task, counter, result)
+    options = method("slsqp").defaults()
     if spec.n_obj == 1:
         constrained = spec.n_constraints(g) > 0
-        status, _ = _slsqp(counter, x0, counter.budget, _slsqp_objective(spec, True), constrained, options, record)
-        return counter.best_x, status
+        status, _ = _slsqp(counter, x0, counter.budget, _slsqp_objective(spec, True), constrained, options)
+        return MethodResult.from_counter(counter, status)
     start_cost = float(design_objectives(g, x0).cost)
-    status, best = _slsqp(counter, x0, counter.budget, lambda vals: np.log(vals.cost), False, options, record)
+    status, best = _slsqp(counter, x0, counter.budget, lambda vals: np.log(vals.cost), False, options)
     if best.x is not None and np.exp(best.key[1]) < start_cost:
-        return best.x, status
-    return np.asarray(x0, dtype=float), status
+        return MethodResult.from_counter(counter, status, best.x)
+    return MethodResult.from_counter(counter, status, np.asarray(x0, dtype=float))
 
 
-def run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+def run_scipy_de(task: Task, counter: EvaluationCounter, seed: int) -> MethodResult:
     """scipy's ``differential_evolution``, vectorized, seeded, stopped by the evaluation budget.
 
     ``tol = 0`` and a ``maxiter`` beyond the budget leave the stop to the counter; ``polish`` is off
@@ -212,7 +223,6 @@ def run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Task
             raise BudgetExhausted
         return F
 
-    record = recorder(task, counter, result)
     message = f"scipy differential_evolution ({opts['strategy']}, population {population}, vectorized)"
     try:
         # scipy's convergence check takes the std of the energies: 1e250 (no tendon path) squared
@@ -229,7 +239,7 @@ def run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Task
                 mutation=opts["mutation"],
                 recombination=opts["recombination"],
                 rng=np.random.default_rng(seed),
-                callback=record,
+                callback=counter.record,
                 polish=False,
                 init="latinhypercube",
                 updating="deferred",
@@ -238,13 +248,13 @@ def run_scipy_de(task: Task, counter: EvaluationCounter, seed: int, result: Task
         message += "; stopped before the budget"
     except BudgetExhausted:
         message += "; stopped: evaluation budget reached"
-    record()
+    counter.record()
     if n_constr:
         message += f"; constraints as a penalty: F + {opts['penalty']:g} * sum(max(G, 0))"
-    return counter.best_x, message
+    return MethodResult.from_counter(counter, message)
 
 
-def run_vector_de(task: Task, counter: EvaluationCounter, seed: int, result: TaskResult):
+def run_vector_de(task: Task, counter: EvaluationCounter, seed: int) -> MethodResult:
     """DE/rand/1/bin in a few numpy operations per generation: one model call per generation and
     no per-individual Python objects, so that its cost per generation is the model's, not an
     optimiser's bookkeeping (pymoo's DE spends 94 % of a run outside the model).
@@ -263,7 +273,6 @@ def run_vector_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
     rng = np.random.default_rng(seed)
     lo, hi = np.asarray(g.lower, dtype=float), np.asarray(g.upper, dtype=float)
     n, d = opts["pop_size"], g.n_variables
-    record = recorder(task, counter, result)
     X = qmc.scale(qmc.LatinHypercube(d=d, seed=rng).random(n), lo, hi)
 
     def evaluate(designs):
@@ -274,7 +283,7 @@ def run_vector_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
         return f, v, k
 
     f, v, _ = evaluate(X)
-    record()
+    counter.record()
     generations = 1
     others = np.arange(1, n)  # r1, r2, r3 are drawn among the n - 1 members other than i
     while counter.remaining > 0:
@@ -292,5 +301,6 @@ def run_vector_de(task: Task, counter: EvaluationCounter, seed: int, result: Tas
         better[k:] = False  # beyond the budget: not evaluated
         X[better], f[better], v[better] = trial[better], ft[better], vt[better]
         generations += 1
-        record()
-    return counter.best_x, f"DE/rand/1/bin vectorised in numpy, population {n}, {generations} generations"
+        counter.record()
+    message = f"DE/rand/1/bin vectorised in numpy, population {n}, {generations} generations"
+    return MethodResult.from_counter(counter, message)

@@ -1,16 +1,19 @@
 """One task's run: the method dispatch, the polish's share of the budget, the runs row, on single-threaded BLAS.
 
-The optimisers themselves live in :mod:`.pymoo_methods` (GA, DE, CMA-ES, NSGA-II/III) and
-:mod:`.scipy_methods` (SLSQP, the polish, scipy's and a numpy DE); what a task records, in
+A method is its record in :mod:`tendon_model.specs.algorithms`; its run function, named there,
+lives in :mod:`.pymoo_methods` (GA, DE, CMA-ES, NSGA-II/III), :mod:`.scipy_methods` (SLSQP,
+scipy's and a numpy DE; the polish too) or a module of its own; what a task records, in
 :mod:`.records`.
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 import sys
 import threading
 import time
+from collections.abc import Callable
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -22,14 +25,13 @@ from ..model.gripper import Gripper
 from ..model.objectives import problem_values
 from ..model.robust import robust_summary, summary_line
 from ..model.stroke import stroke_metrics
-from ..specs.algorithms import POLISHED_ALGORITHMS
+from ..specs.algorithms import method
 from ..specs.study import Task, algorithm_seed
 from .problems import EvaluationCounter
-from .pymoo_methods import import_algorithms, run_pymoo
-from .records import TaskResult, initial_point
-from .scipy_methods import polish, run_scipy_de, run_slsqp, run_vector_de
+from .records import MethodResult, TaskResult, initial_point
+from .scipy_methods import polish
 
-__all__ = ["run_task", "prepare", "polish_budget", "single_threaded_blas", "multi_threaded_blas"]
+__all__ = ["run_task", "prepare", "method_run", "polish_budget", "single_threaded_blas", "multi_threaded_blas"]
 
 
 _BLAS_LOCK = threading.Lock()
@@ -127,9 +129,10 @@ def prepare(tasks) -> None:
     """
     tasks = list(tasks)
     _load_blas_libraries()
-    from scipy.stats import qmc  # noqa: F401 - Latin hypercubes of vector-de and SLSQP multistart
-
-    import_algorithms({t.algorithm for t in tasks})
+    for name in dict.fromkeys(t.algorithm for t in tasks):
+        method_run(name)  # imports the run's module
+        for module in method(name).modules:
+            importlib.import_module(module)
     seen = set()
     for t in tasks:
         key = (t.gripper.sha256, t.problem.to_json())
@@ -165,10 +168,19 @@ def _design_summary(gripper: Gripper, x, spec) -> dict:
 _SUMMARY = ("best_cost", "fte_design", "fte_min_stroke", "fte_mean_stroke", "contact_min_stroke")
 
 
+def method_run(name: str) -> Callable[[Task, EvaluationCounter, int], MethodResult]:
+    """The run function of the method ``name``: its record's ``run``, imported from ``"module:function"``."""
+    run = method(name).run
+    if callable(run):
+        return run
+    module, _, function = run.partition(":")
+    return getattr(importlib.import_module(module), function)
+
+
 def polish_budget(task: Task) -> int:
     """Evaluations a task keeps for its polish: ``polish_share`` of the budget (at least one
     SLSQP step: 2 + n_variables), 0 where the run does not polish."""
-    if task.algorithm not in POLISHED_ALGORITHMS or not task.options.get("polish", False):
+    if not method(task.algorithm).polishes or not task.options.get("polish", False):
         return 0
     reserve = max(int(round(task.budget * task.options["polish_share"])), 2 + task.gripper.n_variables)
     return min(reserve, task.budget - 1)
@@ -179,7 +191,7 @@ def _run_task(task: Task) -> TaskResult:
     gripper = task.gripper
     counter = EvaluationCounter(gripper, task.budget, task.problem)
     seed = algorithm_seed(task.algorithm, task.seed)
-    result = TaskResult(run={})
+    result = TaskResult(run={}, generations=counter.generations)  # the rows counter.record appends
     status = "ok"
     reserve = polish_budget(task)
     unpolished, n_evals_polish = None, 0
@@ -189,26 +201,23 @@ def _run_task(task: Task) -> TaskResult:
     try:
         counter.budget = task.budget - reserve  # the global phase leaves the polish its share
         t0 = clock()
-        if task.algorithm in ("slsqp", "slsqp-multistart"):
-            best_x, message = run_slsqp(task, counter, seed, result)
-        elif task.algorithm == "scipy-de":
-            best_x, message = run_scipy_de(task, counter, seed, result)
-        elif task.algorithm == "vector-de":
-            best_x, message = run_vector_de(task, counter, seed, result)
-        else:
-            best_x, message = run_pymoo(task, counter, seed, result)
-        timings["global"] = clock() - t0 - timings["record"]  # generation rows: bookkeeping
+        found = method_run(task.algorithm)(task, counter, seed)
+        best_x, message = found.x, found.message
+        result.pareto.extend(found.pareto)
+        timings["global"] = clock() - t0 - counter.record_time  # generation rows: bookkeeping
         counter.budget = task.budget
-        if reserve and best_x is not None and counter.remaining > 0:
+        if reserve and found.success and counter.remaining > 0:
             t0 = clock()
             unpolished = _design_summary(gripper, best_x, task.problem)
             t1 = clock()
             timings["summary"] += t1 - t0
-            before, recorded = counter.n_evals, timings["record"]
-            best_x, note = polish(task, counter, best_x, result)
-            timings["polish"] = clock() - t1 - (timings["record"] - recorded)
-            n_evals_polish = counter.n_evals - before
-            message += f"; polished by SLSQP from {before} evaluations ({n_evals_polish} used): {note}"
+            recorded = counter.record_time
+            polished = polish(task, counter, best_x)
+            timings["polish"] = clock() - t1 - (counter.record_time - recorded)
+            best_x, n_evals_polish = polished.x, polished.n_evals - found.n_evals
+            message += (
+                f"; polished by SLSQP from {found.n_evals} evaluations ({n_evals_polish} used): {polished.message}"
+            )
     except Exception as exc:  # noqa: BLE001 - recorded in the run's row
         status, message, best_x = "failed", f"{type(exc).__name__}: {exc}", counter.best_x
     if best_x is None:
@@ -248,6 +257,7 @@ def _run_task(task: Task) -> TaskResult:
         "message": message,
     }
     result.model_time = counter.model_time
+    timings["record"] = counter.record_time
     timings.setdefault("global", 0.0)  # the optimiser failed before it was timed
     timings["other"] = result.run["wall_time_s"] - sum(timings.values())
     return result
