@@ -149,7 +149,7 @@ def options(**spec) -> dict[str, Option]:
 
 
 POLISH = {"polish": (bool, True), "polish_share": (float, 0.1)}
-"""The options of a global method that ends with the SLSQP polish (see the notes below)."""
+"""The options of a global method that ends with the SLSQP polish (see ``ALGORITHM_OPTIONS``' notes)."""
 
 
 @dataclass(frozen=True)
