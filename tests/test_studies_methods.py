@@ -4,6 +4,8 @@ figures and the comparison; a method added by a record and a run function alone 
 from __future__ import annotations
 
 import importlib
+import subprocess
+import sys
 
 import numpy as np
 import pandas as pd
@@ -153,3 +155,64 @@ def test_a_run_returns_its_result_and_the_counter_s_count():
     assert found.n_evals == counter.n_evals == 50
     assert np.array_equal(found.x, counter.best_x)
     assert [r["n_evals"] for r in counter.generations] == [10, 20, 30, 40, 50]
+
+
+EVERY = """
+budget = 120
+[seeds]
+list = [1]
+[[run]]
+algorithm = "ga"
+options = { pop_size = 10 }
+[[run]]
+algorithm = "de"
+options = { pop_size = 10 }
+[[run]]
+algorithm = "cmaes"
+options = { pop_size = 10 }
+[[run]]
+algorithm = "vector-de"
+options = { pop_size = 10 }
+[[run]]
+algorithm = "nsga2"
+options = { pop_size = 10 }
+[[run]]
+algorithm = "nsga3"
+options = { pop_size = 10, partitions = 4 }
+[[run]]
+algorithm = "scipy-de"
+options = { popsize = 2 }
+[[run]]
+algorithm = "slsqp"
+[[run]]
+algorithm = "slsqp-multistart"
+options = { n_starts = 2 }
+"""
+
+PREPARED = """
+import sys
+from tendon_model.specs.study import load_study
+from tendon_model.studies.task import prepare, run_task
+for task in load_study(sys.argv[1]).tasks():  # one method per process: its own warm-up alone
+    prepare([task])
+    before = set(sys.modules)
+    run_task(task)
+    print(task.algorithm, sorted(set(sys.modules) - before))
+    break
+"""
+
+
+@pytest.mark.slow  # nine fresh interpreters
+def test_every_method_s_warm_up_covers_its_imports(tmp_path):
+    """After prepare() of one method's task, the task imports no module (each record's ``modules``
+    is complete), each method in a fresh interpreter."""
+    text = EVERY.split("[[run]]")
+    assert {r.algorithm for r in parse_study(EVERY, "every.toml").runs} == set(method_names())
+    for run in text[1:]:
+        path = tmp_path / "one.toml"
+        path.write_text(text[0] + "[[run]]" + run)
+        out = subprocess.run(
+            [sys.executable, "-c", PREPARED, str(path)], capture_output=True, text=True, check=True
+        ).stdout
+        name, _, imported = out.strip().partition(" ")
+        assert imported == "[]", f"{name} imported inside its task: {imported}"

@@ -351,7 +351,18 @@ SHIPPED = (
         _PYMOO,
         options(pop_size=(int, 92), partitions=(int, 12)),
         multi_objective=True,
-        modules=("pymoo.algorithms.moo.nsga3", *_PYMOO_VARIATION, "pymoo.util.ref_dirs"),
+        modules=(
+            "pymoo.algorithms.moo.nsga3",
+            *_PYMOO_VARIATION,
+            "pymoo.util.ref_dirs",
+            # what its first survival step loads (pymoo.functions.load_function imports every fallback)
+            "pymoo.functions.compiled.calc_perpendicular_distance",
+            *(
+                f"pymoo.functions.standard.{name}"
+                for name in ("calc_perpendicular_distance", "decomposition", "mnn", "non_dominated_sorting")
+                + ("pruning_cd", "stochastic_ranking")
+            ),
+        ),
         colour="#e377c2",
         order=70,
     ),
