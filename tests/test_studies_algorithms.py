@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
+from tendon_model.model.contact import in_contact
 from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.model.stroke import stroke_extremes, stroke_metrics
 from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, RunSpec, Task
@@ -142,7 +143,7 @@ def test_vectorised_finite_differences_change_no_slsqp_number():
     assert ours.nit == own.nit
 
 
-# issue 9: hard constraints; every algorithm takes the problem it can handle
+# hard constraints; every algorithm takes the problem it can handle
 STROKE_PROBLEM = ProblemSpec(("fte_min_stroke",), (Constraint("contact_stroke", margin_mm=0.0),))
 
 
@@ -159,7 +160,8 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
     assert run["problem"] == "single" and "fte_min_stroke" in run["objectives"]
     # the clipped initial design is feasible (contact 0.84 mm over the stroke, compare.md), so
     # every method ends on a feasible design, whose stroke summaries are recomputed independently
-    assert run["feasible"] and run["in_contact_stroke"] and run["contact_min_stroke"] >= 0
+    # (in contact by the one contact rule: an optimum may sit at margin -1e-15, rounding)
+    assert run["feasible"] and run["in_contact_stroke"] and in_contact(run["contact_min_stroke"])
     x = np.array([run[v] for v in paper_gripper().variable_names])
     fte_min, contact_min = stroke_extremes(paper_gripper(), x)
     assert run["fte_min_stroke"] == pytest.approx(float(fte_min), abs=1e-12)
