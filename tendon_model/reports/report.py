@@ -78,16 +78,17 @@ def write_sources(stem, sources: dict[str, str]) -> Path:
 
 
 def stale_reason(results, sources) -> str:
-    """Why a figure recorded as drawn from ``sources`` does not show the current data; ``""`` if it does."""
+    """Why a figure recorded as drawn from ``sources`` does not show the current data, as Markdown (each
+    file name a code span, so a name from the record shows as typed); ``""`` if it does."""
     if not sources:
         return "no record of the data it was drawn from"
     changed = []
     for rel, sha in sorted(sources.items()):
         path = Path(results) / rel
         if not path.is_file():
-            changed.append(f"`{rel}` is gone")
+            changed.append(f"{_code(rel)} is gone")
         elif file_sha256(path) != sha:
-            changed.append(f"`{rel}` changed since")
+            changed.append(f"{_code(rel)} changed since")
     return "; ".join(changed)
 
 
@@ -369,7 +370,7 @@ def _sensitivity_sections(results: Path) -> list[str]:
             stale = stale_reason(results, _recorded_sources(png.with_suffix("")))
             if stale:
                 out.append(
-                    f"*Figure not drawn from the current data ({_text(stale)}): run `tendon sensitivity "
+                    f"*Figure not drawn from the current data ({stale}): run `tendon sensitivity "
                     f"<analysis file of {_text(name)}>` without `--no-figure` to redraw it.*\n"
                 )
             else:
@@ -454,7 +455,7 @@ def render_report(results: Path) -> str:
         out.append(f"### {heading}\n")
         stale = stale_reason(results, entry.get("sources"))
         if stale:
-            out.append(f"*Figure not drawn from the current data ({_text(stale)}): run {_code(plot)} to redraw it.*\n")
+            out.append(f"*Figure not drawn from the current data ({stale}): run {_code(plot)} to redraw it.*\n")
             continue
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
