@@ -84,9 +84,9 @@ def stale_reason(results, sources) -> str:
     for rel, sha in sorted(sources.items()):
         path = Path(results) / rel
         if not path.is_file():
-            changed.append(f"`{rel}` is gone")
+            changed.append(f"{_code(rel)} is gone")
         elif file_sha256(path) != sha:
-            changed.append(f"`{rel}` changed since")
+            changed.append(f"{_code(rel)} changed since")
     return "; ".join(changed)
 
 
@@ -360,7 +360,7 @@ def _sensitivity_sections(results: Path) -> list[str]:
             stale = stale_reason(results, _recorded_sources(png.with_suffix("")))
             if stale:
                 out.append(
-                    f"*Figure not drawn from the current data ({_text(stale)}): run `tendon sensitivity "
+                    f"*Figure not drawn from the current data ({stale}): run `tendon sensitivity "
                     f"<analysis file of {_text(name)}>` without `--no-figure` to redraw it.*\n"
                 )
             else:
@@ -445,7 +445,7 @@ def render_report(results: Path) -> str:
         out.append(f"### {heading}\n")
         stale = stale_reason(results, entry.get("sources"))
         if stale:
-            out.append(f"*Figure not drawn from the current data ({_text(stale)}): run {_code(plot)} to redraw it.*\n")
+            out.append(f"*Figure not drawn from the current data ({stale}): run {_code(plot)} to redraw it.*\n")
             continue
         out.append(f"![{heading}](figures/{name}.png)\n")
         caption = text
