@@ -174,7 +174,8 @@ def _parquet_bytes(row: list, columns: list[str], metadata: dict[str, str]) -> b
     values = [str(v) if t == pa.large_string() else v for v, t in zip(row, types, strict=True)]
     meta = {b"pandas": _PANDAS_SCHEMA[key], **{k.encode(): str(v).encode() for k, v in metadata.items()}}
     schema = pa.schema(list(zip(columns, types, strict=True)), metadata=meta)
-    table = pa.table([pa.array([v], t) for v, t in zip(values, types, strict=True)], schema=schema)
+    # from_pandas: NaN stored as null, as pyarrow stores a pandas frame's NaN (the same bytes)
+    table = pa.table([pa.array([v], t, from_pandas=True) for v, t in zip(values, types, strict=True)], schema=schema)
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     return sink.getvalue().to_pybytes()
