@@ -57,16 +57,16 @@ __all__ = [
 TWO_PI = 2 * np.pi
 
 WRAP_TANGENCY = 1e-9
-"""Wrap-at-tangency tolerance (rad): a wrap (Eq. 8, in [0, 2 pi)) above ``2 pi - WRAP_TANGENCY``
-is a wrap of 0 that rounding put a hair on the wrong side, and counts as 0 (in the wrap, the
-length and, under taut wrapping, a pin's efficiency). At exact tangency (a pulley at contact
-margin 0, a pin at its lift-off edge) the angle from the arriving to the leaving tangent is a
-rounding error either side of 0, about 1e-16 rad; without the tolerance one below 0 comes out as
-2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is far above that rounding, and a wrap
-within 1e-9 rad of a full turn is no routing geometry (under the paper's wrapping it is a contact
-lost by less than 1e-9 r mm, where the wrap jumps between 0 and 2 pi anyway: the tolerance moves
-that cut by 1e-9 rad). The same constant in the compiled kernel (:mod:`tendon_model.model.kernels`),
-the numpy engine and the tests' oracle."""
+"""Wrap-at-tangency tolerance (rad). Under taut wrapping a wrap (Eq. 8, in [0, 2 pi)) above
+``2 pi - WRAP_TANGENCY`` is a wrap of 0 that rounding put a hair on the wrong side, and counts as
+0 in the wrap, the length and a pin's efficiency; :func:`wrap_angle` maps it too. At exact
+tangency (a pulley at contact margin 0, a pin at its lift-off edge) the angle from the arriving
+to the leaving tangent is a rounding error either side of 0, about 1e-16 rad; without the
+tolerance one below 0 came out as 2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is
+far above that rounding, and a touched element's wrap within 1e-9 rad of a full turn is no routing
+geometry. The paper's wrapping keeps the release's convention (only a wrap that rounds to exactly
+2 pi is 0; a lost contact is a wrap just below 2 pi). The same constant in the compiled kernel
+(:mod:`tendon_model.model.kernels`), the numpy engine and the tests' oracle."""
 
 
 def rotation(angle):

@@ -351,11 +351,12 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
                     signed = pi[b + E_SENSE] * angle
                     w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)  # Eq. 8, in [0, 2 pi]
-                    # a rounding error below 0 comes out just below 2 pi: a zero wrap (under the
-                    # paper's wrapping a pin's efficiency keeps w, the release's convention)
-                    wrap[row, i] = 0.0 if w > ZERO_WRAP_ABOVE else w
+                    # taut: a rounding error below 0 comes out just below 2 pi, a zero wrap (and no
+                    # friction); the paper's wrapping keeps the release's convention: only a wrap
+                    # that rounds to 2 pi is reported as 0, and a pin's efficiency keeps w
                     if taut:
-                        w = wrap[row, i]
+                        w = 0.0 if w > ZERO_WRAP_ABOVE else w
+                    wrap[row, i] = 0.0 if w >= TWO_PI else w
                     if pi[b + E_KIND] == PULLEY:
                         cos_t = -dot
                         alpha = v[f + E_R] / (v[f + E_RJ] * v[f + E_MUB])  # the line under Eq. 10
@@ -633,7 +634,7 @@ def mechanics_kernel(
                 angle = math.atan(cross / dot) + math.copysign(math.pi, cross) * (1.0 if dot < 0 else 0.0)
                 signed = pi[b + E_SENSE] * angle
                 w = signed + TWO_PI * (1.0 if signed < 0 else 0.0)
-                zero = w > ZERO_WRAP_ABOVE  # rounding at tangency: no wrap (model_kernel's rule)
+                zero = w > ZERO_WRAP_ABOVE if taut else w >= TWO_PI  # model_kernel's rule
                 if zero and taut:
                     w = 0.0
                 if pi[b + E_KIND] == PULLEY:

@@ -210,16 +210,16 @@ def _evaluate_block(gripper: Gripper, designs, q, shape):
     fte = np.broadcast_to(fte, shape).copy()
     # the last element is the attachment: no wrap
     wrap = np.stack([np.broadcast_to(w, shape) for w in wraps] + [np.zeros(shape)], axis=-1)
-    # a rounding error below 0 comes out just below 2 pi: that is a zero wrap (the pins'
-    # efficiency keeps it, the release's convention under the paper's wrapping)
-    wrap[wrap > TWO_PI - WRAP_TANGENCY] = 0.0
+    # -1e-17 + 2 pi rounds to exactly 2 pi: that is a zero wrap (the release's convention under the
+    # paper's wrapping; taut wrapping maps a wrap within WRAP_TANGENCY of 2 pi to 0)
+    wrap[wrap >= TWO_PI] = 0.0
     return fte, wrap, contact
 
 
 @dataclass(frozen=True)
 class ElementTerms:
     """What :func:`element_terms` returns: per asked element (route index -> array broadcasting
-    to ``S``) its wrap (rad; 0 within ``WRAP_TANGENCY`` of 2 pi, as :func:`tendon_model.evaluate` reports it), its
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`tendon_model.evaluate` reports it), its
     efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
     element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
     out of an element is missing, its terms are NaN. These are the terms of the route with every
@@ -267,7 +267,7 @@ def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
             contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
         else:
             efficiency[i] = pin_efficiency(w, params.get(f"{e.name}.mu", e.mu))
-        wrap[i] = np.where(w > TWO_PI - WRAP_TANGENCY, 0.0, w)
+        wrap[i] = np.where(w >= TWO_PI, 0.0, w)
     return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
 
 
@@ -377,9 +377,11 @@ def mechanics_numpy(gripper: Gripper, designs, q, release: bool = False):
             b = nxt[..., i]
             bx, by = take(nx, b), take(ny, b)
             w, cos = _wrap_and_cos((ax, ay), (bx, by), senses[i])
-            zero = w > TWO_PI - WRAP_TANGENCY  # rounding at tangency: no wrap
-            if gripper.wrapping == "taut":
+            if gripper.wrapping == "taut":  # rounding at tangency: no wrap
+                zero = w > TWO_PI - WRAP_TANGENCY
                 w = np.where(zero, 0.0, w)
+            else:  # the paper's wrapping: the release's convention
+                zero = w >= TWO_PI
             if e.kind == "pulley":
                 eta = pulley_efficiency_from_cos(cos, _pulley_alpha(params, e))
             else:
