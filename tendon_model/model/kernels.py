@@ -397,11 +397,12 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     ax, ay = work[W_NX, i], work[W_NY, i]
                     bx, by = work[W_NX, nxt], work[W_NY, nxt]
                     w, cos_t = _wrap(ax, ay, bx, by, pi[b + E_SENSE])
-                    # a rounding error below 0 comes out just below 2 pi: a zero wrap (under the
-                    # paper's wrapping a pin's efficiency keeps w, the release's convention)
-                    wrap[row, i] = 0.0 if w > ZERO_WRAP_ABOVE else w
+                    # taut: a rounding error below 0 comes out just below 2 pi, a zero wrap (and no
+                    # friction); the paper's wrapping keeps the release's convention: only a wrap
+                    # that rounds to 2 pi is reported as 0, and a pin's efficiency keeps w
                     if taut:
-                        w = wrap[row, i]
+                        w = 0.0 if w > ZERO_WRAP_ABOVE else w
+                    wrap[row, i] = 0.0 if w >= TWO_PI else w
                     if CAPSTAN[code]:  # exp(-c wrap): summed into one exponential
                         pin_sum += w if one_mu else capstan_coefficient(code, v, f) * w
                         if factors:
@@ -668,7 +669,7 @@ def mechanics_kernel(
                     nxt += 1
                 bx, by = work[W_NX, nxt], work[W_NY, nxt]
                 w, cos_t = _wrap(ax, ay, bx, by, pi[b + E_SENSE])
-                zero = w > ZERO_WRAP_ABOVE  # rounding at tangency: no wrap (model_kernel's rule)
+                zero = w > ZERO_WRAP_ABOVE if taut else w >= TWO_PI  # model_kernel's rule
                 if zero and taut:
                     w = 0.0
                 eta = efficiency(pi[b + E_KIND], w, cos_t, v, f)  # Eq. 9 for a pin, Eqs. 10-11 for a pulley
