@@ -19,9 +19,10 @@ from tendon_model.paths import GRIPPERS_DIR
 PAPER = tm.paper_gripper()
 
 NO_FIXED_POINT = np.array([-9.112, 9.406, 9.634, 6.79, -11.669, 28.666, 10.262, 24.434])
-NO_FIXED_POINT_Q = np.array([0.6077, 1.3478])
+NO_FIXED_POINT_Q = np.array([0.1, 0.15])
 """A paper design (found by a seeded random search in the widened bounds) with no tendon path at
-NO_FIXED_POINT_Q although every tangent exists: no set of touched elements is consistent there."""
+NO_FIXED_POINT_Q although every tangent exists: no set of touched elements is consistent there
+(under the taut rule on the segment; also 1e-3 rad either side in each joint)."""
 
 
 def _paper_file(tmp_path, edit) -> str:
