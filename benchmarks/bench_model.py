@@ -50,10 +50,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")  # one core: numpy's ufuncs are si
 import numpy as np  # noqa: E402
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid, stroke_metrics  # noqa: E402
+from tendon_model.analysis.objectives import Constraint, ProblemSpec, problem_values  # noqa: E402
 from tendon_model.model.checks import as_designs  # noqa: E402
 from tendon_model.model.cost import design_objectives_rows  # noqa: E402
 from tendon_model.model.mechanics_stroke import stroke_mechanics  # noqa: E402
-from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values  # noqa: E402
 from tendon_model.model.plan import as_rows, check_values, gripper_plan  # noqa: E402
 from tendon_model.model.stroke import stroke_metrics_rows  # noqa: E402
 from tendon_model.specs.grippers import preset_names  # noqa: E402

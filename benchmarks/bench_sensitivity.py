@@ -1,7 +1,7 @@
 """Time of the shipped 8-parameter Sobol analysis (analyses/sensitivity.toml, n_base 2^12) for one
 design, split into the model (one vectorised design_objectives + stroke_metrics call on all
 samples), SALib's sampling, the indices (SALib's estimators, three outputs, 100 bootstrap resamples
-each, as one matrix product: tendon_model.model.sobol.sobol_indices) and
+each, as one matrix product: tendon_model.analysis.sobol.sobol_indices) and
 our glue; next to the whole-stroke throughput measured in the same run (issue 11, "Speed").
 One core. Run by ``make bench``.
 """
@@ -17,8 +17,8 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from tendon_model import stroke_metrics  # noqa: E402
-from tendon_model.model.sobol import sobol_analysis  # noqa: E402
-from tendon_model.model.uncertainty import gripper_model, uncertain_gripper  # noqa: E402
+from tendon_model.analysis.sobol import sobol_analysis  # noqa: E402
+from tendon_model.analysis.uncertainty import gripper_model, uncertain_gripper  # noqa: E402
 from tendon_model.specs.analysis import load_analysis  # noqa: E402
 
 ANALYSIS = Path(__file__).resolve().parents[1] / "analyses" / "sensitivity.toml"

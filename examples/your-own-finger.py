@@ -46,8 +46,8 @@ from IPython.display import Image, display
 
 import tendon_model as tm
 from tendon_model.cli.app import main as tendon_main
-from tendon_model.model.lint import lint_gripper
 from tendon_model.plotting.routing import draw_routing, routing_figure
+from tendon_model.review.lint import lint_gripper
 
 OUT = Path("your-own-finger-files")
 OUT.mkdir(exist_ok=True)

@@ -17,6 +17,8 @@ PACKAGE = "tendon_model"
 LAYERS = (
     ("_version", "errors", "paths", "io", "signals"),  # the base: standard library only
     ("model",),  # the numerical engine: numpy and numba; no files, no optimiser, no plot
+    ("analysis",),  # problems as data, robustness and uncertainty (SciPy, SALib)
+    ("review",),  # design review of a gripper: lint and interference (shapely)
     ("results",),  # stored results: their schema, readers and dominance (read-only)
     ("specs",),  # everything else read from files: grippers, studies, analyses, design tables
     ("studies",),  # optimisers and runs; write results
@@ -131,6 +133,8 @@ def test_the_walk_sees_the_package():
     # guards the test itself: a walk that finds nothing would pass everything
     assert len(MODULES) > 40
     assert f"{PACKAGE}.model.gripper" in GRAPH[f"{PACKAGE}.model.plan"]
+    assert f"{PACKAGE}.analysis.robust" in GRAPH[f"{PACKAGE}.analysis.objectives"]
+    assert f"{PACKAGE}.review.interference" in GRAPH[f"{PACKAGE}.review.lint"]
     assert f"{PACKAGE}.cli.study" in GRAPH[f"{PACKAGE}.cli.app"]  # through importlib
     assert f"{PACKAGE}.studies.pymoo_methods" in GRAPH[f"{PACKAGE}.studies.task"]  # through a method record
 

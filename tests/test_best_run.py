@@ -12,10 +12,10 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from tendon_model.analysis.objectives import ProblemSpec, problem_values
 from tendon_model.cli.app import main
 from tendon_model.cli.study import EXIT_INFEASIBLE
 from tendon_model.io import write_parquet_atomic
-from tendon_model.model.objectives import ProblemSpec, problem_values
 from tendon_model.reports.tables import comparison_table
 from tendon_model.results.read import stored_gripper
 from tendon_model.results.schema import PROBLEM_COLUMNS, UNPOLISHED_COLUMNS

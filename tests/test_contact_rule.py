@@ -25,15 +25,15 @@ import pandas as pd
 import pytest
 
 import tendon_model as tm
+from tendon_model.analysis.objectives import Constraint, ProblemSpec, problem_values
 from tendon_model.cli.app import main
 from tendon_model.cli.model import evaluation_table
 from tendon_model.explorer.state import Explorer
 from tendon_model.model.contact import CONTACT_TOLERANCE_MM, constraint_kept, in_contact
-from tendon_model.model.lint import lint_gripper
-from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values
 from tendon_model.model.printing import fmt
 from tendon_model.reports.export import ExportSource, element_table
 from tendon_model.reports.tables import margin_cost_table
+from tendon_model.review.lint import lint_gripper
 from tendon_model.specs.grippers import write_gripper
 from tendon_model.specs.study import load_study
 from tendon_model.studies.bounds import MARGINS_MM, margin_costs

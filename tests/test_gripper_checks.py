@@ -15,10 +15,10 @@ from hypothesis import strategies as st
 from random_grippers import gripper_dicts
 
 import tendon_model as tm
+from tendon_model.analysis.sobol import sobol_analysis
+from tendon_model.analysis.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec
 from tendon_model.cli.app import main
 from tendon_model.model.gripper import Gripper, GripperError
-from tendon_model.model.sobol import sobol_analysis
-from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec
 from tendon_model.specs.grippers import read_gripper, write_gripper
 from tendon_model.specs.study import StudyError, parse_study
 

@@ -1,4 +1,4 @@
-"""Interference of link outlines and elements outside their link (tendon_model.model.interference, issue 19):
+"""Interference of link outlines and elements outside their link (tendon_model.review.interference, issue 19):
 each rule fires on a finger made for it, with reaches and areas from closed forms, and the vectorised
 computation agrees with a loop of scalar shapely calls."""
 
@@ -13,13 +13,13 @@ import shapely
 
 import tendon_model as tm
 from tendon_model.cli.app import main
-from tendon_model.model.interference import (
+from tendon_model.review.interference import (
     elements_outside,
     joint_neighbourhoods,
     link_overlaps,
     link_polygons,
 )
-from tendon_model.model.lint import lint_gripper
+from tendon_model.review.lint import lint_gripper
 from tendon_model.specs.grippers import write_gripper
 
 

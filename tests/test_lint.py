@@ -1,4 +1,4 @@
-"""`tendon check` and tendon_model.model.lint: each check fires on a gripper crafted for it, and the shipped
+"""`tendon check` and tendon_model.review.lint: each check fires on a gripper crafted for it, and the shipped
 grippers give none (issue 16, item 1)."""
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ import pytest
 import tendon_model as tm
 from tendon_model import GripperError
 from tendon_model.cli.app import main
-from tendon_model.model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper, untouched_pins
 from tendon_model.paths import PROJECT_ROOT
+from tendon_model.review.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper, untouched_pins
 from tendon_model.specs.grippers import preset_names, write_gripper
 
 GA_BEST = next(

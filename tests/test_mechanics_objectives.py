@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from tendon_model import paper_gripper
+from tendon_model.analysis.objectives import INVALID_VIOLATION, Constraint, ProblemSpec, problem_values
 from tendon_model.cli.app import main
 from tendon_model.errors import SpecError
 from tendon_model.model.mechanics_stroke import stroke_mechanics
-from tendon_model.model.objectives import INVALID_VIOLATION, Constraint, ProblemSpec, problem_values
 from tendon_model.specs.problems import parse_problem
 
 

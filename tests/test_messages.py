@@ -12,9 +12,9 @@ import tomli_w
 
 import tendon_model as tm
 from tendon_model.cli.app import main
-from tendon_model.model.lint import lint_gripper
 from tendon_model.model.mechanics_stroke import stroke_mechanics
 from tendon_model.paths import GRIPPERS_DIR
+from tendon_model.review.lint import lint_gripper
 
 PAPER = tm.paper_gripper()
 

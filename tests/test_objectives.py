@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid
-from tendon_model.model.objectives import (
+from tendon_model.analysis.objectives import (
     INVALID_OBJECTIVE,
     INVALID_VIOLATION,
     MECHANICS_OBJECTIVES,
@@ -15,7 +15,7 @@ from tendon_model.model.objectives import (
     ProblemSpec,
     problem_values,
 )
-from tendon_model.model.robust import ROBUST_OBJECTIVES
+from tendon_model.analysis.robust import ROBUST_OBJECTIVES
 from tendon_model.specs.problems import parse_problem
 
 

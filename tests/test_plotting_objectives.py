@@ -15,9 +15,9 @@ import pandas as pd
 import pytest
 
 from tendon_model import paper_gripper
+from tendon_model.analysis.objectives import Constraint, ProblemSpec
 from tendon_model.cli.plot import make_figures
 from tendon_model.io import write_parquet_atomic
-from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.plotting import convergence, pareto
 from tendon_model.reports.report import render_report
 from tendon_model.results.schema import gripper_metadata, result_columns

@@ -16,8 +16,8 @@ import pandas as pd
 import pytest
 
 from tendon_model import paper_gripper
+from tendon_model.analysis.objectives import STROKE_SPEC, Constraint, ProblemSpec, problem_values
 from tendon_model.cli.app import main
-from tendon_model.model.objectives import STROKE_SPEC, Constraint, ProblemSpec, problem_values
 from tendon_model.paper.grippers import is_paper_gripper
 from tendon_model.reports.tables import default_targets
 from tendon_model.results.targets import DEFAULT_TARGETS, DERIVED_SHARES, DerivedTargets

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
+from tendon_model.analysis.objectives import Constraint, ProblemSpec, problem_values
+from tendon_model.analysis.robust import RobustSpec, robust_values
+from tendon_model.analysis.uncertainty import UncertainParameter, UncertaintySpec
 from tendon_model.model.gripper import stroke_contacts
-from tendon_model.model.objectives import Constraint, ProblemSpec, problem_values
-from tendon_model.model.robust import RobustSpec, robust_values
-from tendon_model.model.uncertainty import UncertainParameter, UncertaintySpec
 from tendon_model.specs.study import StudyError, parse_study
 from tendon_model.studies.problems import EvaluationCounter
 
@@ -169,7 +169,7 @@ high = 0.10
 def test_nominal_versus_robust_section(tmp_path):
     """A tiny robust study: the compare section holds both runs, with the figures of
     robust_summary at the stored best designs, and the robust run meets its constraint."""
-    from tendon_model.model.robust import robust_summary
+    from tendon_model.analysis.robust import robust_summary
     from tendon_model.reports.compare import compare
     from tendon_model.reports.tables import comparison_table
     from tendon_model.specs.study import load_study

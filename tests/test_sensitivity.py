@@ -1,4 +1,4 @@
-"""The Sobol pipeline (tendon_model.model.sobol.sobol_analysis) and ``tendon sensitivity``.
+"""The Sobol pipeline (tendon_model.analysis.sobol.sobol_analysis) and ``tendon sensitivity``.
 
 Ishigami function (Ishigami & Homma 1990), a = 7, b = 0.1, X_i ~ U(-pi, pi): analytic indices
 S1 = (0.3139, 0.4424, 0), ST = (0.5576, 0.4424, 0.2437) (Saltelli et al. 2008, "Global
@@ -11,9 +11,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from tendon_model.analysis.sobol import sobol_analysis
+from tendon_model.analysis.uncertainty import UncertainParameter, UncertaintySpec
 from tendon_model.cli.app import main
-from tendon_model.model.sobol import sobol_analysis
-from tendon_model.model.uncertainty import UncertainParameter, UncertaintySpec
 
 S1_ISHIGAMI = np.array([0.3139, 0.4424, 0.0])
 ST_ISHIGAMI = np.array([0.5576, 0.4424, 0.2437])
@@ -118,7 +118,7 @@ def test_the_memory_estimate_bounds_what_an_analysis_takes(tmp_path):
 import resource, tomllib
 from pathlib import Path
 from tendon_model import stroke_metrics
-from tendon_model.model.sobol import sobol_memory_bytes
+from tendon_model.analysis.sobol import sobol_memory_bytes
 from tendon_model.specs.analysis import parse_analysis
 from tendon_model.studies.sensitivity import run_analysis
 data = tomllib.loads({ANALYSIS!r}); data["n_base"] = 16384

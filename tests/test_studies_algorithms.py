@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 
 from tendon_model import design_objectives, paper_gripper
+from tendon_model.analysis.objectives import Constraint, ProblemSpec
 from tendon_model.model.contact import in_contact
-from tendon_model.model.objectives import Constraint, ProblemSpec
 from tendon_model.model.stroke import stroke_extremes, stroke_metrics
 from tendon_model.specs.study import ALGORITHM_OPTIONS, POLISHED_ALGORITHMS, PROBLEMS, RunSpec, Task
 from tendon_model.studies.problems import CountedProblem, EvaluationCounter

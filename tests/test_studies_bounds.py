@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tendon_model as tm
-from tendon_model.model.objectives import ProblemSpec
+from tendon_model.analysis.objectives import ProblemSpec
 from tendon_model.studies.bounds import KKT_RESIDUAL_LIMIT, bound_costs
 
 # The best design of studies/all.toml on gripper `paper` (scipy-de, the lowest stored F(p) = 1.335123,

@@ -1,4 +1,4 @@
-"""Uncertain parameters (tendon_model/model/uncertainty.py): validation, and that applying a sample
+"""Uncertain parameters (tendon_model/analysis/uncertainty.py): validation, and that applying a sample
 matrix through the extended gripper changes exactly the named parameters.
 
 The reference is the scalar oracle (tests/oracle.py, the model's equations on plain floats) of
@@ -13,9 +13,9 @@ import pytest
 from oracle import scalar_evaluate, taut_fixed_points
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_metrics
+from tendon_model.analysis.sobol import check_n_base, sobol_samples
+from tendon_model.analysis.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, uncertain_gripper
 from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
-from tendon_model.model.sobol import check_n_base, sobol_samples
-from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, uncertain_gripper
 
 P = UncertainParameter
 TOLERANCE = 1e-12  # rounding only: the same equations (tests/test_kernels.py's tolerance)
@@ -135,7 +135,7 @@ def test_our_sobol_estimates_equal_salib_s_own():
 
     from SALib.analyze import sobol as salib_sobol
 
-    from tendon_model.model.sobol import bootstrap_counts, sobol_indices
+    from tendon_model.analysis.sobol import bootstrap_counts, sobol_indices
 
     rng = np.random.default_rng(7)
     d, n = 5, 256

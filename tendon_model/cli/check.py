@@ -1,4 +1,4 @@
-"""``tendon check FILE...``: what is worth a second look in gripper files (:mod:`tendon_model.model.lint`)."""
+"""``tendon check FILE...``: what is worth a second look in gripper files (:mod:`tendon_model.review.lint`)."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 from ..errors import CommandError
 from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.gripper import STROKE_GRID_POINTS, GripperError
-from ..model.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper
+from ..review.lint import FINDING_CODES, NEGLIGIBLE_WRAP_RAD, lint_gripper
 
 __all__ = ["register", "EXIT_FINDINGS", "EXIT_BAD_FILE", "finding_lines"]
 

@@ -83,7 +83,7 @@ def _seconds(text: str) -> float:
 
 def _study_file_help() -> str:
     """The study file's keys and every algorithm's options with defaults, from the config's tables."""
-    from ..model.objectives import OBJECTIVES
+    from ..analysis.objectives import OBJECTIVES
     from ..specs.algorithms import PROBLEMS, methods
 
     lines = [

@@ -114,7 +114,7 @@ def design_objectives_rows(gripper: Gripper, designs: np.ndarray, rows: np.ndarr
     array of shape ``(..., n_variables)`` that :func:`tendon_model.model.checks.as_designs` and
     :func:`tendon_model.model.limits.check_design_values` accept (``rows``: it as
     :func:`tendon_model.model.plan.as_rows` gives it, when the caller has it). For callers that
-    checked the designs once at their own boundary (:func:`tendon_model.model.objectives.problem_values`)."""
+    checked the designs once at their own boundary (:func:`tendon_model.analysis.objectives.problem_values`)."""
     plan = gripper_plan(gripper)
     if rows is None:
         rows = as_rows(designs, plan.n_variables)

@@ -49,7 +49,7 @@ NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_-]*"
 """What a frame, joint, element or variable name must match: names are parts of parameter paths
 (``"RP1.x"``: a ``.`` would split them), of column names (``wrap_RP1``) and of figure labels.
 A variable name may also be ``~`` and any text: the uncertain parameters' variables of
-:func:`tendon_model.model.uncertainty.uncertain_gripper`."""
+:func:`tendon_model.analysis.uncertainty.uncertain_gripper`."""
 
 
 _NAME = re.compile(NAME_PATTERN + r"\Z")

@@ -498,7 +498,7 @@ def stroke_metrics_rows(gripper: Gripper, designs: np.ndarray, n: int) -> Stroke
     ``(..., n_variables)`` that :func:`tendon_model.model.checks.as_designs` and
     :func:`tendon_model.model.limits.check_design_values` accept, ``n`` an int that
     :func:`tendon_model.model.checks.grid_points` accepts. For callers that checked them once at
-    their own boundary (:func:`tendon_model.model.objectives.problem_values`)."""
+    their own boundary (:func:`tendon_model.analysis.objectives.problem_values`)."""
     shape = designs.shape[:-1]
     flat = designs.reshape(-1, gripper.n_variables)
     count = len(flat)

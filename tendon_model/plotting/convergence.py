@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.ticker import FormatStrFormatter
 
-from ..model.objectives import OBJECTIVES
+from ..analysis.objectives import OBJECTIVES
 from ..results.schema import run_problem
 from .style import algorithm_colour, is_local, new_figure, save_figure, styled
 

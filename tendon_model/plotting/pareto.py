@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import OBJECTIVES, ProblemSpec, problem_values
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
-from ..model.objectives import OBJECTIVES, ProblemSpec, problem_values
 from ..results.pareto import non_dominated, non_dominated_set
 from ..results.schema import run_problem
 from .labels import configuration_text, design_title

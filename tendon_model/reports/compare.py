@@ -19,11 +19,11 @@ from pathlib import Path
 import pandas as pd
 
 from .._version import __version__
+from ..analysis.objectives import OBJECTIVES
 from ..io import git_commit, write_parquet_atomic, write_text_atomic
 from ..io import markdown_text as _text  # every name from the results: shown as text
 from ..model.contact import CONTACT_TOLERANCE_MM
 from ..model.gripper import STROKE_GRID_POINTS
-from ..model.objectives import OBJECTIVES
 from ..model.printing import fmt
 from ..paper.grippers import is_paper_gripper
 from ..results.read import default_studies, stored_gripper

@@ -26,9 +26,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import OBJECTIVES, problem_values
 from ..model.contact import in_contact
 from ..model.cost import design_objectives
-from ..model.objectives import OBJECTIVES, problem_values
 from ..model.printing import fmt
 from ..model.stroke import stroke_metrics
 from ..paper.grippers import is_paper_gripper
@@ -196,7 +196,7 @@ def _least_violation(gripper, ok: pd.DataFrame) -> float:
     spec_dict = json.loads(ok["objectives"].iloc[0])
     robust = None
     if "uncertainty" in spec_dict:
-        from ..model.robust import RobustSpec
+        from ..analysis.robust import RobustSpec
 
         robust = RobustSpec.from_dict(spec_dict["uncertainty"])
     spec = parse_problem(spec_dict["objectives"], spec_dict["constraints"], gripper, "stored runs", robust)
@@ -238,7 +238,7 @@ def best_runs(gripper, runs_by_study: dict) -> list[tuple[pd.Series, object]]:
             if canon not in best or value < best[canon][0]:
                 robust = None
                 if "uncertainty" in spec_dict:
-                    from ..model.robust import RobustSpec
+                    from ..analysis.robust import RobustSpec
 
                     robust = RobustSpec.from_dict(spec_dict["uncertainty"])
                 where = f"study {study}"
@@ -253,7 +253,7 @@ def robust_table(gripper, runs_by_study: dict) -> pd.DataFrame:
 
     The best design of a run is its seeds' best by the run's own problem (least violation, then
     the first objective), re-evaluated on the study's fixed samples
-    (:func:`tendon_model.model.robust.robust_summary`).
+    (:func:`tendon_model.analysis.robust.robust_summary`).
 
     Returns
     -------
@@ -261,7 +261,7 @@ def robust_table(gripper, runs_by_study: dict) -> pd.DataFrame:
         One row per run: study, algorithm (label), seed, robust (whether the run optimised over
         the uncertainty), objectives, constraints, samples, quantile and the summary's figures.
     """
-    from ..model.robust import RobustSpec, robust_summary
+    from ..analysis.robust import RobustSpec, robust_summary
 
     rows = []
     for study, runs in runs_by_study.items():
@@ -474,8 +474,8 @@ def _summarised_run(gripper, ok: pd.DataFrame):
 
 def _untouched_pins(gripper, run, variables) -> str:
     """The intermediate pins the stored best design of ``run`` never touches over the stroke grid
-    (:func:`tendon_model.model.lint.untouched_pins`, with the stored gripper), comma-separated."""
-    from ..model.lint import untouched_pins
+    (:func:`tendon_model.review.lint.untouched_pins`, with the stored gripper), comma-separated."""
+    from ..review.lint import untouched_pins
 
     if run is None:
         return ""

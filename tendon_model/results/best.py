@@ -32,9 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import OBJECTIVES, ProblemSpec, problem_values
 from ..errors import NoFeasibleRun, ResultsError
 from ..model.gripper import Gripper
-from ..model.objectives import OBJECTIVES, ProblemSpec, problem_values
 from .schema import OBJECTIVE_COLUMNS
 
 __all__ = ["BestRun", "best_run", "figure_bests", "problem_figure", "run_values"]
@@ -96,7 +96,7 @@ def run_values(gripper: Gripper, runs: pd.DataFrame, objective: str) -> np.ndarr
         robust = None
         data = json.loads(key)
         if "uncertainty" in data:
-            from ..model.robust import RobustSpec
+            from ..analysis.robust import RobustSpec
 
             robust = RobustSpec.from_dict(data["uncertainty"])
         elif objective.endswith("_robust"):

@@ -14,9 +14,9 @@ import math
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import ProblemSpec, problem_values
+from ..analysis.robust import ROBUST_OBJECTIVES
 from ..model.gripper import Gripper
-from ..model.objectives import ProblemSpec, problem_values
-from ..model.robust import ROBUST_OBJECTIVES
 
 __all__ = [
     "ASSEMBLED_TABLES",
@@ -95,7 +95,7 @@ def problem_record(gripper: Gripper, x, spec: ProblemSpec) -> dict:
 
     Every objective not among the five figures every run stores is evaluated here; the robust ones
     on ``spec.robust``'s samples, NaN where the problem has none. A design with no tendon path gets
-    NaN values and the model's violation (:data:`~tendon_model.model.objectives.INVALID_VIOLATION`).
+    NaN values and the model's violation (:data:`~tendon_model.analysis.objectives.INVALID_VIOLATION`).
     """
     x = np.asarray(x, dtype=float)
     # math.nan, one object: rows of two equal runs compare equal as dicts (NaN is not == NaN)

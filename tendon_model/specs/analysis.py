@@ -32,15 +32,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import StudyError, UncertaintyError
-from ..model.gripper import Gripper
-from ..model.sobol import check_n_base, check_sobol_memory, sobol_samples
-from ..model.uncertainty import (
+from ..analysis.sobol import check_n_base, check_sobol_memory, sobol_samples
+from ..analysis.uncertainty import (
     OUTPUTS,
     UncertaintySpec,
     sample_problem,
     uncertain_gripper,
 )
+from ..errors import StudyError, UncertaintyError
+from ..model.gripper import Gripper
 from .fields import known_keys, read_toml
 from .grippers import resolve_gripper
 from .problems import parse_parameters

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import math
 
+from ..analysis.objectives import CONSTRAINT_KINDS, OBJECTIVES, Constraint, ProblemSpec
+from ..analysis.robust import ROBUST_OBJECTIVES, RobustSpec
+from ..analysis.uncertainty import UncertainParameter, UncertaintySpec, uncertain_gripper
 from ..errors import SpecError, UncertaintyError
 from ..model.gripper import Gripper
 from ..model.mechanics import mechanics
 from ..model.mechanics_stroke import axis_pulleys
-from ..model.objectives import CONSTRAINT_KINDS, OBJECTIVES, Constraint, ProblemSpec
-from ..model.robust import ROBUST_OBJECTIVES, RobustSpec
-from ..model.uncertainty import UncertainParameter, UncertaintySpec, uncertain_gripper
 from .fields import known_keys
 
 __all__ = ["parse_problem", "parse_parameters"]
@@ -173,7 +173,7 @@ def _number(raw, name, key, where, default=None):
 
 
 def _mechanics_constraint(raw: dict, kind: str, key: str, gripper: Gripper, where: str) -> Constraint:
-    """A mechanics constraint from its table (see :mod:`tendon_model.model.objectives`)."""
+    """A mechanics constraint from its table (see :mod:`tendon_model.analysis.objectives`)."""
     problem = _needs(kind, gripper)
     if problem:
         raise SpecError(f"{where}: key `{key}` ({kind}) {problem}", where=where, key=key, reason=problem)

@@ -27,7 +27,7 @@ A study file names the gripper, the problem, the seeds, the evaluation budget, a
 
 A study may add an ``[uncertainty]`` table (``samples``, ``seed``, ``quantile`` and
 ``[[uncertainty.parameter]]`` tables as in analysis files) for the robust objectives of
-:mod:`tendon_model.model.objectives`; every run's problem carries its fixed samples.
+:mod:`tendon_model.analysis.objectives`; every run's problem carries its fixed samples.
 
 Seeds from ``root`` + ``count`` are ``numpy.random.SeedSequence(root).spawn(count)``,
 each turned into a 31-bit integer, so they never depend on the number of jobs or the
@@ -51,12 +51,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..analysis.objectives import ProblemSpec
+from ..analysis.robust import MAX_SAMPLES, RobustSpec
+from ..analysis.uncertainty import sample_problem
 from ..errors import SpecError, StudyError, UncertaintyError
 from ..model.checks import ANGLE_LIMIT
 from ..model.gripper import Gripper
-from ..model.objectives import ProblemSpec
-from ..model.robust import MAX_SAMPLES, RobustSpec
-from ..model.uncertainty import sample_problem
 from ..results.schema import GENERATION_COLUMNS, pareto_columns, run_columns
 from . import fields
 from .algorithms import (

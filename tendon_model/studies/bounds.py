@@ -37,9 +37,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
 from ..model.evaluation import evaluate
 from ..model.gripper import Gripper
-from ..model.objectives import INVALID_VIOLATION, OBJECTIVES, ProblemSpec
 from ..model.stroke import stroke_metrics
 from .problems import EvaluationCounter
 from .scipy_methods import slsqp_batched
@@ -451,7 +451,7 @@ MARGIN_COST_COLUMNS = ["margin_mm", "figure_value", "cost", "contact_margin_mm",
 """Columns of :attr:`MarginCosts.table`: the margin asked (mm), the figure (the objective in
 natural form) SLSQP reached with it, the cost (the reference figure minus that), the smallest
 contact distance over the stroke of the re-optimised design (mm), whether that design keeps the
-raised constraints (:attr:`~tendon_model.model.objectives.ProblemValues.feasible`), SLSQP's
+raised constraints (:attr:`~tendon_model.analysis.objectives.ProblemValues.feasible`), SLSQP's
 message and its evaluations."""
 
 

@@ -14,8 +14,7 @@ import time
 import numpy as np
 from pymoo.core.problem import Problem
 
-from ..model.gripper import Gripper
-from ..model.objectives import (
+from ..analysis.objectives import (
     INVALID_OBJECTIVE,
     INVALID_VIOLATION,
     OBJECTIVES,
@@ -23,6 +22,7 @@ from ..model.objectives import (
     ProblemValues,
     problem_values,
 )
+from ..model.gripper import Gripper
 
 __all__ = ["EvaluationCounter", "BudgetExhausted", "CountedProblem", "PenaltyProblem", "make_problem"]
 
@@ -32,7 +32,7 @@ class BudgetExhausted(Exception):
 
 
 class EvaluationCounter:
-    """Evaluate designs through :func:`tendon_model.model.objectives.problem_values`, counting each one.
+    """Evaluate designs through :func:`tendon_model.analysis.objectives.problem_values`, counting each one.
 
     Parameters
     ----------

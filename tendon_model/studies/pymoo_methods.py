@@ -17,9 +17,9 @@ from pymoo.operators.crossover.expx import mut_exp
 from pymoo.operators.repair.bounds_repair import is_out_of_bounds_by_problem, repair_random_init
 from pymoo.optimize import minimize
 
+from ..analysis.objectives import STROKE_SPEC, problem_values
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
-from ..model.objectives import STROKE_SPEC, problem_values
 from ..specs.algorithms import method
 from ..specs.study import Task
 from .problems import EvaluationCounter, make_problem

@@ -670,7 +670,7 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
 def _objectives_best(feasible) -> tuple[tuple[str, float], ...]:
     """Per single objective (not the paper cost) of these (task, run row) pairs with a stored
     column: its best value, natural form, in the order the tasks name them."""
-    from ..model.objectives import OBJECTIVES
+    from ..analysis.objectives import OBJECTIVES
 
     best: dict[str, float] = {}
     for task, row in feasible:
@@ -685,7 +685,7 @@ def _objectives_best(feasible) -> tuple[tuple[str, float], ...]:
 
 def _violation(task, row) -> float:
     """Total constraint violation of a stored run's best design under its task's problem."""
-    from ..model.objectives import problem_values
+    from ..analysis.objectives import problem_values
 
     x = row[list(task.gripper.variable_names)].to_numpy(dtype=float)
     return float(problem_values(task.gripper, x[None], task.problem).violation[0])

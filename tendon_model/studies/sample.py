@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..analysis.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from ..io import write_parquet_atomic
 from ..model.contact import in_contact
-from ..model.objectives import OBJECTIVES, STROKE_SPEC, ProblemSpec, problem_values
 from ..results.pareto import non_dominated_set
 from ..results.schema import gripper_metadata, problem_record, result_columns
 from ..specs.grippers import load_gripper

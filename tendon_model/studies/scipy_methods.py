@@ -94,7 +94,7 @@ def slsqp_batched(values, x0, lower, upper, constrained: bool, options: dict, ca
 def _slsqp(counter: EvaluationCounter, x0, cap: int, objective, constrained: bool, options: dict):
     """SLSQP (:func:`slsqp_batched`) from ``x0`` until it converges or ``counter.n_evals`` would pass ``cap``.
 
-    ``objective(vals)`` maps the counter's :class:`~tendon_model.model.objectives.ProblemValues` to the
+    ``objective(vals)`` maps the counter's :class:`~tendon_model.analysis.objectives.ProblemValues` to the
     minimised values (one per design); ``constrained``: ``vals.G <= 0`` as SLSQP inequality
     constraints. A batch that would pass ``cap`` is not evaluated. Returns SLSQP's message (or
     that the budget stopped it) and the best point it evaluated.

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..analysis.sobol import SobolResult, check_sobol_memory, sobol_analysis
+from ..analysis.uncertainty import gripper_model, uncertain_gripper
 from ..io import git_commit, write_parquet_atomic
-from ..model.sobol import SobolResult, check_sobol_memory, sobol_analysis
-from ..model.uncertainty import gripper_model, uncertain_gripper
 from ..specs.analysis import Analysis
 
 __all__ = ["run_analysis", "result_frame", "write_result"]
@@ -14,7 +14,7 @@ __all__ = ["run_analysis", "result_frame", "write_result"]
 
 def run_analysis(analysis: Analysis, n_grid: int | None = None) -> SobolResult:
     """Sobol indices of every output for every design of ``analysis``: one model call for all
-    designs x samples (:func:`tendon_model.model.uncertainty.gripper_model`)."""
+    designs x samples (:func:`tendon_model.analysis.uncertainty.gripper_model`)."""
     check_sobol_memory(len(analysis.spec), analysis.n_base, len(analysis.designs), len(analysis.outputs))
     ug = uncertain_gripper(analysis.gripper, analysis.spec)
     model = gripper_model(ug, analysis.designs, analysis.outputs, n_grid)

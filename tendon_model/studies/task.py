@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from ..analysis.robust import robust_summary, summary_line
 from ..model.contact import in_contact
 from ..model.cost import design_objectives
 from ..model.gripper import Gripper
-from ..model.robust import robust_summary, summary_line
 from ..model.stroke import stroke_metrics
 from ..results.schema import problem_record
 from ..specs.algorithms import method

@@ -7,7 +7,7 @@ confidence intervals (:func:`SALib.analyze.sobol.analyze`: the estimators of Sal
 2010, "Variance based sensitivity analysis of model output", CPC 181, and Jansen 1999), for
 any model function ``samples (n, d) -> {output: array (..., n)}``; the leading axes (one per
 design) are analysed one by one, from one model call. The uncertain parameters and the model
-function of a gripper are :mod:`tendon_model.model.uncertainty`'s.
+function of a gripper are :mod:`tendon_model.analysis.uncertainty`'s.
 """
 
 from __future__ import annotations

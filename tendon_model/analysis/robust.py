@@ -1,13 +1,13 @@
 """Robust objectives: the FTE and the worst FTE over the stroke under parameter uncertainty.
 
 Model layer: numpy, no files. A :class:`RobustSpec` is an uncertainty spec
-(:class:`~tendon_model.model.uncertainty.UncertaintySpec`), a sample count, a seed and a quantile. Its
+(:class:`~tendon_model.analysis.uncertainty.UncertaintySpec`), a sample count, a seed and a quantile. Its
 samples are drawn once, when it is made (common random numbers): every call of
 :func:`robust_values` evaluates every design on the same samples, so an optimiser sees a
 deterministic function of the design.
 
 ``designs (n) x samples (m)`` are one array of ``n * m`` extended designs
-(:func:`~tendon_model.model.uncertainty.uncertain_gripper`), evaluated by one call of
+(:func:`~tendon_model.analysis.uncertainty.uncertain_gripper`), evaluated by one call of
 :func:`tendon_model.design_objectives` and, for the whole-stroke outputs, one of
 :func:`tendon_model.stroke_metrics`.
 
@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .contact import in_contact
-from .gripper import STROKE_GRID_POINTS, Gripper
+from ..model.contact import in_contact
+from ..model.gripper import STROKE_GRID_POINTS, Gripper
 from .uncertainty import UncertainGripper, UncertaintyError, UncertaintySpec, uncertain_gripper
 
 __all__ = [
@@ -198,10 +198,10 @@ def robust_values(
     UncertaintyError
         A sample the model rejects (a parameter out of its range).
     """
-    from .checks import as_designs, grid_points
-    from .cost import design_objectives_rows
-    from .plan import as_rows, check_values, gripper_plan
-    from .stroke import stroke_metrics_rows
+    from ..model.checks import as_designs, grid_points
+    from ..model.cost import design_objectives_rows
+    from ..model.plan import as_rows, check_values, gripper_plan
+    from ..model.stroke import stroke_metrics_rows
 
     if not isinstance(robust, RobustSpec):
         raise UncertaintyError(f"`robust` must be a RobustSpec; got {type(robust).__name__}")
@@ -255,8 +255,8 @@ def robust_summary(gripper: Gripper, design, robust: RobustSpec, n: int = STROKE
         ``fte`` and ``fte_min_stroke`` (nominal; NaN without a tendon path), ``contact_stroke``
         (nominal contact over the whole stroke), and every value of :func:`robust_values`.
     """
-    from .cost import design_objectives
-    from .stroke import stroke_metrics
+    from ..model.cost import design_objectives
+    from ..model.stroke import stroke_metrics
 
     x = np.asarray(design, dtype=float)
     obj = design_objectives(gripper, x)

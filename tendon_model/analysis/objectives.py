@@ -29,7 +29,7 @@ unit actuator tension; README, "Mechanics of the route"):
 ``pin_load_max``                 min   largest resultant on a pin (the attachment included), N/N
 ===============================  ====  ========================================================
 
-Robust objectives (a study's ``[uncertainty]`` table, :class:`~tendon_model.model.robust.RobustSpec`:
+Robust objectives (a study's ``[uncertainty]`` table, :class:`~tendon_model.analysis.robust.RobustSpec`:
 estimated on the same fixed samples at every call, so deterministic; ``q10`` is the table's
 ``quantile``, 0.1 by default; a sample with no tendon path counts as FTE 0 and no contact):
 
@@ -73,14 +73,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .checks import as_designs, grid_points
-from .contact import CONTACT_TOLERANCE_MM
-from .cost import INVALID_COST, design_objectives_rows
-from .gripper import STROKE_GRID_POINTS, Gripper, stroke_contact_names, stroke_contacts
-from .mechanics_stroke import axis_pulleys, stroke_mechanics_rows
-from .plan import as_rows, check_values, gripper_plan
+from ..model.checks import as_designs, grid_points
+from ..model.contact import CONTACT_TOLERANCE_MM
+from ..model.cost import INVALID_COST, design_objectives_rows
+from ..model.gripper import STROKE_GRID_POINTS, Gripper, stroke_contact_names, stroke_contacts
+from ..model.mechanics_stroke import axis_pulleys, stroke_mechanics_rows
+from ..model.plan import as_rows, check_values, gripper_plan
+from ..model.stroke import stroke_metrics_rows
 from .robust import ROBUST_OBJECTIVES, ROBUST_STROKE_OBJECTIVES, RobustSpec, robust_values
-from .stroke import stroke_metrics_rows
 
 __all__ = [
     "OBJECTIVES",

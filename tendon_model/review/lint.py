@@ -5,7 +5,7 @@ still not be the finger its author meant: a pin the tendon never touches, a pin 
 is probably wrong, a pulley that loses contact, a pulley mounted on the wrong joint's frame, a
 variable whose initial value silently replaces a coordinate written in the file, a stroke along
 which the tendon has no path, link outlines that interfere somewhere on the stroke, or a pin or
-pulley outside its own link (:mod:`tendon_model.model.interference` has the rule).
+pulley outside its own link (:mod:`tendon_model.review.interference` has the rule).
 :func:`lint_gripper` lists them as :class:`Finding` values, one per element (or key) and kind; the
 command ``tendon check`` prints them. Model layer: no files.
 
@@ -20,12 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import in_contact
-from .evaluation import NO_CONSISTENT_PATH, evaluate, tendon_path_problems
-from .geometry import frame_poses, taut_route
-from .gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from ..model.contact import in_contact
+from ..model.evaluation import NO_CONSISTENT_PATH, evaluate, tendon_path_problems
+from ..model.geometry import frame_poses, taut_route
+from ..model.gripper import STROKE_GRID_POINTS, Gripper, stroke_grid
+from ..model.printing import fmt
 from .interference import elements_outside, link_overlaps, outline_problems
-from .printing import fmt
 
 __all__ = [
     "Finding",

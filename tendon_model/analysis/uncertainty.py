@@ -12,7 +12,7 @@ Model layer: numpy, no files, no plotting.
   one array of extended designs, evaluated by one call of
   :func:`tendon_model.design_objectives` / :func:`tendon_model.stroke_metrics`.
 * :func:`gripper_model` -- the model function of a gripper's outputs for the Sobol analysis
-  (:mod:`tendon_model.model.sobol`).
+  (:mod:`tendon_model.analysis.sobol`).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import UncertaintyError
-from .checks import DESIGN_LIMIT_MM
-from .gripper import Gripper, Variable
+from ..model.checks import DESIGN_LIMIT_MM
+from ..model.gripper import Gripper, Variable
 
 __all__ = [
     "KINDS",
@@ -335,9 +335,9 @@ def uncertain_gripper(gripper: Gripper, spec: UncertaintySpec) -> UncertainGripp
 def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) -> tuple[int, str, str] | None:
     """The first uncertain parameter whose samples give some design a value the model refuses.
 
-    Samples are seeded and drawn once (:class:`tendon_model.model.robust.RobustSpec`,
-    :func:`tendon_model.model.sobol.sobol_samples`), so a sample outside the model's limits fails every evaluation the
-    same way, and checking them once, before any evaluation, says which parameter is at fault.
+    Samples are seeded and drawn once (:class:`tendon_model.analysis.robust.RobustSpec`,
+    :func:`tendon_model.analysis.sobol.sobol_samples`), so a sample outside the model's limits fails every
+    evaluation the same way, and checking them once, before any evaluation, says which parameter is at fault.
 
     Parameters
     ----------
@@ -359,8 +359,8 @@ def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) ->
         (:func:`tendon_model.model.route.parameter_problem`: radii, mu, coordinates within
         DESIGN_LIMIT_MM) and every pulley with alpha > 1 and its journal inside it.
     """
-    from .geometry import design_parameters
-    from .route import PARAMETER_LIMITS, alpha_problem, journal_problem, parameter_problem
+    from ..model.geometry import design_parameters
+    from ..model.route import PARAMETER_LIMITS, alpha_problem, journal_problem, parameter_problem
 
     samples = np.asarray(samples, dtype=float)
     ext = ug.designs(np.atleast_2d(np.asarray(designs, dtype=float)), samples)  # (designs, samples, n_ext)
@@ -420,7 +420,7 @@ def sample_problem(ug: UncertainGripper, designs, samples, design_names=None) ->
 
 
 def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | None = None) -> Callable:
-    """A model function for :func:`tendon_model.model.sobol.sobol_analysis`: samples -> each output per design, sample.
+    """A model function for :func:`tendon_model.analysis.sobol.sobol_analysis`: samples -> outputs per design, sample.
 
     One call of :func:`tendon_model.design_objectives` and/or :func:`tendon_model.stroke_metrics`
     on all ``designs x samples`` extended designs (:meth:`UncertainGripper.designs`).
@@ -439,9 +439,9 @@ def gripper_model(ug: UncertainGripper, designs, outputs=OUTPUTS, n_grid: int | 
     callable
         ``model(samples (n, n_params)) -> {output: array (n_designs, n)}``.
     """
-    from .cost import design_objectives
-    from .gripper import STROKE_GRID_POINTS
-    from .stroke import stroke_metrics
+    from ..model.cost import design_objectives
+    from ..model.gripper import STROKE_GRID_POINTS
+    from ..model.stroke import stroke_metrics
 
     bad = [o for o in outputs if o not in OUTPUTS]
     if bad:

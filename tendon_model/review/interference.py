@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from .geometry import design_parameters, frame_poses, rotate
-from .gripper import Gripper
+from ..model.geometry import design_parameters, frame_poses, rotate
+from ..model.gripper import Gripper
 
 __all__ = [
     "LinkOverlap",
