@@ -24,6 +24,14 @@ from .route import CCW, CW, ELEMENT_PARAMETERS, alpha_problem, journal_problem, 
 __all__ = [
     "gripper_fields",
     "consistency_problems",
+    "field_problems",
+    "joint_problems",
+    "element_problems",
+    "design_q_problems",
+    "variable_problems",
+    "design_problems",
+    "cost_problems",
+    "concentric_problems",
     "as_float",
     "is_real",
     "JOINT_PARAMETERS",
@@ -157,51 +165,52 @@ def _unknown_path(path: str, paths: dict, kinds: dict) -> str:
     return f"{path!r}: {parameter!r} is not a parameter of {kind} {owner!r}; expected one of {list(allowed)}"
 
 
-def consistency_problems(
-    base_frame,
-    joints,
-    elements,
-    variables,
-    design_q,
-    designs,
-    cost_alpha,
-    cost_gamma,
-    entry_angle=None,
-    name=None,
-    description=None,
-    outlines=None,
-    wrapping="taut",
-    degree_keys=None,
-):
-    """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
+class _Angles:
+    """The key and unit under which an angle's problem is reported: a file may give angles in degrees.
 
-    The one set of checks of every way of making a :class:`Gripper` (its constructor and so
-    ``replace``, ``with_values``, ``with_design``, :meth:`Gripper.from_dict` and gripper files).
-
-    The parts are :class:`Joint`, :class:`~tendon_model.model.route.Element` and :class:`Variable`
-    values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
-    that could not be read is None; checks that need such a field are skipped, so that one
-    reading of a file reports every problem once.
-
-    ``degree_keys`` (from a file) maps the path of each angle key the file gave in degrees to
-    the key it used (``"design_q"`` -> ``"design_q_deg"``, ``"joints[0].range"`` ->
-    ``"joints[0].range_deg"``): the problems of those angles are reported under that key, with
-    their values in degrees.
+    ``degree_keys`` (from a file) maps the path of each angle key the file gave in degrees to the
+    key it used (``"design_q"`` -> ``"design_q_deg"``, ``"joints[0].range"`` -> ``"joints[0].range_deg"``).
     """
-    out = []
-    degree_keys = degree_keys or {}
 
-    def angle_key(path: str) -> str:
+    def __init__(self, degree_keys=None):
+        self.degree_keys = degree_keys or {}
+
+    def key(self, path: str) -> str:
         """``path``, or the degree key the file used for it (``design_q[1]`` -> ``design_q_deg[1]``)."""
         head, sep, index = path.partition("[") if path.startswith("design_q") else (path, "", "")
-        return degree_keys[head] + sep + index if head in degree_keys else path
+        return self.degree_keys[head] + sep + index if head in self.degree_keys else path
 
-    def angles(path: str, *values) -> tuple[str, str]:
+    def shown(self, path: str, *values) -> tuple[str, str]:
         """The unit and the values of the angle key ``path`` as its file gave them (degrees or rad)."""
-        if angle_key(path) == path:
+        if self.key(path) == path:
             return "rad", ", ".join(str(v) for v in values)
         return "degrees", ", ".join(f"{math.degrees(v):.10g}" for v in values)
 
+
+def _base(base_frame):
+    """The base frame's name, or None if it could not be read or is not a valid name (reported once)."""
+    return None if base_frame is None or _name_problem(base_frame) else base_frame
+
+
+def _frames_known(base_frame, joints) -> bool:
+    """Whether every frame name is known: if one could not be read, references to frames are not
+    checked, so that one bad name is reported once."""
+    return bool(_base(base_frame)) and all(j.frame is not None for j in joints)
+
+
+def field_problems(
+    wrapping="taut",
+    name=None,
+    description=None,
+    base_frame=None,
+    entry_angle=None,
+    outlines=None,
+    degree_keys=None,
+) -> list:
+    """Problems of a gripper's own fields (its name, description, wrapping, base frame, entry angle,
+    outlines), as ``(key path, message)``."""
+    out = []
+    angles = _Angles(degree_keys)
     if wrapping is not None and wrapping not in WRAPPINGS:
         out.append(("wrapping", f"must be one of {', '.join(map(repr, WRAPPINGS))}; got {wrapping!r}"))
     if name is not None and not (isinstance(name, str) and name):
@@ -210,22 +219,26 @@ def consistency_problems(
         out.append(("description", f"must be a string; got {description!r}"))
     if base_frame is not None and _name_problem(base_frame):
         out.append(("base_frame", _name_problem(base_frame, "frame name")))
-        base_frame = None
     if entry_angle is not None and _value_problem(entry_angle, "rad"):
-        out.append((angle_key("route.entry_angle"), _value_problem(entry_angle, "rad")))
+        out.append((angles.key("route.entry_angle"), _value_problem(entry_angle, "rad")))
     for key, points in (outlines or {}).items():
         for k, point in enumerate(points):
             bad = [v for v in point if _value_problem(v, "mm")] if isinstance(point, tuple | list) else [point]
             if bad or len(point) != 2:
                 out.append((f"{key}[{k}]", f"must be a pair (x, y) of finite numbers within +-{DESIGN_LIMIT_MM:g} mm"))
-    if cost_alpha is not None and not _finite(cost_alpha):
-        out.append(("cost.alpha", _value_problem(cost_alpha, "")))
-    if cost_gamma is not None and not _finite(cost_gamma):
-        out.append(("cost.gamma", _value_problem(cost_gamma, "1/mm")))
+    return out
+
+
+def joint_problems(joints, base_frame=None, degree_keys=None) -> list:
+    """Problems of the joints (names, frames, parents, senses, ranges, origins), as ``(key path, message)``.
+
+    ``base_frame`` is the gripper's base frame (a parent a first joint may name); ``degree_keys``
+    as in :func:`consistency_problems`."""
+    out = []
+    angles = _Angles(degree_keys)
+    base_frame = _base(base_frame)
     frames = [base_frame] if base_frame else []
-    # a frame whose name could not be read: references to frames are not checked, so that one
-    # bad name is reported once
-    frames_known = bool(base_frame) and all(j.frame is not None for j in joints)
+    frames_known = _frames_known(base_frame, joints)
     owners = {}  # name -> key path of its first use
     if not joints:
         out.append(("joints", "must list at least one joint (the serial chain, base first)"))
@@ -263,8 +276,8 @@ def consistency_problems(
         if j.sense is not None and j.sense not in (CCW, CW):
             out.append((f"{where}.sense", "must be 'ccw' or 'cw'"))
         if _finite(j.lower) and _finite(j.upper) and not j.lower < j.upper:
-            unit, shown = angles(f"{where}.range", j.lower, j.upper)
-            out.append((angle_key(f"{where}.range"), f"must be [low, high] ({unit}) with low < high; got [{shown}]"))
+            unit, shown = angles.shown(f"{where}.range", j.lower, j.upper)
+            out.append((angles.key(f"{where}.range"), f"must be [low, high] ({unit}) with low < high; got [{shown}]"))
         for p in JOINT_PARAMETERS:
             value = getattr(j, p)
             if value is not None and _value_problem(value, "mm"):
@@ -273,6 +286,21 @@ def consistency_problems(
             if j.name in owners:
                 out.append((f"{where}.name", f"{j.name!r} is used twice (first at {owners[j.name]}); names are unique"))
             owners.setdefault(j.name, f"{where}.name")
+    return out
+
+
+def element_problems(elements, joints=(), base_frame=None) -> list:
+    """Problems of the route's elements (names, frames, which kinds may start and end it), as
+    ``(key path, message)``; ``joints`` and ``base_frame`` give the frames an element may name and
+    the joint names an element name may not repeat."""
+    out = []
+    base_frame = _base(base_frame)
+    frames = ([base_frame] if base_frame else []) + [j.frame for j in joints if j.frame is not None]
+    frames_known = _frames_known(base_frame, joints)
+    owners = {}  # name -> key path of its first use
+    for i, j in enumerate(joints):
+        if j.name is not None:
+            owners.setdefault(j.name, f"joints[{i}].name")
     if len(elements) < 2:
         out.append(("route.elements", "must list at least two elements (pins and pulleys in tendon order)"))
     for i, e in enumerate(elements):
@@ -314,20 +342,35 @@ def consistency_problems(
         out.append(
             ("route.elements[0].kind", f"the tendon enters on the first element: must be a {' or '.join(starts)}")
         )
+    return out
+
+
+def design_q_problems(design_q, joints, degree_keys=None) -> list:
+    """Problems of the design configuration ``design_q`` (one finite angle per joint, within its
+    range), as ``(key path, message)``; None (could not be read) has none."""
+    out = []
+    angles = _Angles(degree_keys)
     if design_q is None:
         pass  # could not be read: reported where it was read
     elif len(design_q) != len(joints):
-        out.append((angle_key("design_q"), f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
+        out.append((angles.key("design_q"), f"must have one angle per joint ({len(joints)}); got {len(design_q)}"))
     else:
         for i, q in enumerate(design_q):
             if q is not None and _value_problem(q, "rad"):
                 out.append((f"design_q[{i}]", _value_problem(q, "rad")))
         for i, (j, q) in enumerate(zip(joints, design_q, strict=True)):
             if _finite(q) and _finite(j.lower) and _finite(j.upper) and not j.lower <= q <= j.upper:
-                unit = angles(f"design_q[{i}]")[0]
-                low, high, shown = (angles(f"design_q[{i}]", v)[1] for v in (j.lower, j.upper, q))
+                unit = angles.shown(f"design_q[{i}]")[0]
+                low, high, shown = (angles.shown(f"design_q[{i}]", v)[1] for v in (j.lower, j.upper, q))
                 where = f"the range of joint {j.name!r}, [{low}, {high}]" + (" degrees" if unit == "degrees" else "")
-                out.append((angle_key(f"design_q[{i}]"), f"must lie in {where}; got {shown}"))
+                out.append((angles.key(f"design_q[{i}]"), f"must lie in {where}; got {shown}"))
+    return out
+
+
+def variable_problems(variables, joints, elements) -> list:
+    """Problems of the design variables (names, targets, bounds, each parameter set by one source,
+    the values the design space lets each pulley reach), as ``(key path, message)``."""
+    out = []
     # parameter path -> (kind, parameter) of what it sets ("" for a joint's origin)
     paths = {}
     kinds = {j.name: "joint" for j in joints if j.name is not None}
@@ -391,6 +434,12 @@ def consistency_problems(
             if bounded and kind:
                 ranges[t] = (v.lower, v.upper)
         out += _one_source_problems(where, v, own, written)
+    return out + _reach_problems(elements, ranges)
+
+
+def _reach_problems(elements, ranges: dict) -> list:
+    """Pulleys the design space lets reach an alpha <= 1 or a journal wider than the pulley."""
+    out = []
     for i, e in enumerate(elements):
         # alpha > 1 over the whole design space: it falls with the radius, rises with the others
         if e.kind != "pulley" or e.name is None:
@@ -422,14 +471,35 @@ def consistency_problems(
                         f"{low[1]:g}: journal_radius {problem}",
                     )
                 )
+    return out
+
+
+def design_problems(designs, n_variables: int) -> list:
+    """Problems of the named designs (one finite value per variable; ``initial`` is reserved), as
+    ``(key path, message)``."""
+    out = []
     for name, values in designs.items():
         if name == "initial":
             out.append(("designs.initial", "is reserved for the design space's initial values"))
-        if values is not None and len(values) != len(variables):
-            out.append((f"designs.{name}", f"must have {len(variables)} values (one per variable); got {len(values)}"))
+        if values is not None and len(values) != n_variables:
+            out.append((f"designs.{name}", f"must have {n_variables} values (one per variable); got {len(values)}"))
         for k, value in enumerate(values or ()):
             if _value_problem(value, "design"):
                 out.append((f"designs.{name}[{k}]", _value_problem(value, "design")))
+    return out
+
+
+def _cost_value_problems(cost_alpha, cost_gamma) -> list:
+    out = []
+    if cost_alpha is not None and not _finite(cost_alpha):
+        out.append(("cost.alpha", _value_problem(cost_alpha, "")))
+    if cost_gamma is not None and not _finite(cost_gamma):
+        out.append(("cost.gamma", _value_problem(cost_gamma, "1/mm")))
+    return out
+
+
+def _cost_limit_problems(cost_alpha, cost_gamma) -> list:
+    out = []
     if _finite(cost_alpha) and _finite(cost_gamma) and not (cost_alpha >= 0 and cost_gamma > 0):
         out.append(("cost", f"must have alpha >= 0 and gamma > 0 (1/mm); got {cost_alpha}, {cost_gamma}"))
     # Eq. 12's soft term is continued linearly past an exponent of 500 (alpha e^500 ~ 1e217 at the
@@ -439,11 +509,29 @@ def consistency_problems(
         out.append(("cost.alpha", f"must be at most {COST_ALPHA_MAX:g} (the paper's is 0.01); got {cost_alpha:g}"))
     if _finite(cost_gamma) and cost_gamma > COST_GAMMA_MAX:
         out.append(("cost.gamma", f"must be at most {COST_GAMMA_MAX:g} 1/mm (the paper's is 1000); got {cost_gamma:g}"))
-    # two pulleys with one centre (P2 on P1's axis: a joint at its parent's origin with a pulley
-    # on both links) overlap whatever the angles: refused, as such a finger cannot be built and
-    # the model would still give it an FTE
+    return out
+
+
+def cost_problems(cost_alpha, cost_gamma) -> list:
+    """Problems of Eq. 12's weights ``alpha`` and ``gamma`` (finite, alpha >= 0, gamma > 0, within
+    the caps that keep every cost finite), as ``(key path, message)``."""
+    return _cost_value_problems(cost_alpha, cost_gamma) + _cost_limit_problems(cost_alpha, cost_gamma)
+
+
+def concentric_problems(base_frame, joints, elements, design_q) -> list:
+    """Two pulleys with one centre at ``design_q``, as ``(key path, message)``.
+
+    P2 on P1's axis (a joint at its parent's origin with a pulley on both links) overlaps whatever
+    the angles: refused, as such a finger cannot be built and the model would still give it an FTE."""
+    out = []
+    base_frame = _base(base_frame)
     pulleys = [k for k, e in enumerate(elements) if e.kind == "pulley"]
-    if len(pulleys) >= 2 and design_q is not None and len(design_q) == len(joints) and frames_known:
+    if (
+        len(pulleys) >= 2
+        and design_q is not None
+        and len(design_q) == len(joints)
+        and _frames_known(base_frame, joints)
+    ):
         centres = _frame_centres(base_frame, joints, elements, design_q)
         for n, a in enumerate(pulleys):
             for b in pulleys[n + 1 :] if centres else ():
@@ -458,6 +546,54 @@ def consistency_problems(
                         )
                     )
     return out
+
+
+def consistency_problems(
+    base_frame,
+    joints,
+    elements,
+    variables,
+    design_q,
+    designs,
+    cost_alpha,
+    cost_gamma,
+    entry_angle=None,
+    name=None,
+    description=None,
+    outlines=None,
+    wrapping="taut",
+    degree_keys=None,
+):
+    """Everything that can be wrong with a gripper's fields and between its parts, as ``(key path, message)``.
+
+    The one set of checks of every way of making a :class:`Gripper` (its constructor and so
+    ``replace``, ``with_values``, ``with_design``, :meth:`Gripper.from_dict` and gripper files):
+    the per-part checks :func:`field_problems`, :func:`joint_problems`, :func:`element_problems`,
+    :func:`design_q_problems`, :func:`variable_problems`, :func:`design_problems`,
+    :func:`cost_problems` and :func:`concentric_problems`, in that order (the cost's non-finite
+    weights are reported with the gripper's own fields, first).
+
+    The parts are :class:`Joint`, :class:`~tendon_model.model.route.Element` and :class:`Variable`
+    values, or (from :meth:`Gripper.from_dict`) records with the same attributes where a field
+    that could not be read is None; checks that need such a field are skipped, so that one
+    reading of a file reports every problem once.
+
+    ``degree_keys`` (from a file) maps the path of each angle key the file gave in degrees to
+    the key it used (``"design_q"`` -> ``"design_q_deg"``, ``"joints[0].range"`` ->
+    ``"joints[0].range_deg"``): the problems of those angles are reported under that key, with
+    their values in degrees.
+    """
+    return (
+        field_problems(wrapping, name, description, base_frame, entry_angle, outlines, degree_keys)
+        + _cost_value_problems(cost_alpha, cost_gamma)
+        + joint_problems(joints, base_frame, degree_keys)
+        + element_problems(elements, joints, base_frame)
+        + design_q_problems(design_q, joints, degree_keys)
+        + variable_problems(variables, joints, elements)
+        + design_problems(designs, len(variables))
+        + _cost_limit_problems(cost_alpha, cost_gamma)
+        + concentric_problems(base_frame, joints, elements, design_q)
+    )
 
 
 def _written_values(joints, elements) -> dict:
