@@ -8,6 +8,7 @@ import its own layer and the layers below it, never one above.
 
 import ast
 import pathlib
+import sys
 
 import tendon_model
 
@@ -156,6 +157,24 @@ def test_no_import_runs_up_a_layer():
         if _layer(target) > _layer(module)
     )
     assert upward == []
+
+
+def _third_party(path: pathlib.Path) -> set[str]:
+    """Top-level names of the libraries outside the package and the standard library that a module imports."""
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            found.add(node.module.split(".")[0])
+    return found - set(sys.stdlib_module_names) - {PACKAGE, "__future__"}
+
+
+def test_the_engine_imports_numpy_and_numba_only():
+    engine = {m: p for m, p in MODULES.items() if m.split(".")[1:2] == ["model"]}
+    assert len(engine) > 10  # guards the test itself
+    others = sorted(f"{m} imports {lib}" for m, p in engine.items() for lib in _third_party(p) - {"numpy", "numba"})
+    assert others == []
 
 
 def test_every_module_says_its_job_in_one_line():
