@@ -43,8 +43,7 @@ from ..plotting.routing import (
 )
 from ..plotting.style import WARNING_COLOUR
 from ..reports.export import ExportSource, export_dxf, export_table
-from ..results.best import figure_bests
-from ..results.read import check_one_version, read_results_table, stored_gripper
+from ..results.folder import StudyFolder, study_names
 from ..specs.grippers import gripper_toml, load_gripper
 
 __all__ = [
@@ -408,8 +407,8 @@ def load_stored(results, gripper: Gripper | None = None) -> tuple[Gripper, Store
     """The stored studies under ``results`` of ``gripper`` (default: the first study's gripper).
 
     Each study folder with a ``runs.parquet`` is read and checked by
-    :mod:`tendon_model.results.read` (one version, the schema's columns, the gripper in the
-    metadata). Studies of another gripper than ``gripper`` are left out with a note.
+    :class:`tendon_model.results.folder.StudyFolder` (one version, the schema's columns, the
+    gripper in the metadata). Studies of another gripper than ``gripper`` are left out with a note.
 
     Raises
     ------
@@ -419,10 +418,11 @@ def load_stored(results, gripper: Gripper | None = None) -> tuple[Gripper, Store
     folder = Path(results)
     if not folder.is_dir():
         raise ResultsError(f"--results {str(results)!r}: not a folder")
-    names = sorted(p.parent.name for p in folder.glob("*/runs.parquet"))
+    names = study_names(folder)
     if not names:
         raise ResultsError(f"no study results in {folder} (no <study>/runs.parquet); run `tendon study run` first")
-    grippers = {name: stored_gripper(folder / name / "runs.parquet") for name in names}
+    studies = {name: StudyFolder.open(folder, name) for name in names}
+    grippers = {name: study.gripper for name, study in studies.items()}
     if gripper is None:
         gripper = grippers[names[0]]
     kept = [n for n in names if grippers[n] == gripper]
@@ -440,14 +440,13 @@ def load_stored(results, gripper: Gripper | None = None) -> tuple[Gripper, Store
     variables = list(gripper.variable_names)
     runs, pareto = [], []
     for name in kept:
-        check_one_version(folder / name, name)
-        runs.append(read_results_table(folder / name / "runs.parquet", "runs", name))
-        path = folder / name / "pareto.parquet"
-        if path.is_file():
-            pareto.append(read_results_table(path, "pareto", name, allow_empty=True))
+        studies[name].check_complete()
+        runs.append(studies[name].runs)
+        if studies[name].pareto is not None:
+            pareto.append(studies[name].pareto)
     all_runs = pd.concat(runs, ignore_index=True)
     # each study's best run by the one rule (one per objective where its problems differ in it)
-    best = {(str(b.row["study"]), b.task_id) for r in runs for b in figure_bests(gripper, r)}
+    best = {(str(b.row["study"]), b.task_id) for n in kept for b in studies[n].figure_bests()}
     ok = all_runs[all_runs["status"] == "ok"].dropna(subset=variables)
     table = ok[list(RUN_COLUMNS) + variables].copy()
     table["best"] = [(s, str(t)) in best for s, t in zip(table["study"], table["task_id"], strict=True)]

@@ -26,7 +26,8 @@ from ..model.gripper import STROKE_GRID_POINTS
 from ..model.objectives import OBJECTIVES
 from ..model.printing import fmt
 from ..paper.grippers import is_paper_gripper
-from ..results.read import default_studies, stored_gripper
+from ..results.folder import StudyFolder, study_names
+from ..results.read import default_studies
 from ..results.schema import gripper_metadata
 from ..results.targets import DerivedTargets, target_key
 from ..specs.algorithms import methods
@@ -658,13 +659,13 @@ def compare(results, studies=None, targets=None) -> tuple[Path, Path]:
         The markdown and parquet files written.
     """
     results = Path(results)
-    names = list(studies) if studies else sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    names = list(studies) if studies else study_names(results)
     if not names:
         names = default_studies(results)  # raises the usual "no study results" error
     groups: dict[str, list[str]] = {}
     for name in names:
-        path = results / name / "runs.parquet"
-        sha = stored_gripper(path).sha256 if path.is_file() else name  # a missing study fails in its group
+        folder = StudyFolder.open(results, name)
+        sha = folder.gripper.sha256 if folder.has("runs") else name  # a missing study fails in its group
         groups.setdefault(sha, []).append(name)
     frames, sections, grippers, hashes = [], [], {}, []
     bound_frames, fte_targets, derived = [], None, None

@@ -33,7 +33,7 @@ from ..io import atomic_paths, write_text_atomic
 from ..model.evaluation import evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
-from ..results.read import read_results_table, stored_gripper
+from ..results.folder import StudyFolder
 from ..specs.grippers import gripper_toml
 
 __all__ = [
@@ -106,10 +106,9 @@ def is_runs_spec(text: str) -> bool:
 
 def stored_runs(path) -> tuple[Gripper, pd.DataFrame, str]:
     """The gripper, the rows and the study name (the folder's name) of a study's ``runs.parquet``."""
-    path = Path(path)
-    study = path.parent.name
-    runs = read_results_table(path, "runs", study)
-    return stored_gripper(path), runs, study
+    folder = StudyFolder.of_runs(path)
+    runs = folder.runs  # read and checked first: a missing or damaged table is named as such
+    return folder.gripper, runs, folder.name
 
 
 def choose_run(gripper: Gripper, runs: pd.DataFrame, study: str, run: str = "best") -> pd.Series:
@@ -176,8 +175,9 @@ def runs_designs(path, gripper: Gripper | None = None, row: str | None = None) -
 
 def source_from_results(results, study: str, run: str = "best") -> ExportSource:
     """The design of run ``run`` (task id or ``best``) of ``study`` in the results folder ``results``."""
-    path = Path(results) / study / "runs.parquet"
-    gripper, runs, study = stored_runs(path)
+    folder = StudyFolder.open(results, study)
+    runs = folder.runs
+    gripper = folder.gripper
     row = choose_run(gripper, runs, study, run)
     design = row[list(gripper.variable_names)].to_numpy(dtype=float)
     return ExportSource(

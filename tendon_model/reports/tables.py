@@ -33,14 +33,8 @@ from ..model.printing import fmt
 from ..model.stroke import stroke_metrics
 from ..paper.grippers import is_paper_gripper
 from ..results.best import figure_bests
-from ..results.read import (
-    check_one_version,
-    common_gripper,
-    default_studies,
-    read_metadata,
-    read_results_table,
-    stored_gripper,
-)
+from ..results.folder import StudyFolder
+from ..results.read import common_gripper, default_studies
 from ..results.schema import OBJECTIVE_COLUMNS, UNPOLISHED_COLUMNS
 from ..results.targets import DEFAULT_TARGETS, DerivedTargets, derived_level, first_hits, target_key
 from ..specs.algorithms import PROBLEMS, find_method
@@ -61,11 +55,9 @@ __all__ = [
 
 
 def _load(results: Path, name: str) -> tuple[pd.DataFrame, pd.DataFrame, dict, object]:
-    folder = results / name
-    check_one_version(folder, name)
-    runs = read_results_table(folder / "runs.parquet", "runs", name)
-    gens = read_results_table(folder / "generations.parquet", "generations", name)
-    return runs, gens, read_metadata(folder / "runs.parquet"), stored_gripper(folder / "runs.parquet")
+    folder = StudyFolder.open(results, name)
+    folder.check_complete()
+    return folder.runs, folder.table("generations"), folder.metadata, folder.gripper
 
 
 def default_targets(gripper):

@@ -4,7 +4,7 @@ Every check happens before anything is drawn or tabulated: a study without resul
 missing a column a figure needs, or studies of different grippers stop the command with a
 message naming the study, the file and the column, and no figure is written. The gripper (geometry,
 route, design space, reference designs, design configuration) comes from the results files'
-metadata (:func:`tendon_model.results.read.stored_gripper`), never from a preset name.
+metadata (:class:`tendon_model.results.folder.StudyFolder`), never from a preset name.
 """
 
 from __future__ import annotations
@@ -17,7 +17,8 @@ import pandas as pd
 
 from ..errors import ResultsError
 from ..model.gripper import Gripper
-from .read import check_one_version, common_gripper, default_studies, read_results_table, stored_gripper
+from .folder import StudyFolder
+from .read import common_gripper, default_studies
 
 __all__ = ["StudyResults", "load_results"]
 
@@ -149,17 +150,15 @@ def load_results(results: Path, studies: list[str] | None = None) -> StudyResult
     studies = list(studies) if studies else default_studies(results)
     runs, generations, pareto, grippers, notes = [], [], [], {}, []
     for study in studies:
-        folder = results / study
-        check_one_version(folder, study)
-        runs.append(read_results_table(folder / "runs.parquet", "runs", study))
-        grippers[study] = stored_gripper(folder / "runs.parquet")
+        folder = StudyFolder.open(results, study)
+        folder.check_complete()
+        runs.append(folder.runs)
+        grippers[study] = folder.gripper
         for kind, bucket in (("generations", generations), ("pareto", pareto)):
-            path = folder / f"{kind}.parquet"
-            if path.is_file():
-                # an empty front is possible (no valid design); an empty history is not
-                bucket.append(read_results_table(path, kind, study, allow_empty=kind == "pareto"))
-                if stored_gripper(path) != grippers[study]:
-                    raise ResultsError(f"study {study!r}: {path} and runs.parquet carry different grippers")
+            # an empty front is possible (no valid design); an empty history is not
+            frame = getattr(folder, kind)
+            if frame is not None:
+                bucket.append(frame)
             else:
                 notes.append(f"study {study!r}: no {kind}.parquet")
     gripper = common_gripper(grippers)

@@ -25,6 +25,7 @@ __all__ = [
     "read_metadata",
     "read_results_table",
     "stored_gripper",
+    "study_names",
 ]
 
 
@@ -84,6 +85,11 @@ def stored_gripper(path) -> Gripper:
         raise ResultsError(str(exc)) from None
 
 
+def study_names(results) -> list[str]:
+    """The study folders under ``results``, sorted: every sub-folder holding a ``runs.parquet``."""
+    return sorted(p.parent.name for p in Path(results).glob("*/runs.parquet"))
+
+
 def default_studies(results) -> list[str]:
     """``["all"]`` if ``results/all/runs.parquet`` exists, else every study folder with a runs.parquet.
 
@@ -95,7 +101,7 @@ def default_studies(results) -> list[str]:
     results = Path(results)
     if (results / "all" / "runs.parquet").is_file():
         return ["all"]
-    found = sorted(p.parent.name for p in results.glob("*/runs.parquet"))
+    found = study_names(results)
     if not found:
         raise ResultsError(f"no study results in {results} (no <study>/runs.parquet); run `tendon study run` first")
     return found

@@ -271,14 +271,11 @@ def _study_runs(path: Path, table, variables) -> pd.DataFrame:
     """The best design of each run of a study's ``runs.parquet``, labelled by task id: its design
     columns (one per design variable) and nothing else; runs that failed (status other than
     ``ok``) have no design and are left out."""
-    import json
+    from ..results.folder import stored_gripper_name
 
     meta = table.schema.metadata
     study = meta[b"tendon.study"].decode()
-    try:
-        gripper = json.loads(meta.get(b"tendon.gripper", b"{}")).get("name", "?")
-    except (ValueError, AttributeError):
-        gripper = "?"
+    gripper = stored_gripper_name(meta)
     missing = [c for c in variables if c not in table.column_names]
     if missing:
         raise SpecError(
