@@ -117,3 +117,23 @@ def test_study_names_are_the_folders_with_runs(results, tmp_path):
     assert study_names(results) == ["both", "ga"]
     (tmp_path / "not-a-study").mkdir()
     assert study_names(tmp_path) == []
+
+
+@pytest.mark.parametrize("command", ["compare", "plot", "export"])
+def test_a_study_name_never_leaves_the_results_folder(command, tmp_path, capsys):
+    """``--study ../outside`` names a folder beside ``--results``, with valid results in it: the
+    commands refuse the name (one line, exit 2) rather than read, or write next to, that folder."""
+    from tendon_model.cli import main
+
+    write_sample_results(tmp_path, "outside", algorithms=("ga",), seeds=(1,), generations=2, population=6)
+    results = tmp_path / "results"
+    write_sample_results(results, "ga", algorithms=("ga",), seeds=(1,), generations=2, population=6)
+    args = [command, "--results", str(results), "--study", "../outside"]
+    if command == "export":
+        args += ["--format", "csv", "--output", str(tmp_path / "out.csv")]
+    if command == "plot":
+        args += ["--only", "routing"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not one folder name" in err[0] and "Traceback" not in err[0]
+    assert not (tmp_path / "out.csv").exists()
