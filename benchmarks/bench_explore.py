@@ -1,4 +1,4 @@
-"""Latency of the explorer's slider move (issue 20), without a browser, one core, per gripper.
+"""Latency of the explorer's slider move, without a browser, one core, per gripper.
 
 1. Everything shown, as data: :meth:`tendon_model.explorer.state.Explorer.view` (FTE and each
    element's factor at the configuration, the stroke metrics over the 21^N grid, the 21 x 21 FTE and
@@ -94,7 +94,7 @@ def bench(name: str) -> None:
 
 
 def main() -> int:
-    print("Explorer latency per slider move (issue 20), one core, no browser")
+    print("Explorer latency per slider move, one core, no browser")
     for name in ("paper", "three-phalanx"):
         bench(name)
     return 0

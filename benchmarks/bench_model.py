@@ -4,32 +4,32 @@
    for the vectorised call and for a straightforward per-design Python loop (the same function
    called once per design and configuration, as a naive user would), measured in the same run,
    and their ratio, for the paper's finger and the shipped three-phalanx finger.
-   Targets (issues 2 and 8): >= 3e6 evaluations/s and >= 150x the loop for the paper's finger.
+   Targets: >= 3e6 evaluations/s and >= 150x the loop for the paper's finger.
 2. Whole-stroke metrics (lowest, mean, highest FTE and each pulley's smallest contact over the
    21^N stroke grid): designs per second for ``stroke_metrics`` (each element's factor over the
    joints it depends on) and for the full grid (``evaluate`` on every grid configuration, then
    min / mean / max), measured in the same run, their ratio, and the largest difference between
-   the two. Target (issue 9): >= 10x the full grid for the paper's finger (21 x 21 grid).
-3. Per-call latency (issue 10): ``design_objectives`` for 1 and for 16 designs (each at its 5
+   the two. Target: >= 10x the full grid for the paper's finger (21 x 21 grid).
+3. Per-call latency: ``design_objectives`` for 1 and for 16 designs (each at its 5
    configurations: the design configuration and the 4 soft-constraint ends) and a plain Python
    loop over the same equations for one design (``tests/oracle.py``: ``plain_objectives``, the
    math module on floats), best of many repeats, in the same run. Targets: 1 design >= 5x faster
    than the loop; 16 designs <= 1/3 of the loop's time for one. Also ``evaluate`` for one
    configuration, and the numba kernel's first-call compile time (a fresh cache directory, in a
    subprocess) and its load time from the cache, both kept out of the timed figures.
-4. Continuity across lift-off (issue 16): 10,000 random lines through each shipped optimum (the
-   paper's, and the GA's best before issue 16, whose RP2 sits at its lift-off edge), 101 points
+4. Continuity across lift-off: 10,000 random lines through each shipped optimum (the
+   paper's, and the GA's best under the paper's wrapping, whose RP2 sits at its lift-off edge), 101 points
    1e-6 mm apart on each: the largest jump of the FTE at the design configuration between
    neighbouring points, against the step's first-order change (the largest slope along the line,
    from points 1e-3 mm apart, times the step), under the default taut wrapping and under the
    paper's. Target: no jump above its first-order change under taut wrapping.
-5. One study evaluation (issue 17): ``problem_values`` (the designs checked once at its boundary,
+5. One study evaluation: ``problem_values`` (the designs checked once at its boundary,
    then the model's entry points for checked input) for batches of 1, 10, 40 and 1,000 designs,
    for the paper's cost and for a whole-stroke problem, against the same values from the public
    functions (``design_objectives`` and ``stroke_metrics``, each checking the designs again, as
    ``problem_values`` did before), interleaved in the same run: microseconds per call, designs
    per second and the ratio. A throughput print, no target.
-6. Whole-stroke mechanics (issue 21): designs per second for ``stroke_mechanics`` (excursion,
+6. Whole-stroke mechanics: designs per second for ``stroke_mechanics`` (excursion,
    moment-arm and torque ranges, the proximal-to-distal torque ratio, largest loads over the 21^N
    grid, from the stroke plan's components) beside ``stroke_metrics`` (whole-stroke FTE) on the
    same 10,000 designs, interleaved in the same run, and their ratio. Target: >= 1/3 of the FTE's.
@@ -258,14 +258,14 @@ def bench_compile():
 
 
 GA_BEST = np.array([-11.0, -10.0, 5.006582, 9.0, 7.957953, 37.105488, -8.491563, 9.931431])
-"""The best design of `make study-ga` before issue 16 (analyses/sensitivity.toml)."""
+"""The best design of `make study-ga` under the paper's wrapping (analyses/sensitivity.toml)."""
 
 
 def bench_continuity(lines: int = 10_000, points: int = 101, step_mm: float = 1e-6) -> None:
     g = paper_gripper("paper")
     rng = np.random.default_rng(16)
     print(f"continuity: {lines:,} random lines through each optimum, {points} points {step_mm:g} mm apart")
-    for name, x in (("paper-optimum", g.design("paper-optimum")), ("GA best before issue 16", GA_BEST)):
+    for name, x in (("paper-optimum", g.design("paper-optimum")), ("GA best, paper wrapping", GA_BEST)):
         d = rng.normal(size=(lines, g.n_variables))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
         t = (np.arange(points) - points // 2) * step_mm
@@ -311,7 +311,7 @@ def bench_problem_values(gripper):
             if stroke:
                 stroke_metrics_rows(gripper, x, STROKE_POINTS)
 
-        def checked_each_step(x, stroke=stroke):  # problem_values' model calls before issue 17
+        def checked_each_step(x, stroke=stroke):  # problem_values' model calls, one step at a time
             x = as_designs(x, gripper.n_variables)
             design_objectives(gripper, x)
             if stroke:
@@ -346,8 +346,9 @@ def main():
         bench_latency(paper_gripper(name))
     rate, ratio = bench(paper_gripper("paper"))
     print(
-        f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (issue 8's target >= 150 x "
-        "was set when a call cost ~150 us of numpy overhead; issue 10 made each of the loop's calls ~10 x cheaper)"
+        f"  paper's finger: {rate / 1e6:.2f} M/s (target >= 3 M/s), {ratio:.0f} x the loop (the target >= 150 x "
+        "was set when a call cost ~150 us of numpy overhead; the compiled kernel made each of the loop's calls "
+        "~10 x cheaper)"
     )
     others = [n for n in preset_names() if n not in ("paper", "p1-on-axis")]
     for name in others:

@@ -2,7 +2,7 @@
 design, split into the model (one vectorised design_objectives + stroke_metrics call on all
 samples), SALib's sampling, the indices (SALib's estimators, three outputs, 100 bootstrap resamples
 each, as one matrix product: tendon_model.analysis.sobol.sobol_indices) and
-our glue; next to the whole-stroke throughput measured in the same run (issue 11, "Speed").
+our glue; next to the whole-stroke throughput measured in the same run ("Speed").
 One core. Run by ``make bench``.
 """
 

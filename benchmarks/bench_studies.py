@@ -1,4 +1,4 @@
-"""The studies' speed, measured side by side in one run (issue 10). No asserts: numbers to read.
+"""The studies' speed, measured side by side in one run. No asserts: numbers to read.
 
 1. **Race against scipy's DE.** On the paper's problem (F(p), Eq. 12) at 10,000 evaluations, the
    10 seeds of ``studies/all.toml``, one core, in this process: each single-objective global method
@@ -12,13 +12,13 @@
    process, end to end; with ``--baseline COMMIT``, the same study file of that commit run by that
    commit's code (``git archive``, same interpreter and packages) and by today's, in this run.
 
-4. **Whole stroke** (issue 16). ``stroke_metrics`` throughput (designs per second, 21 x 21 grid)
+4. **Whole stroke**. ``stroke_metrics`` throughput (designs per second, 21 x 21 grid)
    at population-sized batches of designs near the shipped optima and uniform in the bounds, and
    ``tendon study run studies/stroke.toml --jobs 2``, today's code against the commit
    ``--stroke-baseline`` (default 1524a2a, the last before lift-off-aware wrapping), in this run.
    Target: the whole-stroke study at least 1.5x faster than the baseline's.
 
-5. **The product, not the kernel** (issue 18). A 10-seed x 10,000-evaluation study of
+5. **The product, not the kernel**. A 10-seed x 10,000-evaluation study of
    ``vector-de`` (all.toml's seeds and settings) through ``run_study``, the runner
    ``tendon study run --jobs 1`` calls, in a fresh process: per run, the global phase, the polish,
    the bookkeeping (generation rows; the runs row's summaries of the best design), the storage
@@ -26,13 +26,13 @@
    polish); next to 10 raw scipy DE runs (popsize 5, tol 0, vectorized, no polish) on
    ``tm.design_objectives(g, X).cost`` in a fresh process, alternated with the study; successes
    with and without the polish; the CLI's printed time and whole command, and those of the commit
-   ``--product-baseline`` (default c22712b, the last before issue 18) on the same study file.
+   ``--product-baseline`` (default c22712b, the study layer before its fixed costs were cut) on the same study file.
    Targets: study time <= 1.0x scipy's total (stretch 0.5x) with >= 9/10 successes; overhead < 10 ms.
-6. **Scale** (issue 18). The same study (population 5 x variables) on the paper's finger (8
+6. **Scale**. The same study (population 5 x variables) on the paper's finger (8
    variables), the three-phalanx finger (9) and a generated five-joint finger (14): time per study,
    per run, per evaluation, overhead per task; and 100 short tasks on a Dask ``LocalCluster`` of two
    single-threaded workers against loky with two jobs.
-7. **make study-ga** (issue 18). ``tendon study run studies/ga.toml --jobs 2``, the baseline
+7. **make study-ga**. ``tendon study run studies/ga.toml --jobs 2``, the baseline
    commit's file and code against today's, in this run: printed time, runs on target, best, and
    the time in tasks outside the model (pymoo's and our bookkeeping). Target: today <= 0.5x.
 
@@ -212,10 +212,10 @@ def whole_stroke(baseline: str, reps: int) -> None:
         print(f"   ->  {then / today:.2f}x faster (target: 1.5x)")
 
 
-# --- issue 18: the product, not the kernel -------------------------------------------------------
+# --- the product, not the kernel ----------------------------------------------------------------
 
 VDE_STUDY = """name = "{name}"
-description = "vector-de as a user runs it (make bench, issue 18)"
+description = "vector-de as a user runs it (make bench)"
 gripper = "{gripper}"
 budget = {budget}
 {problem}
@@ -321,7 +321,7 @@ def product(n_seeds: int, baseline: str, reps: int = 2) -> None:
 
     The study and scipy's runs alternate ``reps`` times, each in a fresh process, and the fastest of
     each is kept: on a loaded machine that compares the two at their least disturbed."""
-    print(f"5. the product (issue 18): {n_seeds} seeds of all.toml x 10,000 evaluations of vector-de through the")
+    print(f"5. the product: {n_seeds} seeds of all.toml x 10,000 evaluations of vector-de through the")
     print("   study runner (`tendon study run --jobs 1`'s run_study, fresh process) and raw scipy DE (popsize 5,")
     print("   tol 0, vectorized, no polish) on tm.design_objectives(g, X).cost, fresh process, same seeds;")
     print(f"   alternated {reps} times in this run, the fastest of each kept")
@@ -430,7 +430,7 @@ def five_joint_finger(n: int = 5) -> dict:
     variables.append({"name": "r_P2n", "targets": [f"P{k + 1}.radius" for k in range(1, n)], "lower": 4.5,
                       "upper": r_max, "initial": 5.5})  # fmt: skip
     return {
-        "name": f"{n}-joint", "description": f"generated {n}-joint finger (make bench, issue 18)", "base_frame": "A",
+        "name": f"{n}-joint", "description": f"generated {n}-joint finger (make bench)", "base_frame": "A",
         "design_q": [math.pi / 4] * n, "base_outline": [[-10.0, -25.0], [10.0, -25.0], [10.0, 0.0], [-10.0, 0.0]],
         "cost": {"alpha": 0.01, "gamma": 1000.0}, "joints": joints,
         "route": {"entry_angle": 0.0, "elements": elements}, "variables": variables,
@@ -443,7 +443,7 @@ def scale(n_seeds: int = 3, n_dask: int = 100) -> None:
 
     from tendon_model.specs.grippers import load_gripper
 
-    print(f"6. scale (issue 18): vector-de (population 5 x variables), 10,000 evaluations, {n_seeds} seeds, paper's")
+    print(f"6. scale: vector-de (population 5 x variables), 10,000 evaluations, {n_seeds} seeds, paper's")
     print("   cost at each gripper's design_q, through the study runner with --jobs 1, fresh process each")
     head = ("gripper", "variables", "study", "per run", "per eval", "overhead/task", "best FTE", "evals")
     widths = (16, 9, 8, 8, 9, 13, 8, 6)
@@ -491,7 +491,7 @@ def scale(n_seeds: int = 3, n_dask: int = 100) -> None:
 
 def ga_study(baseline: str) -> None:
     """Section 7: `tendon study run studies/ga.toml --jobs 2`, the baseline commit's file and code against today's."""
-    print(f"7. make study-ga (issue 18): tendon study run studies/ga.toml --jobs 2, fresh process, {baseline}'s")
+    print(f"7. make study-ga: tendon study run studies/ga.toml --jobs 2, fresh process, {baseline}'s")
     print("   ga.toml and code against today's, this run; runs with FTE >= 0.7483 and contact over the stroke")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -527,7 +527,7 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--product-baseline", default="c22712b", help="a commit whose `tendon study run` to time in section 5"
     )
-    parser.add_argument("--only", choices=["product", "ga", "scale"], help="only that section of issue 18's")
+    parser.add_argument("--only", choices=["product", "ga", "scale"], help="only that section (5, 6 or 7)")
     args = parser.parse_args(argv)
     if args.only_stroke:
         whole_stroke(args.stroke_baseline, args.reps)

@@ -3,7 +3,7 @@ hands it to the tests as the ``paper_reference`` fixture; benchmarks/bench_model
 
 The reference (``paper_reference`` fixture) re-implements the paper's friction model with the
 ``math`` module and loops, from the paper's own closed forms and the conventions recorded in
-/work/shared/model-notes.md, without calling any of ``tendon_model``'s geometry code:
+docs/model.md, without calling any of ``tendon_model``'s geometry code:
 
 * tangent points by the paper's Eqs. 4-7 (inner tangent through the crossing point P, Eq. 4;
   outer tangent through the external centre P, Eq. 7; tangent points from P, Eqs. 5-6 with the
@@ -12,13 +12,13 @@ The reference (``paper_reference`` fixture) re-implements the paper's friction m
   radius of 0: the point itself), then the one of the paper's candidate pairs whose senses match
   the route (CCW: circle on the tendon's left);
 * frames by Eqs. 1-3 for a serial chain: each joint's frame sits at its origin in its parent
-  frame and turns by sense * q relative to it (model-notes: for the paper, P1 at (p1_x, p1_y)
+  frame and turns by sense * q relative to it (docs/model.md: for the paper, P1 at (p1_x, p1_y)
   in A, P2 at (0, L1) in B, theta2 clockwise);
 * wrap angles by the Eq. 8 procedure (entry angle, departure in the entry frame);
 * pins by Eq. 9, pulleys by Eqs. 10-11 with each pulley's own alpha = r_P / (r_j mu_b); the
-  efficiency is the product over every element but the last, the attachment (model-notes: the
+  efficiency is the product over every element but the last, the attachment (docs/model.md: the
   text's reading of Eq. 12, eta_RP0 eta_P1 eta_RP1 eta_RP2 eta_P2 for the paper);
-* contact distances by Sec. III-A1 (model-notes: the next element's centre).
+* contact distances by Sec. III-A1 (docs/model.md: the next element's centre).
 
 From ``tendon_model`` it reads only the gripper's public data: its joints (name, frame, parent,
 x, y, sense), its route's elements (name, kind, frame, x, y, radius, sense, mu, journal_radius,
@@ -37,7 +37,7 @@ WRAP_TANGENCY = 1e-9
 """A wrap within this (rad) of 2 pi is a zero wrap that rounding put below 0 (the README, The
 model: the model's tendon_model.model.geometry.WRAP_TANGENCY, stated there as a contract)."""
 
-# model-notes.md, "Tendon route (topology)": name, kind, frame, wrap sense; "Geometry and
+# docs/model.md, "Tendon route (topology)": name, kind, frame, wrap sense; "Geometry and
 # conventions": frames A (base), B (P1's centre, theta1 CCW), C (P2's centre, theta2 CW).
 PAPER_ROUTE = (
     ("RP0", "pin", "A", CCW),
@@ -48,7 +48,7 @@ PAPER_ROUTE = (
     ("RP3", "pin", "C", CW),
 )
 PAPER_DESIGN_SLOTS = {"RP0": 0, "RP1": 1, "RP2": 2, "RP3": 3}
-"""model-notes: the design vector is x_RP0, y_RP0, x_RP1, ... y_RP3: element -> pair index."""
+"""docs/model.md: the design vector is x_RP0, y_RP0, x_RP1, ... y_RP3: element -> pair index."""
 
 
 # ---------------------------------------------------------------------------
@@ -184,7 +184,7 @@ def frame_poses(gripper, q, values):
 
 
 def frame_point(gripper, frame, local, q, values=None):
-    """A point given in ``frame``, in the base frame (model-notes: 'Geometry and conventions')."""
+    """A point given in ``frame``, in the base frame (docs/model.md: 'Geometry and conventions')."""
     ox, oy, angle = frame_poses(gripper, q, values or parameter_values(gripper, None))[frame]
     dx, dy = _rot(angle, (float(local[0]), float(local[1])))
     return (ox + dx, oy + dy)

@@ -33,7 +33,7 @@ def test_published_targets():
 
 
 def test_calibrated_parameters_are_paths_of_the_paper_files():
-    # model-notes: P1's y in frame A (the first joint's origin) and r_j, one for both pulleys
+    # docs/model.md: P1's y in frame A (the first joint's origin) and r_j, one for both pulleys
     assert CALIBRATED_PARAMETERS == {
         "p1_y": ("theta1.y",),
         "journal_radius": ("P1.journal_radius", "P2.journal_radius"),
@@ -45,13 +45,13 @@ def test_calibrated_parameters_are_paths_of_the_paper_files():
 
 def test_paper_calibration_values(paper_fit):
     assert set(paper_fit.parameters) == {"p1_y", "journal_radius"}
-    # model-notes: y_B = -6.86677 mm, r_j = 2.81391 mm (printed to 5 decimals)
+    # docs/model.md: y_B = -6.86677 mm, r_j = 2.81391 mm (printed to 5 decimals)
     assert paper_fit.parameters["p1_y"] == pytest.approx(-6.86677, abs=5e-6)
     assert paper_fit.parameters["journal_radius"] == pytest.approx(2.81391, abs=5e-6)
-    # model-notes: alpha = 33.31666, for both pulleys
+    # docs/model.md: alpha = 33.31666, for both pulleys
     for pulley in ("P1", "P2"):
         assert paper_fit.gripper.route.element(pulley).alpha == pytest.approx(33.31666, abs=5e-6)
-    # two parameters, two targets: an exact fit (model-notes: residuals below 1e-12)
+    # two parameters, two targets: an exact fit (docs/model.md: residuals below 1e-12)
     assert paper_fit.max_abs_residual < 1e-10
     assert set(paper_fit.residuals) == {"initial", "paper-optimum"}
 
@@ -76,11 +76,11 @@ def test_paper_calibrated_gripper_reproduces_targets(paper_fit):
 def test_on_axis_fits_journal_radius_to_initial_design_only(on_axis_fit):
     assert set(on_axis_fit.parameters) == {"journal_radius"}
     assert set(on_axis_fit.targets) == {"initial"}
-    assert on_axis_fit.gripper.value("theta1.y") == 0.0  # model-notes: P1 at (-20, 0)
+    assert on_axis_fit.gripper.value("theta1.y") == 0.0  # docs/model.md: P1 at (-20, 0)
     assert on_axis_fit.max_abs_residual < 1e-10
     g = paper_gripper("p1-on-axis")
     assert calibrated_values(g)["journal_radius"] == pytest.approx(on_axis_fit.parameters["journal_radius"], abs=1e-7)
-    # not fitted to the optimum: model-notes gives 0.828, not the published 0.7906
+    # not fitted to the optimum: docs/model.md gives 0.828, not the published 0.7906
     opt = float(evaluate(g, g.design("paper-optimum"), Q).fte)
     assert opt == pytest.approx(0.828, abs=5e-4)
 

@@ -41,7 +41,7 @@ inner_design_st = st.tuples(*(st.floats(lo + 1e-3, hi - 1e-3) for lo, hi in zip(
 
 def independent_cost(ref, gripper, design):
     """Eq. 12 from the scalar reference: 1/eta(pi/4, pi/4) + alpha sum exp(-gamma D) over the
-    four soft constraints (model-notes: P1 at theta1 = 0, pi/2; P2 at theta2 = 0, pi/2, the
+    four soft constraints (docs/model.md: P1 at theta1 = 0, pi/2; P2 at theta2 = 0, pi/2, the
     other joint at its design value)."""
     fte = ref.evaluate(gripper, design, (Q, Q)).fte
     d = [
@@ -60,7 +60,7 @@ def test_initial_design_cost(paper):
     assert paper_cost(paper, paper.initial_design) == pytest.approx(1 / 0.6314, abs=2e-3)
     o = design_objectives(paper, paper.initial_design)
     assert o.stroke_contact.shape == (4,) and np.all(o.stroke_contact > 3.0)
-    # Sec. III-A / model-notes: P1 at theta1 = 0 and pi/2, P2 at theta2 = 0 and pi/2
+    # Sec. III-A / docs/model.md: P1 at theta1 = 0 and pi/2, P2 at theta2 = 0 and pi/2
     assert stroke_contacts(paper) == ((0, 0, 0), (0, 0, 1), (1, 1, 0), (1, 1, 1))
     assert stroke_contact_names(paper) == (
         "P1 at theta1=lower",
@@ -92,13 +92,13 @@ def test_stroke_contacts_match_reference(paper_reference, paper):
         o = design_objectives(paper, design)
         np.testing.assert_allclose(o.stroke_contact, d, rtol=0, atol=1e-10)
         assert o.contact_margin == pytest.approx(min(d), abs=1e-10)
-    # model-notes: the paper's optimum has D = -2.05 mm at P1, theta1 = 0 (the first constraint)
+    # docs/model.md: the paper's optimum has D = -2.05 mm at P1, theta1 = 0 (the first constraint)
     optimum = paper.design("paper-optimum")
     assert design_objectives(paper, optimum).stroke_contact[0] == pytest.approx(-2.05, abs=0.005)
 
 
 def test_other_joint_does_not_change_stroke_contacts(paper):
-    # model-notes: factorisation, so the design configuration's other joint is irrelevant
+    # docs/model.md: factorisation, so the design configuration's other joint is irrelevant
     a = design_objectives(paper, paper.design("paper-optimum"), [0.2, 1.3]).stroke_contact
     b = design_objectives(paper, paper.design("paper-optimum"), [1.1, 0.4]).stroke_contact
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
@@ -223,7 +223,7 @@ def test_stroke_extremes_are_the_grid_minima(paper):
     np.testing.assert_allclose(fte_min[valid], ev.fte[valid].min(axis=(1, 2)), rtol=0, atol=1e-12)
     np.testing.assert_allclose(contact_min[valid], ev.contact[valid].min(axis=(1, 2, 3)), rtol=0, atol=1e-12)
     assert np.all(np.isnan(fte_min[~valid])) and np.all(contact_min[~valid] == -np.inf)
-    # model-notes / reproduction: the initial design's lowest FTE over the 21 x 21 grid is 0.614
+    # docs/model.md / reproduction: the initial design's lowest FTE over the 21 x 21 grid is 0.614
     f, c = stroke_extremes(paper, paper.initial_design)
     assert f == pytest.approx(0.614, abs=5e-4) and c > 0
 

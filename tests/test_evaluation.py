@@ -1,7 +1,7 @@
 """tendon_model.model.evaluation under the paper's wrapping: path, wraps (Eq. 8), contact distances
 (Sec. III-A1), FTE.
 
-Reference values: the paper (Sec. IV, Figs. 7-8 captions, Sec. V-2), model-notes.md,
+Reference values: the paper (Sec. IV, Figs. 7-8 captions, Sec. V-2), docs/model.md,
 closed forms, and the independent scalar implementation in conftest.py. Every gripper here wraps
 every element always (``wrapping = "paper"``), the convention these references are stated in;
 tests/test_taut.py tests the default, lift-off-aware wrapping.
@@ -38,8 +38,8 @@ def on_axis():
 
 TWO_PI = 2 * math.pi
 Q = math.pi / 4
-STRETCHED = (math.pi / 2, 0.0)  # model-notes: theta1 = pi/2, theta2 = 0
-FOLDED = (0.0, math.pi / 2)  # model-notes: theta1 = 0, theta2 = pi/2
+STRETCHED = (math.pi / 2, 0.0)  # docs/model.md: theta1 = pi/2, theta2 = 0
+FOLDED = (0.0, math.pi / 2)  # docs/model.md: theta1 = 0, theta2 = pi/2
 FAST = settings(max_examples=100, deadline=None)
 G = paper_gripper("paper")
 OPTIMUM = G.design("paper-optimum")
@@ -153,11 +153,11 @@ def test_rp2_redundant_in_paper_optimum(preset):
 
 
 def test_paper_optimum_loses_p1_contact(paper):
-    """model-notes: under "paper", the optimum loses P1 at theta1 = 0 (D = -2.05 mm), against the
+    """docs/model.md: under "paper", the optimum loses P1 at theta1 = 0 (D = -2.05 mm), against the
     paper's claim (Sec. VI) of contact over the full stroke."""
     e = evaluate(paper, OPTIMUM, q2(0.0, Q))
     assert e.pulley_names == ("P1", "P2")
-    assert e.contact[0] == pytest.approx(-2.05, abs=0.005)  # model-notes, 2 decimals
+    assert e.contact[0] == pytest.approx(-2.05, abs=0.005)  # docs/model.md, 2 decimals
     assert not e.in_contact
     # lost contact shows as a wrap just below 2 pi (evaluation docstring)
     assert math.pi < e.wrap[P1] < TWO_PI
@@ -176,7 +176,7 @@ def test_p1_wrap_follows_theta1(preset):
 
 
 def test_on_axis_p1_wrap_equals_theta1(on_axis):
-    """model-notes: with P1 on the axis the paper's optimum keeps P1's contact exactly, its wrap
+    """docs/model.md: with P1 on the axis the paper's optimum keeps P1's contact exactly, its wrap
     equals theta1. Model: wrap - theta1 = 8.7e-5 rad over the stroke, inside the rounding bound
     DELTA (1/L_in + 1/L_out) = 1.07e-3 rad of Appendix B's 0.01 mm coordinates."""
     t = np.linspace(0.0, math.pi / 2, 41)
@@ -188,7 +188,7 @@ def test_on_axis_p1_wrap_equals_theta1(on_axis):
 
 
 def test_on_axis_fte(on_axis):
-    # model-notes: the paper's optimum at pi/4 is 0.828 under "p1-on-axis" (3 decimals)
+    # docs/model.md: the paper's optimum at pi/4 is 0.828 under "p1-on-axis" (3 decimals)
     assert fte(on_axis, on_axis.design("paper-optimum"), Q, Q) == pytest.approx(0.828, abs=5e-4)
     # the preset's r_j is fitted to the initial design's 0.6314 (paper Sec. IV)
     assert fte(on_axis, on_axis.initial_design, Q, Q) == pytest.approx(0.6314, abs=5e-4)
@@ -267,7 +267,7 @@ def test_wraps_in_range_and_last_is_zero(design, t1, t2):
 @FAST
 @given(design_st, angle_st, angle_st, angle_st, angle_st)
 def test_fte_factorises(design, a, b, c, d):
-    """model-notes: RP0's and P1's wraps depend on theta1 only, P2's on theta2 only, RP1's and
+    """docs/model.md: RP0's and P1's wraps depend on theta1 only, P2's on theta2 only, RP1's and
     RP2's on neither, so FTE(a, b) FTE(c, d) = FTE(a, d) FTE(c, b)."""
     e = evaluate(G, design, q2([a, c, a, c], [b, d, d, b]))
     assert e.fte[0] * e.fte[1] == pytest.approx(e.fte[2] * e.fte[3], rel=1e-12)
@@ -304,7 +304,7 @@ def test_element_centres_match_frames(paper_reference, paper):
         slot = paper_reference.design_slots.get(name)
         local = (0.0, 0.0) if slot is None else paper.initial_design[2 * slot : 2 * slot + 2]
         np.testing.assert_allclose(got[k], paper_reference.frame_point(paper, frame, local, (t1, t2)), atol=1e-12)
-    # P1 is the origin of frame B: (p1_x, p1_y); P2 is at (0, L1) in B (model-notes)
+    # P1 is the origin of frame B: (p1_x, p1_y); P2 is at (0, L1) in B (docs/model.md)
     p1_x, p1_y = paper.value("theta1.x"), paper.value("theta1.y")
     np.testing.assert_allclose(got[1], [p1_x, p1_y], atol=0)
     np.testing.assert_allclose(got[4], [p1_x - 47.5 * math.sin(t1), p1_y + 47.5 * math.cos(t1)], atol=1e-12)

@@ -65,10 +65,10 @@ def test_homogeneous_layout_eq1(a, origin):
 
 @FAST
 @given(angles, angles, points, points)
-def test_eq3_composition_matches_model_notes_formula(theta1, theta2, p_b, p_c):
+def test_eq3_composition_matches_model_doc_formula(theta1, theta2, p_b, p_c):
     """H_A^C = H_A^B H_B^C (Eq. 3); frame C is rotated by -theta2 (Eq. 2, theta2 clockwise).
 
-    model-notes: p_C sits at B + R(theta1) @ ((0, L1) + R(-theta2) @ p_C) in A.
+    docs/model.md: p_C sits at B + R(theta1) @ ((0, L1) + R(-theta2) @ p_C) in A.
     """
     l1 = 47.5
     h_ab = homogeneous(theta1, p_b)

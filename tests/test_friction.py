@@ -42,7 +42,7 @@ def test_pin_efficiency_shape():
 def test_bushing_alpha_closed_form_and_calibrated_value():
     # under Eq. 10: alpha = r_p / (r_j mu_bushing)
     assert bushing_alpha(7.5, 2.5, 0.08) == pytest.approx(7.5 / (2.5 * 0.08), rel=1e-15)
-    # model-notes: r_j = 2.81391 mm gives alpha = 33.31666 (printed to 5 decimals)
+    # docs/model.md: r_j = 2.81391 mm gives alpha = 33.31666 (printed to 5 decimals)
     assert bushing_alpha(7.5, 2.81390712, 0.08) == pytest.approx(33.31666, abs=5e-6)
 
 
@@ -56,7 +56,7 @@ def test_pulley_efficiency_at_zero_wrap_is_one(alpha):
 @FAST
 @given(alphas)
 def test_pulley_efficiency_at_half_turn(alpha):
-    # Eq. 11 with theta_t = 0 reduces to (alpha - 1)/(alpha + 1) (model-notes check)
+    # Eq. 11 with theta_t = 0 reduces to (alpha - 1)/(alpha + 1) (docs/model.md check)
     assert pulley_efficiency(math.pi, alpha) == pytest.approx((alpha - 1) / (alpha + 1), rel=1e-13)
 
 

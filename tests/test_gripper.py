@@ -1,5 +1,5 @@
 """tendon_model.model.gripper: the paper's finger as data (Appendix A geometry, Sec. III-B bounds,
-Appendix B designs, model-notes conventions), and the Gripper value's own behaviour."""
+Appendix B designs, docs/model.md conventions), and the Gripper value's own behaviour."""
 
 import dataclasses
 import math
@@ -13,7 +13,7 @@ from tendon_model.model.evaluation import evaluate
 
 # Appendix A
 W, R_P, R_RP, L0, L1, L2 = 10.0, 7.5, 1.5, 40.0, 47.5, 47.5
-# model-notes: the design vector, in the order of the paper's bounds table
+# docs/model.md: the design vector, in the order of the paper's bounds table
 VARIABLES = ("x_RP0", "y_RP0", "x_RP1", "y_RP1", "x_RP2", "y_RP2", "x_RP3", "y_RP3")
 
 
@@ -24,7 +24,7 @@ def gripper(request):
 
 def test_appendix_a_parameters(gripper, paper_reference):
     route = gripper.route
-    # model-notes topology: names, kinds, frames and wrap senses in tendon order
+    # docs/model.md topology: names, kinds, frames and wrap senses in tendon order
     assert [(e.name, e.kind, e.frame, e.sense) for e in route.elements] == list(paper_reference.route)
     # Appendix A: pulley radii 7.5 mm, routing point radii 1.5 mm; pulleys at their frames' origins
     np.testing.assert_array_equal(route.radii, [R_RP, R_P, R_RP, R_RP, R_P, R_RP])
@@ -38,7 +38,7 @@ def test_appendix_a_parameters(gripper, paper_reference):
     assert route.entry_angle == 0.0
 
 
-def test_joints_follow_model_notes(gripper):
+def test_joints_follow_model_doc(gripper):
     theta1, theta2 = gripper.joints
     assert gripper.joint_names == ("theta1", "theta2") and gripper.base_frame == "A"
     # frame B at P1's centre, (-L0/2, p1_y) in A, counter-clockwise; frame C at (0, L1) in B, clockwise
@@ -96,7 +96,7 @@ def test_appendix_b_designs(gripper):
 
 
 def test_initial_design_violates_only_the_x_rp0_bound(gripper):
-    # model-notes: x_RP0 = -13.90 mm lies outside the paper's own bound [-11, 0] mm
+    # docs/model.md: x_RP0 = -13.90 mm lies outside the paper's own bound [-11, 0] mm
     outside = (gripper.initial_design < gripper.lower) | (gripper.initial_design > gripper.upper)
     assert [v for v, o in zip(gripper.variable_names, outside, strict=True) if o] == ["x_RP0"]
     assert gripper.initial_design[0] == -13.90 and gripper.lower[0] == -11.0
@@ -181,8 +181,8 @@ def test_stroke_grid_covers_every_joint_range():
 def test_presets():
     assert {"paper", "p1-on-axis", "three-phalanx"} <= set(PRESETS)
     assert paper_gripper().name == "paper"
-    assert paper_gripper("p1-on-axis").value("theta1.y") == 0.0  # model-notes: P1 at (-20, 0)
-    # model-notes: calibrated y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
+    assert paper_gripper("p1-on-axis").value("theta1.y") == 0.0  # docs/model.md: P1 at (-20, 0)
+    # docs/model.md: calibrated y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
     assert paper_gripper("paper").value("theta1.y") == pytest.approx(-6.86677, abs=5e-6)
     for pulley in ("P1", "P2"):
         assert paper_gripper("paper").value(f"{pulley}.journal_radius") == pytest.approx(2.81391, abs=5e-6)

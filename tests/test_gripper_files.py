@@ -80,7 +80,7 @@ def test_negative_positions_are_fine(tmp_path):
 
 
 def test_an_initial_design_outside_its_bounds_is_allowed(tmp_path):
-    """The paper's own initial design has x_RP0 = -13.90 outside [-11, 0] (model-notes): the file
+    """The paper's own initial design has x_RP0 = -13.90 outside [-11, 0] (docs/model.md): the file
     is read as written; bounded optimisers clip it into the bounds and say so (studies)."""
     g = read_gripper(GRIPPERS_DIR / "paper.toml")
     assert g.initial_design[0] == -13.9 < g.lower[0]

@@ -92,7 +92,7 @@ def test_shapes_broadcast_like_evaluate():
 
 
 def test_the_tip_tension_is_the_fte_pulling_and_its_reciprocal_releasing():
-    # model-notes: eta_tendon = product of the element factors; releasing, each factor inverts
+    # docs/model.md: eta_tendon = product of the element factors; releasing, each factor inverts
     g = paper_gripper()
     q = stroke_grid(g, 5)
     designs = np.stack([g.initial_design, g.design("paper-optimum")])[:, None, None, :]
@@ -219,7 +219,7 @@ def test_moment_arm_is_the_pulley_radius_in_contact_on_the_papers_finger():
         arm = np.abs(m.moment_arm[..., joint])
         np.testing.assert_allclose(arm[on], g.value(f"{pulley}.radius"), rtol=0, atol=1e-12)
         assert np.all(np.abs(arm[~on] - g.value(f"{pulley}.radius")) > 1e-6)
-    # where it does not hold: the paper's optimum leaves P1 near theta1 = 0 (model-notes)
+    # where it does not hold: the paper's optimum leaves P1 near theta1 = 0 (docs/model.md)
     left = ~m.touched[1, :, 1]
     assert left.any() and not (~m.touched[0, :, 1]).any()
     assert q[left, 0].max() < 0.25  # theta1 <= 13.5 deg on the 21-point grid

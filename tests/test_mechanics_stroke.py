@@ -75,7 +75,7 @@ def test_the_papers_designs():
     s = assert_same(g, designs, 21, [(0, 1)])
     # the initial design touches P1 and P2 everywhere: the moment arms are the radii, 43 configurations
     assert s.moment_arm_deviation[0].max() < 1e-12
-    # the optimum leaves P1 near theta1 = 0 (model-notes): a deviation, and its full grid
+    # the optimum leaves P1 near theta1 = 0 (docs/model.md): a deviation, and its full grid
     assert s.moment_arm_deviation[1, 0] > 0.01
     # closed form: with constant moment arms r = 7.5 mm, the length changes by r times each
     # joint's range (pi/2): the excursion is 7.5 pi mm

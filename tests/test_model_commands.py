@@ -77,7 +77,7 @@ def test_evaluate_design_file_on_a_grid(capsys, tmp_path):
         table = pd.read_csv(out_file)
         assert len(table) == 2 * 9
         rows[gripper] = table[(table["label"] == "b") & np.isclose(table["theta1"], 0) & np.isclose(table["theta2"], 0)]
-    # model-notes.md: under the paper's convention the paper's optimum loses contact with P1 at
+    # docs/model.md: under the paper's convention the paper's optimum loses contact with P1 at
     # theta1 = 0 (about -2.05 mm)
     row = rows[str(paper_wrapping)]
     assert row["contact_P1"].item() == pytest.approx(-2.05, abs=0.01)
@@ -157,12 +157,12 @@ def test_calibrate_prints_fit_and_residuals(capsys, args):
     code, out, _ = run(capsys, "calibrate", *args)
     assert code == 0
     values = dict(re.findall(r"^\s+(p1_y|journal_radius)\s+=\s+(-?[0-9.]+) mm", out, flags=re.M))
-    # model-notes.md: y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
+    # docs/model.md: y_B = -6.86677 mm, r_j = 2.81391 mm (5 decimals)
     assert float(values["p1_y"]) == pytest.approx(-6.86677, abs=5e-6)
     assert float(values["journal_radius"]) == pytest.approx(2.81391, abs=5e-6)
     # two targets, two parameters: an exact fit, printed at a precision no machine changes
     assert re.findall(r"residual (.+)$", out, flags=re.M) == ["below 1e-12"] * 2
-    # model-notes: alpha = 33.31666, for both pulleys (one unit of the 5th decimal)
+    # docs/model.md: alpha = 33.31666, for both pulleys (one unit of the 5th decimal)
     alpha = re.search(r"alpha\s+= ([0-9.]+)\s+\(P1, P2\)", out)
     assert alpha and float(alpha.group(1)) == pytest.approx(33.31666, abs=1e-5)
 

@@ -79,7 +79,7 @@ def test_feasibility_and_violation():
     g = paper_gripper()
     spec = ProblemSpec(("fte",), (Constraint("contact_stroke"),))
     designs = np.stack([g.initial_design, g.design("paper-optimum")])
-    # model-notes.md (the paper's wrapping): the initial design keeps contact (4.58 mm), the paper's
+    # docs/model.md (the paper's wrapping): the initial design keeps contact (4.58 mm), the paper's
     # optimum loses P1 by 2.05 mm
     vals = problem_values(g.replace(wrapping="paper"), designs, spec)
     assert vals.violation[0] == 0.0

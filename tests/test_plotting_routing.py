@@ -82,7 +82,7 @@ def test_segments_are_tangent(ax, gripper):
 
 
 def test_lost_contact_is_marked(ax, gripper):
-    # Under the calibrated preset the paper's optimum loses P1 at the folded end (model-notes.md).
+    # Under the calibrated preset the paper's optimum loses P1 at the folded end (docs/model.md).
     drawing = draw_routing(ax, gripper, gripper.design("paper-optimum"), (0.0, np.pi / 2))
     assert drawing.lost_contact == ("P1",)
     assert drawing.artists["lost"], "lost contact must be drawn in the warning colour"
@@ -93,7 +93,7 @@ def test_lost_contact_is_marked(ax, gripper):
 
 
 def test_an_untouched_pin_is_drawn_hollow_and_named(ax, gripper):
-    """The paper's optimum has RP2 at its lift-off edge (model-notes); 0.05 mm further out in x the
+    """The paper's optimum has RP2 at its lift-off edge (docs/model.md); 0.05 mm further out in x the
     taut tendon runs from RP1 straight to P2: RP2 is drawn hollow and grey, without an arc,
     labelled "RP2 not touched", in no segment."""
     design = gripper.design("paper-optimum").copy()

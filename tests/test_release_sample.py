@@ -69,7 +69,7 @@ def test_cost_equals_the_release(preset):
 
 def test_the_default_wrapping_is_not_the_releases():
     """Taut wrapping (the default) differs from the release wherever a sampled design leaves an
-    element (model-notes: about a third of random designs leave a pin), and equals it where every
+    element (docs/model.md: about a third of random designs leave a pin), and equals it where every
     element is touched: the convention above is what makes the release's numbers."""
     g, key = paper_gripper("paper"), KEYS["paper"]
     assert g.wrapping == "taut"

@@ -65,13 +65,13 @@ def test_verdicts_follow_difference_and_tolerance(table):
 
 
 def test_the_discrepancy_shows(table):
-    # model-notes.md: under the calibrated preset the paper's optimum loses contact with P1;
+    # docs/model.md: under the calibrated preset the paper's optimum loses contact with P1;
     # under p1-on-axis contact holds but the optimum's FTE is not 0.7906.
     row = table[(table["preset"] == "paper") & table["claim"].str.contains("optimised design keeps contact")]
     assert row["verdict"].item() == "disagrees" and row["model"].item() == "no"
     row = table[(table["preset"] == "p1-on-axis") & table["claim"].str.startswith("FTE of the optimised")]
     assert row["verdict"].item() == "disagrees"
-    assert row["model_value"].item() == pytest.approx(0.828, abs=5e-4)  # model-notes.md: 0.828
+    assert row["model_value"].item() == pytest.approx(0.828, abs=5e-4)  # docs/model.md: 0.828
     md = reproduction_markdown(table)
     assert "## The discrepancy" in md and "loses contact with P1" in md
 
@@ -83,7 +83,7 @@ def test_improvement_matches_the_papers_25_percent(table):
 
 
 def test_configuration_names():
-    # model-notes: theta1 = pi/2, theta2 = 0 is the stretched finger; theta1 = 0, theta2 = pi/2 the folded one
+    # docs/model.md: theta1 = pi/2, theta2 = 0 is the stretched finger; theta1 = 0, theta2 = pi/2 the folded one
     assert configuration_name(np.pi / 2, 0.0).startswith("stretched")
     assert configuration_name(0.0, np.pi / 2).startswith("folded")
     assert configuration_name(0.5, 0.5).startswith("theta1=0.5000")
@@ -116,7 +116,7 @@ def test_report_names_the_calibration_as_the_release_did(table):
     about 1e-15, which differs between CPUs and BLAS builds)."""
     md = reproduction_markdown(table, [calibrate("paper")])
     line = next(x for x in md.splitlines() if x.startswith("- Preset `paper`"))
-    # model-notes.md: y_B = -6.86677 mm, r_j = 2.81391 mm; one unit of the printed 6th decimal
+    # docs/model.md: y_B = -6.86677 mm, r_j = 2.81391 mm; one unit of the printed 6th decimal
     assert_same_text(
         line,
         "- Preset `paper`: p1_y = -6.866770 mm, journal_radius = 2.813907 mm (least squares; "
@@ -196,12 +196,12 @@ def _row(table, preset, start):
 def test_model_column_is_the_paper_convention(table):
     """The model column and its verdicts are computed with wrapping = "paper", whatever the
     preset's default: the highest FTE of the paper's optimum over the stroke is the paper
-    convention's (model-notes: 0.820)."""
+    convention's (docs/model.md: 0.820)."""
     g = paper_gripper("paper").replace(wrapping="paper")
     fte = evaluate(g, g.design("paper-optimum"), stroke_grid(g, STROKE_GRID_POINTS)).fte
     row = _row(table, "paper", "highest FTE of the optimised design over the stroke")
     assert row["model_value"] == pytest.approx(np.nanmax(fte), abs=1e-12)
-    assert row["model_value"] == pytest.approx(0.820, abs=5e-4)  # model-notes' table: 0.820
+    assert row["model_value"] == pytest.approx(0.820, abs=5e-4)  # docs/model.md's table: 0.820
 
 
 @pytest.mark.parametrize("preset", PAPER_PRESETS)

@@ -1,4 +1,4 @@
-"""tendon_model.model.route: elements and routes as data; the paper's route (model-notes topology)."""
+"""tendon_model.model.route: elements and routes as data; the paper's route (docs/model.md topology)."""
 
 import dataclasses
 
@@ -122,9 +122,9 @@ def test_route_properties():
     }
 
 
-def test_paper_route_matches_model_notes_topology(paper_reference):
+def test_paper_route_matches_model_doc_topology(paper_reference):
     r = paper_gripper().route
-    # model-notes: entry -> RP0 -> P1 -> RP1 -> RP2 -> P2 -> RP3, senses CCW CCW CW CW CCW CW
+    # docs/model.md: entry -> RP0 -> P1 -> RP1 -> RP2 -> P2 -> RP3, senses CCW CCW CW CW CCW CW
     assert r.names == ("RP0", "P1", "RP1", "RP2", "P2", "RP3")
     np.testing.assert_array_equal(r.senses, [CCW, CCW, CW, CW, CCW, CW])
     assert [e.frame for e in r.elements] == ["A", "B", "B", "B", "C", "C"]

@@ -80,7 +80,7 @@ def test_the_command_writes_indices_and_a_figure(tmp_path):
     assert len(frame) == 3 * 3 * 3  # designs x outputs x parameters
     assert set(frame["parameter"]) == {"pin mu", "P1.mu_bushing", "RP1.y"}
     assert frame[["S1", "S1_conf", "ST", "ST_conf"]].notna().all().all()
-    # the attachment's mu enters no factor (model-notes); the pins' shared mu dominates the initial FTE
+    # the attachment's mu enters no factor (docs/model.md); the pins' shared mu dominates the initial FTE
     initial = frame[(frame.design == "initial") & (frame.output == "fte")].set_index("parameter")
     assert initial.loc["pin mu", "ST"] > 0.5
     assert (tmp_path / "res" / "figures" / "small.png").is_file()

@@ -2,7 +2,7 @@
 
 What is checked:
 
-* ``stroke_dependencies`` gives the paper's known result (model-notes.md, "Tendon route
+* ``stroke_dependencies`` gives the paper's known result (docs/model.md, "Tendon route
   (topology)": every pin's wrap constant over the stroke, P1's wrap and contact depending on
   theta1 only, P2's on theta2 only), the three-phalanx finger's analogue, and, on random
   grippers, sets that are sufficient: ``evaluate``'s wraps and contacts over the full grid do
@@ -88,7 +88,7 @@ def around_the_bounds(g: Gripper, count: int, seed: int, widen: float = 0.3) -> 
 
 @pytest.mark.parametrize("preset", ["paper", "p1-on-axis"])
 def test_paper_dependencies_are_the_known_result(preset):
-    """model-notes.md: the pins' wraps are constant over the stroke, P1's depend on theta1 only,
+    """docs/model.md: the pins' wraps are constant over the stroke, P1's depend on theta1 only,
     P2's on theta2 only (measured with the first release). Derived from the chain and the route:
     P1 and P2 sit at the origins of the frames their joints turn."""
     g = paper_gripper(preset)
@@ -188,7 +188,7 @@ def test_paper_metrics_equal_the_full_grid(preset, wrapping):
     # both kinds of design are there, and some lose contact on part of the stroke only
     assert 0.05 < m.valid.mean() < 0.95 and not m.valid[-1]
     assert np.any(m.valid & (m.contact_min < 0))
-    # model-notes: lowest / highest FTE over the stroke 0.614 / 0.657 for the initial design,
+    # docs/model.md: lowest / highest FTE over the stroke 0.614 / 0.657 for the initial design,
     # 0.760 / 0.820 for the optimum, which loses contact with P1 (-2.05 mm at theta1 = 0)
     if preset == "paper" and wrapping == "paper":
         np.testing.assert_allclose(m.fte_min[-3:-1], [0.614, 0.760], atol=5e-4)

@@ -109,7 +109,7 @@ def test_problems_one_call_per_population():
 def test_stroke_extremes_of_paper_optimum_loses_contact():
     g = paper_gripper()
     fte_min, contact_min = stroke_extremes(g.replace(wrapping="paper"), g.design("paper-optimum"))
-    # model-notes.md (the paper's wrapping): contact distance -2.05 mm at theta1 = 0; lowest FTE
+    # docs/model.md (the paper's wrapping): contact distance -2.05 mm at theta1 = 0; lowest FTE
     # 0.760 (Fig. 8: 0.76)
     assert contact_min == pytest.approx(-2.05, abs=0.005) and fte_min == pytest.approx(0.760, abs=0.0005)
     # taut wrapping: P1 left there, its contact minus the straight tendon's clearance (1.307 mm, the

@@ -90,7 +90,7 @@ def test_taut_wrapping_needs_no_wrap_constraint(paper):
     assert r.active_constraints == () and r.constraint_multipliers == {}
     assert list(t.index) == ["x_RP0", "y_RP0", "y_RP1"] and set(t["side"]) == {"lower"}
     # the same optimum value: the lift-off makes the edge a plateau, it does not move its value
-    # (model-notes.md "Lift-off"); 1e-4 as in the paper-wrapping test
+    # (docs/model.md "Lift-off"); 1e-4 as in the paper-wrapping test
     assert abs(r.figure_value - 0.7490) < 1e-4
     assert (t["reoptimised_gain"] > 0).all()
     # RP2 sits at its lift-off edge, where the FTE's slope is one-sided: not a smooth KKT point, and

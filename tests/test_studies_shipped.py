@@ -32,7 +32,7 @@ def test_all_study_answers_the_global_versus_local_question(tmp_path):
     best_global = table.loc[["ga", "cmaes", "de", "nsga2"], "fte_best_in_contact"].max()
     # README, "What the studies found": the global optimum beats the paper's local method
     assert best_global > local + 0.02
-    assert table.loc["paper-optimum", "share_in_contact"] == 0.0  # model-notes.md: it loses contact with P1
+    assert table.loc["paper-optimum", "share_in_contact"] == 0.0  # docs/model.md: it loses contact with P1
     assert table.loc["de", "share_in_contact"] == 1.0
 
 

@@ -2,7 +2,7 @@
 
 The paper's closed forms live in conftest.py (``paper_reference``): Eq. 4
 (inner crossing point), Eq. 7 (outer external centre), Eqs. 5-6 with the typo
-corrected (model-notes), the perpendicular construction for equal radii, and
+corrected (docs/model.md), the perpendicular construction for equal radii, and
 the tangent from a point. Sense convention (geometry.py docstring): +1 CCW, the
 circle on the tendon's left; -1 CW, on its right.
 """
@@ -150,7 +150,7 @@ def test_matches_paper_point_to_circle(paper_reference, pair, senses):
 def test_paper_reference_needs_the_typo_correction(paper_reference):
     """Eq. 6 as printed (r_1^2 in front of (x_p - x_2)) puts the points off circle 2; corrected, on it.
 
-    A check of the reference itself (model-notes: the squared radius is that of the
+    A check of the reference itself (docs/model.md: the squared radius is that of the
     circle the points lie on).
     """
     c1, r1, c2, r2 = (0.0, 0.0), 3.0, (10.0, 2.0), 1.0

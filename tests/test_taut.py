@@ -105,7 +105,7 @@ def check_against_brute_force(g, design, q, counts):
 @pytest.mark.parametrize("preset", ["paper", "three-phalanx"])
 def test_the_taut_path_is_the_brute_force_fixed_point(preset):
     """Random designs in and around the bounds at random configurations (in the paper's bounds
-    about a third have a pin the taut tendon leaves, model-notes)."""
+    about a third have a pin the taut tendon leaves, docs/model.md)."""
     g = tm.paper_gripper(preset)
     rng = np.random.default_rng(1616)
     span = g.upper - g.lower
@@ -138,7 +138,7 @@ def test_paper_wrapping_touches_every_element():
 
 
 def test_the_published_designs_are_unchanged_at_the_design_configuration():
-    """model-notes: no element of either published design is left at pi/4, so both conventions
+    """docs/model.md: no element of either published design is left at pi/4, so both conventions
     give the paper's 0.6314 and 0.7906 there (the calibration fits them)."""
     paper = PAPER.replace(wrapping="paper")
     for name, fte in (("initial", 0.6314), ("paper-optimum", 0.7906)):
@@ -150,7 +150,7 @@ def test_the_published_designs_are_unchanged_at_the_design_configuration():
 
 
 def test_the_paper_optimum_leaves_p1_at_the_folded_end():
-    """model-notes: under the paper's wrapping the paper's optimum loses contact with P1 at
+    """docs/model.md: under the paper's wrapping the paper's optimum loses contact with P1 at
     theta1 = 0 (-2.05 mm, a wrap near 2 pi); under taut wrapping P1 is not touched there, its
     contact distance is minus the straight tendon's clearance (negative, continuous), and its
     wrap is 0."""
@@ -174,7 +174,7 @@ def test_the_fte_is_continuous_across_a_lift_off():
     """Issue 16: RP2 of the GA's best design swept through its lift-off edge in steps of 1e-6 mm;
     the largest jump between neighbouring steps is at most twice the step's first-order change
     (the largest slope, from central differences 1e-3 mm either side, times the step). Under the
-    paper's wrapping the same sweep jumps by more than 0.3 (0.749 -> 0.213, model-notes)."""
+    paper's wrapping the same sweep jumps by more than 0.3 (0.749 -> 0.213, docs/model.md)."""
     step = 1e-6
     for variable in ("x_RP2", "y_RP2", "x_RP1"):
         r = sweep(PAPER, GA_BEST, variable, 5e-5, step, PAPER.design_q)

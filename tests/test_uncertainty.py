@@ -47,7 +47,7 @@ def _reference_fte(gripper, design, q):
 def test_samples_change_exactly_the_named_parameters(wrapping):
     """A general property of the extended gripper, under either convention: its FTE is the
     reference's with the named parameters changed. (The paper's optimum has RP2 at its lift-off
-    edge, model-notes: moving x_RP1 by the tolerance leaves RP2 in some samples, so the two
+    edge, docs/model.md: moving x_RP1 by the tolerance leaves RP2 in some samples, so the two
     conventions give different numbers there, and each is compared with its own oracle.)"""
     g = paper_gripper().replace(wrapping=wrapping)
     ug = uncertain_gripper(g, spec())

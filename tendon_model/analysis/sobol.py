@@ -42,7 +42,7 @@ MAX_N_BASE = 2**20
 
 SOBOL_MEMORY_BUDGET_BYTES = 4 * 2**30
 """Memory an analysis may take (4 GiB): :func:`check_sobol_memory` refuses a size whose
-:func:`sobol_memory_bytes` exceeds it before anything is allocated (issue 15: n_base = 2^20 on
+:func:`sobol_memory_bytes` exceeds it before anything is allocated (n_base = 2^20 on
 8 parameters and 3 designs ended in a MemoryError after 37 s)."""
 
 

@@ -104,7 +104,7 @@ def evaluation_table(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame
 
 
 def mechanics_columns(gripper: Gripper, designs: pd.DataFrame, q) -> pd.DataFrame:
-    """The mechanics of the route (issue 21) per row of :func:`evaluation_table`, per unit actuator
+    """The mechanics of the route per row of :func:`evaluation_table`, per unit actuator
     tension: ``length`` (mm), ``moment_arm_<joint>`` (mm), ``torque_<joint>`` (N mm per N),
     ``load_<element>`` (N per N) and ``load_angle_<element>`` (rad, in the element's own frame),
     ``bushing_moment_<pulley>`` (N mm per N)."""

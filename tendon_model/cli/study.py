@@ -210,7 +210,7 @@ def _count(n: int, noun: str) -> str:
 
 def warn_clipped_start(study, command: str) -> None:
     """A warning on stderr when runs start from the gripper's initial design and it lies outside the
-    bounds: they start from it clipped into them (noted in runs.parquet's message too; issue 19)."""
+    bounds: they start from it clipped into them (noted in runs.parquet's message too)."""
     from ..studies.records import initial_point
 
     _, note = initial_point(study.gripper)

@@ -76,7 +76,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     Notes
     -----
     The soft constraints are those of :func:`tendon_model.model.gripper.stroke_contacts`. With the paper's route the
-    other joints do not change these distances (model-notes.md).
+    other joints do not change these distances (docs/model.md).
 
     Examples
     --------
@@ -90,7 +90,7 @@ def design_objectives(gripper: Gripper, designs, q=None) -> DesignObjectives:
     ('P1 at theta1=lower', -1.31)
 
     Under the default taut wrapping P1 is not touched there, and its contact distance is minus the
-    distance by which the straight tendon misses it; the paper's convention gives model-notes' value:
+    distance by which the straight tendon misses it; the paper's convention gives docs/model.md's value:
 
     >>> p = g.replace(wrapping="paper")
     >>> round(float(tm.design_objectives(p, g.design("paper-optimum")).stroke_contact[0]), 2)

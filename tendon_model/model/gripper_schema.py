@@ -621,7 +621,7 @@ def _one_source_problems(where: str, v, targets: list, written: dict) -> list:
     """One source of truth: a design variable's value is the coordinate (or radius, ...) the
     gripper writes for each of its targets. Its targets must hold one value, and its ``initial``,
     where given, must be that value: a differing ``initial`` would silently replace the file's
-    coordinate at the initial design (issue 19)."""
+    coordinate at the initial design."""
     targets = [t for t in targets if t in written]
     if not targets:
         return []

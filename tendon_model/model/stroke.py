@@ -2,7 +2,7 @@
 
 The FTE is a product of per-element factors (pins ``exp(-mu wrap)``, Eq. 9; pulleys Eqs. 10-11),
 and each element's wrap, like each pulley's contact distance, depends only on the joints between
-the frames of that element and of its two neighbours on the route (model-notes.md, "Tendon route
+the frames of that element and of its two neighbours on the route (docs/model.md, "Tendon route
 (topology)"). :func:`stroke_dependencies` derives those joints from the gripper's chain and route;
 :func:`stroke_metrics` evaluates each factor over the grid of its own joints only and combines
 them into the lowest, mean and highest FTE over the whole ``n ** N`` stroke grid, and the smallest
@@ -76,7 +76,7 @@ def stroke_dependencies(gripper: Gripper, anchors=None) -> tuple[frozenset[int],
     pulley, contact distance depend on, every element wrapped (or, with ``anchors``, under taut
     wrapping where the tendon touches at least the anchors).
 
-    The rule (model-notes.md, "Tendon route (topology)": an element's wrap depends only on the
+    The rule (docs/model.md, "Tendon route (topology)": an element's wrap depends only on the
     joints between the frames of that element and of its two neighbours on the route):
 
     * Element ``i``'s wrap is the angle between the tangents into and out of it, and its contact
@@ -108,7 +108,7 @@ def stroke_dependencies(gripper: Gripper, anchors=None) -> tuple[frozenset[int],
 
     For the paper's finger this gives ``{}, {0}, {}, {}, {1}, {}``: the pins' wraps are constant
     over the stroke, P1's terms depend on theta1 only and P2's on theta2 only, as measured with
-    the first release (model-notes.md).
+    the first release (docs/model.md).
 
     Returns
     -------
@@ -480,7 +480,7 @@ def stroke_metrics(gripper: Gripper, designs, n: int = STROKE_GRID_POINTS) -> St
 
     Under the default taut wrapping the optimum leaves P1 near theta1 = 0: the plan of the
     elements the tendon touches everywhere needs no configurations but the same 43. The paper's
-    convention gives model-notes' numbers (0.614/0.657 and 0.760/0.820; P1's contact -2.05 mm):
+    convention gives docs/model.md's numbers (0.614/0.657 and 0.760/0.820; P1's contact -2.05 mm):
 
     >>> p = tm.stroke_metrics(g.replace(wrapping="paper"), designs)
     >>> p.fte_max.round(3), p.contact_min.round(2), p.n_configurations_evaluated

@@ -72,7 +72,7 @@ class Calibration:
 RESIDUAL_FLOOR = 1e-12
 """Residuals below this print as "below 1e-12": their digits are rounding (about 1e-15 here),
 which depends on the CPU and the BLAS build, so printing them would make reports differ
-between machines (model-notes: the fit's residuals are below 1e-12)."""
+between machines (docs/model.md: the fit's residuals are below 1e-12)."""
 
 
 def format_residual(residual: float) -> str:

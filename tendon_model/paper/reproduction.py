@@ -9,7 +9,8 @@ This is the paper's reproduction, so it names the paper's parts (RP2, P1, P2) an
 
 Two wrapping conventions (:data:`tendon_model.model.gripper.WRAPPINGS`): the ``model`` column and
 every verdict are the paper's convention (``wrapping = "paper"``: every element always wrapped),
-which is how the paper's numbers were computed and gives the release's numbers exactly; the
+which is how the paper's numbers were computed and gives the first version's numbers exactly
+(tests/data/release_sample.npz); the
 ``taut`` column is the same claim under the default, lift-off-aware ``wrapping = "taut"``.
 """
 
@@ -350,7 +351,7 @@ def _wrapping_section(table: pd.DataFrame) -> list[str]:
         "",
         'The `model` column and every verdict use `wrapping = "paper"`, the paper\'s convention: every '
         "element of the route is always wrapped, its wrap in [0, 2 pi) (Eq. 8). That is how the published "
-        "numbers were computed, and it gives the release's numbers exactly. "
+        "numbers were computed, and it gives the first version's numbers exactly. "
         f'`{TAUT_HEADER}` is the same claim under the default `wrapping = "taut"`: an element the taut '
         "tendon does not press against is not touched (wrap 0, efficiency 1, its neighbours joined by one "
         "tangent), where the paper's convention counts a wrap near 2 pi on it. "

@@ -156,7 +156,7 @@ def fte_surface_figure(
     gripper: Gripper, designs: dict[str, np.ndarray], path_stem, *, pairs=None, n: int = 61, mechanics: bool = True
 ):
     """FTE heat maps over two joints at a time: one row per joint pair, one column per design;
-    with ``mechanics``, a last row of each joint's moment arm and torque over its range (issue 21).
+    with ``mechanics``, a last row of each joint's moment arm and torque over its range.
 
     The lowest and highest FTE of each panel are marked and written; where the tendon has lost
     contact with a pulley the map is hatched (and outlined in the warning colour).

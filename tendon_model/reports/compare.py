@@ -517,7 +517,7 @@ def _margins_markdown(m) -> list[str]:
 
 
 def _constraint_cost_answers(a: pd.DataFrame) -> list[str]:
-    """What added constraints cost (issue 21: ``studies/mechanics.toml``): within a study, runs of one
+    """What added constraints cost (``studies/mechanics.toml``): within a study, runs of one
     single objective whose constraints include another's and add more, best objective against best."""
     out = []
     for (study, objectives), rows in a.groupby(["study", "objectives"], sort=False):

@@ -363,7 +363,7 @@ def _with_labels(frame: pd.DataFrame) -> pd.DataFrame:
 
 SUCCESS_TOLERANCE = 0.001
 """A run succeeds when its best design is within 0.1 % of the best any run of the same problem
-(objectives and constraints) found, for the same gripper (issue 10)."""
+(objectives and constraints) found, for the same gripper."""
 
 
 def _quality(ok: pd.DataFrame, unpolished: bool = False) -> tuple[str, list[float]]:

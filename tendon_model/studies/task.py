@@ -45,7 +45,7 @@ def _load_blas_libraries() -> None:
     threadpoolctl limits only the libraries loaded when the limit is set. scipy ships its own
     OpenBLAS, loaded on the first ``import scipy.linalg`` (SLSQP, Latin hypercubes, pymoo's
     CMA-ES): loaded inside the first task of a fresh process, it ran on every core, and that
-    task's SLSQP rows differed from every later task's (issue 7).
+    task's SLSQP rows differed from every later task's.
     """
     import scipy.linalg  # noqa: F401
     import scipy.optimize  # noqa: F401
