@@ -29,6 +29,7 @@ from ..model.contact import in_contact
 from ..model.evaluation import element_factors, evaluate
 from ..model.geometry import element_centres
 from ..model.gripper import STROKE_GRID_POINTS, Gripper
+from ..model.path import tendon_path
 from ..model.printing import fmt
 from ..model.stroke import stroke_metrics
 from ..plotting.pareto import PARETO_COLUMNS, objective_sets
@@ -159,14 +160,6 @@ class View:
     surface: dict = field(default_factory=dict)
 
 
-def _arc(centre, radius, start_point, sweep) -> np.ndarray:
-    """Points of an arc about ``centre`` from ``start_point``, sweeping ``sweep`` rad (CCW positive)."""
-    n = max(8, int(abs(sweep) / (np.pi / 90)) + 2)
-    start = np.arctan2(start_point[1] - centre[1], start_point[0] - centre[0])
-    angles = start + np.linspace(0.0, sweep, n)
-    return centre + radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-
-
 class Explorer:
     """One gripper's explorer state: the sliders' specifications and :meth:`view`.
 
@@ -269,8 +262,7 @@ class Explorer:
         links["frame"] = list(outlines)
         centres = element_centres(g, design, q)
         valid = bool(ev.valid)
-        # the path's own flags (arcs, tangents) and the one contact rule's verdict (colours, labels)
-        touched = np.asarray(ev.touched, dtype=bool) | (not valid)
+        # the one contact rule's verdict (colours, labels); the path has its own flags (arcs, tangents)
         verdict = np.asarray(ev.contact_touched, dtype=bool) | (not valid)
         pulleys = list(drawn.route.pulley_indices)
         lost = {pulleys[k] for k in range(len(pulleys)) if valid and not in_contact(ev.contact[k])}
@@ -296,26 +288,11 @@ class Explorer:
             colour.append(c)
 
         labels = {"x": [], "y": [], "text": []}
-        if valid:
-            entry = ev.arrival[0]
-            a = drawn.route.entry_angle
-            travel = route[0].sense * np.array([-np.sin(a), np.cos(a)])
-            add(np.array([entry - 0.5 * self.scale * travel, entry]), TENDON_COLOUR)
-            on = [i for i in range(len(route)) if touched[i]]
-            after = dict(zip(on[:-1], on[1:], strict=True))
-            short_way_back = g.wrapping == "paper"
-            for i, e in enumerate(route[:-1]):
-                if not touched[i]:
-                    continue
-                wrap = float(ev.wrap[i])
-                sweep = e.sense * (wrap - 2 * np.pi if i in lost and short_way_back else wrap)
-                if e.radius > 0 and abs(sweep) > 1e-9:
-                    add(
-                        _arc(centres[i], e.radius, ev.arrival[i], sweep), WARNING_COLOUR if i in lost else TENDON_COLOUR
-                    )
-                b = after[i]
-                seg_lost = any(j in lost for j in range(i, b + 1))
-                add(np.array([ev.departure[i], ev.arrival[b]]), WARNING_COLOUR if seg_lost else TENDON_COLOUR)
+        if valid:  # the drawn path (tendon_model.model.path): the lead, then its arcs and tangents
+            path = tendon_path(g, design, q, ev)
+            add(np.array([path.entry - 0.5 * self.scale * path.travel, path.entry]), TENDON_COLOUR)
+            for piece in path.pieces:
+                add(piece.points(), WARNING_COLOUR if piece.lost else TENDON_COLOUR)
         for i, e in enumerate(route):
             text = e.name
             if not verdict[i]:

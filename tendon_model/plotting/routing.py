@@ -35,11 +35,11 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from ..model.contact import in_contact
 from ..model.evaluation import Evaluation, evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
 from ..model.mechanics import mechanics
+from ..model.path import PathArc, tendon_path
 from ..model.printing import fmt
 from .labels import configuration_text
 from .style import WARNING_COLOUR, new_figure, save_figure, styled
@@ -178,14 +178,6 @@ def link_outlines(gripper: Gripper, design, q) -> dict[str, np.ndarray]:
     return out
 
 
-def _arc(centre, radius, start_point, sweep, n=None) -> np.ndarray:
-    """Points of an arc about ``centre`` from ``start_point``, sweeping ``sweep`` rad (CCW positive)."""
-    n = n or max(8, int(abs(sweep) / (np.pi / 90)) + 2)
-    start = np.arctan2(start_point[1] - centre[1], start_point[0] - centre[0])
-    angles = start + np.linspace(0.0, sweep, n)
-    return centre + radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
-
-
 def _draw_frame(ax, origin, angle, name, length):
     """A small pair of axes (x, y) at ``origin`` rotated by ``angle``, labelled with the frame's name."""
     artists = []
@@ -306,55 +298,41 @@ def draw_routing(
         _finish(ax, title, gripper.base_frame)
         return drawing
 
-    pulleys = list(drawn.route.pulley_indices)
-    lost = {pulleys[k] for k in range(len(pulleys)) if not in_contact(ev.contact[k])}
+    path = tendon_path(gripper, design, q, ev)
+    lost = set(path.lost)
     drawing.lost_contact = tuple(elements[i].name for i in sorted(lost))
 
     # Lead from the actuator: the tendon arrives at the first element's entry point travelling
     # along that element's tangent in its wrap sense (the route's entry angle, base frame).
-    entry = ev.arrival[0]
-    a = drawn.route.entry_angle
-    travel = elements[0].sense * np.array([-np.sin(a), np.cos(a)])
-    lead = np.array([entry - 0.5 * scale * travel, entry])
+    lead = np.array([path.entry - 0.5 * scale * path.travel, path.entry])
     (line,) = ax.plot(lead[:, 0], lead[:, 1], color=TENDON_COLOUR, lw=1.4, ls=(0, (4, 2)), zorder=4)
     drawing.artists["tendon"].append(line)
 
+    # The drawn path (tendon_model.model.path): arcs arrival -> departure, tangents between
+    for piece in path.pieces:
+        pts = piece.points()
+        if isinstance(piece, PathArc):
+            drawing.arcs[elements[piece.element].name] = pts
+            style = {"lw": 2.2, "ls": (0, (2, 1))} if piece.lost else {"lw": 1.6, "ls": "-"}
+            (line,) = ax.plot(
+                pts[:, 0], pts[:, 1], color=WARNING_COLOUR if piece.lost else TENDON_COLOUR, zorder=5, **style
+            )
+        else:
+            drawing.segments.append(pts)
+            drawing.joins.append(piece.elements)
+            (line,) = ax.plot(
+                pts[:, 0], pts[:, 1], color=WARNING_COLOUR if piece.lost else TENDON_COLOUR, lw=1.6, zorder=4
+            )
+        drawing.artists["lost" if piece.lost else "tendon"].append(line)
+
+    pulleys = list(drawn.route.pulley_indices)
+    short_way_back = gripper.wrapping == "paper"  # as the path draws a lost pulley's arc
     n = len(elements)
-    on = [i for i in range(n) if touched[i]]
-    after = dict(zip(on[:-1], on[1:], strict=True))  # the next touched element after each touched one
-    # Under the paper's convention a lost pulley's wrap is just below 2 pi: the tendon really runs
-    # the short way back (wrap - 2 pi) off the pulley. Under taut wrapping the wrap is the path's.
-    short_way_back = gripper.wrapping == "paper"
     n_lost_labels = 0
     for i, element in enumerate(elements):
         centre, radius = centres[i], element.radius
         wrap = float(ev.wrap[i])
         is_lost = i in lost
-        if i < n - 1 and touched[i]:
-            # Arc on element i: arrival -> departure in the element's sense.
-            sweep = element.sense * (wrap - TWO_PI if is_lost and short_way_back else wrap)
-            if radius > 0 and abs(sweep) > 1e-9:
-                pts = _arc(centre, radius, ev.arrival[i], sweep)
-                drawing.arcs[element.name] = pts
-                (line,) = ax.plot(
-                    pts[:, 0],
-                    pts[:, 1],
-                    color=WARNING_COLOUR if is_lost else TENDON_COLOUR,
-                    lw=2.2 if is_lost else 1.6,
-                    ls=(0, (2, 1)) if is_lost else "-",
-                    zorder=5,
-                )
-                drawing.artists["lost" if is_lost else "tendon"].append(line)
-            b = after[i]
-            seg = np.array([ev.departure[i], ev.arrival[b]])
-            drawing.segments.append(seg)
-            drawing.joins.append((i, b))
-            # lost at either end, or running past a lost pulley it does not touch
-            seg_lost = any(j in lost for j in range(i, b + 1))
-            (line,) = ax.plot(
-                seg[:, 0], seg[:, 1], color=WARNING_COLOUR if seg_lost else TENDON_COLOUR, lw=1.6, zorder=4
-            )
-            drawing.artists["lost" if seg_lost else "tendon"].append(line)
 
         # Labels outside the circle, on the side away from where the tendon wraps and from the
         # nearest pulley, so the text covers neither the tendon nor the big circles.

@@ -20,7 +20,6 @@ design given directly. The formats:
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.sax.saxutils import escape
@@ -33,6 +32,8 @@ from ..io import atomic_paths, write_text_atomic
 from ..model.evaluation import evaluate
 from ..model.geometry import element_centres, frame_poses, rotate
 from ..model.gripper import Gripper
+from ..model.path import ARC_STEP_RAD  # noqa: F401 (the drawn arcs' step, for readers of this module)
+from ..model.path import tendon_path as drawn_path
 from ..results.read import read_results_table, stored_gripper
 from ..specs.grippers import gripper_toml
 
@@ -59,9 +60,8 @@ __all__ = [
 
 FORMATS = ("toml", "csv", "json", "dxf", "svg", "mjcf")
 
-ARC_STEP_RAD = math.pi / 90
-"""The tendon's arcs are drawn as polylines with a point every 2 degrees (a chord error of
-r (1 - cos 1 deg) < 2e-4 r): the circles themselves are exact (DXF CIRCLE, SVG circle)."""
+# The tendon's arcs are drawn as polylines with a point every ARC_STEP_RAD, 2 degrees (a chord
+# error of r (1 - cos 1 deg) < 2e-4 r): the circles themselves are exact (DXF CIRCLE, SVG circle).
 
 
 @dataclass
@@ -221,33 +221,10 @@ def element_table(source: ExportSource) -> pd.DataFrame:
 
 
 def tendon_path(source: ExportSource) -> np.ndarray:
-    """The tendon's path at ``source.q`` in the base frame, ``(m, 2)`` mm: from its entry point, an
-    arc on every touched element from arrival to departure in its wrap sense, straight tangents
-    between them, to the attachment. Empty ``(0, 2)`` where no tendon path exists."""
-    g = source.gripper
-    q = np.asarray(source.q, dtype=float)
-    ev = evaluate(g, source.design, q)
-    if not bool(ev.valid):
-        return np.zeros((0, 2))
-    elements = g.with_design(source.design).route.elements
-    touched = np.asarray(ev.touched, dtype=bool)
-    points = []
-    for i, element in enumerate(elements):
-        if not touched[i]:
-            continue
-        arrival = np.asarray(ev.arrival[i], dtype=float)
-        points.append(arrival)
-        if i == len(elements) - 1:
-            break
-        sweep = element.sense * float(ev.wrap[i])
-        if element.radius > 0 and abs(sweep) > 1e-12:
-            centre = np.asarray(ev.centres[i], dtype=float)
-            start = math.atan2(arrival[1] - centre[1], arrival[0] - centre[0])
-            n = max(2, int(abs(sweep) / ARC_STEP_RAD) + 2)
-            angles = start + np.linspace(0.0, sweep, n)[1:-1]
-            points.extend(centre + element.radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1))
-        points.append(np.asarray(ev.departure[i], dtype=float))
-    return np.array(points)
+    """The tendon's path at ``source.q`` in the base frame, ``(m, 2)`` mm: the drawn path of
+    :func:`tendon_model.model.path.tendon_path` (the routing figure's and the explorer's) as one
+    polyline, from the entry point to the attachment. Empty ``(0, 2)`` where no tendon path exists."""
+    return drawn_path(source.gripper, source.design, np.asarray(source.q, dtype=float)).points()
 
 
 @dataclass
