@@ -15,10 +15,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import numpy_engine as reference
 import pytest
 
 import tendon_model as tm
-from tendon_model.model import elements, gripper_schema, plan, reference, route
+from tendon_model.model import elements, gripper_schema, plan, route
 from tendon_model.model.elements import ELEMENT_KINDS, KINDS, OFFSETS, PLAN_PARAMETERS
 
 RNG_SEED = 20261222
@@ -146,7 +147,7 @@ _EYELET_SCRIPT = r"""
 import json, sys
 import numpy as np
 import tendon_model as tm
-from tendon_model.model.reference import evaluate_numpy, mechanics_numpy
+from numpy_engine import evaluate_numpy, mechanics_numpy
 assert tm.__file__.startswith(sys.argv[1]), tm.__file__
 data = tm.paper_gripper().to_dict()
 data["route"]["elements"][2]["kind"] = "eyelet"  # RP1
@@ -200,7 +201,8 @@ def test_a_third_kind_is_an_edit_of_elements_py_only(tmp_path):
     ]
     assert changed == ["tendon_model/model/elements.py"]
     # -S: no site processing, so the editable install's finder does not shadow the copy
-    paths = [str(tmp_path), *site.getsitepackages()]
+    # and this folder, for the numpy engine (tests/numpy_engine.py), which imports the copy
+    paths = [str(tmp_path), str(Path(__file__).parent), *site.getsitepackages()]
     code = f"import sys; sys.path[:0] = {paths!r}\n" + _EYELET_SCRIPT
     env = {"PATH": "/usr/bin:/bin", "NUMBA_CACHE_DIR": str(tmp_path / "numba-cache"), "HOME": str(tmp_path)}
     run = subprocess.run(

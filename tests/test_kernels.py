@@ -14,11 +14,11 @@ import gc
 import numpy as np
 import pytest
 from hypothesis import given, settings
+from numpy_engine import design_objectives_numpy, evaluate_numpy
 from random_grippers import cases
 
 from tendon_model import Gripper, design_objectives, evaluate, paper_gripper, stroke_grid
 from tendon_model.model.plan import _PLANS, gripper_plan, kernels
-from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.specs.grippers import preset_names
 
 TOLERANCE = 1e-12

@@ -22,11 +22,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
+from numpy_engine import mechanics_numpy
 from random_grippers import cases
 
 import tendon_model as tm
 from tendon_model import Gripper, evaluate, mechanics, paper_gripper, stroke_grid
-from tendon_model.model.reference import mechanics_numpy
 from tendon_model.specs.grippers import preset_names
 
 KERNEL_TOLERANCE = 1e-12

@@ -23,10 +23,10 @@ import numpy as np
 import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
+from numpy_engine import element_terms
 from random_grippers import gripper_dicts
 
 from tendon_model import Gripper, evaluate, paper_gripper, stroke_dependencies, stroke_grid, stroke_metrics
-from tendon_model.model.reference import element_terms
 from tendon_model.model.stroke import stroke_extremes, stroke_plan
 
 TOLERANCE = 1e-12

@@ -20,10 +20,10 @@ import math
 
 import numpy as np
 import pytest
+from numpy_engine import evaluate_numpy, mechanics_numpy
 
 import tendon_model as tm
 from tendon_model.model.geometry import TWO_PI, WRAP_TANGENCY, wrap_angle
-from tendon_model.model.reference import evaluate_numpy, mechanics_numpy
 
 KERNEL_TOLERANCE = 1e-12  # the README: mechanics over the grid and stroke_mechanics within 1e-12
 

@@ -3,7 +3,7 @@ without it would pass through it or on the side opposite to its wrap sense (issu
 
 What is checked, and against what:
 
-* the compiled kernel against the numpy path (tendon_model.model.reference.evaluate_numpy, the
+* the compiled kernel against the numpy path (tests/numpy_engine.evaluate_numpy, the
   independent vectorised implementation), within 1e-12, on the paper's finger, the three-phalanx
   finger and random grippers: FTE, wraps, contacts, touched flags, validity; the cost likewise;
 * the model against a brute-force search over every subset of the interior elements
@@ -28,11 +28,11 @@ import numpy as np
 import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
+from numpy_engine import design_objectives_numpy, evaluate_numpy
 from oracle import taut_fixed_points
 from random_grippers import gripper_dicts
 
 import tendon_model as tm
-from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 
 KERNEL_TOLERANCE = 1e-12
 ORACLE_TOLERANCE = 1e-9

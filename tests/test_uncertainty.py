@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numpy_engine import design_objectives_numpy, evaluate_numpy
 from oracle import scalar_evaluate, taut_fixed_points
 
 from tendon_model import design_objectives, evaluate, paper_gripper, stroke_metrics
-from tendon_model.model.reference import design_objectives_numpy, evaluate_numpy
 from tendon_model.model.sobol import check_n_base, sobol_samples
 from tendon_model.model.uncertainty import UncertainParameter, UncertaintyError, UncertaintySpec, uncertain_gripper
 

@@ -9,7 +9,7 @@ Lowest first (a module imports only those above it in this list):
 - ``gripper_schema``: a gripper's dict form read and checked; ``gripper``: the immutable value;
 - ``limits``: physical limits of design values; ``plan``: a gripper compiled into flat arrays;
 - ``evaluation``: :func:`evaluate` on the compiled kernel; ``mechanics``: length, moment arms,
-  torques and loads on the compiled kernel; ``reference``: the numpy engine (both kernels' oracle);
+  torques and loads on the compiled kernel (the one engine); ``path``: the drawn tendon path;
 - ``stroke``: whole-stroke metrics; ``mechanics_stroke``: the mechanics over the stroke; ``cost``: Eq. 12;
 - ``uncertainty``, ``sobol``, ``robust``: uncertain parameters, Sobol indices, robust objectives;
 - ``objectives``: what a study optimises, as data; ``lint``: what is worth a second look.

@@ -5,8 +5,8 @@ Shape contract: ``designs`` is ``(..., n_variables)``; joint angles ``q`` (rad) 
 ``S`` the broadcast shape, every per-configuration result has shape ``S``, per-element
 results ``S + (n_elements,)`` and per-pulley results ``S + (n_pulleys,)``.
 
-The geometry (frames, tangents, centres) is :mod:`tendon_model.model.geometry`; the same model in
-numpy, the kernel's oracle, is :mod:`tendon_model.model.reference`.
+The geometry (frames, tangents, centres) is :mod:`tendon_model.model.geometry`; the tangent points
+(:attr:`Evaluation.arrival`, :attr:`Evaluation.departure`) are built on the kernel's touched set.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from .checks import as_designs, as_q
 from .contact import in_contact, touched_elements
-from .geometry import route_geometry, taut_route
+from .geometry import centre_components, design_parameters, route_geometry, tangent_normal
 from .gripper import Gripper
 from .plan import as_rows, broadcast_table, checked_inputs, gripper_plan, kernels
 
@@ -86,46 +86,42 @@ class Evaluation:
 
     @cached_property
     def _points(self):
-        # built once, on first access to centres / arrival / departure (not on the hot path)
+        # built once, on first access to centres / arrival / departure (not on the hot path): the
+        # tangents between consecutive elements of the kernel's touched set (``touched``: every
+        # element under the paper's wrapping), so that the points drawn are the numbers' path
         gripper, designs, q = self._inputs
-        if gripper.wrapping == "taut":
-            return self._taut_points()
-        centres, normals, k = route_geometry(gripper, designs, q)
-        shape, n = self.fte.shape, len(centres)
+        route = gripper.route
+        shape, n = self.fte.shape, len(route.elements)
+        params = design_parameters(gripper, designs)
+        comps = centre_components(gripper, designs, q)
+        cx = np.stack([np.broadcast_to(x, shape) for x, _ in comps], axis=-1)
+        cy = np.stack([np.broadcast_to(y, shape) for _, y in comps], axis=-1)
+        k = np.stack(
+            [np.broadcast_to(e.sense * params.get(f"{e.name}.radius", e.radius), shape) for e in route.elements],
+            axis=-1,
+        ).astype(float)
+        on = self.touched & self.valid[..., None]
+        index = np.arange(n)
+        # per element the touched element before it (0 for the first) and after it (the attachment last)
+        last = np.maximum.accumulate(np.where(on | ~self.valid[..., None], index, 0), axis=-1)
+        prev = np.concatenate([np.zeros(shape + (1,), dtype=int), last[..., :-1]], axis=-1)
+        first = np.minimum.accumulate(np.where(on, index, n - 1)[..., ::-1], axis=-1)[..., ::-1]
+        nxt = np.concatenate([first[..., 1:], np.full(shape + (1,), n - 1)], axis=-1)
 
-        def stack(points):
-            out = np.stack(
-                [np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], axis=-1) for x, y in points], axis=-2
-            )
-            out[~self.valid] = np.nan
-            out.setflags(write=False)  # cached and shared between accesses
-            return out
+        def take(a, i):
+            return np.take_along_axis(a, i, axis=-1)
 
-        # normals[i] is the left normal of the tangent into element i (normals[0]: the entry)
-        arrival = [(cx - k[i] * normals[i][0], cy - k[i] * normals[i][1]) for i, (cx, cy) in enumerate(centres)]
-        departure = [
-            (cx - k[i] * normals[i + 1][0], cy - k[i] * normals[i + 1][1])
-            for i, (cx, cy) in enumerate(centres[: n - 1])
-        ] + [(np.nan, np.nan)]
-        return stack(centres), stack(arrival), stack(departure)
-
-    def _taut_points(self):
-        # the taut path's tangent points: an untouched element has none (NaN)
-        gripper, designs, q = self._inputs
-        shape = self.fte.shape
-        (cx, cy), k, touched, (nx, ny), nxt, _, _ = taut_route(gripper, designs, q, shape)
-        nx_out = np.take_along_axis(nx, nxt, axis=-1)
-        ny_out = np.take_along_axis(ny, nxt, axis=-1)
-        on = touched & self.valid[..., None]
-        last = np.arange(cx.shape[-1]) == cx.shape[-1] - 1
+        nx, ny = tangent_normal(cx - take(cx, prev), cy - take(cy, prev), k - take(k, prev))
+        sense = route.senses[0]
+        nx[..., 0], ny[..., 0] = -sense * np.cos(route.entry_angle), -sense * np.sin(route.entry_angle)
         centres = np.stack([cx, cy], axis=-1)
         arrival = np.stack([cx - k * nx, cy - k * ny], axis=-1)
-        departure = np.stack([cx - k * nx_out, cy - k * ny_out], axis=-1)
+        departure = np.stack([cx - k * take(nx, nxt), cy - k * take(ny, nxt)], axis=-1)
         centres[~self.valid] = np.nan
         arrival[~on] = np.nan
-        departure[~on | last] = np.nan
+        departure[~on | (index == n - 1)] = np.nan
         for a in (centres, arrival, departure):
-            a.setflags(write=False)
+            a.setflags(write=False)  # cached and shared between accesses
         return centres, arrival, departure
 
     @property

@@ -1,7 +1,7 @@
 """Compiled (numba) kernels of the model: one configuration at a time, in plain loops.
 
-The formulas are those of :func:`tendon_model.model.reference.evaluate_numpy` (the numpy path,
-kept as the independent check), operation for operation, on scalars: frames (Eqs. 1-3, for a
+The formulas are those of the numpy engine, tests/numpy_engine.py (``evaluate_numpy``, kept
+as a test oracle), operation for operation, on scalars: frames (Eqs. 1-3, for a
 chain), tangent normals (the signed-radius construction of Eqs. 4-7,
 :func:`tendon_model.model.geometry.tangent_normal`), wraps (Eq. 8, from the normals), each
 element's friction law as its kind defines it (:mod:`tendon_model.model.elements`, the laws the

@@ -3,7 +3,7 @@
 Shape contract as in :mod:`tendon_model.model.evaluation`: designs ``(..., n_variables)``, joint
 angles ``q`` ``(..., n_joints)`` broadcasting together to ``S``. The compiled kernel is
 :func:`tendon_model.model.kernels.mechanics_kernel`; its numpy oracle
-:func:`tendon_model.model.reference.mechanics_numpy`. Whole-stroke summaries (excursion, extreme
+``mechanics_numpy`` (tests/numpy_engine.py). Whole-stroke summaries (excursion, extreme
 moment arms, torque ratios, pin loads) are :mod:`tendon_model.model.mechanics_stroke`.
 
 Conventions (README, "Mechanics of the route"): the tendon is pulled with unit tension at the

@@ -118,7 +118,7 @@ def _build(gripper: Gripper) -> Plan:
 
     codes = [kind_code(e.kind) for e in elements]  # refuses a kind the registry does not define
     # elements whose law is exp(-c wrap) (ElementKind.capstan): one exp(-c sum(wraps)) when all
-    # of them have the same constant c, as the numpy engine (tendon_model.model.reference) has it
+    # of them have the same constant c, as the numpy oracle (tests/numpy_engine.py) has it
     capstans = [(e, ELEMENT_KINDS[e.kind].capstan) for e in elements[:-1] if ELEMENT_KINDS[e.kind].capstan]
     mus = [None if f"{e.name}.{c}" in variable else float(getattr(e, c)) for e, c in capstans]
     one_mu = all(m is not None and m == mus[0] for m in mus)

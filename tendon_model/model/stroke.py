@@ -26,7 +26,6 @@ from .checks import as_designs, grid_points
 from .evaluation import element_factors, evaluate_rows
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .limits import check_design_values
-from .reference import element_terms
 
 __all__ = [
     "StrokeMetrics",
@@ -41,7 +40,7 @@ __all__ = [
 BLOCK = 16_384
 """(design, configuration) pairs per block in :func:`stroke_metrics`: the designs are taken in
 blocks so that every temporary array of the largest sub-grid stays about this size (in cache,
-as :data:`tendon_model.model.reference.CHUNK`), and memory stays bounded for any number of designs."""
+as the numpy oracle's blocks), and memory stays bounded for any number of designs."""
 
 
 def _ancestors(gripper: Gripper) -> dict[str, frozenset[int]]:
@@ -387,40 +386,6 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     return write, seen_anchors
 
 
-def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> None:
-    """The metrics under the paper's wrapping, from each element's factor on the sub-grid of its
-    joints (numpy, :func:`tendon_model.model.reference.element_terms`): the release's path, bit for
-    bit its numbers (the compiled path's product of factors differs from it by rounding)."""
-    layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
-    plan, components = layout.plan, layout.components
-    grids = [_cached_sub_grid(gripper, group.joints, n) for group in plan]
-    pulleys = gripper.route.pulley_indices
-    largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
-    rows = max(1, BLOCK // largest)
-    count = len(flat)
-    for lo in range(0, count, rows):
-        block = flat[lo : lo + rows, None, :]
-        b = len(block)
-        factors, ok = [], np.ones(b, dtype=bool)
-        pulley_values = {}
-        for group, q in zip(plan, grids, strict=True):
-            terms = element_terms(gripper, block, q, group.elements)
-            factor = np.ones((b, len(q)))
-            for i in group.elements:
-                factor = factor * terms.efficiency[i]
-            # NaN where a tangent is missing: the tangent out of each element but the attachment
-            # enters that element's factor, so this is "a tendon path at every configuration"
-            ok &= np.isfinite(factor).all(axis=-1)
-            factors.append(factor)
-            for i in group.elements:
-                if i in terms.contact:
-                    pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
-        stats[:, lo : lo + b] = _combine(layout, factors, n, b)
-        for p, i in enumerate(pulleys):
-            contact[lo : lo + b, p] = pulley_values[i]
-        valid[lo : lo + b] = ok
-
-
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
     """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
@@ -507,19 +472,16 @@ def stroke_metrics_rows(gripper: Gripper, designs: np.ndarray, n: int) -> Stroke
     contact = np.full((count, len(pulleys)), -np.inf)
     valid = np.zeros(count, dtype=bool)
     every = (True,) * n_elements
-    if gripper.wrapping == "paper":  # every element wrapped: the release's numpy path
-        _every_wrapped(gripper, flat, n, stats, contact, valid)
-        per_design = sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, every).plan)
-        evaluated, rest = float(per_design * count), np.arange(0)
-    else:
-        evaluated, rest = 0.0, np.arange(count)
+    evaluated = 0.0
     full = n**gripper.n_joints
     step = max(1, (64 * BLOCK) // full)  # designs per block: the sub-grids' values stay bounded
-    for lo in range(0, len(rest), step):
-        # taut wrapping: the compiled model on every element's sub-grid; where the tendon leaves
-        # some element somewhere, the plan for the elements it touches at every configuration
-        # (anchors), on sub-grids shared with the first; where it leaves an anchor, the full grid
-        rows = rest[lo : lo + step]
+    for lo in range(0, count, step):
+        # the compiled model on every element's sub-grid (under the paper's wrapping every element
+        # is touched: that plan is exact for every design); under taut wrapping, where the tendon
+        # leaves some element somewhere, the plan for the elements it touches at every
+        # configuration (anchors), on sub-grids shared with the first; where it leaves an anchor,
+        # the full grid
+        rows = np.arange(lo, min(lo + step, count))
         grids = _SubGrids(gripper, flat[rows], n)
         local = np.arange(len(rows))
         block_stats, block_contact = np.full((3, len(rows)), np.nan), np.full((len(rows), len(pulleys)), -np.inf)

@@ -1,10 +1,12 @@
-"""The numpy engine: the model term by term in numpy, the compiled kernel's oracle and the paper-wrapping stroke terms.
+"""The numpy engine: the model term by term in numpy, a test oracle of the compiled kernel.
 
-:func:`evaluate_numpy` and :func:`design_objectives_numpy` compute what :func:`tendon_model.evaluate`
-and :func:`tendon_model.design_objectives` compute, in numpy instead of the compiled kernel
-(:mod:`tendon_model.model.kernels`): not used in production, the tests check the kernel against
-them. :func:`element_terms` gives a few route elements' terms, every element wrapped; the
-whole-stroke metrics under the paper's wrapping run on it (:mod:`tendon_model.model.stroke`).
+:func:`evaluate_numpy`, :func:`design_objectives_numpy` and :func:`mechanics_numpy` compute what
+:func:`tendon_model.evaluate`, :func:`tendon_model.design_objectives` and
+:func:`tendon_model.mechanics` compute, in numpy instead of the compiled kernel
+(:mod:`tendon_model.model.kernels`), which is the one production engine; the tests check the
+kernel against them (within 1e-12). :func:`element_terms` gives a few route elements' terms, every
+element wrapped (the whole-stroke metrics under the paper's wrapping, term by term). Beside
+tests/oracle.py, which is built from the paper's closed forms independently of both.
 """
 
 from __future__ import annotations
@@ -13,11 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import as_designs, as_q
-from .cost import INVALID_COST, DesignObjectives, soft_constraint
-from .elements import PLAN_PARAMETERS, capstan, element_kind
-from .evaluation import Evaluation
-from .geometry import (
+from tendon_model.model.checks import as_designs, as_q
+from tendon_model.model.cost import INVALID_COST, DesignObjectives, soft_constraint
+from tendon_model.model.elements import PLAN_PARAMETERS, capstan, element_kind
+from tendon_model.model.evaluation import Evaluation
+from tendon_model.model.geometry import (
     TWO_PI,
     WRAP_TANGENCY,
     centre_components,
@@ -28,9 +30,9 @@ from .geometry import (
     tangent_normal,
     taut_route,
 )
-from .gripper import Gripper, stroke_contacts
-from .limits import check_design_values
-from .mechanics import Mechanics
+from tendon_model.model.gripper import Gripper, stroke_contacts
+from tendon_model.model.limits import check_design_values
+from tendon_model.model.mechanics import Mechanics
 
 __all__ = [
     "evaluate_numpy",
