@@ -23,11 +23,10 @@ import numpy as np
 import pytest
 from hypothesis import assume, event, given, settings
 from hypothesis import strategies as st
-from numpy_engine import element_terms
 from random_grippers import gripper_dicts
 
 from tendon_model import Gripper, evaluate, paper_gripper, stroke_dependencies, stroke_grid, stroke_metrics
-from tendon_model.model.stroke import stroke_extremes, stroke_plan
+from tendon_model.model.stroke import element_terms, stroke_extremes, stroke_plan
 
 TOLERANCE = 1e-12
 """Issue 9: "Whole-stroke metrics must equal those of the full-grid evaluate within 1e-12".
@@ -398,3 +397,26 @@ def test_stroke_extremes_is_the_metrics_minima(paper):
     fte_min, contact_min = stroke_extremes(paper, designs, 9)
     np.testing.assert_array_equal(fte_min, m.fte_min)
     np.testing.assert_array_equal(contact_min, m.contact_min)
+
+
+@pytest.mark.parametrize("preset", ["paper", "three-phalanx"])
+def test_the_kernels_plan_gives_the_paper_wrapping_metrics(preset):
+    """Under the paper's wrapping the metrics come from each group's elements in numpy
+    (``element_terms``: the throughput); the compiled kernel's plan, which the taut wrapping
+    uses, gives the same numbers (measured bit for bit; asserted within TOLERANCE)."""
+    from tendon_model.model import stroke
+
+    g = paper_gripper(preset).replace(wrapping="paper")
+    x = around_the_bounds(g, 200, seed=11)
+    n, count = 21, 200
+    m = stroke_metrics(g, x, n)
+    stats, contact = np.full((3, count), np.nan), np.full((count, len(g.route.pulley_indices)), -np.inf)
+    valid = np.zeros(count, dtype=bool)
+    every = (True,) * len(g.route.elements)
+    written, _ = stroke._factorised(g, stroke._SubGrids(g, x, n), n, every, np.arange(count), stats, contact, valid)
+    assert written.all()  # every element touched: the one plan is exact for every design
+    np.testing.assert_array_equal(valid, m.valid)
+    assert 0 < valid.sum() < count  # with and without a tendon path somewhere
+    for got, want in zip(stats[:, valid], (m.fte_min, m.fte_mean, m.fte_max), strict=True):
+        np.testing.assert_allclose(got, want[valid], rtol=0, atol=TOLERANCE)
+    np.testing.assert_allclose(contact[valid], m.contact_min_per_pulley[valid], rtol=0, atol=TOLERANCE)

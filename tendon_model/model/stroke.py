@@ -23,7 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import as_designs, grid_points
+from .elements import PLAN_PARAMETERS, element_kind
 from .evaluation import element_factors, evaluate_rows
+from .geometry import TWO_PI, centre_components, design_parameters, fast_arctan2, tangent_normal
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .limits import check_design_values
 
@@ -386,6 +388,122 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     return write, seen_anchors
 
 
+def _wrap_and_cos(n_in, n_out, sense):
+    """Wrap (Eq. 8, in [0, 2 pi]) of an element from the left normals of its tangents in and out,
+    and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out`` (Eq. 10)."""
+    (ax, ay), (bx, by) = n_in, n_out
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    signed = sense * fast_arctan2(cross, dot)  # in [-pi, pi]
+    return signed + TWO_PI * (signed < 0), -dot  # into [0, 2 pi], cheaper than np.mod
+
+
+def _efficiency(params, e, wrap, cos_t):
+    """Element ``e``'s efficiency factor (its kind's law: Eq. 9 for a pin, Eqs. 10-11 for a
+    pulley), with the design's values of its parameters where it has them."""
+    values = [params.get(f"{e.name}.{p}", getattr(e, p)) for p in PLAN_PARAMETERS]
+    return element_kind(e.kind).law(wrap, cos_t, values, 0)
+
+
+def _contact(centre, next_centre, k, n_in, n_out):
+    """Contact distance (Sec. III-A1) of the element at ``centre`` with signed radius ``k``."""
+    (cx, cy), (nx, ny) = centre, next_centre
+    ax, ay = cx - k * n_in[0], cy - k * n_in[1]
+    dx, dy = cx - k * n_out[0], cy - k * n_out[1]
+    ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
+    return np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+
+
+@dataclass(frozen=True)
+class ElementTerms:
+    """What :func:`element_terms` returns: per asked element (route index -> array broadcasting
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`tendon_model.evaluate` reports it), its
+    efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
+    element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
+    out of an element is missing, its terms are NaN. These are the terms of the route with every
+    element wrapped, whatever the gripper's wrapping."""
+
+    wrap: dict[int, np.ndarray]
+    efficiency: dict[int, np.ndarray]
+    contact: dict[int, np.ndarray]
+
+
+def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
+    """The terms of a few route elements (``indices``, none of them the attachment) at joint
+    angles ``q``, for validated inputs, computing only the centres and tangents they need.
+
+    The formulas are the compiled kernel's, term by term (the numpy oracle's, tests/numpy_engine.py,
+    uses these functions): the FTE as their product differs from :func:`tendon_model.evaluate`'s
+    only by rounding (that sums the pins' wraps before one exponential). The one numpy part of
+    the engine in production: the whole-stroke metrics under the paper's wrapping
+    (:func:`_every_wrapped`), where it computes only the elements each group needs.
+    """
+    route = gripper.route
+    elements = route.elements
+    if any(not 0 <= i < len(elements) - 1 for i in indices):
+        raise ValueError(f"element indices must be in [0, {len(elements) - 2}] (not the attachment); got {indices}")
+    params = design_parameters(gripper, designs)
+    around = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
+    centres = dict(zip(around, centre_components(gripper, designs, q, around), strict=True))
+    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in around}
+    senses = route.senses
+    normals = {}
+
+    def normal(i):  # left normal of the tangent into element i (i = 0: the entry)
+        if i not in normals:
+            if i == 0:
+                a = route.entry_angle
+                normals[i] = (-senses[0] * np.cos(a), -senses[0] * np.sin(a))
+            else:
+                (x1, y1), (x2, y2) = centres[i - 1], centres[i]
+                normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
+        return normals[i]
+
+    wrap, efficiency, contact = {}, {}, {}
+    for i in indices:
+        e = elements[i]
+        w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
+        efficiency[i] = _efficiency(params, e, w, cos)
+        if element_kind(e.kind).contact:
+            contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
+        wrap[i] = np.where(w >= TWO_PI, 0.0, w)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
+
+
+def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> None:
+    """The metrics under the paper's wrapping, from each element's factor on the sub-grid of its
+    joints (:func:`element_terms`, numpy, only the elements each group needs). The compiled
+    kernel's plan (:func:`_factorised`) gives the same numbers bit for bit, at about a third of the
+    throughput: it computes the whole route at every configuration of every sub-grid."""
+    layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
+    plan, components = layout.plan, layout.components
+    grids = [_cached_sub_grid(gripper, group.joints, n) for group in plan]
+    pulleys = gripper.route.pulley_indices
+    largest = max([len(q) for q in grids] + [n ** len(joints) for joints, _ in components])
+    rows = max(1, BLOCK // largest)
+    count = len(flat)
+    for lo in range(0, count, rows):
+        block = flat[lo : lo + rows, None, :]
+        b = len(block)
+        factors, ok = [], np.ones(b, dtype=bool)
+        pulley_values = {}
+        for group, q in zip(plan, grids, strict=True):
+            terms = element_terms(gripper, block, q, group.elements)
+            factor = np.ones((b, len(q)))
+            for i in group.elements:
+                factor = factor * terms.efficiency[i]
+            # NaN where a tangent is missing: the tangent out of each element but the attachment
+            # enters that element's factor, so this is "a tendon path at every configuration"
+            ok &= np.isfinite(factor).all(axis=-1)
+            factors.append(factor)
+            for i in group.elements:
+                if i in terms.contact:
+                    pulley_values[i] = np.min(np.broadcast_to(terms.contact[i], (b, len(q))), axis=-1)
+        stats[:, lo : lo + b] = _combine(layout, factors, n, b)
+        for p, i in enumerate(pulleys):
+            contact[lo : lo + b, p] = pulley_values[i]
+        valid[lo : lo + b] = ok
+
+
 def _full_grid(gripper: Gripper, designs: np.ndarray, n: int, stats, contact, valid, rows) -> None:
     """Write the lowest, mean and highest FTE, each pulley's smallest contact and the validity of
     ``designs`` over the full stroke grid into ``rows`` of ``stats``, ``contact`` and ``valid``:
@@ -472,16 +590,19 @@ def stroke_metrics_rows(gripper: Gripper, designs: np.ndarray, n: int) -> Stroke
     contact = np.full((count, len(pulleys)), -np.inf)
     valid = np.zeros(count, dtype=bool)
     every = (True,) * n_elements
-    evaluated = 0.0
+    if gripper.wrapping == "paper":  # every element wrapped: only the elements each group needs
+        _every_wrapped(gripper, flat, n, stats, contact, valid)
+        per_design = sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, every).plan)
+        evaluated, rest = float(per_design * count), np.arange(0)
+    else:
+        evaluated, rest = 0.0, np.arange(count)
     full = n**gripper.n_joints
     step = max(1, (64 * BLOCK) // full)  # designs per block: the sub-grids' values stay bounded
-    for lo in range(0, count, step):
-        # the compiled model on every element's sub-grid (under the paper's wrapping every element
-        # is touched: that plan is exact for every design); under taut wrapping, where the tendon
-        # leaves some element somewhere, the plan for the elements it touches at every
-        # configuration (anchors), on sub-grids shared with the first; where it leaves an anchor,
-        # the full grid
-        rows = np.arange(lo, min(lo + step, count))
+    for lo in range(0, len(rest), step):
+        # taut wrapping: the compiled model on every element's sub-grid; where the tendon leaves
+        # some element somewhere, the plan for the elements it touches at every configuration
+        # (anchors), on sub-grids shared with the first; where it leaves an anchor, the full grid
+        rows = rest[lo : lo + step]
         grids = _SubGrids(gripper, flat[rows], n)
         local = np.arange(len(rows))
         block_stats, block_contact = np.full((3, len(rows)), np.nan), np.full((len(rows), len(pulleys)), -np.inf)
