@@ -343,7 +343,9 @@ the configuration has no tendon path."""
 
 def taut_route(gripper: Gripper, designs, q, shape):
     """The taut tendon's path: the numpy twin of :func:`tendon_model.model.kernels._taut_path`, step
-    for step (the same first-minimum choice of the element to add or remove).
+    for step (the same first-minimum choice of the element to add or remove). Its one production
+    job is the clearances :mod:`tendon_model.model.lint` reports; the numbers and the drawn points
+    come from the kernel, and the tests check the kernel against this.
 
     Returns ``centres`` (cx, cy), signed radii ``k``, ``touched`` (bool, ``shape + (n,)``),
     ``n_in`` (nx, ny): per element the left normal of the tangent into it from the previous
