@@ -21,8 +21,7 @@ TOL_MM = 1e-9
 
 
 def _joined(pieces):
-    """Consecutive polylines as one, a point shared by two pieces once (an arc's computed end
-    and the tangent's start are two points, apart by rounding)."""
+    """Consecutive polylines as one, the tangent point two pieces share once."""
     out = []
     for p in pieces:
         p = np.asarray(p, dtype=float)
@@ -91,5 +90,5 @@ def test_a_lost_paper_wrapped_pulley_is_drawn_the_short_way():
     exported = export_path(ExportSource(g, design, "paper-optimum", {}, q))
     centre, r = np.asarray(ev.centres[p1]), g.with_design(design).route.elements[p1].radius
     on_p1 = np.abs(np.hypot(*(exported - centre).T) - r) < 1e-9
-    assert len(arc.points()) <= on_p1.sum() <= len(arc.points()) + 2
+    assert on_p1.sum() == len(arc.points())
     assert len(arc.points()) < np.pi / ARC_STEP_RAD

@@ -33,22 +33,26 @@ MIN_SWEEP_RAD = 1e-9
 @dataclass(frozen=True)
 class PathArc:
     """The tendon on route element ``element``: about ``centre`` (base frame, mm) with ``radius``,
-    from the arrival point ``start`` sweeping ``sweep`` rad (counter-clockwise positive);
-    ``lost``: the element is a pulley out of contact."""
+    from the arrival point ``start`` sweeping ``sweep`` rad (counter-clockwise positive) to the
+    departure point ``end``; ``lost``: the element is a pulley out of contact."""
 
     element: int
     centre: np.ndarray
     radius: float
     start: np.ndarray
+    end: np.ndarray
     sweep: float
     lost: bool
 
     def points(self) -> np.ndarray:
-        """``(m, 2)`` points from ``start`` to the departure, ``ARC_STEP_RAD`` apart at most."""
+        """``(m, 2)`` points from ``start`` to ``end``, ``ARC_STEP_RAD`` apart at most; the ends are
+        the tangent points themselves, so the arc joins its tangents exactly."""
         n = max(MIN_ARC_POINTS, int(abs(self.sweep) / ARC_STEP_RAD) + 2)
         begin = np.arctan2(self.start[1] - self.centre[1], self.start[0] - self.centre[0])
         angles = begin + np.linspace(0.0, self.sweep, n)
-        return self.centre + self.radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+        out = self.centre + self.radius * np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+        out[0], out[-1] = self.start, self.end
+        return out
 
 
 @dataclass(frozen=True)
@@ -93,7 +97,7 @@ class TendonPath:
 
     def points(self) -> np.ndarray:
         """The whole path as one polyline ``(m, 2)`` (mm, base frame), each piece's points in
-        order with the point shared by consecutive pieces once; ``(0, 2)`` without a path."""
+        order, the tangent point two pieces share once; ``(0, 2)`` without a path."""
         out = []
         for piece in self.pieces:
             p = piece.points()
@@ -128,7 +132,7 @@ def tendon_path(gripper: Gripper, design, q, evaluation: Evaluation | None = Non
         wrap = float(ev.wrap[i])
         sweep = e.sense * (wrap - 2 * np.pi if is_lost and short_way_back else wrap)
         if e.radius > 0 and abs(sweep) > MIN_SWEEP_RAD:
-            pieces.append(PathArc(i, centres[i], float(e.radius), arrival[i], sweep, is_lost))
+            pieces.append(PathArc(i, centres[i], float(e.radius), arrival[i], departure[i], sweep, is_lost))
         b = after[i]
         seg_lost = any(j in lost for j in range(i, b + 1))
         pieces.append(PathSegment((i, b), departure[i], arrival[b], seg_lost))
