@@ -23,10 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .checks import as_designs, grid_points
+from .elements import PLAN_PARAMETERS, element_kind
 from .evaluation import element_factors, evaluate_rows
+from .geometry import TWO_PI, centre_components, design_parameters, fast_arctan2, tangent_normal
 from .gripper import STROKE_GRID_POINTS, Gripper, check_gripper
 from .limits import check_design_values
-from .reference import element_terms
 
 __all__ = [
     "StrokeMetrics",
@@ -41,7 +42,7 @@ __all__ = [
 BLOCK = 16_384
 """(design, configuration) pairs per block in :func:`stroke_metrics`: the designs are taken in
 blocks so that every temporary array of the largest sub-grid stays about this size (in cache,
-as :data:`tendon_model.model.reference.CHUNK`), and memory stays bounded for any number of designs."""
+as the numpy oracle's blocks), and memory stays bounded for any number of designs."""
 
 
 def _ancestors(gripper: Gripper) -> dict[str, frozenset[int]]:
@@ -387,10 +388,92 @@ def _factorised(gripper: Gripper, grids: _SubGrids, n: int, anchors, rows, stats
     return write, seen_anchors
 
 
+def _wrap_and_cos(n_in, n_out, sense):
+    """Wrap (Eq. 8, in [0, 2 pi]) of an element from the left normals of its tangents in and out,
+    and ``cos(theta_t) = cos(pi - wrap) = -n_in . n_out`` (Eq. 10)."""
+    (ax, ay), (bx, by) = n_in, n_out
+    cross, dot = ax * by - ay * bx, ax * bx + ay * by
+    signed = sense * fast_arctan2(cross, dot)  # in [-pi, pi]
+    return signed + TWO_PI * (signed < 0), -dot  # into [0, 2 pi], cheaper than np.mod
+
+
+def _efficiency(params, e, wrap, cos_t):
+    """Element ``e``'s efficiency factor (its kind's law: Eq. 9 for a pin, Eqs. 10-11 for a
+    pulley), with the design's values of its parameters where it has them."""
+    values = [params.get(f"{e.name}.{p}", getattr(e, p)) for p in PLAN_PARAMETERS]
+    return element_kind(e.kind).law(wrap, cos_t, values, 0)
+
+
+def _contact(centre, next_centre, k, n_in, n_out):
+    """Contact distance (Sec. III-A1) of the element at ``centre`` with signed radius ``k``."""
+    (cx, cy), (nx, ny) = centre, next_centre
+    ax, ay = cx - k * n_in[0], cy - k * n_in[1]
+    dx, dy = cx - k * n_out[0], cy - k * n_out[1]
+    ex, ey, fx, fy = nx - ax, ny - ay, nx - dx, ny - dy
+    return np.sqrt(ex * ex + ey * ey) - np.sqrt(fx * fx + fy * fy)
+
+
+@dataclass(frozen=True)
+class ElementTerms:
+    """What :func:`element_terms` returns: per asked element (route index -> array broadcasting
+    to ``S``) its wrap (rad; 0 where it rounds to 2 pi, as :func:`tendon_model.evaluate` reports it), its
+    efficiency factor (Eq. 9 for a pin, Eqs. 10-11 for a pulley; the product of all but the last
+    element's is the FTE); per asked pulley its contact distance (mm). Where a tangent into or
+    out of an element is missing, its terms are NaN. These are the terms of the route with every
+    element wrapped, whatever the gripper's wrapping."""
+
+    wrap: dict[int, np.ndarray]
+    efficiency: dict[int, np.ndarray]
+    contact: dict[int, np.ndarray]
+
+
+def element_terms(gripper: Gripper, designs, q, indices) -> ElementTerms:
+    """The terms of a few route elements (``indices``, none of them the attachment) at joint
+    angles ``q``, for validated inputs, computing only the centres and tangents they need.
+
+    The formulas are the compiled kernel's, term by term (the numpy oracle's, tests/numpy_engine.py,
+    uses these functions): the FTE as their product differs from :func:`tendon_model.evaluate`'s
+    only by rounding (that sums the pins' wraps before one exponential). The one numpy part of
+    the engine in production: the whole-stroke metrics under the paper's wrapping
+    (:func:`_every_wrapped`), where it computes only the elements each group needs.
+    """
+    route = gripper.route
+    elements = route.elements
+    if any(not 0 <= i < len(elements) - 1 for i in indices):
+        raise ValueError(f"element indices must be in [0, {len(elements) - 2}] (not the attachment); got {indices}")
+    params = design_parameters(gripper, designs)
+    around = sorted({j for i in indices for j in (i - 1, i, i + 1) if j >= 0})
+    centres = dict(zip(around, centre_components(gripper, designs, q, around), strict=True))
+    k = {j: elements[j].sense * params.get(f"{elements[j].name}.radius", elements[j].radius) for j in around}
+    senses = route.senses
+    normals = {}
+
+    def normal(i):  # left normal of the tangent into element i (i = 0: the entry)
+        if i not in normals:
+            if i == 0:
+                a = route.entry_angle
+                normals[i] = (-senses[0] * np.cos(a), -senses[0] * np.sin(a))
+            else:
+                (x1, y1), (x2, y2) = centres[i - 1], centres[i]
+                normals[i] = tangent_normal(x2 - x1, y2 - y1, k[i] - k[i - 1])
+        return normals[i]
+
+    wrap, efficiency, contact = {}, {}, {}
+    for i in indices:
+        e = elements[i]
+        w, cos = _wrap_and_cos(normal(i), normal(i + 1), senses[i])
+        efficiency[i] = _efficiency(params, e, w, cos)
+        if element_kind(e.kind).contact:
+            contact[i] = _contact(centres[i], centres[i + 1], k[i], normal(i), normal(i + 1))
+        wrap[i] = np.where(w >= TWO_PI, 0.0, w)
+    return ElementTerms(wrap=wrap, efficiency=efficiency, contact=contact)
+
+
 def _every_wrapped(gripper: Gripper, flat: np.ndarray, n: int, stats, contact, valid) -> None:
     """The metrics under the paper's wrapping, from each element's factor on the sub-grid of its
-    joints (numpy, :func:`tendon_model.model.reference.element_terms`): the release's path, bit for
-    bit its numbers (the compiled path's product of factors differs from it by rounding)."""
+    joints (:func:`element_terms`, numpy, only the elements each group needs). The compiled
+    kernel's plan (:func:`_factorised`) gives the same numbers bit for bit, at about a third of the
+    throughput: it computes the whole route at every configuration of every sub-grid."""
     layout = _layout(gripper, n, (True,) * len(gripper.route.elements))
     plan, components = layout.plan, layout.components
     grids = [_cached_sub_grid(gripper, group.joints, n) for group in plan]
@@ -507,7 +590,7 @@ def stroke_metrics_rows(gripper: Gripper, designs: np.ndarray, n: int) -> Stroke
     contact = np.full((count, len(pulleys)), -np.inf)
     valid = np.zeros(count, dtype=bool)
     every = (True,) * n_elements
-    if gripper.wrapping == "paper":  # every element wrapped: the release's numpy path
+    if gripper.wrapping == "paper":  # every element wrapped: only the elements each group needs
         _every_wrapped(gripper, flat, n, stats, contact, valid)
         per_design = sum(len(_cached_sub_grid(gripper, g.joints, n)) for g in _layout(gripper, n, every).plan)
         evaluated, rest = float(per_design * count), np.arange(0)
