@@ -105,8 +105,10 @@ bench: $(VENV_STAMP) ## Model latency and throughput; studies against scipy's DE
 
 # --- the results pipeline: file targets ---------------------------------------------------
 
+# A finished study's rerun writes nothing (its tables keep their bytes and times): the touch
+# records for make that the study is up to date with its file and the code.
 $(R)/%/runs.parquet: studies/%.toml $(SOURCES) | $(VENV_STAMP)
-	$(TENDON) study run studies/$*.toml --results $(RES) --jobs $(JOBS)
+	$(TENDON) study run studies/$*.toml --results $(RES) --jobs $(JOBS) && touch $(call q,$(RESULTS)/$*/runs.parquet)
 
 $(R)/sensitivity/%.parquet: analyses/%.toml $(SOURCES) | $(VENV_STAMP)
 	$(TENDON) sensitivity analyses/$*.toml --results $(RES)

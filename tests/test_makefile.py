@@ -32,7 +32,7 @@ T0 = time.time() - 10_000
 FAKE_TENDON = """\
 #!{python}
 # Stand-in for the tendon command: logs its arguments, writes what the real command writes.
-import json, pathlib, sys
+import json, os, pathlib, sys
 argv = sys.argv[1:]
 with open({log!r}, "a", encoding="utf-8") as f:
     f.write(json.dumps(argv) + "\\n")
@@ -48,6 +48,8 @@ if argv[0] == "sensitivity":
 if argv[:2] == ["study", "run"]:
     stem = pathlib.Path(argv[2]).stem
     outputs = [f"{{stem}}/parts/{{stem}}-1.parquet", f"{{stem}}/runs.parquet"]
+    if os.environ.get("FAKE_FINISHED") and (results / stem / "runs.parquet").is_file():
+        outputs = []  # a finished study's rerun, as the real command: writes nothing
 for name in outputs:
     path = results / name
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -390,6 +392,19 @@ def test_edited_source_reruns_everything(repo, venv):
     assert dry_run_commands(proc.stdout) == PIPELINE
 
 
+def test_a_finished_study_rerun_by_make_is_then_up_to_date(repo, venv, tmp_path, monkeypatch):
+    """The code changed, the study is finished: `tendon study run` writes nothing, and make then
+    counts the study as up to date (it does not run it again on every `make`)."""
+    _built(repo, venv)
+    _date(repo / "tendon_model" / "studies" / "runner.py", T0 + 5000)
+    monkeypatch.setenv("FAKE_FINISHED", "1")
+    before = (repo / "results" / "all" / "runs.parquet").read_bytes()
+    assert make(repo, "study-all", venv=venv).returncode == 0
+    assert commands(tmp_path)[-1] == "study all"
+    assert (repo / "results" / "all" / "runs.parquet").read_bytes() == before
+    assert make(repo, "-q", "study-all", venv=venv).returncode == 0
+
+
 def test_tests_docs_and_other_studies_rerun_nothing(repo, venv, tmp_path):
     _built(repo, venv)
     assert make(repo, "study-ga", venv=venv).returncode == 0
@@ -409,7 +424,8 @@ def test_study_ga_is_the_readme_main_job(repo, venv, tmp_path):
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.replace("'", "").splitlines()
     assert lines[0] == f"{sys.executable} -m venv .venv"
-    assert lines[-1] == ".venv/bin/tendon study run studies/ga.toml --results results --jobs 2"
+    run = ".venv/bin/tendon study run studies/ga.toml --results results --jobs 2"
+    assert lines[-1] == f"{run} && touch results/ga/runs.parquet"
     proc = make(repo, "study-ga", "JOBS=1", venv=venv)
     assert proc.returncode == 0, proc.stderr
     assert logged(tmp_path) == [["study", "run", "studies/ga.toml", "--results", "results", "--jobs", "1"]]

@@ -125,7 +125,7 @@ def test_corrupt_and_foreign_part_files_are_named(reference, tmp_path, capsys):
     path.write_text(STUDY.replace("budget = 300", "budget = 301"))
     assert main(["study", "run", str(path), "--results", str(results)]) == 2
     err = capsys.readouterr().err
-    assert "part file of another study" in err and ".parquet" in err
+    assert f"part file of another version of {path}" in err and ".parquet" in err
     # a stray part file of a task the study does not have
     path.write_text(STUDY)
     (results / "mini" / "parts" / "ga-999.parquet").write_bytes(b"x")
@@ -465,3 +465,53 @@ def test_loky_resource_tracker_says_nothing_at_shutdown(mode):
         assert proc.stderr == ""
     else:  # the warning the test guards against is real: without the filter it is printed
         assert "leaked semlock" in proc.stderr
+
+
+def test_a_second_run_of_a_finished_study_writes_nothing(tmp_path, capsys):
+    """Nothing to run: the tables keep their bytes and times (so make redoes nothing after them),
+    and no note about capping --jobs, which caps nothing when no task runs."""
+    path = write_study(tmp_path, STUDY.replace("count = 2", "count = 1").split('[[run]]\nalgorithm = "nsga2"')[0])
+    args = ["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "2"]
+    assert main(args) == 0
+    assert "--jobs 2 capped at 1" in capsys.readouterr().err  # one task: capped, and said
+    out = tmp_path / "r" / "mini"
+    files = sorted(out.rglob("*.parquet"))
+    assert {f.name for f in files} >= {"runs.parquet", "generations.parquet"}
+    for f in files:  # dated well in the past, so a rewrite within the same second still shows
+        os.utime(f, ns=(1_000_000_000_000_000_000, 1_000_000_000_000_000_000))
+    before = {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in files}
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    assert "0 run, 1 already done" in captured.out
+    assert "capped" not in captured.err
+    assert {f: (f.stat().st_mtime_ns, f.read_bytes()) for f in sorted(out.rglob("*.parquet"))} == before
+    # a table deleted or replaced is written again, from the parts, on the next run
+    (out / "runs.parquet").unlink()
+    (out / "generations.parquet").write_bytes(b"not parquet")
+    assert main(args) == 0
+    capsys.readouterr()
+    for name in ("runs.parquet", "generations.parquet"):  # the same rows, by the same tool: the same bytes
+        assert (out / name).read_bytes() == before[out / name][1], name
+
+
+def test_an_edited_gripper_file_is_named_not_the_study_file(tmp_path, capsys):
+    """The study file unchanged, the gripper file it names edited: the error names the gripper
+    file; the study file edited: it names the study file."""
+    from tendon_model.paths import GRIPPERS_DIR
+
+    gripper = tmp_path / "finger.toml"
+    gripper.write_text((GRIPPERS_DIR / "paper.toml").read_text())
+    tiny = STUDY.replace("count = 2", "count = 1").split('[[run]]\nalgorithm = "nsga2"')[0]
+    path = write_study(tmp_path, 'gripper = "finger.toml"\n' + tiny)
+    args = ["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1"]
+    assert main(args) == 0
+    capsys.readouterr()
+    gripper.write_text(gripper.read_text().replace('name = "paper"', 'name = "finger"'))
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"another version of the gripper file {gripper}" in err, err
+    assert f"another version of {path}" not in err
+    path.write_text(path.read_text().replace("budget = 300", "budget = 301"))
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert f"another version of {path}" in err and "gripper file" not in err, err

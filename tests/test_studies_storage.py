@@ -101,7 +101,7 @@ def test_part_without_checksum_is_recomputed_but_another_version_is_still_refuse
     edited = tmp_path / "fast.toml"
     edited.write_text(STUDY.replace("budget = 300", "budget = 301"))
     before = sorted(p.name for p in (results / "fast" / "parts").iterdir())
-    with pytest.raises(StudyError, match="part file of another study or another version"):
+    with pytest.raises(StudyError, match="part file of another version of .*fast.toml"):
         run_study(load_study(edited), results, jobs=1, progress=False)
     assert sorted(p.name for p in (results / "fast" / "parts").iterdir()) == before
 

@@ -111,6 +111,15 @@ def _gripper_override(args):
     return load_gripper(args.gripper)
 
 
+def _override_file(args) -> str:
+    """The file ``--gripper`` reads (a shipped name's file), for messages; empty without ``--gripper``."""
+    from .args import gripper_input
+
+    spec = getattr(args, "gripper", None)
+    found = gripper_input(spec)
+    return "" if spec is None else str(found[1]) if found else str(spec)
+
+
 def _add_gripper_option(parser) -> None:
     parser.add_argument(
         "--gripper",
@@ -156,7 +165,7 @@ def cmd_study_run(args) -> int:
     from ..specs.study import load_study
     from ..studies.runner import run_study
 
-    study = load_study(args.study, _gripper_override(args))
+    study = load_study(args.study, _gripper_override(args), _override_file(args))
     warn_gripper(study, args, "run")
     summary = run_study(
         study,
@@ -170,7 +179,7 @@ def cmd_study_run(args) -> int:
     )
     if summary.n_run:  # after the run: a study that stops on bad input says one line, the error
         warn_clipped_start(study, "run")
-    if summary.jobs < args.jobs:
+    if summary.n_run and summary.jobs < args.jobs:  # nothing to run: no parallelism to cap
         print(f"tendon study run: note: --jobs {args.jobs} capped at {summary.jobs}", file=sys.stderr)
     for task_id, reason in summary.failures:
         print(f"tendon study run: task {task_id} failed: {reason}", file=sys.stderr)
@@ -267,7 +276,7 @@ def cmd_study_show(args) -> int:
     """Print a study file's settings after validation, defaults filled in."""
     from ..specs.study import load_study
 
-    s = load_study(args.study, _gripper_override(args))
+    s = load_study(args.study, _gripper_override(args), _override_file(args))
     warn_gripper(s, args, "show")
     info = {
         "name": s.name,

@@ -196,6 +196,9 @@ class Study:
     sha256: str
     """The study's version: the file's bytes and the gripper's hash (checked on resume)."""
     source: str = field(repr=False, default="")
+    gripper_file: str = ""
+    """The file the gripper came from (``--gripper``, the ``gripper`` key, a shipped gripper's file);
+    empty for an inline ``[gripper]`` table or a gripper given as an object."""
 
     def tasks(self) -> list[Task]:
         """Every (algorithm, seed) task, in file order: runs, then seeds."""
@@ -379,7 +382,9 @@ def _options(where: str, index: int, algorithm: str, options) -> dict:
     }
 
 
-def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | None = None) -> Study:
+def parse_study(
+    text: str, path: str | Path = "<string>", gripper: Gripper | None = None, gripper_file: str = ""
+) -> Study:
     """Parse and validate a study from TOML text.
 
     Parameters
@@ -390,6 +395,8 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         Where it came from, for error messages and the default name.
     gripper : Gripper, optional
         Replaces the file's ``gripper`` key (``tendon study run --gripper``); ``q`` still applies.
+    gripper_file : str, optional
+        The file ``gripper`` was read from, for messages (:attr:`Study.gripper_file`).
 
     Returns
     -------
@@ -419,7 +426,10 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
             f"digits, '_', '.' and '-' (not starting with '.' or '-', at most 100 characters); got {name!r}"
         )
     description = fields.check(where, "description", data.get("description", ""), str)
-    gripper = gripper if gripper is not None else resolve_gripper(where, path, data.get("gripper", "paper"))
+    if gripper is None:
+        spec = data.get("gripper", "paper")
+        gripper = resolve_gripper(where, path, spec)
+        gripper_file = _gripper_file(path, spec)
     _result_column_names(where, gripper)
     if "q" in data and "q_deg" in data:
         raise StudyError(
@@ -483,10 +493,23 @@ def parse_study(text: str, path: str | Path = "<string>", gripper: Gripper | Non
         runs=tuple(runs),
         sha256=study_version(text.encode("utf-8"), gripper),
         source=text,
+        gripper_file=gripper_file,
     )
 
 
-def load_study(path: str | Path, gripper: Gripper | None = None) -> Study:
+def _gripper_file(path: Path, spec) -> str:
+    """The file a study's valid ``gripper`` key names: a .toml path (relative to the study's folder)
+    or a shipped gripper's file; empty for an inline table."""
+    if not isinstance(spec, str):
+        return ""
+    if spec.endswith(".toml"):
+        return str(Path(spec) if Path(spec).is_absolute() else path.parent / spec)
+    from ..paths import GRIPPERS_DIR
+
+    return str(GRIPPERS_DIR / f"{spec}.toml")
+
+
+def load_study(path: str | Path, gripper: Gripper | None = None, gripper_file: str = "") -> Study:
     """Read and validate a study file (see the module docstring for the format).
 
     Raises
@@ -504,7 +527,7 @@ def load_study(path: str | Path, gripper: Gripper | None = None) -> Study:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise StudyError(f"{path}: not a UTF-8 text file") from None
-    study = parse_study(text, path, gripper)
+    study = parse_study(text, path, gripper, gripper_file)
     # hash the exact bytes
     object.__setattr__(study, "sha256", study_version(raw, study.gripper))
     return study
@@ -512,4 +535,14 @@ def load_study(path: str | Path, gripper: Gripper | None = None) -> Study:
 
 def study_version(raw: bytes, gripper: Gripper) -> str:
     """sha256 of the study file's bytes and its gripper's hash."""
-    return hashlib.sha256(raw + b"\0" + gripper.sha256.encode()).hexdigest()
+    return _version(raw, gripper.sha256)
+
+
+def study_version_of(text: str, gripper_sha256: str | None) -> str:
+    """The version a study of file text ``text`` has with a gripper of hash ``gripper_sha256`` (as
+    stored in a results file): equal to a stored version, the file's text is the same."""
+    return _version(text.encode("utf-8"), str(gripper_sha256))
+
+
+def _version(raw: bytes, gripper_sha256: str) -> str:
+    return hashlib.sha256(raw + b"\0" + gripper_sha256.encode()).hexdigest()

@@ -39,7 +39,7 @@ from ..results.schema import (
     typed,
     typed_rows,
 )
-from ..specs.study import Study
+from ..specs.study import Study, study_version_of
 from .records import TaskResult
 
 __all__ = [
@@ -242,7 +242,7 @@ def read_part(path: Path, study: Study, data: bytes | None = None) -> tuple[pd.D
         raise StudyError(f"{path}: unreadable part file ({type(exc).__name__}: {exc}); {hint}") from None
     if meta.get("tendon.study") != study.name or meta.get("tendon.study_sha256") != study.sha256:
         raise ForeignPart(
-            f"{path}: part file of another study or another version of {study.path} "
+            f"{path}: part file of {_changed(meta, study)} "
             f"(study {meta.get('tendon.study')!r}, sha256 {str(meta.get('tendon.study_sha256'))[:12]}, "
             f"expected {study.name!r}, {study.sha256[:12]}); {hint}"
         )
@@ -259,6 +259,22 @@ def read_part(path: Path, study: Study, data: bytes | None = None) -> tuple[pd.D
     except (KeyError, ValueError, TypeError) as exc:
         raise StudyError(f"{path}: malformed part file ({exc}); {hint}") from None
     return run, typed(gens, GENERATION_COLUMNS), typed(pareto, pareto_columns(study.gripper))
+
+
+def _changed(meta: dict[str, str], study: Study) -> str:
+    """What a part of another version was made with, as the error says it: another study, another
+    version of the study file, or (the study file's bytes unchanged) another version of its gripper,
+    named by its file. The version hashes the file's bytes with the gripper's hash, so with the
+    part's gripper hash the file's bytes can be checked alone."""
+    if meta.get("tendon.study") != study.name:
+        return f"another study than {study.path}"
+    part_gripper = meta.get("tendon.gripper_sha256")
+    if part_gripper == study.gripper.sha256 or study_version_of(study.source, part_gripper) != meta.get(
+        "tendon.study_sha256"
+    ):
+        return f"another version of {study.path}"
+    gripper = f"the gripper file {study.gripper_file}" if study.gripper_file else f"the gripper of {study.path}"
+    return f"another version of {gripper} (the study file is unchanged; its gripper was edited since)"
 
 
 @dataclass
@@ -319,10 +335,13 @@ def existing_parts(out_dir: Path, study: Study) -> PartScan:
     return scan
 
 
-def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]:
+def assemble(out_dir: Path, study: Study, parts: dict[str, tuple], keep_current: bool = False) -> list[Path]:
     """Write ``runs.parquet``, ``generations.parquet`` and (NSGA-II) ``pareto.parquet`` atomically.
 
     Rows follow the study's task order, so the files do not depend on the order tasks finished.
+    With ``keep_current`` a file that already holds these rows, of this study's version, is left
+    as it is (bytes and time), so that a rerun with nothing to run changes nothing that make or a
+    reader would see as new.
     """
     order = [t.task_id for t in study.tasks()]
     missing = [t for t in order if t not in parts]
@@ -344,5 +363,25 @@ def assemble(out_dir: Path, study: Study, parts: dict[str, tuple]) -> list[Path]
         frames = [parts[t][i] for t in order if len(parts[t][i])]
         frame = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=columns)
         frame = typed(frame, columns)
-        written.append(write_parquet_atomic(out_dir / f"{name}.parquet", frame, meta))
+        path = out_dir / f"{name}.parquet"
+        if not (keep_current and _holds(path, frame, meta)):
+            write_parquet_atomic(path, frame, meta)
+        written.append(path)
     return written
+
+
+def _holds(path: Path, frame: pd.DataFrame, meta: dict[str, str]) -> bool:
+    """True if the parquet file ``path`` holds ``frame``'s rows and schema, of the study version and
+    gripper in ``meta`` (the tool's version and commit in it may be older: the rows are the same)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        table = pq.read_table(path)
+    except Exception:  # noqa: BLE001 - missing or unreadable: written again
+        return False
+    stored = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
+    keys = ("tendon.study", "tendon.study_sha256", "tendon.gripper_sha256")
+    if any(stored.get(k) != meta.get(k) for k in keys):
+        return False
+    return table.equals(pa.Table.from_pandas(frame, preserve_index=False))

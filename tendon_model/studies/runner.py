@@ -633,7 +633,7 @@ def _run_locked(study, results, lock, jobs, backend, scheduler, progress, no_wor
     clock = time.perf_counter()
     parts.update(zip(fresh, part_frames(study, list(fresh.values())), strict=True))
     folder.check()
-    files = assemble(out_dir, study, parts)
+    files = assemble(out_dir, study, parts, keep_current=not tasks)  # nothing run: nothing rewritten
     timings["assemble"] = time.perf_counter() - clock
     runs = [(t, parts[t.task_id][0].iloc[0]) for t in study.tasks()]
     ok = [(t, r) for t, r in runs if r["status"] == "ok"]
