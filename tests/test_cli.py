@@ -11,7 +11,7 @@ import pytest
 from tendon_model.cli.app import build_parser, main
 
 NEGATIVE_VALUES = ["-1", "-1.5", "-1e-3", "-2.5E+1", "-.5", "-inf", "-Infinity", "-nan", "-pi", "-pi/2", "-3pi/8"]
-NEGATIVE_VALUES += ["-0.5*pi", "-PI/4", "-pi/0", "-1.5e0pi/2.5"]
+NEGATIVE_VALUES += ["-0.5*pi", "-PI/4", "-pi/0", "-1.5e0pi/2.5", "-90deg", "-22.5°"]
 OPTIONS = ["-h", "--help", "--design", "--q", "--gripper", "--version", "-x", "--nope", "-pie", "-1x"]
 
 

@@ -571,3 +571,58 @@ def test_a_bad_gripper_file_gives_one_line_per_problem(capsys, tmp_path):
     assert len(lines) == 2
     assert lines[0] == f"tendon evaluate: error: {path}: route.elements[1].journal_radius must be > 0 mm; got -1.5"
     assert lines[1].startswith(f"{path}: route.elements[2].frame 'Z' names no frame")
+
+
+# --- angles in a person's units ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "text, value",
+    [
+        ("90deg", np.pi / 2),
+        ("90°", np.pi / 2),
+        ("-45deg", -np.pi / 4),
+        ("22.5DEG", np.pi / 8),
+        ("pi/2", np.pi / 2),
+        ("5pi/9", 5 * np.pi / 9),
+        ("3*pi/8", 3 * np.pi / 8),
+        ("1.2", 1.2),
+    ],
+)
+def test_q_takes_degrees_multiples_of_pi_and_radians(capsys, tmp_path, text, value):
+    out_file = tmp_path / "t.csv"
+    code, _, err = run(capsys, "evaluate", "--q", text, "0", "--output", str(out_file))
+    assert code == 0, err
+    assert pd.read_csv(out_file).iloc[0]["theta1"] == pytest.approx(value, rel=1e-12)
+
+
+@pytest.mark.parametrize("text", ["1+1", "__import__('os')", "2*pi*2", "pi/2deg", "90 degrees", "90d", "deg"])
+def test_q_refuses_other_text_naming_the_accepted_forms(capsys, text):
+    err = one_line_error(capsys, "evaluate", "--q", text, "0")
+    assert "--q" in err and repr(text) in err
+    assert "90deg" in err and "pi/2" in err
+
+
+def test_q_in_degrees_without_unit_is_refused_saying_how_to_write_degrees(capsys):
+    err = one_line_error(capsys, "evaluate", "--q", "90", "100")
+    assert "--q" in err and "'90'" in err and "a plain number is in rad" in err and "write 90deg" in err
+
+
+@pytest.mark.parametrize("command", ["draw", "export"])
+def test_draw_and_export_take_q_in_degrees(tmp_path, capsys, command):
+    rest = ["--output", str(tmp_path / "x")] + (["--gripper", "paper", "--format", "csv"] * (command == "export"))
+    assert main([command, "--q", "-10deg", "0°", *rest]) == 0
+    err = capsys.readouterr().err
+    assert "-10deg (-0.1745 rad) for joint 'theta1' lies outside its range" in err
+
+
+def test_q_at_a_range_end_rounded_is_inside_and_beyond_it_shows_the_difference(capsys):
+    """theta1's range is [0, pi/2]; printed at 4 digits, [0, 1.571]. pi/2 typed as 1.5708 or 1.571
+    is the end (within half a unit of the printed 4th digit, 5e-4 rad); 1.5714 is beyond it by more,
+    and the warning prints it with the digits that tell it from 1.571."""
+    for text in ("1.5708", "1.571", "90deg", "pi/2", "-0.0001"):
+        code, _, err = run(capsys, "evaluate", "--q", text, "0")
+        assert code == 0 and "warning" not in err, (text, err)
+    code, _, err = run(capsys, "evaluate", "--q", "1.5714", "0")
+    assert code == 0
+    assert "--q 1.5714 (1.5714 rad) for joint 'theta1' lies outside its range [0, 1.571] rad" in err

@@ -40,9 +40,12 @@ def int_at_least(minimum: int):
 
 NUMBER = r"(?:\d+(?:\.\d*)?|\.\d+)(?:e[+-]?\d+)?"
 """An unsigned decimal number, as a regular expression (no groups): ``2``, ``1.5``, ``.5``, ``1e-3``."""
-NEGATIVE_VALUE = re.compile(rf"-(?:{NUMBER}|inf(?:inity)?|nan|(?:{NUMBER}\*?)?pi(?:/{NUMBER})?)", re.IGNORECASE)
+NEGATIVE_VALUE = re.compile(
+    rf"-(?:{NUMBER}(?:deg|°)?|inf(?:inity)?|nan|(?:{NUMBER}\*?)?pi(?:/{NUMBER})?)", re.IGNORECASE
+)
 """What a negative number or angle looks like: ``-2``, ``-1.5e-3``, ``-.5``, ``-inf``, ``-nan``,
-``-pi``, ``-pi/2``, ``-3pi/8``, ``-0.5*pi`` (full match; the value's own parser checks it)."""
+``-pi``, ``-pi/2``, ``-3pi/8``, ``-0.5*pi``, ``-90deg``, ``-90°`` (full match; the value's own
+parser checks it)."""
 
 
 class TendonParser(argparse.ArgumentParser):

@@ -189,7 +189,7 @@ def register(sub) -> None:
         f"{MAX_DRAWN_DESIGNS} designs (default: initial)",
     )
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--q", nargs="+", metavar="ANGLE", help="one angle per joint (rad; pi/4 style allowed)")
+    where.add_argument("--q", nargs="+", metavar="ANGLE", help="one angle per joint (90deg, pi/2, 3*pi/8 or rad)")
     where.add_argument("--stroke", action="store_true", help="draw the lower end, middle and upper end of the stroke")
     p.add_argument("--output", default=None, metavar="PATH", help="file stem: PATH.png and PATH.svg")
     p.add_argument(

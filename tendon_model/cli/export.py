@@ -105,7 +105,9 @@ def register(sub) -> None:
     e.add_argument("--run", default="best", metavar="best|TASK_ID", help="the run (default: best)")
     e.add_argument("--gripper", default=None, metavar="FILE_OR_PRESET", help="a source without results, with --design")
     e.add_argument("--design", nargs="+", action="append", metavar="VALUE", help="with --gripper: one design")
-    e.add_argument("--q", nargs="+", metavar="ANGLE", help="configuration of csv/json and of the tendon drawn (rad)")
+    e.add_argument(
+        "--q", nargs="+", metavar="ANGLE", help="configuration of csv/json and of the tendon drawn (90deg, pi/2, rad)"
+    )
     e.add_argument("--format", required=True, choices=FORMATS)
     e.add_argument("--output", required=True, metavar="PATH")
     e.set_defaults(func=_cmd_export)

@@ -35,33 +35,42 @@ def _error(message: str) -> CommandError:
 
 
 _PI_ANGLE = re.compile(rf"([+-]?(?:{NUMBER})?)\*?pi(?:/({NUMBER}))?")
-_ANGLE_HINT = "an angle in rad such as 0.785, pi/4, 3pi/8 or -pi/2"
+_DEG_ANGLE = re.compile(rf"([+-]?{NUMBER})(?:deg|°)")
+_ANGLE_HINT = "an angle such as 90deg, 90°, pi/2, 5pi/9, 3*pi/8, -pi/4 or 1.571 (a plain number is in rad)"
 
 
 def _parse_angle(text: str, name: str) -> float:
-    """A joint angle in rad: a number, or a multiple of pi such as 'pi/4', '3pi/8', '-0.5*pi'.
+    """A joint angle, returned in rad: degrees (``90deg``, ``90°``), a multiple of pi (``pi/4``,
+    ``5pi/9``, ``3*pi/8``, ``-0.5*pi``) or a plain number in rad.
 
-    Within [-2 pi, 2 pi] (``validation.ANGLE_LIMIT``); anything else is a CommandError naming ``--name``.
+    A small grammar (regular expressions), never an evaluation of the text. Within [-2 pi, 2 pi]
+    (``validation.ANGLE_LIMIT``); anything else is a CommandError naming ``--name`` and the forms.
     """
     if not isinstance(text, str):  # Python 3.11's argparse turns `--q=--` into []
         text = " ".join(text)
     cleaned = text.strip().lower().replace(" ", "")
     match = _PI_ANGLE.fullmatch(cleaned)
+    degrees = _DEG_ANGLE.fullmatch(cleaned)
     try:
         if match:
             factor = {"": 1.0, "+": 1.0, "-": -1.0}.get(match.group(1))
             factor = float(match.group(1)) if factor is None else factor
             value = factor * math.pi / float(match.group(2) or 1.0)
-        else:
+        elif degrees:
+            value = math.radians(float(degrees.group(1)))
+        elif re.fullmatch(rf"[+-]?(?:{NUMBER}|inf(?:inity)?|nan)", cleaned):
             value = float(cleaned)
+        else:
+            raise ValueError(cleaned)
     except ValueError:
         raise _error(f"--{name} must be {_ANGLE_HINT}; got {text!r}") from None
     except ZeroDivisionError:
         raise _error(f"--{name} {text!r} divides by zero; expected {_ANGLE_HINT}") from None
     if not math.isfinite(value):
-        raise _error(f"--{name} must be a finite angle in rad ({_ANGLE_HINT}); got {text!r}")
+        raise _error(f"--{name} must be a finite angle ({_ANGLE_HINT}); got {text!r}")
     if abs(value) > ANGLE_LIMIT:
-        raise _error(f"--{name} must be in rad within [-2 pi, 2 pi]; got {text!r} (degrees given by mistake?)")
+        hint = f": a plain number is in rad; for degrees write {text.strip()}deg" if not (match or degrees) else ""
+        raise _error(f"--{name} must be within [-2 pi, 2 pi] rad (-360deg to 360deg); got {text!r}{hint}")
     return value
 
 
@@ -225,16 +234,44 @@ def _configurations(args, gripper: Gripper) -> np.ndarray:
     return q
 
 
+RANGE_DIGITS = 4
+"""Significant digits of a joint range's ends in ``--q``'s out-of-range warning."""
+
+
+def range_tolerance(lower: float, upper: float) -> float:
+    """How far beyond a joint's range end an angle may lie and still be at the end: half a unit of
+    the last of the :data:`RANGE_DIGITS` significant digits the warning prints the range in, relative
+    to its larger end (5e-4 rad for [0, 1.571]). An angle a person copied from a printed range,
+    or typed as pi/2 rounded (``1.5708``), is the end, not beyond it; an angle further out is
+    beyond by more than the printed digits can hide."""
+    scale = max(abs(lower), abs(upper))
+    if not scale > 0:
+        return 1e-12
+    return max(0.5 * 10.0 ** (math.floor(math.log10(scale)) - RANGE_DIGITS + 1), 1e-12)
+
+
+def _digits_apart(value: float, end: float) -> str:
+    """``value`` with the fewest significant digits (at least :data:`RANGE_DIGITS`) that tell it
+    from the range end ``end`` printed with as many."""
+    for digits in range(RANGE_DIGITS, 13):
+        if fmt(value, f".{digits}g") != fmt(end, f".{digits}g"):
+            return fmt(value, f".{digits}g")
+    return fmt(value, ".12g")
+
+
 def _warn_outside_stroke(gripper: Gripper, q, texts, command: str = "evaluate") -> None:
-    """A warning on stderr for each ``--q`` angle outside its joint's range: the model evaluates it
-    (the frames are defined at any angle), but the finger cannot reach it."""
+    """A warning on stderr for each ``--q`` angle outside its joint's range by more than
+    :func:`range_tolerance`: the model evaluates it (the frames are defined at any angle), but the
+    finger cannot reach it."""
     for joint, value, text in zip(gripper.joints, q, texts, strict=True):
-        # pi/2 as text and the file's 1.5707963267948966 are one float; 1e-12 rad allows for 3pi/8-type rounding
-        if not joint.lower - 1e-12 <= value <= joint.upper + 1e-12:
+        tol = range_tolerance(joint.lower, joint.upper)
+        if not joint.lower - tol <= value <= joint.upper + tol:
+            end = joint.lower if value < joint.lower else joint.upper
+            lo, hi = (fmt(v, f".{RANGE_DIGITS}g") for v in (joint.lower, joint.upper))
+            lo_deg, hi_deg = (fmt(math.degrees(v), f".{RANGE_DIGITS}g") for v in (joint.lower, joint.upper))
             print(
-                f"tendon {command}: warning: --q {text} ({fmt(value, '.4g')} rad) for joint {joint.name!r} lies "
-                f"outside its range [{fmt(joint.lower, '.4g')}, {fmt(joint.upper, '.4g')}] rad "
-                f"({fmt(math.degrees(joint.lower), '.4g')} to {fmt(math.degrees(joint.upper), '.4g')} deg): "
+                f"tendon {command}: warning: --q {text} ({_digits_apart(value, end)} rad) for joint {joint.name!r} "
+                f"lies outside its range [{lo}, {hi}] rad ({lo_deg} to {hi_deg} deg): "
                 "evaluated anyway, beyond the finger's stroke",
                 file=sys.stderr,
             )
@@ -332,8 +369,9 @@ def register(sub) -> None:
             "gripper's variables as columns, optionally 'label', and nothing else; every CSV line has\n"
             "exactly the header's fields; or a study's runs.parquet (results/<study>/runs.parquet): each\n"
             "finished run's best design, labelled by its task id.\n"
-            "--q gives one angle per joint (rad: a number or a multiple of pi; default: the gripper's\n"
-            "design configuration); values that begin with '-' (-pi/2, -1e-3, -.5) are values, not options;\n"
+            "--q gives one angle per joint (90deg, 90°, pi/2, 5pi/9, 3*pi/8, or a plain number in rad;\n"
+            "default: the gripper's design configuration); values that begin with '-' (-pi/2, -90deg,\n"
+            "-1e-3, -.5) are values, not options;\n"
             "an angle outside its joint's range is evaluated, with a warning on stderr.\n"
             "--grid N evaluates N points per joint over each joint's range: N^joints configurations.\n"
             f"At most {_designs.MAX_EVALUATION_ROWS:,} rows (designs x configurations; MAX_EVALUATION_ROWS)\n"
@@ -379,7 +417,8 @@ def register(sub) -> None:
         "--q",
         nargs="+",
         metavar="ANGLE",
-        help="one joint angle per joint, rad, e.g. pi/4 pi/4 for the paper, -pi/2 3pi/8, or as one "
+        help="one joint angle per joint: 45deg, 45°, pi/4, 3*pi/8 or a plain number in rad, e.g. pi/4 pi/4 for "
+        "the paper, -pi/2 3pi/8, or as one "
         "argument --q=pi/4,pi/4 (default: the gripper's design configuration, pi/4 pi/4 for the paper)",
     )
     where.add_argument(
