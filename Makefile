@@ -75,14 +75,21 @@ $(VENV_STAMP): pyproject.toml
 install: $(VENV_STAMP) ## Create .venv and install the package with its dev tools
 
 # Debian's chromium for the explorer's browser tests (Playwright drives it; its own browser
-# download is not reachable here): installed only where it is missing and we are root with apt-get;
-# elsewhere one line says so and the browser tests skip (under CI=true they fail instead).
+# download is not reachable here): installed only where it is missing and we are root with apt-get,
+# after a line saying so; elsewhere one line says so and the browser tests skip (under CI=true they
+# fail instead). CHROMIUM_BINARY: where Debian's package puts the browser.
+CHROMIUM_BINARY ?= /usr/lib/chromium/chromium
 browser: ## Install Debian's chromium for the browser tests where it is missing (needs root and apt-get)
-	@command -v chromium >/dev/null 2>&1 || [ -x /usr/lib/chromium/chromium ] || \
+	@command -v chromium >/dev/null 2>&1 || [ -x $(call q,$(CHROMIUM_BINARY)) ] || \
 	{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1 && \
+	  echo "make browser: installing Debian's chromium for the browser tests (apt-get, as root; about 30 s)" && \
 	  apt-get update -qq >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
 	echo "make browser: no chromium and it cannot be installed here (needs root and apt-get): browser tests will skip"
 
+# said as make reads this file: before the venv or the browser is made
+ifneq ($(filter test,$(MAKECMDGOALS)),)
+$(info make test: running the default test suite: about 5-10 minutes on 2 cores)
+endif
 test: $(VENV_STAMP) browser ## Run the test suite (slow tests excluded)
 	$(PY) -m pytest -q
 

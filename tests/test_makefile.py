@@ -327,6 +327,47 @@ def test_venv_path_with_a_space(repo, tmp_path):
     assert logged(tmp_path) == [["python", "-m", "pytest", "-q"]]
 
 
+TEST_NOTE = "make test: running the default test suite: about 5-10 minutes on 2 cores"
+INSTALL_NOTE = "make browser: installing Debian's chromium for the browser tests (apt-get, as root; about 30 s)"
+
+
+def test_make_test_says_what_it_runs_and_how_long_first(repo, venv, tmp_path):
+    stubs = _stubs(tmp_path / "stubs", tmp_path / "apt.log", 0, chromium=True)  # nothing is installed
+    proc = make(repo, "test", venv=venv, path_prefix=stubs)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[0] == TEST_NOTE
+
+
+def _stubs(folder: Path, log: Path, uid: int, chromium: bool) -> Path:
+    """A PATH of stubs alone: id (prints ``uid``), apt-get (logs its arguments), chromium if asked."""
+    folder.mkdir()
+    scripts = {"id": f"echo {uid}", "apt-get": f'echo "apt-get $*" >> {str(log)!r}'}
+    if chromium:
+        scripts["chromium"] = "exit 0"
+    for name, body in scripts.items():
+        (folder / name).write_text(f"#!/bin/sh\n{body}\n")
+        (folder / name).chmod(0o755)
+    return folder
+
+
+@pytest.mark.parametrize("uid, chromium", [(0, False), (1000, False), (0, True)])
+def test_browser_says_it_installs_chromium_before_apt_get_runs(repo, tmp_path, uid, chromium):
+    log = tmp_path / "apt.log"
+    stubs = _stubs(tmp_path / "stubs", log, uid, chromium)
+    env = {"PATH": str(stubs)}
+    cmd = [MAKE, "--no-print-directory", "-C", str(repo), "browser", f"CHROMIUM_BINARY={tmp_path / 'none'}"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    calls = log.read_text().splitlines() if log.exists() else []
+    if chromium:
+        assert proc.stdout == "" and calls == []
+    elif uid == 0:
+        assert proc.stdout.splitlines() == [INSTALL_NOTE]
+        assert calls == ["apt-get update -qq", "apt-get install -y -qq chromium"]
+    else:
+        assert INSTALL_NOTE not in proc.stdout and "cannot be installed here" in proc.stdout and calls == []
+
+
 # --------------------------------------------------------------------------------------------
 # The pipeline
 # --------------------------------------------------------------------------------------------
