@@ -124,3 +124,14 @@ def test_help_documents_the_infeasible_exit_status(capsys):
     except SystemExit:
         pass
     assert f"exit status is {EXIT_INFEASIBLE}" in " ".join(capsys.readouterr().out.split())
+
+
+def test_the_least_violation_reads_as_a_number_with_its_meaning(tmp_path, capsys):
+    """The old line said "(least total violation 11, mm for contact and coordinate constraints)"."""
+    path = tmp_path / "inf.toml"
+    path.write_text(study_text("slsqp"))
+    assert main(["study", "run", str(path), "--results", str(tmp_path / "r"), "--jobs", "1", "--quiet"]) == 3
+    out = capsys.readouterr().out
+    found = re.search(r"\(least total violation ([0-9.]+): the sum of how far each hard constraint is missed", out)
+    assert found and float(found.group(1)) >= LEAST_VIOLATION_MM * (1 - 1e-3), out  # 3 significant digits
+    assert ", mm" not in out

@@ -243,7 +243,10 @@ def _violation_text(summary) -> str:
     v = summary.least_violation
     if v != v:
         return ""
-    return f" (least total violation {fmt(v, '.3g')}, mm for contact and coordinate constraints)"
+    return (
+        f" (least total violation {fmt(v, '.3g')}: the sum of how far each hard constraint is missed, "
+        "in mm for contact and coordinate constraints)"
+    )
 
 
 def cmd_study_list(args) -> int:
