@@ -194,7 +194,12 @@ def test_manifest_and_report_describe_the_stored_gripper(results):
     assert main(["report", "--results", str(results)]) == 0
     report = (results / "report.md").read_text()
     assert "gripper `paper`" in report
-    assert "design configuration, where the FTE is optimised, is q = (theta1, theta2) = (45, 45) deg" in report
+    assert (
+        "The design configuration q*, where the tables' FTE at q* is evaluated, is q = (theta1, theta2) = (45, 45) deg"
+        in report
+    )
+    # not "where the FTE is optimised": a whole-stroke study optimises another objective
+    assert "where the FTE is optimised" not in report
 
 
 def test_surface_joints_option(results, capsys):

@@ -235,8 +235,9 @@ def gripper_text(gripper: dict) -> str:
         f"{_code(str(gripper.get('sha256', '?'))[:12])}): {len(joints)} joints ({', '.join(joints)}), "
         f"{len(kinds['pulley'])} pulleys ({', '.join(kinds['pulley'])}) and {len(kinds['pin'])} routing pins "
         f"({', '.join(kinds['pin'])}); the tendon runs {route} (attached at the last). Design variables: "
-        f"{', '.join(_code(v) for v in gripper.get('variables', []))}. The design configuration, where the FTE "
-        f"is optimised, is q = {_text(gripper.get('design_configuration', '?'))}."
+        f"{', '.join(_code(v) for v in gripper.get('variables', []))}. The design configuration q*, where the "
+        f"tables' FTE at q* is evaluated, is q = {_text(gripper.get('design_configuration', '?'))}; what each "
+        "study optimised (the FTE at q* or an objective over the whole stroke) is in the comparison."
     )
     description = " ".join(str(gripper.get("description", "")).split())
     if description:
@@ -274,7 +275,7 @@ def _details(name: str, entry: dict) -> str:
         if objective:
             by = f", the best by the study's objective {_code(objective[0])} ({fmt(objective[1], '.4f')})"
         parts.append(
-            f"Our best optimum is run {_code(entry['best_task'])}{by} (FTE {entry['best_fte_design']:.4f} "
+            f"Our best optimum is run {_code(entry['best_task'])}{by} (FTE {fmt(entry['best_fte_design'], '.4f')} "
             f"at the design configuration {_text(entry.get('design_configuration', ''))}; it {contact} contact "
             "over the stroke)."
         )
