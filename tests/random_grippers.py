@@ -8,7 +8,7 @@ beyond the largest radii the design space allows, and pins of one link are ``MAR
 beyond their radii. So no two consecutive elements can overlap whatever the joint angles.
 
 The design space moves every pin's x and y by up to ``SPAN`` mm and, when ``radius_variable`` is
-drawn, one radius shared by one or two pulleys (the feature of issue 8: one variable, several
+drawn, one radius shared by one or two pulleys (one variable, several
 parameters).
 """
 

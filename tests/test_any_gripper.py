@@ -1,5 +1,5 @@
 """The model on random valid grippers (1 to 3 joints, pins and pulleys, any senses): checks that
-do not depend on the paper's finger (issue 8, "Checks of correctness").
+do not depend on the paper's finger ("Checks of correctness").
 
 * the tangent points lie on their circles and each segment is tangent to both, with the circle
   on the side its wrap sense says (geometry.py docstring);

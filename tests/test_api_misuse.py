@@ -1,5 +1,5 @@
 """Misuse of the public API is a TypeError or ValueError naming the argument and what was
-expected (issue 15, item 11), never an AttributeError from inside, a silent cast, or a grid
+expected, never an AttributeError from inside, a silent cast, or a grid
 too large to allocate."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Gripper-file conventions (issue 19): one source of truth for a design variable's value, and
+"""Gripper-file conventions: one source of truth for a design variable's value, and
 angles in radians or, under explicit ``_deg`` keys, in degrees."""
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def test_a_variable_with_two_targets_needs_one_value(tmp_path):
 
 @pytest.mark.parametrize("name", preset_names())
 def test_written_optimum_evaluates_at_its_initial_design_to_the_optimum(tmp_path, name):
-    # issue 19: with_design + write_gripper round-trips; the file's initial design is the design
+    # with_design + write_gripper round-trips; the file's initial design is the design
     g = tm.paper_gripper(name)
     rng = np.random.default_rng(19)
     best = g.lower + rng.uniform(0.3, 0.7, g.n_variables) * (g.upper - g.lower)

@@ -105,7 +105,7 @@ def test_other_joint_does_not_change_stroke_contacts(paper):
 
 
 def test_one_design_configuration_the_grippers(paper):
-    """Issue 8: paper_cost and design_objectives default to the gripper's design_q, so a gripper
+    """Paper_cost and design_objectives default to the gripper's design_q, so a gripper
     with another design configuration gives one cost whichever function is asked."""
     other = paper.replace(design_q=(0.3, 1.2))
     designs = np.stack([paper.initial_design, paper.design("paper-optimum")])
@@ -210,7 +210,7 @@ def test_cost_bad_input(paper):
 
 def test_stroke_extremes_are_the_grid_minima(paper):
     """stroke_extremes is min over stroke_grid(g, n) of evaluate's FTE and of every pulley's
-    contact (its definition), vectorised over designs: within 1e-12 (issue 9), as it evaluates
+    contact (its definition), vectorised over designs: within 1e-12, as it evaluates
     each element's factor over the joints it depends on only (tests/test_stroke.py)."""
     rng = np.random.default_rng(5)
     inside = paper.initial_design.copy()

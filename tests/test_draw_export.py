@@ -1,4 +1,4 @@
-"""`tendon draw` (the routing drawing without a study) and `tendon export` (toml, csv, json, dxf, svg), issue 19:
+"""`tendon draw` (the routing drawing without a study) and `tendon export` (toml, csv, json, dxf, svg):
 the drawing's texts fit inside it, the exported numbers are the model's (read back from each file)."""
 
 from __future__ import annotations

@@ -132,7 +132,7 @@ def test_with_values_copies_and_keeps_one_copy_of_each_number(gripper):
     assert other.value("P1.journal_radius") == 1.0 and other.value("theta1.y") == 0.5
     assert gripper.value("P1.journal_radius") != 1.0
     assert isinstance(other, Gripper) and other != gripper
-    # issue 8: a radius is stored once; changing it changes the route, and so alpha (Eq. 10)
+    # a radius is stored once; changing it changes the route, and so alpha (Eq. 10)
     bigger = gripper.with_values({"P1.radius": 10.0})
     p1 = bigger.route.element("P1")
     assert p1.radius == 10.0 and p1.alpha == pytest.approx(10.0 / (p1.journal_radius * 0.08), rel=1e-15)

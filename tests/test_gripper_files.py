@@ -1,4 +1,4 @@
-"""Gripper files: round trips, the shipped files, and every kind of bad input (issue 8).
+"""Gripper files: round trips, the shipped files, and every kind of bad input.
 
 A bad file is reported in one GripperError, one line per problem, each line naming the file and
 the key path (``my-finger.toml: route.elements[3].radius must be >= 0 mm; got -1.5``), all

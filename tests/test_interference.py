@@ -1,4 +1,4 @@
-"""Interference of link outlines and elements outside their link (tendon_model.review.interference, issue 19):
+"""Interference of link outlines and elements outside their link (tendon_model.review.interference):
 each rule fires on a finger made for it, with reaches and areas from closed forms, and the vectorised
 computation agrees with a loop of scalar shapely calls."""
 

@@ -1,8 +1,8 @@
-"""The compiled kernel (tendon_model/model/kernels.py) against the numpy path it replaced (issue 10).
+"""The compiled kernel (tendon_model/model/kernels.py) against the numpy path it replaced.
 
 ``evaluate`` and ``design_objectives`` run the numba kernel for every call; the numpy path
 (``evaluate_numpy``, ``design_objectives_numpy``) is kept as the independent check: the same
-equations as array operations. They must agree within 1e-12 (issue 10), with NaN in the same
+equations as array operations. They must agree within 1e-12, with NaN in the same
 places (designs with no tendon path), on every shipped gripper and on random grippers.
 No timing here: the speed is measured by ``make bench``.
 """
@@ -22,7 +22,7 @@ from tendon_model.model.plan import _PLANS, gripper_plan, kernels
 from tendon_model.specs.grippers import preset_names
 
 TOLERANCE = 1e-12
-"""Issue 10: "results must agree with the existing numpy path within 1e-12 (abs)"."""
+"""The kernels' target: "results must agree with the existing numpy path within 1e-12 (abs)"."""
 
 PRESETS = preset_names()
 

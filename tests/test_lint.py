@@ -1,5 +1,5 @@
 """`tendon check` and tendon_model.review.lint: each check fires on a gripper crafted for it, and the shipped
-grippers give none (issue 16, item 1)."""
+grippers give none."""
 
 from __future__ import annotations
 
@@ -111,7 +111,7 @@ def test_negligible_wrap_is_what_untouched_means(paper):
 
 
 def test_variables_overriding_the_file_name_both_keys(paper):
-    # issue 19: one source of truth. An initial value other than the coordinate it sets, once a
+    # one source of truth. An initial value other than the coordinate it sets, once a
     # finding of `tendon check`, is refused wherever a gripper is made, naming both key paths
     with pytest.raises(GripperError) as info:
         _initial(paper, dict(zip(paper.variable_names, GA_BEST, strict=True)), write=False)
@@ -235,5 +235,5 @@ def test_study_prints_the_findings_as_warnings(paper, tmp_path, capsys):
     assert capsys.readouterr().err.splitlines() == [f"tendon study show: {warning}"]  # no outline findings
     assert main(["study", "run", str(tmp_path / "s.toml"), "--results", str(tmp_path / "results"), "--jobs", "1"]) == 0
     err = capsys.readouterr().err.splitlines()
-    # and it ran: exit 0 (its SLSQP run also says it starts from the clipped initial design, issue 19)
+    # and it ran: exit 0 (its SLSQP run also says it starts from the clipped initial design)
     assert [line for line in err if "warning" in line and "clipped" not in line] == [f"tendon study run: {warning}"]

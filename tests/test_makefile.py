@@ -483,7 +483,7 @@ def test_help_documents_every_phony_target(repo):
 
 
 # --------------------------------------------------------------------------------------------
-# STUDIES=: compare, plots and report of a user's own study folders (issue 19)
+# STUDIES=: compare, plots and report of a user's own study folders
 # --------------------------------------------------------------------------------------------
 
 

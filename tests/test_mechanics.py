@@ -1,13 +1,13 @@
-"""Mechanics of the route (issue 21): length, moment arms, tensions, torques, element loads.
+"""Mechanics of the route: length, moment arms, tensions, torques, element loads.
 
 Independent checks, each with its source next to its tolerance:
 
-* the compiled kernel against its numpy oracle (``mechanics_numpy``), within 1e-12 (issue 10's
+* the compiled kernel against its numpy oracle (``mechanics_numpy``), within 1e-12 (the kernels'
   rule for kernels), NaN in the same places, on every shipped gripper and random grippers;
 * virtual work: with no friction the torques are ``-T dL/dq_j``, by central finite differences
-  of the length, within 1e-6 relative (issue 21);
+  of the length, within 1e-6 relative;
 * with friction, each torque lies between the frictionless torque times the FTE up to that joint
-  and the frictionless torque (issue 21), and on a route that never returns to a link nearer the
+  and the frictionless torque, and on a route that never returns to a link nearer the
   base it equals the frictionless torque times the tension reaching the first element beyond the
   joint (a cut through the tendon there: the only external force on the links beyond);
 * in contact with a pulley centred on a joint's axis, that joint's moment arm is the pulley's
@@ -30,9 +30,9 @@ from tendon_model import Gripper, evaluate, mechanics, paper_gripper, stroke_gri
 from tendon_model.specs.grippers import preset_names
 
 KERNEL_TOLERANCE = 1e-12
-"""Issue 10: a numba kernel and its numpy oracle agree within 1e-12 (abs)."""
+"""A numba kernel and its numpy oracle agree within 1e-12 (abs)."""
 VIRTUAL_WORK_RTOL = 1e-6
-"""Issue 21: frictionless torques equal -T dL/dq (finite differences) within 1e-6 relative."""
+"""Frictionless torques equal -T dL/dq (finite differences) within 1e-6 relative."""
 STEP = 1e-5
 """Central-difference step (rad): truncation ~ L''' h^2 / 6 ~ 1e-9 mm, rounding ~ 1e-16 L / h ~ 1e-9 mm."""
 NO_FRICTION_BUSHING = 1e-12

@@ -1,4 +1,4 @@
-"""Mechanics objectives and constraints in a study's vocabulary (issue 21): values, G columns, bad input."""
+"""Mechanics objectives and constraints in a study's vocabulary: values, G columns, bad input."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Whole-stroke mechanics (issue 21) against tm.mechanics over the full stroke grid, reduced here.
+"""Whole-stroke mechanics against tm.mechanics over the full stroke grid, reduced here.
 
 The factorised evaluation (each component of the route over its own joints' grid, products of
 independent factors at the corners of their ranges) must give the full grid's extremes within

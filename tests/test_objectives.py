@@ -1,4 +1,4 @@
-"""Objectives and constraints as data (issue 9): values against an independent full-grid evaluation."""
+"""Objectives and constraints as data: values against an independent full-grid evaluation."""
 
 from __future__ import annotations
 

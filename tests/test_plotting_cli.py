@@ -30,7 +30,7 @@ def study_layer_imports() -> bool:
 
 @pytest.fixture(autouse=True)
 def plotting_commands_only_mid_migration(monkeypatch):
-    """While issue 8 migrates the other layers, the full command line may not build: then
+    """While other layers are migrated, the full command line may not build: then
     ``tendon`` runs with plotting's commands alone (the same dispatcher and error handling)."""
     try:
         cli.build_parser()
@@ -152,7 +152,7 @@ def test_runtime_figure_uses_the_stored_targets(results, capsys):
     assert manifest["figures"]["runtime"]["targets"] == [0.61, 0.64]
 
 
-@pytest.mark.skipif(not study_layer_imports(), reason="the study layer is being migrated (issue 8)")
+@pytest.mark.skipif(not study_layer_imports(), reason="the study layer is being migrated")
 def test_runtime_figure_uses_the_comparison_tables_targets(results, capsys):
     assert main(["compare", "--results", str(results), "--targets", "0.6,0.65"]) == 0
     assert main(["plot", "--results", str(results), "--only", "runtime"]) == 0

@@ -1,4 +1,4 @@
-"""Figures of studies that state objectives and constraints as data (issue 9).
+"""Figures of studies that state objectives and constraints as data.
 
 Small stored results in the results schema: a constrained single-objective run (GA on
 fte_min_stroke with contact over the stroke as a hard constraint), an unconstrained one (SLSQP on

@@ -1,7 +1,7 @@
 # ruff: noqa: E501  (the signatures are recorded verbatim, one per line)
 """The public API of ``tendon_model`` (its ``__init__``): names, kinds, signatures and members.
 
-Written from the package as it stood before the layout change (issue 17, at 005be37), so any
+Written from the package as it stood before the layout change (at 005be37), so any
 rename, removal or signature change of the public API fails here. Internal modules may move
 freely; these may not.
 """
@@ -43,12 +43,12 @@ SIGNATURES = {
     "Mechanics": (
         "type",
         "(length: 'np.ndarray', moment_arm: 'np.ndarray', torque: 'np.ndarray', tension: 'np.ndarray', load: 'np.ndarray', moment: 'np.ndarray', touched: 'np.ndarray', valid: 'np.ndarray', names: 'tuple', joint_names: 'tuple', release: 'bool' = False) -> None",
-    ),  # issue 21: grown deliberately
+    ),  # grown deliberately
     "Route": ("type", "(elements: 'tuple[Element, ...]', entry_angle: 'float' = 0.0) -> None"),
     "StrokeMechanics": (
         "type",
         "(length_min: 'np.ndarray', length_max: 'np.ndarray', excursion: 'np.ndarray', moment_arm_min: 'np.ndarray', moment_arm_max: 'np.ndarray', torque_min: 'np.ndarray', torque_max: 'np.ndarray', load_max: 'np.ndarray', pin_load_max: 'np.ndarray', moment_arm_deviation: 'np.ndarray', torque_ratio_min: 'np.ndarray', torque_ratio_max: 'np.ndarray', valid: 'np.ndarray', axis_pulleys: 'tuple', ratios: 'tuple', n_configurations_evaluated: 'float', n_grid: 'int') -> None",
-    ),  # issue 21: grown deliberately
+    ),  # grown deliberately
     "StrokeMetrics": (
         "type",
         "(fte_min: 'np.ndarray', fte_mean: 'np.ndarray', fte_max: 'np.ndarray', contact_min: 'np.ndarray', contact_min_per_pulley: 'np.ndarray', valid: 'np.ndarray', n_configurations_evaluated: 'float', n_grid: 'int') -> None",
@@ -61,10 +61,10 @@ SIGNATURES = {
     "contact_distance": ("function", "(next_centre, arrival, departure)"),
     "design_objectives": ("function", "(gripper: 'Gripper', designs, q=None) -> 'DesignObjectives'"),
     "evaluate": ("function", "(gripper: 'Gripper', designs, q) -> 'Evaluation'"),
-    # issue 20: the browser explorer, added deliberately (Panel is imported by the call, not by the package)
+    # the browser explorer, added deliberately (Panel is imported by the call, not by the package)
     "explore": ("function", "(gripper=None, results=None)"),
     "load_gripper": ("function", "(spec) -> 'Gripper'"),
-    "mechanics": ("function", "(gripper: 'Gripper', designs, q, release: 'bool' = False) -> 'Mechanics'"),  # issue 21
+    "mechanics": ("function", "(gripper: 'Gripper', designs, q, release: 'bool' = False) -> 'Mechanics'"),
     "paper_cost": ("function", "(gripper: 'Gripper', designs, q=None) -> 'np.ndarray'"),
     "paper_gripper": ("function", "(name: 'str' = 'paper') -> 'Gripper'"),
     "pin_efficiency": ("function", "(wrap_angle, mu)"),
@@ -76,7 +76,7 @@ SIGNATURES = {
     "stroke_mechanics": (
         "function",
         "(gripper: 'Gripper', designs, n: 'int' = 21, ratios=()) -> 'StrokeMechanics'",
-    ),  # issue 21
+    ),
     "stroke_metrics": ("function", "(gripper: 'Gripper', designs, n: 'int' = 21) -> 'StrokeMetrics'"),
     "tangent_points": ("function", "(centre1, radius1, sense1, centre2, radius2, sense2)"),
     "wrap_angle": ("function", "(centre, arrival, departure, sense)"),
@@ -116,9 +116,9 @@ MEMBERS = {
         "wrapping",
     ),
     "Joint": ("outline", "to_dict"),
-    "Mechanics": ("fte", "load_angle", "load_magnitude", "release"),  # issue 21
+    "Mechanics": ("fte", "load_angle", "load_magnitude", "release"),
     "Route": ("element", "entry_angle", "names", "pulley_indices", "pulley_names", "radii", "senses"),
-    "StrokeMechanics": (),  # issue 21
+    "StrokeMechanics": (),
     "StrokeMetrics": (),
     "Variable": ("to_dict",),
 }

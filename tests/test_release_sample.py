@@ -1,6 +1,6 @@
-"""The paper presets give the release's numbers (issue 8: within 1e-12 of the release before the refactor).
+"""The paper presets give the release's numbers (within 1e-12 of the release before the refactor).
 
-tests/data/release_sample.npz was written by the release before issue 8 (its commit is stored in
+tests/data/release_sample.npz was written by the first, hard-coded version (its commit is stored in
 the file): 200 random designs per preset, each on the 5 x 5 grid np.linspace(0, pi/2, 5) per
 joint, evaluated as ``evaluate(g, x[:, None, None, :], theta1[:, None], theta2)``; cost and
 stroke contacts from ``design_objectives(g, x)``. NaN where the release had no tendon path.
@@ -20,7 +20,7 @@ from tendon_model import design_objectives, evaluate, paper_gripper, stroke_grid
 
 SAMPLE = np.load(Path(__file__).parent / "data" / "release_sample.npz")
 TOLERANCE = 1e-12
-"""Issue 8: "FTE, wraps and contact distances equal to the current release within 1e-12"."""
+"""The target: "FTE, wraps and contact distances equal to the current release within 1e-12"."""
 
 KEYS = {"paper": "paper", "p1-on-axis": "p1_on_axis"}
 
@@ -38,7 +38,7 @@ def assert_release(got, key):
 
 
 def test_the_sample_is_the_release_before_issue_8():
-    assert str(SAMPLE["commit"]).startswith("c86acf9")  # `git log`: the last commit before issue 8
+    assert str(SAMPLE["commit"]).startswith("c86acf9")  # `git log`: the last commit of the hard-coded finger
     assert SAMPLE["paper_designs"].shape == (200, 8)
 
 

@@ -1,4 +1,4 @@
-"""Reports that fit the gripper and the study (issue 19): compare.md and report.md for a finger that is not the paper's.
+"""Reports that fit the gripper and the study: compare.md and report.md for a finger that is not the paper's.
 
 The stored results are :func:`tendon_model.studies.sample.write_sample_results`' (the real model, a
 fake optimiser) for the shipped three-phalanx finger, optimising the worst FTE over the stroke with

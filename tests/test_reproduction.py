@@ -111,8 +111,8 @@ def test_one_preset_table_is_that_presets_rows(table):
 
 
 def test_report_names_the_calibration_as_the_release_did(table):
-    """The calibration line keeps the release's names of the two designs (issue 8) and prints
-    residuals at a precision no machine changes (issue 15: the fit's residuals are rounding,
+    """The calibration line keeps the release's names of the two designs and prints
+    residuals at a precision no machine changes (the fit's residuals are rounding,
     about 1e-15, which differs between CPUs and BLAS builds)."""
     md = reproduction_markdown(table, [calibrate("paper")])
     line = next(x for x in md.splitlines() if x.startswith("- Preset `paper`"))
@@ -125,7 +125,7 @@ def test_report_names_the_calibration_as_the_release_did(table):
 
 
 def test_residuals_print_the_same_whatever_the_rounding():
-    """The residuals of two machines (this one's and another CPU's, issue 15) print alike; a
+    """The residuals of two machines (this one's and another CPU's) print alike; a
     residual that is not rounding prints its value."""
     assert format_residual(8.881784197001252e-16) == format_residual(-4.107825191113079e-15) == "below 1e-12"
     assert format_residual(-5.551115123125783e-16) == "below 1e-12"
@@ -135,7 +135,7 @@ def test_residuals_print_the_same_whatever_the_rounding():
 
 def test_report_is_the_releases(table):
     """tests/data/release_reproduction.md is `make reproduce`'s report written by the release
-    before issue 8 (its residuals since printed as "below 1e-12", issue 15): the refactor changes
+    in the first version (its residuals since printed as "below 1e-12"): the refactor changes
     none of its words, and each of its numbers is the release's within one unit of its last
     printed digit (another CPU may round a value at a rounding boundary the other way)."""
     from pathlib import Path
@@ -278,7 +278,7 @@ OTHER_CPU = {"OPENBLAS_CORETYPE": "Prescott", "NPY_DISABLE_CPU_FEATURES": "X86_V
 
 
 def test_the_report_reads_the_same_on_another_cpu(table):
-    """Issue 15: the report computed with other BLAS kernels and other SIMD paths has the same
+    """The report computed with other BLAS kernels and other SIMD paths has the same
     words, and numbers within one unit of their last printed digit."""
     import os
     import subprocess

@@ -1,4 +1,4 @@
-"""Robust objectives (issue 11): zero spread is the nominal model, the samples are common random
+"""Robust objectives: zero spread is the nominal model, the samples are common random
 numbers, and a study file's [uncertainty] table is validated with the file and key named."""
 
 import numpy as np

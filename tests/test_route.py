@@ -31,7 +31,7 @@ def _pulley(name="P", **kw):
 def test_sense_constants():
     # tangents.py docstring: +1 counter-clockwise, -1 clockwise
     assert (CCW, CW) == (1, -1)
-    # issue 8: pins carry their friction coefficient (Eq. 9), pulleys their bushing (Eqs. 10-11)
+    # pins carry their friction coefficient (Eq. 9), pulleys their bushing (Eqs. 10-11)
     assert ELEMENT_PARAMETERS == {
         "pin": ("x", "y", "radius", "mu"),
         "pulley": ("x", "y", "radius", "journal_radius", "mu_bushing"),

@@ -108,7 +108,7 @@ def test_bad_input_is_one_line_naming_file_and_key(tmp_path, capsys, change, mes
 
 
 def test_the_memory_estimate_bounds_what_an_analysis_takes(tmp_path):
-    """Issue 15: the resident set of an analysis grows by less than sobol_memory_bytes says
+    """The resident set of an analysis grows by less than sobol_memory_bytes says
     (measured in a fresh process; ru_maxrss is the peak), and the model runs in chunks, so the
     growth is far below the unchunked model's (about 300 bytes per design and sample before)."""
     import subprocess
@@ -135,7 +135,7 @@ print(grown, sobol_memory_bytes(len(a.spec), 16384, len(a.designs), len(a.output
 
 
 def test_an_analysis_too_large_for_memory_is_refused_when_read(tmp_path, capsys):
-    """Issue 15: the shipped analysis at n_base = 2^20 (8 parameters, 3 designs) ended in a
+    """The shipped analysis at n_base = 2^20 (8 parameters, 3 designs) ended in a
     MemoryError after 37 s; it is refused from its size when the file is read, naming the file
     and the key, and nothing is written."""
     from pathlib import Path

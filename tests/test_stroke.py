@@ -1,4 +1,4 @@
-"""Whole-stroke metrics from per-element factors (issue 9, "Fast whole-stroke evaluation").
+"""Whole-stroke metrics from per-element factors ("Fast whole-stroke evaluation").
 
 What is checked:
 
@@ -29,7 +29,7 @@ from tendon_model import Gripper, evaluate, paper_gripper, stroke_dependencies, 
 from tendon_model.model.stroke import element_terms, stroke_extremes, stroke_plan
 
 TOLERANCE = 1e-12
-"""Issue 9: "Whole-stroke metrics must equal those of the full-grid evaluate within 1e-12".
+"""The target: "Whole-stroke metrics must equal those of the full-grid evaluate within 1e-12".
 The two differ only by rounding: the FTE as a product of per-element factors instead of one
 exponential of the pins' summed wraps times the pulleys' factors, and the same geometry computed
 with the joints that do not matter at other angles (observed: ~1e-15 on FTEs, ~1e-14 mm on
@@ -195,7 +195,7 @@ def test_paper_metrics_equal_the_full_grid(preset, wrapping):
         assert m.contact_min_per_pulley[-2, 0] == pytest.approx(-2.05, abs=5e-3)
 
 
-# (n = 1, the lower ends only, is no stroke: refused since issue 15, tests/test_api_misuse.py)
+# (n = 1, the lower ends only, is no stroke: refused, tests/test_api_misuse.py)
 @pytest.mark.parametrize("n", [2, 3, 5])
 def test_paper_metrics_on_other_grids(paper, n):
     assert_equal_to_full_grid(paper, around_the_bounds(paper, 100, n), n)

@@ -176,7 +176,7 @@ def test_whole_stroke_problem_with_hard_contact_constraint(algorithm):
         assert "inequality constraints as SLSQP constraints" in run["message"]
 
 
-# issue 10: the polish, counted in the budget
+# the polish, counted in the budget
 @pytest.mark.parametrize("algorithm", list(POLISHED_ALGORITHMS))
 def test_polish_runs_inside_the_budget_and_never_worsens(algorithm):
     task = make_task(algorithm, budget=1500)

@@ -1,4 +1,4 @@
-"""What the bounds cost: KKT multipliers of active bounds, checked by re-optimising (issue 11)."""
+"""What the bounds cost: KKT multipliers of active bounds, checked by re-optimising."""
 
 from __future__ import annotations
 

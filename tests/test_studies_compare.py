@@ -167,7 +167,7 @@ def test_empty_runs_are_named(results, tmp_path, capsys):
     assert "runs.parquet has no rows" in capsys.readouterr().err
 
 
-# issue 7, item 3: studies of different grippers or design configurations are not compared in one table
+# studies of different grippers or design configurations are not compared in one table
 @pytest.mark.parametrize(
     "change", ['budget = 400\ngripper = "p1-on-axis"', "budget = 400\nq = [0.5, 0.7853981633974483]"]
 )
@@ -189,7 +189,7 @@ def test_compare_and_plot_refuse_to_mix_settings(results, tmp_path, capsys, chan
     assert main(["compare", "--results", str(tmp_path), "--study", "other"]) == 0
 
 
-# issue 7, item 4: what compare and plot read belongs to one version of the study file
+# what compare and plot read belongs to one version of the study file
 def test_tables_of_two_versions_are_refused(results, tmp_path, capsys):
     import shutil
 
@@ -206,7 +206,7 @@ def test_tables_of_two_versions_are_refused(results, tmp_path, capsys):
 
 
 def test_results_without_a_stored_gripper_are_named(results, tmp_path, capsys):
-    """Results must carry their gripper (issue 8): compare never falls back to a preset name."""
+    """Results must carry their gripper: compare never falls back to a preset name."""
     import shutil
 
     copy = tmp_path / "results"

@@ -111,7 +111,7 @@ def test_bad_study_names_file_and_key(tmp_path, change, expected):
     assert expected in str(info.value)
 
 
-# issue 7, item 8: sizes are checked against documented limits before anything is allocated
+# sizes are checked against documented limits before anything is allocated
 @pytest.mark.parametrize(
     ("change", "expected"),
     [
@@ -142,7 +142,7 @@ def test_too_many_tasks_are_refused(monkeypatch):
         parse_study(text, "t.toml")
 
 
-# issue 7, item 11: every option's value is checked when the file is read, not when the task runs
+# every option's value is checked when the file is read, not when the task runs
 @pytest.mark.parametrize(
     ("algorithm", "option", "expected"),
     [
@@ -242,7 +242,7 @@ def test_cli_subprocess_no_traceback(tmp_path):
     assert len(proc.stderr.strip().splitlines()) == 1
 
 
-# issue 8: the study carries the complete gripper, from a shipped name, a file or an inline table
+# the study carries the complete gripper, from a shipped name, a file or an inline table
 def test_gripper_from_a_file_an_inline_table_and_a_design_configuration(tmp_path):
     import tomli_w
 
@@ -266,7 +266,7 @@ def test_gripper_from_a_file_an_inline_table_and_a_design_configuration(tmp_path
 
 
 def test_study_show_and_run_take_a_gripper(capsys, tmp_path):
-    """Issue 8: every command takes the gripper; `study show --gripper` shows the study on it."""
+    """Every command takes the gripper; `study show --gripper` shows the study on it."""
     import json
 
     assert main(["study", "show", str(STUDIES / "ga.toml"), "--gripper", "three-phalanx"]) == 0
@@ -278,7 +278,7 @@ def test_study_show_and_run_take_a_gripper(capsys, tmp_path):
 
 
 def test_an_algorithm_given_a_problem_it_cannot_handle_is_refused_at_load():
-    """Issue 9: CMA-ES with three objectives, NSGA-II with one: file and key, before any run."""
+    """CMA-ES with three objectives, NSGA-II with one: file and key, before any run."""
     three = 'objectives = ["fte", "fte_min_stroke", "contact_margin_stroke"]'
     text = f'budget = 100\n[seeds]\nlist = [1]\n[[run]]\nalgorithm = "cmaes"\n{three}\n'
     with pytest.raises(StudyError, match=r"t.toml: run\[0\] `cmaes` optimises one objective; got 3"):

@@ -3,7 +3,7 @@
 The in-process reference of ``test_studies_runner`` runs inside pytest, where scipy and pymoo
 are long imported; a user's first task runs in a fresh process, where a library loaded during
 the task (scipy's own OpenBLAS, loaded by ``import scipy.optimize``) used to escape the
-one-thread BLAS limit and change SLSQP's rows (issue 7, item 1). So every run here starts a
+one-thread BLAS limit and change SLSQP's rows. So every run here starts a
 fresh interpreter, as `tendon study run` does.
 """
 

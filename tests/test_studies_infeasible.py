@@ -54,7 +54,7 @@ def test_a_study_with_no_feasible_run_says_so_and_exits_3(algorithm, tmp_path, c
     assert main(["study", "run", str(path), "--results", str(results), "--jobs", "1", "--quiet"]) == EXIT_INFEASIBLE
     out, err = capsys.readouterr()
     assert "best FTE" not in out and "1 infeasible" in out and "infeasible: no run found" in out
-    # one line says so; SLSQP and CMA-ES from the initial design also warn of its clipped start (issue 19)
+    # one line says so; SLSQP and CMA-ES from the initial design also warn of its clipped start
     lines = [line for line in err.strip().splitlines() if "initial design clipped into the bounds" not in line]
     assert len(lines) == 1 and "no feasible design" in err
     runs = pd.read_parquet(results / "inf" / "runs.parquet")

@@ -83,7 +83,7 @@ def test_schemas_and_metadata(reference):
             "tendon.study_sha256",
         }
         assert meta["tendon.study"] == "mini" and meta["tendon.study_sha256"] == study.sha256
-        # the complete gripper travels with the results (issue 8)
+        # the complete gripper travels with the results
         assert stored_gripper(out / f"{t}.parquet") == study.gripper
     assert len(list((out / "parts").glob("*.parquet"))) == 12
 
@@ -240,7 +240,7 @@ def alive(pids: set[int]) -> set[int]:
 LONG = STUDY.replace("budget = 300", "budget = 200000").replace("count = 2", "count = 4")
 
 
-# issue 7, item 12: no worker outlives an interrupted study
+# no worker outlives an interrupted study
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_workers_do_not_outlive_a_killed_run(tmp_path, sig):
     path = write_study(tmp_path, LONG)
@@ -307,7 +307,7 @@ def test_jobs_are_capped_at_the_tasks_and_cores(tmp_path):
     assert "--jobs 64 capped at 1" in proc.stderr
 
 
-# issue 7, item 11: a failed task says why, and the next run retries it
+# a failed task says why, and the next run retries it
 def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monkeypatch):
     import tendon_model.studies.pymoo_methods as pymoo_methods  # where the pymoo methods' records name their run
 
@@ -331,7 +331,7 @@ def test_failed_tasks_are_reported_and_retried(reference, tmp_path, capsys, monk
     assert_same(tables(tmp_path / "r" / "mini"), ref)
 
 
-# issue 7, item 7: one run per study folder; a second one says so, or waits, and nothing is lost
+# one run per study folder; a second one says so, or waits, and nothing is lost
 def test_a_second_run_of_a_running_study_stops_or_waits(reference, tmp_path):
     from filelock import FileLock
 
@@ -368,7 +368,7 @@ def test_two_concurrent_runs_finish_with_the_rows_of_one(reference, tmp_path):
     assert_same(tables(tmp_path / "r" / "mini"), ref)
 
 
-# issue 7, item 4: an interrupted rerun of an edited study leaves no tables of the old version
+# an interrupted rerun of an edited study leaves no tables of the old version
 def test_interrupted_rerun_of_an_edited_study_reports_no_stale_results(reference, tmp_path, capsys):
     import shutil
 

@@ -21,7 +21,7 @@ STUDIES = Path(__file__).resolve().parent.parent / "studies"
 @pytest.mark.parametrize("name", ["ga", "cmaes", "de", "nsga2", "local", "all", "three-phalanx"])
 def test_shipped_study_files_are_valid(name):
     study = load_study(STUDIES / f"{name}.toml")
-    assert len(study.seeds) >= 10  # issue 3: statistics worth reading
+    assert len(study.seeds) >= 10  # statistics worth reading
 
 
 @pytest.mark.slow
@@ -37,7 +37,7 @@ def test_all_study_answers_the_global_versus_local_question(tmp_path):
 
 
 def test_a_study_runs_on_the_three_phalanx_finger(tmp_path):
-    """Issue 8: a study on a finger from a file, without touching the package; results name its
+    """A study on a finger from a file, without touching the package; results name its
     nine variables and carry the gripper."""
     from tendon_model import paper_gripper
     from tendon_model.results.read import stored_gripper

@@ -1,4 +1,4 @@
-"""The study layer's cheaper fixed costs (issue 18) keep every result: parts written from memory are
+"""The study layer's cheaper fixed costs keep every result: parts written from memory are
 the bytes the pandas path wrote, their rows the ones a resumed run reads, tasks import nothing
 once prepared, and the per-phase timings account for a task's time. No wall times asserted."""
 
@@ -56,7 +56,7 @@ def results(study):
 
 
 def _pandas_part(tmp, study, result):
-    """A part written the way parts were written before issue 18 (typed pandas frame, pyarrow's from_pandas)."""
+    """A part written the way parts were first written (typed pandas frame, pyarrow's from_pandas)."""
     key = {k: result.run[k] for k in KEY_COLUMNS}
     meta = P.study_metadata(study)
     meta["tendon.part.generations"] = json.dumps(P._rows(result.generations, key, GENERATION_COLUMNS))

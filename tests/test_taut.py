@@ -1,5 +1,5 @@
 """Taut (lift-off-aware) wrapping, the default: an interior element is touched iff the tendon's path
-without it would pass through it or on the side opposite to its wrap sense (issue 16).
+without it would pass through it or on the side opposite to its wrap sense.
 
 What is checked, and against what:
 
@@ -38,7 +38,8 @@ KERNEL_TOLERANCE = 1e-12
 ORACLE_TOLERANCE = 1e-9
 PAPER = tm.paper_gripper()
 GA_BEST = np.array([-11.0, -10.0, 5.006582, 9.0, 7.957953, 37.105488, -8.491563, 9.931431])
-"""The best design of `make study-ga` before issue 16 (analyses/sensitivity.toml): RP2 at its lift-off edge."""
+"""The best design of `make study-ga` under the paper's wrapping (analyses/sensitivity.toml): RP2 at its
+lift-off edge."""
 
 
 def positional(v, widen_mm):
@@ -171,7 +172,7 @@ def sweep(g, design, variable, half_width_mm, step_mm, q):
 
 
 def test_the_fte_is_continuous_across_a_lift_off():
-    """Issue 16: RP2 of the GA's best design swept through its lift-off edge in steps of 1e-6 mm;
+    """RP2 of the GA's best design swept through its lift-off edge in steps of 1e-6 mm;
     the largest jump between neighbouring steps is at most twice the step's first-order change
     (the largest slope, from central differences 1e-3 mm either side, times the step). Under the
     paper's wrapping the same sweep jumps by more than 0.3 (0.749 -> 0.213, docs/model.md)."""

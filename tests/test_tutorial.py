@@ -1,4 +1,4 @@
-"""The tutorial notebook (issue 19) runs: examples/your-own-finger.ipynb, executed in a temporary
+"""The tutorial notebook runs: examples/your-own-finger.ipynb, executed in a temporary
 folder, fails on any error; and the notebook says what its paired percent script says."""
 
 from __future__ import annotations

@@ -70,7 +70,7 @@ def test_samples_change_exactly_the_named_parameters(wrapping):
 
 
 def test_uncertain_friction_targets_agree_with_the_numpy_path():
-    # issue 11 makes mu, mu_bushing, journal radius and a joint's y design variables: kernel vs numpy
+    # the uncertainty analysis makes mu, mu_bushing, journal radius and a joint's y design variables: kernel vs numpy
     g = paper_gripper()
     ug = uncertain_gripper(g, spec())
     ext = ug.designs(g.initial_design[None], sobol_samples(spec(), 16, seed=1))

@@ -2,7 +2,7 @@
 last printed digit.
 
 A report printed on another CPU or BLAS build may round a value that sits at a rounding
-boundary the other way, so its last printed digit may differ by one unit (issue 15: never compare
+boundary the other way, so its last printed digit may differ by one unit (never compare
 floating-point text at the last digits). Everything else (words, order, which numbers appear)
 must be identical.
 """

@@ -64,7 +64,7 @@ tangency (a pulley at contact margin 0, a pin at its lift-off edge) the angle fr
 to the leaving tangent is a rounding error either side of 0, about 1e-16 rad; without the
 tolerance one below 0 came out as 2 pi - 1 ulp, a full turn (2 pi r on the length). 1e-9 rad is
 far above that rounding, and a touched element's wrap within 1e-9 rad of a full turn is no routing
-geometry. The paper's wrapping keeps the release's convention (only a wrap that rounds to exactly
+geometry. The paper's wrapping keeps the first version's convention (only a wrap that rounds to exactly
 2 pi is 0; a lost contact is a wrap just below 2 pi). The same constant in the compiled kernel
 (:mod:`tendon_model.model.kernels`), the numpy engine and the tests' oracle."""
 

@@ -398,7 +398,7 @@ def model_kernel(pi, pf, designs, q, bc, out, wrap, contact, stroke_contact, val
                     bx, by = work[W_NX, nxt], work[W_NY, nxt]
                     w, cos_t = _wrap(ax, ay, bx, by, pi[b + E_SENSE])
                     # taut: a rounding error below 0 comes out just below 2 pi, a zero wrap (and no
-                    # friction); the paper's wrapping keeps the release's convention: only a wrap
+                    # friction); the paper's wrapping keeps the first version's convention: only a wrap
                     # that rounds to 2 pi is reported as 0, and a pin's efficiency keeps w
                     if taut:
                         w = 0.0 if w > ZERO_WRAP_ABOVE else w
