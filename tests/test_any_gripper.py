@@ -52,6 +52,7 @@ def case(draw, n_joints=None, radius_variable=None, wrapping="paper"):
     return g, designs, q
 
 
+@pytest.mark.slow  # a check of the test strategy itself (about 35 s): make test-all
 def test_the_strategy_covers_what_it_claims():
     """A fixed sample of the strategy: 1, 2 and 3 joints, pins of radius 0, both senses, shared radii."""
     from hypothesis import find

@@ -234,6 +234,7 @@ def test_surface_pairs_by_name(gripper):
         surfaces.joint_pairs(gripper, [("theta1", "theta1")])
 
 
+@pytest.mark.slow  # the whole figure pipeline on three joints (about 15 s): make test-all
 def test_plot_and_report_from_stored_three_joint_results(gripper, tmp_path):
     write_sample_results(tmp_path, "three", algorithms=("ga", "nsga2"), seeds=(1, 2), generations=3, gripper=gripper)
     entries = make_figures(tmp_path, log=lambda line: None)

@@ -403,6 +403,7 @@ def resume_equals_reference(tmp_path, losable_reference, n_kept: int) -> None:
         pd.testing.assert_frame_equal(frame, ref[name], check_exact=True)
 
 
+@pytest.mark.slow  # waits out the lost-worker timeout (about 18 s): make test-all
 def test_all_workers_lost_stops_after_the_timeout_with_one_line(tmp_path, scheduler, losable_reference):
     proc, n_kept, after_s = lose_cluster_mid_run(tmp_path, scheduler, "worker")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr, proc.stderr

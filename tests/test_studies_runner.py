@@ -369,6 +369,7 @@ def test_two_concurrent_runs_finish_with_the_rows_of_one(reference, tmp_path):
 
 
 # an interrupted rerun of an edited study leaves no tables of the old version
+@pytest.mark.slow  # waits up to 60 s for a 200,000-evaluation task's first part: make test-all
 def test_interrupted_rerun_of_an_edited_study_reports_no_stale_results(reference, tmp_path, capsys):
     import shutil
 
