@@ -297,14 +297,10 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     for run, spec in best_runs(gripper, runs_by_study):
         if spec.needs_robust:  # SLSQP over the uncertainty samples: not computed here
             continue
-        x = np.array([float(run[v]) for v in gripper.variable_names])
+        x, key = _best_run_key(gripper, run, spec)
         r = bound_costs(gripper, x, spec)
         base = {
-            "study": run["study"],
-            "algorithm": run["label"],
-            "seed": int(run["seed"]),
-            "objectives": ", ".join(spec.objectives),
-            "constraints": ", ".join(c.kind for c in spec.constraints),
+            **key,
             "figure": r.figure,
             "figure_value": r.figure_value,
             "start_figure_value": r.start_figure_value,
@@ -322,6 +318,20 @@ def bound_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     return frame
 
 
+def _best_run_key(gripper, run, spec) -> tuple[np.ndarray, dict]:
+    """A best run's design and the columns that name it (study, algorithm, seed, its problem), as
+    the bound-cost and margin-cost tables both start their rows."""
+    x = np.array([float(run[v]) for v in gripper.variable_names])
+    key = {
+        "study": run["study"],
+        "algorithm": run["label"],
+        "seed": int(run["seed"]),
+        "objectives": ", ".join(spec.objectives),
+        "constraints": ", ".join(c.kind for c in spec.constraints),
+    }
+    return x, key
+
+
 def margin_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     """What a contact margin costs (:func:`~tendon_model.studies.bounds.margin_costs`) at the best
     stored design of each whole-stroke problem of these studies (one objective, not a robust one,
@@ -332,14 +342,10 @@ def margin_cost_table(gripper, runs_by_study: dict) -> pd.DataFrame:
     for run, spec in best_runs(gripper, runs_by_study):
         if spec.needs_robust or not any(c.kind == "contact_stroke" for c in spec.constraints):
             continue
-        x = np.array([float(run[v]) for v in gripper.variable_names])
+        x, key = _best_run_key(gripper, run, spec)
         r = margin_costs(gripper, x, spec)
         base = {
-            "study": run["study"],
-            "algorithm": run["label"],
-            "seed": int(run["seed"]),
-            "objectives": ", ".join(spec.objectives),
-            "constraints": ", ".join(c.kind for c in spec.constraints),
+            **key,
             "figure": r.figure,
             "reference_figure_value": r.figure_value,
             "design_contact_margin_mm": r.contact_margin_mm,
