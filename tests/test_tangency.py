@@ -92,9 +92,11 @@ def test_a_touched_pulley_at_margin_zero_wraps_zero():
     at = np.unravel_index(np.nanargmin(r.contact), r.contact.shape)
     p = g.route.pulley_indices[at[-1]]
     assert abs(r.contact[at]) < 1e-12 and r.touched[at[:-1]][p]
-    assert r.wrap[at[:-1]][p] == 0.0
+    # a wrap of 0 or within rounding of it, never the old full turn (2 pi - 1 ulp): which of the
+    # two a CPU gives depends on its last digit at margin 0
+    assert r.wrap[at[:-1]][p] <= WRAP_TANGENCY
     numpy = evaluate_numpy(g, design[None], q[at[:-1]][None])
-    assert numpy.touched[0, p] and numpy.wrap[0, p] == 0.0
+    assert numpy.touched[0, p] and numpy.wrap[0, p] <= WRAP_TANGENCY
     length = tm.mechanics(g, design, q).length
     assert float(mechanics_numpy(g, design[None], q[at[:-1]][None]).length[0]) == pytest.approx(
         length[at[:-1]], abs=KERNEL_TOLERANCE
@@ -111,4 +113,5 @@ def test_a_wrap_within_the_tolerance_of_a_full_turn_is_zero():
     arrival = np.array([1.0, 0.0])
     for angle, expected in ((-1e-12, 0.0), (-2 * WRAP_TANGENCY, TWO_PI - 2 * WRAP_TANGENCY)):
         departure = np.array([math.cos(angle), math.sin(angle)])
-        assert float(wrap_angle(centre, arrival, departure, 1)) == pytest.approx(expected, abs=1e-15)
+        # 1e-12 rad: far below WRAP_TANGENCY, far above a libm's last-digit differences near 2 pi
+        assert float(wrap_angle(centre, arrival, departure, 1)) == pytest.approx(expected, abs=1e-12)
